@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(animat VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ANIMAT_WERROR "Treat warnings in animat's own code as errors" ON)
+
+# Warnings apply to the project's own targets only, never to third-party headers (found as SYSTEM).
+function(animat_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+  if(ANIMAT_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  # No silent contraction into FMA: the optimised and reference paths must agree bit for bit
+  # where the arithmetic is the same.
+  target_compile_options(${target} PRIVATE -ffp-contract=off)
+endfunction()
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(PNG REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+add_subdirectory(neural)
+add_subdirectory(engine)
+add_subdirectory(scenes)
+add_subdirectory(tools)
+
+enable_testing()
+add_subdirectory(tests)

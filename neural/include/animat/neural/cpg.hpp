@@ -1,0 +1,82 @@
+#pragma once
+// Builders of Ekeberg's lamprey CPG (model.md 2): one segment, the chain of segments with
+// rostral/caudal extents, and edge cells whose stretch input the caller sets each step.
+#include <array>
+#include <vector>
+
+#include "animat/neural/network.hpp"
+
+namespace animat::neural {
+
+// The four cell types a segmental oscillator is made of (edge cells are added separately).
+inline constexpr std::array<UnitType, 4> kSegmentTypes{UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN};
+
+// A segmental connection, extended to the same target type in neighbouring segments.
+struct SegmentConnection {
+  UnitType from = UnitType::EIN;
+  UnitType to = UnitType::EIN;
+  bool contralateral = false;
+  double weight = 0.0;     // dimensionless, < 0 inhibitory
+  int rostral_extent = 0;  // segments the projection reaches towards the head
+  int caudal_extent = 0;   // segments it reaches towards the tail
+};
+
+// A connection from the edge cells of one site to cells of the segments around that site.
+struct EdgeCellConnection {
+  UnitType to = UnitType::MN;
+  bool contralateral = false;
+  double weight = 0.0;     // dimensionless, < 0 inhibitory
+  int rostral_extent = 0;  // segments, around the site's segment
+  int caudal_extent = 0;   // segments
+};
+
+struct CpgParams {
+  int segments = 100;  // model.md 2.2 [E]
+  UnitTable units = UnitTable::ekeberg();
+  // Ekeberg's segment (model.md 2.1) with the extents of model.md 2.2 [I]: EIN, LIN 5/5, CIN 1/10.
+  std::vector<SegmentConnection> connections = ekeberg_connections();
+  // Brainstem → EIN, CIN, LIN, MN (model.md 2.1), dimensionless. Edge cells get no drive.
+  std::array<double, 4> drive_weight{2.0, 7.0, 5.0, 5.0};
+
+  // Edge cells: one left/right pair per site, at these segment indices (empty: none).
+  std::vector<int> edge_cell_segments;
+  double edge_cell_gain_per_m = 200.0;  // EC ξ+ input per metre of elongation of its side [I]
+  std::vector<EdgeCellConnection> edge_cell_connections;
+
+  static std::vector<SegmentConnection> ekeberg_connections();
+};
+
+// Brainstem drive plan (fixed key names, see the simulate command): levels are dimensionless.
+struct Drive {
+  double global = 0.4;     // tonic drive to every segment, both sides
+  double extra = 0.0;      // added on the first `extra_segments` rostral segments
+  int extra_segments = 5;  // model.md 2.4 [I]
+  double asymmetry = 0.0;  // added on the left side, subtracted on the right
+};
+
+class Cpg {
+ public:
+  const Network& network() const { return network_; }
+  const CpgParams& params() const { return params_; }
+  int segments() const { return params_.segments; }
+  int edge_cell_sites() const { return static_cast<int>(params_.edge_cell_segments.size()); }
+  int unit(UnitType type, Side side, int segment) const;  // segment = site index for EC
+  int mn(int segment, Side side) const { return unit(UnitType::MN, side, segment); }
+
+  void apply_drive(const Drive& drive, NetworkState& state) const;
+  // Elongation of one side at an edge-cell site, in m (≥ 0); sets that EC's external input.
+  void set_stretch(int site, Side side, double elongation_m, NetworkState& state) const;
+  // Excites the left EIN and CIN of every segment (model.md 5 [I]): breaks the symmetry.
+  void kick_left(NetworkState& state, double xi = 1.0) const;
+
+ private:
+  friend Cpg build_cpg(const CpgParams& params);
+  Network network_;
+  CpgParams params_;
+  std::array<std::array<int, 2>, kUnitTypes> block_{};  // [type][side] → block index, −1 if absent
+};
+
+// Throws std::invalid_argument naming the field on an invalid parameter.
+Cpg build_cpg(const CpgParams& params);
+
+}  // namespace animat::neural

@@ -1,0 +1,105 @@
+#pragma once
+// A network model (immutable once built) and its per-evaluation state, kept apart so that any
+// number of evaluations can share one model across threads (MuJoCo's mjModel/mjData split).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "animat/neural/neuron.hpp"
+
+namespace animat::neural {
+
+// A block is `count` units of one type on one side, contiguous in the flat arrays and indexed by
+// position (for a spinal chain: the segment, 0 = most rostral).
+struct Block {
+  std::string label;  // e.g. "EIN/left", "walking.CIN/right"
+  UnitType type = UnitType::EIN;
+  Side side = Side::Left;
+  int first_unit = 0;
+  int count = 0;
+};
+
+// The target at position i of `target_block` receives weight × (mean of u over the source
+// positions j whose projection reaches i). A source at j reaches j − rostral_extent ..
+// j + caudal_extent (clipped to the block), so i hears j in [i − caudal_extent, i + rostral_extent].
+// Dividing by the number of sources in range is model.md 2.2's normalisation; it also corrects
+// the chain ends. Both blocks must have the same count. Weight < 0 is inhibition (enters ξ− as |w|).
+struct BandProjection {
+  int source_block = 0;
+  int target_block = 0;
+  double weight = 0.0;      // dimensionless
+  int rostral_extent = 0;   // segments
+  int caudal_extent = 0;    // segments
+};
+
+// One explicit synapse, for everything that is not a band (edge cells, the walking CPG).
+struct Synapse {
+  int source_unit = 0;
+  int target_unit = 0;
+  double weight = 0.0;  // dimensionless; < 0 is inhibition
+};
+
+struct NetworkState {
+  std::vector<double> xi_exc;      // ξ+ per unit
+  std::vector<double> xi_inh;      // ξ− per unit (kept ≥ 0, subtracted in the output)
+  std::vector<double> adaptation;  // ϑ per unit
+  std::vector<double> output;      // u per unit, in [0, 1]
+  // Inputs the caller sets between steps:
+  std::vector<double> drive;       // brainstem drive level reaching each unit (× the unit's drive weight)
+  std::vector<double> external;    // extra excitatory input added to ξ+'s target (edge-cell stretch × gain)
+};
+
+class NetworkBuilder;
+
+class Network {
+ public:
+  int unit_count() const { return static_cast<int>(type_.size()); }
+  const std::vector<Block>& blocks() const { return blocks_; }
+  const std::vector<BandProjection>& bands() const { return bands_; }
+  const std::vector<Synapse>& synapses() const { return synapses_; }
+  UnitType type(int unit) const { return type_[unit]; }
+  const UnitParams& params(int unit) const { return unit_params_[unit]; }
+  double drive_weight(int unit) const { return drive_weight_[unit]; }
+  int find_block(const std::string& label) const;  // −1 when absent
+
+  // All zero: outputs 0, no drive, no external input.
+  NetworkState initial_state() const;
+
+  // One forward-Euler step of every unit: the synaptic input is taken from the outputs at the
+  // start of the step, then ξ+, ξ−, ϑ are advanced and u recomputed from the new values.
+  // dt in s, > 0. Allocation-free.
+  void step(NetworkState& state, double dt) const;
+
+  // Every band expanded into explicit, already normalised synapses, plus the explicit ones:
+  // what a plain implementation would iterate over.
+  std::vector<Synapse> expanded_synapses() const;
+
+ private:
+  friend class NetworkBuilder;
+  std::vector<Block> blocks_;
+  std::vector<BandProjection> bands_;
+  std::vector<Synapse> synapses_;
+  std::vector<UnitType> type_;
+  std::vector<UnitParams> unit_params_;
+  std::vector<double> drive_weight_;
+  // Implementation-private precomputed data for the optimised step lives behind this.
+  struct Compiled;
+  std::shared_ptr<const Compiled> compiled_;
+};
+
+class NetworkBuilder {
+ public:
+  // Adds `count` units of `type` on `side` with the given parameters and brainstem drive weight;
+  // returns the block index.
+  int add_block(std::string label, UnitType type, Side side, int count, const UnitParams& params,
+                double drive_weight);
+  void add_band(const BandProjection& band);
+  void add_synapse(const Synapse& synapse);
+  int unit(int block, int position) const;
+  Network build() &&;
+
+ private:
+  Network net_;
+};
+
+}  // namespace animat::neural

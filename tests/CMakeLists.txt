@@ -1,0 +1,32 @@
+include(GoogleTest)
+# One executable per tests/test_*.cpp (default suite) and tests/long_*.cpp (label "long", run
+# separately with `scripts/animat test-long`). tests/support/ holds shared test helpers, such as
+# the plain reference implementation of the neural equations.
+file(GLOB ANIMAT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(animat_test_support STATIC ${ANIMAT_TEST_SUPPORT})
+target_include_directories(animat_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(animat_test_support PUBLIC animat_scenes GTest::gtest)
+target_compile_definitions(animat_test_support PUBLIC
+  ANIMAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ANIMAT_BINARY="$<TARGET_FILE:animat>")
+animat_warnings(animat_test_support)
+
+function(animat_test file label)
+  get_filename_component(name ${file} NAME_WE)
+  add_executable(${name} ${file})
+  target_link_libraries(${name} PRIVATE animat_test_support GTest::gtest_main Threads::Threads)
+  if(TARGET animat_render)
+    target_link_libraries(${name} PRIVATE animat_render)
+  endif()
+  add_dependencies(${name} animat)
+  animat_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB ANIMAT_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(f ${ANIMAT_UNIT_TESTS})
+  animat_test(${f} unit)
+endforeach()
+file(GLOB ANIMAT_LONG_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/long_*.cpp)
+foreach(f ${ANIMAT_LONG_TESTS})
+  animat_test(${f} long)
+endforeach()

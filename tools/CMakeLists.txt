@@ -1,0 +1,30 @@
+# Rendering and plots: the only place that links OpenGL (OSMesa) and cairo.
+file(GLOB ANIMAT_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
+if(ANIMAT_RENDER_SOURCES)
+  add_library(animat_render STATIC ${ANIMAT_RENDER_SOURCES})
+  target_include_directories(animat_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(animat_render PUBLIC animat_engine PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO PNG::PNG)
+  animat_warnings(animat_render)
+endif()
+
+# The command line: every tools/src/cmd_*.cpp registers one subcommand.
+file(GLOB ANIMAT_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_executable(animat ${ANIMAT_TOOL_SOURCES})
+target_include_directories(animat PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(animat PRIVATE animat_scenes CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+if(TARGET animat_render)
+  target_link_libraries(animat PRIVATE animat_render)
+endif()
+animat_warnings(animat)
+
+# Benchmarks (Google Benchmark): every tools/bench/bench_*.cpp adds to one binary.
+file(GLOB ANIMAT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+if(ANIMAT_BENCH_SOURCES)
+  add_executable(animat_bench ${ANIMAT_BENCH_SOURCES})
+  target_include_directories(animat_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+  target_link_libraries(animat_bench PRIVATE animat_scenes benchmark::benchmark_main Threads::Threads)
+  if(TARGET animat_render)
+    target_link_libraries(animat_bench PRIVATE animat_render)
+  endif()
+  animat_warnings(animat_bench)
+endif()
