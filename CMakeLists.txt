@@ -22,6 +22,23 @@ function(animat_warnings target)
   target_compile_options(${target} PRIVATE -ffp-contract=off)
 endfunction()
 
+# A library per top-level folder; a folder whose sources have not arrived yet is an empty
+# interface library so the rest of the tree still configures.
+function(animat_library name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/src/*.cpp)
+  if(sources)
+    add_library(${name} STATIC ${sources})
+    target_include_directories(${name} PUBLIC ${dir}/include)
+    animat_warnings(${name})
+    set(scope PUBLIC)
+  else()
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${dir}/include)
+    set(scope INTERFACE)
+  endif()
+  set(ANIMAT_LINK_SCOPE ${scope} PARENT_SCOPE)
+endfunction()
+
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)

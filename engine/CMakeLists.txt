@@ -1,6 +1,2 @@
-file(GLOB ANIMAT_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(animat_engine STATIC ${ANIMAT_ENGINE_SOURCES})
-add_library(animat::engine ALIAS animat_engine)
-target_include_directories(animat_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(animat_engine PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ODE Threads::Threads)
-animat_warnings(animat_engine)
+animat_library(animat_engine ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(animat_engine ${ANIMAT_LINK_SCOPE} Eigen3::Eigen PkgConfig::ODE Threads::Threads)

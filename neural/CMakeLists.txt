@@ -1,6 +1,2 @@
-file(GLOB ANIMAT_NEURAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(animat_neural STATIC ${ANIMAT_NEURAL_SOURCES})
-add_library(animat::neural ALIAS animat_neural)
-target_include_directories(animat_neural PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(animat_neural PUBLIC Eigen3::Eigen)
-animat_warnings(animat_neural)
+animat_library(animat_neural ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(animat_neural ${ANIMAT_LINK_SCOPE} Eigen3::Eigen)
