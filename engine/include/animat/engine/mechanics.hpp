@@ -1,0 +1,153 @@
+#pragma once
+// The mechanics interface: one planar multibody simulation of a Body in a Medium, with its own
+// state (model and state apart). Two backends sit behind it: ODE and a hand-written maximal-
+// coordinate Newton-Euler reference (Eigen). World axes: x forward (the initial heading), y to
+// the left, z up; the body lies in z = 0.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "animat/engine/body.hpp"
+#include "animat/engine/medium.hpp"
+
+namespace animat::engine {
+
+struct Pose2 {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double theta_rad = 0.0;  // heading of the link's local +x; continuous (not wrapped)
+};
+
+struct Twist2 {
+  double vx_m_s = 0.0;
+  double vy_m_s = 0.0;
+  double omega_rad_s = 0.0;
+};
+
+struct Wrench2 {
+  double fx_n = 0.0;
+  double fy_n = 0.0;
+  double torque_nm = 0.0;  // about z through the link centre
+};
+
+// Input of one step. torque_nm: one per joint of the Body, trunk joints then limb joints
+// (Body::joints order), > 0 increases that joint's angle. stance: one per limb, 1 = foot on the
+// ground. A foot is pinned at the step where stance goes 0 → 1 and released when it goes 1 → 0;
+// pins exist on ground only (in water and vacuum stance is ignored).
+struct Actuation {
+  std::vector<double> torque_nm;
+  std::vector<std::uint8_t> stance;
+
+  static Actuation zero(const Body& body);
+};
+
+// Per-link forces of the last completed step, one Wrench2 per link in each bucket, world frame,
+// about the link centre. `constraint` is the resultant of the joint and foot-pin reactions.
+struct ForceBuckets {
+  std::vector<Wrench2> muscle;
+  std::vector<Wrench2> water;
+  std::vector<Wrench2> ground;
+  std::vector<Wrench2> constraint;
+};
+
+struct MechanicsStatus {
+  bool diverged = false;
+  std::string reason;   // e.g. "link 3 speed 1.2e+03 m/s exceeds 100 m/s at t = 0.0125 s"
+  double time_s = 0.0;  // simulated time when divergence was detected
+};
+
+// Placement at time 0. The head link's centre at `head`; each joint at the given angle (one per
+// Body joint; empty = all 0: straight trunk along the head's heading, limbs perpendicular,
+// model.md 5). All links start with the same velocity `velocity` (rigid translation of the
+// whole body plus a common ω) unless link_velocities (one per link) is given.
+struct InitialState {
+  Pose2 head;
+  std::vector<double> joint_angles_rad;
+  Twist2 velocity;
+  std::vector<Twist2> link_velocities;
+};
+
+struct MechanicsOptions {
+  double erp = 0.2;                          // fraction of constraint error corrected per step (both backends)
+  double max_speed_m_s = 100.0;              // a link faster than this means the run diverged
+  double max_angular_speed_rad_s = 1.0e4;    // a link spinning faster than this means the run diverged
+};
+
+enum class Backend { Ode, Reference };
+const char* to_string(Backend);
+
+class Mechanics {
+ public:
+  virtual ~Mechanics() = default;
+  Mechanics(const Mechanics&) = delete;
+  Mechanics& operator=(const Mechanics&) = delete;
+
+  // One semi-implicit Euler step of dt_s (> 0): forces from the state at the start of the step,
+  // velocities updated with the constraint reactions, then positions from the new velocities.
+  // Returns false, and leaves the state as it was at detection, once the run has diverged
+  // (non-finite input or state, or a speed above the limits); further calls do nothing.
+  virtual bool step(const Actuation& actuation, double dt_s) = 0;
+  virtual Backend backend() const = 0;
+
+  const Body& body() const { return body_; }
+  const Medium& medium() const { return medium_; }
+  double time_s() const { return time_s_; }
+  const MechanicsStatus& status() const { return status_; }
+
+  const std::vector<Pose2>& link_poses() const { return poses_; }
+  const std::vector<Twist2>& link_velocities() const { return velocities_; }
+  const Pose2& link_pose(int link) const { return poses_[link]; }
+  const Twist2& link_velocity(int link) const { return velocities_[link]; }
+
+  // Joint angle (rad, relative to its rest angle, wrapped to (−π, π]) and its rate (rad/s), with
+  // the conventions of body.hpp's Joint; identical on both backends.
+  double joint_angle(int joint) const;
+  double joint_rate(int joint) const;
+  void joint_angles(std::vector<double>& out) const;
+  void joint_rates(std::vector<double>& out) const;
+
+  // Foot = limb link centre + (length/2)(cos θ, sin θ) (docs/trace-format.md).
+  Vec2 foot_position(int limb) const;
+  bool foot_pinned(int limb) const { return pinned_[limb] != 0; }
+  Vec2 foot_pin_point(int limb) const { return pin_points_[limb]; }
+
+  const ForceBuckets& forces() const { return forces_; }
+
+  // Whole-body quantities (for metrics and tests).
+  Vec2 centre_of_mass() const;
+  Vec2 centre_of_mass_velocity() const;
+  Vec2 linear_momentum() const;
+  double angular_momentum_z(Vec2 about) const;  // kg·m²/s
+  double kinetic_energy() const;                // J
+
+ protected:
+  Mechanics(const Body& body, const Medium& medium);
+  // Computes muscle, water and ground buckets from the current state; fills forces_.
+  void compute_applied_forces(const Actuation& actuation);
+  // Checks the actuation before a step; sets status_ and returns false when it is not finite.
+  bool check_actuation(const Actuation& actuation, double dt_s);
+  // Checks the state after a step; sets status_ and returns false when it diverged.
+  bool check_state();
+  static std::vector<Pose2> initial_poses(const Body& body, const InitialState& init);
+  static std::vector<Twist2> initial_velocities(const Body& body, const InitialState& init);
+
+  Body body_;
+  Medium medium_;
+  MechanicsOptions options_;
+  double time_s_ = 0.0;
+  MechanicsStatus status_;
+  std::vector<Pose2> poses_;
+  std::vector<Twist2> velocities_;
+  std::vector<std::uint8_t> pinned_;
+  std::vector<Vec2> pin_points_;
+  ForceBuckets forces_;
+};
+
+// Builds a simulation; throws std::invalid_argument on a bad medium, options or initial state
+// (wrong joint-angle count, ...), naming the field.
+std::unique_ptr<Mechanics> make_mechanics(Backend backend, const Body& body, const Medium& medium,
+                                          const InitialState& init = {},
+                                          const MechanicsOptions& options = {});
+
+}  // namespace animat::engine
