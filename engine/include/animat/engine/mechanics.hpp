@@ -68,10 +68,21 @@ struct InitialState {
   std::vector<Twist2> link_velocities;
 };
 
+// How the ODE backend keeps the motion planar (measured in docs/performance.md):
+//  - BallProjected: a 3-row ball joint per joint (no rotation rows at all); after every step each
+//    body is projected back onto the plane (z, v_z, ω_x, ω_y zeroed; rotation about z only), as
+//    ODE's Plane2D demo does. All applied forces are in-plane, so nothing else is needed.
+//  - HingeRootPlane2D: a 5-row z-axis hinge per joint and a Plane2D joint on the head only (the
+//    hinges carry planarity down the chain); the head is projected after every step.
+//  - HingePlane2DEach: a hinge per joint and a Plane2D per body (3 rows repeated per joint).
+enum class OdePlanarScheme { BallProjected, HingeRootPlane2D, HingePlane2DEach };
+
 struct MechanicsOptions {
   double erp = 0.2;                          // fraction of constraint error corrected per step (both backends)
   double max_speed_m_s = 100.0;              // a link faster than this means the run diverged
   double max_angular_speed_rad_s = 1.0e4;    // a link spinning faster than this means the run diverged
+  OdePlanarScheme ode_scheme = OdePlanarScheme::BallProjected;
+  double ode_cfm = 1.0e-10;                  // ODE global CFM (regularises the redundant z row of a pinned foot)
 };
 
 enum class Backend { Ode, Reference };
@@ -85,8 +96,9 @@ class Mechanics {
 
   // One semi-implicit Euler step of dt_s (> 0): forces from the state at the start of the step,
   // velocities updated with the constraint reactions, then positions from the new velocities.
-  // Returns false, and leaves the state as it was at detection, once the run has diverged
-  // (non-finite input or state, or a speed above the limits); further calls do nothing.
+  // Returns false once the run has diverged (non-finite torque, non-finite state, or a speed
+  // above the limits): status() then holds the reason, the state is that of the failing step and
+  // further calls do nothing and return false.
   virtual bool step(const Actuation& actuation, double dt_s) = 0;
   virtual Backend backend() const = 0;
 

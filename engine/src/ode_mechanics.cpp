@@ -1,0 +1,233 @@
+// The ODE backend (DESIGN.md "ODE, facts that shape the backend"). dWorldStep (not QuickStep,
+// whose process-wide random constraint reordering breaks determinism), one self-threaded
+// threading implementation per world (two threads stepping worlds with ODE's default one abort
+// inside ODE), dInitODE2 once per process and per-thread ODE data on every stepping thread.
+#include <ode/ode.h>
+
+#include <array>
+#include <cmath>
+#include <mutex>
+#include <numbers>
+
+#include "reference_mechanics.hpp"
+
+namespace animat::engine::detail {
+namespace {
+
+void ensure_ode_thread() {
+  static std::once_flag once;
+  std::call_once(once, [] { dInitODE2(0); });
+  thread_local bool allocated = false;
+  if (!allocated) {
+    dAllocateODEDataForThread(dAllocateMaskAll);
+    allocated = true;
+  }
+}
+
+double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+class OdeMechanics final : public Mechanics {
+ public:
+  OdeMechanics(const Body& body, const Medium& medium, const InitialState& init,
+               const MechanicsOptions& options)
+      : Mechanics(body, medium) {
+    options_ = options;
+    ensure_ode_thread();
+    poses_ = initial_poses(body_, init);
+    velocities_ = initial_velocities(body_, init);
+    world_ = dWorldCreate();
+    dWorldSetGravity(world_, 0.0, 0.0, 0.0);  // horizontal plane; friction is computed by us
+    dWorldSetERP(world_, options_.erp);
+    dWorldSetCFM(world_, options_.ode_cfm);
+    threading_ = dThreadingAllocateSelfThreadedImplementation();
+    dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_),
+                                         threading_);
+    const auto n = body_.links.size();
+    bodies_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Link& k = body_.links[i];
+      dBodyID b = dBodyCreate(world_);
+      dMass m;
+      // Principal moments of the elliptic cylinder; only I_zz (the model's I) matters in the plane,
+      // the other two just have to be a valid inertia tensor.
+      const double ixx = k.mass_kg * (k.width_m * k.width_m + k.height_m * k.height_m) / 16.0;
+      const double iyy = k.mass_kg * (k.length_m * k.length_m / 12.0 + k.height_m * k.height_m / 16.0);
+      dMassSetParameters(&m, k.mass_kg, 0, 0, 0, ixx, iyy, k.inertia_kg_m2, 0, 0, 0);
+      dBodySetMass(b, &m);
+      // Exact rotation by ω dt (the reference integrates θ += ω dt the same way).
+      dBodySetFiniteRotationMode(b, 1);
+      bodies_[i] = b;
+      set_body_state(i);
+    }
+    const auto scheme = options_.ode_scheme;
+    feedback_.resize(body_.joints.size() + body_.limbs.size());
+    for (std::size_t j = 0; j < body_.joints.size(); ++j) {
+      const Joint& jt = body_.joints[j];
+      const Pose2& pa = poses_[jt.link_a];
+      const double c = std::cos(pa.theta_rad), s = std::sin(pa.theta_rad);
+      const double ax = pa.x_m + c * jt.anchor_a_m.x - s * jt.anchor_a_m.y;
+      const double ay = pa.y_m + s * jt.anchor_a_m.x + c * jt.anchor_a_m.y;
+      dJointID id;
+      if (scheme == OdePlanarScheme::BallProjected) {
+        id = dJointCreateBall(world_, nullptr);
+        dJointAttach(id, bodies_[jt.link_a], bodies_[jt.link_b]);
+        dJointSetBallAnchor(id, ax, ay, 0.0);
+      } else {
+        id = dJointCreateHinge(world_, nullptr);
+        dJointAttach(id, bodies_[jt.link_a], bodies_[jt.link_b]);
+        dJointSetHingeAnchor(id, ax, ay, 0.0);
+        dJointSetHingeAxis(id, 0.0, 0.0, 1.0);
+      }
+      dJointSetFeedback(id, &feedback_[j]);
+      joints_.push_back(id);
+    }
+    if (scheme == OdePlanarScheme::HingeRootPlane2D || scheme == OdePlanarScheme::HingePlane2DEach) {
+      const std::size_t count = scheme == OdePlanarScheme::HingeRootPlane2D ? 1 : n;
+      for (std::size_t i = 0; i < count; ++i) {
+        dJointID p = dJointCreatePlane2D(world_, nullptr);
+        dJointAttach(p, bodies_[i], nullptr);
+      }
+    }
+    projected_ = scheme == OdePlanarScheme::HingeRootPlane2D ? 1 : n;
+    pins_.assign(body_.limbs.size(), nullptr);
+    check_state();
+  }
+
+  ~OdeMechanics() override {
+    dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
+    dThreadingFreeImplementation(threading_);
+    dWorldDestroy(world_);  // destroys its bodies and joints
+  }
+
+  Backend backend() const override { return Backend::Ode; }
+
+  bool step(const Actuation& act, double dt) override {
+    if (!check_actuation(act, dt)) return false;
+    ensure_ode_thread();
+    update_pins(act);
+    compute_applied_forces(act);
+    const auto n = bodies_.size();
+    // Forces accumulate in ODE until the step clears them: each source is added exactly once.
+    for (std::size_t i = 0; i < n; ++i) {
+      const Wrench2& m = forces_.muscle[i];
+      const Wrench2& w = forces_.water[i];
+      const Wrench2& g = forces_.ground[i];
+      dBodyAddForce(bodies_[i], m.fx_n + w.fx_n + g.fx_n, m.fy_n + w.fy_n + g.fy_n, 0.0);
+      dBodyAddTorque(bodies_[i], 0.0, 0.0, m.torque_nm + w.torque_nm + g.torque_nm);
+    }
+    dWorldStep(world_, dt);
+    time_s_ += dt;
+    read_state();
+    return check_state();
+  }
+
+ private:
+  void set_body_state(std::size_t i) {
+    const Pose2& p = poses_[i];
+    const Twist2& v = velocities_[i];
+    dBodySetPosition(bodies_[i], p.x_m, p.y_m, 0.0);
+    dQuaternion q = {std::cos(p.theta_rad / 2.0), 0.0, 0.0, std::sin(p.theta_rad / 2.0)};
+    dBodySetQuaternion(bodies_[i], q);
+    dBodySetLinearVel(bodies_[i], v.vx_m_s, v.vy_m_s, 0.0);
+    dBodySetAngularVel(bodies_[i], 0.0, 0.0, v.omega_rad_s);
+  }
+
+  void read_state() {
+    for (std::size_t i = 0; i < bodies_.size(); ++i) {
+      dBodyID b = bodies_[i];
+      const dReal* p = dBodyGetPosition(b);
+      const dReal* q = dBodyGetQuaternion(b);
+      const dReal* v = dBodyGetLinearVel(b);
+      const dReal* w = dBodyGetAngularVel(b);
+      const double theta = 2.0 * std::atan2(q[3], q[0]);
+      Pose2& pose = poses_[i];
+      pose.theta_rad += wrap(theta - pose.theta_rad);  // keep heading continuous
+      pose.x_m = p[0];
+      pose.y_m = p[1];
+      velocities_[i] = {v[0], v[1], w[2]};
+      max_out_of_plane_ = std::max({max_out_of_plane_, std::abs(p[2]), std::abs(q[1]), std::abs(q[2])});
+      if (i < projected_ && std::isfinite(theta)) {
+        // Project back onto the plane (ODE's Plane2D demo does this for the rotation).
+        dBodySetPosition(b, p[0], p[1], 0.0);
+        dBodySetLinearVel(b, v[0], v[1], 0.0);
+        dBodySetAngularVel(b, 0.0, 0.0, w[2]);
+        dQuaternion qz = {std::cos(theta / 2.0), 0.0, 0.0, std::sin(theta / 2.0)};
+        dBodySetQuaternion(b, qz);
+      }
+    }
+    for (auto& c : forces_.constraint) c = Wrench2{};
+    auto add = [&](int link, const dReal* f, const dReal* t) {
+      Wrench2& c = forces_.constraint[link];
+      c.fx_n += f[0];
+      c.fy_n += f[1];
+      c.torque_nm += t[2];
+    };
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      add(body_.joints[j].link_a, feedback_[j].f1, feedback_[j].t1);
+      add(body_.joints[j].link_b, feedback_[j].f2, feedback_[j].t2);
+    }
+    for (std::size_t k = 0; k < pins_.size(); ++k) {
+      if (!pins_[k]) continue;
+      const dJointFeedback& f = feedback_[joints_.size() + k];
+      add(body_.limbs[k].link, f.f1, f.t1);
+    }
+  }
+
+  void update_pins(const Actuation& act) {
+    if (medium_.kind != MediumKind::Ground) return;
+    for (std::size_t k = 0; k < pins_.size(); ++k) {
+      const std::uint8_t want = act.stance[k] ? 1 : 0;
+      if (want == pinned_[k]) continue;
+      if (want) {
+        const Vec2 foot = foot_position(static_cast<int>(k));
+        pin_points_[k] = foot;
+        // A ball joint to the static world at the foot: the limb still turns about the foot.
+        dJointID id = dJointCreateBall(world_, nullptr);
+        dJointAttach(id, bodies_[body_.limbs[k].link], nullptr);
+        dJointSetBallAnchor(id, foot.x, foot.y, 0.0);
+        dJointSetFeedback(id, &feedback_[joints_.size() + k]);
+        pins_[k] = id;
+      } else {
+        dJointDestroy(pins_[k]);
+        pins_[k] = nullptr;
+      }
+      pinned_[k] = want;
+    }
+  }
+
+  dWorldID world_ = nullptr;
+  dThreadingImplementationID threading_ = nullptr;
+  std::vector<dBodyID> bodies_;
+  std::vector<dJointID> joints_;
+  std::vector<dJointID> pins_;
+  std::vector<dJointFeedback> feedback_;  // sized once: ODE keeps pointers into it
+  std::size_t projected_ = 0;
+  double max_out_of_plane_ = 0.0;
+};
+
+}  // namespace
+
+std::unique_ptr<Mechanics> make_ode_mechanics(const Body& body, const Medium& medium,
+                                              const InitialState& init,
+                                              const MechanicsOptions& options) {
+  return std::make_unique<OdeMechanics>(body, medium, init, options);
+}
+
+}  // namespace animat::engine::detail
+
+namespace animat::engine {
+
+std::unique_ptr<Mechanics> make_mechanics(Backend backend, const Body& body, const Medium& medium,
+                                          const InitialState& init, const MechanicsOptions& options) {
+  if (!(std::isfinite(options.erp) && options.erp >= 0.0 && options.erp <= 1.0))
+    throw std::invalid_argument("mechanics: options.erp must be in [0, 1]");
+  if (!(options.max_speed_m_s > 0.0) || !(options.max_angular_speed_rad_s > 0.0))
+    throw std::invalid_argument("mechanics: options.max_speed_m_s and max_angular_speed_rad_s must be > 0");
+  if (!(std::isfinite(options.ode_cfm) && options.ode_cfm >= 0.0))
+    throw std::invalid_argument("mechanics: options.ode_cfm must be finite and >= 0");
+  if (body.links.empty()) throw std::invalid_argument("mechanics: the body has no links");
+  return backend == Backend::Ode ? detail::make_ode_mechanics(body, medium, init, options)
+                                 : detail::make_reference_mechanics(body, medium, init, options);
+}
+
+}  // namespace animat::engine
