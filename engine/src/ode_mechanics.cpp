@@ -4,6 +4,7 @@
 // inside ODE), dInitODE2 once per process and per-thread ODE data on every stepping thread.
 #include <ode/ode.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <mutex>
@@ -100,6 +101,7 @@ class OdeMechanics final : public Mechanics {
   }
 
   Backend backend() const override { return Backend::Ode; }
+  double out_of_plane_drift() const override { return max_out_of_plane_; }
 
   bool step(const Actuation& act, double dt) override {
     if (!check_actuation(act, dt)) return false;

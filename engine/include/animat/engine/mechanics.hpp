@@ -101,6 +101,10 @@ class Mechanics {
   // further calls do nothing and return false.
   virtual bool step(const Actuation& actuation, double dt_s) = 0;
   virtual Backend backend() const = 0;
+  // Largest out-of-plane deviation seen right after any step, before any projection back onto
+  // the plane: max of |z| (m) and the x, y quaternion components. 0 for the reference backend,
+  // which is planar by construction.
+  virtual double out_of_plane_drift() const { return 0.0; }
 
   const Body& body() const { return body_; }
   const Medium& medium() const { return medium_; }
