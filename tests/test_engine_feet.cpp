@@ -1,0 +1,85 @@
+// Pinned feet: the foot point stays put during stance while the limb turns about it and the body
+// moves over it; it comes free at lift-off.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "animat/engine/body.hpp"
+#include "animat/engine/mechanics.hpp"
+#include "animat/engine/muscle.hpp"
+
+using namespace animat::engine;
+
+namespace {
+constexpr double kDt = 5e-4;  // s
+
+class EngineFeet : public ::testing::TestWithParam<Backend> {};
+std::string backend_name(const ::testing::TestParamInfo<Backend>& info) { return to_string(info.param); }
+}  // namespace
+
+TEST_P(EngineFeet, PinnedFootStaysPutWhileTheBodyAdvancesOverIt) {
+  const Body body = build_body(salamander_body_params());
+  Medium ground = ground_medium();
+  ground.ground.mu = 0.05;
+  auto m = make_mechanics(GetParam(), body, ground);
+  std::vector<double> left(body.joints.size(), 0.0), right(body.joints.size(), 0.0);
+  // Fore-left limb (0) in stance with its flexor active: the propulsive stroke. Limb 3
+  // (hind-right, its diagonal partner) also in stance; the other two in swing.
+  for (int k : {0, 3}) left[body.limbs[k].joint] = 0.3;
+  for (int k : {1, 2}) right[body.limbs[k].joint] = 0.3;
+  Actuation a;
+  muscle_actuation(body, left, right, *m, a);
+  ASSERT_EQ(a.stance[0], 1);
+  ASSERT_EQ(a.stance[1], 0);
+  const Vec2 foot0 = m->foot_position(0);
+  const double psi0 = m->joint_angle(body.limbs[0].joint);
+  auto girdle = [&] {  // trunk point the fore limbs hang from
+    const Pose2& p = m->link_pose(body.limbs[0].trunk_link);
+    return Vec2{p.x_m - 0.015 * std::cos(p.theta_rad), p.y_m - 0.015 * std::sin(p.theta_rad)};
+  };
+  const Vec2 girdle0 = girdle();
+  double max_drift = 0.0;
+  for (int i = 0; i < 1000; ++i) {  // 0.5 s of stance
+    muscle_actuation(body, left, right, *m, a);
+    ASSERT_TRUE(m->step(a, kDt)) << m->status().reason;
+    ASSERT_TRUE(m->foot_pinned(0));
+    ASSERT_FALSE(m->foot_pinned(1));
+    const Vec2 f = m->foot_position(0);
+    max_drift = std::max(max_drift, std::hypot(f.x - foot0.x, f.y - foot0.y));
+  }
+  std::cout << to_string(GetParam()) << ": foot drift " << max_drift << " m, limb turned "
+            << m->joint_angle(body.limbs[0].joint) - psi0 << " rad, girdle moved "
+            << girdle().x - girdle0.x << " m in 0.5 s of stance\n";
+  EXPECT_DOUBLE_EQ(m->foot_pin_point(0).x, foot0.x);
+  EXPECT_LT(max_drift, 1e-6) << "foot drift " << max_drift << " m";
+  // The limb turned about its foot (not locked) and the girdle travelled forward over it.
+  EXPECT_GT(m->joint_angle(body.limbs[0].joint) - psi0, 0.1);
+  EXPECT_GT(girdle().x - girdle0.x, 0.005) << "girdle moved " << girdle().x - girdle0.x << " m";
+  // The pin's reaction shows in the constraint bucket of the limb.
+  EXPECT_GT(std::hypot(m->forces().constraint[body.limbs[0].link].fx_n,
+                       m->forces().constraint[body.limbs[0].link].fy_n), 0.0);
+
+  // Lift-off: flexor below extensor; the foot is released and moves.
+  std::swap(left[body.limbs[0].joint], right[body.limbs[0].joint]);
+  for (int i = 0; i < 200; ++i) {
+    muscle_actuation(body, left, right, *m, a);
+    ASSERT_TRUE(m->step(a, kDt));
+  }
+  EXPECT_FALSE(m->foot_pinned(0));
+  const Vec2 f = m->foot_position(0);
+  EXPECT_GT(std::hypot(f.x - foot0.x, f.y - foot0.y), 1e-3);
+}
+
+// Stance flags mean nothing in water: no foot is ever pinned there.
+TEST_P(EngineFeet, NoPinsInWater) {
+  const Body body = build_body(salamander_body_params());
+  auto m = make_mechanics(GetParam(), body, water_medium());
+  Actuation a = Actuation::zero(body);
+  a.stance.assign(4, 1);
+  ASSERT_TRUE(m->step(a, kDt));
+  for (int k = 0; k < 4; ++k) EXPECT_FALSE(m->foot_pinned(k));
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, EngineFeet, ::testing::Values(Backend::Ode, Backend::Reference),
+                         backend_name);
