@@ -39,6 +39,8 @@ Mechanics::Mechanics(const Body& body, const Medium& medium) : body_(body), medi
   forces_.water.assign(n, Wrench2{});
   forces_.ground.assign(n, Wrench2{});
   forces_.constraint.assign(n, Wrench2{});
+  cos_theta_.assign(n, 1.0);
+  sin_theta_.assign(n, 0.0);
 }
 
 double Mechanics::joint_angle(int joint) const {
@@ -120,7 +122,6 @@ double Mechanics::kinetic_energy() const {
 
 bool Mechanics::check_actuation(const Actuation& a, double dt_s) {
   if (status_.diverged) return false;
-  std::ostringstream os;
   if (!(std::isfinite(dt_s) && dt_s > 0.0)) {
     throw std::invalid_argument("mechanics: dt_s must be finite and > 0");
   }
@@ -131,6 +132,7 @@ bool Mechanics::check_actuation(const Actuation& a, double dt_s) {
   }
   for (std::size_t j = 0; j < a.torque_nm.size(); ++j) {
     if (!std::isfinite(a.torque_nm[j])) {
+      std::ostringstream os;
       os << "joint " << j << " torque is not finite (" << a.torque_nm[j] << " N m) at t = " << time_s_ << " s";
       status_ = {true, os.str(), time_s_};
       return false;
@@ -140,6 +142,17 @@ bool Mechanics::check_actuation(const Actuation& a, double dt_s) {
 }
 
 bool Mechanics::check_state() {
+  const double max_v2 = options_.max_speed_m_s * options_.max_speed_m_s;
+  bool ok = true;
+  for (std::size_t i = 0; i < poses_.size() && ok; ++i) {
+    const Pose2& p = poses_[i];
+    const Twist2& v = velocities_[i];
+    const double v2 = v.vx_m_s * v.vx_m_s + v.vy_m_s * v.vy_m_s;
+    // One branch-free test per link on the hot path; NaN fails every comparison.
+    ok = std::isfinite(p.x_m + p.y_m + p.theta_rad) && v2 <= max_v2 &&
+         std::abs(v.omega_rad_s) <= options_.max_angular_speed_rad_s;
+  }
+  if (ok) return true;
   std::ostringstream os;
   for (std::size_t i = 0; i < poses_.size(); ++i) {
     const Pose2& p = poses_[i];
@@ -164,7 +177,9 @@ bool Mechanics::check_state() {
       return false;
     }
   }
-  return true;
+  os << "state out of range at t = " << time_s_ << " s";
+  status_ = {true, os.str(), time_s_};
+  return false;
 }
 
 void Mechanics::compute_applied_forces(const Actuation& a) {
@@ -180,6 +195,10 @@ void Mechanics::compute_applied_forces(const Actuation& a) {
   const double mu_g = medium_.ground.mu * medium_.ground.g_m_s2;
   const double vs2 = medium_.ground.smoothing_speed_m_s * medium_.ground.smoothing_speed_m_s;
   for (std::size_t i = 0; i < poses_.size(); ++i) {
+    cos_theta_[i] = std::cos(poses_[i].theta_rad);
+    sin_theta_[i] = std::sin(poses_[i].theta_rad);
+  }
+  for (std::size_t i = 0; i < poses_.size(); ++i) {
     const Link& k = body_.links[i];
     const Pose2& p = poses_[i];
     const Twist2& v = velocities_[i];
@@ -187,7 +206,7 @@ void Mechanics::compute_applied_forces(const Actuation& a) {
     if (water) {
       const Vec2 u = water_velocity(medium_, p.x_m, p.y_m);
       const double rx = v.vx_m_s - u.x, ry = v.vy_m_s - u.y;
-      const double c = std::cos(p.theta_rad), s = std::sin(p.theta_rad);
+      const double c = cos_theta_[i], s = sin_theta_[i];
       const double v_par = c * rx + s * ry;     // along the link's local +x
       const double v_perp = -s * rx + c * ry;   // along its local +y
       const double f_par = -k.lambda_par * v_par * std::abs(v_par);

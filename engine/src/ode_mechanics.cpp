@@ -39,7 +39,7 @@ class OdeMechanics final : public Mechanics {
     world_ = dWorldCreate();
     dWorldSetGravity(world_, 0.0, 0.0, 0.0);  // horizontal plane; friction is computed by us
     dWorldSetERP(world_, options_.erp);
-    dWorldSetCFM(world_, options_.ode_cfm);
+    dWorldSetCFM(world_, options_.cfm);
     threading_ = dThreadingAllocateSelfThreadedImplementation();
     dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_),
                                          threading_);
@@ -225,8 +225,8 @@ std::unique_ptr<Mechanics> make_mechanics(Backend backend, const Body& body, con
     throw std::invalid_argument("mechanics: options.erp must be in [0, 1]");
   if (!(options.max_speed_m_s > 0.0) || !(options.max_angular_speed_rad_s > 0.0))
     throw std::invalid_argument("mechanics: options.max_speed_m_s and max_angular_speed_rad_s must be > 0");
-  if (!(std::isfinite(options.ode_cfm) && options.ode_cfm >= 0.0))
-    throw std::invalid_argument("mechanics: options.ode_cfm must be finite and >= 0");
+  if (!(std::isfinite(options.cfm) && options.cfm >= 0.0))
+    throw std::invalid_argument("mechanics: options.cfm must be finite and >= 0");
   if (body.links.empty()) throw std::invalid_argument("mechanics: the body has no links");
   return backend == Backend::Ode ? detail::make_ode_mechanics(body, medium, init, options)
                                  : detail::make_reference_mechanics(body, medium, init, options);

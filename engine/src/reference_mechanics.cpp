@@ -62,8 +62,6 @@ class ReferenceMechanics final : public Mechanics {
       inv_mass_[i] = 1.0 / body_.links[i].mass_kg;
       inv_inertia_[i] = 1.0 / body_.links[i].inertia_kg_m2;
     }
-    cos_.resize(n);
-    sin_.resize(n);
     vstar_.resize(n);
     children_.resize(n);
     for (std::size_t j = 0; j < body_.joints.size(); ++j) {
@@ -85,8 +83,6 @@ class ReferenceMechanics final : public Mechanics {
     compute_applied_forces(act);
     const auto n = poses_.size();
     for (std::size_t i = 0; i < n; ++i) {
-      cos_[i] = std::cos(poses_[i].theta_rad);
-      sin_[i] = std::sin(poses_[i].theta_rad);
       const Wrench2& m = forces_.muscle[i];
       const Wrench2& w = forces_.water[i];
       const Wrench2& g = forces_.ground[i];
@@ -209,6 +205,7 @@ class ReferenceMechanics final : public Mechanics {
     const auto m = cons_.size();
     if (m == 0) return;
     const double bias = options_.erp / dt;
+    const double cfm_over_dt = options_.cfm / dt;  // ODE's regularisation, same meaning
     // Jacobians, right-hand sides, diagonal blocks.
     for (std::size_t i = 0; i < m; ++i) {
       const Constraint& c = cons_[i];
@@ -220,8 +217,8 @@ class ReferenceMechanics final : public Mechanics {
         if (b < 0) continue;
         const auto bi = static_cast<std::size_t>(b);
         const double sign = s == 0 ? 1.0 : -1.0;
-        const double rx = cos_[bi] * c.anchor[s].x - sin_[bi] * c.anchor[s].y;
-        const double ry = sin_[bi] * c.anchor[s].x + cos_[bi] * c.anchor[s].y;
+        const double rx = cos_theta_[bi] * c.anchor[s].x - sin_theta_[bi] * c.anchor[s].y;
+        const double ry = sin_theta_[bi] * c.anchor[s].x + cos_theta_[bi] * c.anchor[s].y;
         Mat23& jb = jac_[i][s];
         jb << sign, 0.0, -sign * ry, 0.0, sign, sign * rx;
         err += sign * Vec2d(poses_[bi].x_m + rx, poses_[bi].y_m + ry);
@@ -232,6 +229,7 @@ class ReferenceMechanics final : public Mechanics {
       }
       if (c.body[1] < 0) err -= Vec2d(c.world_point.x, c.world_point.y);
       rhs_[i] = -bias * err - jv;
+      diag_[i].diagonal().array() += cfm_over_dt;
     }
     for (OffBlock& o : off_) {
       const auto b = static_cast<std::size_t>(o.shared_body);
@@ -280,7 +278,7 @@ class ReferenceMechanics final : public Mechanics {
     }
   }
 
-  std::vector<double> inv_mass_, inv_inertia_, cos_, sin_;
+  std::vector<double> inv_mass_, inv_inertia_;
   std::vector<Twist2> vstar_;
   std::vector<std::vector<int>> children_;
   std::vector<Constraint> cons_;

@@ -82,7 +82,9 @@ struct MechanicsOptions {
   double max_speed_m_s = 100.0;              // a link faster than this means the run diverged
   double max_angular_speed_rad_s = 1.0e4;    // a link spinning faster than this means the run diverged
   OdePlanarScheme ode_scheme = OdePlanarScheme::BallProjected;
-  double ode_cfm = 1.0e-10;                  // ODE global CFM (regularises the redundant z row of a pinned foot)
+  // Constraint force mixing (both backends; ODE's meaning: A + (cfm/dt)·I). Regularises the
+  // redundant z row of ODE's ball joints and near-singular pinned configurations.
+  double cfm = 1.0e-10;
 };
 
 enum class Backend { Ode, Reference };
@@ -139,7 +141,8 @@ class Mechanics {
 
  protected:
   Mechanics(const Body& body, const Medium& medium);
-  // Computes muscle, water and ground buckets from the current state; fills forces_.
+  // Computes muscle, water and ground buckets from the current state; fills forces_ and the
+  // link orientation cache.
   void compute_applied_forces(const Actuation& actuation);
   // Checks the actuation before a step; sets status_ and returns false when it is not finite.
   bool check_actuation(const Actuation& actuation, double dt_s);
@@ -158,6 +161,8 @@ class Mechanics {
   std::vector<std::uint8_t> pinned_;
   std::vector<Vec2> pin_points_;
   ForceBuckets forces_;
+  // cos θ, sin θ of every link at the start of the step (set by compute_applied_forces).
+  std::vector<double> cos_theta_, sin_theta_;
 };
 
 // Builds a simulation; throws std::invalid_argument on a bad medium, options or initial state
