@@ -249,3 +249,32 @@ TEST(EnginePlanar, OdeStaysInThePlaneOver60s) {
     EXPECT_LT(m->out_of_plane_drift(), 1e-9) << "scheme " << static_cast<int>(scheme);
   }
 }
+
+// The counter-flow band (speed barrier): water moves towards −x inside it and is still outside;
+// a link at rest inside is dragged downstream with F∥ = −λ∥ v_rel|v_rel|.
+TEST(EngineMedium, CounterFlowBandDragsDownstreamOnlyInside) {
+  Medium water = water_medium();
+  water.water.counter_flow = {true, 0.30, 0.15, 0.2};
+  EXPECT_EQ(water_velocity(water, 0.29, 0.0).x, 0.0);
+  EXPECT_EQ(water_velocity(water, 0.30, 5.0).x, -0.2);
+  EXPECT_EQ(water_velocity(water, 0.449, -1.0).x, -0.2);
+  EXPECT_EQ(water_velocity(water, 0.45, 0.0).x, 0.0);
+  EXPECT_EQ(water_velocity(ground_medium(), 0.35, 0.0).x, 0.0);
+  const Body body = build_body(chain_params(1));  // λ∥ = 0.2, λ⊥ = 0.45
+  for (double x : {0.2, 0.35}) {
+    for (double theta : {0.0, std::numbers::pi / 2.0}) {
+      InitialState init;
+      init.head = {x, 0.0, theta};
+      auto m = make_mechanics(Backend::Reference, body, water, init);
+      ASSERT_TRUE(m->step(Actuation::zero(body), kDt));
+      const Wrench2& w = m->forces().water[0];
+      const bool inside = x > 0.3;
+      const double lambda = theta == 0.0 ? 0.2 : 0.45;  // flow along the link or across it
+      EXPECT_NEAR(w.fx_n, inside ? -lambda * 0.2 * 0.2 : 0.0, 1e-15) << x << " " << theta;
+      EXPECT_NEAR(w.fy_n, 0.0, 1e-15);
+    }
+  }
+  Medium bad = water;
+  bad.water.counter_flow.speed_m_s = -1.0;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
+}
