@@ -10,9 +10,14 @@
 namespace animat::engine {
 namespace {
 
+// To (−π, π]. Joint angles are almost always in range already, so test before the division.
 double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * std::numbers::pi);  // [−π, π]
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
+  constexpr double pi = std::numbers::pi;
+  if (a > pi || a <= -pi) {
+    a = std::remainder(a, 2.0 * pi);  // [−π, π]
+    if (a <= -pi) a += 2.0 * pi;
+  }
+  return a;
 }
 
 Vec2 rotate(double c, double s, Vec2 r) { return {c * r.x - s * r.y, s * r.x + c * r.y}; }
@@ -195,8 +200,7 @@ void Mechanics::compute_applied_forces(const Actuation& a) {
   const double mu_g = medium_.ground.mu * medium_.ground.g_m_s2;
   const double vs2 = medium_.ground.smoothing_speed_m_s * medium_.ground.smoothing_speed_m_s;
   for (std::size_t i = 0; i < poses_.size(); ++i) {
-    cos_theta_[i] = std::cos(poses_[i].theta_rad);
-    sin_theta_[i] = std::sin(poses_[i].theta_rad);
+    ::sincos(poses_[i].theta_rad, &sin_theta_[i], &cos_theta_[i]);  // glibc: one call for both
   }
   for (std::size_t i = 0; i < poses_.size(); ++i) {
     const Link& k = body_.links[i];
