@@ -249,6 +249,9 @@ std::vector<Pose2> Mechanics::initial_poses(const Body& body, const InitialState
     if (!std::isfinite(angle))
       throw std::invalid_argument("mechanics: initial joint_angles_rad[" + std::to_string(j) + "] is not finite");
     const double rel = jt.sign * (angle + jt.rest_angle_rad);  // θ_a − θ_b
+    if (!placed[jt.link_a] && !placed[jt.link_b])
+      throw std::invalid_argument("mechanics: joint " + std::to_string(j) +
+                                  " comes before any joint that reaches it from the head");
     int known = jt.link_b, other = jt.link_a;
     Vec2 r_known = jt.anchor_b_m, r_other = jt.anchor_a_m;
     double theta_other = poses[known].theta_rad + rel;

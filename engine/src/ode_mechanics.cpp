@@ -9,20 +9,26 @@
 #include <cmath>
 #include <mutex>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "reference_mechanics.hpp"
 
 namespace animat::engine::detail {
 namespace {
 
+// ODE's per-thread data, allocated on a thread's first use and released when the thread ends
+// (evaluator pools may start many threads over a run).
+struct OdeThreadData {
+  OdeThreadData() { dAllocateODEDataForThread(dAllocateMaskAll); }
+  ~OdeThreadData() { dCleanupODEAllDataForThread(); }
+};
+
 void ensure_ode_thread() {
   static std::once_flag once;
   std::call_once(once, [] { dInitODE2(0); });
-  thread_local bool allocated = false;
-  if (!allocated) {
-    dAllocateODEDataForThread(dAllocateMaskAll);
-    allocated = true;
-  }
+  thread_local OdeThreadData data;
+  (void)data;
 }
 
 double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
@@ -95,6 +101,7 @@ class OdeMechanics final : public Mechanics {
   }
 
   ~OdeMechanics() override {
+    ensure_ode_thread();
     dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
     dThreadingFreeImplementation(threading_);
     dWorldDestroy(world_);  // destroys its bodies and joints
@@ -218,6 +225,33 @@ std::unique_ptr<Mechanics> make_ode_mechanics(const Body& body, const Medium& me
 }  // namespace animat::engine::detail
 
 namespace animat::engine {
+namespace {
+// A Body may be built by hand; the backends rely on these properties.
+void validate_body(const Body& body) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("mechanics: body " + what); };
+  if (body.links.empty()) fail("has no links");
+  const int n = body.link_count();
+  for (int i = 0; i < n; ++i) {
+    const Link& l = body.links[i];
+    if (!(std::isfinite(l.mass_kg) && l.mass_kg > 0.0 && std::isfinite(l.inertia_kg_m2) &&
+          l.inertia_kg_m2 > 0.0 && std::isfinite(l.length_m) && l.length_m > 0.0 &&
+          std::isfinite(l.lambda_perp) && l.lambda_perp >= 0.0 && std::isfinite(l.lambda_par) &&
+          l.lambda_par >= 0.0))
+      fail("link " + std::to_string(i) + " needs finite mass, inertia, length > 0 and λ >= 0");
+  }
+  if (body.joint_count() != n - 1) fail("must be a tree: links − 1 joints");
+  for (int j = 0; j < body.joint_count(); ++j) {
+    const Joint& jt = body.joints[j];
+    if (jt.link_a < 0 || jt.link_a >= n || jt.link_b < 0 || jt.link_b >= n || jt.link_a == jt.link_b)
+      fail("joint " + std::to_string(j) + " links out of range");
+  }
+  for (int k = 0; k < body.limb_count(); ++k) {
+    const Limb& limb = body.limbs[k];
+    if (limb.link < 0 || limb.link >= n || limb.joint < 0 || limb.joint >= body.joint_count())
+      fail("limb " + std::to_string(k) + " link or joint out of range");
+  }
+}
+}  // namespace
 
 std::unique_ptr<Mechanics> make_mechanics(Backend backend, const Body& body, const Medium& medium,
                                           const InitialState& init, const MechanicsOptions& options) {
@@ -227,7 +261,7 @@ std::unique_ptr<Mechanics> make_mechanics(Backend backend, const Body& body, con
     throw std::invalid_argument("mechanics: options.max_speed_m_s and max_angular_speed_rad_s must be > 0");
   if (!(std::isfinite(options.cfm) && options.cfm >= 0.0))
     throw std::invalid_argument("mechanics: options.cfm must be finite and >= 0");
-  if (body.links.empty()) throw std::invalid_argument("mechanics: the body has no links");
+  validate_body(body);
   return backend == Backend::Ode ? detail::make_ode_mechanics(body, medium, init, options)
                                  : detail::make_reference_mechanics(body, medium, init, options);
 }
