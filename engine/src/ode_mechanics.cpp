@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "reference_mechanics.hpp"
+#include "backends.hpp"
 
 namespace animat::engine::detail {
 namespace {

@@ -10,7 +10,7 @@
 #include <array>
 #include <cmath>
 
-#include "reference_mechanics.hpp"
+#include "backends.hpp"
 
 namespace animat::engine::detail {
 namespace {

@@ -1,6 +1,5 @@
 #pragma once
-// Hand-written maximal-coordinate Newton-Euler mechanics (model.md 4.5), internal header.
-#include <Eigen/Core>
+// The two backends behind make_mechanics (internal header).
 #include <vector>
 
 #include "animat/engine/mechanics.hpp"
