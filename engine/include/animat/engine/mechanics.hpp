@@ -100,7 +100,8 @@ class Mechanics {
   // velocities updated with the constraint reactions, then positions from the new velocities.
   // Returns false once the run has diverged (non-finite torque, non-finite state, or a speed
   // above the limits): status() then holds the reason, the state is that of the failing step and
-  // further calls do nothing and return false.
+  // further calls do nothing and return false. A wrongly sized actuation or a dt that is not
+  // finite and > 0 is a programming error: std::invalid_argument.
   virtual bool step(const Actuation& actuation, double dt_s) = 0;
   virtual Backend backend() const = 0;
   // Largest out-of-plane deviation seen right after any step, before any projection back onto
