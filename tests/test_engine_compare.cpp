@@ -116,3 +116,32 @@ TEST(EngineCompare, TravellingWaveSwimsHeadFirst) {
     EXPECT_GT(m->link_pose(0).x_m, 0.2) << to_string(b);
   }
 }
+
+// The three ODE planar schemes are the same mechanics: each agrees with the reference.
+TEST(EngineCompare, EveryOdePlanarSchemeMatchesTheReference) {
+  const Body body = build_body(lamprey_body_params());
+  auto ref = make_mechanics(Backend::Reference, body, water_medium());
+  std::vector<std::unique_ptr<Mechanics>> odes;
+  for (OdePlanarScheme s : {OdePlanarScheme::BallProjected, OdePlanarScheme::HingeRootPlane2D,
+                            OdePlanarScheme::HingePlane2DEach}) {
+    MechanicsOptions opt;
+    opt.ode_scheme = s;
+    odes.push_back(make_mechanics(Backend::Ode, body, water_medium(), {}, opt));
+  }
+  std::vector<double> l, r;
+  Actuation a;
+  for (int i = 0; i < 4000; ++i) {
+    travelling_wave_outputs(body, TravellingWave{}, ref->time_s(), l, r);
+    muscle_actuation(body, l, r, *ref, a);
+    ASSERT_TRUE(ref->step(a, kDt));
+    for (auto& m : odes) {
+      muscle_actuation(body, l, r, *m, a);
+      ASSERT_TRUE(m->step(a, kDt));
+    }
+  }
+  for (std::size_t s = 0; s < odes.size(); ++s) {
+    for (int j = 0; j < body.joint_count(); ++j)
+      EXPECT_NEAR(odes[s]->joint_angle(j), ref->joint_angle(j), 1e-6) << "scheme " << s << " joint " << j;
+    EXPECT_NEAR(odes[s]->link_pose(0).x_m, ref->link_pose(0).x_m, 1e-6) << "scheme " << s;
+  }
+}
