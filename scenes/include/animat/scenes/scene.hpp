@@ -1,0 +1,63 @@
+#pragma once
+// A scene: everything one evaluation needs, resolved from built-in defaults (model.md), a TOML
+// scene file (optionally inheriting a `base` file) and command-line overrides, then validated.
+// The schema (every key, its type, unit, default, range and model.md tag) lives in schema.hpp.
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "animat/neural/analysis.hpp"
+#include "animat/neural/cpg.hpp"
+
+namespace animat::scenes {
+
+// Bad scene input: a syntax error, an unknown key, a wrong type, a value out of range, a missing
+// file. what() is one line: "<file>: <dotted.key> = <value>: <what is allowed>".
+struct SceneError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct SimulationParams {
+  double duration_s = 10.0;         // simulated time, s [I] (model.md 5: measure after ≥ 2-3 s)
+  double dt_s = 0.0005;             // fixed step, s: forward Euler at 0.5 ms (model.md 5 [I])
+  double sample_interval_s = 0.005; // trace.csv row spacing, s; a whole multiple of dt_s [I]
+};
+
+struct InitialParams {
+  // ξ+ given to the left EIN and CIN of every segment at t = 0 to break the left/right symmetry
+  // (model.md 5 [I]); dimensionless, 0 = no kick.
+  double kick_left = 1.0;
+};
+
+struct Scene {
+  std::filesystem::path path;   // the scene file as named by the caller ("" for built-in)
+  std::string description;      // free text from the file
+  neural::CpgParams cpg;        // network: segments, unit table, connections, drive weights, edge cells
+  neural::Drive drive;          // brainstem drive plan (drive.global/extra/extra_segments/asymmetry)
+  SimulationParams simulation;
+  InitialParams initial;
+  neural::AnalysisParams analysis;
+  // Where each key that is not at its built-in default was last set: a file path or "--set".
+  std::map<std::string, std::string> origin;
+};
+
+// A scene with every built-in default (no file): the 100-segment Ekeberg chain.
+Scene default_scene();
+
+// Reads and validates a scene file, then applies `overrides` ("dotted.key=value", in order, each
+// parsed with the key's type) and validates the result. Throws SceneError.
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+// The same from TOML text; `name` stands for the file in messages and for resolving `base`.
+Scene parse_scene(std::string_view toml_text, const std::string& name,
+                  const std::vector<std::string>& overrides = {});
+
+// Applies one "dotted.key=value" override to a scene and re-validates it. Throws SceneError.
+void apply_override(Scene& scene, const std::string& assignment);
+
+// Cross-key checks (sample interval vs dt, extents vs chain length, ...). Throws SceneError.
+void validate(const Scene& scene);
+
+}  // namespace animat::scenes

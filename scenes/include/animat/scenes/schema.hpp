@@ -1,0 +1,28 @@
+#pragma once
+// The scene schema as documentation: every key a scene file or `--set` accepts, generated from
+// the same table the loader validates with, so `animat simulate --list-keys`, `--help` and the
+// loader cannot disagree.
+#include <string>
+#include <vector>
+
+#include "animat/scenes/scene.hpp"
+
+namespace animat::scenes {
+
+struct KeyDoc {
+  std::string key;            // dotted path, e.g. "drive.global", "neural.connections[3].weight"
+  std::string type;           // "number", "integer", "bool", "string", "integer array"
+  std::string unit;           // SI unit, or "-" for dimensionless
+  std::string value;          // the value in the scene it was generated from (defaults: default_scene())
+  std::string range;          // allowed values, e.g. "[0, 10]", "(0, 0.01]", "EIN|CIN|LIN|MN"
+  std::string tag;            // model.md confidence tag and section, e.g. "[I] 2.4"
+  std::string meaning;
+};
+
+// Every key of `scene` (connection entries are listed per index, as --set addresses them).
+std::vector<KeyDoc> scene_keys(const Scene& scene);
+
+// The keys as an aligned text table, one per line.
+std::string format_keys(const std::vector<KeyDoc>& keys);
+
+}  // namespace animat::scenes

@@ -1,0 +1,758 @@
+#include "animat/scenes/scene.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <variant>
+
+#include <toml++/toml.h>
+
+#include "animat/scenes/schema.hpp"
+
+namespace animat::scenes {
+namespace {
+
+using neural::UnitType;
+
+// ---------------------------------------------------------------------------------------------
+// Schema: one KeySpec per leaf key. The loader, `--set`, validation messages and the generated
+// documentation all read this table.
+
+enum class Kind { Bool, Int, Number, String, IntArray };
+using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<std::int64_t>>;
+
+struct Range {
+  double lo = 0.0, hi = 0.0;
+  bool lo_open = false, hi_open = false;
+  bool contains(double v) const {  // false for NaN
+    bool above = lo_open ? v > lo : v >= lo;
+    bool below = hi_open ? v < hi : v <= hi;
+    return above && below;
+  }
+};
+
+std::string fmt(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string range_text(const Range& r) {
+  return std::string(r.lo_open ? "(" : "[") + fmt(r.lo) + ", " + fmt(r.hi) + (r.hi_open ? ")" : "]");
+}
+
+struct KeySpec {
+  std::string key;
+  Kind kind = Kind::Number;
+  std::string unit;
+  std::string tag;
+  std::string meaning;
+  Range range;                       // Number, Int and each IntArray element
+  std::vector<std::string> choices;  // String: allowed values (empty: any)
+  std::function<void(Scene&, const Value&)> set;
+  std::function<Value(const Scene&)> get;
+};
+
+const char* kind_name(Kind k) {
+  switch (k) {
+    case Kind::Bool: return "a bool (true|false)";
+    case Kind::Int: return "an integer";
+    case Kind::Number: return "a number";
+    case Kind::String: return "a string";
+    case Kind::IntArray: return "an array of integers";
+  }
+  return "?";
+}
+
+const char* kind_short(Kind k) {
+  switch (k) {
+    case Kind::Bool: return "bool";
+    case Kind::Int: return "integer";
+    case Kind::Number: return "number";
+    case Kind::String: return "string";
+    case Kind::IntArray: return "integer array";
+  }
+  return "?";
+}
+
+std::string allowed_text(const KeySpec& s) {
+  switch (s.kind) {
+    case Kind::Bool: return "true|false";
+    case Kind::String: {
+      if (s.choices.empty()) return "any text";
+      std::string out;
+      for (const auto& c : s.choices) out += (out.empty() ? "" : "|") + c;
+      return out;
+    }
+    case Kind::IntArray: return "each in " + range_text(s.range);
+    default: return range_text(s.range);
+  }
+}
+
+// What the key must be, for messages: "a number in [0, 10]", "one of EIN|CIN|LIN|MN".
+std::string requirement(const KeySpec& s) {
+  switch (s.kind) {
+    case Kind::Bool: return "a bool (true|false)";
+    case Kind::String: return s.choices.empty() ? "a string" : "one of " + allowed_text(s);
+    case Kind::IntArray: return "an array of integers, " + allowed_text(s);
+    default: return std::string(kind_name(s.kind)) + " in " + range_text(s.range);
+  }
+}
+
+std::string value_text(const Value& v) {
+  struct V {
+    std::string operator()(bool b) const { return b ? "true" : "false"; }
+    std::string operator()(std::int64_t i) const { return std::to_string(i); }
+    std::string operator()(double d) const { return fmt(d); }
+    std::string operator()(const std::string& s) const { return "\"" + s + "\""; }
+    std::string operator()(const std::vector<std::int64_t>& a) const {
+      std::string out = "[";
+      for (size_t i = 0; i < a.size(); ++i) out += (i ? ", " : "") + std::to_string(a[i]);
+      return out + "]";
+    }
+  };
+  return std::visit(V{}, v);
+}
+
+constexpr std::array<UnitType, 4> kTargetTypes{UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN};
+const std::vector<std::string> kTargetNames{"EIN", "CIN", "LIN", "MN"};
+const std::array<const char*, neural::kUnitTypes> kTypeNames{"EIN", "CIN", "LIN", "MN", "EC"};
+
+UnitType type_from_choice(const std::string& s) {
+  for (size_t i = 0; i < kTargetNames.size(); ++i)
+    if (kTargetNames[i] == s) return kTargetTypes[i];
+  return UnitType::EIN;  // unreachable: choices are checked before set
+}
+std::string type_name(UnitType t) { return kTypeNames[static_cast<size_t>(t)]; }
+
+double as_double(const Value& v) { return std::holds_alternative<double>(v) ? std::get<double>(v) : static_cast<double>(std::get<std::int64_t>(v)); }
+int as_int(const Value& v) { return static_cast<int>(std::get<std::int64_t>(v)); }
+
+// Builders for the common kinds of spec; `field` maps the scene to the stored member.
+KeySpec number(std::string key, std::string unit, Range r, std::string tag, std::string meaning,
+               std::function<double&(Scene&)> field) {
+  KeySpec s{std::move(key), Kind::Number, std::move(unit), std::move(tag), std::move(meaning), r, {}, {}, {}};
+  s.set = [field](Scene& sc, const Value& v) { field(sc) = as_double(v); };
+  s.get = [field](const Scene& sc) { return Value{field(const_cast<Scene&>(sc))}; };
+  return s;
+}
+KeySpec integer(std::string key, std::string unit, Range r, std::string tag, std::string meaning,
+                std::function<int&(Scene&)> field) {
+  KeySpec s{std::move(key), Kind::Int, std::move(unit), std::move(tag), std::move(meaning), r, {}, {}, {}};
+  s.set = [field](Scene& sc, const Value& v) { field(sc) = as_int(v); };
+  s.get = [field](const Scene& sc) { return Value{static_cast<std::int64_t>(field(const_cast<Scene&>(sc)))}; };
+  return s;
+}
+KeySpec boolean(std::string key, std::string tag, std::string meaning, std::function<bool&(Scene&)> field) {
+  KeySpec s{std::move(key), Kind::Bool, "-", std::move(tag), std::move(meaning), {}, {}, {}, {}};
+  s.set = [field](Scene& sc, const Value& v) { field(sc) = std::get<bool>(v); };
+  s.get = [field](const Scene& sc) { return Value{field(const_cast<Scene&>(sc))}; };
+  return s;
+}
+KeySpec type_choice(std::string key, std::string tag, std::string meaning, std::function<UnitType&(Scene&)> field) {
+  KeySpec s{std::move(key), Kind::String, "-", std::move(tag), std::move(meaning), {}, kTargetNames, {}, {}};
+  s.set = [field](Scene& sc, const Value& v) { field(sc) = type_from_choice(std::get<std::string>(v)); };
+  s.get = [field](const Scene& sc) { return Value{type_name(field(const_cast<Scene&>(sc)))}; };
+  return s;
+}
+
+constexpr double kMaxSegments = 1000;
+constexpr Range kExtentRange{0, kMaxSegments - 1};
+constexpr Range kWeightRange{-100, 100};
+
+void add_connection_specs(std::vector<KeySpec>& specs, size_t i) {
+  std::string p = "neural.connections[" + std::to_string(i) + "].";
+  auto c = [i](Scene& s) -> neural::SegmentConnection& { return s.cpg.connections[i]; };
+  specs.push_back(type_choice(p + "from", "[R+S] 2.1", "presynaptic cell type",
+                              [c](Scene& s) -> UnitType& { return c(s).from; }));
+  specs.push_back(type_choice(p + "to", "[R+S] 2.1", "postsynaptic cell type",
+                              [c](Scene& s) -> UnitType& { return c(s).to; }));
+  specs.push_back(boolean(p + "contralateral", "[R+S] 2.1", "target on the opposite side",
+                          [c](Scene& s) -> bool& { return c(s).contralateral; }));
+  specs.push_back(number(p + "weight", "-", kWeightRange, "[R+S] 2.1", "synaptic weight, < 0 inhibitory",
+                         [c](Scene& s) -> double& { return c(s).weight; }));
+  specs.push_back(integer(p + "rostral_extent", "segments", kExtentRange, "[I] 2.2",
+                          "segments the projection reaches towards the head (≤ neural.segments − 1)",
+                          [c](Scene& s) -> int& { return c(s).rostral_extent; }));
+  specs.push_back(integer(p + "caudal_extent", "segments", kExtentRange, "[I] 2.2",
+                          "segments the projection reaches towards the tail (≤ neural.segments − 1)",
+                          [c](Scene& s) -> int& { return c(s).caudal_extent; }));
+}
+
+void add_edge_connection_specs(std::vector<KeySpec>& specs, size_t i) {
+  std::string p = "neural.edge_cells.connections[" + std::to_string(i) + "].";
+  auto c = [i](Scene& s) -> neural::EdgeCellConnection& { return s.cpg.edge_cell_connections[i]; };
+  specs.push_back(type_choice(p + "to", "[I] 2.5", "postsynaptic cell type",
+                              [c](Scene& s) -> UnitType& { return c(s).to; }));
+  specs.push_back(boolean(p + "contralateral", "[I] 2.5", "target on the opposite side",
+                          [c](Scene& s) -> bool& { return c(s).contralateral; }));
+  specs.push_back(number(p + "weight", "-", kWeightRange, "[I] 2.5", "synaptic weight, < 0 inhibitory",
+                         [c](Scene& s) -> double& { return c(s).weight; }));
+  specs.push_back(integer(p + "rostral_extent", "segments", kExtentRange, "[I] 2.5",
+                          "segments reached towards the head of the site (≤ neural.segments − 1)",
+                          [c](Scene& s) -> int& { return c(s).rostral_extent; }));
+  specs.push_back(integer(p + "caudal_extent", "segments", kExtentRange, "[I] 2.5",
+                          "segments reached towards the tail of the site (≤ neural.segments − 1)",
+                          [c](Scene& s) -> int& { return c(s).caudal_extent; }));
+}
+
+// The arrays of tables: a scene that lists one replaces the built-in list entirely.
+struct TableArray {
+  std::string key;
+  std::vector<std::string> required;  // fields every entry must give
+  std::function<void(Scene&, size_t)> resize;
+};
+const std::vector<TableArray>& table_arrays() {
+  static const std::vector<TableArray> arrays{
+      {"neural.connections", {"from", "to", "weight"},
+       [](Scene& s, size_t n) { s.cpg.connections.assign(n, neural::SegmentConnection{}); }},
+      {"neural.edge_cells.connections", {"to", "weight"},
+       [](Scene& s, size_t n) { s.cpg.edge_cell_connections.assign(n, neural::EdgeCellConnection{}); }},
+  };
+  return arrays;
+}
+
+std::vector<KeySpec> make_specs(const Scene& scene) {
+  std::vector<KeySpec> s;
+  {
+    KeySpec d{"description", Kind::String, "-", "-", "free text describing the scene", {}, {}, {}, {}};
+    d.set = [](Scene& sc, const Value& v) { sc.description = std::get<std::string>(v); };
+    d.get = [](const Scene& sc) { return Value{sc.description}; };
+    s.push_back(std::move(d));
+  }
+  // simulation
+  s.push_back(number("simulation.duration_s", "s", {0, 1e5, true, false}, "[I] 5", "simulated time",
+                     [](Scene& x) -> double& { return x.simulation.duration_s; }));
+  s.push_back(number("simulation.dt_s", "s", {0, 0.01, true, false}, "[I] 5",
+                     "forward-Euler step (< every unit time constant)",
+                     [](Scene& x) -> double& { return x.simulation.dt_s; }));
+  s.push_back(number("simulation.sample_interval_s", "s", {0, 10, true, false}, "[I]",
+                     "trace.csv row spacing; a whole multiple of simulation.dt_s",
+                     [](Scene& x) -> double& { return x.simulation.sample_interval_s; }));
+  s.push_back(number("initial.kick_left", "-", {0, 10}, "[I] 5",
+                     "xi+ given to the left EIN and CIN of every segment at t = 0 (0: none)",
+                     [](Scene& x) -> double& { return x.initial.kick_left; }));
+  // drive: these names are fixed by issue 2 so scripts can rely on them
+  s.push_back(number("drive.global", "-", {0, 10}, "[I] 10", "tonic brainstem drive to every segment, both sides",
+                     [](Scene& x) -> double& { return x.drive.global; }));
+  s.push_back(number("drive.extra", "-", {-10, 10}, "[I] 2.4",
+                     "added to the drive of the first drive.extra_segments rostral segments",
+                     [](Scene& x) -> double& { return x.drive.extra; }));
+  s.push_back(integer("drive.extra_segments", "segments", {0, kMaxSegments}, "[I] 2.4",
+                      "rostral segments receiving drive.extra (≤ neural.segments)",
+                      [](Scene& x) -> int& { return x.drive.extra_segments; }));
+  s.push_back(number("drive.asymmetry", "-", {-10, 10}, "[I] 2.3", "added on the left side, subtracted on the right",
+                     [](Scene& x) -> double& { return x.drive.asymmetry; }));
+  // neural
+  s.push_back(integer("neural.segments", "segments", {1, kMaxSegments}, "[E] 2.2", "segments in the chain",
+                      [](Scene& x) -> int& { return x.cpg.segments; }));
+  for (UnitType t : neural::kAllUnitTypes) {
+    std::string p = "neural.units." + type_name(t) + ".";
+    std::string tag = t == UnitType::EC ? "[I] 1.2/2.5" : "[R+S] 1.2";
+    auto u = [t](Scene& x) -> neural::UnitParams& { return x.cpg.units[t]; };
+    s.push_back(number(p + "threshold", "-", {-100, 100}, tag, "threshold Θ",
+                       [u](Scene& x) -> double& { return u(x).threshold; }));
+    s.push_back(number(p + "gain", "-", {0, 100, true, false}, tag, "gain Γ",
+                       [u](Scene& x) -> double& { return u(x).gain; }));
+    s.push_back(number(p + "tau_d_s", "s", {0, 10, true, false}, tag, "time constant τ_D of ξ+ and ξ−",
+                       [u](Scene& x) -> double& { return u(x).tau_d_s; }));
+    s.push_back(number(p + "adaptation", "-", {0, 100}, tag, "adaptation weight μ",
+                       [u](Scene& x) -> double& { return u(x).adaptation; }));
+    s.push_back(number(p + "tau_a_s", "s", {0, 100, true, false}, tag, "adaptation time constant τ_A",
+                       [u](Scene& x) -> double& { return u(x).tau_a_s; }));
+  }
+  for (size_t i = 0; i < kTargetTypes.size(); ++i) {
+    s.push_back(number("neural.drive_weight." + kTargetNames[i], "-", {0, 100}, "[R+S] 2.1",
+                       "weight of the brainstem drive onto " + kTargetNames[i],
+                       [i](Scene& x) -> double& { return x.cpg.drive_weight[i]; }));
+  }
+  for (size_t i = 0; i < scene.cpg.connections.size(); ++i) add_connection_specs(s, i);
+  {
+    KeySpec e{"neural.edge_cells.segments", Kind::IntArray, "segment", "[I] 2.5",
+              "segment index of each edge-cell site (distinct, < neural.segments); [] = no edge cells",
+              {0, kMaxSegments - 1}, {}, {}, {}};
+    e.set = [](Scene& sc, const Value& v) {
+      const auto& a = std::get<std::vector<std::int64_t>>(v);
+      sc.cpg.edge_cell_segments.assign(a.size(), 0);
+      std::transform(a.begin(), a.end(), sc.cpg.edge_cell_segments.begin(), [](std::int64_t x) { return static_cast<int>(x); });
+    };
+    e.get = [](const Scene& sc) {
+      std::vector<std::int64_t> a(sc.cpg.edge_cell_segments.begin(), sc.cpg.edge_cell_segments.end());
+      return Value{a};
+    };
+    s.push_back(std::move(e));
+  }
+  s.push_back(number("neural.edge_cells.gain_per_m", "1/m", {0, 1e5}, "[I] 2.5",
+                     "edge-cell ξ+ input per metre of elongation of its side",
+                     [](Scene& x) -> double& { return x.cpg.edge_cell_gain_per_m; }));
+  for (size_t i = 0; i < scene.cpg.edge_cell_connections.size(); ++i) add_edge_connection_specs(s, i);
+  // analysis
+  s.push_back(number("analysis.settle_s", "s", {0, 1e5}, "[I] 5", "samples before this time are not analysed (< duration)",
+                     [](Scene& x) -> double& { return x.analysis.settle_s; }));
+  s.push_back(number("analysis.threshold_fraction", "-", {0, 1, true, true}, "[I]",
+                     "burst threshold as a fraction of each MN's range",
+                     [](Scene& x) -> double& { return x.analysis.threshold_fraction; }));
+  s.push_back(number("analysis.min_amplitude", "-", {0, 1}, "[I]", "an MN whose range is below this does not oscillate",
+                     [](Scene& x) -> double& { return x.analysis.min_amplitude; }));
+  s.push_back(number("analysis.max_period_cv", "-", {0, 10, true, false}, "[I]",
+                     "periods more irregular than this (std/mean) count as irregular",
+                     [](Scene& x) -> double& { return x.analysis.max_period_cv; }));
+  s.push_back(integer("analysis.min_bursts", "-", {2, 1e6}, "[I]", "bursts needed to call it an oscillation",
+                      [](Scene& x) -> int& { return x.analysis.min_bursts; }));
+  s.push_back(integer("analysis.first_lag_segment", "segment", {0, kMaxSegments - 2}, "[E] 2.3",
+                      "first 0-based segment whose lag to the next is averaged (≤ last_lag_segment)",
+                      [](Scene& x) -> int& { return x.analysis.first_lag_segment; }));
+  s.push_back(integer("analysis.last_lag_segment", "segment", {0, kMaxSegments - 2}, "[E] 2.3",
+                      "last averaged 0-based segment (≤ neural.segments − 2; unused with 1 segment)",
+                      [](Scene& x) -> int& { return x.analysis.last_lag_segment; }));
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Errors
+
+[[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& what) {
+  throw SceneError(where + ": " + key + ": " + what);
+}
+[[noreturn]] void fail_value(const std::string& where, const std::string& key, const std::string& value,
+                             const std::string& what) {
+  throw SceneError(where + ": " + key + " = " + value + ": " + what);
+}
+
+std::string source_of(const toml::node& n, const std::string& fallback) {
+  const auto& p = n.source().path;
+  return p && !p->empty() ? *p : fallback;
+}
+
+std::string node_text(const toml::node& n) {
+  std::ostringstream os;
+  if (auto s = n.as_string()) {
+    os << '"' << s->get() << '"';
+  } else if (n.is_table()) {
+    os << "{...}";
+  } else {
+    n.visit([&os](const auto& v) { os << v; });
+  }
+  std::string t = os.str();
+  return t.size() > 60 ? t.substr(0, 57) + "..." : t;
+}
+
+const KeySpec* find_spec(const std::vector<KeySpec>& specs, const std::string& key) {
+  for (const auto& s : specs)
+    if (s.key == key) return &s;
+  return nullptr;
+}
+
+// Known child names directly under `prefix` ("" for the top level), for "unknown key" messages.
+std::string known_children(const std::vector<KeySpec>& specs, const std::string& prefix) {
+  std::vector<std::string> names;
+  auto add = [&](const std::string& full) {
+    if (full.compare(0, prefix.size(), prefix) != 0) return;
+    std::string rest = full.substr(prefix.size());
+    rest = rest.substr(0, rest.find_first_of(".["));
+    if (std::find(names.begin(), names.end(), rest) == names.end()) names.push_back(rest);
+  };
+  for (const auto& s : specs) add(s.key);
+  for (const auto& a : table_arrays()) add(a.key);
+  if (prefix.empty()) add("base");
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+[[noreturn]] void fail_unknown(const std::vector<KeySpec>& specs, const std::string& where, const std::string& key) {
+  auto dot = key.find_last_of('.');
+  std::string prefix = dot == std::string::npos ? "" : key.substr(0, dot + 1);
+  std::string known = known_children(specs, prefix);
+  std::string section = prefix.empty() ? "the top level" : "[" + prefix.substr(0, prefix.size() - 1) + "]";
+  fail(where, key, "unknown key" + (known.empty() ? std::string() : " (" + section + " has: " + known + ")"));
+}
+
+bool is_section(const std::vector<KeySpec>& specs, const std::string& key) {
+  std::string p = key + ".";
+  for (const auto& s : specs)
+    if (s.key.compare(0, p.size(), p) == 0) return true;
+  return false;
+}
+
+// Range and choice checks shared by file values and --set values.
+void check_value(const KeySpec& spec, const Value& v, const std::string& where, const std::string& shown) {
+  switch (spec.kind) {
+    case Kind::Number:
+    case Kind::Int:
+      if (!spec.range.contains(as_double(v))) fail_value(where, spec.key, shown, "must be " + requirement(spec));
+      break;
+    case Kind::IntArray:
+      for (auto x : std::get<std::vector<std::int64_t>>(v))
+        if (!spec.range.contains(static_cast<double>(x))) fail_value(where, spec.key, shown, "must be " + requirement(spec));
+      break;
+    case Kind::String:
+      if (!spec.choices.empty() &&
+          std::find(spec.choices.begin(), spec.choices.end(), std::get<std::string>(v)) == spec.choices.end())
+        fail_value(where, spec.key, shown, "must be " + requirement(spec));
+      break;
+    case Kind::Bool: break;
+  }
+}
+
+std::optional<Value> from_node(const KeySpec& spec, const toml::node& n) {
+  switch (spec.kind) {
+    case Kind::Bool:
+      if (auto b = n.as_boolean()) return Value{b->get()};
+      return std::nullopt;
+    case Kind::Int:
+      if (auto i = n.as_integer()) return Value{i->get()};
+      return std::nullopt;
+    case Kind::Number:
+      if (auto i = n.as_integer()) return Value{static_cast<double>(i->get())};
+      if (auto f = n.as_floating_point()) return Value{f->get()};
+      return std::nullopt;
+    case Kind::String:
+      if (auto s = n.as_string()) return Value{s->get()};
+      return std::nullopt;
+    case Kind::IntArray: {
+      auto a = n.as_array();
+      if (!a) return std::nullopt;
+      std::vector<std::int64_t> out;
+      for (const auto& e : *a) {
+        auto i = e.as_integer();
+        if (!i) return std::nullopt;
+        out.push_back(i->get());
+      }
+      return Value{out};
+    }
+  }
+  return std::nullopt;
+}
+
+void set_from_node(Scene& scene, const KeySpec& spec, const toml::node& n, const std::string& where) {
+  auto v = from_node(spec, n);
+  std::string shown = node_text(n);
+  if (!v) fail_value(where, spec.key, shown, "must be " + requirement(spec));
+  check_value(spec, *v, where, shown);
+  spec.set(scene, *v);
+  scene.origin[spec.key] = where;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Loading
+
+constexpr int kMaxBaseDepth = 8;
+
+toml::table parse_toml(std::string_view text, const std::string& name) {
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: "
+       << e.description();
+    throw SceneError(os.str());
+  }
+}
+
+std::string read_text(const std::filesystem::path& file, const std::string& shown) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw SceneError(shown + ": no such scene file");
+  if (std::filesystem::is_directory(file, ec)) throw SceneError(shown + ": is a directory, not a scene file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw SceneError(shown + ": cannot be read");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+// Later tables win key by key; arrays and values replace.
+void merge_into(toml::table& base, const toml::table& over) {
+  for (const auto& [k, v] : over) {
+    if (auto t = v.as_table()) {
+      if (auto b = base.get_as<toml::table>(k.str())) {
+        merge_into(*b, *t);
+        continue;
+      }
+    }
+    base.insert_or_assign(k, v);
+  }
+}
+
+toml::table load_table(std::string_view text, const std::string& name, int depth) {
+  toml::table t = parse_toml(text, name);
+  if (auto b = t.get("base")) {
+    auto s = b->as_string();
+    if (!s) fail_value(name, "base", node_text(*b), "must be a string naming another scene file");
+    if (depth >= kMaxBaseDepth)
+      fail_value(name, "base", node_text(*b), "bases nest deeper than " + std::to_string(kMaxBaseDepth) + " (a cycle?)");
+    std::filesystem::path bp = s->get();
+    if (bp.is_relative()) {
+      auto near = std::filesystem::path(name).parent_path() / bp;
+      std::error_code ec;
+      bp = std::filesystem::exists(near, ec) ? near : std::filesystem::path(ANIMAT_SCENES_DIR) / bp;
+    }
+    std::error_code ec;
+    if (!std::filesystem::exists(bp, ec))
+      fail_value(name, "base", node_text(*b), "no such scene file (looked beside this file and in " ANIMAT_SCENES_DIR ")");
+    std::string bname = bp.string();
+    toml::table merged = load_table(read_text(bp, bname), bname, depth + 1);
+    t.erase("base");
+    merge_into(merged, t);
+    return merged;
+  }
+  return t;
+}
+
+void apply_table(Scene& scene, const toml::table& t, const std::string& prefix, const std::string& name) {
+  for (const auto& [k, node] : t) {
+    std::string key = prefix + std::string(k.str());
+    std::string where = source_of(node, name);
+    const TableArray* array = nullptr;
+    for (const auto& a : table_arrays())
+      if (a.key == key) array = &a;
+    if (array) {
+      auto arr = node.as_array();
+      if (!arr || !arr->is_array_of_tables())
+        fail_value(where, key, node_text(node), "must be an array of tables ([[" + key + "]] entries)");
+      array->resize(scene, arr->size());
+      auto specs = make_specs(scene);
+      for (size_t i = 0; i < arr->size(); ++i) {
+        const auto& entry = *(*arr)[i].as_table();
+        std::string p = key + "[" + std::to_string(i) + "].";
+        std::string ewhere = source_of(entry, where);
+        for (const auto& [fk, fv] : entry) {
+          std::string fkey = p + std::string(fk.str());
+          const KeySpec* spec = find_spec(specs, fkey);
+          if (!spec) fail_unknown(specs, source_of(fv, ewhere), fkey);
+          set_from_node(scene, *spec, fv, source_of(fv, ewhere));
+        }
+        for (const auto& r : array->required)
+          if (!entry.contains(r)) fail(ewhere, p + r, "missing (every " + key + " entry needs " + r + ")");
+      }
+      continue;
+    }
+    auto specs = make_specs(scene);
+    if (auto sub = node.as_table()) {
+      if (!is_section(specs, key)) fail_unknown(specs, where, key);
+      apply_table(scene, *sub, key + ".", name);
+      continue;
+    }
+    const KeySpec* spec = find_spec(specs, key);
+    if (!spec) {
+      if (is_section(specs, key)) fail_value(where, key, node_text(node), "must be a table ([" + key + "])");
+      fail_unknown(specs, where, key);
+    }
+    set_from_node(scene, *spec, node, where);
+  }
+}
+
+// Parses a --set value with the key's type. Numbers use from_chars so ".5" and "nan" parse as a
+// C++ user would expect; arrays use TOML syntax.
+std::optional<Value> parse_set_value(const KeySpec& spec, const std::string& text) {
+  switch (spec.kind) {
+    case Kind::Bool:
+      if (text == "true") return Value{true};
+      if (text == "false") return Value{false};
+      return std::nullopt;
+    case Kind::Int: {
+      std::int64_t v = 0;
+      auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+      if (ec != std::errc() || p != text.data() + text.size() || text.empty()) return std::nullopt;
+      return Value{v};
+    }
+    case Kind::Number: {
+      double v = 0;
+      const char* b = text.data() + (text.size() > 1 && text[0] == '+' ? 1 : 0);
+      auto [p, ec] = std::from_chars(b, text.data() + text.size(), v);
+      if (ec != std::errc() || p != text.data() + text.size() || text.empty()) return std::nullopt;
+      return Value{v};
+    }
+    case Kind::String:
+      if (text.size() >= 2 && text.front() == '"' && text.back() == '"') return Value{text.substr(1, text.size() - 2)};
+      return Value{text};
+    case Kind::IntArray: {
+      try {
+        toml::table t = toml::parse("v = " + text);
+        return from_node(spec, *t.get("v"));
+      } catch (const toml::parse_error&) {
+        return std::nullopt;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+void origin_or_default(const Scene& s, const std::string& key, std::string& where, std::string& note) {
+  auto it = s.origin.find(key);
+  if (it != s.origin.end()) {
+    where = it->second;
+    note.clear();
+  } else {
+    where = s.path.empty() ? std::string("built-in scene") : s.path.string();
+    note = " (built-in default)";
+  }
+}
+
+[[noreturn]] void fail_cross(const Scene& s, const std::string& key, const std::string& value, const std::string& what) {
+  std::string where, note;
+  origin_or_default(s, key, where, note);
+  throw SceneError(where + ": " + key + " = " + value + note + ": " + what);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+Scene default_scene() { return Scene{}; }
+
+void validate(const Scene& s) {
+  const auto& sim = s.simulation;
+  const int n = s.cpg.segments;
+  if (sim.dt_s > sim.duration_s)
+    fail_cross(s, "simulation.dt_s", fmt(sim.dt_s), "must not exceed simulation.duration_s = " + fmt(sim.duration_s));
+  double k = sim.sample_interval_s / sim.dt_s;
+  if (k < 1.0 - 1e-9)
+    fail_cross(s, "simulation.sample_interval_s", fmt(sim.sample_interval_s),
+               "must be at least simulation.dt_s = " + fmt(sim.dt_s));
+  if (std::abs(k - std::round(k)) > 1e-9 * k)
+    fail_cross(s, "simulation.sample_interval_s", fmt(sim.sample_interval_s),
+               "must be a whole multiple of simulation.dt_s = " + fmt(sim.dt_s));
+  // Forward Euler of a leaky integrator only follows the equation for dt well below its time
+  // constant (it oscillates numerically above τ and diverges above 2τ).
+  for (UnitType t : neural::kAllUnitTypes) {
+    const auto& u = s.cpg.units[t];
+    for (auto [tau, field] : {std::pair{u.tau_d_s, "tau_d_s"}, std::pair{u.tau_a_s, "tau_a_s"}}) {
+      if (std::string(field) == "tau_a_s" && u.adaptation == 0.0) continue;
+      if (sim.dt_s >= tau)
+        fail_cross(s, "simulation.dt_s", fmt(sim.dt_s),
+                   "must be less than every unit time constant (neural.units." + type_name(t) + "." + field +
+                       " = " + fmt(tau) + ")");
+    }
+  }
+  if (s.analysis.settle_s >= sim.duration_s)
+    fail_cross(s, "analysis.settle_s", fmt(s.analysis.settle_s),
+               "must be less than simulation.duration_s = " + fmt(sim.duration_s) + " (nothing would be analysed)");
+  if (s.drive.extra_segments > n)
+    fail_cross(s, "drive.extra_segments", std::to_string(s.drive.extra_segments),
+               "must be in [0, " + std::to_string(n) + "] (neural.segments)");
+  auto check_extent = [&](const std::string& key, int v) {
+    if (v > n - 1)
+      fail_cross(s, key, std::to_string(v),
+                 "must be in [0, " + std::to_string(n - 1) + "] (neural.segments − 1: beyond the chain)");
+  };
+  for (size_t i = 0; i < s.cpg.connections.size(); ++i) {
+    std::string p = "neural.connections[" + std::to_string(i) + "].";
+    check_extent(p + "rostral_extent", s.cpg.connections[i].rostral_extent);
+    check_extent(p + "caudal_extent", s.cpg.connections[i].caudal_extent);
+  }
+  for (size_t i = 0; i < s.cpg.edge_cell_connections.size(); ++i) {
+    std::string p = "neural.edge_cells.connections[" + std::to_string(i) + "].";
+    check_extent(p + "rostral_extent", s.cpg.edge_cell_connections[i].rostral_extent);
+    check_extent(p + "caudal_extent", s.cpg.edge_cell_connections[i].caudal_extent);
+  }
+  std::set<int> sites;
+  for (int seg : s.cpg.edge_cell_segments) {
+    std::string shown = std::to_string(seg);
+    if (seg > n - 1)
+      fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]",
+                 "each must be in [0, " + std::to_string(n - 1) + "] (neural.segments − 1)");
+    if (!sites.insert(seg).second)
+      fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]", "sites must be distinct");
+  }
+  if (n >= 2) {
+    const auto& a = s.analysis;
+    if (a.last_lag_segment > n - 2)
+      fail_cross(s, "analysis.last_lag_segment", std::to_string(a.last_lag_segment),
+                 "must be in [analysis.first_lag_segment, " + std::to_string(n - 2) + "] (neural.segments − 2)");
+    if (a.first_lag_segment > a.last_lag_segment)
+      fail_cross(s, "analysis.first_lag_segment", std::to_string(a.first_lag_segment),
+                 "must be in [0, analysis.last_lag_segment = " + std::to_string(a.last_lag_segment) + "]");
+  }
+}
+
+void apply_override(Scene& scene, const std::string& assignment) {
+  const std::string where = "--set";
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError(where + " " + assignment + ": expected KEY=VALUE (e.g. drive.global=0.5)");
+  std::string key = assignment.substr(0, eq);
+  std::string text = assignment.substr(eq + 1);
+  auto specs = make_specs(scene);
+  const KeySpec* spec = find_spec(specs, key);
+  if (!spec) {
+    for (const auto& a : table_arrays()) {
+      if (key.compare(0, a.key.size() + 1, a.key + "[") != 0) continue;
+      size_t count = a.key == "neural.connections" ? scene.cpg.connections.size()
+                                                   : scene.cpg.edge_cell_connections.size();
+      std::string have = count == 0 ? "none" : "indices 0-" + std::to_string(count - 1);
+      fail(where, key,
+           "unknown key (" + a.key + " has " + std::to_string(count) + " entries, " + have +
+               "; fields: " + known_children(make_specs(scene), a.key + "[0].") + ")");
+    }
+    if (is_section(specs, key)) fail(where, key, "is a section, not a key (it has: " + known_children(specs, key + ".") + ")");
+    fail_unknown(specs, where, key);
+  }
+  auto v = parse_set_value(*spec, text);
+  if (!v) fail_value(where, key, text, "must be " + requirement(*spec));
+  check_value(*spec, *v, where, text);
+  spec->set(scene, *v);
+  scene.origin[key] = where;
+  validate(scene);
+}
+
+Scene parse_scene(std::string_view toml_text, const std::string& name, const std::vector<std::string>& overrides) {
+  Scene scene = default_scene();
+  scene.path = name;
+  toml::table t = load_table(toml_text, name, 0);
+  apply_table(scene, t, "", name);
+  validate(scene);
+  for (const auto& o : overrides) apply_override(scene, o);
+  return scene;
+}
+
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::string name = file.string();
+  return parse_scene(read_text(file, name), name, overrides);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+std::vector<KeyDoc> scene_keys(const Scene& scene) {
+  std::vector<KeyDoc> out;
+  for (const auto& s : make_specs(scene)) {
+    KeyDoc d;
+    d.key = s.key;
+    d.type = kind_short(s.kind);
+    d.unit = s.unit;
+    d.value = value_text(s.get(scene));
+    d.range = allowed_text(s);
+    d.tag = s.tag;
+    d.meaning = s.meaning;
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+std::string format_keys(const std::vector<KeyDoc>& keys) {
+  size_t wk = 3, wt = 4, wu = 4, wv = 7, wr = 5, wg = 3;
+  for (const auto& k : keys) {
+    wk = std::max(wk, k.key.size());
+    wt = std::max(wt, k.type.size());
+    wu = std::max(wu, k.unit.size());
+    wv = std::max(wv, k.value.size());
+    wr = std::max(wr, k.range.size());
+    wg = std::max(wg, k.tag.size());
+  }
+  auto pad = [](const std::string& s, size_t w) { return s + std::string(w > s.size() ? w - s.size() : 0, ' '); };
+  std::string out = pad("key", wk) + "  " + pad("type", wt) + "  " + pad("unit", wu) + "  " + pad("default", wv) + "  " +
+                    pad("range", wr) + "  " + pad("tag", wg) + "  meaning\n";
+  for (const auto& k : keys)
+    out += pad(k.key, wk) + "  " + pad(k.type, wt) + "  " + pad(k.unit, wu) + "  " + pad(k.value, wv) + "  " +
+           pad(k.range, wr) + "  " + pad(k.tag, wg) + "  " + k.meaning + "\n";
+  return out;
+}
+
+}  // namespace animat::scenes
