@@ -673,8 +673,7 @@ void validate(const Scene& s) {
   }
 }
 
-void apply_override(Scene& scene, const std::string& assignment) {
-  const std::string where = "--set";
+void apply_override(Scene& scene, const std::string& assignment, const std::string& where) {
   auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw SceneError(where + " " + assignment + ": expected KEY=VALUE (e.g. drive.global=0.5)");

@@ -54,8 +54,9 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
 Scene parse_scene(std::string_view toml_text, const std::string& name,
                   const std::vector<std::string>& overrides = {});
 
-// Applies one "dotted.key=value" override to a scene and re-validates it. Throws SceneError.
-void apply_override(Scene& scene, const std::string& assignment);
+// Applies one "dotted.key=value" override to a scene and re-validates it. Throws SceneError;
+// `origin` names where the assignment came from in messages and in Scene::origin.
+void apply_override(Scene& scene, const std::string& assignment, const std::string& origin = "--set");
 
 // Cross-key checks (sample interval vs dt, extents vs chain length, ...). Throws SceneError.
 void validate(const Scene& scene);

@@ -1,0 +1,16 @@
+#pragma once
+// metrics.json of a run: the oscillation metrics plus what produced them (scene, network size,
+// timing, the resolved drive), so a metrics file stands on its own.
+#include <nlohmann/json.hpp>
+
+#include "animat/scenes/experiment.hpp"
+
+namespace animat::scenes {
+
+// Keys: scene, description, segments, units, duration_s, dt_s, sample_interval_s, steps,
+// drive{global, extra, extra_segments, asymmetry}, initial{kick_left}, analysis{settle_s,
+// first_lag_segment, last_lag_segment}, oscillating, reason (only when not oscillating),
+// frequency_hz, lr_phase, phase_lag_per_segment, lag_by_segment.
+nlohmann::json metrics_json(const Experiment& experiment, const ExperimentResult& result);
+
+}  // namespace animat::scenes

@@ -1,0 +1,120 @@
+// animat simulate: runs one scene and writes DIR/trace.csv and DIR/metrics.json. The work is in
+// scenes (Scene, Experiment, TraceWriter); this file only parses the command line and reports.
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "animat/scenes/experiment.hpp"
+#include "animat/scenes/metrics.hpp"
+#include "animat/scenes/output.hpp"
+#include "animat/scenes/scene.hpp"
+#include "animat/scenes/schema.hpp"
+#include "command.hpp"
+
+namespace animat::tools {
+namespace {
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// The --help footer, generated from the schema so the defaults it lists are the loader's.
+std::string help_footer() {
+  const auto keys = scenes::scene_keys(scenes::default_scene());
+  std::ostringstream os;
+  os << "Built-in defaults (a scene lists only what it changes; --set KEY=VALUE overrides any key by its\n"
+        "dotted path, parsed with the key's type, after the scene file is loaded):\n";
+  for (const auto& k : keys) {
+    bool headline = k.key.rfind("simulation.", 0) == 0 || k.key.rfind("drive.", 0) == 0 ||
+                    k.key.rfind("initial.", 0) == 0 || k.key == "neural.segments" || k.key == "analysis.settle_s";
+    if (!headline) continue;
+    os << "  " << k.key << " = " << k.value << (k.unit == "-" ? "" : " " + k.unit) << "  (" << k.range << ")\n";
+  }
+  os << "--list-keys prints all " << keys.size()
+     << " keys (unit, default, range, model.md tag); docs/manual.md describes them.\n"
+        "Writes DIR/trace.csv (docs/trace-format.md; t_s and every segment's MN left/right output,\n"
+        "one row per simulation.sample_interval_s) and DIR/metrics.json, each complete or not at all.\n"
+        "Exit status: 0 on success (also when the network does not oscillate: metrics.json says why),\n"
+        "1 on bad input or a write error (earlier outputs in DIR are left intact), 2 on usage errors.";
+  return os.str();
+}
+
+struct Options {
+  std::string scene;
+  std::vector<std::string> sets;
+  double duration_s = 0.0;
+  bool has_duration = false;
+  std::string out;
+  bool list_keys = false;
+};
+
+void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult& r, const std::string& out) {
+  const auto& s = exp.scene();
+  const auto& m = r.oscillation;
+  std::printf("scene %s: %d segments, %d units, %g s at dt = %g s\n", s.path.c_str(), s.cpg.segments,
+              exp.cpg().network().unit_count(), r.simulated_s, s.simulation.dt_s);
+  std::printf("  drive: global %g, extra %g on %d rostral segments, asymmetry %g\n", s.drive.global, s.drive.extra,
+              s.drive.extra_segments, s.drive.asymmetry);
+  if (m.oscillating) {
+    std::printf("  oscillating: yes\n");
+  } else {
+    std::printf("  oscillating: no (%s)\n", m.reason.c_str());
+  }
+  std::printf("  frequency_hz: %.4f\n", m.frequency_hz);
+  std::printf("  lr_phase: %.4f (0.5 = antiphase)\n", m.lr_phase);
+  if (s.cpg.segments > 1)
+    std::printf("  phase_lag_per_segment: %.5f (%.3f %% of a cycle, mean over segments %d-%d, 1-based)\n",
+                m.phase_lag_per_segment, 100.0 * m.phase_lag_per_segment, s.analysis.first_lag_segment + 1,
+                s.analysis.last_lag_segment + 1);
+  std::printf("  wrote %s/trace.csv (%lld rows), %s/metrics.json\n", out.c_str(), r.samples, out.c_str());
+}
+
+int run(const Options& o) {
+  if (o.list_keys) {
+    std::cout << scenes::format_keys(scenes::scene_keys(scenes::default_scene()));
+    return 0;
+  }
+  if (o.scene.empty() || o.out.empty()) {
+    std::cerr << "animat simulate: --scene FILE and --out DIR are required (see animat simulate --help)\n";
+    return 2;
+  }
+  scenes::Scene scene = scenes::load_scene(o.scene, o.sets);
+  if (o.has_duration)
+    scenes::apply_override(scene, "simulation.duration_s=" + number_text(o.duration_s), "--duration");
+
+  const std::filesystem::path dir = o.out;
+  scenes::ensure_directory(dir);
+  scenes::Experiment exp(std::move(scene));
+  scenes::TraceWriter trace(dir / "trace.csv", exp.trace_header(), exp.trace_columns());
+  const scenes::ExperimentResult result = exp.run(&trace);
+  trace.close();
+  scenes::PendingFile metrics(dir / "metrics.json", scenes::metrics_json(exp, result).dump(2) + "\n");
+  // Both files are complete before either replaces its predecessor.
+  trace.commit();
+  metrics.commit();
+  print_summary(exp, result, o.out);
+  return 0;
+}
+
+const RegisterCommand registration{Command{
+    "simulate", "Run a scene (neural only for now) and write trace.csv and metrics.json",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto o = std::make_shared<Options>();
+      sub.add_option("--scene", o->scene, "Scene file (TOML), e.g. scenes/ekeberg_chain.toml")->type_name("FILE");
+      sub.add_option("--set", o->sets, "Override a scene key, e.g. --set drive.global=0.6 (repeatable, applied in order)")
+          ->type_name("KEY=VALUE")
+          ->take_all();
+      sub.add_option_function<double>(
+             "--duration", [o](double d) { o->duration_s = d, o->has_duration = true; },
+             "Simulated time in s; same as --set simulation.duration_s=SECONDS, applied after every --set")
+          ->type_name("SECONDS");
+      sub.add_option("--out", o->out, "Output directory (created if missing)")->type_name("DIR");
+      sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and model.md tag");
+      sub.footer(help_footer());
+      return [o] { return run(*o); };
+    }}};
+
+}  // namespace
+}  // namespace animat::tools
