@@ -335,6 +335,8 @@ std::string node_text(const toml::node& n) {
   std::ostringstream os;
   if (auto s = n.as_string()) {
     os << '"' << s->get() << '"';
+  } else if (auto f = n.as_floating_point()) {
+    os << fmt(f->get());  // toml++ prints all 17 digits: -0.0005 would show as -0.00050000000000000001
   } else if (n.is_table()) {
     os << "{...}";
   } else {

@@ -1,6 +1,7 @@
 // animat simulate: runs one scene and writes DIR/trace.csv and DIR/metrics.json. The work is in
 // scenes (Scene, Experiment, TraceWriter); this file only parses the command line and reports.
 #include <cstdio>
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
@@ -26,12 +27,17 @@ std::string help_footer() {
   std::ostringstream os;
   os << "Built-in defaults (a scene lists only what it changes; --set KEY=VALUE overrides any key by its\n"
         "dotted path, parsed with the key's type, after the scene file is loaded):\n";
+  std::vector<std::pair<std::string, std::string>> lines;
+  size_t width = 0;
   for (const auto& k : keys) {
     bool headline = k.key.rfind("simulation.", 0) == 0 || k.key.rfind("drive.", 0) == 0 ||
                     k.key.rfind("initial.", 0) == 0 || k.key == "neural.segments" || k.key == "analysis.settle_s";
     if (!headline) continue;
-    os << "  " << k.key << " = " << k.value << (k.unit == "-" ? "" : " " + k.unit) << "  (" << k.range << ")\n";
+    lines.emplace_back(k.key + " = " + k.value + (k.unit == "-" ? "" : " " + k.unit), k.range);
+    width = std::max(width, lines.back().first.size());
   }
+  for (const auto& [left, range] : lines)
+    os << "  " << left << std::string(width + 2 - left.size(), ' ') << "in " << range << "\n";
   os << "--list-keys prints all " << keys.size()
      << " keys (unit, default, range, model.md tag); docs/manual.md describes them.\n"
         "Writes DIR/trace.csv (docs/trace-format.md; t_s and every segment's MN left/right output,\n"
