@@ -1,0 +1,138 @@
+// Experiment (the run loop) and TraceWriter in process.
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "animat/scenes/experiment.hpp"
+#include "animat/scenes/metrics.hpp"
+#include "animat/scenes/output.hpp"
+#include "animat/scenes/trace_writer.hpp"
+#include "paths.hpp"
+
+using namespace animat;
+namespace fs = std::filesystem;
+
+namespace {
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+}  // namespace
+
+// The experiment's loop is the network's own step with the scene's drive and kick: the same MN
+// outputs bit for bit as driving build_cpg + Network::step by hand.
+TEST(Experiment, MatchesTheNetworkSteppedByHand) {
+  scenes::Scene s = scenes::parse_scene("neural.segments = 20\nanalysis.last_lag_segment = 18\n"
+                                        "drive.global = 0.5\ndrive.extra = 0.2\ndrive.asymmetry = 0.05\n"
+                                        "simulation.duration_s = 2.5\nanalysis.settle_s = 1\n",
+                                        "x.toml");
+  scenes::Experiment e(s);
+  auto cpg = neural::build_cpg(s.cpg);
+  auto state = cpg.network().initial_state();
+  cpg.apply_drive(s.drive, state);
+  cpg.kick_left(state, s.initial.kick_left);
+  std::vector<double> row;
+  for (int k = 0; k < 3000; ++k) {
+    e.step();
+    cpg.apply_drive(s.drive, state);
+    cpg.network().step(state, s.simulation.dt_s);
+  }
+  e.sample(row);
+  ASSERT_EQ(row.size(), 41u);
+  EXPECT_DOUBLE_EQ(row[0], 1.5);
+  double sum = 0;
+  for (int seg = 0; seg < 20; ++seg) {
+    EXPECT_EQ(row[1 + 2 * seg], state.output[static_cast<size_t>(cpg.mn(seg, neural::Side::Left))]) << seg;
+    EXPECT_EQ(row[2 + 2 * seg], state.output[static_cast<size_t>(cpg.mn(seg, neural::Side::Right))]) << seg;
+    sum += row[1 + 2 * seg] + row[2 + 2 * seg];
+  }
+  EXPECT_GT(sum, 0.0);
+}
+
+TEST(Experiment, RunSamplesAtTheStatedInterval) {
+  scenes::Scene s = scenes::parse_scene("neural.segments = 1\ndrive.extra_segments = 0\n"
+                                        "simulation.duration_s = 3\nsimulation.sample_interval_s = 0.01\n"
+                                        "[[neural.connections]]\nfrom = \"CIN\"\nto = \"MN\"\ncontralateral = true\nweight = -2\n",
+                                        "x.toml");
+  scenes::Experiment e(s);
+  EXPECT_EQ(e.total_steps(), 6000);
+  EXPECT_EQ(e.steps_per_sample(), 20);
+  auto dir = test::scratch_dir("experiment-run");
+  scenes::TraceWriter trace(dir / "trace.csv", e.trace_header(), e.trace_columns());
+  auto r = e.run(&trace);
+  trace.commit();
+  EXPECT_EQ(r.steps, 6000);
+  EXPECT_EQ(r.samples, 301);
+  EXPECT_EQ(trace.rows(), 301);
+  EXPECT_DOUBLE_EQ(r.simulated_s, 3.0);
+  auto j = scenes::metrics_json(e, r);
+  EXPECT_EQ(j["units"], 8);
+  EXPECT_DOUBLE_EQ(j["sample_interval_s"].get<double>(), 0.01);
+  EXPECT_EQ(j["steps"], 6000);
+  std::string text = read(dir / "trace.csv");
+  EXPECT_NE(text.find("\n# sample_interval_s=0.01\n"), std::string::npos);
+  EXPECT_NE(text.find("\n3,"), std::string::npos) << "last row at t = 3 s";
+}
+
+TEST(Experiment, EdgeCellSitesFromTheSceneAreBuilt) {
+  scenes::Scene s = scenes::parse_scene("neural.edge_cells.segments = [10, 50]\n"
+                                        "[[neural.edge_cells.connections]]\nto = \"MN\"\nweight = 0.5\ncaudal_extent = 2\n",
+                                        "x.toml");
+  scenes::Experiment e(s);
+  EXPECT_EQ(e.cpg().edge_cell_sites(), 2);
+  EXPECT_EQ(e.cpg().network().unit_count(), 804);
+}
+
+TEST(TraceWriter, HeaderFollowsTheTraceFormat) {
+  auto dir = test::scratch_dir("trace-header");
+  scenes::TraceHeader h;
+  h.sample_interval_s = 0.005;
+  h.scene = "scenes/lamprey_swim.toml";
+  h.backend = "ode";
+  h.medium = "water";
+  h.links = {{0, false, 0.03, 0.02}, {10, true, 0.04, 0.01}};
+  h.limbs = {{0, 10, true, true}};
+  {
+    scenes::TraceWriter w(dir / "trace.csv", h, {"t_s", "mn_left_000", "link00_x_m"});
+    std::vector<double> row{0.0, 0.25, -1.5e-7};
+    w.write_row(row);
+    row = {0.005, 1.0 / 3.0, 0.1};
+    w.write_row(row);
+    EXPECT_THROW(w.write_row(std::vector<double>{1.0}), std::invalid_argument);
+    w.commit();
+  }
+  EXPECT_EQ(read(dir / "trace.csv"),
+            "# animat trace v1\n"
+            "# sample_interval_s=0.005\n"
+            "# scene=scenes/lamprey_swim.toml\n"
+            "# backend=ode\n"
+            "# medium=water\n"
+            "# link=0,trunk,0.03,0.02\n"
+            "# link=10,limb,0.04,0.01\n"
+            "# limb=0,10,left,fore\n"
+            "t_s,mn_left_000,link00_x_m\n"
+            "0,0.25,-1.5e-07\n"
+            "0.005,0.333333333,0.1\n");
+  EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
+}
+
+TEST(TraceWriter, WithoutCommitTheEarlierFileStays) {
+  auto dir = test::scratch_dir("trace-nocommit");
+  scenes::write_file_atomically(dir / "trace.csv", "old\n");
+  {
+    scenes::TraceWriter w(dir / "trace.csv", scenes::TraceHeader{}, {"t_s"});
+    w.write_row(std::vector<double>{1.0});
+    EXPECT_TRUE(fs::exists(dir / "trace.csv.tmp"));
+  }  // e.g. an exception unwinds past the writer
+  EXPECT_EQ(read(dir / "trace.csv"), "old\n");
+  EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
+  {
+    scenes::PendingFile f(dir / "trace.csv", "new\n");
+  }
+  EXPECT_EQ(read(dir / "trace.csv"), "old\n");
+  EXPECT_THROW(scenes::TraceWriter(dir / "no" / "such" / "dir" / "trace.csv", scenes::TraceHeader{}, {"t_s"}),
+               scenes::OutputError);
+}
