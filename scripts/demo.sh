@@ -12,4 +12,18 @@ echo "== Ekeberg segment (neural only)"
 "$animat" simulate --scene "$root/scenes/ekeberg_segment.toml" --out "$out/segment"
 echo "== Ekeberg chain, 100 segments, extra rostral drive (neural only)"
 "$animat" simulate --scene "$root/scenes/ekeberg_chain.toml" --out "$out/chain"
+
+# One top-level value of a metrics.json (written by animat with one key per line).
+metric() { sed -n "s/^  \"$2\": \(.*\),\{0,1\}$/\1/p" "$1/metrics.json" | sed 's/,$//' | head -n 1; }
+
+echo
+echo "== Headline figures (model.md 10 expects ~3.2 Hz for the segment at drive 0.4, and"
+echo "   ~3.8 Hz with a lag of ~0.76 % of a cycle per segment for the chain with +0.3 rostral drive)"
+printf '%-10s %-12s %-13s %-9s %s\n' run oscillating frequency_Hz lr_phase "lag_%_cycle/segment"
+for run in segment chain; do
+  d="$out/$run"
+  lag=$(metric "$d" phase_lag_per_segment)
+  printf '%-10s %-12s %-13.3f %-9.3f %s\n' "$run" "$(metric "$d" oscillating)" "$(metric "$d" frequency_hz)" \
+    "$(metric "$d" lr_phase)" "$( [[ $run == segment ]] && echo "-" || awk -v l="$lag" 'BEGIN{printf "%.3f", 100*l}')"
+done
 echo "Outputs in $out"

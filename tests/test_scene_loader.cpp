@@ -1,6 +1,7 @@
 // The scene loader in process: shipped scenes, defaults, partial overrides, base inheritance,
 // --set typing, and one clear message per kind of bad input.
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -285,4 +286,14 @@ TEST(SceneLoader, KeyListCoversEveryKeyWithItsDefault) {
     std::string v = d.value;
     EXPECT_NO_THROW(scenes::apply_override(s, d.key + "=" + v)) << d.key << "=" << v;
   }
+}
+
+TEST(SceneLoader, ManualKeyReferenceIsCurrent) {
+  std::ifstream in(test::source_dir() / "docs/manual.md");
+  std::ostringstream os;
+  os << in.rdbuf();
+  const std::string manual = os.str();
+  const std::string generated = scenes::format_keys_markdown(scenes::scene_keys(scenes::default_scene()));
+  EXPECT_NE(manual.find(generated), std::string::npos)
+      << "docs/manual.md's key reference is stale: regenerate it with `animat simulate --list-keys-markdown`";
 }

@@ -2,10 +2,16 @@
 
 namespace animat::scenes {
 
-nlohmann::json metrics_json(const Experiment& experiment, const ExperimentResult& result) {
+nlohmann::ordered_json metrics_json(const Experiment& experiment, const ExperimentResult& result) {
   const Scene& s = experiment.scene();
   const auto& m = result.oscillation;
-  nlohmann::json j;
+  nlohmann::ordered_json j;
+  j["oscillating"] = m.oscillating;
+  if (!m.oscillating) j["reason"] = m.reason;
+  j["frequency_hz"] = m.frequency_hz;
+  j["lr_phase"] = m.lr_phase;
+  j["phase_lag_per_segment"] = m.phase_lag_per_segment;
+  j["lag_by_segment"] = m.lag_by_segment;
   j["scene"] = s.path.string();
   j["description"] = s.description;
   j["segments"] = s.cpg.segments;
@@ -22,12 +28,6 @@ nlohmann::json metrics_json(const Experiment& experiment, const ExperimentResult
   j["analysis"] = {{"settle_s", s.analysis.settle_s},
                    {"first_lag_segment", s.analysis.first_lag_segment},
                    {"last_lag_segment", s.analysis.last_lag_segment}};
-  j["oscillating"] = m.oscillating;
-  if (!m.oscillating) j["reason"] = m.reason;
-  j["frequency_hz"] = m.frequency_hz;
-  j["lr_phase"] = m.lr_phase;
-  j["phase_lag_per_segment"] = m.phase_lag_per_segment;
-  j["lag_by_segment"] = m.lag_by_segment;
   return j;
 }
 

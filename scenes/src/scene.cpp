@@ -237,7 +237,7 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
                      "trace.csv row spacing; a whole multiple of simulation.dt_s",
                      [](Scene& x) -> double& { return x.simulation.sample_interval_s; }));
   s.push_back(number("initial.kick_left", "-", {0, 10}, "[I] 5",
-                     "xi+ given to the left EIN and CIN of every segment at t = 0 (0: none)",
+                     "ξ+ given to the left EIN and CIN of every segment at t = 0 (0: none)",
                      [](Scene& x) -> double& { return x.initial.kick_left; }));
   // drive: these names are fixed by issue 2 so scripts can rely on them
   s.push_back(number("drive.global", "-", {0, 10}, "[I] 10", "tonic brainstem drive to every segment, both sides",
@@ -753,6 +753,58 @@ std::string format_keys(const std::vector<KeyDoc>& keys) {
   for (const auto& k : keys)
     out += pad(k.key, wk) + "  " + pad(k.type, wt) + "  " + pad(k.unit, wu) + "  " + pad(k.value, wv) + "  " +
            pad(k.range, wr) + "  " + pad(k.tag, wg) + "  " + k.meaning + "\n";
+  return out;
+}
+
+std::string format_keys_markdown(const std::vector<KeyDoc>& keys) {
+  auto cell = [](std::string v) {
+    for (size_t p = v.find('|'); p != std::string::npos; p = v.find('|', p + 2)) v.replace(p, 1, "\\|");
+    return v;
+  };
+  std::string out = "| key | type | unit | default | allowed | model.md | meaning |\n|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> seen;
+  // array key ("neural.connections") → its entries' field names and rows of values
+  std::vector<std::pair<std::string, std::vector<std::string>>> fields;
+  std::map<std::string, std::map<std::string, std::map<std::string, std::string>>> rows;
+  for (const auto& k : keys) {
+    auto open = k.key.find('[');
+    if (open == std::string::npos) {
+      out += "| `" + k.key + "` | " + k.type + " | " + k.unit + " | " + cell(k.value) + " | " + cell(k.range) + " | " +
+             k.tag + " | " + k.meaning + " |\n";
+      continue;
+    }
+    auto close = k.key.find(']', open);
+    std::string array = k.key.substr(0, open), index = k.key.substr(open + 1, close - open - 1);
+    std::string field = k.key.substr(close + 2);
+    std::string pattern = array + "[i]." + field;
+    if (std::find(seen.begin(), seen.end(), pattern) == seen.end()) {
+      seen.push_back(pattern);
+      out += "| `" + pattern + "` | " + k.type + " | " + k.unit + " | (table below) | " + cell(k.range) + " | " + k.tag +
+             " | " + k.meaning + " |\n";
+      auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == array; });
+      if (it == fields.end()) {
+        fields.push_back({array, {}});
+        it = fields.end() - 1;
+      }
+      if (std::find(it->second.begin(), it->second.end(), field) == it->second.end()) it->second.push_back(field);
+    }
+    rows[array][index][field] = k.value;
+  }
+  for (const auto& [array, names] : fields) {
+    out += "\nDefault `" + array + "` entries:\n\n| i |";
+    for (const auto& n : names) out += " " + n + " |";
+    out += "\n|---|";
+    for (size_t i = 0; i < names.size(); ++i) out += "---|";
+    out += "\n";
+    std::vector<std::pair<int, const std::map<std::string, std::string>*>> ordered;
+    for (const auto& [index, values] : rows[array]) ordered.emplace_back(std::stoi(index), &values);
+    std::sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [index, values] : ordered) {
+      out += "| " + std::to_string(index) + " |";
+      for (const auto& n : names) ((out += ' ') += cell(values->at(n))) += " |";  // appends: GCC 12 -Wrestrict false positive
+      out += "\n";
+    }
+  }
   return out;
 }
 

@@ -54,6 +54,7 @@ struct Options {
   bool has_duration = false;
   std::string out;
   bool list_keys = false;
+  bool list_keys_markdown = false;
 };
 
 void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult& r, const std::string& out) {
@@ -78,6 +79,10 @@ void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult
 }
 
 int run(const Options& o) {
+  if (o.list_keys_markdown) {
+    std::cout << scenes::format_keys_markdown(scenes::scene_keys(scenes::default_scene()));
+    return 0;
+  }
   if (o.list_keys) {
     std::cout << scenes::format_keys(scenes::scene_keys(scenes::default_scene()));
     return 0;
@@ -118,6 +123,8 @@ const RegisterCommand registration{Command{
           ->type_name("SECONDS");
       sub.add_option("--out", o->out, "Output directory (created if missing)")->type_name("DIR");
       sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and model.md tag");
+      sub.add_flag("--list-keys-markdown", o->list_keys_markdown,
+                   "The same as Markdown tables (the key reference of docs/manual.md is this output)");
       sub.footer(help_footer());
       return [o] { return run(*o); };
     }}};

@@ -7,10 +7,11 @@
 
 namespace animat::scenes {
 
-// Keys: scene, description, segments, units, duration_s, dt_s, sample_interval_s, steps,
-// drive{global, extra, extra_segments, asymmetry}, initial{kick_left}, analysis{settle_s,
-// first_lag_segment, last_lag_segment}, oscillating, reason (only when not oscillating),
-// frequency_hz, lr_phase, phase_lag_per_segment, lag_by_segment.
-nlohmann::json metrics_json(const Experiment& experiment, const ExperimentResult& result);
+// Keys, in this order (ordered_json keeps it): oscillating, reason (only when not oscillating),
+// frequency_hz, lr_phase, phase_lag_per_segment, lag_by_segment, then scene, description,
+// segments, units, duration_s, dt_s, sample_interval_s, steps, drive{global, extra,
+// extra_segments, asymmetry}, initial{kick_left}, analysis{settle_s, first_lag_segment,
+// last_lag_segment}.
+nlohmann::ordered_json metrics_json(const Experiment& experiment, const ExperimentResult& result);
 
 }  // namespace animat::scenes

@@ -25,4 +25,9 @@ std::vector<KeyDoc> scene_keys(const Scene& scene);
 // The keys as an aligned text table, one per line.
 std::string format_keys(const std::vector<KeyDoc>& keys);
 
+// The keys as Markdown tables (docs/manual.md is generated from this): one table of keys, where
+// the entries of each array of tables appear once with "[i]", then one table per array listing
+// its entries' values.
+std::string format_keys_markdown(const std::vector<KeyDoc>& keys);
+
 }  // namespace animat::scenes
