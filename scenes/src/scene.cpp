@@ -520,6 +520,8 @@ void apply_table(Scene& scene, const toml::table& t, const std::string& prefix, 
       if (!arr || !arr->is_array_of_tables())
         fail_value(where, key, node_text(node), "must be an array of tables ([[" + key + "]] entries)");
       array->resize(scene, arr->size());
+      for (auto it = scene.origin.begin(); it != scene.origin.end();)
+        it = it->first.compare(0, key.size() + 1, key + "[") == 0 ? scene.origin.erase(it) : std::next(it);
       auto specs = make_specs(scene);
       for (size_t i = 0; i < arr->size(); ++i) {
         const auto& entry = *(*arr)[i].as_table();
