@@ -215,6 +215,25 @@ TEST(CliSimulate, ChainSceneHasEveryMnColumnAndAHeadToTailWave) {
   EXPECT_GT(m["phase_lag_per_segment"].get<double>(), 0.0);
 }
 
+TEST(CliSimulate, SetExtraDriveReachesTheChain) {
+  auto dir = test::scratch_dir("cli-extra");
+  auto run = [&](const char* extra, const char* sub) {
+    std::string out;
+    EXPECT_EQ(simulate("--scene " + q(shipped("ekeberg_chain.toml")) + " --set drive.extra=" + extra +
+                           " --duration 6 --out " + q(dir / sub),
+                       &out),
+              0)
+        << out;
+    return metrics(dir / sub);
+  };
+  auto small = run("0.1", "small"), large = run("0.6", "large");
+  EXPECT_DOUBLE_EQ(small["drive"]["extra"].get<double>(), 0.1);
+  ASSERT_TRUE(small["oscillating"].get<bool>()) << small.dump();
+  ASSERT_TRUE(large["oscillating"].get<bool>()) << large.dump();
+  // More extra rostral drive, a larger lag (model.md 2.3).
+  EXPECT_GT(large["phase_lag_per_segment"].get<double>(), small["phase_lag_per_segment"].get<double>() + 0.002);
+}
+
 TEST(CliSimulate, FailedRunLeavesEarlierOutputsIntact) {
   auto dir = test::scratch_dir("cli-keep");
   const std::string scene = "--scene " + q(shipped("ekeberg_segment.toml"));
