@@ -135,7 +135,8 @@ std::string type_name(UnitType t) { return kTypeNames[static_cast<size_t>(t)]; }
 double as_double(const Value& v) { return std::holds_alternative<double>(v) ? std::get<double>(v) : static_cast<double>(std::get<std::int64_t>(v)); }
 int as_int(const Value& v) { return static_cast<int>(std::get<std::int64_t>(v)); }
 
-// Builders for the common kinds of spec; `field` maps the scene to the stored member.
+// Builders for the common kinds of spec; `field` maps the scene to the stored member. One
+// accessor serves both directions, so `get` calls it on a const_cast scene: it only reads.
 KeySpec number(std::string key, std::string unit, Range r, std::string tag, std::string meaning,
                std::function<double&(Scene&)> field) {
   KeySpec s{std::move(key), Kind::Number, std::move(unit), std::move(tag), std::move(meaning), r, {}, {}, {}};
@@ -219,15 +220,16 @@ const std::vector<TableArray>& table_arrays() {
   return arrays;
 }
 
-std::vector<KeySpec> make_specs(const Scene& scene) {
-  std::vector<KeySpec> s;
-  {
-    KeySpec d{"description", Kind::String, "-", "-", "free text describing the scene", {}, {}, {}, {}};
-    d.set = [](Scene& sc, const Value& v) { sc.description = std::get<std::string>(v); };
-    d.get = [](const Scene& sc) { return Value{sc.description}; };
-    s.push_back(std::move(d));
-  }
-  // simulation
+// One function per scene section; the closed loop adds body, medium, muscle and feet sections
+// beside these.
+void add_top_level_specs(std::vector<KeySpec>& s) {
+  KeySpec d{"description", Kind::String, "-", "-", "free text describing the scene", {}, {}, {}, {}};
+  d.set = [](Scene& sc, const Value& v) { sc.description = std::get<std::string>(v); };
+  d.get = [](const Scene& sc) { return Value{sc.description}; };
+  s.push_back(std::move(d));
+}
+
+void add_simulation_specs(std::vector<KeySpec>& s) {
   s.push_back(number("simulation.duration_s", "s", {0, 1e5, true, false}, "[I] 5", "simulated time",
                      [](Scene& x) -> double& { return x.simulation.duration_s; }));
   s.push_back(number("simulation.dt_s", "s", {0, 0.01, true, false}, "[I] 5",
@@ -239,7 +241,10 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
   s.push_back(number("initial.kick_left", "-", {0, 10}, "[I] 5",
                      "ξ+ given to the left EIN and CIN of every segment at t = 0 (0: none)",
                      [](Scene& x) -> double& { return x.initial.kick_left; }));
-  // drive: these names are fixed by issue 2 so scripts can rely on them
+}
+
+// These names are fixed by issue 2 so scripts can rely on them.
+void add_drive_specs(std::vector<KeySpec>& s) {
   s.push_back(number("drive.global", "-", {0, 10}, "[I] 10", "tonic brainstem drive to every segment, both sides",
                      [](Scene& x) -> double& { return x.drive.global; }));
   s.push_back(number("drive.extra", "-", {-10, 10}, "[I] 2.4",
@@ -250,7 +255,10 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
                       [](Scene& x) -> int& { return x.drive.extra_segments; }));
   s.push_back(number("drive.asymmetry", "-", {-10, 10}, "[I] 2.3", "added on the left side, subtracted on the right",
                      [](Scene& x) -> double& { return x.drive.asymmetry; }));
-  // neural
+}
+
+// Entries of the arrays of tables are listed per index of the scene's current lists.
+void add_neural_specs(std::vector<KeySpec>& s, const Scene& scene) {
   s.push_back(integer("neural.segments", "segments", {1, kMaxSegments}, "[E] 2.2", "segments in the chain",
                       [](Scene& x) -> int& { return x.cpg.segments; }));
   for (UnitType t : neural::kAllUnitTypes) {
@@ -293,7 +301,9 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
                      "edge-cell ξ+ input per metre of elongation of its side",
                      [](Scene& x) -> double& { return x.cpg.edge_cell_gain_per_m; }));
   for (size_t i = 0; i < scene.cpg.edge_cell_connections.size(); ++i) add_edge_connection_specs(s, i);
-  // analysis
+}
+
+void add_analysis_specs(std::vector<KeySpec>& s) {
   s.push_back(number("analysis.settle_s", "s", {0, 1e5}, "[I] 5", "samples before this time are not analysed (< duration)",
                      [](Scene& x) -> double& { return x.analysis.settle_s; }));
   s.push_back(number("analysis.threshold_fraction", "-", {0, 1, true, true}, "[I]",
@@ -312,6 +322,15 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
   s.push_back(integer("analysis.last_lag_segment", "segment", {0, kMaxSegments - 2}, "[E] 2.3",
                       "last averaged 0-based segment (≤ neural.segments − 2; unused with 1 segment)",
                       [](Scene& x) -> int& { return x.analysis.last_lag_segment; }));
+}
+
+std::vector<KeySpec> make_specs(const Scene& scene) {
+  std::vector<KeySpec> s;
+  add_top_level_specs(s);
+  add_simulation_specs(s);
+  add_drive_specs(s);
+  add_neural_specs(s, scene);
+  add_analysis_specs(s);
   return s;
 }
 

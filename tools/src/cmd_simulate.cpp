@@ -113,7 +113,7 @@ const RegisterCommand registration{Command{
     "simulate", "Run a scene (neural only for now) and write trace.csv and metrics.json",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<Options>();
-      sub.add_option("--scene", o->scene, "Scene file (TOML), e.g. scenes/ekeberg_chain.toml")->type_name("FILE");
+      sub.add_option("--scene", o->scene, "Scene file (TOML), e.g. scenes/ekeberg_chain.toml (required)")->type_name("FILE");
       sub.add_option("--set", o->sets, "Override a scene key, e.g. --set drive.global=0.6 (repeatable, applied in order)")
           ->type_name("KEY=VALUE")
           ->take_all();
@@ -121,7 +121,7 @@ const RegisterCommand registration{Command{
              "--duration", [o](double d) { o->duration_s = d, o->has_duration = true; },
              "Simulated time in s; same as --set simulation.duration_s=SECONDS, applied after every --set")
           ->type_name("SECONDS");
-      sub.add_option("--out", o->out, "Output directory (created if missing)")->type_name("DIR");
+      sub.add_option("--out", o->out, "Output directory, created if missing (required)")->type_name("DIR");
       sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and model.md tag");
       sub.add_flag("--list-keys-markdown", o->list_keys_markdown,
                    "The same as Markdown tables (the key reference of docs/manual.md is this output)");
