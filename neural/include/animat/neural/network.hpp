@@ -3,6 +3,7 @@
 // number of evaluations can share one model across threads (MuJoCo's mjModel/mjData split).
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "animat/neural/neuron.hpp"
@@ -24,6 +25,11 @@ struct Block {
 // j + caudal_extent (clipped to the block), so i hears j in [i − caudal_extent, i + rostral_extent].
 // Dividing by the number of sources in range is model.md 2.2's normalisation; it also corrects
 // the chain ends. Both blocks must have the same count. Weight < 0 is inhibition (enters ξ− as |w|).
+//
+// A band may also be given source positions (NetworkBuilder::add_band's second argument): source
+// unit j then sits at target position positions[j] instead of j (sites along the chain, e.g. the
+// edge cells at the trunk joints); the blocks may differ in count, several sources may share a
+// position, and targets that no source reaches receive nothing from that band.
 struct BandProjection {
   int source_block = 0;
   int target_block = 0;
@@ -47,6 +53,10 @@ struct NetworkState {
   // Inputs the caller sets between steps:
   std::vector<double> drive;       // brainstem drive level reaching each unit (× the unit's drive weight)
   std::vector<double> external;    // extra excitatory input added to ξ+'s target (edge-cell stretch × gain)
+  // Scratch space of step() (summed inputs, prefix sums), sized by initial_state(); its contents
+  // between steps mean nothing. It lives here so that the model stays read-only and the step
+  // allocation-free.
+  std::vector<double> workspace;
 };
 
 class NetworkBuilder;
@@ -56,6 +66,8 @@ class Network {
   int unit_count() const { return static_cast<int>(type_.size()); }
   const std::vector<Block>& blocks() const { return blocks_; }
   const std::vector<BandProjection>& bands() const { return bands_; }
+  // The source positions of band b; empty when source j is at position j.
+  const std::vector<int>& band_source_positions(int b) const { return band_positions_[b]; }
   const std::vector<Synapse>& synapses() const { return synapses_; }
   UnitType type(int unit) const { return type_[unit]; }
   const UnitParams& params(int unit) const { return unit_params_[unit]; }
@@ -67,7 +79,11 @@ class Network {
 
   // One forward-Euler step of every unit: the synaptic input is taken from the outputs at the
   // start of the step, then ξ+, ξ−, ϑ are advanced and u recomputed from the new values.
-  // dt in s, > 0. Allocation-free.
+  // dt in s, > 0 (std::invalid_argument otherwise, or when the state was not made by this
+  // network's initial_state()). Allocation-free. Band inputs are means over the sources in range,
+  // computed from prefix sums of each source block (cost independent of the extents); explicit
+  // synapses are stored as runs of consecutive targets. Bit-deterministic: the order of every sum
+  // is fixed at build time and the exp uses IEEE add/mul only (network_exp).
   void step(NetworkState& state, double dt) const;
 
   // Every band expanded into explicit, already normalised synapses, plus the explicit ones:
@@ -78,6 +94,7 @@ class Network {
   friend class NetworkBuilder;
   std::vector<Block> blocks_;
   std::vector<BandProjection> bands_;
+  std::vector<std::vector<int>> band_positions_;  // parallel to bands_
   std::vector<Synapse> synapses_;
   std::vector<UnitType> type_;
   std::vector<UnitParams> unit_params_;
@@ -87,13 +104,21 @@ class Network {
   std::shared_ptr<const Compiled> compiled_;
 };
 
+// The unit-update kernel step() uses: "avx512f", "avx2" or "default" (baseline x86-64), picked
+// at start-up from the CPU. All give the same bits; forcing one is for tests and benchmarks only
+// (not thread-safe: call it before any step runs).
+std::string_view update_kernel_name();
+std::vector<std::string_view> available_update_kernels();
+void force_update_kernel(std::string_view name);  // std::invalid_argument if the CPU lacks it
+
 class NetworkBuilder {
  public:
   // Adds `count` units of `type` on `side` with the given parameters and brainstem drive weight;
   // returns the block index.
   int add_block(std::string label, UnitType type, Side side, int count, const UnitParams& params,
                 double drive_weight);
-  void add_band(const BandProjection& band);
+  // source_positions: see BandProjection; empty for a band between blocks of equal count.
+  void add_band(const BandProjection& band, std::vector<int> source_positions = {});
   void add_synapse(const Synapse& synapse);
   int unit(int block, int position) const;
   Network build() &&;
