@@ -2,6 +2,7 @@
 // scenes (Scene, Experiment, TraceWriter); this file only parses the command line and reports.
 #include <cstdio>
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <sstream>
 
@@ -71,10 +72,12 @@ void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult
   }
   std::printf("  frequency_hz: %.4f\n", m.frequency_hz);
   std::printf("  lr_phase: %.4f (0.5 = antiphase)\n", m.lr_phase);
-  if (s.cpg.segments > 1)
-    std::printf("  phase_lag_per_segment: %.5f (%.3f %% of a cycle, mean over segments %d-%d, 1-based)\n",
-                m.phase_lag_per_segment, 100.0 * m.phase_lag_per_segment, s.analysis.first_lag_segment + 1,
-                s.analysis.last_lag_segment + 1);
+  if (s.cpg.segments > 1) {
+    // A synchronous chain's lag is zero up to rounding; print it as 0, not "-0.00000".
+    const double lag = std::abs(m.phase_lag_per_segment) < 5e-6 ? 0.0 : m.phase_lag_per_segment;
+    std::printf("  phase_lag_per_segment: %.5f (%.3f %% of a cycle, mean over segments %d-%d, 1-based)\n", lag,
+                100.0 * lag, s.analysis.first_lag_segment + 1, s.analysis.last_lag_segment + 1);
+  }
   std::printf("  wrote %s/trace.csv (%lld rows), %s/metrics.json\n", out.c_str(), r.samples, out.c_str());
 }
 
