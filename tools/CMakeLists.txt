@@ -3,7 +3,7 @@ file(GLOB ANIMAT_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/re
 if(ANIMAT_RENDER_SOURCES)
   add_library(animat_render STATIC ${ANIMAT_RENDER_SOURCES})
   target_include_directories(animat_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(animat_render PUBLIC animat_engine PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO PNG::PNG)
+  target_link_libraries(animat_render PUBLIC animat_scenes PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO PNG::PNG nlohmann_json::nlohmann_json)
   animat_warnings(animat_render)
 endif()
 

@@ -1,0 +1,119 @@
+#include <png.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csetjmp>
+#include <cstring>
+
+#include "animat/tools/render.hpp"
+#include "detail.hpp"
+
+namespace animat::tools {
+namespace detail {
+
+AtomicOutput::AtomicOutput(const std::filesystem::path& target) : target_(target) {
+  std::error_code ec;
+  const auto parent = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
+  if (target_.filename().empty()) throw RenderError("cannot write '" + target_.string() + "': it names no file");
+  if (!std::filesystem::is_directory(parent, ec))
+    throw RenderError("cannot write '" + target_.string() + "': directory '" + parent.string() + "' does not exist");
+  if (std::filesystem::is_directory(target_, ec)) throw RenderError("cannot write '" + target_.string() + "': it is a directory");
+  // Built by appending: GCC 12 reports a false -Wrestrict on a chain of string operator+.
+  std::string name(1, '.');
+  name.append(target_.stem().string()).append(".tmp").append(std::to_string(::getpid())).append(target_.extension().string());
+  temp_ = parent / name;
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (!file_) throw RenderError("cannot write '" + target_.string() + "': " + std::strerror(errno));
+}
+
+AtomicOutput::~AtomicOutput() {
+  if (file_) std::fclose(file_);
+  if (!committed_) {
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
+  }
+}
+
+void AtomicOutput::close() {
+  if (!file_) return;
+  const bool failed = std::ferror(file_) != 0;
+  const int rc = std::fclose(file_);
+  file_ = nullptr;
+  if (failed || rc != 0) throw RenderError("cannot write '" + target_.string() + "': write error (disk full?)");
+}
+
+void AtomicOutput::commit() {
+  close();
+  std::error_code ec;
+  std::filesystem::rename(temp_, target_, ec);
+  if (ec) throw RenderError("cannot write '" + target_.string() + "': " + ec.message());
+  committed_ = true;
+}
+
+}  // namespace detail
+
+namespace {
+void png_error_handler(png_structp png, png_const_charp message) {
+  auto* text = static_cast<std::string*>(png_get_error_ptr(png));
+  if (text) *text = message;
+  png_longjmp(png, 1);
+}
+void png_warning_handler(png_structp, png_const_charp) {}
+
+// Kept out of the function that calls setjmp, so no local with a destructor lives across it.
+bool write_png_stream(std::FILE* file, const Image& image, std::string& error) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_error_handler, png_warning_handler);
+  if (!png) {
+    error = "out of memory";
+    return false;
+  }
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_init_io(png, file);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // Level 3 is within a few percent of the default's size at a fraction of its time for these
+  // flat-coloured images.
+  png_set_compression_level(png, 3);
+  png_write_info(png, info);
+  for (int y = 0; y < image.height; ++y)
+    png_write_row(png, image.rgb.data() + 3 * static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width));
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+}  // namespace
+
+void write_png(const std::filesystem::path& path, const Image& image) {
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgb.size() != 3 * static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height))
+    throw RenderError("cannot write '" + path.string() + "': empty or inconsistent image");
+  detail::AtomicOutput out(path);
+  std::string error;
+  if (!write_png_stream(out.file(), image, error)) throw RenderError("cannot write '" + path.string() + "': libpng: " + error);
+  out.commit();
+}
+
+Image read_png(const std::filesystem::path& path) {
+  png_image img;
+  std::memset(&img, 0, sizeof img);
+  img.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&img, path.c_str()))
+    throw RenderError("cannot read PNG '" + path.string() + "': " + img.message);
+  img.format = PNG_FORMAT_RGB;
+  Image out;
+  out.width = static_cast<int>(img.width);
+  out.height = static_cast<int>(img.height);
+  out.rgb.resize(PNG_IMAGE_SIZE(img));
+  if (!png_image_finish_read(&img, nullptr, out.rgb.data(), 0, nullptr)) {
+    std::string message = img.message;
+    png_image_free(&img);
+    throw RenderError("cannot read PNG '" + path.string() + "': " + message);
+  }
+  return out;
+}
+
+}  // namespace animat::tools

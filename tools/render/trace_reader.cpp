@@ -1,0 +1,240 @@
+#include "animat/tools/trace_reader.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+#include "animat/scenes/trace_columns.hpp"
+
+namespace animat::tools {
+namespace cols = animat::scenes::trace_columns;
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view s, char sep) {
+  std::vector<std::string_view> parts;
+  std::size_t start = 0;
+  while (true) {
+    std::size_t pos = s.find(sep, start);
+    if (pos == std::string_view::npos) {
+      parts.push_back(s.substr(start));
+      return parts;
+    }
+    parts.push_back(s.substr(start, pos - start));
+    start = pos + 1;
+  }
+}
+
+bool parse_double(std::string_view text, double& out) {
+  text = trim(text);
+  if (text.empty()) return false;
+  if (text.front() == '+') text.remove_prefix(1);
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+  return ec == std::errc() && ptr == text.data() + text.size();
+}
+
+bool parse_int(std::string_view text, int& out) {
+  text = trim(text);
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+  return !text.empty() && ec == std::errc() && ptr == text.data() + text.size();
+}
+
+}  // namespace
+
+int TraceHeader::trunk_link_count() const {
+  return static_cast<int>(std::count_if(links.begin(), links.end(), [](const TraceLink& l) { return l.kind == LinkKind::trunk; }));
+}
+
+TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path_, ec)) throw TraceError("trace '" + path_.string() + "' does not exist");
+  if (std::filesystem::is_directory(path_, ec))
+    throw TraceError("trace '" + path_.string() + "' is a directory; give the trace.csv file inside it");
+  in_.open(path_);
+  if (!in_) throw TraceError("cannot open trace '" + path_.string() + "': " + std::strerror(errno));
+
+  bool magic_seen = false;
+  while (std::getline(in_, line_)) {
+    ++line_number_;
+    std::string_view line = trim(line_);
+    if (line.empty()) continue;
+    if (line.front() != '#') break;
+    if (!magic_seen) {
+      if (line != cols::kMagic) fail("expected the first line '" + std::string(cols::kMagic) + "', found '" + std::string(line) + "'");
+      magic_seen = true;
+      continue;
+    }
+    parse_header_comment(line);
+  }
+  if (!magic_seen) {
+    if (line_number_ == 0 || trim(line_).empty()) throw TraceError("trace '" + path_.string() + "' is empty");
+    fail("expected the first line '" + std::string(cols::kMagic) + "', found '" + std::string(trim(line_)) + "'");
+  }
+  std::string_view header_line = trim(line_);
+  if (header_line.empty() || header_line.front() == '#') fail("no column line after the header comments");
+  for (auto name : split(header_line, ',')) columns_.emplace_back(trim(name));
+  auto t = find_column(cols::kTime);
+  if (!t) fail("the column line has no '" + std::string(cols::kTime) + "' column");
+  time_column_ = *t;
+  values_.assign(columns_.size(), 0.0);
+
+  for (std::size_t i = 0; i < header_.links.size(); ++i)
+    if (header_.links[i].index != static_cast<int>(i))
+      throw TraceError(path_.string() + ": header links must be numbered 0, 1, 2, ... in order; link " + std::to_string(i) +
+                       " is numbered " + std::to_string(header_.links[i].index));
+  for (const auto& limb : header_.limbs)
+    if (limb.link < 0 || limb.link >= static_cast<int>(header_.links.size()) || header_.links[limb.link].kind != LinkKind::limb)
+      throw TraceError(path_.string() + ": limb " + std::to_string(limb.index) + " names link " + std::to_string(limb.link) +
+                       ", which is not a limb link of the header (links 0.." + std::to_string(header_.links.size()) + ")");
+}
+
+void TraceReader::parse_header_comment(std::string_view line) {
+  line.remove_prefix(1);
+  line = trim(line);
+  auto eq = line.find('=');
+  if (eq == std::string_view::npos) return;  // free comment
+  std::string_view key = trim(line.substr(0, eq));
+  std::string_view value = trim(line.substr(eq + 1));
+  // Comments after the value (as in the format document's examples) are not part of it.
+  if (auto sp = value.find_first_of(" \t"); sp != std::string_view::npos) value = value.substr(0, sp);
+  if (key == "sample_interval_s") {
+    if (!parse_double(value, header_.sample_interval_s) || !(header_.sample_interval_s > 0.0))
+      fail("sample_interval_s must be a number > 0 s, found '" + std::string(value) + "'");
+  } else if (key == "scene") {
+    header_.scene = value;
+  } else if (key == "backend") {
+    header_.backend = value;
+  } else if (key == "medium") {
+    if (value != "water" && value != "ground") fail("medium must be 'water' or 'ground', found '" + std::string(value) + "'");
+    header_.medium = value;
+  } else if (key == "link") {
+    auto f = split(value, ',');
+    TraceLink link;
+    if (f.size() != 4 || !parse_int(f[0], link.index) || (trim(f[1]) != "trunk" && trim(f[1]) != "limb") ||
+        !parse_double(f[2], link.length_m) || !parse_double(f[3], link.width_m) || !(link.length_m > 0.0) ||
+        !(link.width_m >= 0.0))
+      fail("malformed link line: expected 'link=<i>,<trunk|limb>,<length_m > 0>,<width_m >= 0>', found 'link=" + std::string(value) + "'");
+    link.kind = trim(f[1]) == "trunk" ? LinkKind::trunk : LinkKind::limb;
+    header_.links.push_back(link);
+  } else if (key == "limb") {
+    auto f = split(value, ',');
+    TraceLimb limb;
+    if (f.size() != 4 || !parse_int(f[0], limb.index) || !parse_int(f[1], limb.link) ||
+        (trim(f[2]) != "left" && trim(f[2]) != "right") || (trim(f[3]) != "fore" && trim(f[3]) != "hind"))
+      fail("malformed limb line: expected 'limb=<k>,<link i>,<left|right>,<fore|hind>', found 'limb=" + std::string(value) + "'");
+    limb.side = trim(f[2]) == "left" ? LimbSide::left : LimbSide::right;
+    limb.girdle = trim(f[3]) == "fore" ? Girdle::fore : Girdle::hind;
+    if (limb.index != static_cast<int>(header_.limbs.size()))
+      fail("limbs must be numbered 0, 1, 2, ... in order; found limb " + std::to_string(limb.index));
+    header_.limbs.push_back(limb);
+  }
+}
+
+std::optional<std::size_t> TraceReader::find_column(std::string_view name) const {
+  for (std::size_t i = 0; i < columns_.size(); ++i)
+    if (columns_[i] == name) return i;
+  return std::nullopt;
+}
+
+std::size_t TraceReader::column(std::string_view name) const {
+  if (auto i = find_column(name)) return *i;
+  throw TraceError(path_.string() + ": no column '" + std::string(name) + "' in the trace (" + std::to_string(columns_.size()) +
+                   " columns)");
+}
+
+void TraceReader::fail(std::string_view what) const {
+  throw TraceError(path_.string() + ":" + std::to_string(line_number_) + ": " + std::string(what));
+}
+
+bool TraceReader::read_data_line() {
+  while (std::getline(in_, line_)) {
+    ++line_number_;
+    std::string_view line = trim(line_);
+    if (line.empty() || line.front() == '#') continue;
+    return true;
+  }
+  if (in_.bad()) throw TraceError("read error in trace '" + path_.string() + "'");
+  return false;
+}
+
+bool TraceReader::next() {
+  if (!read_data_line()) return false;
+  std::string_view line = trim(line_);
+  const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+  if (found != columns_.size()) fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
+  std::size_t start = 0;
+  for (std::size_t col = 0; col < columns_.size(); ++col) {
+    std::size_t pos = line.find(',', start);
+    std::string_view field = line.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start);
+    if (!parse_double(field, values_[col]))
+      fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): malformed number '" + std::string(trim(field)) + "'");
+    start = pos + 1;
+  }
+  return true;
+}
+
+bool TraceReader::next_time_only() {
+  if (!read_data_line()) return false;
+  std::string_view line = trim(line_);
+  std::size_t start = 0;
+  for (std::size_t c = 0; c < time_column_; ++c) {
+    start = line.find(',', start);
+    if (start == std::string_view::npos) fail("row ends before the '" + std::string(cols::kTime) + "' column");
+    ++start;
+  }
+  std::size_t end = line.find(',', start);
+  std::string_view field = line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
+  if (!parse_double(field, values_[time_column_]))
+    fail("column '" + std::string(cols::kTime) + "': malformed number '" + std::string(trim(field)) + "'");
+  return true;
+}
+
+TraceTimeSpan scan_time_span(const std::filesystem::path& path) {
+  TraceReader reader(path);
+  TraceTimeSpan span;
+  while (reader.next_time_only()) {
+    if (span.rows == 0) span.first_s = reader.time();
+    span.last_s = reader.time();
+    ++span.rows;
+  }
+  return span;
+}
+
+bool BodyFrame::finite() const {
+  return std::all_of(links.begin(), links.end(),
+                     [](const LinkPose& p) { return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.theta_rad); });
+}
+
+PoseColumns::PoseColumns(const TraceReader& reader) {
+  const auto& header = reader.header();
+  const std::string file = reader.path().string();
+  if (!reader.find_column(cols::link_x(0)))
+    throw TraceError(file + ": the trace has no pose columns (" + cols::link_x(0) + ", " + cols::link_y(0) + ", " + cols::link_theta(0) +
+                     ", ...); it was written by a scene without a body (neural-only?), so there is nothing to draw");
+  if (header.links.empty())
+    throw TraceError(file + ": the header lists no '# link=' lines, so the body's lengths and widths are unknown");
+  for (std::size_t i = 0; i < header.links.size(); ++i) {
+    const int l = static_cast<int>(i);
+    links_.push_back({reader.column(cols::link_x(l)), reader.column(cols::link_y(l)), reader.column(cols::link_theta(l))});
+  }
+  for (std::size_t k = 0; k < header.limbs.size(); ++k) stance_.push_back(reader.find_column(cols::limb_stance(static_cast<int>(k))));
+}
+
+BodyFrame PoseColumns::read(const TraceReader& reader) const {
+  BodyFrame frame;
+  frame.t_s = reader.time();
+  frame.links.reserve(links_.size());
+  for (const auto& c : links_) frame.links.push_back({reader.value(c.x), reader.value(c.y), reader.value(c.theta)});
+  frame.stance.reserve(stance_.size());
+  for (const auto& c : stance_) frame.stance.push_back(c && reader.value(*c) > 0.5);
+  return frame;
+}
+
+}  // namespace animat::tools

@@ -1,0 +1,70 @@
+// animat render: snapshot strips (PNG) and videos (MP4 through ffmpeg) of traces.
+#include <iostream>
+
+#include "animat/tools/render.hpp"
+#include "animat/tools/trace_reader.hpp"
+#include "command.hpp"
+
+namespace animat::tools {
+namespace {
+
+struct RenderArgs {
+  std::vector<std::string> traces;
+  std::string out;
+  std::string video;
+  std::string layout = "stack";
+  RenderOptions strip;
+  VideoOptions movie;
+  bool end_given = false;
+  double end_s = 0.0;
+};
+
+const RegisterCommand kRender{{
+    "render",
+    "Draw a trace as a strip of snapshots (PNG) like the paper's figures, or as a video",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto args = std::make_shared<RenderArgs>();
+      sub.add_option("--trace", args->traces,
+                     "trace.csv to draw; give two (e.g. walk then swim) for a combined figure, first on top")
+          ->required()
+          ->take_all();
+      sub.add_option("--out", args->out, "PNG file to write (written to a temporary file, then renamed)");
+      sub.add_option("--video", args->video, "MP4 file to write by piping frames to ffmpeg (must be on PATH)");
+      sub.add_option("--every", args->strip.every_s, "seconds of simulated time between snapshots (default: spread --frames evenly)");
+      sub.add_option("--frames", args->strip.frames, "number of snapshots (default 8, or as many as --every gives)");
+      sub.add_option("--start", args->strip.start_s, "time of the first snapshot or video frame, s (default 0)");
+      sub.add_option("--end", args->end_s, "last time considered, s (default: end of the trace)");
+      sub.add_option("--layout", args->layout, "stack: snapshots one above the other on a shared world x axis; row: side by side")
+          ->check(CLI::IsMember({"stack", "row"}));
+      sub.add_option("--width", args->strip.width_px, "image width, px (default 1200; video 960)");
+      sub.add_option("--height", args->strip.height_px, "image height, px (default: as the layout needs; video 540)");
+      sub.add_option("--supersample", args->strip.supersample, "anti-aliasing factor 1-4 (default 3)");
+      sub.add_option("--fps", args->movie.fps, "video frames per second (default 25)");
+      sub.add_option("--speed", args->movie.speed, "video: simulated seconds per second of playback (default 1)");
+      return [args, &sub]() {
+        if (args->out.empty() && args->video.empty()) throw UserError("give --out FILE.png and/or --video FILE.mp4");
+        std::vector<std::filesystem::path> traces(args->traces.begin(), args->traces.end());
+        args->strip.layout = args->layout == "row" ? StripLayout::row : StripLayout::stack;
+        if (sub.count("--end") > 0) args->strip.end_s = args->end_s;
+        if (!args->out.empty()) {
+          render_figure(traces, args->out, args->strip);
+          std::cout << "wrote " << args->out << "\n";
+        }
+        if (!args->video.empty()) {
+          if (traces.size() != 1) throw UserError("--video draws one trace; got " + std::to_string(traces.size()));
+          VideoOptions v = args->movie;
+          if (sub.count("--width") > 0) v.width_px = args->strip.width_px;
+          if (sub.count("--height") > 0) v.height_px = args->strip.height_px;
+          if (sub.count("--supersample") > 0) v.supersample = args->strip.supersample;
+          v.start_s = args->strip.start_s;
+          v.end_s = args->strip.end_s;
+          render_video(traces.front(), args->video, v);
+          std::cout << "wrote " << args->video << "\n";
+        }
+        return 0;
+      };
+    },
+}};
+
+}  // namespace
+}  // namespace animat::tools
