@@ -40,20 +40,21 @@ double norm(Vec2 a) { return std::hypot(a.x, a.y); }
 struct Colour {
   double r, g, b;
 };
+constexpr Colour colour(Rgb8 c) { return {c.r / 255.0, c.g / 255.0, c.b / 255.0}; }
 
 // A restrained, print-like palette: pale medium, near-black body, one accent colour for feet.
 struct Palette {
   Colour background, grid;
 };
-constexpr Palette kWater{{0.878, 0.925, 0.957}, {0.42, 0.53, 0.64}};
-constexpr Palette kGround{{0.937, 0.910, 0.839}, {0.55, 0.48, 0.36}};
-constexpr Palette kPlain{{1.0, 1.0, 1.0}, {0.55, 0.55, 0.55}};
-constexpr Colour kBodyFill{0.16, 0.17, 0.19};
-constexpr Colour kBodyOutline{0.0, 0.0, 0.0};
-constexpr Colour kLimb{0.08, 0.08, 0.08};
-constexpr Colour kFoot{0.72, 0.11, 0.11};
+constexpr Palette kWater{colour(strip_colours::water), colour(strip_colours::water_grid)};
+constexpr Palette kGround{colour(strip_colours::ground), colour(strip_colours::ground_grid)};
+constexpr Palette kPlain{colour(strip_colours::plain), colour(strip_colours::plain_grid)};
+constexpr Colour kBodyFill = colour(strip_colours::body);
+constexpr Colour kBodyOutline = colour(strip_colours::outline);
+constexpr Colour kLimb = colour(strip_colours::limb);
+constexpr Colour kFoot = colour(strip_colours::foot);
 constexpr Colour kText{0.0, 0.0, 0.0};
-constexpr Colour kCellFrame{0.60, 0.60, 0.60};
+constexpr Colour kCellFrame = colour(strip_colours::cell_frame);
 
 const Palette& palette_for(const std::string& medium) {
   if (medium == "water") return kWater;
@@ -80,6 +81,7 @@ constexpr int kMarginLeftRow = 14;
 constexpr int kCellGap = 6;
 constexpr int kSamplesPerLink = 8;
 constexpr int kSnoutSamples = 10;
+constexpr double kMaxSupersampledPixels = 25e6;
 const char* const kFont = "DejaVu Sans";
 
 // ---------------------------------------------------------------------------------------------
@@ -408,9 +410,6 @@ StripPlan plan_sections(std::vector<Section>& sections, const RenderOptions& o) 
     top += h;
   }
   plan.height_px = top;
-  if (plan.height_px > RenderOptions::kMaxPixels)
-    throw RenderError("the figure would be " + std::to_string(plan.height_px) + " px tall (at most " +
-                      std::to_string(RenderOptions::kMaxPixels) + "); set --height or use fewer --frames");
   return plan;
 }
 
@@ -423,8 +422,9 @@ class GlContext {
     ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
     if (!ctx_) throw RenderError("OSMesa: cannot create an off-screen GL context");
     GLint max_w = 0, max_h = 0;
-    buffer_.resize(4 * static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
-    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width, height)) {
+    // Not zero-filled: GL clears it, and touching 100 MB twice costs more than the drawing.
+    buffer_.reset(new std::uint8_t[4 * static_cast<std::size_t>(width) * static_cast<std::size_t>(height)]);
+    if (!OSMesaMakeCurrent(ctx_, buffer_.get(), GL_UNSIGNED_BYTE, width, height)) {
       OSMesaDestroyContext(ctx_);
       throw RenderError("OSMesa: cannot bind a " + std::to_string(width) + "x" + std::to_string(height) + " buffer");
     }
@@ -452,26 +452,26 @@ class GlContext {
   int height() const { return height_; }
   // Pixel of GL row r (from the top): OSMesa stores the bottom row first.
   const std::uint8_t* row_from_top(int r) const {
-    return buffer_.data() + 4 * static_cast<std::size_t>(height_ - 1 - r) * static_cast<std::size_t>(width_);
+    return buffer_.get() + 4 * static_cast<std::size_t>(height_ - 1 - r) * static_cast<std::size_t>(width_);
   }
 
  private:
   OSMesaContext ctx_ = nullptr;
   int width_, height_;
-  std::vector<std::uint8_t> buffer_;
+  std::unique_ptr<std::uint8_t[]> buffer_;
 };
 
 class Painter {
  public:
   Painter(int ss, int gl_height) : ss_(ss), gl_height_(gl_height) {}
-  void colour(Colour c) const { glColor3d(c.r, c.g, c.b); }
+  void set_colour(Colour c) const { glColor3d(c.r, c.g, c.b); }
   void vertex(Vec2 p) const { glVertex2d(ss_ * p.x, ss_ * p.y); }
   void clear(Colour c) const {
     glClearColor(static_cast<GLclampf>(c.r), static_cast<GLclampf>(c.g), static_cast<GLclampf>(c.b), 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
   }
   void rect(double x, double y, double w, double h, Colour c) const {
-    colour(c);
+    set_colour(c);
     glBegin(GL_QUADS);
     vertex({x, y});
     vertex({x + w, y});
@@ -490,7 +490,7 @@ class Painter {
     const double len = norm(d);
     if (len <= 0.0) return;
     const Vec2 n = (0.5 * width / len) * Vec2{-d.y, d.x};
-    colour(c);
+    set_colour(c);
     glBegin(GL_QUADS);
     vertex(a + n);
     vertex(b + n);
@@ -499,14 +499,14 @@ class Painter {
     glEnd();
   }
   void disc(Vec2 c, double r, Colour col) const {
-    colour(col);
+    set_colour(col);
     glBegin(GL_TRIANGLE_FAN);
     vertex(c);
     for (int i = 0; i <= kCircleSegments; ++i) vertex(c + r * unit(i));
     glEnd();
   }
   void ring(Vec2 c, double r, double thickness, Colour col) const {
-    colour(col);
+    set_colour(col);
     glBegin(GL_TRIANGLE_STRIP);
     for (int i = 0; i <= kCircleSegments; ++i) {
       vertex(c + (r + 0.5 * thickness) * unit(i));
@@ -515,7 +515,7 @@ class Painter {
     glEnd();
   }
   void strip(const std::vector<Vec2>& left, const std::vector<Vec2>& right, Colour col) const {
-    colour(col);
+    set_colour(col);
     glBegin(GL_TRIANGLE_STRIP);
     for (std::size_t i = 0; i < left.size(); ++i) {
       vertex(left[i]);
@@ -525,7 +525,7 @@ class Painter {
   }
   // A dotted vertical line, dots fixed to a pixel phase so neighbouring strips line up.
   void dotted_vertical(double x, double y0, double y1, Colour col) const {
-    colour(col);
+    set_colour(col);
     glBegin(GL_QUADS);
     for (double y = std::ceil(y0 / kGridPeriodPx) * kGridPeriodPx; y + kGridDotPx <= y1; y += kGridPeriodPx) {
       vertex({x - 0.5 * kGridDotPx, y});
@@ -762,15 +762,25 @@ StripPlan::Point StripPlan::to_pixel(std::size_t snapshot, double x_m, double y_
   return {v.origin_x_px + (x_m - v.x0_m) * scale_px_per_m, v.origin_y_px - (y_m - v.y0_m) * scale_px_per_m};
 }
 
-RenderedStrip render_strip_image(const std::vector<std::filesystem::path>& traces, const RenderOptions& options) {
-  check_options(options);
+RenderedStrip render_strip_image(const std::vector<std::filesystem::path>& traces, const RenderOptions& given) {
+  check_options(given);
   if (traces.empty()) throw RenderError("no trace given");
   std::vector<Section> sections;
-  for (const auto& t : traces) sections.push_back(load_section(t, options));
+  for (const auto& t : traces) sections.push_back(load_section(t, given));
+  RenderOptions options = given;
   StripPlan plan = plan_sections(sections, options);
+  // A slow walker fills the width with a short stretch of world, so the automatic height of
+  // many snapshots can grow without bound: past twice the width, shrink the scale instead.
+  const int tallest = std::min(2 * options.width_px, RenderOptions::kMaxPixels);
+  if (options.height_px == 0 && plan.height_px > tallest) {
+    options.height_px = tallest;
+    plan = plan_sections(sections, options);
+  }
 
   std::lock_guard<std::mutex> lock(render_mutex());
-  const int ss = options.supersample;
+  // Very tall figures get less supersampling, so the GL buffer stays within ~100 MB.
+  int ss = options.supersample;
+  while (ss > 1 && static_cast<double>(plan.width_px) * plan.height_px * ss * ss > kMaxSupersampledPixels) --ss;
   GlContext gl(plan.width_px * ss, plan.height_px * ss);
   const Painter painter(ss, gl.height());
   draw_sections_gl(sections, plan, options, painter);

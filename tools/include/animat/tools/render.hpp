@@ -21,6 +21,24 @@ struct RenderError : std::runtime_error {
 
 enum class StripLayout { stack, row };
 
+// The strip's colours (8-bit sRGB), public so tests and figure captions can name them.
+struct Rgb8 {
+  std::uint8_t r, g, b;
+};
+namespace strip_colours {
+inline constexpr Rgb8 water{224, 236, 244};       // background of a water trace
+inline constexpr Rgb8 water_grid{107, 135, 163};
+inline constexpr Rgb8 ground{239, 232, 214};      // background of a ground trace
+inline constexpr Rgb8 ground_grid{140, 122, 92};
+inline constexpr Rgb8 plain{255, 255, 255};       // medium not given
+inline constexpr Rgb8 plain_grid{140, 140, 140};
+inline constexpr Rgb8 body{41, 43, 48};           // trunk fill
+inline constexpr Rgb8 outline{0, 0, 0};           // trunk outline
+inline constexpr Rgb8 limb{20, 20, 20};
+inline constexpr Rgb8 foot{184, 28, 28};          // stance: filled disc; swing: ring
+inline constexpr Rgb8 cell_frame{153, 153, 153};
+}  // namespace strip_colours
+
 struct RenderOptions {
   int width_px = 1200;
   int height_px = 0;        // 0: as tall as the layout needs at the scale that fills the width
