@@ -1,0 +1,41 @@
+#pragma once
+// Plots with cairo: PNG or SVG by the output's extension, with axes, ticks, tick labels, axis
+// labels and a legend. Inputs are streamed; only the plotted columns are kept. See docs/rendering.md.
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace animat::tools {
+
+// Bad options, a bad speed/drive table or evolution log, or an unwritable output.
+struct PlotError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class TracePlot {
+  activity,  // left and right MN output against time, one panel per chosen segment
+  heatmap,   // MN output as a segment-by-time image, left and right side
+  joints,    // trunk joint angles against time
+};
+
+struct PlotOptions {
+  int width_px = 900;
+  int height_px = 0;  // 0: chosen by the kind of plot
+  double start_s = 0.0;
+  double end_s = std::numeric_limits<double>::infinity();
+  std::vector<int> segments{10, 50, 90};  // activity: segments drawn (0 = most rostral)
+  std::vector<int> joints;                // joints: joint numbers drawn; empty = all
+  std::string title;                      // empty: derived from the input
+};
+
+void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::filesystem::path& out, const PlotOptions& options = {});
+// Speed against drive level from a CSV (columns drive,speed_m_s[,series]) or JSON
+// ([{"drive": d, "speed_m_s": v, "series": "name"}, ...]) file.
+void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesystem::path& out, const PlotOptions& options = {});
+// Fitness against generation from an evolution log: JSON lines with at least generation,
+// best_fitness and mean_fitness.
+void plot_fitness(const std::filesystem::path& log, const std::filesystem::path& out, const PlotOptions& options = {});
+
+}  // namespace animat::tools

@@ -1,0 +1,55 @@
+// animat plot: neural activity, joint angles, speed against drive, fitness against generation.
+#include <iostream>
+
+#include "animat/tools/plot.hpp"
+#include "command.hpp"
+
+namespace animat::tools {
+namespace {
+
+struct PlotArgs {
+  std::string trace, log, speed_table, out, kind = "activity";
+  PlotOptions options;
+  double end_s = 0.0;
+};
+
+const RegisterCommand kPlot{{
+    "plot",
+    "Plot a trace (MN activity, heat map, joint angles), speed against drive, or fitness against generation (PNG or SVG)",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto a = std::make_shared<PlotArgs>();
+      auto* trace = sub.add_option("--trace", a->trace, "trace.csv to plot (with --kind)");
+      auto* log = sub.add_option("--log", a->log, "evolution log (JSON lines: generation, best_fitness, mean_fitness)");
+      auto* speed = sub.add_option("--speed-vs-drive", a->speed_table, "table of drive,speed_m_s[,series] (CSV) or a JSON array");
+      trace->excludes(log)->excludes(speed);
+      log->excludes(speed);
+      sub.add_option("--kind", a->kind, "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints")
+          ->check(CLI::IsMember({"activity", "heatmap", "joints"}));
+      sub.add_option("--out", a->out, "output file; .png or .svg")->required();
+      sub.add_option("--segments", a->options.segments, "activity: segments to draw, e.g. 10,50,90 (0 = head)")->delimiter(',');
+      sub.add_option("--joints", a->options.joints, "joints: joint numbers to draw, e.g. 0,4,8 (default all)")->delimiter(',');
+      sub.add_option("--start", a->options.start_s, "first time plotted, s (default 0)");
+      sub.add_option("--end", a->end_s, "last time plotted, s (default: end of the trace)");
+      sub.add_option("--width", a->options.width_px, "width, px (default 900)");
+      sub.add_option("--height", a->options.height_px, "height, px (default: by kind)");
+      sub.add_option("--title", a->options.title, "title (default: from the input)");
+      return [a, &sub]() {
+        if (sub.count("--end") > 0) a->options.end_s = a->end_s;
+        if (!a->trace.empty()) {
+          const TracePlot kind = a->kind == "heatmap" ? TracePlot::heatmap : a->kind == "joints" ? TracePlot::joints : TracePlot::activity;
+          plot_trace(a->trace, kind, a->out, a->options);
+        } else if (!a->log.empty()) {
+          plot_fitness(a->log, a->out, a->options);
+        } else if (!a->speed_table.empty()) {
+          plot_speed_vs_drive(a->speed_table, a->out, a->options);
+        } else {
+          throw UserError("give one input: --trace FILE (with --kind), --log FILE or --speed-vs-drive FILE");
+        }
+        std::cout << "wrote " << a->out << "\n";
+        return 0;
+      };
+    },
+}};
+
+}  // namespace
+}  // namespace animat::tools
