@@ -737,13 +737,40 @@ void draw_sections_text(cairo_t* cr, const std::vector<Section>& sections, const
   const bool stack = o.layout == StripLayout::stack;
   for (const Section& sec : sections) {
     const std::size_t n = sec.frames.size();
-    std::string caption = section_title(sec);
     double dt = sec.every_s;
     if (dt <= 0.0 && n > 1) dt = (sec.frames.back().t_s - sec.frames.front().t_s) / static_cast<double>(n - 1);
-    if (n > 1) caption += "   \u0394t = " + format_seconds(dt) + " between snapshots";
-    caption += "   dotted lines every " + format_length(o.grid_spacing_m);
-    if (sec.diverged_at >= 0.0) caption += "   (diverged at " + format_seconds(sec.diverged_at) + ")";
+    // The caption's parts in order of importance; those that do not fit the width are dropped.
+    std::vector<std::string> parts{section_title(sec)};
+    if (sec.diverged_at >= 0.0) parts.push_back("(diverged at " + format_seconds(sec.diverged_at) + ")");
+    if (n > 1) parts.push_back("\u0394t = " + format_seconds(dt) + " between snapshots");
+    parts.push_back("dotted lines every " + format_length(o.grid_spacing_m));
+    std::string caption;
+    cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 13);
+    for (const auto& part : parts) {
+      const std::string longer = caption.empty() ? part : caption + "   " + part;
+      cairo_text_extents_t e;
+      cairo_text_extents(cr, longer.c_str(), &e);
+      if (!caption.empty() && sec.margin_left + e.x_advance > o.width_px - kMarginRight) break;
+      caption = longer;
+    }
     text(cr, caption, sec.margin_left, sec.top + 18, 13, Align::left);
+    if (!sec.header.limbs.empty()) {
+      // Key to the feet, bottom left, drawn as the feet are.
+      const double y = sec.top + sec.height - 14, x = sec.margin_left + 6;
+      const Colour f = kFoot;
+      cairo_set_source_rgb(cr, f.r, f.g, f.b);
+      cairo_new_path(cr);  // show_text leaves a current point; the arc must not join it
+      cairo_arc(cr, x, y, 4.0, 0.0, 2 * kPi);
+      cairo_fill(cr);
+      text(cr, "stance foot", x + 9, y + 4, 12, Align::left);
+      cairo_set_source_rgb(cr, f.r, f.g, f.b);
+      cairo_set_line_width(cr, 1.4);
+      cairo_new_path(cr);
+      cairo_arc(cr, x + 104, y, 3.3, 0.0, 2 * kPi);
+      cairo_stroke(cr);
+      text(cr, "swing foot", x + 113, y + 4, 12, Align::left);
+    }
     for (std::size_t k = 0; k < n; ++k) {
       const SnapshotView& v = plan.snapshots[sec.first_view + k];
       if (stack)
