@@ -119,6 +119,34 @@ TEST_F(RenderTest, StripHasExpectedSizeHeadWhereItsWorldPositionMapsAndBackgroun
   for (std::size_t i = 1; i < centres.size(); ++i) EXPECT_NEAR(centres[i] - centres[i - 1], 0.1 * scale, 1.5);
 }
 
+TEST_F(RenderTest, UndulatingBodyCoversEveryLinkCentreAndNotItsMirrorImage) {
+  // A straight body cannot tell a flipped y axis from a right one; an undulating one can.
+  SyntheticTraceSpec spec;
+  spec.duration_s = 1.0;
+  const auto trace = write("wave.csv", spec);
+  RenderOptions o;
+  o.width_px = 1000;
+  o.every_s = 0.2;
+  const RenderedStrip r = render_strip_image({trace}, o);
+  ASSERT_EQ(r.plan.snapshots.size(), 6u);
+  int covered = 0, mirrored_body = 0, checked_mirror = 0;
+  for (std::size_t k = 0; k < r.plan.snapshots.size(); ++k) {
+    const auto links = animat::test::synthetic_links(spec, r.plan.snapshots[k].t_s);
+    for (std::size_t i = 0; i < 9; ++i) {  // the last link is 1.7 mm wide: a pixel or two
+      covered += near_colour(pixel(r.image, r.plan.to_pixel(k, links[i].x, links[i].y)), strip_colours::body, 2);
+      // Reflected about the band's centre line, a link well off the axis lands on water.
+      const double yc = r.plan.snapshots[k].y0_m;
+      if (std::fabs(links[i].y - yc) > 0.02) {
+        ++checked_mirror;
+        mirrored_body += near_colour(pixel(r.image, r.plan.to_pixel(k, links[i].x, 2 * yc - links[i].y)), strip_colours::body, 2);
+      }
+    }
+  }
+  EXPECT_EQ(covered, 6 * 9);
+  EXPECT_GT(checked_mirror, 5);
+  EXPECT_EQ(mirrored_body, 0);
+}
+
 TEST_F(RenderTest, AutomaticHeightKeepsTheAspectAndHonoursFrames) {
   const auto trace = write("swim.csv", straight());
   RenderOptions o;

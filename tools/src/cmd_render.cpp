@@ -31,7 +31,7 @@ const RegisterCommand kRender{{
       sub.add_option("--out", args->out, "PNG file to write (written to a temporary file, then renamed)");
       sub.add_option("--video", args->video, "MP4 file to write by piping frames to ffmpeg (must be on PATH)");
       sub.add_option("--every", args->strip.every_s, "seconds of simulated time between snapshots (default: spread --frames evenly)");
-      sub.add_option("--frames", args->strip.frames, "number of snapshots (default 8, or as many as --every gives)");
+      sub.add_option("--frames", args->strip.frames, "number of snapshots (default: as many as --every gives, else 8 or more at a round interval)");
       sub.add_option("--start", args->strip.start_s, "time of the first snapshot or video frame, s (default 0)");
       sub.add_option("--end", args->end_s, "last time considered, s (default: end of the trace)");
       sub.add_option("--layout", args->layout, "stack: snapshots one above the other on a shared world x axis; row: side by side")
