@@ -217,3 +217,17 @@ TEST_F(TraceReaderTest, TimeOnlyPassSkipsParsingOtherColumns) {
 }
 
 }  // namespace
+
+namespace {
+TEST_F(TraceReaderTest, RunDirectoryMeansItsTraceCsv) {
+  SyntheticTraceSpec spec;
+  spec.duration_s = 0.05;
+  std::filesystem::create_directories(dir / "run");
+  animat::test::write_synthetic_trace(dir / "run" / "trace.csv", spec);
+  TraceReader r(dir / "run");
+  EXPECT_EQ(r.path(), dir / "run" / "trace.csv");
+  std::filesystem::create_directories(dir / "empty");
+  const std::string e = error_of([&] { TraceReader bad(dir / "empty"); });
+  EXPECT_NE(e.find("is a directory without a trace.csv"), std::string::npos) << e;
+}
+}  // namespace

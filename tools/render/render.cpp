@@ -90,6 +90,7 @@ const char* const kFont = "DejaVu Sans";
 struct LimbShape {
   Vec2 girdle, foot;
   bool stance = false;
+  bool has_foot = true;
 };
 struct BodyShape {
   std::vector<Vec2> mid;     // trunk midline, head tip first
@@ -171,14 +172,20 @@ BodyShape make_shape(const TraceHeader& header, const BodyFrame& frame) {
     d = len > 0.0 ? (1.0 / len) * d : Vec2{1.0, 0.0};
     shape.normal.push_back({-d.y, d.x});
   }
-  for (std::size_t k = 0; k < header.limbs.size(); ++k) {
-    const auto li = static_cast<std::size_t>(header.limbs[k].link);
+  std::vector<bool> has_limb_line(header.links.size(), false);
+  for (const auto& limb : header.limbs) has_limb_line[static_cast<std::size_t>(limb.link)] = true;
+  auto limb_shape = [&](std::size_t li, bool stance, bool foot) {
     const LinkPose& p = frame.links[li];
     const Vec2 dir{std::cos(p.theta_rad), std::sin(p.theta_rad)};
     const Vec2 c{p.x_m, p.y_m};
     const double half_len = 0.5 * header.links[li].length_m;
-    shape.limbs.push_back({c - half_len * dir, c + half_len * dir, k < frame.stance.size() && frame.stance[k]});
-  }
+    shape.limbs.push_back({c - half_len * dir, c + half_len * dir, stance, foot});
+  };
+  for (std::size_t k = 0; k < header.limbs.size(); ++k)
+    limb_shape(static_cast<std::size_t>(header.limbs[k].link), k < frame.stance.size() && frame.stance[k], true);
+  // A limb link the header gives no '# limb=' line for has no known stance: a segment, no foot.
+  for (std::size_t i = 0; i < header.links.size(); ++i)
+    if (header.links[i].kind == LinkKind::limb && !has_limb_line[i]) limb_shape(i, false, false);
   shape.xmin = shape.ymin = std::numeric_limits<double>::infinity();
   shape.xmax = shape.ymax = -std::numeric_limits<double>::infinity();
   auto grow = [&](Vec2 p, double r) {
@@ -279,12 +286,14 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
   std::size_t next_target = 0;
   auto target = [&](std::size_t k) { return open_ended ? o.start_s + static_cast<double>(k) * o.every_s : targets[k]; };
   auto more = [&](std::size_t k) { return open_ended || k < targets.size(); };
-  while (reader.next()) {
+  // Rows between snapshots are only split far enough to read their time.
+  while (reader.next_time_only()) {
     const double t = reader.time();
     if (tolerance <= 0.0 && std::isfinite(previous_t)) tolerance = 0.5 * (t - previous_t);
     previous_t = t;
     if (t > o.end_s + std::max(tolerance, 0.0)) break;
     if (!more(next_target) || t < target(next_target) - std::max(tolerance, 0.0)) continue;
+    reader.parse_row();
     BodyFrame frame = poses.read(reader);
     if (!frame.finite()) {
       sec.diverged_at = t;
@@ -557,7 +566,8 @@ void draw_body(const Painter& p, const BodyShape& b, const SnapshotView& v, doub
     const Vec2 d = f - g;
     const double len = norm(d);
     // The segment stops at the foot circle, so an open (swing) foot stays open.
-    if (len > foot_r) p.segment(g, g + ((len - foot_r) / len) * d, kLimbPx, kLimb);
+    const double stop = l.has_foot ? foot_r : 0.0;
+    if (len > stop) p.segment(g, g + ((len - stop) / len) * d, kLimbPx, kLimb);
   }
   std::vector<Vec2> left, right, left_out, right_out;
   for (std::size_t j = 0; j < b.mid.size(); ++j) {
@@ -576,6 +586,7 @@ void draw_body(const Painter& p, const BodyShape& b, const SnapshotView& v, doub
   p.disc(to_px(v, scale, b.mid.back()), kOutlinePx, kBodyOutline);
   p.strip(left, right, kBodyFill);
   for (const auto& l : b.limbs) {
+    if (!l.has_foot) continue;
     const Vec2 f = to_px(v, scale, l.foot);
     if (l.stance)
       p.disc(f, foot_r, kFoot);
@@ -901,10 +912,11 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
   double next_t = o.start_s;
   long frames = 0;
   double tol = 0.5 * header.sample_interval_s;
-  while (reader.next()) {
+  while (reader.next_time_only()) {
     const double t = reader.time();
     if (t > o.end_s) break;
     if (t < next_t - tol) continue;
+    reader.parse_row();
     const BodyFrame frame = poses.read(reader);
     if (!frame.finite()) break;
     while (t >= next_t - tol) next_t += frame_dt;

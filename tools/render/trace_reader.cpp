@@ -55,8 +55,12 @@ int TraceHeader::trunk_link_count() const {
 TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
   std::error_code ec;
   if (!std::filesystem::exists(path_, ec)) throw TraceError("trace '" + path_.string() + "' does not exist");
-  if (std::filesystem::is_directory(path_, ec))
-    throw TraceError("trace '" + path_.string() + "' is a directory; give the trace.csv file inside it");
+  if (std::filesystem::is_directory(path_, ec)) {
+    // A run directory names its trace well enough.
+    if (!std::filesystem::is_regular_file(path_ / "trace.csv", ec))
+      throw TraceError("trace '" + path_.string() + "' is a directory without a trace.csv inside");
+    path_ /= "trace.csv";
+  }
   in_.open(path_);
   if (!in_) throw TraceError("cannot open trace '" + path_.string() + "': " + std::strerror(errno));
 
@@ -166,6 +170,11 @@ bool TraceReader::read_data_line() {
 
 bool TraceReader::next() {
   if (!read_data_line()) return false;
+  parse_row();
+  return true;
+}
+
+void TraceReader::parse_row() {
   std::string_view line = trim(line_);
   const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
   if (found != columns_.size()) fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
@@ -177,12 +186,13 @@ bool TraceReader::next() {
       fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): malformed number '" + std::string(trim(field)) + "'");
     start = pos + 1;
   }
-  return true;
 }
 
 bool TraceReader::next_time_only() {
   if (!read_data_line()) return false;
   std::string_view line = trim(line_);
+  const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+  if (found != columns_.size()) fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
   std::size_t start = 0;
   for (std::size_t c = 0; c < time_column_; ++c) {
     start = line.find(',', start);

@@ -49,7 +49,8 @@ struct TraceHeader {
 
 class TraceReader {
  public:
-  // Opens the file and reads the header comments and the column line. Throws TraceError.
+  // Opens the file (or DIR/trace.csv when given a run directory) and reads the header comments
+  // and the column line. Throws TraceError.
   explicit TraceReader(const std::filesystem::path& path);
 
   const std::filesystem::path& path() const { return path_; }
@@ -62,8 +63,11 @@ class TraceReader {
   // Reads the next data row; false at the end of the file. Throws TraceError on a wrong column
   // count or a malformed number (naming file, line and column).
   bool next();
-  // Like next() but parses only the time column: the cheap first pass that finds the duration.
+  // Like next() but parses only the time column (and checks the column count): the cheap pass
+  // that finds the duration or skips rows that will not be drawn. parse_row() then parses the
+  // rest of that row when it is wanted after all.
   bool next_time_only();
+  void parse_row();
 
   double time() const { return values_[time_column_]; }
   double value(std::size_t column) const { return values_[column]; }
