@@ -634,6 +634,7 @@ void draw_sections_gl(const std::vector<Section>& sections, const StripPlan& pla
     }
   }
   glFinish();
+  if (const GLenum e = glGetError(); e != GL_NO_ERROR) throw RenderError("OpenGL error " + std::to_string(e) + " while drawing the strip");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -106,8 +106,9 @@ void TraceReader::parse_header_comment(std::string_view line) {
   if (eq == std::string_view::npos) return;  // free comment
   std::string_view key = trim(line.substr(0, eq));
   std::string_view value = trim(line.substr(eq + 1));
-  // Comments after the value (as in the format document's examples) are not part of it.
-  if (auto sp = value.find_first_of(" \t"); sp != std::string_view::npos) value = value.substr(0, sp);
+  // Words after a one-word value (as in the format document's annotated examples) are not part
+  // of it; the scene is a path and may contain spaces, so it is taken whole.
+  if (auto sp = value.find_first_of(" \t"); sp != std::string_view::npos && key != "scene") value = value.substr(0, sp);
   if (key == "sample_interval_s") {
     if (!parse_double(value, header_.sample_interval_s) || !(header_.sample_interval_s > 0.0))
       fail("sample_interval_s must be a number > 0 s, found '" + std::string(value) + "'");
