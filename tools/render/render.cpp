@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -299,6 +300,8 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
       sec.diverged_at = t;
       break;  // a diverged run: nothing after this is meaningful
     }
+    if (open_ended)  // directly, not by stepping: a tiny --every must not mean a long loop
+      next_target = static_cast<std::size_t>(std::floor((t + std::max(tolerance, 0.0) - o.start_s) / o.every_s)) + 1;
     while (more(next_target) && t >= target(next_target) - std::max(tolerance, 0.0)) ++next_target;
     if (static_cast<int>(sec.frames.size()) >= RenderOptions::kMaxFrames)
       throw RenderError(path.string() + ": more than " + std::to_string(RenderOptions::kMaxFrames) +
@@ -920,7 +923,7 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
     reader.parse_row();
     const BodyFrame frame = poses.read(reader);
     if (!frame.finite()) break;
-    while (t >= next_t - tol) next_t += frame_dt;
+    next_t = o.start_s + (std::floor((t + tol - o.start_s) / frame_dt) + 1.0) * frame_dt;
     const BodyShape shape = make_shape(header, frame);
     SnapshotView v;
     v.t_s = t;
