@@ -241,6 +241,10 @@ void check_options(const RenderOptions& o) {
 Section load_section(const std::filesystem::path& path, const RenderOptions& o) {
   Section sec;
   sec.trace = path;
+  // Opened first, so a trace without poses fails before the duration pass reads it all.
+  TraceReader reader(path);
+  sec.header = reader.header();
+  const PoseColumns poses(reader);
   std::vector<double> targets;
   bool open_ended = false;
   if (o.every_s > 0.0) {
@@ -252,7 +256,7 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
     }
   } else {
     // Spreading N snapshots evenly needs the duration: a cheap first pass over the time column.
-    const TraceTimeSpan span = scan_time_span(path);
+    const TraceTimeSpan span = scan_time_span(reader.path());
     if (span.rows == 0) throw TraceError(path.string() + ": the trace has a header but no data rows");
     const double first = std::max(o.start_s, span.first_s);
     const double last = std::min(o.end_s, span.last_s);
@@ -279,9 +283,6 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
     }
   }
 
-  TraceReader reader(path);
-  sec.header = reader.header();
-  const PoseColumns poses(reader);
   double tolerance = 0.5 * sec.header.sample_interval_s;
   double previous_t = std::numeric_limits<double>::quiet_NaN();
   std::size_t next_target = 0;
@@ -293,7 +294,8 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
     if (tolerance <= 0.0 && std::isfinite(previous_t)) tolerance = 0.5 * (t - previous_t);
     previous_t = t;
     if (t > o.end_s + std::max(tolerance, 0.0)) break;
-    if (!more(next_target) || t < target(next_target) - std::max(tolerance, 0.0)) continue;
+    if (!more(next_target)) break;  // every snapshot taken: the rest of the file is not needed
+    if (t < target(next_target) - std::max(tolerance, 0.0)) continue;
     reader.parse_row();
     BodyFrame frame = poses.read(reader);
     if (!frame.finite()) {
