@@ -1,6 +1,49 @@
 #include "animat/scenes/metrics.hpp"
 
+#include <cmath>
+#include <optional>
+
 namespace animat::scenes {
+namespace {
+
+// A quantity that does not exist for this run (no oscillation, diverged before settling) is
+// null, never a made-up number.
+nlohmann::ordered_json or_null(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+}
+
+void add_locomotion(nlohmann::ordered_json& j, const Experiment& experiment, const ExperimentResult& result) {
+  const Scene& s = experiment.scene();
+  const auto& loc = result.locomotion;
+  const auto& osc = result.oscillation;
+  auto get = [&](double LocomotionMetrics::*field) -> std::optional<double> {
+    if (!loc) return std::nullopt;
+    return (*loc).*field;
+  };
+  j["diverged"] = result.diverged;
+  if (result.diverged) j["divergence_reason"] = result.divergence_reason;
+  j["speed_m_s"] = or_null(get(&LocomotionMetrics::speed_m_s));
+  j["path_speed_m_s"] = or_null(get(&LocomotionMetrics::path_speed_m_s));
+  // One body length holds `segments` segments, so a lag of x cycles per segment is a wave of
+  // 1 / (x · segments) body lengths (model.md 2.3: ≈ 1 body length at ≈ 1 % per segment).
+  std::optional<double> wavelength;
+  if (osc.oscillating && osc.phase_lag_per_segment > 1e-9)
+    wavelength = 1.0 / (osc.phase_lag_per_segment * s.cpg.segments);
+  j["wavelength_body_lengths"] = or_null(wavelength);
+  j["heading_change_rad"] = or_null(get(&LocomotionMetrics::heading_change_rad));
+  j["head_amplitude_m"] = or_null(get(&LocomotionMetrics::head_amplitude_m));
+  j["tail_amplitude_m"] = or_null(get(&LocomotionMetrics::tail_amplitude_m));
+  j["backend"] = engine::to_string(s.backend);
+  j["medium"] = engine::to_string(s.medium.kind);
+  j["body"] = to_string(s.body_kind);
+  j["body_mass_kg"] = experiment.mechanics()->body().total_mass_kg();
+  if (loc) {
+    j["com_start_m"] = {loc->com_start_x_m, loc->com_start_y_m};
+    j["com_end_m"] = {loc->com_end_x_m, loc->com_end_y_m};
+  }
+}
+
+}  // namespace
 
 nlohmann::ordered_json metrics_json(const Experiment& experiment, const ExperimentResult& result) {
   const Scene& s = experiment.scene();
@@ -12,6 +55,7 @@ nlohmann::ordered_json metrics_json(const Experiment& experiment, const Experime
   j["lr_phase"] = m.lr_phase;
   j["phase_lag_per_segment"] = m.phase_lag_per_segment;
   j["lag_by_segment"] = m.lag_by_segment;
+  if (experiment.closed_loop()) add_locomotion(j, experiment, result);
   j["scene"] = s.path.string();
   j["description"] = s.description;
   j["segments"] = s.cpg.segments;

@@ -24,8 +24,8 @@ using neural::UnitType;
 // Schema: one KeySpec per leaf key. The loader, `--set`, validation messages and the generated
 // documentation all read this table.
 
-enum class Kind { Bool, Int, Number, String, IntArray };
-using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<std::int64_t>>;
+enum class Kind { Bool, Int, Number, String, IntArray, NumberArray };
+using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<std::int64_t>, std::vector<double>>;
 
 struct Range {
   double lo = 0.0, hi = 0.0;
@@ -54,7 +54,7 @@ struct KeySpec {
   std::string unit;
   std::string tag;
   std::string meaning;
-  Range range;                       // Number, Int and each IntArray element
+  Range range;                       // Number, Int and each array element
   std::vector<std::string> choices;  // String: allowed values (empty: any)
   std::function<void(Scene&, const Value&)> set;
   std::function<Value(const Scene&)> get;
@@ -67,6 +67,7 @@ const char* kind_name(Kind k) {
     case Kind::Number: return "a number";
     case Kind::String: return "a string";
     case Kind::IntArray: return "an array of integers";
+    case Kind::NumberArray: return "an array of numbers";
   }
   return "?";
 }
@@ -78,6 +79,7 @@ const char* kind_short(Kind k) {
     case Kind::Number: return "number";
     case Kind::String: return "string";
     case Kind::IntArray: return "integer array";
+    case Kind::NumberArray: return "number array";
   }
   return "?";
 }
@@ -91,7 +93,8 @@ std::string allowed_text(const KeySpec& s) {
       for (const auto& c : s.choices) out += (out.empty() ? "" : "|") + c;
       return out;
     }
-    case Kind::IntArray: return "each in " + range_text(s.range);
+    case Kind::IntArray:
+    case Kind::NumberArray: return "each in " + range_text(s.range);
     default: return range_text(s.range);
   }
 }
@@ -102,6 +105,7 @@ std::string requirement(const KeySpec& s) {
     case Kind::Bool: return "a bool (true|false)";
     case Kind::String: return s.choices.empty() ? "a string" : "one of " + allowed_text(s);
     case Kind::IntArray: return "an array of integers, " + allowed_text(s);
+    case Kind::NumberArray: return "an array of numbers, " + allowed_text(s);
     default: return std::string(kind_name(s.kind)) + " in " + range_text(s.range);
   }
 }
@@ -115,6 +119,11 @@ std::string value_text(const Value& v) {
     std::string operator()(const std::vector<std::int64_t>& a) const {
       std::string out = "[";
       for (size_t i = 0; i < a.size(); ++i) out += (i ? ", " : "") + std::to_string(a[i]);
+      return out + "]";
+    }
+    std::string operator()(const std::vector<double>& a) const {
+      std::string out = "[";
+      for (size_t i = 0; i < a.size(); ++i) out += (i ? ", " : "") + fmt(a[i]);
       return out + "]";
     }
   };
@@ -324,6 +333,132 @@ void add_analysis_specs(std::vector<KeySpec>& s) {
                       [](Scene& x) -> int& { return x.analysis.last_lag_segment; }));
 }
 
+KeySpec choice(std::string key, std::string tag, std::string meaning, std::vector<std::string> choices,
+                std::function<void(Scene&, const std::string&)> set, std::function<std::string(const Scene&)> get) {
+  KeySpec s{std::move(key), Kind::String, "-", std::move(tag), std::move(meaning), {}, std::move(choices), {}, {}};
+  s.set = [set](Scene& sc, const Value& v) { set(sc, std::get<std::string>(v)); };
+  s.get = [get](const Scene& sc) { return Value{get(sc)}; };
+  return s;
+}
+KeySpec numbers(std::string key, std::string unit, Range r, std::string tag, std::string meaning,
+                std::function<std::vector<double>&(Scene&)> field) {
+  KeySpec s{std::move(key), Kind::NumberArray, std::move(unit), std::move(tag), std::move(meaning), r, {}, {}, {}};
+  s.set = [field](Scene& sc, const Value& v) { field(sc) = std::get<std::vector<double>>(v); };
+  s.get = [field](const Scene& sc) { return Value{field(const_cast<Scene&>(sc))}; };
+  return s;
+}
+
+// Physical parameters are bounded only where a value is meaningless (negative mass, zero length);
+// an absurd but finite muscle gain is accepted so that its divergence is reported as a result.
+constexpr Range kPositiveLength{0, 10, true, false};  // m
+constexpr Range kGainRange{0, 1e9};
+
+void add_body_specs(std::vector<KeySpec>& s) {
+  s.push_back(choice(
+      "body.kind", "[E] 4.1", "what the CPG drives: none (neural only), lamprey (10 trunk links), salamander (+4 limbs)",
+      {"none", "lamprey", "salamander"},
+      [](Scene& x, const std::string& v) {
+        x.body_kind = v == "lamprey" ? BodyKind::Lamprey : v == "salamander" ? BodyKind::Salamander : BodyKind::None;
+        x.body.limbs.enabled = x.body_kind == BodyKind::Salamander;
+      },
+      [](const Scene& x) { return std::string(to_string(x.body_kind)); }));
+  s.push_back(number("body.density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] 4.1", "body density (water: 1000)",
+                     [](Scene& x) -> double& { return x.body.density_kg_m3; }));
+  s.push_back(number("body.water_density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] 4.2",
+                     "water density in λ = ½ ρ C A", [](Scene& x) -> double& { return x.body.water_density_kg_m3; }));
+  s.push_back(integer("body.trunk.link_count", "links", {2, 100}, "[P] 4.1",
+                      "trunk links (joints = links − 1); the per-link arrays must have this length",
+                      [](Scene& x) -> int& { return x.body.trunk.link_count; }));
+  s.push_back(number("body.trunk.link_length_m", "m", kPositiveLength, "[P] 4.1", "length of every trunk link",
+                     [](Scene& x) -> double& { return x.body.trunk.link_length_m; }));
+  s.push_back(number("body.trunk.height_m", "m", kPositiveLength, "[P] 4.1", "height of the elliptic cross-section",
+                     [](Scene& x) -> double& { return x.body.trunk.height_m; }));
+  s.push_back(numbers("body.trunk.widths_m", "m", {0, 10, true, false}, "[P] 4.2", "width of each trunk link, head first",
+                      [](Scene& x) -> std::vector<double>& { return x.body.trunk.widths_m; }));
+  s.push_back(numbers("body.trunk.c_perp", "-", {0, 100}, "[P] 4.2", "perpendicular drag coefficient C⊥ of each trunk link",
+                      [](Scene& x) -> std::vector<double>& { return x.body.trunk.c_perp; }));
+  s.push_back(numbers("body.trunk.lambda_par", "N·s²/m²", {0, 100}, "[P] 4.2 / 9.5",
+                      "parallel drag λ∥ of each trunk link", [](Scene& x) -> std::vector<double>& { return x.body.trunk.lambda_par; }));
+  s.push_back(number("body.limbs.length_m", "m", kPositiveLength, "[P] 4.3", "limb length (salamander)",
+                     [](Scene& x) -> double& { return x.body.limbs.length_m; }));
+  s.push_back(number("body.limbs.width_m", "m", kPositiveLength, "[P] 4.3", "limb width (circular section)",
+                     [](Scene& x) -> double& { return x.body.limbs.width_m; }));
+  s.push_back(number("body.limbs.c_perp", "-", {0, 100}, "[I] 4.2", "limb perpendicular drag coefficient",
+                     [](Scene& x) -> double& { return x.body.limbs.c_perp; }));
+  s.push_back(number("body.limbs.lambda_par", "N·s²/m²", {0, 100}, "[P] 4.2", "limb parallel drag λ∥",
+                     [](Scene& x) -> double& { return x.body.limbs.lambda_par; }));
+  s.push_back(integer("body.limbs.fore_joint", "joint", {0, 98}, "[E] 4.1", "0-based trunk joint of the forelimbs",
+                      [](Scene& x) -> int& { return x.body.limbs.fore_joint; }));
+  s.push_back(integer("body.limbs.hind_joint", "joint", {0, 98}, "[E] 4.1", "0-based trunk joint of the hindlimbs",
+                      [](Scene& x) -> int& { return x.body.limbs.hind_joint; }));
+}
+
+// Key names fixed by issue 3: muscle.trunk.alpha|beta|gamma|delta, muscle.limb.*.
+void add_muscle_specs(std::vector<KeySpec>& s) {
+  for (const char* which : {"trunk", "limb"}) {
+    const bool trunk = std::string(which) == "trunk";
+    const std::string p = std::string("muscle.") + which + ".";
+    const std::string tag = trunk ? "[R,P] 3.2" : "[I] 3.2 / 9.1";
+    auto m = [trunk](Scene& x) -> engine::MuscleParams& { return trunk ? x.body.trunk_muscle : x.body.limb_muscle; };
+    s.push_back(number(p + "alpha", "N·m", kGainRange, tag, "α: torque per unit of MN output difference",
+                       [m](Scene& x) -> double& { return m(x).alpha_nm; }));
+    s.push_back(number(p + "beta", "N·m/rad", kGainRange, tag, "β: stiffness per unit of (M_L + M_R + γ)",
+                       [m](Scene& x) -> double& { return m(x).beta_nm_per_rad; }));
+    s.push_back(number(p + "gamma", "-", kGainRange, tag, "γ: tonic stiffness offset",
+                       [m](Scene& x) -> double& { return m(x).gamma; }));
+    s.push_back(number(p + "delta", "N·m·s/rad", kGainRange, tag, "δ: damping",
+                       [m](Scene& x) -> double& { return m(x).delta_nms_per_rad; }));
+  }
+}
+
+void add_medium_specs(std::vector<KeySpec>& s) {
+  s.push_back(choice("medium.kind", "[E] 4.4", "water (drag on every link) or ground (trunk friction, pinned feet)",
+                     {"water", "ground"},
+                     [](Scene& x, const std::string& v) {
+                       x.medium.kind = v == "ground" ? engine::MediumKind::Ground : engine::MediumKind::Water;
+                     },
+                     [](const Scene& x) { return std::string(engine::to_string(x.medium.kind)); }));
+  s.push_back(boolean("medium.counter_flow.enabled", "[E] 7.3", "a band of water flowing towards −x (the speed barrier)",
+                      [](Scene& x) -> bool& { return x.medium.water.counter_flow.enabled; }));
+  s.push_back(number("medium.counter_flow.x_start_m", "m", {-1e3, 1e3}, "[I] 7.3", "world x of the band's upstream edge",
+                     [](Scene& x) -> double& { return x.medium.water.counter_flow.x_start_m; }));
+  s.push_back(number("medium.counter_flow.width_m", "m", {0, 1e3, true, false}, "[E] 7.3", "band width (half the body)",
+                     [](Scene& x) -> double& { return x.medium.water.counter_flow.width_m; }));
+  s.push_back(number("medium.counter_flow.speed_m_s", "m/s", {0, 100}, "[P] 7.3", "flow speed inside the band, towards −x",
+                     [](Scene& x) -> double& { return x.medium.water.counter_flow.speed_m_s; }));
+  s.push_back(number("medium.ground.mu", "-", {0, 10}, "[I] 4.4 / 9.4", "sliding friction coefficient of the trunk",
+                     [](Scene& x) -> double& { return x.medium.ground.mu; }));
+  s.push_back(number("medium.ground.g_m_s2", "m/s²", {0, 100, true, false}, "[I] 4.4", "gravity",
+                     [](Scene& x) -> double& { return x.medium.ground.g_m_s2; }));
+  s.push_back(number("medium.ground.smoothing_speed_m_s", "m/s", {0, 10, true, false}, "[I] 4.4",
+                     "below this speed friction falls linearly to 0 (no chatter)",
+                     [](Scene& x) -> double& { return x.medium.ground.smoothing_speed_m_s; }));
+}
+
+void add_mechanics_specs(std::vector<KeySpec>& s) {
+  s.push_back(choice("mechanics.backend", "-", "physics engine: ode, or the hand-written reference mechanics",
+                     {"ode", "reference"},
+                     [](Scene& x, const std::string& v) {
+                       x.backend = v == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
+                     },
+                     [](const Scene& x) { return std::string(engine::to_string(x.backend)); }));
+  s.push_back(number("mechanics.erp", "-", {0, 1, true, false}, "[I] 4.5",
+                     "fraction of joint error corrected per step (both backends)",
+                     [](Scene& x) -> double& { return x.mechanics.erp; }));
+  s.push_back(number("mechanics.max_speed_m_s", "m/s", {0, 1e6, true, false}, "[I]",
+                     "a link faster than this ends the run as diverged",
+                     [](Scene& x) -> double& { return x.mechanics.max_speed_m_s; }));
+  s.push_back(integer("wiring.first_segment", "segment", {0, kMaxSegments - 1}, "[I] 2.6",
+                      "0-based segment whose MNs drive trunk joint 0", [](Scene& x) -> int& { return x.wiring.first_segment; }));
+  s.push_back(integer("wiring.segment_stride", "segments", {1, kMaxSegments}, "[E] 2.6",
+                      "segments between the MN sources of consecutive joints (every tenth)",
+                      [](Scene& x) -> int& { return x.wiring.segment_stride; }));
+  s.push_back(boolean("wiring.edge_cells_at_joints", "[I] 2.5",
+                      "one edge-cell pair at each trunk joint's segment, stretched by that joint's bending "
+                      "(replaces neural.edge_cells.segments)",
+                      [](Scene& x) -> bool& { return x.wiring.edge_cells_at_joints; }));
+}
+
 std::vector<KeySpec> make_specs(const Scene& scene) {
   std::vector<KeySpec> s;
   add_top_level_specs(s);
@@ -331,6 +466,10 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
   add_drive_specs(s);
   add_neural_specs(s, scene);
   add_analysis_specs(s);
+  add_body_specs(s);
+  add_muscle_specs(s);
+  add_medium_specs(s);
+  add_mechanics_specs(s);
   return s;
 }
 
@@ -414,6 +553,10 @@ void check_value(const KeySpec& spec, const Value& v, const std::string& where, 
       for (auto x : std::get<std::vector<std::int64_t>>(v))
         if (!spec.range.contains(static_cast<double>(x))) fail_value(where, spec.key, shown, "must be " + requirement(spec));
       break;
+    case Kind::NumberArray:
+      for (auto x : std::get<std::vector<double>>(v))
+        if (!spec.range.contains(x)) fail_value(where, spec.key, shown, "must be " + requirement(spec));
+      break;
     case Kind::String:
       if (!spec.choices.empty() &&
           std::find(spec.choices.begin(), spec.choices.end(), std::get<std::string>(v)) == spec.choices.end())
@@ -446,6 +589,21 @@ std::optional<Value> from_node(const KeySpec& spec, const toml::node& n) {
         auto i = e.as_integer();
         if (!i) return std::nullopt;
         out.push_back(i->get());
+      }
+      return Value{out};
+    }
+    case Kind::NumberArray: {
+      auto a = n.as_array();
+      if (!a) return std::nullopt;
+      std::vector<double> out;
+      for (const auto& e : *a) {
+        if (auto i = e.as_integer()) {
+          out.push_back(static_cast<double>(i->get()));
+        } else if (auto f = e.as_floating_point()) {
+          out.push_back(f->get());
+        } else {
+          return std::nullopt;
+        }
       }
       return Value{out};
     }
@@ -596,7 +754,8 @@ std::optional<Value> parse_set_value(const KeySpec& spec, const std::string& tex
     case Kind::String:
       if (text.size() >= 2 && text.front() == '"' && text.back() == '"') return Value{text.substr(1, text.size() - 2)};
       return Value{text};
-    case Kind::IntArray: {
+    case Kind::IntArray:
+    case Kind::NumberArray: {
       try {
         toml::table t = toml::parse("v = " + text);
         return from_node(spec, *t.get("v"));
@@ -625,9 +784,39 @@ void origin_or_default(const Scene& s, const std::string& key, std::string& wher
   throw SceneError(where + ": " + key + " = " + value + note + ": " + what);
 }
 
+// The engine validates what the schema's ranges cannot (array lengths against link_count, limb
+// joints against the trunk); its message names the field by the scene's dotted key.
+void validate_closed_loop(const Scene& s) {
+  try {
+    const engine::Body body = engine::build_body(s.body);
+    engine::validate(s.medium);
+    (void)scenes::joint_segments(s.wiring, body.trunk_joint_count, s.cpg.segments);
+  } catch (const std::invalid_argument& e) {
+    std::string msg = e.what();
+    for (const char* prefix : {"body: ", "medium: "})
+      if (msg.rfind(prefix, 0) == 0) msg = msg.substr(std::string(prefix).size());
+    const std::string key = msg.substr(0, msg.find_first_of(" :=["));
+    std::string where, note;
+    origin_or_default(s, key, where, note);
+    throw SceneError(where + ": " + msg);
+  }
+  if (s.wiring.edge_cells_at_joints && !s.cpg.edge_cell_segments.empty())
+    fail_cross(s, "neural.edge_cells.segments", "[...]",
+               "must be [] when wiring.edge_cells_at_joints = true (the sites are the joints' segments)");
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+
+const char* to_string(BodyKind kind) {
+  switch (kind) {
+    case BodyKind::None: return "none";
+    case BodyKind::Lamprey: return "lamprey";
+    case BodyKind::Salamander: return "salamander";
+  }
+  return "?";
+}
 
 Scene default_scene() { return Scene{}; }
 
@@ -685,6 +874,7 @@ void validate(const Scene& s) {
     if (!sites.insert(seg).second)
       fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]", "sites must be distinct");
   }
+  if (s.closed_loop()) validate_closed_loop(s);
   if (n >= 2) {
     const auto& a = s.analysis;
     if (a.last_lag_segment > n - 2)

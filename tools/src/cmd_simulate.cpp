@@ -11,6 +11,7 @@
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/schema.hpp"
+#include "animat/tools/render.hpp"
 #include "command.hpp"
 
 namespace animat::tools {
@@ -43,8 +44,11 @@ std::string help_footer() {
      << " keys (unit, default, range, model.md tag); docs/manual.md describes them.\n"
         "Writes DIR/trace.csv (docs/trace-format.md; t_s and every segment's MN left/right output,\n"
         "one row per simulation.sample_interval_s) and DIR/metrics.json, each complete or not at all.\n"
+        "A closed-loop scene (body.kind = lamprey|salamander) adds link poses, joint angles and stance\n"
+        "flags to the trace and speed_m_s, wavelength_body_lengths, heading_change_rad, ... to metrics.json.\n"
         "Exit status: 0 on success (also when the network does not oscillate: metrics.json says why),\n"
-        "1 on bad input or a write error (earlier outputs in DIR are left intact), 2 on usage errors.";
+        "1 on bad input or a write error (earlier outputs in DIR are left intact), 2 on usage errors,\n"
+        "3 when the mechanics diverged (metrics.json has diverged = true and divergence_reason).";
   return os.str();
 }
 
@@ -54,6 +58,8 @@ struct Options {
   double duration_s = 0.0;
   bool has_duration = false;
   std::string out;
+  std::string backend;
+  bool render = false;
   bool list_keys = false;
   bool list_keys_markdown = false;
 };
@@ -78,6 +84,19 @@ void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult
     std::printf("  phase_lag_per_segment: %.5f (%.3f %% of a cycle, mean over segments %d-%d, 1-based)\n", lag,
                 100.0 * lag, s.analysis.first_lag_segment + 1, s.analysis.last_lag_segment + 1);
   }
+  if (exp.closed_loop()) {
+    std::printf("  body: %s in %s, %s backend\n", scenes::to_string(s.body_kind), engine::to_string(s.medium.kind),
+                engine::to_string(s.backend));
+    if (r.diverged) std::printf("  DIVERGED: %s\n", r.divergence_reason.c_str());
+    if (r.locomotion) {
+      const auto& l = *r.locomotion;
+      std::printf("  speed_m_s: %.4f (centre of mass, after %g s)\n", l.speed_m_s, s.analysis.settle_s);
+      std::printf("  heading_change_rad: %.4f (> 0 turned left)\n", l.heading_change_rad);
+      std::printf("  head/tail lateral amplitude: %.1f / %.1f mm\n", 1e3 * l.head_amplitude_m, 1e3 * l.tail_amplitude_m);
+    }
+    if (m.oscillating && m.phase_lag_per_segment > 1e-9)
+      std::printf("  wavelength_body_lengths: %.3f\n", 1.0 / (m.phase_lag_per_segment * s.cpg.segments));
+  }
   std::printf("  wrote %s/trace.csv (%lld rows), %s/metrics.json\n", out.c_str(), r.samples, out.c_str());
 }
 
@@ -95,9 +114,12 @@ int run(const Options& o) {
     return 2;
   }
   scenes::Scene scene = scenes::load_scene(o.scene, o.sets);
+  if (!o.backend.empty()) scenes::apply_override(scene, "mechanics.backend=" + o.backend, "--backend");
   if (o.has_duration)
     scenes::apply_override(scene, "simulation.duration_s=" + number_text(o.duration_s), "--duration");
 
+  if (o.render && !scene.closed_loop())
+    throw UserError(o.scene + ": --render draws bodies, and this scene has none (body.kind = none)");
   const std::filesystem::path dir = o.out;
   scenes::ensure_directory(dir);
   scenes::Experiment exp(std::move(scene));
@@ -109,11 +131,16 @@ int run(const Options& o) {
   trace.commit();
   metrics.commit();
   print_summary(exp, result, o.out);
-  return 0;
+  if (o.render) {
+    tools::render_strip(dir / "trace.csv", dir / "strip.png");
+    std::printf("  wrote %s/strip.png\n", o.out.c_str());
+  }
+  // A diverged run wrote its outputs (they say why) but did not finish: exit 3.
+  return result.diverged ? 3 : 0;
 }
 
 const RegisterCommand registration{Command{
-    "simulate", "Run a scene (neural only for now) and write trace.csv and metrics.json",
+    "simulate", "Run a scene (neural only, or CPG + body in water/on ground) and write trace.csv and metrics.json",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<Options>();
       sub.add_option("--scene", o->scene, "Scene file (TOML), e.g. scenes/ekeberg_chain.toml (required)")->type_name("FILE");
@@ -125,6 +152,11 @@ const RegisterCommand registration{Command{
              "Simulated time in s; same as --set simulation.duration_s=SECONDS, applied after every --set")
           ->type_name("SECONDS");
       sub.add_option("--out", o->out, "Output directory, created if missing (required)")->type_name("DIR");
+      sub.add_option("--backend", o->backend,
+                     "Mechanics of a closed-loop scene: ode or reference; same as --set mechanics.backend=NAME")
+          ->check(CLI::IsMember({"ode", "reference"}))
+          ->type_name("ode|reference");
+      sub.add_flag("--render", o->render, "Also render the run's snapshot strip to DIR/strip.png (closed-loop scenes)");
       sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and model.md tag");
       sub.add_flag("--list-keys-markdown", o->list_keys_markdown,
                    "The same as Markdown tables (the key reference of docs/manual.md is this output)");

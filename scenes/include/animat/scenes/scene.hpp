@@ -8,8 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "animat/engine/body.hpp"
+#include "animat/engine/mechanics.hpp"
+#include "animat/engine/medium.hpp"
 #include "animat/neural/analysis.hpp"
 #include "animat/neural/cpg.hpp"
+#include "animat/scenes/wiring.hpp"
 
 namespace animat::scenes {
 
@@ -31,6 +35,11 @@ struct InitialParams {
   double kick_left = 1.0;
 };
 
+// What the CPG drives: nothing (a neural-only scene), the lamprey's 10-link trunk, or the
+// salamander (the same trunk plus four limbs).
+enum class BodyKind { None, Lamprey, Salamander };
+const char* to_string(BodyKind kind);
+
 struct Scene {
   std::filesystem::path path;   // the scene file as named by the caller ("" for built-in)
   std::string description;      // free text from the file
@@ -39,6 +48,14 @@ struct Scene {
   SimulationParams simulation;
   InitialParams initial;
   neural::AnalysisParams analysis;
+  // Closed loop (ignored when body_kind is None).
+  BodyKind body_kind = BodyKind::None;
+  engine::BodyParams body = engine::lamprey_body_params();
+  engine::Medium medium = engine::water_medium();
+  engine::Backend backend = engine::Backend::Ode;
+  engine::MechanicsOptions mechanics;
+  WiringParams wiring;
+  bool closed_loop() const { return body_kind != BodyKind::None; }
   // Where each key that is not at its built-in default was last set: a file path or "--set".
   std::map<std::string, std::string> origin;
 };

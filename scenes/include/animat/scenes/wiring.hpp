@@ -1,0 +1,56 @@
+#pragma once
+// The wiring between the CPG and the body (model.md 2.5, 2.6): which MNs drive which muscles, and
+// how joint angles become edge-cell stretch. The only place that knows both neural and engine
+// indexing; the Experiment calls it twice per step (sense before the network step, actuate after).
+#include <vector>
+
+#include "animat/engine/body.hpp"
+#include "animat/engine/mechanics.hpp"
+#include "animat/neural/cpg.hpp"
+
+namespace animat::scenes {
+
+struct WiringParams {
+  // Trunk joint j (0-based) takes its left/right MN outputs from segment
+  // first_segment + j·segment_stride: model.md 2.6 [I] "joint j ← segment 10·j" (1-based), i.e.
+  // 9, 19, …, 89 in 0-based segments.
+  int first_segment = 9;
+  int segment_stride = 10;
+  // Put one edge-cell pair at each trunk joint's segment (model.md 2.5 [I]); their connections
+  // come from the CPG parameters (neural.edge_cells).
+  bool edge_cells_at_joints = false;
+};
+
+// The MN segment of every trunk joint, after validating that it exists in a chain of
+// `segments`. Throws std::invalid_argument naming the wiring key.
+std::vector<int> joint_segments(const WiringParams& params, int trunk_joints, int segments);
+
+class BodyWiring {
+ public:
+  // `cpg` must have one edge-cell site per trunk joint when params.edge_cells_at_joints is set
+  // (the Experiment builds it so). Throws std::invalid_argument on a mismatch.
+  BodyWiring(const neural::Cpg& cpg, const engine::Body& body, const WiringParams& params);
+
+  // Sensors: the elongation of each side of each trunk joint, e = (w/2)·|φ| on the convex side
+  // (φ > 0 bends left, so the right side is stretched), into the edge cells (if any).
+  void sense(const engine::Mechanics& mechanics, neural::NetworkState& state) const;
+
+  // Actuation: trunk muscles from the MN outputs of the joint segments, limbs with no neural
+  // source (the walking CPG arrives with the evolution issue) from zero activity: passive
+  // spring-dampers in swing. Fills torques and stance flags.
+  void actuate(const neural::NetworkState& state, const engine::Mechanics& mechanics,
+               engine::Actuation& out);
+
+  const std::vector<int>& joint_segments() const { return joint_segments_; }
+
+ private:
+  const neural::Cpg* cpg_;
+  const engine::Body* body_;
+  std::vector<int> joint_segments_;
+  std::vector<double> half_width_m_;  // per trunk joint: half the mean width of its two links
+  bool edge_cells_ = false;
+  std::vector<int> mn_left_, mn_right_;  // per Body joint: unit index, −1 for no source
+  std::vector<double> m_left_, m_right_; // scratch, per Body joint
+};
+
+}  // namespace animat::scenes

@@ -1,0 +1,72 @@
+#include "animat/scenes/wiring.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "animat/engine/muscle.hpp"
+
+namespace animat::scenes {
+
+std::vector<int> joint_segments(const WiringParams& params, int trunk_joints, int segments) {
+  if (params.segment_stride < 1) {
+    throw std::invalid_argument("wiring.segment_stride = " + std::to_string(params.segment_stride) +
+                                ": must be ≥ 1");
+  }
+  const int last = params.first_segment + (trunk_joints - 1) * params.segment_stride;
+  if (params.first_segment < 0 || last >= segments) {
+    throw std::invalid_argument("wiring.first_segment = " + std::to_string(params.first_segment) +
+                                ", wiring.segment_stride = " + std::to_string(params.segment_stride) +
+                                ": the " + std::to_string(trunk_joints) + " trunk joints need segments " +
+                                std::to_string(params.first_segment) + ".." + std::to_string(last) +
+                                " of a chain of " + std::to_string(segments) + " (0.." +
+                                std::to_string(segments - 1) + ")");
+  }
+  std::vector<int> out(trunk_joints);
+  for (int j = 0; j < trunk_joints; ++j) out[j] = params.first_segment + j * params.segment_stride;
+  return out;
+}
+
+BodyWiring::BodyWiring(const neural::Cpg& cpg, const engine::Body& body, const WiringParams& params)
+    : cpg_(&cpg), body_(&body), edge_cells_(params.edge_cells_at_joints) {
+  const int trunk_joints = body.trunk_joint_count;
+  joint_segments_ = scenes::joint_segments(params, trunk_joints, cpg.segments());
+  if (edge_cells_ && cpg.edge_cell_sites() != trunk_joints) {
+    throw std::invalid_argument("neural.edge_cells: " + std::to_string(cpg.edge_cell_sites()) +
+                                " edge-cell sites for " + std::to_string(trunk_joints) + " trunk joints");
+  }
+  half_width_m_.resize(trunk_joints);
+  for (int j = 0; j < trunk_joints; ++j) {
+    const auto& joint = body.joints[j];
+    half_width_m_[j] = 0.25 * (body.links[joint.link_a].width_m + body.links[joint.link_b].width_m);
+  }
+  mn_left_.assign(body.joint_count(), -1);
+  mn_right_.assign(body.joint_count(), -1);
+  for (int j = 0; j < trunk_joints; ++j) {
+    mn_left_[j] = cpg.mn(joint_segments_[j], neural::Side::Left);
+    mn_right_[j] = cpg.mn(joint_segments_[j], neural::Side::Right);
+  }
+  m_left_.assign(body.joint_count(), 0.0);
+  m_right_.assign(body.joint_count(), 0.0);
+}
+
+void BodyWiring::sense(const engine::Mechanics& mechanics, neural::NetworkState& state) const {
+  if (!edge_cells_) return;
+  for (int j = 0; j < body_->trunk_joint_count; ++j) {
+    const double stretch = half_width_m_[j] * mechanics.joint_angle(j);
+    cpg_->set_stretch(j, neural::Side::Right, std::max(0.0, stretch), state);
+    cpg_->set_stretch(j, neural::Side::Left, std::max(0.0, -stretch), state);
+  }
+}
+
+void BodyWiring::actuate(const neural::NetworkState& state, const engine::Mechanics& mechanics,
+                         engine::Actuation& out) {
+  for (int j = 0; j < body_->joint_count(); ++j) {
+    m_left_[j] = mn_left_[j] >= 0 ? state.output[mn_left_[j]] : 0.0;
+    m_right_[j] = mn_right_[j] >= 0 ? state.output[mn_right_[j]] : 0.0;
+  }
+  engine::muscle_actuation(*body_, m_left_, m_right_, mechanics, out);
+}
+
+}  // namespace animat::scenes
