@@ -886,7 +886,10 @@ void validate(const Scene& s) {
   }
 }
 
-void apply_override(Scene& scene, const std::string& assignment, const std::string& where) {
+namespace {
+// One assignment, checked on its own (key, type, range) but not against the other keys: a list of
+// overrides is validated as a whole once they are all in, so their order does not matter.
+void assign(Scene& scene, const std::string& assignment, const std::string& where) {
   auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw SceneError(where + " " + assignment + ": expected KEY=VALUE (e.g. drive.global=0.5)");
@@ -912,6 +915,11 @@ void apply_override(Scene& scene, const std::string& assignment, const std::stri
   check_value(*spec, *v, where, text);
   spec->set(scene, *v);
   scene.origin[key] = where;
+}
+}  // namespace
+
+void apply_override(Scene& scene, const std::string& assignment, const std::string& where) {
+  assign(scene, assignment, where);
   validate(scene);
 }
 
@@ -921,7 +929,8 @@ Scene parse_scene(std::string_view toml_text, const std::string& name, const std
   toml::table t = load_table(toml_text, name, 0);
   apply_table(scene, t, "", name);
   validate(scene);
-  for (const auto& o : overrides) apply_override(scene, o);
+  for (const auto& o : overrides) assign(scene, o, "--set");
+  if (!overrides.empty()) validate(scene);
   return scene;
 }
 
