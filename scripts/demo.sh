@@ -26,4 +26,16 @@ for run in segment chain; do
   printf '%-10s %-12s %-13.3f %-9.3f %s\n' "$run" "$(metric "$d" oscillating)" "$(metric "$d" frequency_hz)" \
     "$(metric "$d" lr_phase)" "$( [[ $run == segment ]] && echo "-" || awk -v l="$lag" 'BEGIN{printf "%.3f", 100*l}')"
 done
-echo "Outputs in $out"
+
+echo
+echo "== Lamprey swimming: Ekeberg's chain driving the 10-link body in water (ODE), with its strip"
+"$animat" simulate --scene "$root/scenes/lamprey_swim.toml" --out "$out/swim" --render
+echo "== The same on the hand-written reference mechanics"
+"$animat" simulate --scene "$root/scenes/lamprey_swim.toml" --backend reference --out "$out/swim_reference" | grep -E "speed|frequency|wavelength"
+echo "== ODE against the reference mechanics"
+"$animat" compare --scene "$root/scenes/lamprey_swim.toml" --out "$out/compare"
+echo "== Plots"
+"$animat" plot --trace "$out/swim/trace.csv" --kind activity --segments 9,49,89 --start 5 --end 7 --out "$out/swim/activity.png"
+"$animat" plot --trace "$out/swim/trace.csv" --kind joints --joints 0,4,8 --start 5 --end 7 --out "$out/swim/joints.png"
+"$animat" plot --trace "$out/swim/trace.csv" --kind heatmap --start 5 --end 7 --out "$out/swim/heatmap.png"
+echo "Outputs in $out (swimming strip: $out/swim/strip.png)"
