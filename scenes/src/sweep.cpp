@@ -1,0 +1,231 @@
+#include "animat/scenes/sweep.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <sstream>
+#include <thread>
+
+#include "animat/scenes/experiment.hpp"
+#include "animat/scenes/schema.hpp"
+
+namespace animat::scenes {
+namespace {
+
+constexpr const char* kOrigin = "--vary";
+// A range's stop value counts as on the grid when it is within this fraction of a step of it, so
+// 0.2:1.0:0.1 includes 1.0 despite 0.8/0.1 not being exactly 8 in binary.
+constexpr double kGridSlack = 1e-9;
+// Grid values are printed with 12 significant digits: enough for any step a user types, and it
+// turns 0.2 + 3·0.1 = 0.50000000000000011 back into the "0.5" the user meant.
+constexpr int kGridDigits = 12;
+constexpr std::size_t kMaxPoints = 100000;  // a typo like 0:1:1e-9 should fail, not hang
+
+[[noreturn]] void fail(const std::string& spec, const std::string& why) {
+  throw SceneError(std::string(kOrigin) + " " + spec + ": " + why);
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string::size_type start = 0;
+  while (true) {
+    const auto at = s.find(sep, start);
+    out.push_back(trim(s.substr(start, at == std::string::npos ? std::string::npos : at - start)));
+    if (at == std::string::npos) break;
+    start = at + 1;
+  }
+  return out;
+}
+
+bool parse_double(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  std::istringstream in(text);
+  in.imbue(std::locale::classic());
+  in >> out;
+  return in && in.peek() == std::char_traits<char>::eof() && std::isfinite(out);
+}
+
+std::string grid_text(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", kGridDigits, v);
+  return buf;
+}
+
+std::string full_text(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string opt_text(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? full_text(*v) : std::string();
+}
+
+SweepPoint summarise(const std::vector<std::string>& values, const Experiment& exp, const ExperimentResult& r) {
+  SweepPoint p;
+  p.values = values;
+  const auto& m = r.oscillation;
+  p.oscillating = m.oscillating;
+  p.frequency_hz = m.frequency_hz;
+  p.lr_phase = m.lr_phase;
+  p.phase_lag_per_segment = m.phase_lag_per_segment;
+  // The same definition as metrics.json (metrics.cpp): a lag of x cycles per segment over
+  // `segments` segments is a wave of 1 / (x · segments) body lengths.
+  if (m.oscillating && m.phase_lag_per_segment > 1e-9)
+    p.wavelength_body_lengths = 1.0 / (m.phase_lag_per_segment * exp.scene().cpg.segments);
+  if (r.locomotion) {
+    p.speed_m_s = r.locomotion->speed_m_s;
+    p.heading_change_rad = r.locomotion->heading_change_rad;
+  }
+  p.diverged = r.diverged;
+  return p;
+}
+
+}  // namespace
+
+SweepAxis parse_sweep_axis(const std::string& spec, const Scene& base) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos) fail(spec, "expected KEY=START:STOP:STEP or KEY=V1,V2,...");
+  SweepAxis axis;
+  axis.key = trim(spec.substr(0, eq));
+  const std::string rhs = trim(spec.substr(eq + 1));
+  if (axis.key.empty()) fail(spec, "no key before '='");
+
+  const auto keys = scene_keys(base);
+  const auto it = std::find_if(keys.begin(), keys.end(), [&](const KeyDoc& k) { return k.key == axis.key; });
+  if (it == keys.end())
+    fail(spec, axis.key + ": unknown key (animat simulate --list-keys lists them)");
+  if (it->type != "number" && it->type != "integer")
+    fail(spec, axis.key + " is a " + it->type + " key; --vary takes number or integer keys");
+
+  if (rhs.find(':') != std::string::npos) {
+    const auto parts = split(rhs, ':');
+    double start = 0, stop = 0, step = 0;
+    if (parts.size() != 3 || !parse_double(parts[0], start) || !parse_double(parts[1], stop) ||
+        !parse_double(parts[2], step))
+      fail(spec, axis.key + ": a range is START:STOP:STEP, three finite numbers");
+    if (!(step > 0)) fail(spec, axis.key + ": STEP must be > 0");
+    if (stop < start) fail(spec, axis.key + ": STOP must be ≥ START");
+    const double span = (stop - start) / step;
+    if (span + 1 > static_cast<double>(kMaxPoints))
+      fail(spec, axis.key + ": more than " + std::to_string(kMaxPoints) + " values");
+    const auto count = static_cast<std::size_t>(std::floor(span + kGridSlack)) + 1;
+    // Each value from its index, not by accumulating the step, so rounding does not drift.
+    for (std::size_t i = 0; i < count; ++i) axis.values.push_back(grid_text(start + static_cast<double>(i) * step));
+  } else {
+    for (const auto& v : split(rhs, ',')) {
+      double x = 0;
+      if (!parse_double(v, x)) fail(spec, axis.key + ": '" + v + "' is not a finite number");
+      axis.values.push_back(v);
+    }
+  }
+  if (axis.values.empty()) fail(spec, axis.key + ": no values");
+  // Each value once against the key's own range and the scene's cross-checks, so a bad value is
+  // reported before any point runs.
+  for (const auto& v : axis.values) {
+    Scene probe = base;
+    apply_override(probe, axis.key + "=" + v, kOrigin);
+  }
+  return axis;
+}
+
+std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>& axes) {
+  if (axes.empty() || axes.size() > 2) throw SceneError(std::string(kOrigin) + ": give one or two keys to vary");
+  if (axes.size() == 2 && axes[0].key == axes[1].key)
+    throw SceneError(std::string(kOrigin) + ": " + axes[0].key + " is varied twice");
+  std::vector<Scene> scenes;
+  const std::size_t inner = axes.size() == 2 ? axes[1].values.size() : 1;
+  for (std::size_t i = 0; i < axes[0].values.size(); ++i) {
+    for (std::size_t j = 0; j < inner; ++j) {
+      Scene s = base;
+      apply_override(s, axes[0].key + "=" + axes[0].values[i], kOrigin);
+      if (axes.size() == 2) apply_override(s, axes[1].key + "=" + axes[1].values[j], kOrigin);
+      scenes.push_back(std::move(s));
+    }
+  }
+  return scenes;
+}
+
+std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis>& axes, int threads) {
+  std::vector<Scene> scenes = sweep_scenes(base, axes);
+  const std::size_t n = scenes.size();
+  const std::size_t inner = axes.size() == 2 ? axes[1].values.size() : 1;
+  std::vector<SweepPoint> points(n);
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0};
+  // After a failure no later point is started (they would be thrown away); earlier ones were
+  // all handed out before it, so the lowest failing index is still found.
+  std::atomic<std::size_t> first_error{n};
+
+  auto worker = [&] {
+    for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) {
+      if (i > first_error.load()) continue;
+      try {
+        std::vector<std::string> values{axes[0].values[i / inner]};
+        if (axes.size() == 2) values.push_back(axes[1].values[i % inner]);
+        Experiment exp(std::move(scenes[i]));
+        const ExperimentResult r = exp.run();
+        points[i] = summarise(values, exp, r);
+      } catch (...) {
+        errors[i] = std::current_exception();
+        for (std::size_t e = first_error.load(); i < e && !first_error.compare_exchange_weak(e, i);) {
+        }
+      }
+    }
+  };
+  const std::size_t nthreads = std::clamp<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), 1, n);
+  if (nthreads == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(nthreads);
+    for (std::size_t t = 0; t < nthreads; ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return points;
+}
+
+std::string sweep_csv(const std::vector<SweepAxis>& axes, const std::vector<SweepPoint>& points) {
+  std::ostringstream os;
+  for (const auto& a : axes) os << a.key << ',';
+  os << "oscillating,frequency_hz,lr_phase,phase_lag_per_segment,wavelength_body_lengths,speed_m_s,"
+        "heading_change_rad,diverged\n";
+  for (const auto& p : points) {
+    for (const auto& v : p.values) os << v << ',';
+    os << (p.oscillating ? 1 : 0) << ',' << full_text(p.frequency_hz) << ',' << full_text(p.lr_phase) << ','
+       << full_text(p.phase_lag_per_segment) << ',' << opt_text(p.wavelength_body_lengths) << ','
+       << opt_text(p.speed_m_s) << ',' << opt_text(p.heading_change_rad) << ',' << (p.diverged ? 1 : 0) << '\n';
+  }
+  return os.str();
+}
+
+std::string speed_table_csv(const std::vector<SweepAxis>& axes, const std::vector<SweepPoint>& points) {
+  std::ostringstream os;
+  os << "# speed of the centre of mass (m/s) against " << axes.at(0).key;
+  if (axes.size() == 2) os << ", one series per value of " << axes[1].key;
+  os << "\ndrive,speed_m_s,series\n";
+  std::size_t skipped = 0;
+  for (const auto& p : points) {
+    if (!p.speed_m_s || !std::isfinite(*p.speed_m_s) || p.diverged) {
+      ++skipped;
+      continue;
+    }
+    const std::string series = axes.size() == 2 ? axes[1].key + "=" + p.values[1] : axes[0].key;
+    os << p.values[0] << ',' << full_text(*p.speed_m_s) << ',' << series << '\n';
+  }
+  if (skipped > 0) os << "# " << skipped << " point(s) without a speed (no body, or diverged) left out\n";
+  return os.str();
+}
+
+}  // namespace animat::scenes

@@ -1,0 +1,108 @@
+// animat sweep: one scene over a grid of one or two keys, points in parallel, DIR/sweep.csv (and
+// optionally DIR/speed.csv for `animat plot --speed-vs-drive`). The work is in scenes/sweep.hpp;
+// this file parses the command line and reports.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "animat/scenes/output.hpp"
+#include "animat/scenes/scene.hpp"
+#include "animat/scenes/sweep.hpp"
+#include "command.hpp"
+
+namespace animat::tools {
+namespace {
+
+struct Options {
+  std::string scene;
+  std::vector<std::string> vary;
+  std::vector<std::string> sets;
+  std::string backend;
+  std::string out;
+  int threads = 1;
+  bool speed_table = false;
+};
+
+std::string field(const std::optional<double>& v, const char* fmt) {
+  if (!v) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, fmt, *v);
+  return buf;
+}
+
+void print_table(const std::vector<scenes::SweepAxis>& axes, const std::vector<scenes::SweepPoint>& points) {
+  for (const auto& a : axes) std::printf("%-16s", a.key.c_str());
+  std::printf("%8s %9s %8s %9s %10s %9s\n", "f_Hz", "lag_%", "wave_BL", "speed", "heading", "");
+  for (const auto& p : points) {
+    for (const auto& v : p.values) std::printf("%-16s", v.c_str());
+    if (p.oscillating)
+      std::printf("%8.3f %9.3f ", p.frequency_hz, 100.0 * p.phase_lag_per_segment);
+    else
+      std::printf("%8s %9s ", "-", "-");
+    std::printf("%8s %9s %10s %9s\n", field(p.wavelength_body_lengths, "%.3f").c_str(),
+                field(p.speed_m_s, "%.4f").c_str(), field(p.heading_change_rad, "%.3f").c_str(),
+                p.diverged ? "DIVERGED" : (p.oscillating ? "" : "no osc."));
+  }
+}
+
+int run(const Options& o) {
+  if (o.vary.empty() || o.vary.size() > 2)
+    throw UserError("--vary KEY=START:STOP:STEP or KEY=V1,V2,... must be given once or twice (got " +
+                    std::to_string(o.vary.size()) + ")");
+  scenes::Scene base = scenes::load_scene(o.scene, o.sets);
+  if (!o.backend.empty()) scenes::apply_override(base, "mechanics.backend=" + o.backend, "--backend");
+  std::vector<scenes::SweepAxis> axes;
+  for (const auto& v : o.vary) axes.push_back(scenes::parse_sweep_axis(v, base));
+  // Every point is built and validated here, so bad combinations fail before any work.
+  const std::size_t n = scenes::sweep_scenes(base, axes).size();
+
+  const std::filesystem::path dir = o.out;
+  scenes::ensure_directory(dir);
+  std::printf("sweep %s: %zu point%s on %d thread%s\n", o.scene.c_str(), n, n == 1 ? "" : "s", o.threads,
+              o.threads == 1 ? "" : "s");
+  std::fflush(stdout);
+  const auto points = scenes::run_sweep(base, axes, o.threads);
+  // Both files complete before either replaces an earlier one.
+  scenes::PendingFile csv(dir / "sweep.csv", scenes::sweep_csv(axes, points));
+  std::unique_ptr<scenes::PendingFile> speed;
+  if (o.speed_table) speed = std::make_unique<scenes::PendingFile>(dir / "speed.csv", scenes::speed_table_csv(axes, points));
+  csv.commit();
+  if (speed) speed->commit();
+  print_table(axes, points);
+  std::printf("wrote %s/sweep.csv%s\n", o.out.c_str(), o.speed_table ? (", " + o.out + "/speed.csv").c_str() : "");
+  return 0;
+}
+
+const RegisterCommand registration{Command{
+    "sweep", "Run one scene over a grid of values of one or two keys (in parallel) and write sweep.csv",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto o = std::make_shared<Options>();
+      sub.add_option("--scene", o->scene, "Scene file (TOML), e.g. scenes/lamprey_swim.toml")->required()->type_name("FILE");
+      sub.add_option("--vary", o->vary,
+                     "Key and values to sweep: KEY=START:STOP:STEP (STOP included) or KEY=V1,V2,...; once or twice "
+                     "(the first is the outer loop and the plot's x axis)")
+          ->type_name("KEY=VALUES")
+          ->take_all();
+      sub.add_option("--set", o->sets, "Override a scene key for every point, e.g. --set simulation.duration_s=4")
+          ->type_name("KEY=VALUE")
+          ->take_all();
+      sub.add_option("--backend", o->backend, "Mechanics of a closed-loop scene: ode or reference")
+          ->check(CLI::IsMember({"ode", "reference"}))
+          ->type_name("ode|reference");
+      sub.add_option("--threads", o->threads, "Worker threads, one point each at a time (default 1)")
+          ->check(CLI::Range(1, 256))
+          ->type_name("N");
+      sub.add_flag("--speed-table", o->speed_table,
+                   "Also write DIR/speed.csv (drive,speed_m_s,series) for animat plot --speed-vs-drive");
+      sub.add_option("--out", o->out, "Output directory, created if missing")->required()->type_name("DIR");
+      sub.footer(
+          "sweep.csv has one row per point: the varied keys, then oscillating, frequency_hz, lr_phase,\n"
+          "phase_lag_per_segment, wavelength_body_lengths, speed_m_s, heading_change_rad, diverged\n"
+          "(empty field: the quantity does not exist for that point). Results do not depend on --threads.\n"
+          "Exit status: 0 on success (also when points diverged: the table says so), 1 on bad input or a\n"
+          "write error (earlier outputs in DIR are left intact), 2 on usage errors.");
+      return [o] { return run(*o); };
+    }}};
+
+}  // namespace
+}  // namespace animat::tools
