@@ -158,6 +158,7 @@ std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>&
 std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis>& axes, int threads) {
   std::vector<Scene> scenes = sweep_scenes(base, axes);
   const std::size_t n = scenes.size();
+  if (n == 0) return {};  // an axis built by hand with no values
   const std::size_t inner = axes.size() == 2 ? axes[1].values.size() : 1;
   std::vector<SweepPoint> points(n);
   std::vector<std::exception_ptr> errors(n);
