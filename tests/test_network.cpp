@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <stdexcept>
@@ -184,7 +185,9 @@ TEST(Network, OptimisedMatchesReference) {
       worst = std::max(worst, max_state_diff(opt, ref));
       for (double u : opt.output) active = std::max(active, u);
     }
-    RecordProperty("max_diff_" + std::string(kernel), std::to_string(worst));
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", worst);
+    RecordProperty("max_diff_" + std::string(kernel), text);
     EXPECT_LE(worst, 1e-12) << "kernel " << kernel;
     EXPECT_GT(active, 0.5);  // the comparison is not between two silent networks
   }

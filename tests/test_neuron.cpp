@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -71,7 +72,9 @@ TEST(Neuron, NetworkExpAccuracy) {
   for (int i = 0; i <= 20000; ++i) check(-700.0 + 1400.0 * i / 20000.0);
   for (double x : {0.0, -0.0, 1e-300, -1e-300, 0.34657359027997264, -0.34657359027997264, 708.0, -707.9})
     check(x);
-  RecordProperty("network_exp_worst_ulps", std::to_string(worst_ulps));
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", worst_ulps);
+  RecordProperty("network_exp_worst_ulps", text);
   EXPECT_LE(worst_ulps, 2.0);
   EXPECT_EQ(network_exp(0.0), 1.0);
   EXPECT_TRUE(std::isfinite(network_exp(1e6)));
