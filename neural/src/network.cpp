@@ -26,67 +26,55 @@ struct SynapseRun {
 // What the optimised step iterates over, derived once from the bands and synapses.
 struct Network::Compiled {
   int n = 0;
-  // Units of a block share their parameters, so the update runs block by block with the
-  // constants in registers (fewer loads, and the per-unit arrays stay out of the cache).
-  struct BlockUpdate {
-    int first_unit = 0;
-    int count = 0;
-    UnitParams params;
-    double drive_weight = 0.0;
-  };
-  std::vector<BlockUpdate> updates;
 
-  // Prefix sums of u over a source block, padded by `pad` on both sides with the clamped end
-  // values, so a window sum is P[i + r + 1] − P[i − c] without any branch at the chain ends.
+  // Prefix sums of u over a source block: P[k] at workspace offset + pad + k, P[0] = 0,
+  // P[j + 1] = u_0 + … + u_j, padded on both sides with the end values, so that a window sum is
+  // P[i + r + 1] − P[i − c] without any branch at the chain ends. The cost is independent of the
+  // extents.
   struct Prefix {
     int source_block = 0;
     int first_unit = 0;
     int count = 0;   // length of the summed array (the target block's count)
     int offset = 0;  // in the workspace, of the padded array's element −pad
-    // Sites: source unit j is added at position positions[j] of a zeroed array of `count`
-    // elements (at workspace offset scatter_offset) before summing. Empty: the block itself.
+    // Sites: source unit j sits at position positions[j]; empty: the block itself. For sites the
+    // sum runs sequentially over (position, unit) in sorted order.
     std::vector<int> positions;
-    int scatter_offset = 0;
+    std::vector<std::pair<int, int>> sites;  // (position, source unit offset), sorted
   };
-  // Prefix sums of blocks of equal length are computed together: the serial dependency of a
-  // running sum is then overlapped across up to kPrefixBatch independent chains.
-  static constexpr int kPrefixBatch = 8;
-  struct PrefixBatch {
-    int count = 0;
-    std::vector<int> prefixes;
-  };
-  // Bands sharing source block and extents share one mean; each then adds |w|·mean to its
-  // targets (or stores it, when it is the first input written to that target range).
-  struct Term {
-    int target_first = 0;
-    bool inhibitory = false;
-    bool assign = false;
-    double abs_weight = 0.0;
-  };
+  // Bands sharing source (and positions) and extents share one mean over the window.
   struct Group {
     int prefix = 0;
     int rostral = 0;
     int caudal = 0;
-    std::vector<double> inv_count;  // 1 / (number of sources in range) per target position
-    std::vector<Term> terms;
-  };
-  struct Range {
-    int first = 0;
     int count = 0;
+    int mean_offset = 0;            // in the workspace
+    std::vector<double> inv_count;  // 1 / (number of sources in range) per target position, 0 if none
+  };
+  // Units of a block share their parameters, so the update runs block by block with the
+  // constants in registers; each block sums its band inputs from the group means on the fly.
+  struct BlockUpdate {
+    int block = 0;
+    int first_unit = 0;
+    int count = 0;
+    UnitParams params;
+    double drive_weight = 0.0;
+    std::vector<int> exc_groups, inh_groups;  // band inputs: group, in band order
+    std::vector<double> exc_w, inh_w;         // |weight| of each
+    bool exc_runs = false, inh_runs = false;  // explicit synapses reach this block
   };
   using Run = detail::SynapseRun;
 
   int pad = 0;
   std::vector<Prefix> prefixes;
-  std::vector<PrefixBatch> batches;
   std::vector<Group> groups;
-  std::vector<Range> zero_exc, zero_inh;  // synaptic input ranges that no band writes
+  std::vector<BlockUpdate> updates;
   std::vector<Run> exc_runs, inh_runs;
   std::vector<double> run_weights;  // |w|
   int max_count = 0;
 
-  // Workspace layout.
-  int ws_exc = 0, ws_inh = 0, ws_mean = 0, ws_size = 0;
+  // Workspace layout: explicit-synapse sums (and, for the fallback kernels, the summed inputs),
+  // then the group means, the prefix arrays and the scatter arrays.
+  int ws_exc = 0, ws_inh = 0, ws_size = 0;
 };
 
 namespace {
@@ -121,38 +109,6 @@ std::string block_name(const std::vector<Block>& blocks, int b) {
 #define ANIMAT_CLONES
 #endif
 
-template <int K>
-void prefix_batch(const double* const* src, double* const* dst, int count, int pad) {
-  // dst[k] points at element −pad of its padded array.
-  double acc[K];
-  for (int k = 0; k < K; ++k) {
-    acc[k] = 0.0;
-    for (int q = 0; q <= pad; ++q) dst[k][q] = 0.0;
-  }
-  for (int j = 0; j < count; ++j) {
-    for (int k = 0; k < K; ++k) {
-      acc[k] += src[k][j];
-      dst[k][pad + j + 1] = acc[k];
-    }
-  }
-  for (int k = 0; k < K; ++k) {
-    for (int q = 0; q < pad; ++q) dst[k][pad + count + 1 + q] = acc[k];
-  }
-}
-
-void prefix_batch_n(int k, const double* const* src, double* const* dst, int count, int pad) {
-  switch (k) {
-    case 1: prefix_batch<1>(src, dst, count, pad); break;
-    case 2: prefix_batch<2>(src, dst, count, pad); break;
-    case 3: prefix_batch<3>(src, dst, count, pad); break;
-    case 4: prefix_batch<4>(src, dst, count, pad); break;
-    case 5: prefix_batch<5>(src, dst, count, pad); break;
-    case 6: prefix_batch<6>(src, dst, count, pad); break;
-    case 7: prefix_batch<7>(src, dst, count, pad); break;
-    default: prefix_batch<8>(src, dst, count, pad); break;
-  }
-}
-
 ANIMAT_CLONES
 void window_mean(const double* __restrict p, const double* __restrict inv_count, double* __restrict mean, int count,
                  int rostral, int caudal) {
@@ -161,38 +117,58 @@ void window_mean(const double* __restrict p, const double* __restrict inv_count,
   for (int i = 0; i < count; ++i) mean[i] = (hi[i] - lo[i]) * inv_count[i];
 }
 
-ANIMAT_CLONES
-void add_scaled(double* __restrict dst, const double* __restrict mean, double w, int count) {
-  for (int i = 0; i < count; ++i) dst[i] += w * mean[i];
-}
-
-ANIMAT_CLONES
-void store_scaled(double* __restrict dst, const double* __restrict mean, double w, int count) {
-  for (int i = 0; i < count; ++i) dst[i] = w * mean[i];
-}
-
 // One block: Θ, Γ, μ, the drive weight and the Euler factors are the same for all its units.
 using v8d = double __attribute__((vector_size(64)));
 using v8l = std::int64_t __attribute__((vector_size(64)));
 constexpr int kLanes = 8;
+constexpr int kMaxTerms = 16;  // band inputs per block and sign handled without spilling to a list
 
 struct BlockConstants {
   double kd, ka, threshold, gain, mu, drive_w;
 };
 
+// Everything the update of one block reads and writes. Band inputs are sums over terms
+// w_t · mean_t[i], added in term order onto the explicit-synapse sum (or onto 0).
+struct BlockArgs {
+  int count;
+  BlockConstants k;
+  const double* exc_mean[kMaxTerms];
+  double exc_w[kMaxTerms];
+  int n_exc;
+  const double* inh_mean[kMaxTerms];
+  double inh_w[kMaxTerms];
+  int n_inh;
+  const double* extra_exc;  // explicit-synapse sums, or nullptr
+  const double* extra_inh;
+  const double* drive;
+  const double* external;
+  double* xi_exc;
+  double* xi_inh;
+  double* theta;
+  double* u;
+  double* scratch_exc;  // count doubles each, for kernels that sum the inputs first
+  double* scratch_inh;
+};
+
 // The update kernel, compiled for AVX-512, AVX2 and the baseline ISA and picked once at start-up
 // (target_clones cannot be used: it clones after GCC has lowered the vector compares for the
 // baseline ISA).
+#define ANIMAT_CAT2(a, b) a##b
+#define ANIMAT_CAT(a, b) ANIMAT_CAT2(a, b)
 #define ANIMAT_KERNEL_AVX512 0
 #define ANIMAT_KERNEL_NAME update_block_default
+#define ANIMAT_SCAN_NAME scan_default
 #include "update_kernel.inc"
+#undef ANIMAT_SCAN_NAME
 #undef ANIMAT_KERNEL_NAME
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define ANIMAT_HAVE_ISA_KERNELS 1
 #pragma GCC push_options
 #pragma GCC target("avx2")
 #define ANIMAT_KERNEL_NAME update_block_avx2
+#define ANIMAT_SCAN_NAME scan_avx2
 #include "update_kernel.inc"
+#undef ANIMAT_SCAN_NAME
 #undef ANIMAT_KERNEL_NAME
 #pragma GCC pop_options
 #undef ANIMAT_KERNEL_AVX512
@@ -200,26 +176,29 @@ struct BlockConstants {
 #pragma GCC push_options
 #pragma GCC target("avx512f")
 #define ANIMAT_KERNEL_NAME update_block_avx512
+#define ANIMAT_SCAN_NAME scan_avx512
 #include "update_kernel.inc"
+#undef ANIMAT_SCAN_NAME
 #undef ANIMAT_KERNEL_NAME
 #pragma GCC pop_options
 #endif
 
-using UpdateKernel = void (*)(int, const BlockConstants&, const double*, const double*, const double*,
-                              const double*, double*, double*, double*, double*);
+using UpdateKernel = void (*)(const BlockArgs&);
+using ScanKernel = void (*)(const double*, int, double*, int);
 
 struct KernelChoice {
   const char* name;
   UpdateKernel fn;
+  ScanKernel scan;
 };
 
 KernelChoice best_update_kernel() {
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return {"avx512f", update_block_avx512};
-  if (__builtin_cpu_supports("avx2")) return {"avx2", update_block_avx2};
+  if (__builtin_cpu_supports("avx512f")) return {"avx512f", update_block_avx512, scan_avx512};
+  if (__builtin_cpu_supports("avx2")) return {"avx2", update_block_avx2, scan_avx2};
 #endif
-  return {"default", update_block_default};
+  return {"default", update_block_default, scan_default};
 }
 
 KernelChoice update_kernel = best_update_kernel();
@@ -316,24 +295,36 @@ Network NetworkBuilder::build() && {
   auto c = std::make_shared<Network::Compiled>();
   const int n = net.unit_count();
   c->n = n;
-  for (const Block& blk : net.blocks_) {
+  std::vector<int> update_of(net.blocks_.size(), -1);
+  for (std::size_t bi = 0; bi < net.blocks_.size(); ++bi) {
+    const Block& blk = net.blocks_[bi];
     if (blk.count == 0) continue;
-    c->updates.push_back({blk.first_unit, blk.count, net.unit_params_[blk.first_unit], net.drive_weight_[blk.first_unit]});
+    update_of[bi] = static_cast<int>(c->updates.size());
+    Network::Compiled::BlockUpdate bu;
+    bu.block = static_cast<int>(bi);
+    bu.first_unit = blk.first_unit;
+    bu.count = blk.count;
+    bu.params = net.unit_params_[blk.first_unit];
+    bu.drive_weight = net.drive_weight_[blk.first_unit];
+    c->updates.push_back(std::move(bu));
+    c->max_count = std::max(c->max_count, blk.count);
   }
 
   // A window reaching past the chain ends is the same as one clipped at them: clipping the extents
   // to the block length keeps the padding (and the workspace) small whatever extents are asked for.
+  // At least kLanes, so the vector scan may store a whole vector past the end.
   auto clip = [&](int extent, int block) { return std::min(extent, net.blocks_[block].count); };
+  c->pad = kLanes;
   for (const auto& b : net.bands_) {
     c->pad = std::max({c->pad, clip(b.rostral_extent, b.target_block) + 1, clip(b.caudal_extent, b.target_block) + 1});
   }
   // One prefix array per (source block, positions), one group per (prefix, extents).
-  std::vector<bool> exc_written(net.blocks_.size(), false), inh_written(net.blocks_.size(), false);
   for (std::size_t bi = 0; bi < net.bands_.size(); ++bi) {
     const BandProjection& b = net.bands_[bi];
     const std::vector<int>& positions = net.band_positions_[bi];
     const Block& src = net.blocks_[b.source_block];
     const Block& tgt = net.blocks_[b.target_block];
+    if (tgt.count == 0) continue;
     auto pit = std::find_if(c->prefixes.begin(), c->prefixes.end(), [&](const Network::Compiled::Prefix& x) {
       return x.source_block == b.source_block && x.positions == positions;
     });
@@ -343,6 +334,8 @@ Network NetworkBuilder::build() && {
       np.first_unit = src.first_unit;
       np.count = tgt.count;
       np.positions = positions;
+      for (std::size_t j = 0; j < positions.size(); ++j) np.sites.emplace_back(positions[j], static_cast<int>(j));
+      std::sort(np.sites.begin(), np.sites.end());
       c->prefixes.push_back(std::move(np));
       pit = c->prefixes.end() - 1;
     }
@@ -357,6 +350,7 @@ Network NetworkBuilder::build() && {
       ng.prefix = pi;
       ng.rostral = rostral;
       ng.caudal = caudal;
+      ng.count = tgt.count;
       for (int i = 0; i < tgt.count; ++i) {
         const int sources = band_sources_in_range(b, positions, src.count, i);
         ng.inv_count.push_back(sources > 0 ? 1.0 / static_cast<double>(sources) : 0.0);
@@ -364,30 +358,21 @@ Network NetworkBuilder::build() && {
       c->groups.push_back(std::move(ng));
       g = c->groups.end() - 1;
     }
-    const bool inh = b.weight < 0.0;
-    auto& written = inh ? inh_written : exc_written;
-    g->terms.push_back({tgt.first_unit, inh, !written[b.target_block], std::abs(b.weight)});
-    written[b.target_block] = true;
-    c->max_count = std::max(c->max_count, tgt.count);
-  }
-  for (std::size_t bi = 0; bi < net.blocks_.size(); ++bi) {
-    const Block& blk = net.blocks_[bi];
-    if (blk.count == 0) continue;
-    if (!exc_written[bi]) c->zero_exc.push_back({blk.first_unit, blk.count});
-    if (!inh_written[bi]) c->zero_inh.push_back({blk.first_unit, blk.count});
-  }
-  // A term stores only if it comes before every other term writing the same range, in the order
-  // the step runs them: groups in order, terms in order. That is the order they were made in.
-  for (std::size_t pi = 0; pi < c->prefixes.size(); ++pi) {
-    const int count = c->prefixes[pi].count;
-    auto it = std::find_if(c->batches.begin(), c->batches.end(), [&](const Network::Compiled::PrefixBatch& x) {
-      return x.count == count && static_cast<int>(x.prefixes.size()) < Network::Compiled::kPrefixBatch;
-    });
-    if (it == c->batches.end()) {
-      c->batches.push_back({count, {}});
-      it = c->batches.end() - 1;
+    auto& bu = c->updates[update_of[b.target_block]];
+    const int gi = static_cast<int>(g - c->groups.begin());
+    if (b.weight < 0.0) {
+      bu.inh_groups.push_back(gi);
+      bu.inh_w.push_back(-b.weight);
+    } else {
+      bu.exc_groups.push_back(gi);
+      bu.exc_w.push_back(b.weight);
     }
-    it->prefixes.push_back(static_cast<int>(pi));
+  }
+  for (const auto& bu : c->updates) {
+    if (bu.exc_groups.size() > kMaxTerms || bu.inh_groups.size() > kMaxTerms) {
+      throw std::invalid_argument("network block \"" + net.blocks_[bu.block].label + "\": more than " +
+                                  std::to_string(kMaxTerms) + " bands of one sign reach it");
+    }
   }
 
   // Explicit synapses, sorted by (sign, source, target) into runs of consecutive targets. The
@@ -411,19 +396,23 @@ Network NetworkBuilder::build() && {
       runs.push_back({s.source_unit, s.target_unit, 1, static_cast<int>(c->run_weights.size())});
     }
     c->run_weights.push_back(std::abs(s.weight));
+    for (auto& bu : c->updates) {
+      if (s.target_unit >= bu.first_unit && s.target_unit < bu.first_unit + bu.count) {
+        (inh ? bu.inh_runs : bu.exc_runs) = true;
+      }
+    }
   }
 
   c->ws_exc = 0;
   c->ws_inh = n;
-  c->ws_mean = 2 * n;
-  int off = 2 * n + c->max_count;
+  int off = 2 * n;
+  for (auto& g : c->groups) {
+    g.mean_offset = off;
+    off += g.count;
+  }
   for (auto& p : c->prefixes) {
     p.offset = off;
-    off += p.count + 1 + 2 * c->pad;
-    if (!p.positions.empty()) {
-      p.scatter_offset = off;
-      off += p.count;
-    }
+    off += p.count + 1 + 2 * c->pad + kLanes;  // kLanes of slack for the scan's last vector store
   }
   c->ws_size = off;
   net.compiled_ = std::move(c);
@@ -466,53 +455,67 @@ void Network::step(NetworkState& state, double dt) const {
   double* ws = state.workspace.data();
   double* exc = ws + c.ws_exc;
   double* inh = ws + c.ws_inh;
-  double* mean = ws + c.ws_mean;
   const double* u = state.output.data();
+  const KernelChoice kernel = update_kernel;
 
-  // 1. Synaptic inputs, from the outputs at the start of the step.
-  for (const auto& batch : c.batches) {
-    const double* src[Compiled::kPrefixBatch];
-    double* dst[Compiled::kPrefixBatch];
-    const int k = static_cast<int>(batch.prefixes.size());
-    for (int q = 0; q < k; ++q) {
-      const auto& p = c.prefixes[batch.prefixes[q]];
-      if (p.positions.empty()) {
-        src[q] = u + p.first_unit;
-      } else {
-        double* scatter = ws + p.scatter_offset;
-        std::fill_n(scatter, p.count, 0.0);
-        for (std::size_t j = 0; j < p.positions.size(); ++j) scatter[p.positions[j]] += u[p.first_unit + static_cast<int>(j)];
-        src[q] = scatter;
+  // 1. Synaptic inputs, from the outputs at the start of the step: prefix sums, window means.
+  for (const auto& p : c.prefixes) {
+    const double* src = u + p.first_unit;
+    double* pre = ws + p.offset + c.pad;  // P[0]; P[−pad..0] stay 0 from initial_state()
+    if (p.sites.empty()) {
+      kernel.scan(src, p.count, pre, c.pad);
+    } else {
+      double run = 0.0;
+      std::size_t q = 0;
+      for (int k = 0; k < p.count; ++k) {
+        for (; q < p.sites.size() && p.sites[q].first == k; ++q) run += src[p.sites[q].second];
+        pre[k + 1] = run;
       }
-      dst[q] = ws + p.offset;
+      for (int k = p.count + 1; k <= p.count + c.pad; ++k) pre[k] = run;
     }
-    prefix_batch_n(k, src, dst, batch.count, c.pad);
   }
-  for (const auto& r : c.zero_exc) std::fill_n(exc + r.first, r.count, 0.0);
-  for (const auto& r : c.zero_inh) std::fill_n(inh + r.first, r.count, 0.0);
   for (const auto& g : c.groups) {
     const auto& p = c.prefixes[g.prefix];
-    window_mean(ws + p.offset + c.pad, g.inv_count.data(), mean, p.count, g.rostral, g.caudal);
-    for (const auto& t : g.terms) {
-      double* dst = (t.inhibitory ? inh : exc) + t.target_first;
-      if (t.assign) {
-        store_scaled(dst, mean, t.abs_weight, p.count);
-      } else {
-        add_scaled(dst, mean, t.abs_weight, p.count);
-      }
-    }
+    window_mean(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
+  }
+  // Explicit synapses into the blocks they reach.
+  for (const auto& b : c.updates) {
+    if (b.exc_runs) std::fill_n(exc + b.first_unit, b.count, 0.0);
+    if (b.inh_runs) std::fill_n(inh + b.first_unit, b.count, 0.0);
   }
   add_runs(c.exc_runs, c.run_weights.data(), u, exc);
   add_runs(c.inh_runs, c.run_weights.data(), u, inh);
 
-  // 2. Advance every unit, block by block; brainstem drive and external input join ξ+'s target here.
+  // 2. Advance every unit, block by block; band inputs, brainstem drive and external input are
+  // summed into ξ+'s and ξ−'s targets on the way.
   for (const auto& b : c.updates) {
     const std::size_t f = static_cast<std::size_t>(b.first_unit);
-    const BlockConstants k{dt / b.params.tau_d_s, dt / b.params.tau_a_s, b.params.threshold,
-                           b.params.gain,         b.params.adaptation,     b.drive_weight};
-    update_kernel.fn(b.count, k, exc + f, inh + f, state.drive.data() + f,
-                 state.external.data() + f, state.xi_exc.data() + f, state.xi_inh.data() + f,
-                 state.adaptation.data() + f, state.output.data() + f);
+    BlockArgs a;
+    a.count = b.count;
+    a.k = {dt / b.params.tau_d_s, dt / b.params.tau_a_s, b.params.threshold,
+           b.params.gain,         b.params.adaptation,     b.drive_weight};
+    a.n_exc = static_cast<int>(b.exc_groups.size());
+    for (int t = 0; t < a.n_exc; ++t) {
+      a.exc_mean[t] = ws + c.groups[b.exc_groups[t]].mean_offset;
+      a.exc_w[t] = b.exc_w[t];
+    }
+    a.n_inh = static_cast<int>(b.inh_groups.size());
+    for (int t = 0; t < a.n_inh; ++t) {
+      a.inh_mean[t] = ws + c.groups[b.inh_groups[t]].mean_offset;
+      a.inh_w[t] = b.inh_w[t];
+    }
+    a.extra_exc = b.exc_runs ? exc + f : nullptr;
+    a.extra_inh = b.inh_runs ? inh + f : nullptr;
+    a.drive = state.drive.data() + f;
+    a.external = state.external.data() + f;
+    a.xi_exc = state.xi_exc.data() + f;
+    a.xi_inh = state.xi_inh.data() + f;
+    a.theta = state.adaptation.data() + f;
+    a.u = state.output.data() + f;
+    // The fallback kernels sum the inputs in place: safe, each unit's sum is read only by itself.
+    a.scratch_exc = exc + f;
+    a.scratch_inh = inh + f;
+    kernel.fn(a);
   }
 }
 
@@ -529,16 +532,16 @@ std::vector<std::string_view> available_update_kernels() {
 
 void force_update_kernel(std::string_view name) {
   if (name == "default") {
-    update_kernel = {"default", update_block_default};
+    update_kernel = {"default", update_block_default, scan_default};
     return;
   }
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   if (name == "avx2" && __builtin_cpu_supports("avx2")) {
-    update_kernel = {"avx2", update_block_avx2};
+    update_kernel = {"avx2", update_block_avx2, scan_avx2};
     return;
   }
   if (name == "avx512f" && __builtin_cpu_supports("avx512f")) {
-    update_kernel = {"avx512f", update_block_avx512};
+    update_kernel = {"avx512f", update_block_avx512, scan_avx512};
     return;
   }
 #endif

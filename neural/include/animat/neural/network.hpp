@@ -53,9 +53,9 @@ struct NetworkState {
   // Inputs the caller sets between steps:
   std::vector<double> drive;       // brainstem drive level reaching each unit (× the unit's drive weight)
   std::vector<double> external;    // extra excitatory input added to ξ+'s target (edge-cell stretch × gain)
-  // Scratch space of step() (summed inputs, prefix sums), sized by initial_state(); its contents
-  // between steps mean nothing. It lives here so that the model stays read-only and the step
-  // allocation-free.
+  // Scratch space of step() (prefix sums, summed inputs), made by initial_state(); the caller
+  // never writes it (some of it must stay as initial_state() left it). It lives here so that the
+  // model stays read-only and the step allocation-free; copying a state copies it too.
   std::vector<double> workspace;
 };
 
