@@ -128,6 +128,29 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra,
   }
 }
 
+// The per-unit loop, for blocks shorter than a vector and for the AVX2 and baseline variants
+// (GCC vectorises it; restrict only holds reliably on parameters, hence a function of its own).
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(int count, const BlockConstants& kref,
+                                                  const double* __restrict syn_exc, const double* __restrict syn_inh,
+                                                  const double* __restrict drive, const double* __restrict external,
+                                                  double* __restrict xi_exc, double* __restrict xi_inh,
+                                                  double* __restrict theta, double* __restrict u) {
+  const BlockConstants k = kref;
+  for (int i = 0; i < count; ++i) {
+    const double in_exc = syn_exc[i] + (k.drive_w * drive[i] + external[i]);
+    const double xe = xi_exc[i] + k.kd * (in_exc - xi_exc[i]);
+    const double xi = xi_inh[i] + k.kd * (syn_inh[i] - xi_inh[i]);
+    const double th = theta[i] + k.ka * (u[i] - theta[i]);
+    double e = (k.threshold - xe) * k.gain;
+    ANIMAT_VEC_EXP(double, std::int64_t, e);
+    const double v = ((1.0 - e) - xi) - k.mu * th;
+    xi_exc[i] = xe;
+    xi_inh[i] = xi;
+    theta[i] = th;
+    u[i] = v > 0.0 ? v : 0.0;
+  }
+}
+
 static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
 #if ANIMAT_KERNEL_AVX512
   if (a.count >= kLanes) {
@@ -146,29 +169,8 @@ static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
     return;
   }
 #endif
-  const int count = a.count;
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(count, a.extra_exc, a.exc_mean, a.exc_w, a.n_exc, a.scratch_exc);
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(count, a.extra_inh, a.inh_mean, a.inh_w, a.n_inh, a.scratch_inh);
-  const BlockConstants k = a.k;
-  const double* __restrict syn_exc = a.scratch_exc;
-  const double* __restrict syn_inh = a.scratch_inh;
-  const double* __restrict drive = a.drive;
-  const double* __restrict external = a.external;
-  double* __restrict xi_exc = a.xi_exc;
-  double* __restrict xi_inh = a.xi_inh;
-  double* __restrict theta = a.theta;
-  double* __restrict u = a.u;
-  for (int i = 0; i < count; ++i) {
-    const double in_exc = syn_exc[i] + (k.drive_w * drive[i] + external[i]);
-    const double xe = xi_exc[i] + k.kd * (in_exc - xi_exc[i]);
-    const double xi = xi_inh[i] + k.kd * (syn_inh[i] - xi_inh[i]);
-    const double th = theta[i] + k.ka * (u[i] - theta[i]);
-    double e = (k.threshold - xe) * k.gain;
-    ANIMAT_VEC_EXP(double, std::int64_t, e);
-    const double v = ((1.0 - e) - xi) - k.mu * th;
-    xi_exc[i] = xe;
-    xi_inh[i] = xi;
-    theta[i] = th;
-    u[i] = v > 0.0 ? v : 0.0;
-  }
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc_mean, a.exc_w, a.n_exc, a.scratch_exc);
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_inh, a.inh_mean, a.inh_w, a.n_inh, a.scratch_inh);
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(a.count, a.k, a.scratch_exc, a.scratch_inh, a.drive, a.external, a.xi_exc,
+                                        a.xi_inh, a.theta, a.u);
 }
