@@ -465,13 +465,15 @@ void Network::step(NetworkState& state, double dt) const {
     if (p.sites.empty()) {
       kernel.scan(src, p.count, pre, c.pad);
     } else {
+      // P is a staircase: constant between sites, stepping up by the outputs at each site.
       double run = 0.0;
-      std::size_t q = 0;
-      for (int k = 0; k < p.count; ++k) {
-        for (; q < p.sites.size() && p.sites[q].first == k; ++q) run += src[p.sites[q].second];
-        pre[k + 1] = run;
+      int k = 1;  // next P index to write
+      for (const auto& [position, j] : p.sites) {
+        std::fill(pre + k, pre + position + 1, run);
+        k = std::max(k, position + 1);
+        run += src[j];
       }
-      for (int k = p.count + 1; k <= p.count + c.pad; ++k) pre[k] = run;
+      std::fill(pre + k, pre + p.count + c.pad + 1, run);
     }
   }
   for (const auto& g : c.groups) {

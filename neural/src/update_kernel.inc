@@ -160,7 +160,16 @@ static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
     const int t = a.count - kLanes;
     v8d txe, txi, tth, tun;
     avx512_eval(a, t, txe, txi, tth, tun);
-    for (int i = 0; i < t; i += kLanes) {
+    int i = 0;
+    // Two vectors per iteration: two independent dependency chains side by side.
+    for (; i + 2 * kLanes <= t; i += 2 * kLanes) {
+      v8d xe, xi, th, un, xe2, xi2, th2, un2;
+      avx512_eval(a, i, xe, xi, th, un);
+      avx512_eval(a, i + kLanes, xe2, xi2, th2, un2);
+      avx512_store(a, i, xe, xi, th, un);
+      avx512_store(a, i + kLanes, xe2, xi2, th2, un2);
+    }
+    for (; i < t; i += kLanes) {
       v8d xe, xi, th, un;
       avx512_eval(a, i, xe, xi, th, un);
       avx512_store(a, i, xe, xi, th, un);
