@@ -100,22 +100,6 @@ std::string block_name(const std::vector<Block>& blocks, int b) {
   return "block " + std::to_string(b) + " (\"" + blocks[b].label + "\")";
 }
 
-// The hot loops. Each is cloned for AVX-512, AVX2 and the baseline ISA; all clones execute the
-// same IEEE operations in the same order per element (no FMA: -ffp-contract=off), so they agree
-// bit for bit and the binary still runs on a CPU without AVX2.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define ANIMAT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define ANIMAT_CLONES
-#endif
-
-ANIMAT_CLONES
-void window_mean(const double* __restrict p, const double* __restrict inv_count, double* __restrict mean, int count,
-                 int rostral, int caudal) {
-  const double* hi = p + rostral + 1;
-  const double* lo = p - caudal;
-  for (int i = 0; i < count; ++i) mean[i] = (hi[i] - lo[i]) * inv_count[i];
-}
 
 // One block: Θ, Γ, μ, the drive weight and the Euler factors are the same for all its units.
 using v8d = double __attribute__((vector_size(64)));
@@ -185,20 +169,22 @@ struct BlockArgs {
 
 using UpdateKernel = void (*)(const BlockArgs&);
 using ScanKernel = void (*)(const double*, int, double*, int);
+using WindowKernel = void (*)(const double*, const double*, double*, int, int, int);
 
 struct KernelChoice {
   const char* name;
   UpdateKernel fn;
   ScanKernel scan;
+  WindowKernel window;
 };
 
 KernelChoice best_update_kernel() {
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return {"avx512f", update_block_avx512, scan_avx512};
-  if (__builtin_cpu_supports("avx2")) return {"avx2", update_block_avx2, scan_avx2};
+  if (__builtin_cpu_supports("avx512f")) return {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
+  if (__builtin_cpu_supports("avx2")) return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
 #endif
-  return {"default", update_block_default, scan_default};
+  return {"default", update_block_default, scan_default, update_block_default_window};
 }
 
 KernelChoice update_kernel = best_update_kernel();
@@ -478,7 +464,7 @@ void Network::step(NetworkState& state, double dt) const {
   }
   for (const auto& g : c.groups) {
     const auto& p = c.prefixes[g.prefix];
-    window_mean(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
+    kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
   // Explicit synapses into the blocks they reach.
   for (const auto& b : c.updates) {
@@ -534,16 +520,16 @@ std::vector<std::string_view> available_update_kernels() {
 
 void force_update_kernel(std::string_view name) {
   if (name == "default") {
-    update_kernel = {"default", update_block_default, scan_default};
+    update_kernel = {"default", update_block_default, scan_default, update_block_default_window};
     return;
   }
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   if (name == "avx2" && __builtin_cpu_supports("avx2")) {
-    update_kernel = {"avx2", update_block_avx2, scan_avx2};
+    update_kernel = {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
     return;
   }
   if (name == "avx512f" && __builtin_cpu_supports("avx512f")) {
-    update_kernel = {"avx512f", update_block_avx512, scan_avx512};
+    update_kernel = {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
     return;
   }
 #endif

@@ -57,6 +57,32 @@ static void ANIMAT_SCAN_NAME(const double* src, int count, double* p, int pad) {
 #endif
 
 // ---------------------------------------------------------------------------------------------
+// Window means of one group: mean[i] = (P[i + r + 1] − P[i − c]) · inv[i], p pointing at P[0].
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _window)(const double* __restrict p, const double* __restrict inv,
+                                                    double* __restrict mean, int count, int rostral, int caudal) {
+  const double* hi = p + rostral + 1;
+  const double* lo = p - caudal;
+#if ANIMAT_KERNEL_AVX512
+  if (count >= kLanes) {
+    // Whole vectors; the last one ends at the block's end and overlaps the one before it (the
+    // same values are written twice).
+    for (int i = 0;; i += kLanes) {
+      if (i > count - kLanes) i = count - kLanes;
+      v8d h, l, w;
+      std::memcpy(&h, hi + i, sizeof h);
+      std::memcpy(&l, lo + i, sizeof l);
+      std::memcpy(&w, inv + i, sizeof w);
+      const v8d m = (h - l) * w;
+      std::memcpy(mean + i, &m, sizeof m);
+      if (i == count - kLanes) break;
+    }
+    return;
+  }
+#endif
+  for (int i = 0; i < count; ++i) mean[i] = (hi[i] - lo[i]) * inv[i];
+}
+
+// ---------------------------------------------------------------------------------------------
 // The unit update of one block.
 #if ANIMAT_KERNEL_AVX512
 // 8 units at a time, the band inputs summed in registers. A vector of units that are all silent

@@ -16,23 +16,27 @@ using namespace animat::neural;
 
 constexpr double kDt = 0.0005;  // s, model.md 5 [I]
 
-// The closed loop's layout: EC sites at segments 10·j − 1 for joints j = 1..9, each reaching
-// every segmental type (the GA's full set, so the benchmark does not flatter the edge cells).
-CpgParams bench_params() {
+// The closed loop's layout: EC sites at segments 10·j − 1 for joints j = 1..9. By default each
+// site reaches every segmental type ipsi- and contralaterally (the GA's full set of 8, so the
+// benchmark does not flatter the edge cells); `connections` = 4 keeps the recalled biology
+// (model.md 2.5: SR-E excite ipsilateral EIN and MN, SR-I inhibit contralateral CIN and LIN),
+// 0 leaves the edge cells unconnected.
+CpgParams bench_params(int connections) {
   CpgParams p;
   for (int j = 1; j <= 9; ++j) p.edge_cell_segments.push_back(10 * j - 1);
-  p.edge_cell_connections = {
-      {UnitType::EIN, false, 0.5, 5, 5},  {UnitType::CIN, false, 0.3, 5, 5}, {UnitType::LIN, false, 0.3, 5, 5},
-      {UnitType::MN, false, 0.8, 5, 5},   {UnitType::EIN, true, -0.3, 5, 5}, {UnitType::CIN, true, -0.6, 5, 5},
-      {UnitType::LIN, true, -0.4, 5, 5},  {UnitType::MN, true, -0.3, 5, 5},
+  const std::vector<EdgeCellConnection> all = {
+      {UnitType::EIN, false, 0.5, 5, 5},  {UnitType::MN, false, 0.8, 5, 5},  {UnitType::CIN, true, -0.6, 5, 5},
+      {UnitType::LIN, true, -0.4, 5, 5},  {UnitType::CIN, false, 0.3, 5, 5}, {UnitType::LIN, false, 0.3, 5, 5},
+      {UnitType::EIN, true, -0.3, 5, 5},  {UnitType::MN, true, -0.3, 5, 5},
   };
+  p.edge_cell_connections.assign(all.begin(), all.begin() + connections);
   return p;
 }
 
 struct Setup {
-  Cpg cpg = build_cpg(bench_params());
+  Cpg cpg;
   NetworkState state;
-  Setup() {
+  explicit Setup(int connections = 8) : cpg(build_cpg(bench_params(connections))) {
     state = cpg.network().initial_state();
     cpg.apply_drive({0.4, 0.3, 5, 0.0}, state);
     cpg.kick_left(state);
@@ -55,6 +59,11 @@ struct Setup {
 Setup& setup() {
   static Setup s;
   return s;
+}
+
+Setup& setup_with(int connections) {
+  static Setup s4(4), s0(0);
+  return connections == 4 ? s4 : (connections == 0 ? s0 : setup());
 }
 
 void set_common_counters(benchmark::State& st) {
@@ -116,6 +125,19 @@ void BM_NeuralStep_Ratio(benchmark::State& st) {
   st.SetLabel(std::string(update_kernel_name()));
 }
 BENCHMARK(BM_NeuralStep_Ratio);
+
+// The same step with fewer edge-cell connections (argument: 4 or 0).
+void BM_NeuralStep_EdgeCellConnections(benchmark::State& st) {
+  Setup& s = setup_with(static_cast<int>(st.range(0)));
+  NetworkState state = s.state;
+  for (auto _ : st) {
+    s.cpg.network().step(state, kDt);
+    benchmark::DoNotOptimize(state.output.data());
+  }
+  st.counters["units"] = static_cast<double>(s.cpg.network().unit_count());
+  st.SetItemsProcessed(static_cast<int64_t>(st.iterations()));
+}
+BENCHMARK(BM_NeuralStep_EdgeCellConnections)->Arg(4)->Arg(0);
 
 // The optimised step with each update kernel the CPU offers (all give the same bits).
 void BM_NeuralStep_Kernel(benchmark::State& st) {
