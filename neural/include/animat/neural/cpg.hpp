@@ -21,7 +21,10 @@ struct SegmentConnection {
   int caudal_extent = 0;   // segments it reaches towards the tail
 };
 
-// A connection from the edge cells of one site to cells of the segments around that site.
+// A connection from the edge cells of one site to cells of the segments around that site (the
+// EC of the left side projects to the left side when ipsilateral, to the right when contra).
+// Normalised like the segmental bands: a target receives weight × the mean output of the sites
+// whose range reaches it (nothing if none does), so overlapping sites do not add up.
 struct EdgeCellConnection {
   UnitType to = UnitType::MN;
   bool contralateral = false;
@@ -41,7 +44,7 @@ struct CpgParams {
   // Edge cells: one left/right pair per site, at these segment indices (empty: none).
   std::vector<int> edge_cell_segments;
   double edge_cell_gain_per_m = 200.0;  // EC ξ+ input per metre of elongation of its side [I]
-  std::vector<EdgeCellConnection> edge_cell_connections;
+  std::vector<EdgeCellConnection> edge_cell_connections;  // none by default: the GA sets them
 
   static std::vector<SegmentConnection> ekeberg_connections();
 };
@@ -50,7 +53,7 @@ struct CpgParams {
 struct Drive {
   double global = 0.4;     // tonic drive to every segment, both sides
   double extra = 0.0;      // added on the first `extra_segments` rostral segments
-  int extra_segments = 5;  // model.md 2.4 [I]
+  int extra_segments = 5;  // model.md 2.4 [I]; more than the chain has means the whole chain
   double asymmetry = 0.0;  // added on the left side, subtracted on the right
 };
 
@@ -60,13 +63,19 @@ class Cpg {
   const CpgParams& params() const { return params_; }
   int segments() const { return params_.segments; }
   int edge_cell_sites() const { return static_cast<int>(params_.edge_cell_segments.size()); }
-  int unit(UnitType type, Side side, int segment) const;  // segment = site index for EC
+  // Flat unit index; segment = site index for EC. std::out_of_range if absent or out of range.
+  int unit(UnitType type, Side side, int segment) const;
   int mn(int segment, Side side) const { return unit(UnitType::MN, side, segment); }
 
+  // Sets state.drive of every segmental unit (edge cells get none); std::invalid_argument naming
+  // the drive.* field if a level is not finite or extra_segments < 0.
   void apply_drive(const Drive& drive, NetworkState& state) const;
-  // Elongation of one side at an edge-cell site, in m (≥ 0); sets that EC's external input.
+  // Elongation of one side at an edge-cell site, in m; sets that EC's external input to
+  // edge_cell_gain_per_m × max(0, elongation) (a compressed side is not stretched).
+  // std::out_of_range for a bad site, std::invalid_argument for a non-finite elongation.
   void set_stretch(int site, Side side, double elongation_m, NetworkState& state) const;
-  // Excites the left EIN and CIN of every segment (model.md 5 [I]): breaks the symmetry.
+  // Excites the left EIN and CIN of every segment (model.md 5 [I]): sets their ξ+ to `xi` and
+  // their output to match. Breaks the left/right symmetry of the all-zero initial state.
   void kick_left(NetworkState& state, double xi = 1.0) const;
 
  private:

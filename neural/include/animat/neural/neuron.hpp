@@ -42,7 +42,7 @@ struct UnitTable {
 // for scalar use; the network's vectorised loop must agree with it.
 double unit_output(const UnitParams& p, double xi_exc, double xi_inh, double adaptation);
 
-// The exp of the network's vectorised loop (Cody–Waite reduction + degree-13 polynomial, within
+// The exp of the network's vectorised loop (Cody–Waite reduction + degree-11 polynomial, within
 // 2 ulp of std::exp on [−708, 709]; the argument is clamped to that interval). Exposed so tests
 // can check its accuracy; unit_output uses std::exp.
 double network_exp(double x);
