@@ -187,7 +187,11 @@ KernelChoice best_update_kernel() {
   return {"default", update_block_default, scan_default, update_block_default_window};
 }
 
-KernelChoice update_kernel = best_update_kernel();
+// A function-local static: chosen on first use, whatever the order of static initialisation.
+KernelChoice& current_kernel() {
+  static KernelChoice k = best_update_kernel();
+  return k;
+}
 
 void add_runs(const std::vector<detail::SynapseRun>& runs, const double* __restrict weights,
               const double* __restrict u, double* __restrict dst) {
@@ -442,7 +446,7 @@ void Network::step(NetworkState& state, double dt) const {
   double* exc = ws + c.ws_exc;
   double* inh = ws + c.ws_inh;
   const double* u = state.output.data();
-  const KernelChoice kernel = update_kernel;
+  const KernelChoice kernel = current_kernel();
 
   // 1. Synaptic inputs, from the outputs at the start of the step: prefix sums, window means.
   for (const auto& p : c.prefixes) {
@@ -507,7 +511,7 @@ void Network::step(NetworkState& state, double dt) const {
   }
 }
 
-std::string_view update_kernel_name() { return update_kernel.name; }
+std::string_view update_kernel_name() { return current_kernel().name; }
 
 std::vector<std::string_view> available_update_kernels() {
   std::vector<std::string_view> out{"default"};
@@ -520,16 +524,16 @@ std::vector<std::string_view> available_update_kernels() {
 
 void force_update_kernel(std::string_view name) {
   if (name == "default") {
-    update_kernel = {"default", update_block_default, scan_default, update_block_default_window};
+    current_kernel() = {"default", update_block_default, scan_default, update_block_default_window};
     return;
   }
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   if (name == "avx2" && __builtin_cpu_supports("avx2")) {
-    update_kernel = {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
+    current_kernel() = {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
     return;
   }
   if (name == "avx512f" && __builtin_cpu_supports("avx512f")) {
-    update_kernel = {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
+    current_kernel() = {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
     return;
   }
 #endif
