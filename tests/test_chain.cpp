@@ -104,3 +104,17 @@ TEST(Chain, GlobalDriveChangesFrequencyMoreThanLag) {
   EXPECT_GT(f_change, 0.25);
   EXPECT_GT(f_change, 1.5 * lag_change);
 }
+
+// The analysis does not depend on sampling every step: a trace sampled every 10 ms (20 steps)
+// gives the same figures (burst onsets are interpolated between samples).
+TEST(Chain, SameMetricsFromCoarseSamples) {
+  CpgRun fine, coarse;
+  fine.drive.extra = coarse.drive.extra = 0.3;
+  coarse.sample_every = 20;
+  const OscillationMetrics a = run_cpg(chain(), fine);
+  const OscillationMetrics b = run_cpg(chain(), coarse);
+  ASSERT_TRUE(b.oscillating) << b.reason;
+  EXPECT_NEAR(b.frequency_hz, a.frequency_hz, 1e-3 * a.frequency_hz);
+  EXPECT_NEAR(b.lr_phase, a.lr_phase, 2e-3);
+  EXPECT_NEAR(b.phase_lag_per_segment, a.phase_lag_per_segment, 2e-4);
+}

@@ -11,6 +11,7 @@ namespace animat::test {
 struct CpgRun {
   double duration_s = 8.0;  // s
   double dt_s = 0.0005;     // s, model.md 5 [I]
+  int sample_every = 1;     // steps between the samples given to the analysis
   neural::Drive drive;
   neural::AnalysisParams analysis;
 };
@@ -25,6 +26,7 @@ inline neural::OscillationMetrics run_cpg(const neural::Cpg& cpg, const CpgRun& 
   const long steps = static_cast<long>(run.duration_s / run.dt_s + 0.5);
   for (long k = 1; k <= steps; ++k) {
     net.step(state, run.dt_s);
+    if (k % run.sample_every != 0) continue;
     for (int s = 0; s < cpg.segments(); ++s) {
       sample[2 * s] = state.output[cpg.mn(s, neural::Side::Left)];
       sample[2 * s + 1] = state.output[cpg.mn(s, neural::Side::Right)];
