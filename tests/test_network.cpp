@@ -227,3 +227,55 @@ TEST(Network, BitIdentical) {
   force_update_kernel(best);
   EXPECT_THROW(force_update_kernel("sse9"), std::invalid_argument);
 }
+
+// Stretch reaches the edge cell as gain × max(0, e) and, through it, the targets within the
+// extents around its site only, weighted by the mean over the sites in range. (Segmental
+// connections removed: EINs fire even without drive, Θ < 0.)
+TEST(Network, EdgeCellStretchReachesTargetsAroundTheSite) {
+  CpgParams p;
+  p.connections.clear();
+  p.edge_cell_segments = {9, 13};
+  p.edge_cell_connections = {{UnitType::MN, false, 0.8, 2, 3}};  // site 9: 7..12, site 13: 11..16
+  const Cpg cpg = build_cpg(p);
+  const Network& net = cpg.network();
+  NetworkState s = net.initial_state();
+  cpg.set_stretch(0, Side::Left, 0.005, s);
+  cpg.set_stretch(1, Side::Left, -0.005, s);  // compressed: no input
+  EXPECT_DOUBLE_EQ(s.external[cpg.unit(UnitType::EC, Side::Left, 0)], p.edge_cell_gain_per_m * 0.005);
+  EXPECT_EQ(s.external[cpg.unit(UnitType::EC, Side::Left, 1)], 0.0);
+  EXPECT_THROW(cpg.set_stretch(2, Side::Left, 0.001, s), std::out_of_range);
+  EXPECT_THROW(cpg.set_stretch(0, Side::Left, NAN, s), std::invalid_argument);
+  for (int n = 0; n < 200; ++n) net.step(s, 0.0005);
+  EXPECT_GT(s.output[cpg.unit(UnitType::EC, Side::Left, 0)], 0.3);  // towards 1 − exp(−1)
+  EXPECT_EQ(s.output[cpg.unit(UnitType::EC, Side::Left, 1)], 0.0);
+  const double at_site = s.xi_exc[cpg.mn(9, Side::Left)];
+  EXPECT_GT(at_site, 0.0);
+  for (int seg = 0; seg < 100; ++seg) {
+    const double xi = s.xi_exc[cpg.mn(seg, Side::Left)];
+    if (seg >= 7 && seg <= 10) {
+      EXPECT_DOUBLE_EQ(xi, at_site) << "segment " << seg;
+    } else if (seg == 11 || seg == 12) {
+      EXPECT_NEAR(xi, 0.5 * at_site, 1e-15) << "segment " << seg;  // mean with the silent site 13
+    } else {
+      EXPECT_EQ(xi, 0.0) << "segment " << seg;  // site 13 silent, beyond the extents
+    }
+    EXPECT_EQ(s.xi_exc[cpg.mn(seg, Side::Right)], 0.0) << "segment " << seg;
+  }
+}
+
+TEST(Network, DrivePlan) {
+  const Cpg cpg = build_cpg(chain_with_edge_cells());
+  NetworkState s = cpg.network().initial_state();
+  cpg.apply_drive({0.4, 0.3, 5, 0.05}, s);
+  for (UnitType t : kSegmentTypes) {
+    EXPECT_DOUBLE_EQ(s.drive[cpg.unit(t, Side::Left, 0)], 0.4 + 0.3 + 0.05);
+    EXPECT_DOUBLE_EQ(s.drive[cpg.unit(t, Side::Right, 4)], 0.4 + 0.3 - 0.05);
+    EXPECT_DOUBLE_EQ(s.drive[cpg.unit(t, Side::Left, 5)], 0.4 + 0.05);
+    EXPECT_DOUBLE_EQ(s.drive[cpg.unit(t, Side::Right, 99)], 0.4 - 0.05);
+  }
+  EXPECT_EQ(s.drive[cpg.unit(UnitType::EC, Side::Left, 0)], 0.0);
+  EXPECT_EQ(cpg.network().drive_weight(cpg.unit(UnitType::EC, Side::Left, 0)), 0.0);
+  EXPECT_EQ(cpg.network().drive_weight(cpg.unit(UnitType::CIN, Side::Right, 3)), 7.0);
+  EXPECT_THROW(cpg.apply_drive({0.4, 0.0, -1, 0.0}, s), std::invalid_argument);
+  EXPECT_THROW(cpg.apply_drive({NAN, 0.0, 5, 0.0}, s), std::invalid_argument);
+}
