@@ -124,7 +124,15 @@ static inline void avx512_eval(const BlockArgs& a, int i, v8d& xe, v8d& xi, v8d&
                         _mm512_cmp_pd_mask(static_cast<__m512d>(rest), static_cast<__m512d>(zero), _CMP_GT_OQ);
   un = zero;
   if (live != 0) {
+#undef ANIMAT_EXP_CLAMP
+// (the maskz forms: GCC 12's plain _mm512_max_pd trips -Wmaybe-uninitialized in its own header)
+#define ANIMAT_EXP_CLAMP(x, lo, hi)                                                             \
+  x = static_cast<v8d>(_mm512_maskz_min_pd(                                                     \
+      0xFF, _mm512_maskz_max_pd(0xFF, static_cast<__m512d>(x), static_cast<__m512d>(lo)),      \
+      static_cast<__m512d>(hi)))
     ANIMAT_VEC_EXP(v8d, v8l, e);
+#undef ANIMAT_EXP_CLAMP
+#define ANIMAT_EXP_CLAMP ANIMAT_EXP_CLAMP_PORTABLE
     const v8d v = ((one - e) - xi) - k.mu * th;
     un = v > zero ? v : zero;
   }
@@ -186,16 +194,7 @@ static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
     const int t = a.count - kLanes;
     v8d txe, txi, tth, tun;
     avx512_eval(a, t, txe, txi, tth, tun);
-    int i = 0;
-    // Two vectors per iteration: two independent dependency chains side by side.
-    for (; i + 2 * kLanes <= t; i += 2 * kLanes) {
-      v8d xe, xi, th, un, xe2, xi2, th2, un2;
-      avx512_eval(a, i, xe, xi, th, un);
-      avx512_eval(a, i + kLanes, xe2, xi2, th2, un2);
-      avx512_store(a, i, xe, xi, th, un);
-      avx512_store(a, i + kLanes, xe2, xi2, th2, un2);
-    }
-    for (; i < t; i += kLanes) {
+    for (int i = 0; i < t; i += kLanes) {
       v8d xe, xi, th, un;
       avx512_eval(a, i, xe, xi, th, un);
       avx512_store(a, i, xe, xi, th, un);

@@ -15,6 +15,16 @@ namespace animat::neural::detail {
 inline constexpr double kExpMin = -708.0;  // below this std::exp goes subnormal; the outputs cannot tell
 inline constexpr double kExpMax = 709.0;   // keeps 2^n finite (n ≤ 1023)
 
+// The clamp, with the semantics of x86's maxpd then minpd (the second operand when the values are
+// equal or unordered): an AVX-512 kernel may redefine it as the two instructions, and every
+// definition gives the same result.
+#define ANIMAT_EXP_CLAMP_PORTABLE(x, lo, hi) \
+  x = x > lo ? x : lo;                       \
+  x = x < hi ? x : hi
+#ifndef ANIMAT_EXP_CLAMP
+#define ANIMAT_EXP_CLAMP ANIMAT_EXP_CLAMP_PORTABLE
+#endif
+
 // V is double or a GCC vector of doubles, I the integer type of the same shape; `x` is a V lvalue
 // holding the argument, replaced by exp(x).
 #define ANIMAT_VEC_EXP(V, I, x)                                                                   \
@@ -22,8 +32,7 @@ inline constexpr double kExpMax = 709.0;   // keeps 2^n finite (n ≤ 1023)
     const V ve_lo_ = V{} + ::animat::neural::detail::kExpMin;                                     \
     const V ve_hi_ = V{} + ::animat::neural::detail::kExpMax;                                     \
     const V ve_shift_ = V{} + 6755399441055744.0; /* 1.5·2^52: rounds to an integer in the low bits */ \
-    x = x < ve_lo_ ? ve_lo_ : x;                                                                  \
-    x = x > ve_hi_ ? ve_hi_ : x;                                                                  \
+    ANIMAT_EXP_CLAMP(x, ve_lo_, ve_hi_);                                                          \
     const V ve_t_ = x * 1.4426950408889634074 + ve_shift_;                                        \
     const V ve_n_ = ve_t_ - ve_shift_;                                                            \
     /* ln2 split in two: n·0x3fe62e42fee00000 is exact for |n| < 2^11 */                          \
