@@ -14,30 +14,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Appending rather than `"'" + s + "'"`: GCC 12 reports a false -Wrestrict on the latter.
-std::string q(const fs::path& p) {
-  std::string s(1, '\'');
-  s += p.string();
-  s += '\'';
-  return s;
-}
+int simulate(const std::string& args, std::string* out = nullptr) { return test::run_animat("simulate " + args, out); }
 
-int simulate(const std::string& args, std::string* out = nullptr) {
-  return test::run_command(q(test::animat_binary()) + " simulate " + args, out);
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
-
-fs::path shipped(const char* name) { return test::source_dir() / "scenes" / name; }
-
-nlohmann::json metrics(const fs::path& dir) { return nlohmann::json::parse(read(dir / "metrics.json")); }
+nlohmann::json metrics(const fs::path& dir) { return nlohmann::json::parse(test::read_file(dir / "metrics.json")); }
 
 }  // namespace
 
@@ -54,10 +33,10 @@ class CliSimulateErrors : public ::testing::TestWithParam<CliBad> {};
 TEST_P(CliSimulateErrors, ExitOneAndNameTheKey) {
   const auto& c = GetParam();
   auto dir = test::scratch_dir(std::string("cli-bad-") + c.name);
-  fs::path scene = c.scene_text ? dir / "x.toml" : shipped("ekeberg_segment.toml");
-  if (c.scene_text) write(scene, c.scene_text);
+  fs::path scene = c.scene_text ? dir / "x.toml" : test::shipped_scene("ekeberg_segment.toml");
+  if (c.scene_text) test::write_file(scene, c.scene_text);
   std::string out;
-  int rc = simulate("--scene " + q(scene) + " " + c.args + " --out " + q(dir / "out"), &out);
+  int rc = simulate("--scene " + test::shell_quote(scene) + " " + c.args + " --out " + test::shell_quote(dir / "out"), &out);
   EXPECT_EQ(rc, 1) << out;
   for (std::string e : c.expected) {
     if (auto at = e.find('@'); at != std::string::npos) e.replace(at, 1, scene.string());
@@ -94,17 +73,17 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(CliSimulate, MissingSceneFile) {
   auto dir = test::scratch_dir("cli-missing");
   std::string out;
-  EXPECT_EQ(simulate("--scene " + q(dir / "nope.toml") + " --out " + q(dir / "out"), &out), 1);
+  EXPECT_EQ(simulate("--scene " + test::shell_quote(dir / "nope.toml") + " --out " + test::shell_quote(dir / "out"), &out), 1);
   EXPECT_NE(out.find((dir / "nope.toml").string() + ": no such scene file"), std::string::npos) << out;
 }
 
 TEST(CliSimulate, UsageErrorsExitTwo) {
   auto dir = test::scratch_dir("cli-usage");
   std::string out;
-  EXPECT_EQ(simulate("--out " + q(dir), &out), 2) << out;
+  EXPECT_EQ(simulate("--out " + test::shell_quote(dir), &out), 2) << out;
   EXPECT_NE(out.find("--scene"), std::string::npos) << out;
-  EXPECT_EQ(simulate("--scene " + q(shipped("ekeberg_segment.toml")) + " --bogus --out " + q(dir), &out), 2) << out;
-  EXPECT_EQ(simulate("--scene " + q(shipped("ekeberg_segment.toml")) + " --duration abc --out " + q(dir), &out), 2) << out;
+  EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " --bogus --out " + test::shell_quote(dir), &out), 2) << out;
+  EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " --duration abc --out " + test::shell_quote(dir), &out), 2) << out;
 }
 
 TEST(CliSimulate, HelpListsOptionsAndDefaults) {
@@ -121,7 +100,7 @@ TEST(CliSimulate, HelpListsOptionsAndDefaults) {
 TEST(CliSimulate, SegmentSceneWritesTraceAndMetrics) {
   auto dir = test::scratch_dir("cli-segment");
   std::string out;
-  ASSERT_EQ(simulate("--scene " + q(shipped("ekeberg_segment.toml")) + " --out " + q(dir), &out), 0) << out;
+  ASSERT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " --out " + test::shell_quote(dir), &out), 0) << out;
   EXPECT_NE(out.find("frequency_hz"), std::string::npos) << out;
 
   std::ifstream in(dir / "trace.csv");
@@ -131,7 +110,7 @@ TEST(CliSimulate, SegmentSceneWritesTraceAndMetrics) {
   std::getline(in, line);
   EXPECT_EQ(line, "# sample_interval_s=0.005");
   std::getline(in, line);
-  EXPECT_EQ(line, "# scene=" + shipped("ekeberg_segment.toml").string());
+  EXPECT_EQ(line, "# scene=" + test::shipped_scene("ekeberg_segment.toml").string());
   std::getline(in, line);
   EXPECT_EQ(line, "t_s,mn_left_000,mn_right_000");
   // 6 s every 5 ms, plus the row at t = 0.
@@ -174,7 +153,7 @@ TEST(CliSimulate, SetReachesTheNetwork) {
   auto dir = test::scratch_dir("cli-set");
   auto run = [&](const std::string& set, const char* sub) {
     std::string out;
-    EXPECT_EQ(simulate("--scene " + q(shipped("ekeberg_segment.toml")) + " " + set + " --out " + q(dir / sub), &out), 0)
+    EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " " + set + " --out " + test::shell_quote(dir / sub), &out), 0)
         << out;
     return metrics(dir / sub);
   };
@@ -197,7 +176,7 @@ TEST(CliSimulate, SetReachesTheNetwork) {
 TEST(CliSimulate, ChainSceneHasEveryMnColumnAndAHeadToTailWave) {
   auto dir = test::scratch_dir("cli-chain");
   std::string out;
-  ASSERT_EQ(simulate("--scene " + q(shipped("ekeberg_chain.toml")) + " --duration 6 --out " + q(dir), &out), 0) << out;
+  ASSERT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) + " --duration 6 --out " + test::shell_quote(dir), &out), 0) << out;
   std::ifstream in(dir / "trace.csv");
   std::string line;
   do std::getline(in, line);
@@ -219,8 +198,8 @@ TEST(CliSimulate, SetExtraDriveReachesTheChain) {
   auto dir = test::scratch_dir("cli-extra");
   auto run = [&](const char* extra, const char* sub) {
     std::string out;
-    EXPECT_EQ(simulate("--scene " + q(shipped("ekeberg_chain.toml")) + " --set drive.extra=" + extra +
-                           " --duration 6 --out " + q(dir / sub),
+    EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) + " --set drive.extra=" + extra +
+                           " --duration 6 --out " + test::shell_quote(dir / sub),
                        &out),
               0)
         << out;
@@ -236,43 +215,43 @@ TEST(CliSimulate, SetExtraDriveReachesTheChain) {
 
 TEST(CliSimulate, FailedRunLeavesEarlierOutputsIntact) {
   auto dir = test::scratch_dir("cli-keep");
-  const std::string scene = "--scene " + q(shipped("ekeberg_segment.toml"));
-  ASSERT_EQ(simulate(scene + " --duration 3 --out " + q(dir)), 0);
-  const std::string trace = read(dir / "trace.csv"), json = read(dir / "metrics.json");
+  const std::string scene = "--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml"));
+  ASSERT_EQ(simulate(scene + " --duration 3 --out " + test::shell_quote(dir)), 0);
+  const std::string trace = test::read_file(dir / "trace.csv"), json = test::read_file(dir / "metrics.json");
   ASSERT_FALSE(trace.empty());
 
   // Bad input.
-  EXPECT_EQ(simulate(scene + " --set drive.global=-1 --out " + q(dir)), 1);
-  EXPECT_EQ(read(dir / "trace.csv"), trace);
-  EXPECT_EQ(read(dir / "metrics.json"), json);
+  EXPECT_EQ(simulate(scene + " --set drive.global=-1 --out " + test::shell_quote(dir)), 1);
+  EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
+  EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
   // The trace cannot be written (its temporary path is taken by a directory).
   fs::create_directory(dir / "trace.csv.tmp");
   std::string out;
-  EXPECT_EQ(simulate(scene + " --duration 4 --out " + q(dir), &out), 1);
+  EXPECT_EQ(simulate(scene + " --duration 4 --out " + test::shell_quote(dir), &out), 1);
   EXPECT_NE(out.find("trace.csv.tmp"), std::string::npos) << out;
-  EXPECT_EQ(read(dir / "trace.csv"), trace);
-  EXPECT_EQ(read(dir / "metrics.json"), json);
+  EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
+  EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
   fs::remove(dir / "trace.csv.tmp");
   // metrics.json cannot be written: the new trace must not replace the old one either.
   fs::create_directory(dir / "metrics.json.tmp");
-  EXPECT_EQ(simulate(scene + " --duration 4 --out " + q(dir), &out), 1);
+  EXPECT_EQ(simulate(scene + " --duration 4 --out " + test::shell_quote(dir), &out), 1);
   EXPECT_NE(out.find("metrics.json.tmp"), std::string::npos) << out;
-  EXPECT_EQ(read(dir / "trace.csv"), trace);
-  EXPECT_EQ(read(dir / "metrics.json"), json);
+  EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
+  EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
   EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
   // --out names a file.
-  write(dir / "plain", "x");
-  EXPECT_EQ(simulate(scene + " --out " + q(dir / "plain"), &out), 1);
+  test::write_file(dir / "plain", "x");
+  EXPECT_EQ(simulate(scene + " --out " + test::shell_quote(dir / "plain"), &out), 1);
   EXPECT_NE(out.find("not a directory"), std::string::npos) << out;
 }
 
 TEST(CliSimulate, SameSceneTwiceGivesByteIdenticalTrace) {
   auto dir = test::scratch_dir("cli-determinism");
-  const std::string args = "--scene " + q(shipped("ekeberg_chain.toml")) + " --duration 4 --out ";
-  ASSERT_EQ(simulate(args + q(dir / "a")), 0);
-  ASSERT_EQ(simulate(args + q(dir / "b")), 0);
-  std::string a = read(dir / "a" / "trace.csv"), b = read(dir / "b" / "trace.csv");
+  const std::string args = "--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) + " --duration 4 --out ";
+  ASSERT_EQ(simulate(args + test::shell_quote(dir / "a")), 0);
+  ASSERT_EQ(simulate(args + test::shell_quote(dir / "b")), 0);
+  std::string a = test::read_file(dir / "a" / "trace.csv"), b = test::read_file(dir / "b" / "trace.csv");
   EXPECT_GT(a.size(), 100000u);
   EXPECT_TRUE(a == b) << "trace.csv differs between two runs of the same scene";
-  EXPECT_EQ(read(dir / "a" / "metrics.json"), read(dir / "b" / "metrics.json"));
+  EXPECT_EQ(test::read_file(dir / "a" / "metrics.json"), test::read_file(dir / "b" / "metrics.json"));
 }

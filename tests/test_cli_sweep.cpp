@@ -17,25 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string q(const fs::path& p) {
-  std::string s(1, '\'');
-  s += p.string();
-  s += '\'';
-  return s;
-}
-
-int animat_cmd(const std::string& args, std::string* out = nullptr) {
-  return test::run_command(q(test::animat_binary()) + " " + args, out);
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-fs::path shipped(const char* name) { return test::source_dir() / "scenes" / name; }
+int animat_cmd(const std::string& args, std::string* out = nullptr) { return test::run_animat(args, out); }
 
 // Short closed-loop runs: 4 s simulated, settled at 2 s; the analyser calibrates for 1 s after
 // settling, which leaves the last second for bursts (3 at the slowest 3 Hz seen here).
@@ -105,7 +87,7 @@ TEST_P(CliSweepErrors, ExitOneNameTheKeyWriteNothing) {
   const auto& c = GetParam();
   auto dir = test::scratch_dir(std::string("sweep-bad-") + c.name);
   std::string out;
-  int rc = animat_cmd("sweep --scene " + q(shipped("ekeberg_segment.toml")) + " " + c.args + " --out " + q(dir / "out"), &out);
+  int rc = animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " " + c.args + " --out " + test::shell_quote(dir / "out"), &out);
   EXPECT_EQ(rc, 1) << out;
   for (const auto& e : c.expected) EXPECT_NE(out.find(e), std::string::npos) << "expected \"" << e << "\" in: " << out;
   EXPECT_FALSE(fs::exists(dir / "out" / "sweep.csv"));
@@ -133,9 +115,9 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(CliSweep, RowsMatchSimulatePointByPoint) {
   auto dir = test::scratch_dir("sweep-rows");
   std::string out;
-  ASSERT_EQ(animat_cmd("sweep --scene " + q(shipped("lamprey_swim.toml")) + kShort +
-                           "--vary drive.global=0.3:0.5:0.2 --vary drive.extra=0.3 --out " + q(dir / "sw"), &out), 0) << out;
-  const auto rows = csv_rows(read(dir / "sw" / "sweep.csv"));
+  ASSERT_EQ(animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort +
+                           "--vary drive.global=0.3:0.5:0.2 --vary drive.extra=0.3 --out " + test::shell_quote(dir / "sw"), &out), 0) << out;
+  const auto rows = csv_rows(test::read_file(dir / "sw" / "sweep.csv"));
   ASSERT_EQ(rows.size(), 3u);
   const std::vector<std::string> header{"drive.global", "drive.extra", "oscillating", "frequency_hz", "lr_phase",
                                         "phase_lag_per_segment", "wavelength_body_lengths", "speed_m_s",
@@ -145,9 +127,9 @@ TEST(CliSweep, RowsMatchSimulatePointByPoint) {
   EXPECT_EQ(rows[2][0], "0.5");
   for (size_t r = 1; r < rows.size(); ++r) {
     ASSERT_EQ(rows[r].size(), header.size());
-    ASSERT_EQ(animat_cmd("simulate --scene " + q(shipped("lamprey_swim.toml")) + kShort + "--set drive.global=" + rows[r][0] +
-                             " --set drive.extra=0.3 --out " + q(dir / ("sim" + std::to_string(r))), &out), 0) << out;
-    const auto m = nlohmann::json::parse(read(dir / ("sim" + std::to_string(r)) / "metrics.json"));
+    ASSERT_EQ(animat_cmd("simulate --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort + "--set drive.global=" + rows[r][0] +
+                             " --set drive.extra=0.3 --out " + test::shell_quote(dir / ("sim" + std::to_string(r))), &out), 0) << out;
+    const auto m = nlohmann::json::parse(test::read_file(dir / ("sim" + std::to_string(r)) / "metrics.json"));
     EXPECT_EQ(rows[r][2], "1");
     EXPECT_EQ(std::stod(rows[r][3]), m["frequency_hz"].get<double>());
     EXPECT_EQ(std::stod(rows[r][5]), m["phase_lag_per_segment"].get<double>());
@@ -163,12 +145,12 @@ TEST(CliSweep, RowsMatchSimulatePointByPoint) {
 // Determinism whatever the thread count: byte-identical tables on 1 and 2 threads.
 TEST(CliSweep, ThreadCountDoesNotChangeTheTable) {
   auto dir = test::scratch_dir("sweep-threads");
-  const std::string args = "sweep --scene " + q(shipped("lamprey_swim.toml")) + kShort +
+  const std::string args = "sweep --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort +
                            "--vary drive.global=0.3,0.4,0.6 --vary drive.extra=0.2,0.4 ";
   std::string out;
-  ASSERT_EQ(animat_cmd(args + "--threads 1 --out " + q(dir / "t1"), &out), 0) << out;
-  ASSERT_EQ(animat_cmd(args + "--threads 2 --out " + q(dir / "t2"), &out), 0) << out;
-  const std::string a = read(dir / "t1" / "sweep.csv"), b = read(dir / "t2" / "sweep.csv");
+  ASSERT_EQ(animat_cmd(args + "--threads 1 --out " + test::shell_quote(dir / "t1"), &out), 0) << out;
+  ASSERT_EQ(animat_cmd(args + "--threads 2 --out " + test::shell_quote(dir / "t2"), &out), 0) << out;
+  const std::string a = test::read_file(dir / "t1" / "sweep.csv"), b = test::read_file(dir / "t2" / "sweep.csv");
   EXPECT_EQ(csv_rows(a).size(), 7u);
   EXPECT_EQ(a, b);
 }
@@ -178,10 +160,10 @@ TEST(CliSweep, ThreadCountDoesNotChangeTheTable) {
 TEST(CliSweep, NeuralOnlySceneHasEmptyLocomotionFields) {
   auto dir = test::scratch_dir("sweep-neural");
   std::string out;
-  ASSERT_EQ(animat_cmd("sweep --scene " + q(shipped("ekeberg_segment.toml")) +
+  ASSERT_EQ(animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) +
                            " --set simulation.duration_s=5 --vary drive.global=0.2,1.0 "
-                           "--speed-table --out " + q(dir / "sw"), &out), 0) << out;
-  const auto rows = csv_rows(read(dir / "sw" / "sweep.csv"));
+                           "--speed-table --out " + test::shell_quote(dir / "sw"), &out), 0) << out;
+  const auto rows = csv_rows(test::read_file(dir / "sw" / "sweep.csv"));
   ASSERT_EQ(rows.size(), 3u);
   for (size_t r = 1; r < 3; ++r) {
     EXPECT_EQ(rows[r][1], "1");   // oscillating
@@ -192,7 +174,7 @@ TEST(CliSweep, NeuralOnlySceneHasEmptyLocomotionFields) {
   // model.md 10: the isolated segment runs at 1.65 Hz at drive 0.2 and 5.5 Hz at 1.0.
   EXPECT_NEAR(std::stod(rows[1][2]), 1.65, 0.1);
   EXPECT_NEAR(std::stod(rows[2][2]), 5.5, 0.2);
-  const std::string speed = read(dir / "sw" / "speed.csv");
+  const std::string speed = test::read_file(dir / "sw" / "speed.csv");
   EXPECT_EQ(csv_rows(speed).size(), 1u);  // the header alone
   EXPECT_NE(speed.find("2 point(s) without a speed"), std::string::npos) << speed;
 }
@@ -201,16 +183,16 @@ TEST(CliSweep, NeuralOnlySceneHasEmptyLocomotionFields) {
 TEST(CliSweep, SpeedTableFeedsThePlot) {
   auto dir = test::scratch_dir("sweep-plot");
   std::string out;
-  ASSERT_EQ(animat_cmd("sweep --scene " + q(shipped("lamprey_swim.toml")) + kShort +
+  ASSERT_EQ(animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort +
                            "--vary drive.global=0.4,0.6 --vary drive.extra=0.3,0.6 --threads 2 --speed-table --out " +
-                           q(dir / "sw"), &out), 0) << out;
-  const auto rows = csv_rows(read(dir / "sw" / "speed.csv"));
+                           test::shell_quote(dir / "sw"), &out), 0) << out;
+  const auto rows = csv_rows(test::read_file(dir / "sw" / "speed.csv"));
   ASSERT_EQ(rows.size(), 5u);
   EXPECT_EQ(rows[0], (std::vector<std::string>{"drive", "speed_m_s", "series"}));
   EXPECT_EQ(rows[1][0], "0.4");
   EXPECT_EQ(rows[1][2], "drive.extra=0.3");
   EXPECT_EQ(rows[2][2], "drive.extra=0.6");
-  ASSERT_EQ(animat_cmd("plot --speed-vs-drive " + q(dir / "sw" / "speed.csv") + " --out " + q(dir / "speed.svg"), &out), 0)
+  ASSERT_EQ(animat_cmd("plot --speed-vs-drive " + test::shell_quote(dir / "sw" / "speed.csv") + " --out " + test::shell_quote(dir / "speed.svg"), &out), 0)
       << out;
   EXPECT_GT(fs::file_size(dir / "speed.svg"), 1000u);
 }
@@ -219,12 +201,12 @@ TEST(CliSweep, SpeedTableFeedsThePlot) {
 TEST(CliSweep, FailureKeepsThePreviousTable) {
   auto dir = test::scratch_dir("sweep-keep");
   std::string out;
-  const std::string scene = q(shipped("ekeberg_segment.toml"));
+  const std::string scene = test::shell_quote(test::shipped_scene("ekeberg_segment.toml"));
   ASSERT_EQ(animat_cmd("sweep --scene " + scene + " --set analysis.settle_s=1 --set simulation.duration_s=2 "
-                       "--vary drive.global=0.5 --out " + q(dir), &out), 0) << out;
-  const std::string before = read(dir / "sweep.csv");
+                       "--vary drive.global=0.5 --out " + test::shell_quote(dir), &out), 0) << out;
+  const std::string before = test::read_file(dir / "sweep.csv");
   ASSERT_FALSE(before.empty());
-  EXPECT_EQ(animat_cmd("sweep --scene " + scene + " --vary drive.global=0.5,-1 --out " + q(dir), &out), 1);
-  EXPECT_EQ(read(dir / "sweep.csv"), before);
+  EXPECT_EQ(animat_cmd("sweep --scene " + scene + " --vary drive.global=0.5,-1 --out " + test::shell_quote(dir), &out), 1);
+  EXPECT_EQ(test::read_file(dir / "sweep.csv"), before);
   EXPECT_FALSE(fs::exists(dir / "sweep.csv.tmp"));
 }

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -28,4 +30,27 @@ int run_command(const std::string& command, std::string* output) {
   if (output) *output = text;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+
+// Appending rather than `"'" + s + "'"`: GCC 12 reports a false -Wrestrict on the latter.
+std::string shell_quote(const std::filesystem::path& p) {
+  std::string s(1, '\'');
+  s += p.string();
+  s += '\'';
+  return s;
+}
+
+int run_animat(const std::string& args, std::string* output) {
+  return run_command(shell_quote(animat_binary()) + " " + args, output);
+}
+
+std::filesystem::path shipped_scene(const std::string& name) { return source_dir() / "scenes" / name; }
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+void write_file(const std::filesystem::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 }  // namespace animat::test

@@ -10,4 +10,13 @@ std::filesystem::path animat_binary();
 std::filesystem::path scratch_dir(const std::string& name);
 // Runs a shell command, returns its exit status; stdout+stderr captured into `output`.
 int run_command(const std::string& command, std::string* output = nullptr);
+// The path in single quotes, for a shell command line.
+std::string shell_quote(const std::filesystem::path& p);
+// The built animat with these arguments (already quoted as needed), via run_command.
+int run_animat(const std::string& args, std::string* output = nullptr);
+// A shipped scene file, scenes/<name>.
+std::filesystem::path shipped_scene(const std::string& name);
+// Whole file as bytes ("" if it cannot be read); and the reverse.
+std::string read_file(const std::filesystem::path& p);
+void write_file(const std::filesystem::path& p, const std::string& text);
 }  // namespace animat::test
