@@ -31,7 +31,12 @@ void ensure_ode_thread() {
   (void)data;
 }
 
-double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+// To [−π, π]. The heading change over one step is far below π, so the remainder (a libm call)
+// is almost never needed; for |a| ≤ π it would return a unchanged.
+double wrap(double a) {
+  constexpr double pi = std::numbers::pi;
+  return (a > pi || a < -pi) ? std::remainder(a, 2.0 * pi) : a;
+}
 
 class OdeMechanics final : public Mechanics {
  public:
@@ -63,6 +68,9 @@ class OdeMechanics final : public Mechanics {
       dBodySetMass(b, &m);
       // Exact rotation by ω dt (the reference integrates θ += ω dt the same way).
       dBodySetFiniteRotationMode(b, 1);
+      // ω stays along z, a principal axis, so the gyroscopic torque ω × Iω is 0; ODE's implicit
+      // evaluation of it (a 3 × 3 inversion per body and step) would only add round-off.
+      dBodySetGyroscopicMode(b, 0);
       bodies_[i] = b;
       set_body_state(i);
     }
@@ -155,7 +163,12 @@ class OdeMechanics final : public Mechanics {
       pose.y_m = p[1];
       velocities_[i] = {v[0], v[1], w[2]};
       max_out_of_plane_ = std::max({max_out_of_plane_, std::abs(p[2]), std::abs(q[1]), std::abs(q[2])});
-      if (i < projected_ && std::isfinite(theta)) {
+      // Planar forces on a planar state keep z, v_z, ω_x, ω_y and the quaternion's x, y parts
+      // exactly 0 through dWorldStep (every out-of-plane term is a product with an exact 0), so
+      // the projection is skipped when there is nothing to remove: it would only rebuild the
+      // same quaternion through atan2/cos/sin round-off, and dBodySetQuaternion is dear.
+      const bool planar = p[2] == 0.0 && v[2] == 0.0 && w[0] == 0.0 && w[1] == 0.0 && q[1] == 0.0 && q[2] == 0.0;
+      if (i < projected_ && !planar && std::isfinite(theta)) {
         // Project back onto the plane (ODE's Plane2D demo does this for the rotation).
         dBodySetPosition(b, p[0], p[1], 0.0);
         dBodySetLinearVel(b, v[0], v[1], 0.0);
