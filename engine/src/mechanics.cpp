@@ -187,7 +187,7 @@ bool Mechanics::check_state() {
   return false;
 }
 
-void Mechanics::compute_applied_forces(const Actuation& a) {
+void Mechanics::compute_applied_forces(const Actuation& a, bool orientation_cached) {
   for (auto& w : forces_.muscle) w = Wrench2{};
   for (std::size_t j = 0; j < body_.joints.size(); ++j) {
     const Joint& jt = body_.joints[j];
@@ -199,8 +199,10 @@ void Mechanics::compute_applied_forces(const Actuation& a) {
   const bool ground = medium_.kind == MediumKind::Ground;
   const double mu_g = medium_.ground.mu * medium_.ground.g_m_s2;
   const double vs2 = medium_.ground.smoothing_speed_m_s * medium_.ground.smoothing_speed_m_s;
-  for (std::size_t i = 0; i < poses_.size(); ++i) {
-    ::sincos(poses_[i].theta_rad, &sin_theta_[i], &cos_theta_[i]);  // glibc: one call for both
+  if (!orientation_cached) {
+    for (std::size_t i = 0; i < poses_.size(); ++i) {
+      ::sincos(poses_[i].theta_rad, &sin_theta_[i], &cos_theta_[i]);  // glibc: one call for both
+    }
   }
   for (std::size_t i = 0; i < poses_.size(); ++i) {
     const Link& k = body_.links[i];

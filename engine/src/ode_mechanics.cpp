@@ -73,6 +73,7 @@ class OdeMechanics final : public Mechanics {
       dBodySetGyroscopicMode(b, 0);
       bodies_[i] = b;
       set_body_state(i);
+      cache_orientation(i, dBodyGetQuaternion(b));
     }
     const auto scheme = options_.ode_scheme;
     feedback_.resize(body_.joints.size() + body_.limbs.size());
@@ -122,7 +123,7 @@ class OdeMechanics final : public Mechanics {
     if (!check_actuation(act, dt)) return false;
     ensure_ode_thread();
     update_pins(act);
-    compute_applied_forces(act);
+    compute_applied_forces(act, /*orientation_cached=*/true);
     const auto n = bodies_.size();
     // Forces accumulate in ODE until the step clears them: each source is added exactly once.
     for (std::size_t i = 0; i < n; ++i) {
@@ -149,6 +150,14 @@ class OdeMechanics final : public Mechanics {
     dBodySetAngularVel(bodies_[i], 0.0, 0.0, v.omega_rad_s);
   }
 
+  // cos θ = q0² − q3², sin θ = 2 q0 q3 for the unit quaternion (q0, 0, 0, q3) of a rotation by
+  // θ about z (either sign of q). ODE renormalises q every step, so these equal libm's cos and
+  // sin of the read-back angle to round-off, without two libm calls per link.
+  void cache_orientation(std::size_t i, const dReal* q) {
+    cos_theta_[i] = q[0] * q[0] - q[3] * q[3];
+    sin_theta_[i] = 2.0 * q[0] * q[3];
+  }
+
   void read_state() {
     for (std::size_t i = 0; i < bodies_.size(); ++i) {
       dBodyID b = bodies_[i];
@@ -157,6 +166,7 @@ class OdeMechanics final : public Mechanics {
       const dReal* v = dBodyGetLinearVel(b);
       const dReal* w = dBodyGetAngularVel(b);
       const double theta = 2.0 * std::atan2(q[3], q[0]);
+      cache_orientation(i, q);
       Pose2& pose = poses_[i];
       pose.theta_rad += wrap(theta - pose.theta_rad);  // keep heading continuous
       pose.x_m = p[0];
@@ -175,6 +185,7 @@ class OdeMechanics final : public Mechanics {
         dBodySetAngularVel(b, 0.0, 0.0, w[2]);
         dQuaternion qz = {std::cos(theta / 2.0), 0.0, 0.0, std::sin(theta / 2.0)};
         dBodySetQuaternion(b, qz);
+        cache_orientation(i, dBodyGetQuaternion(b));
       }
     }
     for (auto& c : forces_.constraint) c = Wrench2{};

@@ -143,8 +143,9 @@ class Mechanics {
  protected:
   Mechanics(const Body& body, const Medium& medium);
   // Computes muscle, water and ground buckets from the current state; fills forces_ and the
-  // link orientation cache.
-  void compute_applied_forces(const Actuation& actuation);
+  // link orientation cache. A backend that already holds cos θ, sin θ of every link (ODE's unit
+  // quaternion gives them without libm) fills cos_theta_/sin_theta_ itself and passes true.
+  void compute_applied_forces(const Actuation& actuation, bool orientation_cached = false);
   // Checks the actuation before a step; sets status_ and returns false when it is not finite.
   bool check_actuation(const Actuation& actuation, double dt_s);
   // Checks the state after a step; sets status_ and returns false when it diverged.
@@ -162,7 +163,8 @@ class Mechanics {
   std::vector<std::uint8_t> pinned_;
   std::vector<Vec2> pin_points_;
   ForceBuckets forces_;
-  // cos θ, sin θ of every link at the start of the step (set by compute_applied_forces).
+  // cos θ, sin θ of every link at the start of the step (set by compute_applied_forces, or by
+  // the backend before it).
   std::vector<double> cos_theta_, sin_theta_;
 };
 
