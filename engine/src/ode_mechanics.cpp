@@ -31,7 +31,12 @@ void ensure_ode_thread() {
   (void)data;
 }
 
-double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+// To [−π, π]. The heading change over one step is far below π, so the remainder (a libm call)
+// is almost never needed; for |a| ≤ π it would return a unchanged.
+double wrap(double a) {
+  constexpr double pi = std::numbers::pi;
+  return (a > pi || a < -pi) ? std::remainder(a, 2.0 * pi) : a;
+}
 
 class OdeMechanics final : public Mechanics {
  public:
@@ -63,8 +68,12 @@ class OdeMechanics final : public Mechanics {
       dBodySetMass(b, &m);
       // Exact rotation by ω dt (the reference integrates θ += ω dt the same way).
       dBodySetFiniteRotationMode(b, 1);
+      // ω stays along z, a principal axis, so the gyroscopic torque ω × Iω is 0; ODE's implicit
+      // evaluation of it (a 3 × 3 inversion per body and step) would only add round-off.
+      dBodySetGyroscopicMode(b, 0);
       bodies_[i] = b;
       set_body_state(i);
+      cache_orientation(i, dBodyGetQuaternion(b));
     }
     const auto scheme = options_.ode_scheme;
     feedback_.resize(body_.joints.size() + body_.limbs.size());
@@ -114,7 +123,7 @@ class OdeMechanics final : public Mechanics {
     if (!check_actuation(act, dt)) return false;
     ensure_ode_thread();
     update_pins(act);
-    compute_applied_forces(act);
+    compute_applied_forces(act, /*orientation_cached=*/true);
     const auto n = bodies_.size();
     // Forces accumulate in ODE until the step clears them: each source is added exactly once.
     for (std::size_t i = 0; i < n; ++i) {
@@ -141,6 +150,14 @@ class OdeMechanics final : public Mechanics {
     dBodySetAngularVel(bodies_[i], 0.0, 0.0, v.omega_rad_s);
   }
 
+  // cos θ = q0² − q3², sin θ = 2 q0 q3 for the unit quaternion (q0, 0, 0, q3) of a rotation by
+  // θ about z (either sign of q). ODE renormalises q every step, so these equal libm's cos and
+  // sin of the read-back angle to round-off, without two libm calls per link.
+  void cache_orientation(std::size_t i, const dReal* q) {
+    cos_theta_[i] = q[0] * q[0] - q[3] * q[3];
+    sin_theta_[i] = 2.0 * q[0] * q[3];
+  }
+
   void read_state() {
     for (std::size_t i = 0; i < bodies_.size(); ++i) {
       dBodyID b = bodies_[i];
@@ -149,19 +166,26 @@ class OdeMechanics final : public Mechanics {
       const dReal* v = dBodyGetLinearVel(b);
       const dReal* w = dBodyGetAngularVel(b);
       const double theta = 2.0 * std::atan2(q[3], q[0]);
+      cache_orientation(i, q);
       Pose2& pose = poses_[i];
       pose.theta_rad += wrap(theta - pose.theta_rad);  // keep heading continuous
       pose.x_m = p[0];
       pose.y_m = p[1];
       velocities_[i] = {v[0], v[1], w[2]};
       max_out_of_plane_ = std::max({max_out_of_plane_, std::abs(p[2]), std::abs(q[1]), std::abs(q[2])});
-      if (i < projected_ && std::isfinite(theta)) {
+      // Planar forces on a planar state keep z, v_z, ω_x, ω_y and the quaternion's x, y parts
+      // exactly 0 through dWorldStep (every out-of-plane term is a product with an exact 0), so
+      // the projection is skipped when there is nothing to remove: it would only rebuild the
+      // same quaternion through atan2/cos/sin round-off, and dBodySetQuaternion is dear.
+      const bool planar = p[2] == 0.0 && v[2] == 0.0 && w[0] == 0.0 && w[1] == 0.0 && q[1] == 0.0 && q[2] == 0.0;
+      if (i < projected_ && !planar && std::isfinite(theta)) {
         // Project back onto the plane (ODE's Plane2D demo does this for the rotation).
         dBodySetPosition(b, p[0], p[1], 0.0);
         dBodySetLinearVel(b, v[0], v[1], 0.0);
         dBodySetAngularVel(b, 0.0, 0.0, w[2]);
         dQuaternion qz = {std::cos(theta / 2.0), 0.0, 0.0, std::sin(theta / 2.0)};
         dBodySetQuaternion(b, qz);
+        cache_orientation(i, dBodyGetQuaternion(b));
       }
     }
     for (auto& c : forces_.constraint) c = Wrench2{};
