@@ -53,11 +53,13 @@ int Cpg::unit(UnitType type, Side side, int segment) const {
 }
 
 void Cpg::apply_drive(const Drive& drive, NetworkState& state) const {
-  require(std::isfinite(drive.global), "drive.global must be finite");
-  require(std::isfinite(drive.extra), "drive.extra must be finite");
-  require(std::isfinite(drive.asymmetry), "drive.asymmetry must be finite");
+  // Called every step: the messages are built only on failure (no allocation on the hot path).
+  if (!std::isfinite(drive.global)) throw std::invalid_argument("drive.global must be finite");
+  if (!std::isfinite(drive.extra)) throw std::invalid_argument("drive.extra must be finite");
+  if (!std::isfinite(drive.asymmetry)) throw std::invalid_argument("drive.asymmetry must be finite");
   // More extra segments than the chain has is the whole chain (a one-segment CPG keeps the default 5).
-  require(drive.extra_segments >= 0, "drive.extra_segments must be >= 0, got " + std::to_string(drive.extra_segments));
+  if (drive.extra_segments < 0)
+    throw std::invalid_argument("drive.extra_segments must be >= 0, got " + std::to_string(drive.extra_segments));
   for (UnitType t : kSegmentTypes) {
     for (Side side : {Side::Left, Side::Right}) {
       const double lr = side == Side::Left ? drive.asymmetry : -drive.asymmetry;

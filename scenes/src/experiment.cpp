@@ -127,8 +127,8 @@ bool Experiment::step() {
   const double dt = scene_.simulation.dt_s;
   // 1. sense: the stretch of the joints as they are at the start of the step.
   if (wiring_) wiring_->sense(*mechanics_, state_);
-  // 2. drive: the plan is constant today; applied each step so a time-varying plan slots in here.
-  cpg_.apply_drive(scene_.drive, state_);
+  // 2. drive: the plan is constant over a run, so it was applied once, at construction (a
+  //    time-varying plan would be applied here).
   // 3. neural
   cpg_.network().step(state_, dt);
   ++step_;
