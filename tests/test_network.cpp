@@ -147,6 +147,9 @@ TEST(Network, StepValidatesItsArguments) {
   EXPECT_THROW(cpg.network().step(s, 0.0), std::invalid_argument);
   EXPECT_THROW(cpg.network().step(s, -1e-3), std::invalid_argument);
   EXPECT_THROW(cpg.network().step(s, NAN), std::invalid_argument);
+  // Forward Euler is only meaningful below the smallest time constant (CIN/MN τ_D = 20 ms).
+  EXPECT_THROW(cpg.network().step(s, 0.020), std::invalid_argument);
+  EXPECT_NO_THROW(cpg.network().step(s, 0.019));
   CpgParams one;
   one.segments = 1;
   NetworkState foreign = build_cpg(one).network().initial_state();

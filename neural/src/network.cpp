@@ -1,6 +1,7 @@
 #include "animat/neural/network.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -26,6 +27,9 @@ struct SynapseRun {
 // What the optimised step iterates over, derived once from the bands and synapses.
 struct Network::Compiled {
   int n = 0;
+  // Smallest time constant in use (τ_D, and τ_A where μ > 0), s. Forward Euler keeps ξ−, ϑ ≥ 0
+  // only for dt below it, and the AVX-512 kernel's skip of silent vectors relies on that.
+  double min_tau_s = 0.0;
 
   // Prefix sums of u over a source block: P[k] at workspace offset + pad + k, P[0] = 0,
   // P[j + 1] = u_0 + … + u_j, padded on both sides with the end values, so that a window sum is
@@ -285,6 +289,11 @@ Network NetworkBuilder::build() && {
   auto c = std::make_shared<Network::Compiled>();
   const int n = net.unit_count();
   c->n = n;
+  c->min_tau_s = std::numeric_limits<double>::infinity();
+  for (const auto& p : net.unit_params_) {
+    c->min_tau_s = std::min(c->min_tau_s, p.tau_d_s);
+    if (p.adaptation > 0.0) c->min_tau_s = std::min(c->min_tau_s, p.tau_a_s);
+  }
   std::vector<int> update_of(net.blocks_.size(), -1);
   for (std::size_t bi = 0; bi < net.blocks_.size(); ++bi) {
     const Block& blk = net.blocks_[bi];
@@ -436,6 +445,10 @@ void Network::step(NetworkState& state, double dt) const {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("Network::step: dt must be > 0 s and finite");
   if (!compiled_) throw std::invalid_argument("Network::step: network was not built by NetworkBuilder::build()");
   const Compiled& c = *compiled_;
+  if (!(dt < c.min_tau_s))
+    throw std::invalid_argument("Network::step: dt = " + std::to_string(dt) +
+                                " s must be less than every unit time constant (smallest: " +
+                                std::to_string(c.min_tau_s) + " s)");
   const auto n = static_cast<std::size_t>(c.n);
   if (state.xi_exc.size() != n || state.xi_inh.size() != n || state.adaptation.size() != n ||
       state.output.size() != n || state.drive.size() != n || state.external.size() != n ||
