@@ -309,6 +309,17 @@ TEST_F(RenderTest, CommandLineWritesTheStripAndReportsErrors) {
   rc = animat::test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "y.png").string() + " --layout diagonal", &output);
   EXPECT_NE(rc, 0);
   EXPECT_NE(output.find("--layout"), std::string::npos) << output;
+  // --every takes seconds or a unit; an interval longer than the trace is a unit slip, refused.
+  rc = animat::test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "ms.png").string() +
+                                     " --every 250ms --frames 3",
+                                 &output);
+  EXPECT_EQ(rc, 0) << output;
+  rc = animat::test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "slip.png").string() +
+                                     " --every 250",
+                                 &output);
+  EXPECT_EQ(rc, 1) << output;
+  EXPECT_NE(output.find("--every 250 is longer than the trace"), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "slip.png"));
 }
 
 TEST_F(RenderTest, VideoPipesRawFramesToFfmpegOrSaysItIsMissing) {

@@ -1,4 +1,6 @@
 // animat render: snapshot strips (PNG) and videos (MP4 through ffmpeg) of traces.
+#include <charconv>
+#include <cmath>
 #include <iostream>
 
 #include "animat/tools/render.hpp"
@@ -8,7 +10,26 @@
 namespace animat::tools {
 namespace {
 
+// A time given on the command line: seconds (SI, the default unit) or with a unit suffix, "0.2",
+// "0.2s", "200ms". Throws UserError naming the option.
+double parse_time(const std::string& option, const std::string& text) {
+  std::string number = text;
+  double scale = 1.0;
+  if (number.size() > 2 && number.compare(number.size() - 2, 2, "ms") == 0) {
+    number.resize(number.size() - 2);
+    scale = 1e-3;
+  } else if (number.size() > 1 && number.back() == 's') {
+    number.pop_back();
+  }
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), v);
+  if (ec != std::errc() || end != number.data() + number.size() || !std::isfinite(v) || v <= 0.0)
+    throw UserError(option + " " + text + ": must be a positive time in s (e.g. 0.2) or with a unit (200ms, 0.2s)");
+  return v * scale;
+}
+
 struct RenderArgs {
+  std::string every;
   std::vector<std::string> traces;
   std::string out;
   std::string video;
@@ -30,7 +51,10 @@ const RegisterCommand kRender{{
           ->take_all();
       sub.add_option("--out", args->out, "PNG file to write (written to a temporary file, then renamed)");
       sub.add_option("--video", args->video, "MP4 file to write by piping frames to ffmpeg (must be on PATH)");
-      sub.add_option("--every", args->strip.every_s, "seconds of simulated time between snapshots (default: spread --frames evenly)");
+      sub.add_option("--every", args->every,
+                     "simulated time between snapshots: seconds (0.2) or with a unit (200ms, 0.2s); "
+                     "default: spread --frames evenly")
+          ->type_name("TIME");
       sub.add_option("--frames", args->strip.frames, "number of snapshots (default: as many as --every gives, else 8 or more at a round interval)");
       sub.add_option("--start", args->strip.start_s, "time of the first snapshot or video frame, s (default 0)");
       sub.add_option("--end", args->end_s, "last time considered, s (default: end of the trace)");
@@ -46,6 +70,14 @@ const RegisterCommand kRender{{
         std::vector<std::filesystem::path> traces(args->traces.begin(), args->traces.end());
         args->strip.layout = args->layout == "row" ? StripLayout::row : StripLayout::stack;
         if (sub.count("--end") > 0) args->strip.end_s = args->end_s;
+        if (!args->every.empty()) {
+          args->strip.every_s = parse_time("--every", args->every);
+          // An interval longer than the trace draws a single snapshot: almost always a unit slip.
+          const TraceTimeSpan span = scan_time_span(traces.front());
+          if (args->strip.every_s > span.last_s - span.first_s)
+            throw UserError("--every " + args->every + " is longer than the trace (" + std::to_string(span.first_s) +
+                            " to " + std::to_string(span.last_s) + " s); the unit is s unless given, e.g. 200ms");
+        }
         if (!args->out.empty()) {
           render_figure(traces, args->out, args->strip);
           std::cout << "wrote " << args->out << "\n";
