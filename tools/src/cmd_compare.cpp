@@ -7,25 +7,18 @@
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/scene.hpp"
 #include "command.hpp"
+#include "scene_options.hpp"
 
 namespace animat::tools {
 namespace {
 
 struct Options {
-  std::string scene;
-  std::vector<std::string> sets;
-  double duration_s = 0.0;
-  bool has_duration = false;
+  SceneOptions scene;
   std::string out;
 };
 
 int run(const Options& o) {
-  scenes::Scene scene = scenes::load_scene(o.scene, o.sets);
-  if (o.has_duration) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", o.duration_s);
-    scenes::apply_override(scene, std::string("simulation.duration_s=") + buf, "--duration");
-  }
+  scenes::Scene scene = load_scene(o.scene);
   const std::filesystem::path dir = o.out;
   scenes::ensure_directory(dir);
   const scenes::BackendComparison c = scenes::compare_backends(scene);
@@ -34,7 +27,7 @@ int run(const Options& o) {
   auto speed = [](const scenes::ExperimentResult& r) {
     return r.locomotion ? r.locomotion->speed_m_s : std::numeric_limits<double>::quiet_NaN();
   };
-  std::printf("compare %s over %g s (settle %g s)\n", o.scene.c_str(), scene.simulation.duration_s,
+  std::printf("compare %s over %g s (settle %g s)\n", o.scene.scene.c_str(), scene.simulation.duration_s,
               scene.analysis.settle_s);
   std::printf("  speed_m_s: ode %.5f, reference %.5f, relative difference %.3g\n", speed(c.ode),
               speed(c.reference), c.speed_rel_diff);
@@ -50,15 +43,8 @@ const RegisterCommand registration{Command{
     "compare", "Run a closed-loop scene on ODE and on the reference mechanics and compare them",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<Options>();
-      sub.add_option("--scene", o->scene, "Closed-loop scene file (TOML), e.g. scenes/lamprey_swim.toml")
-          ->required()
-          ->type_name("FILE");
-      sub.add_option("--set", o->sets, "Override a scene key (repeatable), as for simulate")
-          ->type_name("KEY=VALUE")
-          ->take_all();
-      sub.add_option_function<double>(
-             "--duration", [o](double d) { o->duration_s = d, o->has_duration = true; }, "Simulated time in s")
-          ->type_name("SECONDS");
+      add_scene_options(sub, o->scene, "Closed-loop scene file (TOML), e.g. scenes/lamprey_swim.toml",
+                        "Override a scene key (repeatable), as for simulate", {.backend = false});
       sub.add_option("--out", o->out, "Output directory for compare.json (created if missing)")
           ->required()
           ->type_name("DIR");

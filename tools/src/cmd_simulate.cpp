@@ -13,15 +13,11 @@
 #include "animat/scenes/schema.hpp"
 #include "animat/tools/render.hpp"
 #include "command.hpp"
+#include "scene_options.hpp"
 
 namespace animat::tools {
 namespace {
 
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 // The --help footer, generated from the schema so the defaults it lists are the loader's.
 std::string help_footer() {
@@ -53,12 +49,8 @@ std::string help_footer() {
 }
 
 struct Options {
-  std::string scene;
-  std::vector<std::string> sets;
-  double duration_s = 0.0;
-  bool has_duration = false;
+  SceneOptions scene;
   std::string out;
-  std::string backend;
   bool render = false;
   bool list_keys = false;
   bool list_keys_markdown = false;
@@ -109,17 +101,14 @@ int run(const Options& o) {
     std::cout << scenes::format_keys(scenes::scene_keys(scenes::default_scene()));
     return 0;
   }
-  if (o.scene.empty() || o.out.empty()) {
+  if (o.scene.scene.empty() || o.out.empty()) {
     std::cerr << "animat simulate: --scene FILE and --out DIR are required (see animat simulate --help)\n";
     return 2;
   }
-  scenes::Scene scene = scenes::load_scene(o.scene, o.sets);
-  if (!o.backend.empty()) scenes::apply_override(scene, "mechanics.backend=" + o.backend, "--backend");
-  if (o.has_duration)
-    scenes::apply_override(scene, "simulation.duration_s=" + number_text(o.duration_s), "--duration");
+  scenes::Scene scene = load_scene(o.scene);
 
   if (o.render && !scene.closed_loop())
-    throw UserError(o.scene + ": --render draws bodies, and this scene has none (body.kind = none)");
+    throw UserError(o.scene.scene + ": --render draws bodies, and this scene has none (body.kind = none)");
   const std::filesystem::path dir = o.out;
   scenes::ensure_directory(dir);
   scenes::Experiment exp(std::move(scene));
@@ -143,19 +132,10 @@ const RegisterCommand registration{Command{
     "simulate", "Run a scene (neural only, or CPG + body in water/on ground) and write trace.csv and metrics.json",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<Options>();
-      sub.add_option("--scene", o->scene, "Scene file (TOML), e.g. scenes/ekeberg_chain.toml (required)")->type_name("FILE");
-      sub.add_option("--set", o->sets, "Override a scene key, e.g. --set drive.global=0.6 (repeatable, applied in order)")
-          ->type_name("KEY=VALUE")
-          ->take_all();
-      sub.add_option_function<double>(
-             "--duration", [o](double d) { o->duration_s = d, o->has_duration = true; },
-             "Simulated time in s; same as --set simulation.duration_s=SECONDS, applied after every --set")
-          ->type_name("SECONDS");
+      add_scene_options(sub, o->scene, "Scene file (TOML), e.g. scenes/ekeberg_chain.toml (required)",
+                        "Override a scene key, e.g. --set drive.global=0.6 (repeatable; validated together)",
+                        {.scene_required = false});
       sub.add_option("--out", o->out, "Output directory, created if missing (required)")->type_name("DIR");
-      sub.add_option("--backend", o->backend,
-                     "Mechanics of a closed-loop scene: ode or reference; same as --set mechanics.backend=NAME")
-          ->check(CLI::IsMember({"ode", "reference"}))
-          ->type_name("ode|reference");
       sub.add_flag("--render", o->render, "Also render the run's snapshot strip to DIR/strip.png (closed-loop scenes)");
       sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and model.md tag");
       sub.add_flag("--list-keys-markdown", o->list_keys_markdown,

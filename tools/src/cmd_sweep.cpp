@@ -9,15 +9,14 @@
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/sweep.hpp"
 #include "command.hpp"
+#include "scene_options.hpp"
 
 namespace animat::tools {
 namespace {
 
 struct Options {
-  std::string scene;
+  SceneOptions scene;
   std::vector<std::string> vary;
-  std::vector<std::string> sets;
-  std::string backend;
   std::string out;
   int threads = 1;
   bool speed_table = false;
@@ -49,8 +48,7 @@ int run(const Options& o) {
   if (o.vary.empty() || o.vary.size() > 2)
     throw UserError("--vary KEY=START:STOP:STEP or KEY=V1,V2,... must be given once or twice (got " +
                     std::to_string(o.vary.size()) + ")");
-  scenes::Scene base = scenes::load_scene(o.scene, o.sets);
-  if (!o.backend.empty()) scenes::apply_override(base, "mechanics.backend=" + o.backend, "--backend");
+  scenes::Scene base = load_scene(o.scene);
   std::vector<scenes::SweepAxis> axes;
   for (const auto& v : o.vary) axes.push_back(scenes::parse_sweep_axis(v, base));
   // Every point is built and validated here, so bad combinations fail before any work.
@@ -58,7 +56,7 @@ int run(const Options& o) {
 
   const std::filesystem::path dir = o.out;
   scenes::ensure_directory(dir);
-  std::printf("sweep %s: %zu point%s on %d thread%s\n", o.scene.c_str(), n, n == 1 ? "" : "s", o.threads,
+  std::printf("sweep %s: %zu point%s on %d thread%s\n", o.scene.scene.c_str(), n, n == 1 ? "" : "s", o.threads,
               o.threads == 1 ? "" : "s");
   std::fflush(stdout);
   const auto points = scenes::run_sweep(base, axes, o.threads);
@@ -77,18 +75,13 @@ const RegisterCommand registration{Command{
     "sweep", "Run one scene over a grid of values of one or two keys (in parallel) and write sweep.csv",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<Options>();
-      sub.add_option("--scene", o->scene, "Scene file (TOML), e.g. scenes/lamprey_swim.toml")->required()->type_name("FILE");
+      add_scene_options(sub, o->scene, "Scene file (TOML), e.g. scenes/lamprey_swim.toml",
+                        "Override a scene key for every point, e.g. --set simulation.duration_s=4");
       sub.add_option("--vary", o->vary,
                      "Key and values to sweep: KEY=START:STOP:STEP (STOP included) or KEY=V1,V2,...; once or twice "
                      "(the first is the outer loop and the plot's x axis)")
           ->type_name("KEY=VALUES")
           ->take_all();
-      sub.add_option("--set", o->sets, "Override a scene key for every point, e.g. --set simulation.duration_s=4")
-          ->type_name("KEY=VALUE")
-          ->take_all();
-      sub.add_option("--backend", o->backend, "Mechanics of a closed-loop scene: ode or reference")
-          ->check(CLI::IsMember({"ode", "reference"}))
-          ->type_name("ode|reference");
       sub.add_option("--threads", o->threads, "Worker threads, one point each at a time (default 1)")
           ->check(CLI::Range(1, 256))
           ->type_name("N");

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "animat/engine/mechanics.hpp"
+
 namespace animat::tools {
 
 // Bad or missing trace input. The message names the file, and the line and column where known.
@@ -99,12 +101,9 @@ struct TraceTimeSpan {
 };
 TraceTimeSpan scan_time_span(const std::filesystem::path& path);
 
-// Planar pose of one link: centre position (m) and heading (rad) of its local +x axis.
-struct LinkPose {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double theta_rad = 0.0;
-};
+// Planar pose of one link: centre position (m) and heading (rad) of its local +x axis, as the
+// mechanics reports it.
+using LinkPose = engine::Pose2;
 
 // The body at one sample: every link's pose and, per limb, whether its foot is pinned (stance).
 struct BodyFrame {
