@@ -81,5 +81,29 @@ TEST_P(EngineFeet, NoPinsInWater) {
   for (int k = 0; k < 4; ++k) EXPECT_FALSE(m->foot_pinned(k));
 }
 
+TEST_P(EngineFeet, StanceMarginAndPinningSwitchFollowTheFeetParameters) {
+  BodyParams p = salamander_body_params();
+  auto stance_of = [&](const BodyParams& params, double flexor, double extensor) {
+    const Body body = build_body(params);
+    auto m = make_mechanics(GetParam(), body, ground_medium());
+    std::vector<double> left(body.joints.size(), 0.0), right(body.joints.size(), 0.0);
+    left[body.limbs[0].joint] = flexor;
+    right[body.limbs[0].joint] = extensor;
+    Actuation a;
+    muscle_actuation(body, left, right, *m, a);
+    EXPECT_TRUE(m->step(a, kDt));
+    EXPECT_EQ(m->foot_pinned(0), a.stance[0] == 1);
+    return a.stance[0] == 1;
+  };
+  EXPECT_TRUE(stance_of(p, 0.12, 0.10));   // the paper's rule: flexor > extensor
+  p.feet.stance_margin = 0.05;
+  EXPECT_FALSE(stance_of(p, 0.12, 0.10));  // within the margin: swing
+  EXPECT_TRUE(stance_of(p, 0.16, 0.10));
+  p.feet.pin = false;
+  EXPECT_FALSE(stance_of(p, 0.16, 0.10));  // never pinned
+  p.feet.stance_margin = -0.1;
+  EXPECT_THROW(build_body(p), std::invalid_argument);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, EngineFeet, ::testing::Values(Backend::Ode, Backend::Reference),
                          backend_name);

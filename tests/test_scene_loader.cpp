@@ -181,7 +181,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry)"},
         BadCase{"unknown_section", "[bodies]\nlength_m = 0.3\n", {},
                 "x.toml: bodies: unknown key (the top level has: description, simulation, initial, drive, neural, "
-                "analysis, body, muscle, medium, mechanics, wiring, base)"},
+                "analysis, body, muscle, feet, medium, mechanics, wiring, base)"},
         BadCase{"unknown_unit_type", "[neural.units.XIN]\ngain = 1\n", {},
                 "x.toml: neural.units.XIN: unknown key ([neural.units] has: EIN, CIN, LIN, MN, EC)"},
         BadCase{"wrong_type_string", "drive.global = \"high\"\n", {},

@@ -90,6 +90,9 @@ Body build_body(const BodyParams& p) {
   b.trunk_joint_count = t.link_count - 1;
   b.trunk_muscle = p.trunk_muscle;
   b.limb_muscle = p.limb_muscle;
+  if (!(std::isfinite(p.feet.stance_margin) && p.feet.stance_margin >= 0.0))
+    bad("feet.stance_margin", p.feet.stance_margin, "finite, >= 0");
+  b.feet = p.feet;
   for (std::size_t i = 0; i < n; ++i)
     b.links.push_back(make_link(LinkKind::Trunk, t.link_length_m, t.widths_m[i], t.height_m,
                                 p.density_kg_m3, p.water_density_kg_m3, t.c_perp[i],

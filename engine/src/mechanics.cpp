@@ -307,7 +307,7 @@ void muscle_actuation(const Body& body, std::span<const double> m_left,
   }
   for (std::size_t k = 0; k < body.limbs.size(); ++k) {
     const auto j = static_cast<std::size_t>(body.limbs[k].joint);
-    out.stance[k] = limb_stance(m_left[j], m_right[j]) ? 1 : 0;
+    out.stance[k] = body.feet.pin && limb_stance(m_left[j], m_right[j], body.feet.stance_margin) ? 1 : 0;
   }
 }
 

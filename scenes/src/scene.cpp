@@ -393,6 +393,14 @@ void add_body_specs(std::vector<KeySpec>& s) {
                       [](Scene& x) -> int& { return x.body.limbs.hind_joint; }));
 }
 
+void add_feet_specs(std::vector<KeySpec>& s) {
+  s.push_back(boolean("feet.pin", "[E] 4.4", "pin a stance foot to the ground (false: feet never pinned, an ablation)",
+                      [](Scene& x) -> bool& { return x.body.feet.pin; }));
+  s.push_back(number("feet.stance_margin", "-", {0, 1}, "[I] 4.4",
+                     "a limb is in stance while flexor MN > extensor MN + this margin (paper: 0)",
+                     [](Scene& x) -> double& { return x.body.feet.stance_margin; }));
+}
+
 // Key names fixed by issue 3: muscle.trunk.alpha|beta|gamma|delta, muscle.limb.*.
 void add_muscle_specs(std::vector<KeySpec>& s) {
   for (const char* which : {"trunk", "limb"}) {
@@ -468,6 +476,7 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
   add_analysis_specs(s);
   add_body_specs(s);
   add_muscle_specs(s);
+  add_feet_specs(s);
   add_medium_specs(s);
   add_mechanics_specs(s);
   return s;

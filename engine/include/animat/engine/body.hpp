@@ -49,6 +49,13 @@ struct LimbParams {
   int hind_joint = 3;            // trunk joint (0-based) of the hindlimbs: "4th joint" [E]
 };
 
+// The stance rule of model.md 4.4 [E]: a limb is on the ground while its flexor MN output exceeds
+// its extensor's, and its foot is then pinned. Both knobs default to the paper's rule.
+struct FeetParams {
+  bool pin = true;             // false: feet never pinned (an ablation: limbs push on nothing)
+  double stance_margin = 0.0;  // stance needs flexor > extensor + margin (dimensionless MN output) [I]
+};
+
 struct BodyParams {
   TrunkParams trunk;
   LimbParams limbs;
@@ -58,6 +65,7 @@ struct BodyParams {
   double water_density_kg_m3 = 1000.0;
   MuscleParams trunk_muscle = kTrunkMuscleDefaults;
   MuscleParams limb_muscle = kLimbMuscleDefaults;
+  FeetParams feet;
 };
 
 enum class LinkKind { Trunk, Limb };
@@ -116,6 +124,7 @@ struct Body {
   int trunk_joint_count = 0;
   MuscleParams trunk_muscle;
   MuscleParams limb_muscle;
+  FeetParams feet;
 
   const MuscleParams& muscle(int joint) const {
     return joints[joint].is_limb ? limb_muscle : trunk_muscle;

@@ -21,7 +21,8 @@ inline double muscle_torque(const MuscleParams& p, double m_left, double m_right
 
 // model.md 4.4 [E]: a limb is on the ground (stance) when its flexor MN output exceeds its
 // extensor's.
-inline bool limb_stance(double flexor, double extensor) { return flexor > extensor; }
+// `margin` (≥ 0, FeetParams::stance_margin) is 0 in the paper's rule.
+inline bool limb_stance(double flexor, double extensor, double margin = 0.0) { return flexor > extensor + margin; }
 
 }  // namespace animat::engine
 
