@@ -53,6 +53,25 @@ TEST(ClosedLoop, EkebergControllerSwimsForwardHeadFirst) {
   EXPECT_GT(r.locomotion->tail_amplitude_m, r.locomotion->head_amplitude_m);
 }
 
+// The closed-loop scenes step at 1 ms (lamprey_swim.toml). Forward Euler is first order, so
+// halving the step from there should move the figures by about a third of what it moves them
+// from 1 ms to 0.25 ms; the 1 ms run has to be within 1 % in speed and 0.2 % in frequency of
+// the 0.25 ms one (measured: 0.45 % and 0.04 %).
+TEST(ClosedLoop, SwimIsConvergedAtTheSceneTimeStep) {
+  const Scene scene = swim();
+  ASSERT_EQ(scene.simulation.dt_s, 0.001);
+  const ExperimentResult coarse = run(scene);
+  const ExperimentResult half = run(swim({"simulation.dt_s=0.0005"}));
+  const ExperimentResult fine = run(swim({"simulation.dt_s=0.00025"}));
+  for (const auto* r : {&coarse, &half, &fine}) ASSERT_FALSE(r->diverged) << r->divergence_reason;
+  const double v1 = speed(coarse), v05 = speed(half), v025 = speed(fine);
+  EXPECT_LT(std::abs(v1 - v025) / v025, 0.01) << v1 << " vs " << v025;
+  EXPECT_LT(std::abs(coarse.oscillation.frequency_hz - fine.oscillation.frequency_hz) /
+                fine.oscillation.frequency_hz, 0.002);
+  // The error shrinks with the step: 0.5 ms lies between 1 ms and 0.25 ms, closer to 0.25 ms.
+  EXPECT_LT(std::abs(v05 - v025), std::abs(v1 - v025));
+}
+
 TEST(ClosedLoop, SpeedRisesWithGlobalDriveOverARange) {
   // At a fixed extra drive of 0.3 the speed rises with the global drive from 0.5 to 0.7
   // (measured 0.072 → 0.098 m/s; model.md §10: 0.075 m/s at 0.4, 0.095 m/s at 0.8). Outside

@@ -1,6 +1,7 @@
 // The whole closed-loop evaluation: scenes/lamprey_swim.toml (Ekeberg's 100-segment CPG driving
-// the 10-link lamprey in water, 10 s at dt = 0.5 ms = 20 000 steps), no trace, through
-// scenes::Experiment exactly as `animat simulate` runs it, on ODE and on the reference backend.
+// the 10-link lamprey in water, 10 s at the scene's dt = 1 ms = 10 000 steps), no trace, through
+// scenes::Experiment exactly as `animat simulate` runs it, on ODE and on the reference backend;
+// the *_dt_0_5ms variants run it at model.md's 0.5 ms (20 000 steps) for comparison.
 // Counters: rtf_cpu / rtf_wall = simulated seconds per CPU / wall second (issue 3: ≥ 100 with
 // ODE), us_per_step. BM_LoopStages runs the same loop stage by stage with a clock read between
 // stages to give the per-stage split (the clock reads add ~0.1 µs per step, so its total is a
@@ -38,8 +39,11 @@ std::filesystem::path scene_file() {
          "lamprey_swim.toml";
 }
 
-scenes::Scene lamprey_scene(engine::Backend backend) {
-  scenes::Scene s = scenes::load_scene(scene_file());
+// dt_s = 0: the scene's own step.
+scenes::Scene lamprey_scene(engine::Backend backend, double dt_s = 0.0) {
+  std::vector<std::string> overrides;
+  if (dt_s > 0.0) overrides.push_back("simulation.dt_s=" + std::to_string(dt_s));
+  scenes::Scene s = scenes::load_scene(scene_file(), overrides);
   s.backend = backend;
   return s;
 }
@@ -54,8 +58,8 @@ void set_rates(benchmark::State& state, double simulated_s, long long steps, dou
 
 // One evaluation per iteration: Experiment built from the already parsed scene (network, body,
 // mechanics, wiring), run to the end, analysis finished.
-void BM_LoopEvaluation(benchmark::State& state, engine::Backend backend) {
-  const scenes::Scene scene = lamprey_scene(backend);
+void BM_LoopEvaluation(benchmark::State& state, engine::Backend backend, double dt_s) {
+  const scenes::Scene scene = lamprey_scene(backend, dt_s);
   double wall_s = 0.0, sim_s = 0.0, speed = 0.0;
   long long steps = 0;
   for (auto _ : state) {
@@ -174,8 +178,10 @@ void BM_LoopStages(benchmark::State& state, engine::Backend backend) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_LoopEvaluation, ode, engine::Backend::Ode)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_LoopEvaluation, reference, engine::Backend::Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoopEvaluation, ode, engine::Backend::Ode, 0.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoopEvaluation, reference, engine::Backend::Reference, 0.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoopEvaluation, ode_dt_0_5ms, engine::Backend::Ode, 0.0005)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoopEvaluation, reference_dt_0_5ms, engine::Backend::Reference, 0.0005)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopStages, ode, engine::Backend::Ode)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopStages, reference, engine::Backend::Reference)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopSetup, ode, engine::Backend::Ode)->Unit(benchmark::kMillisecond);
