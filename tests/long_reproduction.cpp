@@ -38,12 +38,13 @@ constexpr double kFrequencyTol_Hz = 0.06;
 
 // Lags: model.md §10 rounds to 0.01 % (±0.005 %) and says neither which segments its mean covers
 // nor how it timed the bursts. Averaging segments 6-95 or 21-80 instead of our 11-90 moves the
-// mean lag at 0.4 + 0.3 by 0.017 % (measured); twice that plus the rounding is 0.04 %.
+// mean lag at 0.4 + 0.3 by 0.018 % (measured); twice that plus the rounding is 0.04 %.
 constexpr double kLagTol = 0.0004;  // fraction of a cycle per segment
 
 // Speeds: model.md §10's check values have two digits (0.075 = [0.0745, 0.0755), ±0.7 %) and no
 // stated averaging window. The speed is still creeping up after 5 s: averaged from 4 s it is
-// 2.3 % lower than from 5 s, from 10 s (of 20) 0.8 % higher (measured at 0.4 + 0.3), so ±3 %.
+// 1.0 % lower than from 5 s, from 10 s (of 20) 0.76 % higher (re-measured at 0.4 + 0.3, at both
+// 0.5 and 1 ms). ±3 % was set from an earlier, wrong 2.3 % for the first; it was not widened.
 constexpr double kSpeedRelTol = 0.03;
 
 }  // namespace
