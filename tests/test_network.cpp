@@ -67,7 +67,7 @@ double max_state_diff(const NetworkState& a, const NetworkState& b) {
   return d;
 }
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+bool same_bits(const UnitArray& a, const UnitArray& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 

@@ -52,6 +52,7 @@ struct Network::Compiled {
     int caudal = 0;
     int count = 0;
     int mean_offset = 0;            // in the workspace
+    int lead = 0;                   // mean_offset mod kLanes: the first target block's lead
     std::vector<double> inv_count;  // 1 / (number of sources in range) per target position, 0 if none
   };
   // Units of a block share their parameters, so the update runs block by block with the
@@ -119,6 +120,7 @@ struct BlockConstants {
 // w_t · mean_t[i], added in term order onto the explicit-synapse sum (or onto 0).
 struct BlockArgs {
   int count;
+  int lead;  // first unit's lane in its vector (first_unit mod kLanes); all arrays below are block-relative
   BlockConstants k;
   const double* exc_mean[kMaxTerms];
   double exc_w[kMaxTerms];
@@ -152,7 +154,7 @@ struct BlockArgs {
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define ANIMAT_HAVE_ISA_KERNELS 1
 #pragma GCC push_options
-#pragma GCC target("avx2")
+#pragma GCC target("avx2,fma")
 #define ANIMAT_KERNEL_NAME update_block_avx2
 #define ANIMAT_SCAN_NAME scan_avx2
 #include "update_kernel.inc"
@@ -162,7 +164,8 @@ struct BlockArgs {
 #undef ANIMAT_KERNEL_AVX512
 #define ANIMAT_KERNEL_AVX512 1
 #pragma GCC push_options
-#pragma GCC target("avx512f")
+#pragma GCC target("avx512f,fma")
+#pragma GCC optimize("fp-contract=fast")  // for update_kernel.inc's fmadd on vectors, see there
 #define ANIMAT_KERNEL_NAME update_block_avx512
 #define ANIMAT_SCAN_NAME scan_avx512
 #include "update_kernel.inc"
@@ -186,7 +189,7 @@ KernelChoice best_update_kernel() {
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512f")) return {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
-  if (__builtin_cpu_supports("avx2")) return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
 #endif
   return {"default", update_block_default, scan_default, update_block_default_window};
 }
@@ -350,6 +353,7 @@ Network NetworkBuilder::build() && {
       ng.rostral = rostral;
       ng.caudal = caudal;
       ng.count = tgt.count;
+      ng.lead = tgt.first_unit % kLanes;
       for (int i = 0; i < tgt.count; ++i) {
         const int sources = band_sources_in_range(b, positions, src.count, i);
         ng.inv_count.push_back(sources > 0 ? 1.0 / static_cast<double>(sources) : 0.0);
@@ -402,12 +406,16 @@ Network NetworkBuilder::build() && {
     }
   }
 
+  // Offsets keep each array in the lanes of the units it is read with (the workspace starts on
+  // a cache line): the explicit-synapse sums like the units, each group's means like its first
+  // target block.
+  auto round_up = [](int x) { return (x + kLanes - 1) / kLanes * kLanes; };
   c->ws_exc = 0;
-  c->ws_inh = n;
-  int off = 2 * n;
+  c->ws_inh = round_up(n);
+  int off = c->ws_inh + round_up(n);
   for (auto& g : c->groups) {
-    g.mean_offset = off;
-    off += g.count;
+    g.mean_offset = off + g.lead;
+    off = round_up(g.mean_offset + g.count);
   }
   for (auto& p : c->prefixes) {
     p.offset = off;
@@ -497,6 +505,7 @@ void Network::step(NetworkState& state, double dt) const {
     const std::size_t f = static_cast<std::size_t>(b.first_unit);
     BlockArgs a;
     a.count = b.count;
+    a.lead = b.first_unit % kLanes;
     a.k = {dt / b.params.tau_d_s, dt / b.params.tau_a_s, b.params.threshold,
            b.params.gain,         b.params.adaptation,     b.drive_weight};
     a.n_exc = static_cast<int>(b.exc_groups.size());
@@ -529,7 +538,7 @@ std::string_view update_kernel_name() { return current_kernel().name; }
 std::vector<std::string_view> available_update_kernels() {
   std::vector<std::string_view> out{"default"};
 #ifdef ANIMAT_HAVE_ISA_KERNELS
-  if (__builtin_cpu_supports("avx2")) out.push_back("avx2");
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) out.push_back("avx2");
   if (__builtin_cpu_supports("avx512f")) out.push_back("avx512f");
 #endif
   return out;
@@ -541,7 +550,7 @@ void force_update_kernel(std::string_view name) {
     return;
   }
 #ifdef ANIMAT_HAVE_ISA_KERNELS
-  if (name == "avx2" && __builtin_cpu_supports("avx2")) {
+  if (name == "avx2" && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
     current_kernel() = {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
     return;
   }

@@ -4,6 +4,8 @@
 // must be defined here, inside the pragma region (see vec_exp.hpp). Every variant runs the same
 // IEEE operations in the same order on each unit, so all produce the same bits.
 
+using detail::fmadd;
+
 // ---------------------------------------------------------------------------------------------
 // Prefix sum of src[0..count) into p[1..count], then p[count + 1 .. count + pad] = the total
 // (p[−pad..0] are zeros that nothing overwrites; the array has kLanes elements of slack after
@@ -85,44 +87,77 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _window)(const double* __restrict p, 
 // ---------------------------------------------------------------------------------------------
 // The unit update of one block.
 #if ANIMAT_KERNEL_AVX512
-// 8 units at a time, the band inputs summed in registers. A vector of units that are all silent
-// skips the exp: u is ((1 − e) − ξ−) − μ·ϑ with e = exp((Θ − ξ+)·Γ) > 0 and rounding is
-// monotone, so if (1 − ξ−) − μ·ϑ ≤ 0 (inhibited or adapted) or Θ − ξ+ ≥ 0 (e ≥ 1) the result is
-// ≤ 0 and u is exactly 0 whatever e is: skipping changes no bit. Neighbouring segments are in
-// nearly the same phase, so in a travelling wave about 40 % of the vectors are skipped.
-static inline void avx512_eval(const BlockArgs& a, int i, v8d& xe, v8d& xi, v8d& th, v8d& un) {
+// 8 units at a time, the band inputs summed in registers. The vectors are those of the unit
+// index (units 8k .. 8k + 7), not of the block: the per-unit arrays start on a cache line
+// (UnitArray), so every load and store of the state is aligned; lanes outside the block are
+// masked off (masked loads do not touch them, masked stores leave them alone).
+//
+// A vector whose units are all silent skips the exp: u is ((1 − e) − ξ−) − μ·ϑ with
+// e = exp((Θ − ξ+)·Γ) > 0 and rounding is monotone, so if (1 − ξ−) − μ·ϑ ≤ 0 (inhibited or
+// adapted) or Θ − ξ+ ≥ 0 (e ≥ 1) the result is ≤ 0 and u is exactly 0 whatever e is: skipping
+// changes no bit.
+// a·b + c rounded once: this region is compiled with fp-contract=fast (network.cpp), and a
+// product whose only use is one addition is always contracted into a vfmadd. (The intrinsic
+// _mm512_fmadd_pd gives the same bits but GCC 12 ties its result to the first operand, adding a
+// register copy per call and spilling the exp's constants; measured 8 % slower.) Nothing else in
+// this region multiplies straight into an addition, so no other operation is fused; the
+// kernels' bit-identity test (Network.BitIdentical) checks it.
+static inline v8d fmadd(v8d a, v8d b, v8d c) { return a * b + c; }
+// A scalar factor stays a broadcast memory operand of the vfmadd (0 + w would be a real addition).
+static inline v8d fmadd(double a, v8d b, v8d c) { return a * b + c; }
+// The intrinsic, where the same product feeds two additions: GCC computes such a shared product
+// once and then fuses neither (found by Network.BitIdentical: 1 ulp off in u).
+static inline v8d fmadd_intrinsic(v8d a, v8d b, v8d c) {
+  return static_cast<v8d>(_mm512_fmadd_pd(static_cast<__m512d>(a), static_cast<__m512d>(b), static_cast<__m512d>(c)));
+}
+
+// Whole vectors use plain loads and stores (masked stores are slow on some cores, e.g. AMD Zen 4).
+template <bool kWhole>
+static inline v8d avx512_load(__mmask8 m, const double* p) {
+  if constexpr (kWhole) {
+    v8d x;
+    std::memcpy(&x, p, sizeof x);
+    return x;
+  } else {
+    return static_cast<v8d>(_mm512_maskz_loadu_pd(m, p));
+  }
+}
+
+template <bool kWhole>
+static inline void avx512_store(double* p, __mmask8 m, const v8d& x) {
+  if constexpr (kWhole) {
+    std::memcpy(p, &x, sizeof x);
+  } else {
+    _mm512_mask_storeu_pd(p, m, static_cast<__m512d>(x));
+  }
+}
+
+template <bool kWhole>
+static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
   const BlockConstants& k = a.k;
   const v8d zero{};
   const v8d one = zero + 1.0;
-  v8d s_exc = zero, s_inh = zero;
-  if (a.extra_exc) std::memcpy(&s_exc, a.extra_exc + i, sizeof(v8d));
-  if (a.extra_inh) std::memcpy(&s_inh, a.extra_inh + i, sizeof(v8d));
-  for (int t = 0; t < a.n_exc; ++t) {
-    v8d m;
-    std::memcpy(&m, a.exc_mean[t] + i, sizeof m);
-    s_exc = s_exc + a.exc_w[t] * m;
-  }
-  for (int t = 0; t < a.n_inh; ++t) {
-    v8d m;
-    std::memcpy(&m, a.inh_mean[t] + i, sizeof m);
-    s_inh = s_inh + a.inh_w[t] * m;
-  }
-  v8d xe0, xi0, th0, u0, dr, ex;
-  std::memcpy(&dr, a.drive + i, sizeof(v8d));
-  std::memcpy(&ex, a.external + i, sizeof(v8d));
-  std::memcpy(&xe0, a.xi_exc + i, sizeof(v8d));
-  std::memcpy(&xi0, a.xi_inh + i, sizeof(v8d));
-  std::memcpy(&th0, a.theta + i, sizeof(v8d));
-  std::memcpy(&u0, a.u + i, sizeof(v8d));
-  const v8d in_exc = s_exc + (k.drive_w * dr + ex);
-  xe = xe0 + k.kd * (in_exc - xe0);
-  xi = xi0 + k.kd * (s_inh - xi0);
-  th = th0 + k.ka * (u0 - th0);
+  v8d s_exc = a.extra_exc ? avx512_load<kWhole>(lanes, a.extra_exc + i) : zero;
+  v8d s_inh = a.extra_inh ? avx512_load<kWhole>(lanes, a.extra_inh + i) : zero;
+  for (int t = 0; t < a.n_exc; ++t) s_exc = fmadd(a.exc_w[t], avx512_load<kWhole>(lanes, a.exc_mean[t] + i), s_exc);
+  for (int t = 0; t < a.n_inh; ++t) s_inh = fmadd(a.inh_w[t], avx512_load<kWhole>(lanes, a.inh_mean[t] + i), s_inh);
+  const v8d dr = avx512_load<kWhole>(lanes, a.drive + i);
+  const v8d ex = avx512_load<kWhole>(lanes, a.external + i);
+  const v8d xe0 = avx512_load<kWhole>(lanes, a.xi_exc + i);
+  const v8d xi0 = avx512_load<kWhole>(lanes, a.xi_inh + i);
+  const v8d th0 = avx512_load<kWhole>(lanes, a.theta + i);
+  const v8d u0 = avx512_load<kWhole>(lanes, a.u + i);
+  const v8d neg_mu = zero - k.mu;
+  const v8d in_exc = s_exc + fmadd(k.drive_w, dr, ex);
+  const v8d xe = fmadd(k.kd, in_exc - xe0, xe0);
+  const v8d xi = fmadd(k.kd, s_inh - xi0, xi0);
+  const v8d th = fmadd(k.ka, u0 - th0, th0);
   v8d e = (k.threshold - xe) * k.gain;
-  const v8d rest = (one - xi) - k.mu * th;
-  const __mmask8 live = _mm512_cmp_pd_mask(static_cast<__m512d>(e), static_cast<__m512d>(zero), _CMP_LT_OQ) &
+  const v8d rest = fmadd_intrinsic(neg_mu, th, one - xi);
+  const __mmask8 live = lanes &
+                        _mm512_cmp_pd_mask(static_cast<__m512d>(e), static_cast<__m512d>(zero), _CMP_LT_OQ) &
                         _mm512_cmp_pd_mask(static_cast<__m512d>(rest), static_cast<__m512d>(zero), _CMP_GT_OQ);
-  un = zero;
+  v8d un = zero;
   if (live != 0) {
 #undef ANIMAT_EXP_CLAMP
 // (the maskz forms: GCC 12's plain _mm512_max_pd trips -Wmaybe-uninitialized in its own header)
@@ -133,17 +168,13 @@ static inline void avx512_eval(const BlockArgs& a, int i, v8d& xe, v8d& xi, v8d&
     ANIMAT_VEC_EXP(v8d, v8l, e);
 #undef ANIMAT_EXP_CLAMP
 #define ANIMAT_EXP_CLAMP ANIMAT_EXP_CLAMP_PORTABLE
-    const v8d v = ((one - e) - xi) - k.mu * th;
+    const v8d v = fmadd_intrinsic(neg_mu, th, (one - e) - xi);
     un = v > zero ? v : zero;
   }
-}
-
-static inline void avx512_store(const BlockArgs& a, int i, const v8d& xe, const v8d& xi, const v8d& th,
-                                const v8d& un) {
-  std::memcpy(a.xi_exc + i, &xe, sizeof(v8d));
-  std::memcpy(a.xi_inh + i, &xi, sizeof(v8d));
-  std::memcpy(a.theta + i, &th, sizeof(v8d));
-  std::memcpy(a.u + i, &un, sizeof(v8d));
+  avx512_store<kWhole>(a.xi_exc + i, lanes, xe);
+  avx512_store<kWhole>(a.xi_inh + i, lanes, xi);
+  avx512_store<kWhole>(a.theta + i, lanes, th);
+  avx512_store<kWhole>(a.u + i, lanes, un);
 }
 #endif
 
@@ -158,7 +189,7 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra,
   for (int t = 0; t < terms; ++t) {
     const double* m = mean[t];
     const double wt = w[t];
-    for (int i = 0; i < count; ++i) acc[i] = acc[i] + wt * m[i];
+    for (int i = 0; i < count; ++i) acc[i] = fmadd(wt, m[i], acc[i]);
   }
 }
 
@@ -171,13 +202,13 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(int count, const BlockConstant
                                                   double* __restrict theta, double* __restrict u) {
   const BlockConstants k = kref;
   for (int i = 0; i < count; ++i) {
-    const double in_exc = syn_exc[i] + (k.drive_w * drive[i] + external[i]);
-    const double xe = xi_exc[i] + k.kd * (in_exc - xi_exc[i]);
-    const double xi = xi_inh[i] + k.kd * (syn_inh[i] - xi_inh[i]);
-    const double th = theta[i] + k.ka * (u[i] - theta[i]);
+    const double in_exc = syn_exc[i] + fmadd(k.drive_w, drive[i], external[i]);
+    const double xe = fmadd(k.kd, in_exc - xi_exc[i], xi_exc[i]);
+    const double xi = fmadd(k.kd, syn_inh[i] - xi_inh[i], xi_inh[i]);
+    const double th = fmadd(k.ka, u[i] - theta[i], theta[i]);
     double e = (k.threshold - xe) * k.gain;
     ANIMAT_VEC_EXP(double, std::int64_t, e);
-    const double v = ((1.0 - e) - xi) - k.mu * th;
+    const double v = fmadd(-k.mu, th, (1.0 - e) - xi);
     xi_exc[i] = xe;
     xi_inh[i] = xi;
     theta[i] = th;
@@ -187,21 +218,19 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(int count, const BlockConstant
 
 static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
 #if ANIMAT_KERNEL_AVX512
-  if (a.count >= kLanes) {
-    // The last, partial vector is done as the full vector ending at the block's end, evaluated
-    // before the main loop overwrites the units it shares with the previous vector and stored
-    // after it: those units get the same values twice.
-    const int t = a.count - kLanes;
-    v8d txe, txi, tth, tun;
-    avx512_eval(a, t, txe, txi, tth, tun);
-    for (int i = 0; i < t; i += kLanes) {
-      v8d xe, xi, th, un;
-      avx512_eval(a, i, xe, xi, th, un);
-      avx512_store(a, i, xe, xi, th, un);
+  // From the vector holding the block's first unit (a.lead lanes before it) to the one holding
+  // its last; only the first and the last are partial.
+  for (int i = -a.lead; i < a.count; i += kLanes) {
+    const int lo = i < 0 ? -i : 0;
+    const int hi = a.count - i < kLanes ? a.count - i : kLanes;
+    const __mmask8 lanes = static_cast<__mmask8>(((1u << hi) - 1u) & ~((1u << lo) - 1u));
+    if (lanes == 0xFF) {
+      avx512_update<true>(a, i, lanes);
+    } else {
+      avx512_update<false>(a, i, lanes);
     }
-    avx512_store(a, t, txe, txi, tth, tun);
-    return;
   }
+  return;
 #endif
   ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc_mean, a.exc_w, a.n_exc, a.scratch_exc);
   ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_inh, a.inh_mean, a.inh_w, a.n_inh, a.scratch_inh);

@@ -1,7 +1,9 @@
 #pragma once
 // A network model (immutable once built) and its per-evaluation state, kept apart so that any
 // number of evaluations can share one model across threads (MuJoCo's mjModel/mjData split).
+#include <cstddef>
 #include <memory>
+#include <new>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,18 +47,34 @@ struct Synapse {
   double weight = 0.0;  // dimensionless; < 0 is inhibition
 };
 
+// Per-unit arrays start on a 64-byte cache line, so that the vector step's loads and stores of
+// units 8k .. 8k + 7 never straddle two lines (a straddling 64-byte store costs two).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, kAlign); }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const { return true; }
+};
+using UnitArray = std::vector<double, CacheLineAllocator<double>>;
+
 struct NetworkState {
-  std::vector<double> xi_exc;      // ξ+ per unit
-  std::vector<double> xi_inh;      // ξ− per unit (kept ≥ 0, subtracted in the output)
-  std::vector<double> adaptation;  // ϑ per unit
-  std::vector<double> output;      // u per unit, in [0, 1]
+  UnitArray xi_exc;      // ξ+ per unit
+  UnitArray xi_inh;      // ξ− per unit (kept ≥ 0, subtracted in the output)
+  UnitArray adaptation;  // ϑ per unit
+  UnitArray output;      // u per unit, in [0, 1]
   // Inputs the caller sets between steps:
-  std::vector<double> drive;       // brainstem drive level reaching each unit (× the unit's drive weight)
-  std::vector<double> external;    // extra excitatory input added to ξ+'s target (edge-cell stretch × gain)
+  UnitArray drive;       // brainstem drive level reaching each unit (× the unit's drive weight)
+  UnitArray external;    // extra excitatory input added to ξ+'s target (edge-cell stretch × gain)
   // Scratch space of step() (prefix sums, summed inputs), made by initial_state(); the caller
   // never writes it (some of it must stay as initial_state() left it). It lives here so that the
   // model stays read-only and the step allocation-free; copying a state copies it too.
-  std::vector<double> workspace;
+  UnitArray workspace;
 };
 
 class NetworkBuilder;
