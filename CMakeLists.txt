@@ -17,8 +17,9 @@ function(animat_warnings target)
   if(ANIMAT_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
-  # No silent contraction into FMA: the optimised and reference paths must agree bit for bit
-  # where the arithmetic is the same.
+  # No silent contraction into FMA: results must not depend on what the compiler chose to fuse.
+  # Where a fused multiply-add is wanted (the neural kernels) it is written out
+  # (neural/src/vec_exp.hpp, fmadd), so every instruction set computes the same bits.
   target_compile_options(${target} PRIVATE -ffp-contract=off)
 endfunction()
 

@@ -87,11 +87,12 @@ void BM_LoopSetup(benchmark::State& state, engine::Backend backend) {
 }
 
 // The stages of Experiment::step/record, one by one, on components built as the Experiment
-// builds them for this scene (no edge cells, no kick variations): sense, drive, neural, actuate,
-// mechanics, record (BurstAnalyzer every step, locomotion every sample).
-enum Stage { kSense, kDrive, kNeural, kActuate, kMechanics, kRecord, kStages };
-constexpr std::array<const char*, kStages> kStageNames = {"sense_us", "drive_us", "neural_us",
-                                                          "actuate_us", "mechanics_us", "record_us"};
+// builds them for this scene (no edge cells, no kick variations): sense, neural, actuate,
+// mechanics, record (BurstAnalyzer every step, locomotion every sample). The drive plan is
+// constant, so, as in the Experiment, it is applied once before the loop.
+enum Stage { kSense, kNeural, kActuate, kMechanics, kRecord, kStages };
+constexpr std::array<const char*, kStages> kStageNames = {"sense_us", "neural_us", "actuate_us",
+                                                          "mechanics_us", "record_us"};
 
 void BM_LoopStages(benchmark::State& state, engine::Backend backend) {
   const scenes::Scene scene = lamprey_scene(backend);
@@ -148,8 +149,6 @@ void BM_LoopStages(benchmark::State& state, engine::Backend backend) {
     while (ok && step < total) {
       wiring.sense(*mech, ns);
       lap(kSense);
-      cpg.apply_drive(scene.drive, ns);
-      lap(kDrive);
       cpg.network().step(ns, dt);
       ++step;
       lap(kNeural);
