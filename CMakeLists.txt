@@ -55,6 +55,7 @@ find_package(benchmark REQUIRED)
 
 add_subdirectory(neural)
 add_subdirectory(engine)
+add_subdirectory(ga)
 add_subdirectory(scenes)
 add_subdirectory(tools)
 

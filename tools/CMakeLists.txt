@@ -22,7 +22,7 @@ file(GLOB ANIMAT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ben
 if(ANIMAT_BENCH_SOURCES)
   add_executable(animat_bench ${ANIMAT_BENCH_SOURCES})
   target_include_directories(animat_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
-  target_link_libraries(animat_bench PRIVATE animat_scenes benchmark::benchmark_main Threads::Threads)
+  target_link_libraries(animat_bench PRIVATE animat_scenes animat_ga benchmark::benchmark_main Threads::Threads)
   if(TARGET animat_render)
     target_link_libraries(animat_bench PRIVATE animat_render)
   endif()

@@ -1,0 +1,79 @@
+#pragma once
+// What the GA optimises (the pagmo-style split: the problem knows the fitness, the algorithm knows
+// only genomes and numbers). Fitness functions live with the scenes, never in ga/.
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace animat::ga {
+
+// Genes are real numbers in [0, 1] (Ijspeert, Hallam & Willshaw 1998, section 4.2: "a real
+// number encoding"); each problem maps them linearly onto its own parameter ranges.
+inline constexpr double kGeneMin = 0.0;
+inline constexpr double kGeneMax = 1.0;
+
+using Genome = std::vector<double>;
+
+// The fitness a problem gives a failed evaluation unless it declares its own floor
+// (Problem::worst_fitness). Finite, so sums and means of a population stay finite; −1e300 rather
+// than the lowest double so that even a million of them add up without overflowing.
+inline constexpr double kDefaultWorstFitness = -1.0e300;
+
+struct EvaluationResult {
+  double fitness = 0.0;  // higher is better
+  std::vector<std::pair<std::string, double>> metrics;  // named quantities behind the fitness, in the problem's order
+  bool failed = false;         // the evaluation could not score (build error, diverged run, exception)
+  std::string failure_reason;  // why, for the log; empty unless failed
+
+  friend bool operator==(const EvaluationResult&, const EvaluationResult&) = default;
+};
+
+// The plain data a remote worker (another process, another machine) needs to rebuild a problem:
+// a kind naming the factory, and bytes that factory understands (for a scene problem: scene text,
+// overrides, gene list, stage). The GA never reads it.
+struct ProblemDescription {
+  std::string kind;
+  std::string data;
+};
+
+class Problem {
+ public:
+  virtual ~Problem() = default;
+
+  // Number of genes of a genome.
+  virtual std::size_t dimension() const = 0;
+
+  // Scores one genome (dimension() genes, each in [kGeneMin, kGeneMax]). Must be a pure function
+  // of the genome: no random numbers, no state carried between calls, so the result is the same
+  // on any thread, in any order, in any process. May throw; evaluate_guarded turns that into a
+  // failed result.
+  virtual EvaluationResult evaluate(std::span<const double> genome) const = 0;
+
+  // Whether evaluate may run on several threads at once. An evaluator evaluates a problem that
+  // says no one genome at a time.
+  virtual bool thread_safe() const { return true; }
+
+  // The fitness given to failed evaluations: the worst the problem can score (for the paper's
+  // fitnesses, products of non-negative factors, 0). Must be finite.
+  virtual double worst_fitness() const { return kDefaultWorstFitness; }
+
+  // The problem as plain data, for evaluators that rebuild it elsewhere; nullopt when it cannot be
+  // sent (a problem that lives only in this process, such as a test function).
+  virtual std::optional<ProblemDescription> describe() const { return std::nullopt; }
+};
+
+// Rebuilds a problem from ProblemDescription::data; registered by kind with the remote evaluator.
+using ProblemFactory = std::function<std::unique_ptr<Problem>(const std::string& data)>;
+
+// problem.evaluate(genome) with every way an evaluation can fail turned into a failed result:
+// an exception (its what() as the reason), a non-finite fitness, a failed result without a
+// reason. Never throws for a failing evaluation, so one bad genome never ends a run. Every
+// evaluator calls this, on whichever thread or process it runs.
+EvaluationResult evaluate_guarded(const Problem& problem, std::span<const double> genome);
+
+}  // namespace animat::ga

@@ -1,0 +1,166 @@
+#include "animat/ga/algorithm.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+namespace animat::ga {
+namespace {
+
+constexpr std::size_t kMaxPopulation = 1000000;
+constexpr std::size_t kMaxChildren = 1000000;
+constexpr std::size_t kMaxGenerations = 1000000;
+// Beyond 2 a mutation's step already spans the whole gene range; more would only pile genes on
+// the bounds.
+constexpr double kMaxMutationRange = 2.0;
+
+std::string number(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+[[noreturn]] void bad(const char* name, const std::string& value, const char* range) {
+  throw GaError(std::string("GA parameter ") + name + " = " + value + ": must be in " + range);
+}
+
+void check_count(const char* name, std::size_t v, std::size_t lo, std::size_t hi, const char* range) {
+  if (v < lo || v > hi) bad(name, std::to_string(v), range);
+}
+
+void check_real(const char* name, double v, double lo, double hi, const char* range) {
+  if (!(v >= lo && v <= hi)) bad(name, number(v), range);
+}
+
+}  // namespace
+
+void validate(const GaParameters& p) {
+  check_count("population", p.population, 2, kMaxPopulation, "[2, 1000000]");
+  check_count("children", p.children, 1, kMaxChildren, "[1, 1000000]");
+  check_real("p_xover", p.p_xover, 0.0, 1.0, "[0, 1]");
+  check_real("p_mut", p.p_mut, 0.0, 1.0, "[0, 1]");
+  check_real("mutation_range", p.mutation_range, 0.0, kMaxMutationRange, "[0, 2]");
+  check_count("generations", p.generations, 1, kMaxGenerations, "[1, 1000000]");
+  check_real("selection_pressure", p.selection_pressure, 1.0, 2.0, "[1, 2]");
+}
+
+GeneticAlgorithm::GeneticAlgorithm(const GaParameters& params) : params_(params), rng_(params.seed) { validate(params_); }
+
+const Individual& GeneticAlgorithm::best() const {
+  if (population_.empty()) throw GaError("GA: no population yet (call init first)");
+  return population_.front();
+}
+
+void GeneticAlgorithm::check_problem(const Problem& problem) const {
+  if (problem.dimension() != dimension_)
+    throw GaError("GA: the problem has " + std::to_string(problem.dimension()) + " genes, the population " +
+                  std::to_string(dimension_));
+}
+
+std::vector<Individual> GeneticAlgorithm::evaluate(const Problem& problem, Evaluator& evaluator,
+                                                   std::vector<Genome> genomes, std::size_t& failures) {
+  const double worst = problem.worst_fitness();
+  if (!std::isfinite(worst)) throw GaError("GA: the problem's worst_fitness() is " + number(worst) + ", not finite");
+  std::vector<EvaluationResult> results = evaluator.evaluate(problem, genomes);
+  if (results.size() != genomes.size())
+    throw GaError("GA: evaluator '" + evaluator.description() + "' returned " + std::to_string(results.size()) +
+                  " results for " + std::to_string(genomes.size()) + " genomes");
+  std::vector<Individual> out(genomes.size());
+  failures = 0;
+  for (std::size_t i = 0; i < genomes.size(); ++i) {
+    EvaluationResult& r = results[i];
+    // The same rules as evaluate_guarded, again here, so an evaluator that skipped them cannot
+    // put a NaN into the ranking.
+    if (!r.failed && !std::isfinite(r.fitness)) {
+      r.failed = true;
+      r.failure_reason = "fitness is not finite (" + number(r.fitness) + ")";
+    }
+    if (r.failed) {
+      if (r.failure_reason.empty()) r.failure_reason = "failed without a reason";
+      r.fitness = worst;
+      ++failures;
+    }
+    out[i].genome = std::move(genomes[i]);
+    out[i].result = std::move(r);
+    out[i].id = evaluations_ + i;
+  }
+  evaluations_ += genomes.size();
+  return out;
+}
+
+GenerationStats GeneticAlgorithm::finish_generation(std::size_t evaluations, std::size_t failures) const {
+  GenerationStats s;
+  s.generation = generation_;
+  s.best_fitness = population_.front().result.fitness;
+  s.worst_fitness = population_.back().result.fitness;
+  double sum = 0.0;
+  for (const auto& m : population_) sum += m.result.fitness;
+  s.mean_fitness = sum / static_cast<double>(population_.size());
+  s.evaluations = evaluations;
+  s.total_evaluations = evaluations_;
+  s.failures = failures;
+  return s;
+}
+
+GenerationStats GeneticAlgorithm::init(const Problem& problem, Evaluator& evaluator) {
+  if (initialised_) throw GaError("GA: init called twice");
+  const std::size_t n = problem.dimension();
+  if (n == 0) throw GaError("GA: the problem has no genes (dimension 0)");
+  dimension_ = n;
+  std::vector<Genome> genomes(params_.population, Genome(n));
+  for (auto& g : genomes)
+    for (double& x : g) x = rng_.uniform();
+  std::size_t failures = 0;
+  population_ = evaluate(problem, evaluator, std::move(genomes), failures);
+  truncate(population_, params_.population);
+  initialised_ = true;
+  generation_ = 0;
+  return finish_generation(params_.population, failures);
+}
+
+GenerationStats GeneticAlgorithm::step_generation(const Problem& problem, Evaluator& evaluator) {
+  if (!initialised_) throw GaError("GA: step_generation before init");
+  if (finished()) throw GaError("GA: all " + std::to_string(params_.generations) + " generations are done");
+  check_problem(problem);
+
+  // Every random number of the generation, in a fixed order, before anything is evaluated.
+  const std::vector<double> probabilities = rank_probabilities(population_.size(), params_.selection_pressure);
+  std::vector<Genome> children;
+  children.reserve(params_.children + 1);
+  while (children.size() < params_.children) {
+    const Couple c = select_couple(probabilities, rng_);
+    Genome a = population_[c.first].genome;
+    Genome b = population_[c.second].genome;
+    if (rng_.uniform() < params_.p_xover) two_point_crossover(a, b, draw_cut_points(dimension_, rng_));
+    mutate(a, params_.p_mut, params_.mutation_range, rng_);
+    children.push_back(std::move(a));
+    // An odd number of children: the last couple's second child is not made (nor mutated).
+    if (children.size() < params_.children) {
+      mutate(b, params_.p_mut, params_.mutation_range, rng_);
+      children.push_back(std::move(b));
+    }
+  }
+
+  std::size_t failures = 0;
+  std::vector<Individual> born = evaluate(problem, evaluator, std::move(children), failures);
+  population_.reserve(population_.size() + born.size());
+  for (auto& b : born) population_.push_back(std::move(b));
+  truncate(population_, params_.population);
+  ++generation_;
+  return finish_generation(params_.children, failures);
+}
+
+void GeneticAlgorithm::run(const Problem& problem, Evaluator& evaluator,
+                           const std::function<void(const GeneticAlgorithm&, const GenerationStats&)>& after_generation) {
+  if (!initialised_) {
+    const GenerationStats s = init(problem, evaluator);
+    if (after_generation) after_generation(*this, s);
+  }
+  while (!finished()) {
+    const GenerationStats s = step_generation(problem, evaluator);
+    if (after_generation) after_generation(*this, s);
+  }
+}
+
+}  // namespace animat::ga
