@@ -237,7 +237,7 @@ GeneticAlgorithm GeneticAlgorithm::from_checkpoint(std::string_view text) {
   try {
     validate(p);
   } catch (const GaError& e) {
-    in.fail(e.what());
+    throw CheckpointError(std::string("checkpoint: ") + e.what());
   }
   GeneticAlgorithm ga(p);
   ga.initialised_ = true;

@@ -11,7 +11,7 @@
 
 #include "animat/ga/problem.hpp"
 
-namespace animat::ga::testing {
+namespace animat::ga::test_problems {
 
 // −Σ (x_k − c_k)², the sphere with its optimum 0 at c_k = 0.2 + 0.6 k / (n − 1), away from the
 // bounds and different for every gene. Metrics: the distance to the optimum.
@@ -89,4 +89,4 @@ class SerialOnlyProblem : public SphereProblem {
   mutable std::atomic<int> max_in_flight_{0};
 };
 
-}  // namespace animat::ga::testing
+}  // namespace animat::ga::test_problems

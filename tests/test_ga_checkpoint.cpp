@@ -1,0 +1,239 @@
+// Checkpoints: a run stopped after any generation, written out, read back and continued ends
+// bit-identical to the uninterrupted run; a truncated or damaged checkpoint is refused with an
+// error saying what is wrong.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "animat/ga/algorithm.hpp"
+#include "ga_test_problems.hpp"
+
+namespace {
+
+using namespace animat::ga;
+using animat::ga::test_problems::FaultyProblem;
+using animat::ga::test_problems::SphereProblem;
+
+std::string checkpoint_error(std::string_view text) {
+  try {
+    GeneticAlgorithm::from_checkpoint(text);
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+GaParameters params() {
+  GaParameters p;
+  p.population = 12;
+  p.children = 9;
+  p.generations = 8;
+  p.seed = 2024;
+  p.p_mut = 0.3;
+  return p;
+}
+
+// Metrics whose names need escaping, and failures with reasons that do.
+class AwkwardProblem final : public SphereProblem {
+ public:
+  AwkwardProblem() : SphereProblem(3) {}
+  EvaluationResult evaluate(std::span<const double> x) const override {
+    EvaluationResult r = SphereProblem::evaluate(x);
+    r.metrics.push_back({"speed m/s (100%)", x[0]});
+    r.metrics.push_back({"", x[1]});
+    r.metrics.push_back({"-", -x[2]});
+    r.metrics.push_back({"line\nbreak\ttab\xc3\xa9", 1e-300});
+    if (x[0] < 0.7) {  // most fail, so failed members survive into the checkpoint
+      r.failed = true;
+      r.failure_reason = "diverged at t = 1.5 s: |v| > 1e3 m/s -";
+    }
+    return r;
+  }
+  double worst_fitness() const override { return -10.0; }
+};
+
+struct RunResult {
+  std::vector<GenerationStats> log;
+  GeneticAlgorithm ga;
+};
+
+// Uninterrupted, or stopped after generation `stop`, checkpointed, rebuilt and continued.
+RunResult run_ga(const Problem& problem, std::size_t threads, long stop = -1) {
+  ThreadPoolEvaluator ev(threads);
+  GeneticAlgorithm ga(params());
+  std::vector<GenerationStats> log;
+  log.push_back(ga.init(problem, ev));
+  while (!ga.finished()) {
+    if (static_cast<long>(ga.generation()) == stop) {
+      const std::string text = ga.checkpoint();
+      GeneticAlgorithm resumed = GeneticAlgorithm::from_checkpoint(text);
+      EXPECT_EQ(resumed, ga);  // the whole state, compared exactly
+      EXPECT_EQ(resumed.checkpoint(), text);
+      ga = std::move(resumed);
+    }
+    log.push_back(ga.step_generation(problem, ev));
+  }
+  return {log, ga};
+}
+
+TEST(GaCheckpoint, ResumingAfterAnyGenerationIsBitIdentical) {
+  for (const bool awkward : {false, true}) {
+    AwkwardProblem a;
+    FaultyProblem f(0.15);
+    const Problem& problem = awkward ? static_cast<const Problem&>(a) : f;
+    const RunResult whole = run_ga(problem, 1);
+    for (long stop = 0; stop < static_cast<long>(params().generations); ++stop) {
+      const RunResult resumed = run_ga(problem, stop % 2 ? 2 : 1, stop);  // and on another thread count
+      EXPECT_EQ(resumed.log, whole.log) << "stopped after generation " << stop;
+      EXPECT_EQ(resumed.ga, whole.ga) << "stopped after generation " << stop;
+      EXPECT_EQ(resumed.ga.checkpoint(), whole.ga.checkpoint());
+    }
+  }
+}
+
+TEST(GaCheckpoint, TheTextKeepsEveryFieldExactly) {
+  AwkwardProblem problem;
+  ThreadPoolEvaluator ev(1);
+  GeneticAlgorithm ga(params());
+  ga.init(problem, ev);
+  ga.step_generation(problem, ev);
+  const std::string text = ga.checkpoint();
+  EXPECT_EQ(text.rfind("animat-ga-checkpoint 1\npopulation 12\nchildren 9\n", 0), 0u) << text;
+  const GeneticAlgorithm back = GeneticAlgorithm::from_checkpoint(text);
+  ASSERT_EQ(back.population().size(), 12u);
+  bool failed_seen = false;
+  for (std::size_t i = 0; i < 12; ++i) {
+    const auto& m = back.population()[i];
+    EXPECT_EQ(m, ga.population()[i]);
+    ASSERT_EQ(m.result.metrics.size(), 5u);
+    EXPECT_EQ(m.result.metrics[1].first, "speed m/s (100%)");
+    EXPECT_EQ(m.result.metrics[2].first, "");
+    EXPECT_EQ(m.result.metrics[3].first, "-");
+    EXPECT_EQ(m.result.metrics[4].first, "line\nbreak\ttab\xc3\xa9");
+    EXPECT_EQ(m.result.metrics[4].second, 1e-300);
+    if (m.result.failed) {
+      failed_seen = true;
+      EXPECT_EQ(m.result.failure_reason, "diverged at t = 1.5 s: |v| > 1e3 m/s -");
+    }
+  }
+  EXPECT_TRUE(failed_seen);
+  EXPECT_EQ(back.random(), ga.random());
+  EXPECT_EQ(back.parameters(), ga.parameters());
+  EXPECT_EQ(back.evaluations(), 21u);
+  EXPECT_EQ(back.generation(), 1u);
+}
+
+std::string good_checkpoint() {
+  SphereProblem problem(4);
+  ThreadPoolEvaluator ev(1);
+  GeneticAlgorithm ga(params());
+  ga.init(problem, ev);
+  ga.step_generation(problem, ev);
+  ga.step_generation(problem, ev);
+  return ga.checkpoint();
+}
+
+// Every proper prefix of a checkpoint, cut anywhere, is refused.
+TEST(GaCheckpoint, EveryTruncationIsRefused) {
+  const std::string text = good_checkpoint();
+  ASSERT_FALSE(checkpoint_error(text) != "");
+  for (std::size_t n = 0; n < text.size(); ++n) {
+    const std::string e = checkpoint_error(std::string_view(text).substr(0, n));
+    ASSERT_NE(e, "") << "a prefix of " << n << " of " << text.size() << " bytes was accepted";
+    ASSERT_NE(e.find("checkpoint"), std::string::npos) << e;
+  }
+  EXPECT_EQ(checkpoint_error(""), "checkpoint: empty (0 bytes)");
+  // Cut at a line boundary: the end line is missing.
+  const std::string cut = text.substr(0, text.find("\nindividual") + 1);
+  EXPECT_NE(checkpoint_error(cut).find("checkpoint truncated: no end line"), std::string::npos) << checkpoint_error(cut);
+  // Cut inside a line.
+  EXPECT_NE(checkpoint_error(text.substr(0, text.size() - 1)).find("stops in the middle of a line"), std::string::npos);
+}
+
+// Changing any single byte (to one of a few others) is refused: the checksum, the byte count
+// or the end line's own syntax catches it.
+TEST(GaCheckpoint, EveryCorruptedByteIsRefused) {
+  const std::string text = good_checkpoint();
+  for (std::size_t at = 0; at < text.size(); ++at) {
+    for (const char c : {'0', '7', ' ', '\n', 'x'}) {
+      if (text[at] == c) continue;
+      std::string bad = text;
+      bad[at] = c;
+      ASSERT_NE(checkpoint_error(bad), "") << "byte " << at << " changed to '" << c << "' was accepted";
+    }
+  }
+  std::string flipped = text;
+  flipped[text.find("genes ") + 8] ^= 1;
+  EXPECT_NE(checkpoint_error(flipped).find("checkpoint corrupted: checksum"), std::string::npos) << checkpoint_error(flipped);
+  EXPECT_NE(checkpoint_error(text + text).find("vouches for"), std::string::npos);
+}
+
+// The checksum (FNV-1a, 64 bits) recomputed here, to build well-sealed texts whose content is wrong.
+std::string seal(const std::string& body) {
+  std::uint64_t h = 0xcbf29ce484222325u;
+  for (const char c : body) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3u;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return body + "end " + std::to_string(body.size()) + " " + hex + "\n";
+}
+
+std::string body_of(const std::string& text) { return text.substr(0, text.rfind("end ")); }
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+}
+
+TEST(GaCheckpoint, WellSealedButWrongContentIsRefusedByName) {
+  const std::string body = body_of(good_checkpoint());
+  ASSERT_EQ(checkpoint_error(seal(body)), "");  // the test's seal agrees with the library's
+  struct Case {
+    std::string from, to, message;
+  };
+  const std::vector<Case> cases = {
+      {"animat-ga-checkpoint 1", "animat-ga-checkpoint 2", "line 1: format version 2 is not supported (this build reads version 1)"},
+      {"animat-ga-checkpoint 1", "animat-trace 1", "line 1: expected 'animat-ga-checkpoint', found 'animat-trace'"},
+      {"p_mut 0.3", "p_mut 1.5", "checkpoint: GA parameter p_mut = 1.5: must be in [0, 1]"},
+      {"p_mut 0.3", "p_mut 0.3x", "line 5: p_mut: '0.3x' is not a finite number"},
+      {"children 9", "children -9", "line 3: children: '-9' is not a non-negative integer"},
+      {"generation 2", "generation 9", "generation 9 is beyond generations = 8"},
+      {"evaluations 30", "evaluations 31", "evaluations = 31, but population + generation · children = 30"},
+      {"dimension 4", "dimension 5", "genes: expected 5 genes, found 4"},
+      {"genes 0.", "genes 1.", "is outside [0, 1]"},
+      {"\nmetrics 1 distance", "\nmetrics 2 distance", "metrics: the count says 2 pairs, the line has 2 tokens"},
+      {"\nfailed 0\n", "\nfailed 2\n", "failed: expected '0' or '1 <reason>'"},
+      {"\nindividual ", "\nperson ", "expected 'individual', found 'person'"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = checkpoint_error(seal(replaced(body, c.from, c.to)));
+    EXPECT_NE(e.find(c.message), std::string::npos) << c.from << " -> " << c.to << ": " << e;
+  }
+  // Random state all zero.
+  const auto r = body.find("random ");
+  const auto r_end = body.find('\n', r);
+  const std::string zero = body.substr(0, r) + "random " + std::string(16, '0') + " " + std::string(16, '0') + " " +
+                           std::string(16, '0') + " " + std::string(16, '0') + body.substr(r_end);
+  EXPECT_NE(checkpoint_error(seal(zero)).find("all four words are zero"), std::string::npos);
+  // Two members swapped: out of rank order.
+  const auto first = body.find("individual ");
+  const auto second = body.find("individual ", first + 1);
+  const auto third = body.find("individual ", second + 1);
+  const std::string swapped = body.substr(0, first) + body.substr(second, third - second) +
+                              body.substr(first, second - first) + body.substr(third);
+  EXPECT_NE(checkpoint_error(seal(swapped)).find("out of rank order"), std::string::npos) << checkpoint_error(seal(swapped));
+  // An extra line after the members.
+  EXPECT_NE(checkpoint_error(seal(body + "individual 0 1\n")).find("unexpected lines after the 12 individuals"),
+            std::string::npos);
+  // A member missing.
+  EXPECT_NE(checkpoint_error(seal(body.substr(0, third))).find("expected a 'individual' line, the checkpoint ends"),
+            std::string::npos);
+}
+
+}  // namespace
