@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -259,6 +260,47 @@ TEST(GaAlgorithm, CallsOutOfOrderAreRefused) {
   ga.step_generation(sphere, ev);
   EXPECT_TRUE(ga.finished());
   EXPECT_NE(error_of([&] { ga.step_generation(sphere, ev); }).find("all 1 generations are done"), std::string::npos);
+}
+
+// Breaks (like a lost worker) on its `break_on`-th batch, then works again.
+class FlakyEvaluator final : public Evaluator {
+ public:
+  explicit FlakyEvaluator(int break_on) : break_on_(break_on) {}
+  std::vector<EvaluationResult> evaluate(const Problem& problem, std::span<const Genome> genomes) override {
+    if (++calls_ == break_on_) throw std::runtime_error("worker lost");
+    return inner_.evaluate(problem, genomes);
+  }
+  std::string description() const override { return "flaky"; }
+
+ private:
+  int break_on_;
+  int calls_ = 0;
+  ThreadPoolEvaluator inner_{1};
+};
+
+// A step that throws leaves the GA untouched, so repeating it gives the uninterrupted run.
+TEST(GaAlgorithm, AStepThatThrowsChangesNothing) {
+  SphereProblem sphere(4);
+  ThreadPoolEvaluator ev(1);
+  GeneticAlgorithm whole(small(8));
+  whole.run(sphere, ev);
+  for (const int break_on : {1, 2, 5}) {
+    FlakyEvaluator flaky(break_on);
+    GeneticAlgorithm ga(small(8));
+    while (!ga.finished()) {
+      const GeneticAlgorithm before = ga;
+      try {
+        if (ga.initialised())
+          ga.step_generation(sphere, flaky);
+        else
+          ga.init(sphere, flaky);
+      } catch (const std::runtime_error& e) {
+        EXPECT_STREQ(e.what(), "worker lost");
+        EXPECT_EQ(ga, before) << "break on batch " << break_on;
+      }
+    }
+    EXPECT_EQ(ga, whole) << "break on batch " << break_on;
+  }
 }
 
 class ShortEvaluator final : public Evaluator {

@@ -85,7 +85,6 @@ std::vector<Individual> GeneticAlgorithm::evaluate(const Problem& problem, Evalu
     out[i].result = std::move(r);
     out[i].id = evaluations_ + i;
   }
-  evaluations_ += genomes.size();
   return out;
 }
 
@@ -107,13 +106,19 @@ GenerationStats GeneticAlgorithm::init(const Problem& problem, Evaluator& evalua
   if (initialised_) throw GaError("GA: init called twice");
   const std::size_t n = problem.dimension();
   if (n == 0) throw GaError("GA: the problem has no genes (dimension 0)");
-  dimension_ = n;
+  // Drawn on a copy of the stream, committed with the population: if the evaluator throws, the
+  // GA is left as it was and the call can be repeated with the same result.
+  Random rng = rng_;
   std::vector<Genome> genomes(params_.population, Genome(n));
   for (auto& g : genomes)
-    for (double& x : g) x = rng_.uniform();
+    for (double& x : g) x = rng.uniform();
   std::size_t failures = 0;
-  population_ = evaluate(problem, evaluator, std::move(genomes), failures);
-  truncate(population_, params_.population);
+  std::vector<Individual> population = evaluate(problem, evaluator, std::move(genomes), failures);
+  truncate(population, params_.population);
+  population_ = std::move(population);
+  rng_ = rng;
+  dimension_ = n;
+  evaluations_ = params_.population;
   initialised_ = true;
   generation_ = 0;
   return finish_generation(params_.population, failures);
@@ -124,29 +129,36 @@ GenerationStats GeneticAlgorithm::step_generation(const Problem& problem, Evalua
   if (finished()) throw GaError("GA: all " + std::to_string(params_.generations) + " generations are done");
   check_problem(problem);
 
-  // Every random number of the generation, in a fixed order, before anything is evaluated.
+  // Every random number of the generation, in a fixed order, before anything is evaluated; on a
+  // copy of the stream, committed with the new population, so that an evaluator that throws
+  // leaves the GA as it was.
+  Random rng = rng_;
   const std::vector<double> probabilities = rank_probabilities(population_.size(), params_.selection_pressure);
   std::vector<Genome> children;
   children.reserve(params_.children + 1);
   while (children.size() < params_.children) {
-    const Couple c = select_couple(probabilities, rng_);
+    const Couple c = select_couple(probabilities, rng);
     Genome a = population_[c.first].genome;
     Genome b = population_[c.second].genome;
-    if (rng_.uniform() < params_.p_xover) two_point_crossover(a, b, draw_cut_points(dimension_, rng_));
-    mutate(a, params_.p_mut, params_.mutation_range, rng_);
+    if (rng.uniform() < params_.p_xover) two_point_crossover(a, b, draw_cut_points(dimension_, rng));
+    mutate(a, params_.p_mut, params_.mutation_range, rng);
     children.push_back(std::move(a));
     // An odd number of children: the last couple's second child is not made (nor mutated).
     if (children.size() < params_.children) {
-      mutate(b, params_.p_mut, params_.mutation_range, rng_);
+      mutate(b, params_.p_mut, params_.mutation_range, rng);
       children.push_back(std::move(b));
     }
   }
 
   std::size_t failures = 0;
   std::vector<Individual> born = evaluate(problem, evaluator, std::move(children), failures);
-  population_.reserve(population_.size() + born.size());
-  for (auto& b : born) population_.push_back(std::move(b));
-  truncate(population_, params_.population);
+  std::vector<Individual> pool = population_;
+  pool.reserve(pool.size() + born.size());
+  for (auto& b : born) pool.push_back(std::move(b));
+  truncate(pool, params_.population);
+  population_ = std::move(pool);
+  rng_ = rng;
+  evaluations_ += params_.children;
   ++generation_;
   return finish_generation(params_.children, failures);
 }

@@ -78,6 +78,8 @@ class GeneticAlgorithm {
   // One generation: children made (every random number drawn here, before any evaluation),
   // evaluated as one batch, pooled and truncated. Needs init (or a checkpoint) first and a
   // problem of the same dimension; throws GaError when finished().
+  // init and step_generation change nothing when they throw (an evaluator that lost a worker):
+  // repeating the call, or resuming from the last checkpoint, gives the same run.
   GenerationStats step_generation(const Problem& problem, Evaluator& evaluator);
 
   // init if needed, then step_generation until finished(), calling after_generation after each
