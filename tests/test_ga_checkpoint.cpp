@@ -126,6 +126,30 @@ TEST(GaCheckpoint, TheTextKeepsEveryFieldExactly) {
   EXPECT_EQ(back.generation(), 1u);
 }
 
+// A finished run resumed from its checkpoint with more generations is the longer run.
+TEST(GaCheckpoint, AFinishedRunCanBeExtended) {
+  SphereProblem sphere(4);
+  ThreadPoolEvaluator ev(1);
+  GaParameters longer = params();
+  longer.generations = params().generations + 5;
+  GeneticAlgorithm whole(longer);
+  whole.run(sphere, ev);
+  GeneticAlgorithm shorter(params());
+  shorter.run(sphere, ev);
+  GeneticAlgorithm resumed = GeneticAlgorithm::from_checkpoint(shorter.checkpoint());
+  EXPECT_TRUE(resumed.finished());
+  resumed.set_generations(longer.generations);
+  resumed.run(sphere, ev);
+  EXPECT_EQ(resumed, whole);
+  try {
+    resumed.set_generations(3);
+    ADD_FAILURE() << "accepted fewer generations than already run";
+  } catch (const GaError& e) {
+    EXPECT_STREQ(e.what(), "GA parameter generations = 3: the run is already at generation 13");
+  }
+  EXPECT_THROW(resumed.set_generations(0), GaError);
+}
+
 std::string good_checkpoint() {
   SphereProblem problem(4);
   ThreadPoolEvaluator ev(1);

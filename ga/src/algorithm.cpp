@@ -47,6 +47,16 @@ void validate(const GaParameters& p) {
 
 GeneticAlgorithm::GeneticAlgorithm(const GaParameters& params) : params_(params), rng_(params.seed) { validate(params_); }
 
+void GeneticAlgorithm::set_generations(std::size_t generations) {
+  GaParameters p = params_;
+  p.generations = generations;
+  validate(p);
+  if (generations < generation_)
+    throw GaError("GA parameter generations = " + std::to_string(generations) + ": the run is already at generation " +
+                  std::to_string(generation_));
+  params_ = p;
+}
+
 const Individual& GeneticAlgorithm::best() const {
   if (population_.empty()) throw GaError("GA: no population yet (call init first)");
   return population_.front();

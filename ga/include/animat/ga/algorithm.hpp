@@ -87,6 +87,11 @@ class GeneticAlgorithm {
   void run(const Problem& problem, Evaluator& evaluator,
            const std::function<void(const GeneticAlgorithm&, const GenerationStats&)>& after_generation = {});
 
+  // Changes the number of generations of a run, e.g. to continue a finished one from its
+  // checkpoint. Nothing else depends on it: a run extended from G to G' generations is the run
+  // made with G' from the start. Throws GaError outside [max(1, generation()), 10^6].
+  void set_generations(std::size_t generations);
+
   bool initialised() const { return initialised_; }
   bool finished() const { return initialised_ && generation_ >= params_.generations; }
   std::size_t generation() const { return generation_; }
