@@ -1,6 +1,7 @@
 #include "animat/ga/algorithm.hpp"
 
 #include <cmath>
+#include <locale>
 #include <sstream>
 #include <utility>
 
@@ -16,6 +17,7 @@ constexpr double kMaxMutationRange = 2.0;
 
 std::string number(double v) {
   std::ostringstream o;
+  o.imbue(std::locale::classic());  // messages read the same whatever locale the program set
   o.precision(17);
   o << v;
   return o.str();
