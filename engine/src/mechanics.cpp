@@ -5,7 +5,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "animat/engine/muscle.hpp"
 
 namespace animat::engine {
 namespace {
@@ -44,6 +43,7 @@ Mechanics::Mechanics(const Body& body, const Medium& medium) : body_(body), medi
   forces_.water.assign(n, Wrench2{});
   forces_.ground.assign(n, Wrench2{});
   forces_.constraint.assign(n, Wrench2{});
+  applied_.assign(n, Wrench2{});
   cos_theta_.assign(n, 1.0);
   sin_theta_.assign(n, 0.0);
 }
@@ -195,41 +195,17 @@ void Mechanics::compute_applied_forces(const Actuation& a, bool orientation_cach
     forces_.muscle[jt.link_a].torque_nm += t;
     forces_.muscle[jt.link_b].torque_nm -= t;
   }
-  const bool water = medium_.kind == MediumKind::Water;
-  const bool ground = medium_.kind == MediumKind::Ground;
-  const double mu_g = medium_.ground.mu * medium_.ground.g_m_s2;
-  const double vs2 = medium_.ground.smoothing_speed_m_s * medium_.ground.smoothing_speed_m_s;
   if (!orientation_cached) {
     for (std::size_t i = 0; i < poses_.size(); ++i) {
       ::sincos(poses_[i].theta_rad, &sin_theta_[i], &cos_theta_[i]);  // glibc: one call for both
     }
   }
+  medium_forces(medium_, body_, {poses_, velocities_, cos_theta_, sin_theta_}, forces_);
   for (std::size_t i = 0; i < poses_.size(); ++i) {
-    const Link& k = body_.links[i];
-    const Pose2& p = poses_[i];
-    const Twist2& v = velocities_[i];
-    Wrench2 w{};
-    if (water) {
-      const Vec2 u = water_velocity(medium_, p.x_m, p.y_m);
-      const double rx = v.vx_m_s - u.x, ry = v.vy_m_s - u.y;
-      const double c = cos_theta_[i], s = sin_theta_[i];
-      const double v_par = c * rx + s * ry;     // along the link's local +x
-      const double v_perp = -s * rx + c * ry;   // along its local +y
-      const double f_par = -k.lambda_par * v_par * std::abs(v_par);
-      const double f_perp = -k.lambda_perp * v_perp * std::abs(v_perp);
-      const Vec2 f = rotate(c, s, {f_par, f_perp});
-      w.fx_n = f.x;
-      w.fy_n = f.y;
-    }
-    forces_.water[i] = w;
-    Wrench2 g{};
-    if (ground && k.kind == LinkKind::Trunk) {
-      const double scale = -mu_g * k.mass_kg /
-                           std::sqrt(v.vx_m_s * v.vx_m_s + v.vy_m_s * v.vy_m_s + vs2);
-      g.fx_n = scale * v.vx_m_s;
-      g.fy_n = scale * v.vy_m_s;
-    }
-    forces_.ground[i] = g;
+    const Wrench2& m = forces_.muscle[i];
+    const Wrench2& w = forces_.water[i];
+    const Wrench2& g = forces_.ground[i];
+    applied_[i] = {m.fx_n + w.fx_n + g.fx_n, m.fy_n + w.fy_n + g.fy_n, m.torque_nm + w.torque_nm + g.torque_nm};
   }
 }
 
@@ -290,25 +266,6 @@ std::vector<Twist2> Mechanics::initial_velocities(const Body& body, const Initia
             init.velocity.vy_m_s + init.velocity.omega_rad_s * rx, init.velocity.omega_rad_s};
   }
   return v;
-}
-
-void muscle_actuation(const Body& body, std::span<const double> m_left,
-                      std::span<const double> m_right, const Mechanics& mechanics, Actuation& out) {
-  const auto nj = body.joints.size();
-  if (m_left.size() != nj || m_right.size() != nj)
-    throw std::invalid_argument("muscle_actuation: one left and one right MN output per joint (" +
-                                std::to_string(nj) + ")");
-  out.torque_nm.resize(nj);
-  out.stance.resize(body.limbs.size());
-  for (std::size_t j = 0; j < nj; ++j) {
-    const int ji = static_cast<int>(j);
-    out.torque_nm[j] = muscle_torque(body.muscle(ji), m_left[j], m_right[j],
-                                     mechanics.joint_angle(ji), mechanics.joint_rate(ji));
-  }
-  for (std::size_t k = 0; k < body.limbs.size(); ++k) {
-    const auto j = static_cast<std::size_t>(body.limbs[k].joint);
-    out.stance[k] = body.feet.pin && limb_stance(m_left[j], m_right[j], body.feet.stance_margin) ? 1 : 0;
-  }
 }
 
 }  // namespace animat::engine

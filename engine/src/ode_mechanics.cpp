@@ -127,11 +127,9 @@ class OdeMechanics final : public Mechanics {
     const auto n = bodies_.size();
     // Forces accumulate in ODE until the step clears them: each source is added exactly once.
     for (std::size_t i = 0; i < n; ++i) {
-      const Wrench2& m = forces_.muscle[i];
-      const Wrench2& w = forces_.water[i];
-      const Wrench2& g = forces_.ground[i];
-      dBodyAddForce(bodies_[i], m.fx_n + w.fx_n + g.fx_n, m.fy_n + w.fy_n + g.fy_n, 0.0);
-      dBodyAddTorque(bodies_[i], 0.0, 0.0, m.torque_nm + w.torque_nm + g.torque_nm);
+      const Wrench2& f = applied_[i];
+      dBodyAddForce(bodies_[i], f.fx_n, f.fy_n, 0.0);
+      dBodyAddTorque(bodies_[i], 0.0, 0.0, f.torque_nm);
     }
     dWorldStep(world_, dt);
     time_s_ += dt;
@@ -207,7 +205,7 @@ class OdeMechanics final : public Mechanics {
   }
 
   void update_pins(const Actuation& act) {
-    if (medium_.kind != MediumKind::Ground) return;
+    if (!pins_feet(medium_)) return;
     for (std::size_t k = 0; k < pins_.size(); ++k) {
       const std::uint8_t want = act.stance[k] ? 1 : 0;
       if (want == pinned_[k]) continue;

@@ -83,13 +83,10 @@ class ReferenceMechanics final : public Mechanics {
     compute_applied_forces(act);
     const auto n = poses_.size();
     for (std::size_t i = 0; i < n; ++i) {
-      const Wrench2& m = forces_.muscle[i];
-      const Wrench2& w = forces_.water[i];
-      const Wrench2& g = forces_.ground[i];
+      const Wrench2& f = applied_[i];
       const Twist2& v = velocities_[i];
-      vstar_[i] = {v.vx_m_s + dt * inv_mass_[i] * (m.fx_n + w.fx_n + g.fx_n),
-                   v.vy_m_s + dt * inv_mass_[i] * (m.fy_n + w.fy_n + g.fy_n),
-                   v.omega_rad_s + dt * inv_inertia_[i] * (m.torque_nm + w.torque_nm + g.torque_nm)};
+      vstar_[i] = {v.vx_m_s + dt * inv_mass_[i] * f.fx_n, v.vy_m_s + dt * inv_mass_[i] * f.fy_n,
+                   v.omega_rad_s + dt * inv_inertia_[i] * f.torque_nm};
       forces_.constraint[i] = Wrench2{};
     }
     solve_constraints(dt);
@@ -105,7 +102,7 @@ class ReferenceMechanics final : public Mechanics {
 
  private:
   void update_pins(const Actuation& act) {
-    if (medium_.kind != MediumKind::Ground) return;
+    if (!pins_feet(medium_)) return;
     bool changed = false;
     for (std::size_t k = 0; k < pinned_.size(); ++k) {
       const std::uint8_t want = act.stance[k] ? 1 : 0;

@@ -5,6 +5,7 @@
 // the left, z up; the body lies in z = 0.
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,19 @@ struct ForceBuckets {
   std::vector<Wrench2> ground;
   std::vector<Wrench2> constraint;
 };
+
+// The link state a medium's force law reads, at the start of a step: one entry per link.
+struct LinkStates {
+  std::span<const Pose2> poses;
+  std::span<const Twist2> velocities;
+  std::span<const double> cos_theta, sin_theta;  // of each link's heading
+};
+
+// Each medium's force law, in one place (engine/src/medium.cpp): fills `out.water` and
+// `out.ground` (one Wrench2 per link; a bucket the medium does not use is zero). Both backends
+// take it through Mechanics::compute_applied_forces, so a new medium touches medium.hpp/.cpp
+// and its scene-schema entry only.
+void medium_forces(const Medium& medium, const Body& body, const LinkStates& links, ForceBuckets& out);
 
 struct MechanicsStatus {
   bool diverged = false;
@@ -142,8 +156,9 @@ class Mechanics {
 
  protected:
   Mechanics(const Body& body, const Medium& medium);
-  // Computes muscle, water and ground buckets from the current state; fills forces_ and the
-  // link orientation cache. A backend that already holds cos θ, sin θ of every link (ODE's unit
+  // Computes the muscle bucket and the medium's buckets (medium_forces) from the current state,
+  // and their per-link sum into applied_, the one force a backend applies. Fills the link
+  // orientation cache first: a backend that already holds cos θ, sin θ of every link (ODE's unit
   // quaternion gives them without libm) fills cos_theta_/sin_theta_ itself and passes true.
   void compute_applied_forces(const Actuation& actuation, bool orientation_cached = false);
   // Checks the actuation before a step; sets status_ and returns false when it is not finite.
@@ -163,6 +178,8 @@ class Mechanics {
   std::vector<std::uint8_t> pinned_;
   std::vector<Vec2> pin_points_;
   ForceBuckets forces_;
+  // Per link: muscle + water + ground of the step being taken (set by compute_applied_forces).
+  std::vector<Wrench2> applied_;
   // cos θ, sin θ of every link at the start of the step (set by compute_applied_forces, or by
   // the backend before it).
   std::vector<double> cos_theta_, sin_theta_;

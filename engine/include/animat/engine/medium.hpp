@@ -44,6 +44,10 @@ Medium vacuum_medium();
 // Throws std::invalid_argument naming the field ("medium.ground.mu", ...) and its allowed range.
 void validate(const Medium& medium);
 
+// Whether a limb in stance is pinned to the world at its foot in this medium (ground only;
+// in water and vacuum stance is ignored).
+bool pins_feet(const Medium& medium);
+
 // The one definition of the water's velocity field (m/s) at world point (x, y) in m.
 Vec2 water_velocity(const Medium& medium, double x_m, double y_m);
 
