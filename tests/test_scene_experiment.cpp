@@ -1,5 +1,7 @@
 // Experiment (the run loop) and TraceWriter in process.
+#include <algorithm>
 #include <fstream>
+#include <span>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -82,8 +84,55 @@ TEST(Experiment, EdgeCellSitesFromTheSceneAreBuilt) {
                                         "[[neural.edge_cells.connections]]\nto = \"MN\"\nweight = 0.5\ncaudal_extent = 2\n",
                                         "x.toml");
   scenes::Experiment e(s);
-  EXPECT_EQ(e.cpg().edge_cell_sites(), 2);
-  EXPECT_EQ(e.cpg().network().unit_count(), 804);
+  const auto* lamprey = dynamic_cast<const scenes::LampreyController*>(&e.controller());
+  ASSERT_NE(lamprey, nullptr) << "a scene's default controller is Ekeberg's lamprey CPG";
+  EXPECT_EQ(lamprey->cpg().edge_cell_sites(), 2);
+  EXPECT_EQ(e.controller().unit_count(), 804);
+}
+
+namespace {
+// A controller with no network (the seam a prescribed driver uses): every trunk joint's left MN
+// held at 0.5, the right at 0, from t = 0.
+class HoldLeft final : public scenes::Controller {
+ public:
+  explicit HoldLeft(int joints) : joints_(joints) {}
+  int mn_pairs() const override { return joints_; }
+  void mn_outputs(std::span<double> out) const override {
+    for (int j = 0; j < joints_; ++j) {
+      out[2 * static_cast<size_t>(j)] = 0.5;
+      out[2 * static_cast<size_t>(j) + 1] = 0.0;
+    }
+  }
+  void sense(const engine::Mechanics&) override {}
+  void step(double, double) override {}
+  void motor_output(std::span<double> m_left, std::span<double> m_right) const override {
+    std::fill(m_left.begin(), m_left.end(), 0.5);
+    std::fill(m_right.begin(), m_right.end(), 0.0);
+  }
+
+ private:
+  int joints_;
+};
+}  // namespace
+
+// The Experiment runs whatever controller it is given: here one without a network bends the
+// body to the left and holds it; once the body has come to rest each joint sits at the muscle
+// model's balance α·M_L = β(M_L + γ)φ.
+TEST(Experiment, RunsAControllerWithoutANetwork) {
+  scenes::Scene s = scenes::load_scene(test::shipped_scene("lamprey_swim.toml"),
+                                       {"simulation.duration_s=6", "analysis.settle_s=1"});
+  scenes::Experiment e(s, [](const scenes::Scene&, const engine::Body* body) {
+    return std::make_unique<HoldLeft>(body->trunk_joint_count);
+  });
+  EXPECT_EQ(e.controller().network(), nullptr);
+  EXPECT_EQ(e.controller().unit_count(), 0);
+  EXPECT_EQ(e.trace_columns().size(), 1u + 2u * 9u + 30u + 9u);
+  const auto r = e.run();
+  ASSERT_FALSE(r.diverged) << r.divergence_reason;
+  EXPECT_FALSE(r.oscillation.oscillating);
+  const engine::MuscleParams m = s.body.trunk_muscle;
+  const double balance = m.alpha_nm * 0.5 / (m.beta_nm_per_rad * (0.5 + m.gamma));
+  for (int j = 0; j < 9; ++j) EXPECT_NEAR(e.mechanics()->joint_angle(j), balance, 0.02 * balance) << "joint " << j;
 }
 
 TEST(TraceWriter, HeaderFollowsTheTraceFormat) {

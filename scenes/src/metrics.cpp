@@ -59,7 +59,7 @@ nlohmann::ordered_json metrics_json(const Experiment& experiment, const Experime
   j["scene"] = s.path.string();
   j["description"] = s.description;
   j["segments"] = s.cpg.segments;
-  j["units"] = experiment.cpg().network().unit_count();
+  j["units"] = experiment.controller().unit_count();
   j["duration_s"] = result.simulated_s;
   j["dt_s"] = s.simulation.dt_s;
   j["sample_interval_s"] = static_cast<double>(experiment.steps_per_sample()) * s.simulation.dt_s;

@@ -5,7 +5,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "animat/engine/muscle.hpp"
 
 namespace animat::scenes {
 
@@ -47,8 +46,6 @@ BodyWiring::BodyWiring(const neural::Cpg& cpg, const engine::Body& body, const W
     mn_left_[j] = cpg.mn(joint_segments_[j], neural::Side::Left);
     mn_right_[j] = cpg.mn(joint_segments_[j], neural::Side::Right);
   }
-  m_left_.assign(body.joint_count(), 0.0);
-  m_right_.assign(body.joint_count(), 0.0);
 }
 
 void BodyWiring::sense(const engine::Mechanics& mechanics, neural::NetworkState& state) const {
@@ -60,13 +57,12 @@ void BodyWiring::sense(const engine::Mechanics& mechanics, neural::NetworkState&
   }
 }
 
-void BodyWiring::actuate(const neural::NetworkState& state, const engine::Mechanics& mechanics,
-                         engine::Actuation& out) {
+void BodyWiring::motor_output(const neural::NetworkState& state, std::span<double> m_left,
+                              std::span<double> m_right) const {
   for (int j = 0; j < body_->joint_count(); ++j) {
-    m_left_[j] = mn_left_[j] >= 0 ? state.output[mn_left_[j]] : 0.0;
-    m_right_[j] = mn_right_[j] >= 0 ? state.output[mn_right_[j]] : 0.0;
+    m_left[j] = mn_left_[j] >= 0 ? state.output[mn_left_[j]] : 0.0;
+    m_right[j] = mn_right_[j] >= 0 ? state.output[mn_right_[j]] : 0.0;
   }
-  engine::muscle_actuation(*body_, m_left_, m_right_, mechanics, out);
 }
 
 }  // namespace animat::scenes

@@ -60,7 +60,7 @@ void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult
   const auto& s = exp.scene();
   const auto& m = r.oscillation;
   std::printf("scene %s: %d segment%s, %d units, %g s at dt = %g s\n", s.path.c_str(), s.cpg.segments,
-              s.cpg.segments == 1 ? "" : "s", exp.cpg().network().unit_count(), r.simulated_s, s.simulation.dt_s);
+              s.cpg.segments == 1 ? "" : "s", exp.controller().unit_count(), r.simulated_s, s.simulation.dt_s);
   std::printf("  drive: global %g, extra %g on %d rostral segments, asymmetry %g\n", s.drive.global, s.drive.extra,
               s.drive.extra_segments, s.drive.asymmetry);
   if (m.oscillating) {

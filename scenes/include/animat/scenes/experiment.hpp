@@ -1,14 +1,10 @@
 #pragma once
-// One evaluation of a scene: builds the models once (network, body), owns the per-evaluation
-// state, and runs the fixed-step loop of DESIGN.md. Each step is a short list of named stages:
-//   1. sense    : joint angles → edge-cell stretch      (neural only: no body, stretch stays 0)
-//   2. drive    : brainstem drive plan → unit inputs
-//   3. neural   : Network::step(dt)
-//   4. actuate  : MN outputs → muscle torques, stance flags
-//   5. mechanics: Mechanics::step(actuation, dt)
-//   6. record   : every step into the BurstAnalyzer; every sample_interval into the trace and the
-//                 locomotion metrics
+// One evaluation of a scene: builds the models once (controller, body), owns the per-evaluation
+// state, and runs the fixed-step loop: each step is the stages of loop.hpp (sense, neural,
+// actuate, mechanics; the body stages in a closed loop only), then record: every step into the
+// BurstAnalyzer, every sample_interval into the trace and the locomotion metrics.
 // A diverged mechanics step ends the run early with the reason; that is a result, not an error.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -17,11 +13,11 @@
 #include "animat/engine/body.hpp"
 #include "animat/engine/mechanics.hpp"
 #include "animat/neural/analysis.hpp"
-#include "animat/neural/cpg.hpp"
+#include "animat/scenes/controller.hpp"
 #include "animat/scenes/locomotion.hpp"
+#include "animat/scenes/loop.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/trace_writer.hpp"
-#include "animat/scenes/wiring.hpp"
 
 namespace animat::scenes {
 
@@ -37,20 +33,22 @@ struct ExperimentResult {
 
 class Experiment {
  public:
-  // Builds the network (and the body and mechanics of a closed-loop scene); throws SceneError
-  // (naming the scene) if the parameters cannot be built.
+  // Builds the controller the scene asks for (make_controller) and, for a closed-loop scene, the
+  // body and its mechanics; throws SceneError (naming the scene) if they cannot be built.
   explicit Experiment(Scene scene);
-  // The wiring refers to the network and body it was built with, so an Experiment stays put.
+  // The same with a controller of the caller's (a GA genome's, a prescribed wave): `make` is
+  // called once with the scene and the body (null for a neural-only scene).
+  using ControllerFactory = std::function<std::unique_ptr<Controller>(const Scene&, const engine::Body*)>;
+  Experiment(Scene scene, const ControllerFactory& make);
+  // The controller's wiring refers to the body it was built with, so an Experiment stays put.
   Experiment(const Experiment&) = delete;
   Experiment& operator=(const Experiment&) = delete;
   ~Experiment();
 
   const Scene& scene() const { return scene_; }
-  const neural::Cpg& cpg() const { return cpg_; }
-  const neural::NetworkState& neural_state() const { return state_; }
-  bool closed_loop() const { return mechanics_ != nullptr; }
-  const engine::Mechanics* mechanics() const { return mechanics_.get(); }
-  const BodyWiring* wiring() const { return wiring_.get(); }
+  const Controller& controller() const { return *controller_; }
+  bool closed_loop() const { return plant_ != nullptr; }
+  const engine::Mechanics* mechanics() const { return plant_ ? plant_->mechanics.get() : nullptr; }
 
   long long total_steps() const { return total_steps_; }          // round(duration_s / dt_s)
   long long steps_per_sample() const { return steps_per_sample_; } // round(sample_interval_s / dt_s)
@@ -64,15 +62,16 @@ class Experiment {
   // Fills `row` (resized to trace_columns().size()) with the current sample.
   void sample(std::vector<double>& row) const;
 
-  // Advances one dt through stages 1-5 (not the record stage). Returns false if the mechanics
-  // diverged in this step (the state is then that of the failing step).
-  bool step();
+  // Advances one dt through the loop stages (not the record stage). Returns false if the
+  // mechanics diverged in this step (the state is then that of the failing step). `observer`
+  // (may be null) is told after each stage.
+  bool step(StageObserver* observer = nullptr);
 
   // The run loop in pieces, so that two experiments can be stepped in lockstep (animat compare):
   // start() records t = 0; advance() steps once and records; it returns false when the run is
   // over (duration reached or diverged) and does nothing then. result() is the analysis so far.
   void start(TraceWriter* trace = nullptr);
-  bool advance(TraceWriter* trace = nullptr);
+  bool advance(TraceWriter* trace = nullptr, StageObserver* observer = nullptr);
   ExperimentResult result() const;
 
   // start, advance to the end, result.
@@ -81,15 +80,10 @@ class Experiment {
  private:
   void record(TraceWriter* trace);
   Scene scene_;
-  neural::Cpg cpg_;
-  neural::NetworkState state_;
+  std::unique_ptr<Plant> plant_;  // closed loop only; built before the controller, which wires to it
+  std::unique_ptr<Controller> controller_;
   neural::BurstAnalyzer analyzer_;
-  std::unique_ptr<engine::Body> body_;
-  std::unique_ptr<engine::Mechanics> mechanics_;
-  std::unique_ptr<BodyWiring> wiring_;
-  engine::Actuation actuation_;
   LocomotionTracker locomotion_;
-  std::vector<int> mn_units_;        // [2*segment + side] → unit index
   std::vector<double> mn_values_;    // scratch: MN outputs in the analyzer's channel order
   std::vector<double> row_;          // scratch: one trace row
   size_t column_count_ = 0;

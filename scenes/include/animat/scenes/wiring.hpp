@@ -1,7 +1,9 @@
 #pragma once
 // The wiring between the CPG and the body (model.md 2.5, 2.6): which MNs drive which muscles, and
 // how joint angles become edge-cell stretch. The only place that knows both neural and engine
-// indexing; the Experiment calls it twice per step (sense before the network step, actuate after).
+// indexing; the LampreyController calls it twice per step (sense before the network step, the
+// motor output after).
+#include <span>
 #include <vector>
 
 #include "animat/engine/body.hpp"
@@ -35,11 +37,11 @@ class BodyWiring {
   // (φ > 0 bends left, so the right side is stretched), into the edge cells (if any).
   void sense(const engine::Mechanics& mechanics, neural::NetworkState& state) const;
 
-  // Actuation: trunk muscles from the MN outputs of the joint segments, limbs with no neural
-  // source (the walking CPG arrives with the evolution issue) from zero activity: passive
-  // spring-dampers in swing. Fills torques and stance flags.
-  void actuate(const neural::NetworkState& state, const engine::Mechanics& mechanics,
-               engine::Actuation& out);
+  // Motor command per Body joint: trunk joints from the MN outputs of their segments, limbs with
+  // no neural source (the walking CPG arrives with the salamander) zero: passive spring-dampers
+  // in swing. Spans of Body::joint_count().
+  void motor_output(const neural::NetworkState& state, std::span<double> m_left,
+                    std::span<double> m_right) const;
 
   const std::vector<int>& joint_segments() const { return joint_segments_; }
 
@@ -50,7 +52,6 @@ class BodyWiring {
   std::vector<double> half_width_m_;  // per trunk joint: half the mean width of its two links
   bool edge_cells_ = false;
   std::vector<int> mn_left_, mn_right_;  // per Body joint: unit index, −1 for no source
-  std::vector<double> m_left_, m_right_; // scratch, per Body joint
 };
 
 }  // namespace animat::scenes

@@ -1,0 +1,74 @@
+#include "animat/scenes/controller.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "animat/scenes/scene.hpp"
+
+namespace animat::scenes {
+namespace {
+
+// Edge cells placed at the joints are part of the network the scene asks for: their sites are
+// the joints' MN segments.
+neural::CpgParams network_params(const Scene& scene) {
+  neural::CpgParams p = scene.cpg;
+  if (scene.closed_loop() && scene.wiring.edge_cells_at_joints) {
+    const int joints = scene.body.trunk.link_count - 1;
+    p.edge_cell_segments = joint_segments(scene.wiring, joints, p.segments);
+  }
+  return p;
+}
+
+}  // namespace
+
+LampreyController::LampreyController(neural::Cpg cpg, const neural::Drive& drive, double kick_left)
+    : cpg_(std::move(cpg)), state_(cpg_.network().initial_state()) {
+  const int n = cpg_.segments();
+  mn_units_.resize(2 * static_cast<std::size_t>(n));
+  for (int s = 0; s < n; ++s) {
+    mn_units_[2 * static_cast<std::size_t>(s)] = cpg_.mn(s, neural::Side::Left);
+    mn_units_[2 * static_cast<std::size_t>(s) + 1] = cpg_.mn(s, neural::Side::Right);
+  }
+  // The drive plan is constant over a run: applied once, here, not per step.
+  cpg_.apply_drive(drive, state_);
+  if (kick_left > 0.0) cpg_.kick_left(state_, kick_left);
+}
+
+void LampreyController::attach(const engine::Body& body, const WiringParams& wiring) {
+  wiring_ = std::make_unique<BodyWiring>(cpg_, body, wiring);
+}
+
+void LampreyController::mn_outputs(std::span<double> out) const {
+  for (std::size_t i = 0; i < mn_units_.size(); ++i) out[i] = state_.output[static_cast<std::size_t>(mn_units_[i])];
+}
+
+void LampreyController::sense(const engine::Mechanics& mechanics) { wiring_->sense(mechanics, state_); }
+
+void LampreyController::step(double /*t_s: the drive plan is constant*/, double dt_s) {
+  cpg_.network().step(state_, dt_s);
+}
+
+void LampreyController::motor_output(std::span<double> m_left, std::span<double> m_right) const {
+  wiring_->motor_output(state_, m_left, m_right);
+}
+
+std::unique_ptr<Controller> make_controller(const Scene& scene, const engine::Body* body) {
+  auto cpg = [&] {
+    try {
+      return neural::build_cpg(network_params(scene));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("the network cannot be built: ") + e.what());
+    }
+  }();
+  auto c = std::make_unique<LampreyController>(std::move(cpg), scene.drive, scene.initial.kick_left);
+  if (body) {
+    try {
+      c->attach(*body, scene.wiring);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("the body cannot be built: ") + e.what());
+    }
+  }
+  return c;
+}
+
+}  // namespace animat::scenes
