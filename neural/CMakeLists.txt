@@ -1,5 +1,4 @@
 animat_library(animat_neural ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(animat_neural ${ANIMAT_LINK_SCOPE} Eigen3::Eigen)
 if(TARGET animat_neural AND NOT ANIMAT_LINK_SCOPE STREQUAL "INTERFACE")
   # Lets GCC if-convert the clamps of the vectorised exp (it otherwise keeps them as branches in
   # case a comparison traps). Values are unchanged: only FP exception flags, which nothing reads.

@@ -1,25 +1,87 @@
 include(GoogleTest)
 # One executable per tests/test_*.cpp (default suite) and tests/long_*.cpp (label "long", run
-# separately with `scripts/animat test-long`). tests/support/ holds shared test helpers, such as
-# the plain reference implementation of the neural equations.
-file(GLOB ANIMAT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
-add_library(animat_test_support STATIC ${ANIMAT_TEST_SUPPORT})
-target_include_directories(animat_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(animat_test_support PUBLIC animat_scenes GTest::gtest)
-target_compile_definitions(animat_test_support PUBLIC
-  ANIMAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ANIMAT_BINARY="$<TARGET_FILE:animat>")
+# separately with `scripts/animat test-long`). Each test belongs to one module, named by its file
+# name, and links that module's library and nothing above it, so a layering slip (a neural test
+# including an engine header, say) fails the build:
+#   test_neural_* test_neuron*   animat_neural  + support/neural (header-only, neural only)
+#   test_engine_*                animat_engine
+#   test_scene_*                 animat_scenes  + support (paths, synthetic traces)
+#   test_render* test_plot*      animat_render  + support
+#   test_ga_*                    animat_ga
+#   test_cli_*                   runs the animat executable (support/cli): depends on it
+# and long_<module>_*.cpp likewise. A test file that names no module is a configure error.
+set(ANIMAT_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+# Neural-only helpers: the plain reference network, a CPG run with its analysis.
+add_library(animat_test_neural INTERFACE)
+target_include_directories(animat_test_neural INTERFACE ${ANIMAT_SUPPORT}/neural)
+target_link_libraries(animat_test_neural INTERFACE animat_neural)
+
+# Paths, scratch folders, files, shell commands: none of animat's libraries. Its headers that
+# need a module (synthetic_trace.hpp: scenes) only compile where that module is linked.
+add_library(animat_test_support STATIC ${ANIMAT_SUPPORT}/paths.cpp)
+target_include_directories(animat_test_support PUBLIC ${ANIMAT_SUPPORT})
+target_compile_definitions(animat_test_support PRIVATE ANIMAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 animat_warnings(animat_test_support)
+
+# The animat executable, for the CLI tests alone.
+add_library(animat_test_cli STATIC ${ANIMAT_SUPPORT}/cli.cpp)
+target_link_libraries(animat_test_cli PUBLIC animat_test_support)
+target_compile_definitions(animat_test_cli PRIVATE ANIMAT_BINARY="$<TARGET_FILE:animat>")
+animat_warnings(animat_test_cli)
+
+# The module of a test file from its name (without test_/long_); "" if it names none.
+function(animat_test_module name out)
+  string(REGEX REPLACE "^(test|long)_" "" stem ${name})
+  set(module "")
+  if(stem MATCHES "^neural_" OR stem MATCHES "^neuron")
+    set(module neural)
+  elseif(stem MATCHES "^engine_")
+    set(module engine)
+  elseif(stem MATCHES "^scene_")
+    set(module scene)
+  elseif(stem MATCHES "^render" OR stem MATCHES "^plot")
+    set(module render)
+  elseif(stem MATCHES "^ga_")
+    set(module ga)
+  elseif(stem MATCHES "^cli_")
+    set(module cli)
+  endif()
+  set(${out} ${module} PARENT_SCOPE)
+endfunction()
 
 function(animat_test file label)
   get_filename_component(name ${file} NAME_WE)
-  add_executable(${name} ${file})
-  target_link_libraries(${name} PRIVATE animat_test_support GTest::gtest_main Threads::Threads)
-  if(TARGET animat_render)
-    target_link_libraries(${name} PRIVATE animat_render)
+  animat_test_module(${name} module)
+  if(module STREQUAL "neural")
+    set(libs animat_neural animat_test_neural)
+  elseif(module STREQUAL "engine")
+    set(libs animat_engine)
+  elseif(module STREQUAL "scene")
+    set(libs animat_scenes animat_test_support)
+  elseif(module STREQUAL "render")
+    set(libs animat_render animat_test_support)
+  elseif(module STREQUAL "ga")
+    if(NOT TARGET animat_ga)
+      message(FATAL_ERROR "tests/${name}.cpp is a ga test but there is no animat_ga library (ga/)")
+    endif()
+    set(libs animat_ga)
+  elseif(module STREQUAL "cli")
+    # The CLI tests read what the command wrote with the modules' own readers.
+    set(libs animat_render animat_test_cli)
+  else()
+    message(FATAL_ERROR "tests/${name}.cpp names no module: call it test_<module>_*.cpp or "
+                        "long_<module>_*.cpp with <module> one of neural, engine, scene, render, ga, cli "
+                        "(tests/CMakeLists.txt)")
   endif()
-  add_dependencies(${name} animat)
+  add_executable(${name} ${file})
+  target_link_libraries(${name} PRIVATE ${libs} GTest::gtest_main)
+  if(module STREQUAL "cli")
+    add_dependencies(${name} animat)
+  endif()
   animat_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS "${label};${module}" DISCOVERY_TIMEOUT 60)
+  set_property(GLOBAL APPEND PROPERTY ANIMAT_TESTS_${module} ${name})
 endfunction()
 
 file(GLOB ANIMAT_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
@@ -30,3 +92,30 @@ file(GLOB ANIMAT_LONG_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/long_*
 foreach(f ${ANIMAT_LONG_TESTS})
   animat_test(${f} long)
 endforeach()
+
+# The layering, checked on what was built: a neural test's link line and executable hold nothing
+# of engine, scenes, render, ODE, OSMesa or cairo; an engine test's nothing of neural, scenes,
+# render, OSMesa or cairo (tests/check_layering.cmake). layering.detects_a_slip runs the neural
+# rule on an engine test and passes only if the checker reports the engine code it holds.
+set(ANIMAT_NEURAL_FORBIDDEN "animat_engine;animat_scenes;animat_render;libode;OSMesa;cairo;animat::engine::;animat::scenes::;animat::tools::;dWorldStep")
+set(ANIMAT_ENGINE_FORBIDDEN "animat_neural;animat_scenes;animat_render;OSMesa;cairo;animat::neural::;animat::scenes::;animat::tools::")
+function(animat_layering_check test_name target forbidden)
+  add_test(NAME ${test_name}
+           COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:${target}>
+                   -DLINK_TXT=${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${target}.dir/link.txt
+                   "-DFORBIDDEN=${forbidden}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+  set_tests_properties(${test_name} PROPERTIES LABELS "unit;layering")
+endfunction()
+get_property(neural_tests GLOBAL PROPERTY ANIMAT_TESTS_neural)
+get_property(engine_tests GLOBAL PROPERTY ANIMAT_TESTS_engine)
+foreach(t ${neural_tests})
+  animat_layering_check(layering.${t} ${t} "${ANIMAT_NEURAL_FORBIDDEN}")
+endforeach()
+foreach(t ${engine_tests})
+  animat_layering_check(layering.${t} ${t} "${ANIMAT_ENGINE_FORBIDDEN}")
+endforeach()
+if(engine_tests)
+  list(GET engine_tests 0 t)
+  animat_layering_check(layering.detects_a_slip ${t} "${ANIMAT_NEURAL_FORBIDDEN}")
+  set_tests_properties(layering.detects_a_slip PROPERTIES PASS_REGULAR_EXPRESSION "'animat::engine::' \\(symbols\\)")
+endif()

@@ -1,5 +1,6 @@
 // `animat simulate` end to end: exit statuses, messages naming the key, trace.csv and
 // metrics.json contents, outputs never clobbered by a failed run, determinism.
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -7,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "animat/scenes/trace_columns.hpp"
-#include "paths.hpp"
+#include "cli.hpp"
 
 using namespace animat;
 namespace fs = std::filesystem;
@@ -254,4 +255,22 @@ TEST(CliSimulate, SameSceneTwiceGivesByteIdenticalTrace) {
   EXPECT_GT(a.size(), 100000u);
   EXPECT_TRUE(a == b) << "trace.csv differs between two runs of the same scene";
   EXPECT_EQ(test::read_file(dir / "a" / "metrics.json"), test::read_file(dir / "b" / "metrics.json"));
+}
+
+TEST(CliSimulate, AbsurdMuscleGainDivergesWithAReasonAndANonZeroExit) {
+  const auto dir = test::scratch_dir("diverge");
+  std::string out;
+  const std::string cmd = test::animat_binary().string() + " simulate --scene " +
+                          (test::source_dir() / "scenes" / "lamprey_swim.toml").string() +
+                          " --set muscle.trunk.alpha=1e6 --out " + dir.string();
+  const int status = test::run_command(cmd, &out);
+  EXPECT_EQ(status, 3) << out;
+  EXPECT_NE(out.find("DIVERGED"), std::string::npos) << out;
+  std::ifstream in(dir / "metrics.json");
+  ASSERT_TRUE(in) << "metrics.json is written for a diverged run";
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j.at("diverged").get<bool>());
+  EXPECT_FALSE(j.at("divergence_reason").get<std::string>().empty());
+  EXPECT_TRUE(j.at("speed_m_s").is_null() || std::isfinite(j.at("speed_m_s").get<double>()));
+  EXPECT_LT(j.at("steps").get<long long>(), 20000) << "the run stopped at the divergence";
 }

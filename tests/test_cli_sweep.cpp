@@ -10,7 +10,7 @@
 
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/sweep.hpp"
-#include "paths.hpp"
+#include "cli.hpp"
 
 using namespace animat;
 namespace fs = std::filesystem;

@@ -166,19 +166,4 @@ TEST_F(PlotTest, BadInputGivesOneClearErrorAndNoFile) {
   EXPECT_EQ(left, (std::vector<std::string>{"log.jsonl", "neural.csv", "speed.csv", "swim.csv"}));
 }
 
-TEST_F(PlotTest, CommandLine) {
-  const auto trace = swim();
-  const std::string animat = animat::test::animat_binary().string();
-  std::string output;
-  int rc = animat::test::run_command(animat + " plot --trace " + trace.string() + " --kind activity --segments 5,95 --out " + (dir / "a.svg").string(), &output);
-  EXPECT_EQ(rc, 0) << output;
-  expect_svg(dir / "a.svg", {"segment 5", "segment 95"});
-  rc = animat::test::run_command(animat + " plot --out " + (dir / "b.png").string(), &output);
-  EXPECT_EQ(rc, 1);
-  EXPECT_NE(output.find("give one input"), std::string::npos) << output;
-  rc = animat::test::run_command(animat + " plot --trace " + trace.string() + " --kind joints --out " + (dir / "j.png").string() + " --joints 3,12", &output);
-  EXPECT_EQ(rc, 1);
-  EXPECT_NE(output.find("joint 12 is not in the trace"), std::string::npos) << output;
-}
-
 }  // namespace

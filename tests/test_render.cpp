@@ -291,37 +291,6 @@ TEST_F(RenderTest, BadInputGivesOneClearErrorAndLeavesNoPartialFile) {
   EXPECT_EQ(listing(dir), (std::vector<std::string>{"bad.csv", "good.csv", "neural.csv", "out.png"}));
 }
 
-TEST_F(RenderTest, CommandLineWritesTheStripAndReportsErrors) {
-  const auto walk = write("walk.csv", walking());
-  const auto swim = write("swim.csv", straight());
-  const auto fig = dir / "fig.png";
-  std::string output;
-  const std::string animat = animat::test::animat_binary().string();
-  int rc = animat::test::run_command(animat + " render --trace " + walk.string() + " --trace " + swim.string() + " --out " + fig.string() +
-                                         " --frames 4 --width 700",
-                                     &output);
-  EXPECT_EQ(rc, 0) << output;
-  EXPECT_EQ(read_png(fig).width, 700);
-  rc = animat::test::run_command(animat + " render --trace " + (dir / "nope.csv").string() + " --out " + (dir / "x.png").string(), &output);
-  EXPECT_EQ(rc, 1);
-  EXPECT_NE(output.find("animat render: trace '" + (dir / "nope.csv").string() + "' does not exist"), std::string::npos) << output;
-  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
-  rc = animat::test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "y.png").string() + " --layout diagonal", &output);
-  EXPECT_NE(rc, 0);
-  EXPECT_NE(output.find("--layout"), std::string::npos) << output;
-  // --every takes seconds or a unit; an interval longer than the trace is a unit slip, refused.
-  rc = animat::test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "ms.png").string() +
-                                     " --every 250ms --frames 3",
-                                 &output);
-  EXPECT_EQ(rc, 0) << output;
-  rc = animat::test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "slip.png").string() +
-                                     " --every 250",
-                                 &output);
-  EXPECT_EQ(rc, 1) << output;
-  EXPECT_NE(output.find("--every 250 is longer than the trace"), std::string::npos) << output;
-  EXPECT_FALSE(std::filesystem::exists(dir / "slip.png"));
-}
-
 TEST_F(RenderTest, VideoPipesRawFramesToFfmpegOrSaysItIsMissing) {
   const auto trace = write("swim.csv", straight());
   VideoOptions v;

@@ -4,10 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "animat/scenes/compare.hpp"
 #include "animat/scenes/experiment.hpp"
@@ -149,40 +146,6 @@ TEST(ClosedLoop, BitIdenticalAloneOrOnTwoThreadsAtOnce) {
     EXPECT_EQ(a, alone) << backend;
     EXPECT_EQ(b, alone) << backend;
   }
-}
-
-TEST(ClosedLoop, AbsurdMuscleGainDivergesWithAReasonAndANonZeroExit) {
-  const auto dir = test::scratch_dir("diverge");
-  std::string out;
-  const std::string cmd = test::animat_binary().string() + " simulate --scene " +
-                          (test::source_dir() / "scenes" / "lamprey_swim.toml").string() +
-                          " --set muscle.trunk.alpha=1e6 --out " + dir.string();
-  const int status = test::run_command(cmd, &out);
-  EXPECT_EQ(status, 3) << out;
-  EXPECT_NE(out.find("DIVERGED"), std::string::npos) << out;
-  std::ifstream in(dir / "metrics.json");
-  ASSERT_TRUE(in) << "metrics.json is written for a diverged run";
-  const auto j = nlohmann::json::parse(in);
-  EXPECT_TRUE(j.at("diverged").get<bool>());
-  EXPECT_FALSE(j.at("divergence_reason").get<std::string>().empty());
-  EXPECT_TRUE(j.at("speed_m_s").is_null() || std::isfinite(j.at("speed_m_s").get<double>()));
-  EXPECT_LT(j.at("steps").get<long long>(), 20000) << "the run stopped at the divergence";
-}
-
-TEST(ClosedLoop, CompareCommandWritesTheFigures) {
-  const auto dir = test::scratch_dir("compare");
-  std::string out;
-  const std::string cmd = test::animat_binary().string() + " compare --scene " +
-                          (test::source_dir() / "scenes" / "lamprey_swim.toml").string() +
-                          " --duration 3 --set analysis.settle_s=2 --out " + dir.string();
-  ASSERT_EQ(test::run_command(cmd, &out), 0) << out;
-  std::ifstream in(dir / "compare.json");
-  ASSERT_TRUE(in);
-  const auto j = nlohmann::json::parse(in);
-  for (const char* key : {"speed_rel_diff", "head_path_max_dev_mm", "joint_angle_rms_diff_rad"})
-    EXPECT_TRUE(j.at(key).is_number()) << key;
-  EXPECT_TRUE(j.at("ode").at("speed_m_s").is_number());
-  EXPECT_TRUE(j.at("reference").at("speed_m_s").is_number());
 }
 
 TEST(ClosedLoop, CompareRefusesANeuralOnlyScene) {

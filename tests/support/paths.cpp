@@ -9,7 +9,6 @@
 
 namespace animat::test {
 std::filesystem::path source_dir() { return ANIMAT_SOURCE_DIR; }
-std::filesystem::path animat_binary() { return ANIMAT_BINARY; }
 
 std::filesystem::path scratch_dir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("animat-test-" + name + "-" + std::to_string(::getpid()));
@@ -37,10 +36,6 @@ std::string shell_quote(const std::filesystem::path& p) {
   s += p.string();
   s += '\'';
   return s;
-}
-
-int run_animat(const std::string& args, std::string* output) {
-  return run_command(shell_quote(animat_binary()) + " " + args, output);
 }
 
 std::filesystem::path shipped_scene(const std::string& name) { return source_dir() / "scenes" / name; }

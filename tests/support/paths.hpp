@@ -1,19 +1,17 @@
 #pragma once
-// Where tests find the source tree (shipped scenes) and the built animat executable.
+// Where tests find the source tree (shipped scenes), scratch folders, files and shell commands.
+// Needs none of animat's libraries; running the animat executable is cli.hpp's (CLI tests only).
 #include <filesystem>
 #include <string>
 
 namespace animat::test {
 std::filesystem::path source_dir();
-std::filesystem::path animat_binary();
 // A fresh, empty scratch directory under the test's temporary folder.
 std::filesystem::path scratch_dir(const std::string& name);
 // Runs a shell command, returns its exit status; stdout+stderr captured into `output`.
 int run_command(const std::string& command, std::string* output = nullptr);
 // The path in single quotes, for a shell command line.
 std::string shell_quote(const std::filesystem::path& p);
-// The built animat with these arguments (already quoted as needed), via run_command.
-int run_animat(const std::string& args, std::string* output = nullptr);
 // A shipped scene file, scenes/<name>.
 std::filesystem::path shipped_scene(const std::string& name);
 // Whole file as bytes ("" if it cannot be read); and the reverse.
