@@ -7,7 +7,7 @@ include(GoogleTest)
 #   test_engine_*                animat_engine
 #   test_scene_*                 animat_scenes  + support (paths, synthetic traces)
 #   test_render* test_plot*      animat_render  + support
-#   test_ga_*                    animat_ga
+#   test_ga_*                    animat_ga      + support headers (header-only)
 #   test_cli_*                   runs the animat executable (support/cli): depends on it
 # and long_<module>_*.cpp likewise. A test file that names no module is a configure error.
 set(ANIMAT_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/support)
@@ -16,6 +16,11 @@ set(ANIMAT_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_library(animat_test_neural INTERFACE)
 target_include_directories(animat_test_neural INTERFACE ${ANIMAT_SUPPORT}/neural)
 target_link_libraries(animat_test_neural INTERFACE animat_neural)
+
+# GA test helpers (header-only, none of the simulator): the support folder's headers, nothing
+# linked, so one that needs a simulator module does not compile in a ga test.
+add_library(animat_test_ga INTERFACE)
+target_include_directories(animat_test_ga INTERFACE ${ANIMAT_SUPPORT})
 
 # Paths, scratch folders, files, shell commands: none of animat's libraries. Its headers that
 # need a module (synthetic_trace.hpp: scenes) only compile where that module is linked.
@@ -65,7 +70,7 @@ function(animat_test file label)
     if(NOT TARGET animat_ga)
       message(FATAL_ERROR "tests/${name}.cpp is a ga test but there is no animat_ga library (ga/)")
     endif()
-    set(libs animat_ga)
+    set(libs animat_ga animat_test_ga)
   elseif(module STREQUAL "cli")
     # The CLI tests read what the command wrote with the modules' own readers.
     set(libs animat_render animat_test_cli)
@@ -80,7 +85,7 @@ function(animat_test file label)
     add_dependencies(${name} animat)
   endif()
   animat_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS "${label};${module}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   set_property(GLOBAL APPEND PROPERTY ANIMAT_TESTS_${module} ${name})
 endfunction()
 
@@ -95,10 +100,11 @@ endforeach()
 
 # The layering, checked on what was built: a neural test's link line and executable hold nothing
 # of engine, scenes, render, ODE, OSMesa or cairo; an engine test's nothing of neural, scenes,
-# render, OSMesa or cairo (tests/check_layering.cmake). layering.detects_a_slip runs the neural
+# render, OSMesa or cairo; a ga test's nothing of the simulator (tests/check_layering.cmake). layering.detects_a_slip runs the neural
 # rule on an engine test and passes only if the checker reports the engine code it holds.
 set(ANIMAT_NEURAL_FORBIDDEN "animat_engine;animat_scenes;animat_render;libode;OSMesa;cairo;animat::engine::;animat::scenes::;animat::tools::;dWorldStep")
 set(ANIMAT_ENGINE_FORBIDDEN "animat_neural;animat_scenes;animat_render;OSMesa;cairo;animat::neural::;animat::scenes::;animat::tools::")
+set(ANIMAT_GA_FORBIDDEN "animat_neural;animat_engine;animat_scenes;animat_render;libode;OSMesa;cairo;animat::neural::;animat::engine::;animat::scenes::;animat::tools::;dWorldStep")
 function(animat_layering_check test_name target forbidden)
   add_test(NAME ${test_name}
            COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:${target}>
@@ -108,11 +114,15 @@ function(animat_layering_check test_name target forbidden)
 endfunction()
 get_property(neural_tests GLOBAL PROPERTY ANIMAT_TESTS_neural)
 get_property(engine_tests GLOBAL PROPERTY ANIMAT_TESTS_engine)
+get_property(ga_tests GLOBAL PROPERTY ANIMAT_TESTS_ga)
 foreach(t ${neural_tests})
   animat_layering_check(layering.${t} ${t} "${ANIMAT_NEURAL_FORBIDDEN}")
 endforeach()
 foreach(t ${engine_tests})
   animat_layering_check(layering.${t} ${t} "${ANIMAT_ENGINE_FORBIDDEN}")
+endforeach()
+foreach(t ${ga_tests})
+  animat_layering_check(layering.${t} ${t} "${ANIMAT_GA_FORBIDDEN}")
 endforeach()
 if(engine_tests)
   list(GET engine_tests 0 t)

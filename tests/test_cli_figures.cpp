@@ -14,34 +14,20 @@ using test::SyntheticTraceSpec;
 
 struct CliFigures : ::testing::Test {
   std::filesystem::path dir = test::scratch_dir("cli-figures");
-  SyntheticTraceSpec straight() const {
+  // A second of synthetic swimming (or walking) is all a command needs to draw from.
+  std::filesystem::path write(const std::string& name, SyntheticBody body = SyntheticBody::lamprey) {
     SyntheticTraceSpec s;
-    s.head_amplitude_m = 0.0;
-    s.tail_amplitude_m = 0.0;
+    s.body = body;
     s.duration_s = 1.0;
-    return s;
-  }
-  SyntheticTraceSpec walking() const {
-    SyntheticTraceSpec s;
-    s.body = SyntheticBody::salamander;
-    s.duration_s = 1.0;
-    return s;
-  }
-  std::filesystem::path write(const std::string& name, const SyntheticTraceSpec& s) {
     auto p = dir / name;
     test::write_synthetic_trace(p, s);
     return p;
   }
-  std::filesystem::path swim() {
-    SyntheticTraceSpec s;
-    s.duration_s = 1.0;
-    return write("swim.csv", s);
-  }
 };
 
 TEST_F(CliFigures, RenderWritesTheStripAndReportsErrors) {
-  const auto walk = write("walk.csv", walking());
-  const auto swim = write("swim.csv", straight());
+  const auto walk = write("walk.csv", SyntheticBody::salamander);
+  const auto swim = write("swim.csv");
   const auto fig = dir / "fig.png";
   std::string output;
   const std::string animat = test::animat_binary().string();
@@ -71,7 +57,7 @@ TEST_F(CliFigures, RenderWritesTheStripAndReportsErrors) {
 }
 
 TEST_F(CliFigures, PlotWritesTheFigureAndReportsErrors) {
-  const auto trace = swim();
+  const auto trace = write("swim.csv");
   const std::string animat = test::animat_binary().string();
   std::string output;
   int rc = test::run_command(animat + " plot --trace " + trace.string() + " --kind activity --segments 5,95 --out " + (dir / "a.svg").string(), &output);
