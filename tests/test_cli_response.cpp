@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cli.hpp"
 #include "paths.hpp"
 
 using namespace animat;
