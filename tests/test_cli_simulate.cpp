@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "animat/scenes/trace_columns.hpp"
+#include "animat/scenes/trace.hpp"
 #include "paths.hpp"
 
 using namespace animat;
@@ -145,8 +145,7 @@ TEST(CliSimulate, SegmentSceneWritesTraceAndMetrics) {
   EXPECT_GT(m["frequency_hz"].get<double>(), 2.5);
   EXPECT_LT(m["frequency_hz"].get<double>(), 4.0);
   EXPECT_NEAR(m["lr_phase"].get<double>(), 0.5, 0.05);
-  EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
-  EXPECT_FALSE(fs::exists(dir / "metrics.json.tmp"));
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
 }
 
 TEST(CliSimulate, SetReachesTheNetwork) {
@@ -224,21 +223,28 @@ TEST(CliSimulate, FailedRunLeavesEarlierOutputsIntact) {
   EXPECT_EQ(simulate(scene + " --set drive.global=-1 --out " + test::shell_quote(dir)), 1);
   EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
   EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
-  // The trace cannot be written (its temporary path is taken by a directory).
-  fs::create_directory(dir / "trace.csv.tmp");
+  // The trace cannot be written (its path is taken by a directory, found before the run):
+  // metrics.json stays as it was.
+  fs::rename(dir / "trace.csv", dir / "trace.saved");
+  fs::create_directories(dir / "trace.csv" / "inside");
   std::string out;
   EXPECT_EQ(simulate(scene + " --duration 4 --out " + test::shell_quote(dir), &out), 1);
-  EXPECT_NE(out.find("trace.csv.tmp"), std::string::npos) << out;
-  EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
+  EXPECT_NE(out.find("trace.csv': it is a directory"), std::string::npos) << out;
   EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
-  fs::remove(dir / "trace.csv.tmp");
-  // metrics.json cannot be written: the new trace must not replace the old one either.
-  fs::create_directory(dir / "metrics.json.tmp");
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
+  fs::remove_all(dir / "trace.csv");
+  fs::rename(dir / "trace.saved", dir / "trace.csv");
+  // metrics.json cannot be written (found after the run, before the trace is renamed): the new
+  // trace must not replace the old one either.
+  fs::rename(dir / "metrics.json", dir / "metrics.saved");
+  fs::create_directories(dir / "metrics.json" / "inside");
   EXPECT_EQ(simulate(scene + " --duration 4 --out " + test::shell_quote(dir), &out), 1);
-  EXPECT_NE(out.find("metrics.json.tmp"), std::string::npos) << out;
+  EXPECT_NE(out.find("metrics.json': it is a directory"), std::string::npos) << out;
   EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
+  fs::remove_all(dir / "metrics.json");
+  fs::rename(dir / "metrics.saved", dir / "metrics.json");
   EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
-  EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
   // --out names a file.
   test::write_file(dir / "plain", "x");
   EXPECT_EQ(simulate(scene + " --out " + test::shell_quote(dir / "plain"), &out), 1);

@@ -208,5 +208,5 @@ TEST(CliSweep, FailureKeepsThePreviousTable) {
   ASSERT_FALSE(before.empty());
   EXPECT_EQ(animat_cmd("sweep --scene " + scene + " --vary drive.global=0.5,-1 --out " + test::shell_quote(dir), &out), 1);
   EXPECT_EQ(test::read_file(dir / "sweep.csv"), before);
-  EXPECT_FALSE(fs::exists(dir / "sweep.csv.tmp"));
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
 }

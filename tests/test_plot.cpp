@@ -6,9 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include "animat/scenes/trace.hpp"
 #include "animat/tools/plot.hpp"
 #include "animat/tools/render.hpp"
-#include "animat/tools/trace_reader.hpp"
 #include "paths.hpp"
 #include "synthetic_trace.hpp"
 

@@ -6,8 +6,8 @@
 #include <sstream>
 #include <thread>
 
+#include "animat/scenes/trace.hpp"
 #include "animat/tools/render.hpp"
-#include "animat/tools/trace_reader.hpp"
 #include "paths.hpp"
 #include "synthetic_trace.hpp"
 

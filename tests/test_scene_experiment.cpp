@@ -7,7 +7,7 @@
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/metrics.hpp"
 #include "animat/scenes/output.hpp"
-#include "animat/scenes/trace_writer.hpp"
+#include "animat/scenes/trace.hpp"
 #include "paths.hpp"
 
 using namespace animat;
@@ -93,8 +93,8 @@ TEST(TraceWriter, HeaderFollowsTheTraceFormat) {
   h.scene = "scenes/lamprey_swim.toml";
   h.backend = "ode";
   h.medium = "water";
-  h.links = {{0, false, 0.03, 0.02}, {10, true, 0.04, 0.01}};
-  h.limbs = {{0, 10, true, true}};
+  h.links = {{0, engine::LinkKind::Trunk, 0.03, 0.02}, {10, engine::LinkKind::Limb, 0.04, 0.01}};
+  h.limbs = {{0, 10, engine::Side::Left, engine::Girdle::Fore}};
   {
     scenes::TraceWriter w(dir / "trace.csv", h, {"t_s", "mn_left_000", "link00_x_m"});
     std::vector<double> row{0.0, 0.25, -1.5e-7};
@@ -116,7 +116,7 @@ TEST(TraceWriter, HeaderFollowsTheTraceFormat) {
             "t_s,mn_left_000,link00_x_m\n"
             "0,0.25,-1.5e-07\n"
             "0.005,0.333333333,0.1\n");
-  EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
 }
 
 TEST(TraceWriter, WithoutCommitTheEarlierFileStays) {
@@ -125,10 +125,11 @@ TEST(TraceWriter, WithoutCommitTheEarlierFileStays) {
   {
     scenes::TraceWriter w(dir / "trace.csv", scenes::TraceHeader{}, {"t_s"});
     w.write_row(std::vector<double>{1.0});
-    EXPECT_TRUE(fs::exists(dir / "trace.csv.tmp"));
+    EXPECT_TRUE(fs::exists(w.output().temp_path()));
+    EXPECT_EQ(test::temporaries_in(dir).size(), 1u);
   }  // e.g. an exception unwinds past the writer
   EXPECT_EQ(read(dir / "trace.csv"), "old\n");
-  EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
   {
     scenes::PendingFile f(dir / "trace.csv", "new\n");
   }

@@ -4,13 +4,15 @@
 #include <fstream>
 #include <sstream>
 
-#include "animat/scenes/trace_columns.hpp"
-#include "animat/tools/trace_reader.hpp"
+#include "animat/scenes/trace.hpp"
 #include "paths.hpp"
 #include "synthetic_trace.hpp"
 
 namespace {
-using namespace animat::tools;
+using namespace animat::scenes;
+using animat::engine::Girdle;
+using animat::engine::LinkKind;
+using animat::engine::Side;
 namespace cols = animat::scenes::trace_columns;
 using animat::test::SyntheticBody;
 using animat::test::SyntheticTraceSpec;
@@ -73,12 +75,12 @@ TEST_F(TraceReaderTest, ReadsHeaderOfSalamanderTrace) {
   EXPECT_EQ(h.trunk_link_count(), 10);
   EXPECT_DOUBLE_EQ(h.links[0].width_m, 0.020);
   EXPECT_DOUBLE_EQ(h.links[9].width_m, 0.0017);
-  EXPECT_EQ(h.links[12].kind, LinkKind::limb);
+  EXPECT_EQ(h.links[12].kind, LinkKind::Limb);
   EXPECT_DOUBLE_EQ(h.links[12].length_m, 0.040);
   ASSERT_EQ(h.limbs.size(), 4u);
   EXPECT_EQ(h.limbs[1].link, 11);
-  EXPECT_EQ(h.limbs[1].side, LimbSide::right);
-  EXPECT_EQ(h.limbs[2].girdle, Girdle::hind);
+  EXPECT_EQ(h.limbs[1].side, Side::Right);
+  EXPECT_EQ(h.limbs[2].girdle, Girdle::Hind);
   EXPECT_EQ(r.columns().front(), cols::kTime);
   EXPECT_TRUE(r.find_column(cols::limb_stance(3)).has_value());
   EXPECT_FALSE(r.find_column("link99_x_m").has_value());

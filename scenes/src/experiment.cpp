@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "animat/scenes/trace_columns.hpp"
+#include "animat/scenes/trace.hpp"
 
 namespace animat::scenes {
 namespace {
@@ -97,11 +97,11 @@ TraceHeader Experiment::trace_header() const {
     h.medium = engine::to_string(scene_.medium.kind);
     for (int i = 0; i < body_->link_count(); ++i) {
       const auto& l = body_->links[i];
-      h.links.push_back(TraceLink{i, l.kind == engine::LinkKind::Limb, l.length_m, l.width_m});
+      h.links.push_back(TraceLink{i, l.kind, l.length_m, l.width_m});
     }
     for (int k = 0; k < body_->limb_count(); ++k) {
       const auto& l = body_->limbs[k];
-      h.limbs.push_back(TraceLimb{k, l.link, l.side == engine::Side::Left, l.girdle == engine::Girdle::Fore});
+      h.limbs.push_back(TraceLimb{k, l.link, l.side, l.girdle});
     }
   }
   return h;

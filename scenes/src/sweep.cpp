@@ -10,6 +10,7 @@
 
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/schema.hpp"
+#include "animat/scenes/text.hpp"
 
 namespace animat::scenes {
 namespace {
@@ -25,33 +26,6 @@ constexpr std::size_t kMaxPoints = 100000;  // a typo like 0:1:1e-9 should fail,
 
 [[noreturn]] void fail(const std::string& spec, const std::string& why) {
   throw SceneError(std::string(kOrigin) + " " + spec + ": " + why);
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string::size_type start = 0;
-  while (true) {
-    const auto at = s.find(sep, start);
-    out.push_back(trim(s.substr(start, at == std::string::npos ? std::string::npos : at - start)));
-    if (at == std::string::npos) break;
-    start = at + 1;
-  }
-  return out;
-}
-
-bool parse_double(const std::string& text, double& out) {
-  if (text.empty()) return false;
-  std::istringstream in(text);
-  in.imbue(std::locale::classic());
-  in >> out;
-  return in && in.peek() == std::char_traits<char>::eof() && std::isfinite(out);
 }
 
 std::string grid_text(double v) {
@@ -96,8 +70,8 @@ SweepAxis parse_sweep_axis(const std::string& spec, const Scene& base) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos) fail(spec, "expected KEY=START:STOP:STEP or KEY=V1,V2,...");
   SweepAxis axis;
-  axis.key = trim(spec.substr(0, eq));
-  const std::string rhs = trim(spec.substr(eq + 1));
+  axis.key = std::string(text::trim(std::string_view(spec).substr(0, eq)));
+  const std::string rhs(text::trim(std::string_view(spec).substr(eq + 1)));
   if (axis.key.empty()) fail(spec, "no key before '='");
 
   const auto keys = scene_keys(base);
@@ -108,11 +82,13 @@ SweepAxis parse_sweep_axis(const std::string& spec, const Scene& base) {
     fail(spec, axis.key + " is a " + it->type + " key; --vary takes number or integer keys");
 
   if (rhs.find(':') != std::string::npos) {
-    const auto parts = split(rhs, ':');
-    double start = 0, stop = 0, step = 0;
-    if (parts.size() != 3 || !parse_double(parts[0], start) || !parse_double(parts[1], stop) ||
-        !parse_double(parts[2], step))
-      fail(spec, axis.key + ": a range is START:STOP:STEP, three finite numbers");
+    const auto parts = text::split(rhs, ':');
+    const auto number = [&](std::size_t i) {
+      return parts.size() == 3 ? text::parse_finite_number(text::trim(parts[i])) : std::nullopt;
+    };
+    const auto start_v = number(0), stop_v = number(1), step_v = number(2);
+    if (!start_v || !stop_v || !step_v) fail(spec, axis.key + ": a range is START:STOP:STEP, three finite numbers");
+    const double start = *start_v, stop = *stop_v, step = *step_v;
     if (!(step > 0)) fail(spec, axis.key + ": STEP must be > 0");
     if (stop < start) fail(spec, axis.key + ": STOP must be ≥ START");
     const double span = (stop - start) / step;
@@ -122,9 +98,9 @@ SweepAxis parse_sweep_axis(const std::string& spec, const Scene& base) {
     // Each value from its index, not by accumulating the step, so rounding does not drift.
     for (std::size_t i = 0; i < count; ++i) axis.values.push_back(grid_text(start + static_cast<double>(i) * step));
   } else {
-    for (const auto& v : split(rhs, ',')) {
-      double x = 0;
-      if (!parse_double(v, x)) fail(spec, axis.key + ": '" + v + "' is not a finite number");
+    for (const auto part : text::split(rhs, ',')) {
+      const std::string v(text::trim(part));
+      if (!text::parse_finite_number(v)) fail(spec, axis.key + ": '" + v + "' is not a finite number");
       axis.values.push_back(v);
     }
   }

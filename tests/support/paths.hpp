@@ -2,6 +2,7 @@
 // Where tests find the source tree (shipped scenes) and the built animat executable.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace animat::test {
 std::filesystem::path source_dir();
@@ -19,4 +20,7 @@ std::filesystem::path shipped_scene(const std::string& name);
 // Whole file as bytes ("" if it cannot be read); and the reverse.
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);
+// Names of the files in `dir` that are temporaries of scenes::PendingFile ("<name>.tmp.<pid>.<n>"),
+// sorted: empty once every output is committed or abandoned.
+std::vector<std::string> temporaries_in(const std::filesystem::path& dir);
 }  // namespace animat::test

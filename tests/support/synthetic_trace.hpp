@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "animat/scenes/trace_columns.hpp"
+#include "animat/scenes/trace.hpp"
 
 namespace animat::test {
 

@@ -3,9 +3,9 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include "animat/scenes/trace.hpp"
 #include "animat/tools/plot.hpp"
 #include "animat/tools/render.hpp"
-#include "animat/tools/trace_reader.hpp"
 #include "synthetic_trace.hpp"
 
 namespace {
@@ -40,7 +40,7 @@ BENCHMARK(BM_RenderStrip20Frames1200x400)->Arg(0)->Arg(1)->Unit(benchmark::kMill
 void BM_TraceReadRows(benchmark::State& state) {
   long rows = 0;
   for (auto _ : state) {
-    TraceReader r(bench_trace());
+    animat::scenes::TraceReader r(bench_trace());
     while (r.next()) ++rows;
   }
   state.SetItemsProcessed(rows);

@@ -14,14 +14,19 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "animat/scenes/trace_columns.hpp"
+#include "animat/scenes/output.hpp"
+#include "animat/scenes/text.hpp"
+#include "animat/scenes/trace.hpp"
 #include "animat/tools/render.hpp"
-#include "animat/tools/trace_reader.hpp"
 #include "detail.hpp"
 
 namespace animat::tools {
 namespace {
 namespace cols = animat::scenes::trace_columns;
+namespace text = animat::scenes::text;
+using scenes::TraceError;
+using scenes::TraceReader;
+using scenes::TraceTimeSpan;
 
 struct Colour {
   double r, g, b;
@@ -75,10 +80,10 @@ class Canvas {
     if (ext != ".png" && ext != ".svg")
       throw PlotError("cannot write '" + out.string() + "': unknown image type '" + ext + "'; use .png or .svg");
     svg_ = ext == ".svg";
-    atomic_ = std::make_unique<detail::AtomicOutput>(out);  // an unwritable path fails here, before any work
+    out_file_ = std::make_unique<scenes::PendingFile>(out);  // an unwritable path fails here, before any work
     if (svg_) {
-      atomic_->close();
-      surface_.reset(cairo_svg_surface_create(atomic_->temp_path().c_str(), width, height));
+      out_file_->close();
+      surface_.reset(cairo_svg_surface_create(out_file_->temp_path().c_str(), width, height));
     } else {
       surface_.reset(cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height));
     }
@@ -138,8 +143,8 @@ class Canvas {
         }
       }
       surface_.reset();
-      atomic_.reset();  // write_png makes its own temporary file
-      write_png(out_, img);
+      detail::write_png(*out_file_, img);
+      out_file_->commit();
       return;
     }
     cairo_surface_finish(surface_.get());
@@ -148,7 +153,7 @@ class Canvas {
     if (status != CAIRO_STATUS_SUCCESS) throw PlotError("cannot write '" + out_.string() + "': " + cairo_status_to_string(status));
     std::string svg;
     {
-      std::ifstream in(atomic_->temp_path(), std::ios::binary);
+      std::ifstream in(out_file_->temp_path(), std::ios::binary);
       std::stringstream s;
       s << in.rdbuf();
       svg = s.str();
@@ -170,11 +175,11 @@ class Canvas {
     layer += "</g>\n";
     svg.insert(end, layer);
     {
-      std::ofstream o(atomic_->temp_path(), std::ios::binary | std::ios::trunc);
+      std::ofstream o(out_file_->temp_path(), std::ios::binary | std::ios::trunc);
       o << svg;
       if (!o) throw PlotError("cannot write '" + out_.string() + "': write error");
     }
-    atomic_->commit();
+    out_file_->commit();
   }
 
  private:
@@ -188,7 +193,7 @@ class Canvas {
   std::filesystem::path out_;
   int width_, height_;
   bool svg_ = false;
-  std::unique_ptr<detail::AtomicOutput> atomic_;
+  std::unique_ptr<scenes::PendingFile> out_file_;
   SurfacePtr surface_;
   CairoPtr cr_;
   std::vector<TextItem> texts_;
@@ -472,7 +477,7 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
   const int nseg = segment_count(r);
   if (nseg == 0) throw TraceError(r.path().string() + ": the trace has no MN columns (" + cols::mn_left(0) + ", ...)");
   // The time axis needs the duration before binning: a cheap first pass over the time column.
-  const TraceTimeSpan span = scan_time_span(r.path());
+  const TraceTimeSpan span = scenes::scan_time_span(r.path());
   const double t0 = std::max(o.start_s, span.first_s), t1 = std::min(o.end_s, span.last_s);
   if (span.rows == 0 || !(t1 > t0)) throw PlotError(r.path().string() + ": fewer than two samples in the chosen time window");
   const int H = o.height_px > 0 ? o.height_px : 560;
@@ -677,18 +682,6 @@ std::string read_text(const std::filesystem::path& p, const char* what) {
   return s.str();
 }
 
-bool parse_number(const std::string& text, double& v) {
-  char* end = nullptr;
-  v = std::strtod(text.c_str(), &end);
-  return !text.empty() && end == text.c_str() + text.size() && std::isfinite(v);
-}
-
-std::string trim(const std::string& s) {
-  const auto a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
-}
-
 }  // namespace
 
 void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::filesystem::path& out, const PlotOptions& options) {
@@ -744,13 +737,10 @@ void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesyst
     std::size_t ncols = 0;
     while (std::getline(in, line)) {
       ++line_no;
-      line = trim(line);
+      line = std::string(text::trim(line));
       if (line.empty() || line[0] == '#') continue;
       std::vector<std::string> f;
-      std::stringstream ls(line);
-      std::string x;
-      while (std::getline(ls, x, ',')) f.push_back(trim(x));
-      if (!line.empty() && line.back() == ',') f.emplace_back();
+      for (const auto field : text::split(line, ',')) f.emplace_back(text::trim(field));
       if (drive_col < 0) {
         for (std::size_t i = 0; i < f.size(); ++i) {
           if (f[i] == "drive") drive_col = static_cast<int>(i);
@@ -764,11 +754,11 @@ void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesyst
       }
       const std::string where = table.string() + ":" + std::to_string(line_no);
       if (f.size() != ncols) throw PlotError(where + ": expected " + std::to_string(ncols) + " columns, found " + std::to_string(f.size()));
-      double d, v;
-      if (!parse_number(f[static_cast<std::size_t>(drive_col)], d)) throw PlotError(where + ": column 'drive': malformed number '" + f[static_cast<std::size_t>(drive_col)] + "'");
-      if (!parse_number(f[static_cast<std::size_t>(speed_col)], v))
-        throw PlotError(where + ": column 'speed_m_s': malformed number '" + f[static_cast<std::size_t>(speed_col)] + "'");
-      add(series_col >= 0 ? f[static_cast<std::size_t>(series_col)] : "speed", d, v);
+      const auto d = text::parse_finite_number(f[static_cast<std::size_t>(drive_col)]);
+      if (!d) throw PlotError(where + ": column 'drive': malformed number '" + f[static_cast<std::size_t>(drive_col)] + "'");
+      const auto v = text::parse_finite_number(f[static_cast<std::size_t>(speed_col)]);
+      if (!v) throw PlotError(where + ": column 'speed_m_s': malformed number '" + f[static_cast<std::size_t>(speed_col)] + "'");
+      add(series_col >= 0 ? f[static_cast<std::size_t>(series_col)] : "speed", *d, *v);
     }
     if (drive_col < 0) throw PlotError(table.string() + ": empty table (expected a header 'drive,speed_m_s')");
   }
@@ -806,7 +796,7 @@ void plot_fitness(const std::filesystem::path& log, const std::filesystem::path&
   int line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
-    if (trim(line).empty()) continue;
+    if (text::trim(line).empty()) continue;
     const std::string where = log.string() + ":" + std::to_string(line_no);
     nlohmann::json j;
     try {

@@ -1,5 +1,4 @@
 #include <png.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <csetjmp>
@@ -9,48 +8,6 @@
 #include "detail.hpp"
 
 namespace animat::tools {
-namespace detail {
-
-AtomicOutput::AtomicOutput(const std::filesystem::path& target) : target_(target) {
-  std::error_code ec;
-  const auto parent = target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
-  if (target_.filename().empty()) throw RenderError("cannot write '" + target_.string() + "': it names no file");
-  if (!std::filesystem::is_directory(parent, ec))
-    throw RenderError("cannot write '" + target_.string() + "': directory '" + parent.string() + "' does not exist");
-  if (std::filesystem::is_directory(target_, ec)) throw RenderError("cannot write '" + target_.string() + "': it is a directory");
-  // Built by appending: GCC 12 reports a false -Wrestrict on a chain of string operator+.
-  std::string name(1, '.');
-  name.append(target_.stem().string()).append(".tmp").append(std::to_string(::getpid())).append(target_.extension().string());
-  temp_ = parent / name;
-  file_ = std::fopen(temp_.c_str(), "wb");
-  if (!file_) throw RenderError("cannot write '" + target_.string() + "': " + std::strerror(errno));
-}
-
-AtomicOutput::~AtomicOutput() {
-  if (file_) std::fclose(file_);
-  if (!committed_) {
-    std::error_code ec;
-    std::filesystem::remove(temp_, ec);
-  }
-}
-
-void AtomicOutput::close() {
-  if (!file_) return;
-  const bool failed = std::ferror(file_) != 0;
-  const int rc = std::fclose(file_);
-  file_ = nullptr;
-  if (failed || rc != 0) throw RenderError("cannot write '" + target_.string() + "': write error (disk full?)");
-}
-
-void AtomicOutput::commit() {
-  close();
-  std::error_code ec;
-  std::filesystem::rename(temp_, target_, ec);
-  if (ec) throw RenderError("cannot write '" + target_.string() + "': " + ec.message());
-  committed_ = true;
-}
-
-}  // namespace detail
 
 namespace {
 void png_error_handler(png_structp png, png_const_charp message) {
@@ -88,14 +45,20 @@ bool write_png_stream(std::FILE* file, const Image& image, std::string& error) {
 }  // namespace
 
 void write_png(const std::filesystem::path& path, const Image& image) {
-  if (image.width <= 0 || image.height <= 0 ||
-      image.rgb.size() != 3 * static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height))
-    throw RenderError("cannot write '" + path.string() + "': empty or inconsistent image");
-  detail::AtomicOutput out(path);
-  std::string error;
-  if (!write_png_stream(out.file(), image, error)) throw RenderError("cannot write '" + path.string() + "': libpng: " + error);
+  scenes::PendingFile out(path);
+  detail::write_png(out, image);
   out.commit();
 }
+
+namespace detail {
+void write_png(scenes::PendingFile& out, const Image& image) {
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgb.size() != 3 * static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height))
+    throw RenderError("cannot write '" + out.path().string() + "': empty or inconsistent image");
+  std::string error;
+  if (!write_png_stream(out.file(), image, error)) throw RenderError("cannot write '" + out.path().string() + "': libpng: " + error);
+}
+}  // namespace detail
 
 Image read_png(const std::filesystem::path& path) {
   png_image img;

@@ -16,7 +16,8 @@
 #include <mutex>
 #include <sstream>
 
-#include "animat/tools/trace_reader.hpp"
+#include "animat/scenes/output.hpp"
+#include "animat/scenes/trace.hpp"
 #include "detail.hpp"
 
 namespace animat::tools {
@@ -30,13 +31,15 @@ std::mutex& render_mutex() {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Vec2 {
-  double x = 0.0, y = 0.0;
-};
-Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
-Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
-Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
-double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+using engine::Vec2;
+using scenes::BodyFrame;
+using scenes::LinkPose;
+using scenes::PoseColumns;
+using scenes::TraceError;
+using scenes::TraceHeader;
+using scenes::TraceLink;
+using scenes::TraceReader;
+using scenes::TraceTimeSpan;
 
 struct Colour {
   double r, g, b;
@@ -115,7 +118,7 @@ BodyShape make_shape(const TraceHeader& header, const BodyFrame& frame) {
   BodyShape shape;
   std::vector<std::size_t> trunk;
   for (std::size_t i = 0; i < header.links.size(); ++i)
-    if (header.links[i].kind == LinkKind::trunk) trunk.push_back(i);
+    if (header.links[i].kind == engine::LinkKind::Trunk) trunk.push_back(i);
   std::vector<double> centre_arc, centre_half;
   double arc = 0.0;
   for (std::size_t i : trunk) {
@@ -186,7 +189,7 @@ BodyShape make_shape(const TraceHeader& header, const BodyFrame& frame) {
     limb_shape(static_cast<std::size_t>(header.limbs[k].link), k < frame.stance.size() && frame.stance[k], true);
   // A limb link the header gives no '# limb=' line for has no known stance: a segment, no foot.
   for (std::size_t i = 0; i < header.links.size(); ++i)
-    if (header.links[i].kind == LinkKind::limb && !has_limb_line[i]) limb_shape(i, false, false);
+    if (header.links[i].kind == engine::LinkKind::Limb && !has_limb_line[i]) limb_shape(i, false, false);
   shape.xmin = shape.ymin = std::numeric_limits<double>::infinity();
   shape.xmax = shape.ymax = -std::numeric_limits<double>::infinity();
   auto grow = [&](Vec2 p, double r) {
@@ -256,7 +259,7 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
     }
   } else {
     // Spreading N snapshots evenly needs the duration: a cheap first pass over the time column.
-    const TraceTimeSpan span = scan_time_span(reader.path());
+    const TraceTimeSpan span = scenes::scan_time_span(reader.path());
     if (span.rows == 0) throw TraceError(path.string() + ": the trace has a header but no data rows");
     const double first = std::max(o.start_s, span.first_s);
     const double last = std::min(o.end_s, span.last_s);
@@ -843,10 +846,11 @@ void render_strip(const std::filesystem::path& trace, const std::filesystem::pat
 }
 
 void render_figure(const std::vector<std::filesystem::path>& traces, const std::filesystem::path& png, const RenderOptions& options) {
-  // Fail on an unwritable output before the work; the real write goes through a temporary file.
-  { detail::AtomicOutput probe(png); }
+  // Created first, so an unwritable output fails before the work.
+  scenes::PendingFile out(png);
   const RenderedStrip strip = render_strip_image(traces, options);
-  write_png(png, strip.image);
+  detail::write_png(out, strip.image);
+  out.commit();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -891,12 +895,12 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
   const TraceHeader header = reader.header();
   double body_len = 0.0;
   for (const auto& l : header.links)
-    if (l.kind == LinkKind::trunk) body_len += l.length_m;
+    if (l.kind == engine::LinkKind::Trunk) body_len += l.length_m;
   // The body takes about half the frame width; the grid, fixed in the world, shows the motion.
   const double scale = std::min(0.5 * W / body_len, 0.8 * (H - kCaption - kBottomStack) / (0.5 * body_len));
   const Palette& pal = palette_for(header.medium);
 
-  detail::AtomicOutput out(mp4);
+  scenes::PendingFile out(mp4);
   out.close();
   const std::string command = shell_quote(ffmpeg.string()) + " -loglevel error -y -f rawvideo -pixel_format rgb24 -video_size " +
                               std::to_string(W) + "x" + std::to_string(H) + " -framerate " + std::to_string(o.fps) +

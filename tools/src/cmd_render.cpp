@@ -1,10 +1,9 @@
 // animat render: snapshot strips (PNG) and videos (MP4 through ffmpeg) of traces.
-#include <charconv>
-#include <cmath>
 #include <iostream>
 
+#include "animat/scenes/text.hpp"
+#include "animat/scenes/trace.hpp"
 #include "animat/tools/render.hpp"
-#include "animat/tools/trace_reader.hpp"
 #include "command.hpp"
 
 namespace animat::tools {
@@ -21,11 +20,10 @@ double parse_time(const std::string& option, const std::string& text) {
   } else if (number.size() > 1 && number.back() == 's') {
     number.pop_back();
   }
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), v);
-  if (ec != std::errc() || end != number.data() + number.size() || !std::isfinite(v) || v <= 0.0)
+  const auto v = scenes::text::parse_finite_number(number);
+  if (!v || *v <= 0.0)
     throw UserError(option + " " + text + ": must be a positive time in s (e.g. 0.2) or with a unit (200ms, 0.2s)");
-  return v * scale;
+  return *v * scale;
 }
 
 struct RenderArgs {
@@ -73,7 +71,7 @@ const RegisterCommand kRender{{
         if (!args->every.empty()) {
           args->strip.every_s = parse_time("--every", args->every);
           // An interval longer than the trace draws a single snapshot: almost always a unit slip.
-          const TraceTimeSpan span = scan_time_span(traces.front());
+          const scenes::TraceTimeSpan span = scenes::scan_time_span(traces.front());
           if (args->strip.every_s > span.last_s - span.first_s)
             throw UserError("--every " + args->every + " is longer than the trace (" + std::to_string(span.first_s) +
                             " to " + std::to_string(span.last_s) + " s); the unit is s unless given, e.g. 200ms");

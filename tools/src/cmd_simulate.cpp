@@ -117,8 +117,7 @@ int run(const Options& o) {
   trace.close();
   scenes::PendingFile metrics(dir / "metrics.json", scenes::metrics_json(exp, result).dump(2) + "\n");
   // Both files are complete before either replaces its predecessor.
-  trace.commit();
-  metrics.commit();
+  scenes::commit_together({&trace.output(), &metrics});
   print_summary(exp, result, o.out);
   if (o.render) {
     tools::render_strip(dir / "trace.csv", dir / "strip.png");

@@ -64,8 +64,7 @@ int run(const Options& o) {
   scenes::PendingFile csv(dir / "sweep.csv", scenes::sweep_csv(axes, points));
   std::unique_ptr<scenes::PendingFile> speed;
   if (o.speed_table) speed = std::make_unique<scenes::PendingFile>(dir / "speed.csv", scenes::speed_table_csv(axes, points));
-  csv.commit();
-  if (speed) speed->commit();
+  scenes::commit_together({&csv, speed.get()});
   print_table(axes, points);
   std::printf("wrote %s/sweep.csv%s\n", o.out.c_str(), o.speed_table ? (", " + o.out + "/speed.csv").c_str() : "");
   return 0;

@@ -4,12 +4,9 @@
 #include <string>
 #include <vector>
 
-namespace animat::engine {
+#include "animat/engine/geometry.hpp"
 
-struct Vec2 {
-  double x = 0.0;
-  double y = 0.0;
-};
+namespace animat::engine {
 
 // Ekeberg's muscle: T = α(M_L − M_R) − β(M_L + M_R + γ)Δφ − δ dΔφ/dt (model.md 3.1, muscle.hpp).
 struct MuscleParams {

@@ -9,15 +9,10 @@
 #include <vector>
 
 #include "animat/engine/body.hpp"
+#include "animat/engine/geometry.hpp"
 #include "animat/engine/medium.hpp"
 
 namespace animat::engine {
-
-struct Pose2 {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double theta_rad = 0.0;  // heading of the link's local +x; continuous (not wrapped)
-};
 
 struct Twist2 {
   double vx_m_s = 0.0;

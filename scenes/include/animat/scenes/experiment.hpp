@@ -20,7 +20,7 @@
 #include "animat/neural/cpg.hpp"
 #include "animat/scenes/locomotion.hpp"
 #include "animat/scenes/scene.hpp"
-#include "animat/scenes/trace_writer.hpp"
+#include "animat/scenes/trace.hpp"
 #include "animat/scenes/wiring.hpp"
 
 namespace animat::scenes {

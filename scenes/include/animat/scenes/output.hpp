@@ -1,8 +1,11 @@
 #pragma once
-// Output files that are either complete or absent: everything is written to "<path>.tmp" and
-// renamed over <path> only when complete, so a failed run never leaves a half-written file and
-// never clobbers the previous one.
+// Every file the program writes (trace.csv, metrics.json, sweep tables, PNG, SVG, MP4) goes
+// through PendingFile: it is written to a temporary file beside its target and renamed over the
+// target only when complete, so a failed run never leaves a half-written file and never clobbers
+// the previous one. docs/architecture.md states what this guarantees and what it does not.
+#include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -14,26 +17,56 @@ struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-std::filesystem::path temporary_path(const std::filesystem::path& path);  // "<path>.tmp"
-
 // Creates `dir` (and parents) if needed; throws OutputError when it cannot, or is not a directory.
 void ensure_directory(const std::filesystem::path& dir);
 
-// Content written to the temporary file now, renamed over `path` by commit(). Destroyed without
-// commit() it removes the temporary file and `path` is untouched.
+// One output on its way to its target. The temporary file is "<target>.tmp.<pid>.<n>" in the
+// target's directory (n counts this process's temporaries, so no two writers share one, whether
+// in two processes or in one), created exclusively: an existing file is never reused.
 class PendingFile {
  public:
-  PendingFile(std::filesystem::path path, std::string_view content);
+  // Checks the target (its directory exists and it is not itself a directory) and creates the
+  // temporary file, open for writing through file() or write(): an unwritable target fails here,
+  // before any work. Throws OutputError naming the target.
+  explicit PendingFile(std::filesystem::path target);
+  // The same, with `content` written and the temporary file closed.
+  PendingFile(std::filesystem::path target, std::string_view content);
   PendingFile(const PendingFile&) = delete;
   PendingFile& operator=(const PendingFile&) = delete;
+  // Without commit() the temporary file is removed and the target is left as it was.
   ~PendingFile();
+
+  const std::filesystem::path& path() const { return target_; }
+  const std::filesystem::path& temp_path() const { return temp_; }
+  // The open stream on the temporary file (for libpng and the like); nullptr once closed.
+  std::FILE* file() { return file_; }
+  // Appends bytes; throws OutputError when the stream is closed or the write fails.
+  void write(std::string_view bytes);
+  // Flushes and closes the stream, checking every write since it was opened; throws OutputError
+  // on any error. Afterwards another writer (cairo, ffmpeg) may fill temp_path() itself.
+  void close();
+  // close(), then renames the temporary file over the target. Throws OutputError.
   void commit();
-  const std::filesystem::path& path() const { return path_; }
+  bool committed() const { return committed_; }
 
  private:
-  std::filesystem::path path_;
+  friend void commit_together(std::initializer_list<PendingFile*> files);
+  void check_target() const;
+  void rename_into_place();
+
+  std::filesystem::path target_;
+  std::filesystem::path temp_;
+  std::FILE* file_ = nullptr;
   bool committed_ = false;
 };
+
+// Commits a set of files together (null entries are skipped): first every file is closed and
+// every target checked again; any failure there throws before the first rename and leaves every
+// target as it was. Then the temporary files are renamed in the order given. A rename can still
+// fail after that (a directory removed meanwhile, an I/O error): the files before it are then in
+// place, the one that failed and those after it are not, and OutputError names the first target
+// not replaced.
+void commit_together(std::initializer_list<PendingFile*> files);
 
 // PendingFile + commit in one call.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);

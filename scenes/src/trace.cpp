@@ -1,56 +1,117 @@
-#include "animat/tools/trace_reader.hpp"
+#include "animat/scenes/trace.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <initializer_list>
 
-#include "animat/scenes/trace_columns.hpp"
+#include "animat/scenes/text.hpp"
 
-namespace animat::tools {
-namespace cols = animat::scenes::trace_columns;
+namespace animat::scenes {
+namespace cols = trace_columns;
+
+// ---------------------------------------------------------------------------------------------
+// Column names.
+
+namespace trace_columns {
+namespace {
+std::string format(const char* pattern, int index) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, pattern, index);
+  return buf;
+}
+}  // namespace
+
+std::string mn_left(int segment) { return format("mn_left_%03d", segment); }
+std::string mn_right(int segment) { return format("mn_right_%03d", segment); }
+std::string link_x(int link) { return format("link%02d_x_m", link); }
+std::string link_y(int link) { return format("link%02d_y_m", link); }
+std::string link_theta(int link) { return format("link%02d_theta_rad", link); }
+std::string joint_angle(int joint) { return format("joint%02d_rad", joint); }
+std::string limb_stance(int limb) { return format("limb%d_stance", limb); }
+}  // namespace trace_columns
+
+int TraceHeader::trunk_link_count() const {
+  return static_cast<int>(
+      std::count_if(links.begin(), links.end(), [](const TraceLink& l) { return l.kind == engine::LinkKind::Trunk; }));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing.
+
+namespace {
+std::string number(double v, int digits) {
+  char buf[40];
+  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits);
+  return std::string(buf, r.ptr);
+}
+}  // namespace
+
+TraceWriter::TraceWriter(std::filesystem::path path, const TraceHeader& header, std::vector<std::string> columns)
+    : out_(std::move(path)), columns_(std::move(columns)) {
+  if (columns_.empty() || columns_.front() != cols::kTime)
+    throw std::invalid_argument("TraceWriter: the first column must be " + std::string(cols::kTime));
+  std::string h(cols::kMagic);
+  h += "\n# sample_interval_s=" + number(header.sample_interval_s, 12) + "\n";
+  h += "# scene=" + header.scene + "\n";
+  if (!header.backend.empty()) h += "# backend=" + header.backend + "\n";
+  if (!header.medium.empty()) h += "# medium=" + header.medium + "\n";
+  for (const auto& l : header.links)
+    h += "# link=" + std::to_string(l.index) + "," + engine::to_string(l.kind) + "," + number(l.length_m, 9) + "," +
+         number(l.width_m, 9) + "\n";
+  for (const auto& l : header.limbs)
+    h += "# limb=" + std::to_string(l.index) + "," + std::to_string(l.link) + "," + engine::to_string(l.side) + "," +
+         engine::to_string(l.girdle) + "\n";
+  for (size_t i = 0; i < columns_.size(); ++i) h += (i ? "," : "") + columns_[i];
+  h += "\n";
+  out_.write(h);
+}
+
+void TraceWriter::write_row(std::span<const double> values) {
+  if (values.size() != columns_.size())
+    throw std::invalid_argument("TraceWriter: row has " + std::to_string(values.size()) + " values for " +
+                                std::to_string(columns_.size()) + " columns");
+  line_.clear();
+  char buf[40];
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (i) line_ += ',';
+    auto r = std::to_chars(buf, buf + sizeof buf, values[i], std::chars_format::general, i == 0 ? 12 : 9);
+    line_.append(buf, r.ptr);
+  }
+  line_ += '\n';
+  out_.write(line_);
+  ++rows_;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading.
 
 namespace {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
+// The value whose engine::to_string is `word`, if any.
+template <class Enum>
+std::optional<Enum> from_word(std::string_view word, std::initializer_list<Enum> values) {
+  for (Enum v : values)
+    if (word == engine::to_string(v)) return v;
+  return std::nullopt;
 }
 
-std::vector<std::string_view> split(std::string_view s, char sep) {
-  std::vector<std::string_view> parts;
-  std::size_t start = 0;
-  while (true) {
-    std::size_t pos = s.find(sep, start);
-    if (pos == std::string_view::npos) {
-      parts.push_back(s.substr(start));
-      return parts;
-    }
-    parts.push_back(s.substr(start, pos - start));
-    start = pos + 1;
-  }
+bool parse_double(std::string_view field, double& out) {
+  const auto v = text::parse_number(text::trim(field));
+  if (v) out = *v;
+  return v.has_value();
 }
 
-bool parse_double(std::string_view text, double& out) {
-  text = trim(text);
-  if (text.empty()) return false;
-  if (text.front() == '+') text.remove_prefix(1);
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return ec == std::errc() && ptr == text.data() + text.size();
-}
-
-bool parse_int(std::string_view text, int& out) {
-  text = trim(text);
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return !text.empty() && ec == std::errc() && ptr == text.data() + text.size();
+bool parse_int(std::string_view field, int& out) {
+  const auto v = text::parse_int(text::trim(field));
+  if (v) out = *v;
+  return v.has_value();
 }
 
 }  // namespace
-
-int TraceHeader::trunk_link_count() const {
-  return static_cast<int>(std::count_if(links.begin(), links.end(), [](const TraceLink& l) { return l.kind == LinkKind::trunk; }));
-}
 
 TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
   std::error_code ec;
@@ -67,7 +128,7 @@ TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
   bool magic_seen = false;
   while (std::getline(in_, line_)) {
     ++line_number_;
-    std::string_view line = trim(line_);
+    std::string_view line = text::trim(line_);
     if (line.empty()) continue;
     if (line.front() != '#') break;
     if (!magic_seen) {
@@ -78,12 +139,12 @@ TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
     parse_header_comment(line);
   }
   if (!magic_seen) {
-    if (line_number_ == 0 || trim(line_).empty()) throw TraceError("trace '" + path_.string() + "' is empty");
-    fail("expected the first line '" + std::string(cols::kMagic) + "', found '" + std::string(trim(line_)) + "'");
+    if (line_number_ == 0 || text::trim(line_).empty()) throw TraceError("trace '" + path_.string() + "' is empty");
+    fail("expected the first line '" + std::string(cols::kMagic) + "', found '" + std::string(text::trim(line_)) + "'");
   }
-  std::string_view header_line = trim(line_);
+  std::string_view header_line = text::trim(line_);
   if (header_line.empty() || header_line.front() == '#') fail("no column line after the header comments");
-  for (auto name : split(header_line, ',')) columns_.emplace_back(trim(name));
+  for (auto name : text::split(header_line, ',')) columns_.emplace_back(text::trim(name));
   auto t = find_column(cols::kTime);
   if (!t) fail("the column line has no '" + std::string(cols::kTime) + "' column");
   time_column_ = *t;
@@ -94,18 +155,19 @@ TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
       throw TraceError(path_.string() + ": header links must be numbered 0, 1, 2, ... in order; link " + std::to_string(i) +
                        " is numbered " + std::to_string(header_.links[i].index));
   for (const auto& limb : header_.limbs)
-    if (limb.link < 0 || limb.link >= static_cast<int>(header_.links.size()) || header_.links[limb.link].kind != LinkKind::limb)
+    if (limb.link < 0 || limb.link >= static_cast<int>(header_.links.size()) ||
+        header_.links[limb.link].kind != engine::LinkKind::Limb)
       throw TraceError(path_.string() + ": limb " + std::to_string(limb.index) + " names link " + std::to_string(limb.link) +
                        ", which is not a limb link of the header (links 0.." + std::to_string(header_.links.size()) + ")");
 }
 
 void TraceReader::parse_header_comment(std::string_view line) {
   line.remove_prefix(1);
-  line = trim(line);
+  line = text::trim(line);
   auto eq = line.find('=');
   if (eq == std::string_view::npos) return;  // free comment
-  std::string_view key = trim(line.substr(0, eq));
-  std::string_view value = trim(line.substr(eq + 1));
+  std::string_view key = text::trim(line.substr(0, eq));
+  std::string_view value = text::trim(line.substr(eq + 1));
   // Words after a one-word value (as in the format document's annotated examples) are not part
   // of it; the scene is a path and may contain spaces, so it is taken whole.
   if (auto sp = value.find_first_of(" \t"); sp != std::string_view::npos && key != "scene") value = value.substr(0, sp);
@@ -120,22 +182,26 @@ void TraceReader::parse_header_comment(std::string_view line) {
     if (value != "water" && value != "ground") fail("medium must be 'water' or 'ground', found '" + std::string(value) + "'");
     header_.medium = value;
   } else if (key == "link") {
-    auto f = split(value, ',');
+    using engine::LinkKind;
+    auto f = text::split(value, ',');
     TraceLink link;
-    if (f.size() != 4 || !parse_int(f[0], link.index) || (trim(f[1]) != "trunk" && trim(f[1]) != "limb") ||
-        !parse_double(f[2], link.length_m) || !parse_double(f[3], link.width_m) || !(link.length_m > 0.0) ||
-        !(link.width_m >= 0.0))
+    const auto kind = f.size() == 4 ? from_word(text::trim(f[1]), {LinkKind::Trunk, LinkKind::Limb}) : std::nullopt;
+    if (!kind || !parse_int(f[0], link.index) || !parse_double(f[2], link.length_m) || !parse_double(f[3], link.width_m) ||
+        !(link.length_m > 0.0) || !(link.width_m >= 0.0))
       fail("malformed link line: expected 'link=<i>,<trunk|limb>,<length_m > 0>,<width_m >= 0>', found 'link=" + std::string(value) + "'");
-    link.kind = trim(f[1]) == "trunk" ? LinkKind::trunk : LinkKind::limb;
+    link.kind = *kind;
     header_.links.push_back(link);
   } else if (key == "limb") {
-    auto f = split(value, ',');
+    using engine::Girdle;
+    using engine::Side;
+    auto f = text::split(value, ',');
     TraceLimb limb;
-    if (f.size() != 4 || !parse_int(f[0], limb.index) || !parse_int(f[1], limb.link) ||
-        (trim(f[2]) != "left" && trim(f[2]) != "right") || (trim(f[3]) != "fore" && trim(f[3]) != "hind"))
+    const auto side = f.size() == 4 ? from_word(text::trim(f[2]), {Side::Left, Side::Right}) : std::nullopt;
+    const auto girdle = f.size() == 4 ? from_word(text::trim(f[3]), {Girdle::Fore, Girdle::Hind}) : std::nullopt;
+    if (!side || !girdle || !parse_int(f[0], limb.index) || !parse_int(f[1], limb.link))
       fail("malformed limb line: expected 'limb=<k>,<link i>,<left|right>,<fore|hind>', found 'limb=" + std::string(value) + "'");
-    limb.side = trim(f[2]) == "left" ? LimbSide::left : LimbSide::right;
-    limb.girdle = trim(f[3]) == "fore" ? Girdle::fore : Girdle::hind;
+    limb.side = *side;
+    limb.girdle = *girdle;
     if (limb.index != static_cast<int>(header_.limbs.size()))
       fail("limbs must be numbered 0, 1, 2, ... in order; found limb " + std::to_string(limb.index));
     header_.limbs.push_back(limb);
@@ -161,7 +227,7 @@ void TraceReader::fail(std::string_view what) const {
 bool TraceReader::read_data_line() {
   while (std::getline(in_, line_)) {
     ++line_number_;
-    std::string_view line = trim(line_);
+    std::string_view line = text::trim(line_);
     if (line.empty() || line.front() == '#') continue;
     return true;
   }
@@ -176,7 +242,7 @@ bool TraceReader::next() {
 }
 
 void TraceReader::parse_row() {
-  std::string_view line = trim(line_);
+  std::string_view line = text::trim(line_);
   const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
   if (found != columns_.size()) fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
   std::size_t start = 0;
@@ -184,14 +250,14 @@ void TraceReader::parse_row() {
     std::size_t pos = line.find(',', start);
     std::string_view field = line.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start);
     if (!parse_double(field, values_[col]))
-      fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): malformed number '" + std::string(trim(field)) + "'");
+      fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): malformed number '" + std::string(text::trim(field)) + "'");
     start = pos + 1;
   }
 }
 
 bool TraceReader::next_time_only() {
   if (!read_data_line()) return false;
-  std::string_view line = trim(line_);
+  std::string_view line = text::trim(line_);
   const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
   if (found != columns_.size()) fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
   std::size_t start = 0;
@@ -203,7 +269,7 @@ bool TraceReader::next_time_only() {
   std::size_t end = line.find(',', start);
   std::string_view field = line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
   if (!parse_double(field, values_[time_column_]))
-    fail("column '" + std::string(cols::kTime) + "': malformed number '" + std::string(trim(field)) + "'");
+    fail("column '" + std::string(cols::kTime) + "': malformed number '" + std::string(text::trim(field)) + "'");
   return true;
 }
 
@@ -248,4 +314,4 @@ BodyFrame PoseColumns::read(const TraceReader& reader) const {
   return frame;
 }
 
-}  // namespace animat::tools
+}  // namespace animat::scenes
