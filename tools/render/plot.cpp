@@ -18,7 +18,7 @@
 #include "animat/scenes/text.hpp"
 #include "animat/scenes/trace.hpp"
 #include "animat/tools/render.hpp"
-#include "detail.hpp"
+#include "png_output.hpp"
 
 namespace animat::tools {
 namespace {

@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "animat/tools/render.hpp"
-#include "detail.hpp"
+#include "png_output.hpp"
 
 namespace animat::tools {
 

@@ -1,5 +1,5 @@
 #pragma once
-// Private helpers shared by the renderer and the plots (not installed, not public API).
+// PNG output through a PendingFile, shared by the strips and the plots (private to animat_render).
 #include "animat/scenes/output.hpp"
 #include "animat/tools/render.hpp"
 
