@@ -9,7 +9,8 @@
 
 namespace animat::tools {
 
-// Bad options, a bad speed/drive table or evolution log, or an unwritable output.
+// Bad options, or a bad speed/drive table or evolution log. An unwritable output throws
+// scenes::OutputError, a bad trace scenes::TraceError.
 struct PlotError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };

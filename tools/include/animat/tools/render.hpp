@@ -14,7 +14,8 @@
 
 namespace animat::tools {
 
-// Bad options, an unwritable output, or a GL/ffmpeg failure. Trace problems throw TraceError.
+// Bad options, or a GL/ffmpeg failure. Trace problems throw scenes::TraceError and an unwritable
+// output scenes::OutputError (both std::runtime_error, messages naming the file).
 struct RenderError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
