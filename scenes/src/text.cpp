@@ -12,6 +12,15 @@ std::string_view without_plus(std::string_view s) {
   if (s.size() > 1 && s[0] == '+' && s[1] != '-' && s[1] != '+') s.remove_prefix(1);
   return s;
 }
+
+template <class Number>
+std::optional<Number> parse_whole(std::string_view s) {
+  s = without_plus(s);
+  Number v{};
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) return std::nullopt;
+  return v;
+}
 }  // namespace
 
 std::string_view trim(std::string_view s) {
@@ -34,13 +43,7 @@ std::vector<std::string_view> split(std::string_view s, char sep) {
   }
 }
 
-std::optional<double> parse_number(std::string_view s) {
-  s = without_plus(s);
-  double v = 0.0;
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) return std::nullopt;
-  return v;
-}
+std::optional<double> parse_number(std::string_view s) { return parse_whole<double>(s); }
 
 std::optional<double> parse_finite_number(std::string_view s) {
   const auto v = parse_number(s);
@@ -48,12 +51,6 @@ std::optional<double> parse_finite_number(std::string_view s) {
   return v;
 }
 
-std::optional<int> parse_int(std::string_view s) {
-  s = without_plus(s);
-  int v = 0;
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) return std::nullopt;
-  return v;
-}
+std::optional<int> parse_int(std::string_view s) { return parse_whole<int>(s); }
 
 }  // namespace animat::scenes::text
