@@ -5,8 +5,6 @@
 
 namespace animat::scenes::text {
 namespace {
-constexpr std::string_view kBlanks = " \t\r\n";
-
 // from_chars takes a sign only when it is '-'; "+-1" must still fail.
 std::string_view without_plus(std::string_view s) {
   if (s.size() > 1 && s[0] == '+' && s[1] != '-' && s[1] != '+') s.remove_prefix(1);
@@ -22,12 +20,6 @@ std::optional<Number> parse_whole(std::string_view s) {
   return v;
 }
 }  // namespace
-
-std::string_view trim(std::string_view s) {
-  const auto b = s.find_first_not_of(kBlanks);
-  if (b == std::string_view::npos) return {};
-  return s.substr(b, s.find_last_not_of(kBlanks) - b + 1);
-}
 
 std::vector<std::string_view> split(std::string_view s, char sep) {
   std::vector<std::string_view> parts;

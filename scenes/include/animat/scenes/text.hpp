@@ -8,8 +8,13 @@
 namespace animat::scenes::text {
 
 // Without leading and trailing blanks (space, tab, CR, LF): a CR is what a file written on
-// Windows leaves at the end of each line.
-std::string_view trim(std::string_view s);
+// Windows leaves at the end of each line. Inline: the trace reader calls it for every field.
+constexpr bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+constexpr std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
 
 // The fields between separators, in order, empty ones kept and none trimmed: "a,,b" gives three
 // fields, "a," two, "" one.
