@@ -17,7 +17,7 @@
 #include "animat/scenes/locomotion.hpp"
 #include "animat/scenes/loop.hpp"
 #include "animat/scenes/scene.hpp"
-#include "animat/scenes/trace_writer.hpp"
+#include "animat/scenes/trace.hpp"
 
 namespace animat::scenes {
 

@@ -1,0 +1,47 @@
+// The plots of tables: speed against drive and fitness against generation (inputs read by
+// plot_inputs.cpp).
+#include <algorithm>
+
+#include "plot_inputs.hpp"
+#include "plot_parts.hpp"
+
+namespace animat::tools {
+using namespace detail;
+
+void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesystem::path& out, const PlotOptions& options) {
+  check_plot_options(options);
+  const std::vector<Series> table_series = read_speed_table(table);
+  std::vector<Series> series;
+  for (std::size_t i = 0; i < table_series.size(); ++i) {
+    const Series& s = table_series[i];
+    // Sorted by drive, so the connecting line reads as a curve.
+    std::vector<std::size_t> idx(s.x.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
+    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return s.x[a] < s.x[b]; });
+    Series sorted = s;
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      sorted.x[k] = s.x[idx[k]];
+      sorted.y[k] = s.y[idx[k]];
+    }
+    sorted.colour = categorical()[i % categorical().size()];
+    sorted.markers = true;
+    series.push_back(std::move(sorted));
+  }
+  line_plot(out, options, "Speed against drive (" + table.filename().string() + ")", "drive (tonic excitation)", "speed (m/s)", series, true);
+}
+
+void plot_fitness(const std::filesystem::path& log, const std::filesystem::path& out, const PlotOptions& options) {
+  check_plot_options(options);
+  Series best, mean;
+  best.label = "best fitness";
+  best.colour = kBlue;
+  mean.label = "mean fitness";
+  mean.colour = kOrange;
+  mean.dashed = true;
+  read_fitness_log(log, best, mean);
+  best.markers = best.x.size() <= 60;
+  std::vector<Series> series{best, mean};
+  line_plot(out, options, "Fitness during evolution (" + log.filename().string() + ")", "generation", "fitness", series, true);
+}
+
+}  // namespace animat::tools
