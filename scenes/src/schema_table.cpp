@@ -1,41 +1,26 @@
-#include "animat/scenes/scene.hpp"
+// The schema table: one KeySpec per leaf key, with its type, unit, range, source and meaning. The
+// loader, `--set`, the validation messages and the generated key reference all read it.
+#include "schema_table.hpp"
 
 #include <algorithm>
-#include <charconv>
+#include <array>
 #include <cmath>
-#include <cstdint>
-#include <fstream>
-#include <functional>
-#include <optional>
-#include <set>
-#include <sstream>
-#include <variant>
-
-#include <toml++/toml.h>
-
-#include "animat/scenes/schema.hpp"
+#include <cstdio>
 
 namespace animat::scenes {
-namespace {
+
+const char* to_string(BodyKind kind) {
+  switch (kind) {
+    case BodyKind::None: return "none";
+    case BodyKind::Lamprey: return "lamprey";
+    case BodyKind::Salamander: return "salamander";
+  }
+  return "?";
+}
+
+namespace detail {
 
 using neural::UnitType;
-
-// ---------------------------------------------------------------------------------------------
-// Schema: one KeySpec per leaf key. The loader, `--set`, validation messages and the generated
-// documentation all read this table.
-
-enum class Kind { Bool, Int, Number, String, IntArray, NumberArray };
-using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<std::int64_t>, std::vector<double>>;
-
-struct Range {
-  double lo = 0.0, hi = 0.0;
-  bool lo_open = false, hi_open = false;
-  bool contains(double v) const {  // false for NaN
-    bool above = lo_open ? v > lo : v >= lo;
-    bool below = hi_open ? v < hi : v <= hi;
-    return above && below;
-  }
-};
 
 std::string fmt(double v) {
   if (std::isnan(v)) return "nan";
@@ -44,21 +29,11 @@ std::string fmt(double v) {
   return buf;
 }
 
+namespace {
+
 std::string range_text(const Range& r) {
   return std::string(r.lo_open ? "(" : "[") + fmt(r.lo) + ", " + fmt(r.hi) + (r.hi_open ? ")" : "]");
 }
-
-struct KeySpec {
-  std::string key;
-  Kind kind = Kind::Number;
-  std::string unit;
-  std::string tag;
-  std::string meaning;
-  Range range;                       // Number, Int and each array element
-  std::vector<std::string> choices;  // String: allowed values (empty: any)
-  std::function<void(Scene&, const Value&)> set;
-  std::function<Value(const Scene&)> get;
-};
 
 const char* kind_name(Kind k) {
   switch (k) {
@@ -71,6 +46,8 @@ const char* kind_name(Kind k) {
   }
   return "?";
 }
+
+}  // namespace
 
 const char* kind_short(Kind k) {
   switch (k) {
@@ -130,6 +107,8 @@ std::string value_text(const Value& v) {
   return std::visit(V{}, v);
 }
 
+namespace {
+
 constexpr std::array<UnitType, 4> kTargetTypes{UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN};
 const std::vector<std::string> kTargetNames{"EIN", "CIN", "LIN", "MN"};
 const std::array<const char*, neural::kUnitTypes> kTypeNames{"EIN", "CIN", "LIN", "MN", "EC"};
@@ -139,7 +118,12 @@ UnitType type_from_choice(const std::string& s) {
     if (kTargetNames[i] == s) return kTargetTypes[i];
   return UnitType::EIN;  // unreachable: choices are checked before set
 }
+
+}  // namespace
+
 std::string type_name(UnitType t) { return kTypeNames[static_cast<size_t>(t)]; }
+
+namespace {
 
 double as_double(const Value& v) { return std::holds_alternative<double>(v) ? std::get<double>(v) : static_cast<double>(std::get<std::int64_t>(v)); }
 int as_int(const Value& v) { return static_cast<int>(std::get<std::int64_t>(v)); }
@@ -211,22 +195,6 @@ void add_edge_connection_specs(std::vector<KeySpec>& specs, size_t i) {
   specs.push_back(integer(p + "caudal_extent", "segments", kExtentRange, "[I] 2.5",
                           "segments reached towards the tail of the site (≤ neural.segments − 1)",
                           [c](Scene& s) -> int& { return c(s).caudal_extent; }));
-}
-
-// The arrays of tables: a scene that lists one replaces the built-in list entirely.
-struct TableArray {
-  std::string key;
-  std::vector<std::string> required;  // fields every entry must give
-  std::function<void(Scene&, size_t)> resize;
-};
-const std::vector<TableArray>& table_arrays() {
-  static const std::vector<TableArray> arrays{
-      {"neural.connections", {"from", "to", "weight"},
-       [](Scene& s, size_t n) { s.cpg.connections.assign(n, neural::SegmentConnection{}); }},
-      {"neural.edge_cells.connections", {"to", "weight"},
-       [](Scene& s, size_t n) { s.cpg.edge_cell_connections.assign(n, neural::EdgeCellConnection{}); }},
-  };
-  return arrays;
 }
 
 // One function per scene section; the closed loop adds body, medium, muscle and feet sections
@@ -467,6 +435,18 @@ void add_mechanics_specs(std::vector<KeySpec>& s) {
                       [](Scene& x) -> bool& { return x.wiring.edge_cells_at_joints; }));
 }
 
+}  // namespace
+
+const std::vector<TableArray>& table_arrays() {
+  static const std::vector<TableArray> arrays{
+      {"neural.connections", {"from", "to", "weight"},
+       [](Scene& s, size_t n) { s.cpg.connections.assign(n, neural::SegmentConnection{}); }},
+      {"neural.edge_cells.connections", {"to", "weight"},
+       [](Scene& s, size_t n) { s.cpg.edge_cell_connections.assign(n, neural::EdgeCellConnection{}); }},
+  };
+  return arrays;
+}
+
 std::vector<KeySpec> make_specs(const Scene& scene) {
   std::vector<KeySpec> s;
   add_top_level_specs(s);
@@ -482,9 +462,6 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
   return s;
 }
 
-// ---------------------------------------------------------------------------------------------
-// Errors
-
 [[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& what) {
   throw SceneError(where + ": " + key + ": " + what);
 }
@@ -493,25 +470,6 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
   throw SceneError(where + ": " + key + " = " + value + ": " + what);
 }
 
-std::string source_of(const toml::node& n, const std::string& fallback) {
-  const auto& p = n.source().path;
-  return p && !p->empty() ? *p : fallback;
-}
-
-std::string node_text(const toml::node& n) {
-  std::ostringstream os;
-  if (auto s = n.as_string()) {
-    os << '"' << s->get() << '"';
-  } else if (auto f = n.as_floating_point()) {
-    os << fmt(f->get());  // toml++ prints all 17 digits: -0.0005 would show as -0.00050000000000000001
-  } else if (n.is_table()) {
-    os << "{...}";
-  } else {
-    n.visit([&os](const auto& v) { os << v; });
-  }
-  std::string t = os.str();
-  return t.size() > 60 ? t.substr(0, 57) + "..." : t;
-}
 
 const KeySpec* find_spec(const std::vector<KeySpec>& specs, const std::string& key) {
   for (const auto& s : specs)
@@ -575,466 +533,5 @@ void check_value(const KeySpec& spec, const Value& v, const std::string& where, 
   }
 }
 
-std::optional<Value> from_node(const KeySpec& spec, const toml::node& n) {
-  switch (spec.kind) {
-    case Kind::Bool:
-      if (auto b = n.as_boolean()) return Value{b->get()};
-      return std::nullopt;
-    case Kind::Int:
-      if (auto i = n.as_integer()) return Value{i->get()};
-      return std::nullopt;
-    case Kind::Number:
-      if (auto i = n.as_integer()) return Value{static_cast<double>(i->get())};
-      if (auto f = n.as_floating_point()) return Value{f->get()};
-      return std::nullopt;
-    case Kind::String:
-      if (auto s = n.as_string()) return Value{s->get()};
-      return std::nullopt;
-    case Kind::IntArray: {
-      auto a = n.as_array();
-      if (!a) return std::nullopt;
-      std::vector<std::int64_t> out;
-      for (const auto& e : *a) {
-        auto i = e.as_integer();
-        if (!i) return std::nullopt;
-        out.push_back(i->get());
-      }
-      return Value{out};
-    }
-    case Kind::NumberArray: {
-      auto a = n.as_array();
-      if (!a) return std::nullopt;
-      std::vector<double> out;
-      for (const auto& e : *a) {
-        if (auto i = e.as_integer()) {
-          out.push_back(static_cast<double>(i->get()));
-        } else if (auto f = e.as_floating_point()) {
-          out.push_back(f->get());
-        } else {
-          return std::nullopt;
-        }
-      }
-      return Value{out};
-    }
-  }
-  return std::nullopt;
-}
-
-void set_from_node(Scene& scene, const KeySpec& spec, const toml::node& n, const std::string& where) {
-  auto v = from_node(spec, n);
-  std::string shown = node_text(n);
-  if (!v) fail_value(where, spec.key, shown, "must be " + requirement(spec));
-  check_value(spec, *v, where, shown);
-  spec.set(scene, *v);
-  scene.origin[spec.key] = where;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Loading
-
-constexpr int kMaxBaseDepth = 8;
-
-toml::table parse_toml(std::string_view text, const std::string& name) {
-  try {
-    return toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream os;
-    os << name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: "
-       << e.description();
-    throw SceneError(os.str());
-  }
-}
-
-std::string read_text(const std::filesystem::path& file, const std::string& shown) {
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) throw SceneError(shown + ": no such scene file");
-  if (std::filesystem::is_directory(file, ec)) throw SceneError(shown + ": is a directory, not a scene file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(shown + ": cannot be read");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-// Later tables win key by key; arrays and values replace.
-void merge_into(toml::table& base, const toml::table& over) {
-  for (const auto& [k, v] : over) {
-    if (auto t = v.as_table()) {
-      if (auto b = base.get_as<toml::table>(k.str())) {
-        merge_into(*b, *t);
-        continue;
-      }
-    }
-    base.insert_or_assign(k, v);
-  }
-}
-
-toml::table load_table(std::string_view text, const std::string& name, int depth) {
-  toml::table t = parse_toml(text, name);
-  if (auto b = t.get("base")) {
-    auto s = b->as_string();
-    if (!s) fail_value(name, "base", node_text(*b), "must be a string naming another scene file");
-    if (depth >= kMaxBaseDepth)
-      fail_value(name, "base", node_text(*b), "bases nest deeper than " + std::to_string(kMaxBaseDepth) + " (a cycle?)");
-    std::filesystem::path bp = s->get();
-    if (bp.is_relative()) {
-      auto near = std::filesystem::path(name).parent_path() / bp;
-      std::error_code ec;
-      bp = std::filesystem::exists(near, ec) ? near : std::filesystem::path(ANIMAT_SCENES_DIR) / bp;
-    }
-    std::error_code ec;
-    if (!std::filesystem::exists(bp, ec))
-      fail_value(name, "base", node_text(*b), "no such scene file (looked beside this file and in " ANIMAT_SCENES_DIR ")");
-    std::string bname = bp.string();
-    toml::table merged = load_table(read_text(bp, bname), bname, depth + 1);
-    t.erase("base");
-    merge_into(merged, t);
-    return merged;
-  }
-  return t;
-}
-
-void apply_table(Scene& scene, const toml::table& t, const std::string& prefix, const std::string& name) {
-  for (const auto& [k, node] : t) {
-    std::string key = prefix + std::string(k.str());
-    std::string where = source_of(node, name);
-    const TableArray* array = nullptr;
-    for (const auto& a : table_arrays())
-      if (a.key == key) array = &a;
-    if (array) {
-      auto arr = node.as_array();
-      if (!arr || !arr->is_array_of_tables())
-        fail_value(where, key, node_text(node), "must be an array of tables ([[" + key + "]] entries)");
-      array->resize(scene, arr->size());
-      for (auto it = scene.origin.begin(); it != scene.origin.end();)
-        it = it->first.compare(0, key.size() + 1, key + "[") == 0 ? scene.origin.erase(it) : std::next(it);
-      auto specs = make_specs(scene);
-      for (size_t i = 0; i < arr->size(); ++i) {
-        const auto& entry = *(*arr)[i].as_table();
-        std::string p = key + "[" + std::to_string(i) + "].";
-        std::string ewhere = source_of(entry, where);
-        for (const auto& [fk, fv] : entry) {
-          std::string fkey = p + std::string(fk.str());
-          const KeySpec* spec = find_spec(specs, fkey);
-          if (!spec) fail_unknown(specs, source_of(fv, ewhere), fkey);
-          set_from_node(scene, *spec, fv, source_of(fv, ewhere));
-        }
-        for (const auto& r : array->required)
-          if (!entry.contains(r)) fail(ewhere, p + r, "missing (every " + key + " entry needs " + r + ")");
-      }
-      continue;
-    }
-    auto specs = make_specs(scene);
-    if (auto sub = node.as_table()) {
-      if (!is_section(specs, key)) fail_unknown(specs, where, key);
-      apply_table(scene, *sub, key + ".", name);
-      continue;
-    }
-    const KeySpec* spec = find_spec(specs, key);
-    if (!spec) {
-      if (is_section(specs, key)) fail_value(where, key, node_text(node), "must be a table ([" + key + "])");
-      fail_unknown(specs, where, key);
-    }
-    set_from_node(scene, *spec, node, where);
-  }
-}
-
-// Parses a --set value with the key's type. Numbers use from_chars so ".5" and "nan" parse as a
-// C++ user would expect; arrays use TOML syntax.
-std::optional<Value> parse_set_value(const KeySpec& spec, const std::string& text) {
-  switch (spec.kind) {
-    case Kind::Bool:
-      if (text == "true") return Value{true};
-      if (text == "false") return Value{false};
-      return std::nullopt;
-    case Kind::Int: {
-      std::int64_t v = 0;
-      auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (ec != std::errc() || p != text.data() + text.size() || text.empty()) return std::nullopt;
-      return Value{v};
-    }
-    case Kind::Number: {
-      double v = 0;
-      const char* b = text.data() + (text.size() > 1 && text[0] == '+' ? 1 : 0);
-      auto [p, ec] = std::from_chars(b, text.data() + text.size(), v);
-      if (ec != std::errc() || p != text.data() + text.size() || text.empty()) return std::nullopt;
-      return Value{v};
-    }
-    case Kind::String:
-      if (text.size() >= 2 && text.front() == '"' && text.back() == '"') return Value{text.substr(1, text.size() - 2)};
-      return Value{text};
-    case Kind::IntArray:
-    case Kind::NumberArray: {
-      try {
-        toml::table t = toml::parse("v = " + text);
-        return from_node(spec, *t.get("v"));
-      } catch (const toml::parse_error&) {
-        return std::nullopt;
-      }
-    }
-  }
-  return std::nullopt;
-}
-
-void origin_or_default(const Scene& s, const std::string& key, std::string& where, std::string& note) {
-  auto it = s.origin.find(key);
-  if (it != s.origin.end()) {
-    where = it->second;
-    note.clear();
-  } else {
-    where = s.path.empty() ? std::string("built-in scene") : s.path.string();
-    note = " (built-in default)";
-  }
-}
-
-[[noreturn]] void fail_cross(const Scene& s, const std::string& key, const std::string& value, const std::string& what) {
-  std::string where, note;
-  origin_or_default(s, key, where, note);
-  throw SceneError(where + ": " + key + " = " + value + note + ": " + what);
-}
-
-// The engine validates what the schema's ranges cannot (array lengths against link_count, limb
-// joints against the trunk); its message names the field by the scene's dotted key.
-void validate_closed_loop(const Scene& s) {
-  try {
-    const engine::Body body = engine::build_body(s.body);
-    engine::validate(s.medium);
-    (void)scenes::joint_segments(s.wiring, body.trunk_joint_count, s.cpg.segments);
-  } catch (const std::invalid_argument& e) {
-    std::string msg = e.what();
-    for (const char* prefix : {"body: ", "medium: "})
-      if (msg.rfind(prefix, 0) == 0) msg = msg.substr(std::string(prefix).size());
-    const std::string key = msg.substr(0, msg.find_first_of(" :=["));
-    std::string where, note;
-    origin_or_default(s, key, where, note);
-    throw SceneError(where + ": " + msg);
-  }
-  if (s.wiring.edge_cells_at_joints && !s.cpg.edge_cell_segments.empty())
-    fail_cross(s, "neural.edge_cells.segments", "[...]",
-               "must be [] when wiring.edge_cells_at_joints = true (the sites are the joints' segments)");
-}
-
-}  // namespace
-
-// ---------------------------------------------------------------------------------------------
-
-const char* to_string(BodyKind kind) {
-  switch (kind) {
-    case BodyKind::None: return "none";
-    case BodyKind::Lamprey: return "lamprey";
-    case BodyKind::Salamander: return "salamander";
-  }
-  return "?";
-}
-
-Scene default_scene() { return Scene{}; }
-
-void validate(const Scene& s) {
-  const auto& sim = s.simulation;
-  const int n = s.cpg.segments;
-  if (sim.dt_s > sim.duration_s)
-    fail_cross(s, "simulation.dt_s", fmt(sim.dt_s), "must not exceed simulation.duration_s = " + fmt(sim.duration_s));
-  double k = sim.sample_interval_s / sim.dt_s;
-  if (k < 1.0 - 1e-9)
-    fail_cross(s, "simulation.sample_interval_s", fmt(sim.sample_interval_s),
-               "must be at least simulation.dt_s = " + fmt(sim.dt_s));
-  if (std::abs(k - std::round(k)) > 1e-9 * k)
-    fail_cross(s, "simulation.sample_interval_s", fmt(sim.sample_interval_s),
-               "must be a whole multiple of simulation.dt_s = " + fmt(sim.dt_s));
-  // Forward Euler of a leaky integrator only follows the equation for dt well below its time
-  // constant (it oscillates numerically above τ and diverges above 2τ).
-  for (UnitType t : neural::kAllUnitTypes) {
-    const auto& u = s.cpg.units[t];
-    for (auto [tau, field] : {std::pair{u.tau_d_s, "tau_d_s"}, std::pair{u.tau_a_s, "tau_a_s"}}) {
-      if (std::string(field) == "tau_a_s" && u.adaptation == 0.0) continue;
-      if (sim.dt_s >= tau)
-        fail_cross(s, "simulation.dt_s", fmt(sim.dt_s),
-                   "must be less than every unit time constant (neural.units." + type_name(t) + "." + field +
-                       " = " + fmt(tau) + ")");
-    }
-  }
-  if (s.analysis.settle_s >= sim.duration_s)
-    fail_cross(s, "analysis.settle_s", fmt(s.analysis.settle_s),
-               "must be less than simulation.duration_s = " + fmt(sim.duration_s) + " (nothing would be analysed)");
-  if (s.drive.extra_segments > n)
-    fail_cross(s, "drive.extra_segments", std::to_string(s.drive.extra_segments),
-               "must be in [0, " + std::to_string(n) + "] (neural.segments)");
-  auto check_extent = [&](const std::string& key, int v) {
-    if (v > n - 1)
-      fail_cross(s, key, std::to_string(v),
-                 "must be in [0, " + std::to_string(n - 1) + "] (neural.segments − 1: beyond the chain)");
-  };
-  for (size_t i = 0; i < s.cpg.connections.size(); ++i) {
-    std::string p = "neural.connections[" + std::to_string(i) + "].";
-    check_extent(p + "rostral_extent", s.cpg.connections[i].rostral_extent);
-    check_extent(p + "caudal_extent", s.cpg.connections[i].caudal_extent);
-  }
-  for (size_t i = 0; i < s.cpg.edge_cell_connections.size(); ++i) {
-    std::string p = "neural.edge_cells.connections[" + std::to_string(i) + "].";
-    check_extent(p + "rostral_extent", s.cpg.edge_cell_connections[i].rostral_extent);
-    check_extent(p + "caudal_extent", s.cpg.edge_cell_connections[i].caudal_extent);
-  }
-  std::set<int> sites;
-  for (int seg : s.cpg.edge_cell_segments) {
-    std::string shown = std::to_string(seg);
-    if (seg > n - 1)
-      fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]",
-                 "each must be in [0, " + std::to_string(n - 1) + "] (neural.segments − 1)");
-    if (!sites.insert(seg).second)
-      fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]", "sites must be distinct");
-  }
-  if (s.closed_loop()) validate_closed_loop(s);
-  if (n >= 2) {
-    const auto& a = s.analysis;
-    if (a.last_lag_segment > n - 2)
-      fail_cross(s, "analysis.last_lag_segment", std::to_string(a.last_lag_segment),
-                 "must be in [analysis.first_lag_segment, " + std::to_string(n - 2) + "] (neural.segments − 2)");
-    if (a.first_lag_segment > a.last_lag_segment)
-      fail_cross(s, "analysis.first_lag_segment", std::to_string(a.first_lag_segment),
-                 "must be in [0, analysis.last_lag_segment = " + std::to_string(a.last_lag_segment) + "]");
-  }
-}
-
-namespace {
-// One assignment, checked on its own (key, type, range) but not against the other keys: a list of
-// overrides is validated as a whole once they are all in, so their order does not matter.
-void assign(Scene& scene, const std::string& assignment, const std::string& where) {
-  auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw SceneError(where + " " + assignment + ": expected KEY=VALUE (e.g. drive.global=0.5)");
-  std::string key = assignment.substr(0, eq);
-  std::string text = assignment.substr(eq + 1);
-  auto specs = make_specs(scene);
-  const KeySpec* spec = find_spec(specs, key);
-  if (!spec) {
-    for (const auto& a : table_arrays()) {
-      if (key.compare(0, a.key.size() + 1, a.key + "[") != 0) continue;
-      size_t count = a.key == "neural.connections" ? scene.cpg.connections.size()
-                                                   : scene.cpg.edge_cell_connections.size();
-      std::string have = count == 0 ? "none" : "indices 0-" + std::to_string(count - 1);
-      fail(where, key,
-           "unknown key (" + a.key + " has " + std::to_string(count) + " entries, " + have +
-               "; fields: " + known_children(make_specs(scene), a.key + "[0].") + ")");
-    }
-    if (is_section(specs, key)) fail(where, key, "is a section, not a key (it has: " + known_children(specs, key + ".") + ")");
-    fail_unknown(specs, where, key);
-  }
-  auto v = parse_set_value(*spec, text);
-  if (!v) fail_value(where, key, text, "must be " + requirement(*spec));
-  check_value(*spec, *v, where, text);
-  spec->set(scene, *v);
-  scene.origin[key] = where;
-}
-}  // namespace
-
-void apply_override(Scene& scene, const std::string& assignment, const std::string& where) {
-  assign(scene, assignment, where);
-  validate(scene);
-}
-
-Scene parse_scene(std::string_view toml_text, const std::string& name, const std::vector<std::string>& overrides) {
-  Scene scene = default_scene();
-  scene.path = name;
-  toml::table t = load_table(toml_text, name, 0);
-  apply_table(scene, t, "", name);
-  validate(scene);
-  for (const auto& o : overrides) assign(scene, o, "--set");
-  if (!overrides.empty()) validate(scene);
-  return scene;
-}
-
-Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  std::string name = file.string();
-  return parse_scene(read_text(file, name), name, overrides);
-}
-
-// ---------------------------------------------------------------------------------------------
-
-std::vector<KeyDoc> scene_keys(const Scene& scene) {
-  std::vector<KeyDoc> out;
-  for (const auto& s : make_specs(scene)) {
-    KeyDoc d;
-    d.key = s.key;
-    d.type = kind_short(s.kind);
-    d.unit = s.unit;
-    d.value = value_text(s.get(scene));
-    d.range = allowed_text(s);
-    d.tag = s.tag;
-    d.meaning = s.meaning;
-    out.push_back(std::move(d));
-  }
-  return out;
-}
-
-std::string format_keys(const std::vector<KeyDoc>& keys) {
-  size_t wk = 3, wt = 4, wu = 4, wv = 7, wr = 5, wg = 3;
-  for (const auto& k : keys) {
-    wk = std::max(wk, k.key.size());
-    wt = std::max(wt, k.type.size());
-    wu = std::max(wu, k.unit.size());
-    wv = std::max(wv, k.value.size());
-    wr = std::max(wr, k.range.size());
-    wg = std::max(wg, k.tag.size());
-  }
-  auto pad = [](const std::string& s, size_t w) { return s + std::string(w > s.size() ? w - s.size() : 0, ' '); };
-  std::string out = pad("key", wk) + "  " + pad("type", wt) + "  " + pad("unit", wu) + "  " + pad("default", wv) + "  " +
-                    pad("range", wr) + "  " + pad("tag", wg) + "  meaning\n";
-  for (const auto& k : keys)
-    out += pad(k.key, wk) + "  " + pad(k.type, wt) + "  " + pad(k.unit, wu) + "  " + pad(k.value, wv) + "  " +
-           pad(k.range, wr) + "  " + pad(k.tag, wg) + "  " + k.meaning + "\n";
-  return out;
-}
-
-std::string format_keys_markdown(const std::vector<KeyDoc>& keys) {
-  auto cell = [](std::string v) {
-    for (size_t p = v.find('|'); p != std::string::npos; p = v.find('|', p + 2)) v.replace(p, 1, "\\|");
-    return v;
-  };
-  std::string out = "| key | type | unit | default | allowed | model.md | meaning |\n|---|---|---|---|---|---|---|\n";
-  std::vector<std::string> seen;
-  // array key ("neural.connections") → its entries' field names and rows of values
-  std::vector<std::pair<std::string, std::vector<std::string>>> fields;
-  std::map<std::string, std::map<std::string, std::map<std::string, std::string>>> rows;
-  for (const auto& k : keys) {
-    auto open = k.key.find('[');
-    if (open == std::string::npos) {
-      out += "| `" + k.key + "` | " + k.type + " | " + k.unit + " | " + cell(k.value) + " | " + cell(k.range) + " | " +
-             k.tag + " | " + k.meaning + " |\n";
-      continue;
-    }
-    auto close = k.key.find(']', open);
-    std::string array = k.key.substr(0, open), index = k.key.substr(open + 1, close - open - 1);
-    std::string field = k.key.substr(close + 2);
-    std::string pattern = array + "[i]." + field;
-    if (std::find(seen.begin(), seen.end(), pattern) == seen.end()) {
-      seen.push_back(pattern);
-      out += "| `" + pattern + "` | " + k.type + " | " + k.unit + " | (table below) | " + cell(k.range) + " | " + k.tag +
-             " | " + k.meaning + " |\n";
-      auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == array; });
-      if (it == fields.end()) {
-        fields.push_back({array, {}});
-        it = fields.end() - 1;
-      }
-      if (std::find(it->second.begin(), it->second.end(), field) == it->second.end()) it->second.push_back(field);
-    }
-    rows[array][index][field] = k.value;
-  }
-  for (const auto& [array, names] : fields) {
-    out += "\nDefault `" + array + "` entries:\n\n| i |";
-    for (const auto& n : names) out += " " + n + " |";
-    out += "\n|---|";
-    for (size_t i = 0; i < names.size(); ++i) out += "---|";
-    out += "\n";
-    std::vector<std::pair<int, const std::map<std::string, std::string>*>> ordered;
-    for (const auto& [index, values] : rows[array]) ordered.emplace_back(std::stoi(index), &values);
-    std::sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (const auto& [index, values] : ordered) {
-      out += "| " + std::to_string(index) + " |";
-      for (const auto& n : names) ((out += ' ') += cell(values->at(n))) += " |";  // appends: GCC 12 -Wrestrict false positive
-      out += "\n";
-    }
-  }
-  return out;
-}
-
+}  // namespace detail
 }  // namespace animat::scenes

@@ -1,0 +1,121 @@
+// Cross-key validation of a resolved scene: what one key's range cannot say (the sample interval
+// against dt, extents against the chain length, the closed loop's arrays against its body).
+#include <cmath>
+#include <set>
+
+#include "schema_table.hpp"
+
+namespace animat::scenes {
+namespace {
+
+using neural::UnitType;
+using detail::fmt;
+using detail::type_name;
+
+void origin_or_default(const Scene& s, const std::string& key, std::string& where, std::string& note) {
+  auto it = s.origin.find(key);
+  if (it != s.origin.end()) {
+    where = it->second;
+    note.clear();
+  } else {
+    where = s.path.empty() ? std::string("built-in scene") : s.path.string();
+    note = " (built-in default)";
+  }
+}
+
+[[noreturn]] void fail_cross(const Scene& s, const std::string& key, const std::string& value, const std::string& what) {
+  std::string where, note;
+  origin_or_default(s, key, where, note);
+  throw SceneError(where + ": " + key + " = " + value + note + ": " + what);
+}
+
+// The engine validates what the schema's ranges cannot (array lengths against link_count, limb
+// joints against the trunk); its message names the field by the scene's dotted key.
+void validate_closed_loop(const Scene& s) {
+  try {
+    const engine::Body body = engine::build_body(s.body);
+    engine::validate(s.medium);
+    (void)scenes::joint_segments(s.wiring, body.trunk_joint_count, s.cpg.segments);
+  } catch (const std::invalid_argument& e) {
+    std::string msg = e.what();
+    for (const char* prefix : {"body: ", "medium: "})
+      if (msg.rfind(prefix, 0) == 0) msg = msg.substr(std::string(prefix).size());
+    const std::string key = msg.substr(0, msg.find_first_of(" :=["));
+    std::string where, note;
+    origin_or_default(s, key, where, note);
+    throw SceneError(where + ": " + msg);
+  }
+  if (s.wiring.edge_cells_at_joints && !s.cpg.edge_cell_segments.empty())
+    fail_cross(s, "neural.edge_cells.segments", "[...]",
+               "must be [] when wiring.edge_cells_at_joints = true (the sites are the joints' segments)");
+}
+
+}  // namespace
+
+void validate(const Scene& s) {
+  const auto& sim = s.simulation;
+  const int n = s.cpg.segments;
+  if (sim.dt_s > sim.duration_s)
+    fail_cross(s, "simulation.dt_s", fmt(sim.dt_s), "must not exceed simulation.duration_s = " + fmt(sim.duration_s));
+  double k = sim.sample_interval_s / sim.dt_s;
+  if (k < 1.0 - 1e-9)
+    fail_cross(s, "simulation.sample_interval_s", fmt(sim.sample_interval_s),
+               "must be at least simulation.dt_s = " + fmt(sim.dt_s));
+  if (std::abs(k - std::round(k)) > 1e-9 * k)
+    fail_cross(s, "simulation.sample_interval_s", fmt(sim.sample_interval_s),
+               "must be a whole multiple of simulation.dt_s = " + fmt(sim.dt_s));
+  // Forward Euler of a leaky integrator only follows the equation for dt well below its time
+  // constant (it oscillates numerically above τ and diverges above 2τ).
+  for (UnitType t : neural::kAllUnitTypes) {
+    const auto& u = s.cpg.units[t];
+    for (auto [tau, field] : {std::pair{u.tau_d_s, "tau_d_s"}, std::pair{u.tau_a_s, "tau_a_s"}}) {
+      if (std::string(field) == "tau_a_s" && u.adaptation == 0.0) continue;
+      if (sim.dt_s >= tau)
+        fail_cross(s, "simulation.dt_s", fmt(sim.dt_s),
+                   "must be less than every unit time constant (neural.units." + type_name(t) + "." + field +
+                       " = " + fmt(tau) + ")");
+    }
+  }
+  if (s.analysis.settle_s >= sim.duration_s)
+    fail_cross(s, "analysis.settle_s", fmt(s.analysis.settle_s),
+               "must be less than simulation.duration_s = " + fmt(sim.duration_s) + " (nothing would be analysed)");
+  if (s.drive.extra_segments > n)
+    fail_cross(s, "drive.extra_segments", std::to_string(s.drive.extra_segments),
+               "must be in [0, " + std::to_string(n) + "] (neural.segments)");
+  auto check_extent = [&](const std::string& key, int v) {
+    if (v > n - 1)
+      fail_cross(s, key, std::to_string(v),
+                 "must be in [0, " + std::to_string(n - 1) + "] (neural.segments − 1: beyond the chain)");
+  };
+  for (size_t i = 0; i < s.cpg.connections.size(); ++i) {
+    std::string p = "neural.connections[" + std::to_string(i) + "].";
+    check_extent(p + "rostral_extent", s.cpg.connections[i].rostral_extent);
+    check_extent(p + "caudal_extent", s.cpg.connections[i].caudal_extent);
+  }
+  for (size_t i = 0; i < s.cpg.edge_cell_connections.size(); ++i) {
+    std::string p = "neural.edge_cells.connections[" + std::to_string(i) + "].";
+    check_extent(p + "rostral_extent", s.cpg.edge_cell_connections[i].rostral_extent);
+    check_extent(p + "caudal_extent", s.cpg.edge_cell_connections[i].caudal_extent);
+  }
+  std::set<int> sites;
+  for (int seg : s.cpg.edge_cell_segments) {
+    std::string shown = std::to_string(seg);
+    if (seg > n - 1)
+      fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]",
+                 "each must be in [0, " + std::to_string(n - 1) + "] (neural.segments − 1)");
+    if (!sites.insert(seg).second)
+      fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]", "sites must be distinct");
+  }
+  if (s.closed_loop()) validate_closed_loop(s);
+  if (n >= 2) {
+    const auto& a = s.analysis;
+    if (a.last_lag_segment > n - 2)
+      fail_cross(s, "analysis.last_lag_segment", std::to_string(a.last_lag_segment),
+                 "must be in [analysis.first_lag_segment, " + std::to_string(n - 2) + "] (neural.segments − 2)");
+    if (a.first_lag_segment > a.last_lag_segment)
+      fail_cross(s, "analysis.first_lag_segment", std::to_string(a.first_lag_segment),
+                 "must be in [0, analysis.last_lag_segment = " + std::to_string(a.last_lag_segment) + "]");
+  }
+}
+
+}  // namespace animat::scenes
