@@ -1,6 +1,8 @@
 // build_body against model.md 4.2 (Table 2 reconstructed) and 4.3, and its input checks.
 #include <gtest/gtest.h>
 
+#include "animat/engine/parameter_error.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -21,11 +23,13 @@ const Row kTable[10] = {{14.1, 1414, true}, {14.1, 1414, true}, {14.1, 1414, tru
                         {7.8, 644, false},  {5.6, 441, false},  {3.4, 259, false},
                         {1.2, 90, true}};
 
+// The field a bad BodyParams is reported under, relative to BodyParams (scenes maps it to a key).
 std::string message_of(const BodyParams& p) {
   try {
     build_body(p);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
+  } catch (const ParameterError& e) {
+    EXPECT_EQ(e.owner, "body");
+    return e.field + " " + e.problem;
   }
   return "";
 }
@@ -100,24 +104,24 @@ TEST(EngineBody, TrunkJointsJoinTailOfOneLinkToHeadOfTheNext) {
 TEST(EngineBody, BadValuesNameTheirField) {
   BodyParams p = lamprey_body_params();
   p.trunk.widths_m[3] = -0.01;
-  EXPECT_NE(message_of(p).find("body.trunk.widths_m[3]"), std::string::npos) << message_of(p);
+  EXPECT_NE(message_of(p).find("trunk.widths_m[3]"), std::string::npos) << message_of(p);
   p = lamprey_body_params();
   p.trunk.c_perp.pop_back();
-  EXPECT_NE(message_of(p).find("body.trunk.c_perp"), std::string::npos) << message_of(p);
+  EXPECT_NE(message_of(p).find("trunk.c_perp"), std::string::npos) << message_of(p);
   p = lamprey_body_params();
   p.trunk.link_length_m = std::nan("");
-  EXPECT_NE(message_of(p).find("body.trunk.link_length_m"), std::string::npos);
+  EXPECT_NE(message_of(p).find("trunk.link_length_m"), std::string::npos);
   p = salamander_body_params();
   p.limbs.hind_joint = 9;
-  EXPECT_NE(message_of(p).find("body.limbs.hind_joint"), std::string::npos);
+  EXPECT_NE(message_of(p).find("limbs.hind_joint"), std::string::npos);
   EXPECT_NE(message_of(p).find("0..8"), std::string::npos) << message_of(p);
   p = salamander_body_params();
   p.limb_muscle.delta_nms_per_rad = -1.0;
-  EXPECT_NE(message_of(p).find("muscle.limb.delta"), std::string::npos);
+  EXPECT_NE(message_of(p).find("limb_muscle.delta_nms_per_rad"), std::string::npos);
   p = lamprey_body_params();
   p.trunk_muscle.alpha_nm = -1.0;
-  EXPECT_NE(message_of(p).find("muscle.trunk.alpha"), std::string::npos);
+  EXPECT_NE(message_of(p).find("trunk_muscle.alpha_nm"), std::string::npos);
   p = lamprey_body_params();
   p.trunk.link_count = 0;
-  EXPECT_NE(message_of(p).find("body.trunk.link_count"), std::string::npos);
+  EXPECT_NE(message_of(p).find("trunk.link_count"), std::string::npos);
 }

@@ -1,6 +1,8 @@
 // Determinism across threads, and divergence as a flagged result.
 #include <gtest/gtest.h>
 
+#include "animat/engine/parameter_error.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -103,8 +105,8 @@ TEST_P(EngineThreads, BadInputIsRejectedClearly) {
   try {
     make_mechanics(GetParam(), body, bad);
     FAIL() << "negative mu accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("medium.ground.mu"), std::string::npos) << e.what();
+  } catch (const ParameterError& e) {
+    EXPECT_EQ(e.field, "ground.mu") << e.what();
   }
   auto m = make_mechanics(GetParam(), body, water_medium());
   Actuation short_act;

@@ -1,10 +1,14 @@
 // The scene loader in process: shipped scenes, defaults, partial overrides, base inheritance,
 // --set typing, and one clear message per kind of bad input.
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
+#include "animat/engine/parameter_error.hpp"
+#include "animat/neural/parameter_error.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/schema.hpp"
 #include "paths.hpp"
@@ -297,4 +301,87 @@ TEST(SceneLoader, ManualKeyReferenceIsCurrent) {
   const std::string generated = scenes::format_keys_markdown(scenes::scene_keys(scenes::default_scene()));
   EXPECT_NE(manual.find(generated), std::string::npos)
       << "docs/manual.md's key reference is stale: regenerate it with `animat simulate --list-keys-markdown`";
+}
+
+// The engine and neural layers name a bad field relative to their own struct; the one table in
+// scenes maps it to a key. Every key it maps to exists, and a bad value of each kind of struct
+// (body, muscle, medium, CPG, drive, analysis) is reported under an existing key.
+TEST(SceneLoader, EveryParameterErrorMapsToASchemaKey) {
+  scenes::Scene scene = scenes::default_scene();
+  scene.cpg.edge_cell_connections.resize(1);
+  auto docs = scenes::scene_keys(scene);
+  auto exists = [&](const std::string& key) {
+    return std::any_of(docs.begin(), docs.end(), [&](const auto& d) { return d.key == key; });
+  };
+  for (const auto& key : scenes::field_table_keys()) EXPECT_TRUE(exists(key)) << key;
+
+  std::vector<std::pair<std::string, std::string>> reported;  // owner, field
+  auto record = [&](auto&& f) {
+    try {
+      f();
+      ADD_FAILURE() << "accepted a bad parameter";
+    } catch (const engine::ParameterError& e) {
+      reported.emplace_back(e.owner, e.field);
+    } catch (const neural::ParameterError& e) {
+      reported.emplace_back(e.owner, e.field);
+    }
+  };
+  auto body = [&](auto&& change) {
+    engine::BodyParams p = engine::salamander_body_params();
+    change(p);
+    record([&] { (void)engine::build_body(p); });
+  };
+  body([](auto& p) { p.density_kg_m3 = 0; });
+  body([](auto& p) { p.trunk.link_count = 0; });
+  body([](auto& p) { p.trunk.widths_m.pop_back(); });
+  body([](auto& p) { p.trunk.c_perp[2] = -1; });
+  body([](auto& p) { p.limbs.fore_joint = 50; });
+  body([](auto& p) { p.trunk_muscle.beta_nm_per_rad = -1; });
+  body([](auto& p) { p.limb_muscle.gamma = -1; });
+  body([](auto& p) { p.feet.stance_margin = -1; });
+  auto medium = [&](auto&& change) {
+    engine::Medium m = engine::water_medium();
+    change(m);
+    record([&] { engine::validate(m); });
+  };
+  medium([](auto& m) { m.water.counter_flow.width_m = -1; });
+  medium([](auto& m) { m.ground.smoothing_speed_m_s = 0; });
+  auto cpg = [&](auto&& change) {
+    neural::CpgParams p = scene.cpg;
+    change(p);
+    record([&] { neural::validate(p); });
+  };
+  cpg([](auto& p) { p.segments = 0; });
+  cpg([](auto& p) { p.connections[3].weight = NAN; });
+  cpg([](auto& p) { p.drive_weight[2] = NAN; });
+  cpg([](auto& p) { p.edge_cell_segments = {500}; });
+  cpg([](auto& p) { p.edge_cell_connections[0].caudal_extent = -1; });
+  auto analysis = [&](auto&& change) {
+    neural::AnalysisParams a = scene.analysis;
+    change(a);
+    record([&] { neural::validate(a); });
+  };
+  analysis([](auto& a) { a.settle_s = -1; });
+  analysis([](auto& a) { a.min_bursts = 1; });
+  record([&] {
+    neural::Cpg c = neural::build_cpg(scene.cpg);
+    auto state = c.network().initial_state();
+    c.apply_drive({0.4, NAN, 5, 0.0}, state);
+  });
+  ASSERT_EQ(reported.size(), 18u);
+  for (const auto& [owner, field] : reported) {
+    auto key = scenes::key_for_field(owner, field);
+    ASSERT_TRUE(key.has_value()) << owner << ": " << field;
+    EXPECT_TRUE(exists(*key)) << owner << ": " << field << " -> " << *key;
+  }
+  EXPECT_EQ(scenes::key_for_field("medium", "water.counter_flow.width_m"), "medium.counter_flow.width_m");
+  EXPECT_EQ(scenes::key_for_field("cpg", "connections[3].weight"), "neural.connections[3].weight");
+  EXPECT_EQ(scenes::key_for_field("body", "trunk.c_perp[2]"), "body.trunk.c_perp");
+}
+
+// A scene whose value passes its key's range but fails the engine's check is reported under the
+// scene key, with the file that set it.
+TEST(SceneLoader, EngineErrorsCarryTheSceneKey) {
+  std::string e = error_of("[body]\nkind = \"lamprey\"\n[body.trunk]\nwidths_m = [0.02, 0.02]\n");
+  EXPECT_NE(e.find("x.toml: body.trunk.widths_m has 2 entries"), std::string::npos) << e;
 }

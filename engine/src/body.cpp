@@ -5,13 +5,20 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "animat/engine/parameter_error.hpp"
+
 namespace animat::engine {
 namespace {
 
+// Fields are named relative to BodyParams; scenes maps them to its keys.
 [[noreturn]] void bad(const std::string& field, double value, const std::string& allowed) {
   std::ostringstream os;
-  os << "body: " << field << " = " << value << " is out of range (allowed: " << allowed << ")";
-  throw std::invalid_argument(os.str());
+  os << "= " << value << " is out of range (allowed: " << allowed << ")";
+  throw ParameterError("body", field, os.str());
+}
+[[noreturn]] void bad_size(const std::string& field, std::size_t size, std::size_t links) {
+  throw ParameterError("body", field, "has " + std::to_string(size) + " entries (allowed: one per link: " +
+                                          std::to_string(links) + ")");
 }
 
 void require_positive(const std::string& field, double v) {
@@ -26,10 +33,10 @@ std::string indexed(const char* field, std::size_t i) {
 }
 
 void validate_muscle(const std::string& prefix, const MuscleParams& m) {
-  require_non_negative(prefix + ".alpha", m.alpha_nm);
-  require_non_negative(prefix + ".beta", m.beta_nm_per_rad);
+  require_non_negative(prefix + ".alpha_nm", m.alpha_nm);
+  require_non_negative(prefix + ".beta_nm_per_rad", m.beta_nm_per_rad);
   require_non_negative(prefix + ".gamma", m.gamma);
-  require_non_negative(prefix + ".delta", m.delta_nms_per_rad);
+  require_non_negative(prefix + ".delta_nms_per_rad", m.delta_nms_per_rad);
 }
 
 // Elliptic cylinder of length L, cross-section axes w (across) and h (vertical), model.md 4.1.
@@ -63,27 +70,24 @@ double Body::total_mass_kg() const {
 Body build_body(const BodyParams& p) {
   const TrunkParams& t = p.trunk;
   if (t.link_count < 1 || t.link_count > 100)
-    bad("body.trunk.link_count", t.link_count, "integer 1..100");
+    bad("trunk.link_count", t.link_count, "integer 1..100");
   const auto n = static_cast<std::size_t>(t.link_count);
-  require_positive("body.trunk.link_length_m", t.link_length_m);
-  require_positive("body.trunk.height_m", t.height_m);
-  require_positive("body.density_kg_m3", p.density_kg_m3);
-  require_non_negative("body.water_density_kg_m3", p.water_density_kg_m3);
+  require_positive("trunk.link_length_m", t.link_length_m);
+  require_positive("trunk.height_m", t.height_m);
+  require_positive("density_kg_m3", p.density_kg_m3);
+  require_non_negative("water_density_kg_m3", p.water_density_kg_m3);
   if (t.widths_m.size() != n)
-    bad("body.trunk.widths_m (size)", static_cast<double>(t.widths_m.size()),
-        "one per link: " + std::to_string(n));
+    bad_size("trunk.widths_m", t.widths_m.size(), n);
   if (t.c_perp.size() != n)
-    bad("body.trunk.c_perp (size)", static_cast<double>(t.c_perp.size()),
-        "one per link: " + std::to_string(n));
+    bad_size("trunk.c_perp", t.c_perp.size(), n);
   if (t.lambda_par.size() != n)
-    bad("body.trunk.lambda_par (size)", static_cast<double>(t.lambda_par.size()),
-        "one per link: " + std::to_string(n));
+    bad_size("trunk.lambda_par", t.lambda_par.size(), n);
   for (std::size_t i = 0; i < n; ++i) {
-    require_positive(indexed("body.trunk.widths_m", i), t.widths_m[i]);
-    require_non_negative(indexed("body.trunk.c_perp", i), t.c_perp[i]);
-    require_non_negative(indexed("body.trunk.lambda_par", i), t.lambda_par[i]);
+    require_positive(indexed("trunk.widths_m", i), t.widths_m[i]);
+    require_non_negative(indexed("trunk.c_perp", i), t.c_perp[i]);
+    require_non_negative(indexed("trunk.lambda_par", i), t.lambda_par[i]);
   }
-  validate_muscle("muscle.trunk", p.trunk_muscle);
+  validate_muscle("trunk_muscle", p.trunk_muscle);
 
   Body b;
   b.trunk_link_count = t.link_count;
@@ -109,16 +113,16 @@ Body build_body(const BodyParams& p) {
 
   const LimbParams& lp = p.limbs;
   if (lp.enabled) {
-    require_positive("body.limbs.length_m", lp.length_m);
-    require_positive("body.limbs.width_m", lp.width_m);
-    require_non_negative("body.limbs.c_perp", lp.c_perp);
-    require_non_negative("body.limbs.lambda_par", lp.lambda_par);
-    validate_muscle("muscle.limb", p.limb_muscle);
+    require_positive("limbs.length_m", lp.length_m);
+    require_positive("limbs.width_m", lp.width_m);
+    require_non_negative("limbs.c_perp", lp.c_perp);
+    require_non_negative("limbs.lambda_par", lp.lambda_par);
+    validate_muscle("limb_muscle", p.limb_muscle);
     const double max_joint = b.trunk_joint_count - 1;
     if (lp.fore_joint < 0 || lp.fore_joint > max_joint)
-      bad("body.limbs.fore_joint", lp.fore_joint, "0.." + std::to_string(b.trunk_joint_count - 1));
+      bad("limbs.fore_joint", lp.fore_joint, "0.." + std::to_string(b.trunk_joint_count - 1));
     if (lp.hind_joint < 0 || lp.hind_joint > max_joint)
-      bad("body.limbs.hind_joint", lp.hind_joint, "0.." + std::to_string(b.trunk_joint_count - 1));
+      bad("limbs.hind_joint", lp.hind_joint, "0.." + std::to_string(b.trunk_joint_count - 1));
     const Girdle girdles[2] = {Girdle::Fore, Girdle::Hind};
     const Side sides[2] = {Side::Left, Side::Right};
     for (Girdle g : girdles) {

@@ -6,6 +6,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "animat/neural/parameter_error.hpp"
+
 namespace animat::neural {
 
 // Per-channel streaming state: a few scalars plus the burst onsets and peak times (memory grows
@@ -55,20 +57,28 @@ std::string channel_name(int ch) {
 }
 }  // namespace
 
+void validate(const AnalysisParams& params) {
+  auto require = [](bool ok, const char* field, const char* problem) {
+    if (!ok) throw ParameterError("analysis", field, problem);
+  };
+  require(std::isfinite(params.settle_s) && params.settle_s >= 0.0, "settle_s", "must be >= 0 s");
+  require(std::isfinite(params.calibration_s) && params.calibration_s > 0.0, "calibration_s", "must be > 0 s");
+  require(params.threshold_fraction > 0.0 && params.threshold_fraction < 1.0, "threshold_fraction",
+          "must be in (0, 1)");
+  require(params.hysteresis_fraction >= 0.0 && params.hysteresis_fraction < params.threshold_fraction,
+          "hysteresis_fraction", "must be in [0, threshold_fraction)");
+  require(params.peak_prominence_fraction > 0.0 && params.peak_prominence_fraction < 1.0,
+          "peak_prominence_fraction", "must be in (0, 1)");
+  require(params.min_amplitude >= 0.0, "min_amplitude", "must be >= 0");
+  require(params.max_period_cv > 0.0, "max_period_cv", "must be > 0");
+  require(params.min_bursts >= 2, "min_bursts", "must be >= 2");
+  require(params.first_lag_segment >= 0 && params.first_lag_segment <= params.last_lag_segment, "first_lag_segment",
+          "must be in [0, last_lag_segment]");
+}
+
 BurstAnalyzer::BurstAnalyzer(int segments, AnalysisParams params) : segments_(segments), params_(params) {
   require(segments >= 1, "segments must be >= 1");
-  require(std::isfinite(params.settle_s) && params.settle_s >= 0.0, "settle_s must be >= 0 s");
-  require(std::isfinite(params.calibration_s) && params.calibration_s > 0.0, "calibration_s must be > 0 s");
-  require(params.threshold_fraction > 0.0 && params.threshold_fraction < 1.0, "threshold_fraction must be in (0, 1)");
-  require(params.hysteresis_fraction >= 0.0 && params.hysteresis_fraction < params.threshold_fraction,
-          "hysteresis_fraction must be in [0, threshold_fraction)");
-  require(params.peak_prominence_fraction > 0.0 && params.peak_prominence_fraction < 1.0,
-          "peak_prominence_fraction must be in (0, 1)");
-  require(params.min_amplitude >= 0.0, "min_amplitude must be >= 0");
-  require(params.max_period_cv > 0.0, "max_period_cv must be > 0");
-  require(params.min_bursts >= 2, "min_bursts must be >= 2");
-  require(params.first_lag_segment >= 0 && params.first_lag_segment <= params.last_lag_segment,
-          "first_lag_segment must be in [0, last_lag_segment]");
+  validate(params_);
   channels_.resize(static_cast<std::size_t>(2 * segments));
 }
 

@@ -5,15 +5,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "animat/neural/parameter_error.hpp"
+
 namespace animat::neural {
 
 namespace {
 
 bool is_segment_type(UnitType t) { return t != UnitType::EC; }
-
-void require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument(what);
-}
 
 int side_index(Side s) { return s == Side::Left ? 0 : 1; }
 int type_index(UnitType t) { return static_cast<int>(t); }
@@ -54,12 +52,12 @@ int Cpg::unit(UnitType type, Side side, int segment) const {
 
 void Cpg::apply_drive(const Drive& drive, NetworkState& state) const {
   // Called every step: the messages are built only on failure (no allocation on the hot path).
-  if (!std::isfinite(drive.global)) throw std::invalid_argument("drive.global must be finite");
-  if (!std::isfinite(drive.extra)) throw std::invalid_argument("drive.extra must be finite");
-  if (!std::isfinite(drive.asymmetry)) throw std::invalid_argument("drive.asymmetry must be finite");
+  if (!std::isfinite(drive.global)) throw ParameterError("drive", "global", "must be finite");
+  if (!std::isfinite(drive.extra)) throw ParameterError("drive", "extra", "must be finite");
+  if (!std::isfinite(drive.asymmetry)) throw ParameterError("drive", "asymmetry", "must be finite");
   // More extra segments than the chain has is the whole chain (a one-segment CPG keeps the default 5).
   if (drive.extra_segments < 0)
-    throw std::invalid_argument("drive.extra_segments must be >= 0, got " + std::to_string(drive.extra_segments));
+    throw ParameterError("drive", "extra_segments", "= " + std::to_string(drive.extra_segments) + " must be >= 0");
   for (UnitType t : kSegmentTypes) {
     for (Side side : {Side::Left, Side::Right}) {
       const double lr = side == Side::Left ? drive.asymmetry : -drive.asymmetry;
@@ -89,34 +87,43 @@ void Cpg::kick_left(NetworkState& state, double xi) const {
   }
 }
 
-Cpg build_cpg(const CpgParams& params) {
-  require(params.segments >= 1, "cpg.segments must be >= 1, got " + std::to_string(params.segments));
+void validate(const CpgParams& params) {
+  auto require = [](bool ok, const std::string& field, const std::string& problem) {
+    if (!ok) throw ParameterError("cpg", field, problem);
+  };
+  require(params.segments >= 1, "segments", "= " + std::to_string(params.segments) + " must be >= 1");
   for (std::size_t k = 0; k < params.connections.size(); ++k) {
     const auto& c = params.connections[k];
-    const std::string where = "cpg.connections[" + std::to_string(k) + "]: ";
-    require(is_segment_type(c.from) && is_segment_type(c.to), where + "from/to must be EIN, CIN, LIN or MN");
-    require(std::isfinite(c.weight), where + "weight must be finite");
-    require(c.rostral_extent >= 0, where + "rostral_extent must be >= 0 segments");
-    require(c.caudal_extent >= 0, where + "caudal_extent must be >= 0 segments");
+    const std::string p = "connections[" + std::to_string(k) + "].";
+    require(is_segment_type(c.from), p + "from", "must be EIN, CIN, LIN or MN");
+    require(is_segment_type(c.to), p + "to", "must be EIN, CIN, LIN or MN");
+    require(std::isfinite(c.weight), p + "weight", "must be finite");
+    require(c.rostral_extent >= 0, p + "rostral_extent", "must be >= 0 segments");
+    require(c.caudal_extent >= 0, p + "caudal_extent", "must be >= 0 segments");
   }
   for (int t = 0; t < 4; ++t) {
-    require(std::isfinite(params.drive_weight[t]),
-            "cpg.drive_weight." + std::string(name(kSegmentTypes[t])) + " must be finite");
+    require(std::isfinite(params.drive_weight[t]), "drive_weight." + std::string(name(kSegmentTypes[t])),
+            "must be finite");
   }
   for (std::size_t k = 0; k < params.edge_cell_segments.size(); ++k) {
     const int s = params.edge_cell_segments[k];
-    require(s >= 0 && s < params.segments, "cpg.edge_cell_segments[" + std::to_string(k) + "] = " + std::to_string(s) +
-                                               " must be in [0, " + std::to_string(params.segments - 1) + "]");
+    require(s >= 0 && s < params.segments, "edge_cell_segments[" + std::to_string(k) + "]",
+            "= " + std::to_string(s) + " must be in [0, " + std::to_string(params.segments - 1) + "]");
   }
-  require(std::isfinite(params.edge_cell_gain_per_m) && params.edge_cell_gain_per_m >= 0.0,
-          "cpg.edge_cell_gain_per_m must be >= 0 per m");
+  require(std::isfinite(params.edge_cell_gain_per_m) && params.edge_cell_gain_per_m >= 0.0, "edge_cell_gain_per_m",
+          "must be >= 0 per m");
   for (std::size_t k = 0; k < params.edge_cell_connections.size(); ++k) {
     const auto& c = params.edge_cell_connections[k];
-    const std::string where = "cpg.edge_cell_connections[" + std::to_string(k) + "]: ";
-    require(is_segment_type(c.to), where + "to must be EIN, CIN, LIN or MN");
-    require(std::isfinite(c.weight), where + "weight must be finite");
-    require(c.rostral_extent >= 0 && c.caudal_extent >= 0, where + "extents must be >= 0 segments");
+    const std::string p = "edge_cell_connections[" + std::to_string(k) + "].";
+    require(is_segment_type(c.to), p + "to", "must be EIN, CIN, LIN or MN");
+    require(std::isfinite(c.weight), p + "weight", "must be finite");
+    require(c.rostral_extent >= 0, p + "rostral_extent", "must be >= 0 segments");
+    require(c.caudal_extent >= 0, p + "caudal_extent", "must be >= 0 segments");
   }
+}
+
+Cpg build_cpg(const CpgParams& params) {
+  validate(params);
 
   Cpg cpg;
   cpg.params_ = params;

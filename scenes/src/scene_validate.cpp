@@ -3,6 +3,9 @@
 #include <cmath>
 #include <set>
 
+#include "animat/engine/parameter_error.hpp"
+#include "animat/neural/parameter_error.hpp"
+#include "animat/scenes/schema.hpp"
 #include "schema_table.hpp"
 
 namespace animat::scenes {
@@ -29,20 +32,29 @@ void origin_or_default(const Scene& s, const std::string& key, std::string& wher
   throw SceneError(where + ": " + key + " = " + value + note + ": " + what);
 }
 
+// The message of a parameter struct's own check, under the scene key of the field it names.
+template <class Error>
+[[noreturn]] void fail_field(const Scene& s, const Error& e) {
+  const std::string key = key_for_field(e.owner, e.field).value_or(e.owner + "." + e.field);
+  std::string where, note;
+  origin_or_default(s, key, where, note);
+  throw SceneError(where + ": " + key + " " + e.problem);
+}
+
 // The engine validates what the schema's ranges cannot (array lengths against link_count, limb
-// joints against the trunk); its message names the field by the scene's dotted key.
+// joints against the trunk).
 void validate_closed_loop(const Scene& s) {
   try {
     const engine::Body body = engine::build_body(s.body);
     engine::validate(s.medium);
     (void)scenes::joint_segments(s.wiring, body.trunk_joint_count, s.cpg.segments);
+  } catch (const engine::ParameterError& e) {
+    fail_field(s, e);
   } catch (const std::invalid_argument& e) {
-    std::string msg = e.what();
-    for (const char* prefix : {"body: ", "medium: "})
-      if (msg.rfind(prefix, 0) == 0) msg = msg.substr(std::string(prefix).size());
-    const std::string key = msg.substr(0, msg.find_first_of(" :=["));
+    // wiring is scenes' own: its messages start with the scene key.
+    const std::string msg = e.what();
     std::string where, note;
-    origin_or_default(s, key, where, note);
+    origin_or_default(s, msg.substr(0, msg.find_first_of(" :=[")), where, note);
     throw SceneError(where + ": " + msg);
   }
   if (s.wiring.edge_cells_at_joints && !s.cpg.edge_cell_segments.empty())
@@ -107,6 +119,12 @@ void validate(const Scene& s) {
       fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]", "sites must be distinct");
   }
   if (s.closed_loop()) validate_closed_loop(s);
+  try {
+    neural::validate(s.cpg);
+    neural::validate(s.analysis);
+  } catch (const neural::ParameterError& e) {
+    fail_field(s, e);
+  }
   if (n >= 2) {
     const auto& a = s.analysis;
     if (a.last_lag_segment > n - 2)

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace animat::scenes {
 
@@ -435,7 +436,109 @@ void add_mechanics_specs(std::vector<KeySpec>& s) {
                       [](Scene& x) -> bool& { return x.wiring.edge_cells_at_joints; }));
 }
 
+// The engine's and neural's parameter structs name a bad field relative to the struct
+// (ParameterError::field); this is the one table from those names to scene keys. "[i]" stands for
+// an index, carried over when the key has one too and dropped when the key is the whole array.
+struct FieldKey {
+  const char* owner;
+  const char* field;
+  const char* key;
+};
+constexpr FieldKey kFieldKeys[] = {
+    {"body", "density_kg_m3", "body.density_kg_m3"},
+    {"body", "water_density_kg_m3", "body.water_density_kg_m3"},
+    {"body", "trunk.link_count", "body.trunk.link_count"},
+    {"body", "trunk.link_length_m", "body.trunk.link_length_m"},
+    {"body", "trunk.height_m", "body.trunk.height_m"},
+    {"body", "trunk.widths_m", "body.trunk.widths_m"},
+    {"body", "trunk.widths_m[i]", "body.trunk.widths_m"},
+    {"body", "trunk.c_perp", "body.trunk.c_perp"},
+    {"body", "trunk.c_perp[i]", "body.trunk.c_perp"},
+    {"body", "trunk.lambda_par", "body.trunk.lambda_par"},
+    {"body", "trunk.lambda_par[i]", "body.trunk.lambda_par"},
+    {"body", "limbs.length_m", "body.limbs.length_m"},
+    {"body", "limbs.width_m", "body.limbs.width_m"},
+    {"body", "limbs.c_perp", "body.limbs.c_perp"},
+    {"body", "limbs.lambda_par", "body.limbs.lambda_par"},
+    {"body", "limbs.fore_joint", "body.limbs.fore_joint"},
+    {"body", "limbs.hind_joint", "body.limbs.hind_joint"},
+    {"body", "trunk_muscle.alpha_nm", "muscle.trunk.alpha"},
+    {"body", "trunk_muscle.beta_nm_per_rad", "muscle.trunk.beta"},
+    {"body", "trunk_muscle.gamma", "muscle.trunk.gamma"},
+    {"body", "trunk_muscle.delta_nms_per_rad", "muscle.trunk.delta"},
+    {"body", "limb_muscle.alpha_nm", "muscle.limb.alpha"},
+    {"body", "limb_muscle.beta_nm_per_rad", "muscle.limb.beta"},
+    {"body", "limb_muscle.gamma", "muscle.limb.gamma"},
+    {"body", "limb_muscle.delta_nms_per_rad", "muscle.limb.delta"},
+    {"body", "feet.stance_margin", "feet.stance_margin"},
+    {"medium", "water.counter_flow.x_start_m", "medium.counter_flow.x_start_m"},
+    {"medium", "water.counter_flow.width_m", "medium.counter_flow.width_m"},
+    {"medium", "water.counter_flow.speed_m_s", "medium.counter_flow.speed_m_s"},
+    {"medium", "ground.mu", "medium.ground.mu"},
+    {"medium", "ground.g_m_s2", "medium.ground.g_m_s2"},
+    {"medium", "ground.smoothing_speed_m_s", "medium.ground.smoothing_speed_m_s"},
+    {"cpg", "segments", "neural.segments"},
+    {"cpg", "connections[i].from", "neural.connections[i].from"},
+    {"cpg", "connections[i].to", "neural.connections[i].to"},
+    {"cpg", "connections[i].weight", "neural.connections[i].weight"},
+    {"cpg", "connections[i].rostral_extent", "neural.connections[i].rostral_extent"},
+    {"cpg", "connections[i].caudal_extent", "neural.connections[i].caudal_extent"},
+    {"cpg", "drive_weight.EIN", "neural.drive_weight.EIN"},
+    {"cpg", "drive_weight.CIN", "neural.drive_weight.CIN"},
+    {"cpg", "drive_weight.LIN", "neural.drive_weight.LIN"},
+    {"cpg", "drive_weight.MN", "neural.drive_weight.MN"},
+    {"cpg", "edge_cell_segments[i]", "neural.edge_cells.segments"},
+    {"cpg", "edge_cell_gain_per_m", "neural.edge_cells.gain_per_m"},
+    {"cpg", "edge_cell_connections[i].to", "neural.edge_cells.connections[i].to"},
+    {"cpg", "edge_cell_connections[i].weight", "neural.edge_cells.connections[i].weight"},
+    {"cpg", "edge_cell_connections[i].rostral_extent", "neural.edge_cells.connections[i].rostral_extent"},
+    {"cpg", "edge_cell_connections[i].caudal_extent", "neural.edge_cells.connections[i].caudal_extent"},
+    {"drive", "global", "drive.global"},
+    {"drive", "extra", "drive.extra"},
+    {"drive", "extra_segments", "drive.extra_segments"},
+    {"drive", "asymmetry", "drive.asymmetry"},
+    {"analysis", "settle_s", "analysis.settle_s"},
+    {"analysis", "threshold_fraction", "analysis.threshold_fraction"},
+    {"analysis", "min_amplitude", "analysis.min_amplitude"},
+    {"analysis", "max_period_cv", "analysis.max_period_cv"},
+    {"analysis", "min_bursts", "analysis.min_bursts"},
+    {"analysis", "first_lag_segment", "analysis.first_lag_segment"},
+    {"analysis", "last_lag_segment", "analysis.last_lag_segment"},
+};
+
+std::string with_index(const std::string& key, const std::string& index) {
+  auto i = key.find("[i]");
+  return i == std::string::npos ? key : key.substr(0, i + 1) + index + key.substr(i + 2);
+}
+
 }  // namespace
+}  // namespace detail
+
+std::optional<std::string> key_for_field(const std::string& owner, const std::string& field) {
+  // "connections[12].weight" → pattern "connections[i].weight", index "12".
+  std::string pattern = field, index;
+  if (auto open = field.find('['); open != std::string::npos) {
+    auto close = field.find(']', open);
+    if (close == std::string::npos) return std::nullopt;
+    index = field.substr(open + 1, close - open - 1);
+    pattern = field.substr(0, open + 1) + "i" + field.substr(close);
+  }
+  for (const auto& f : detail::kFieldKeys) {
+    if (owner != f.owner || pattern != f.field) continue;
+    return detail::with_index(f.key, index);
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> field_table_keys() {
+  std::vector<std::string> out;
+  for (const auto& f : detail::kFieldKeys) {
+    out.push_back(detail::with_index(f.key, "0"));
+  }
+  return out;
+}
+
+namespace detail {
 
 const std::vector<TableArray>& table_arrays() {
   static const std::vector<TableArray> arrays{

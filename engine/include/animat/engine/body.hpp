@@ -136,7 +136,7 @@ struct Body {
 };
 
 // Masses, inertias and λ from geometry and density (model.md 4.1-4.3). Throws
-// std::invalid_argument naming the field (e.g. "body.trunk.widths_m[3]") and its allowed range.
+// ParameterError naming the field relative to BodyParams (e.g. "trunk.widths_m[3]") and its allowed range.
 Body build_body(const BodyParams& params);
 
 // The defaults above: the lamprey (no limbs) and the salamander (the same trunk plus four limbs).

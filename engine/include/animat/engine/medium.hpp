@@ -41,7 +41,7 @@ Medium water_medium();
 Medium ground_medium();
 Medium vacuum_medium();
 
-// Throws std::invalid_argument naming the field ("medium.ground.mu", ...) and its allowed range.
+// Throws ParameterError naming the field relative to Medium ("ground.mu", ...) and its allowed range.
 void validate(const Medium& medium);
 
 // The one definition of the water's velocity field (m/s) at world point (x, y) in m.

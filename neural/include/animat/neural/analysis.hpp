@@ -41,10 +41,13 @@ struct OscillationMetrics {
   std::vector<int> bursts_by_channel;  // bursts detected per channel (2·segment + side)
 };
 
+// Throws ParameterError naming the field of AnalysisParams ("settle_s", ...) and what is allowed.
+void validate(const AnalysisParams& params);
+
 class BurstAnalyzer {
  public:
   // channels are [segment][side]: channel 2*s is the left MN of segment s, 2*s+1 the right.
-  // Throws std::invalid_argument naming the field on invalid parameters.
+  // Throws std::invalid_argument on segments < 1, ParameterError on invalid parameters.
   BurstAnalyzer(int segments, AnalysisParams params = {});
   ~BurstAnalyzer();
   BurstAnalyzer(BurstAnalyzer&&) noexcept;

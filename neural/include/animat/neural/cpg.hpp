@@ -85,7 +85,11 @@ class Cpg {
   std::array<std::array<int, 2>, kUnitTypes> block_{};  // [type][side] → block index, −1 if absent
 };
 
-// Throws std::invalid_argument naming the field on an invalid parameter.
+// Throws ParameterError naming the field of CpgParams ("connections[3].weight", ...) and what
+// is allowed.
+void validate(const CpgParams& params);
+
+// Validates `params` as validate() does, then builds the network.
 Cpg build_cpg(const CpgParams& params);
 
 }  // namespace animat::neural

@@ -2,6 +2,7 @@
 // The scene schema as documentation: every key a scene file or `--set` accepts, generated from
 // the same table the loader validates with, so `animat simulate --list-keys`, `--help` and the
 // loader cannot disagree.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,5 +30,13 @@ std::string format_keys(const std::vector<KeyDoc>& keys);
 // the entries of each array of tables appear once with "[i]", then one table per array listing
 // its entries' values.
 std::string format_keys_markdown(const std::vector<KeyDoc>& keys);
+
+// The scene key of a field the engine or neural layer reported as bad (ParameterError's owner
+// and field, e.g. "medium", "water.counter_flow.width_m" → "medium.counter_flow.width_m"), or
+// none if no scene key sets it.
+std::optional<std::string> key_for_field(const std::string& owner, const std::string& field);
+
+// Every key that table maps to (array entries at index 0): each must be a schema key.
+std::vector<std::string> field_table_keys();
 
 }  // namespace animat::scenes
