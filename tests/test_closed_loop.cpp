@@ -12,6 +12,7 @@
 #include "animat/scenes/compare.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/scene.hpp"
+#include "animat/scenes/summary.hpp"
 #include "paths.hpp"
 
 namespace animat::scenes {
@@ -88,11 +89,12 @@ TEST(ClosedLoop, SpeedRisesWithGlobalDriveOverARange) {
 }
 
 TEST(ClosedLoop, MoreExtraRostralDriveShortensTheBodyWave) {
-  const auto low = run(swim({"drive.extra=0.1"}));
-  const auto high = run(swim({"drive.extra=0.5"}));
-  ASSERT_TRUE(low.oscillation.oscillating && high.oscillation.oscillating);
-  const double lambda_low = 1.0 / (low.oscillation.phase_lag_per_segment * 100);
-  const double lambda_high = 1.0 / (high.oscillation.phase_lag_per_segment * 100);
+  const Scene low_scene = swim({"drive.extra=0.1"}), high_scene = swim({"drive.extra=0.5"});
+  const Summary low = summarise(low_scene, run(low_scene));
+  const Summary high = summarise(high_scene, run(high_scene));
+  ASSERT_TRUE(low.wavelength_body_lengths && high.wavelength_body_lengths);
+  const double lambda_low = *low.wavelength_body_lengths;
+  const double lambda_high = *high.wavelength_body_lengths;
   EXPECT_LT(lambda_high, 0.75 * lambda_low) << lambda_low << " → " << lambda_high << " body lengths";
 }
 

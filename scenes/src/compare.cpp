@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "animat/scenes/summary.hpp"
+
 namespace animat::scenes {
 namespace {
 
@@ -16,14 +18,15 @@ nlohmann::ordered_json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
 }
 
-nlohmann::ordered_json backend_json(const ExperimentResult& r) {
+nlohmann::ordered_json backend_json(const Scene& scene, const ExperimentResult& r) {
+  const Summary m = summarise(scene, r);
   nlohmann::ordered_json j;
-  j["speed_m_s"] = r.locomotion ? number_or_null(r.locomotion->speed_m_s) : nullptr;
-  j["heading_change_rad"] = r.locomotion ? number_or_null(r.locomotion->heading_change_rad) : nullptr;
-  j["frequency_hz"] = r.oscillation.frequency_hz;
-  j["phase_lag_per_segment"] = r.oscillation.phase_lag_per_segment;
-  j["diverged"] = r.diverged;
-  if (r.diverged) j["divergence_reason"] = r.divergence_reason;
+  j["speed_m_s"] = m.speed_m_s ? number_or_null(*m.speed_m_s) : nullptr;
+  j["heading_change_rad"] = m.heading_change_rad ? number_or_null(*m.heading_change_rad) : nullptr;
+  j["frequency_hz"] = m.frequency_hz;
+  j["phase_lag_per_segment"] = m.phase_lag_per_segment;
+  j["diverged"] = m.diverged;
+  if (m.diverged) j["divergence_reason"] = m.divergence_reason;
   return j;
 }
 
@@ -85,8 +88,8 @@ nlohmann::ordered_json comparison_json(const Scene& scene, const BackendComparis
   j["duration_s"] = scene.simulation.duration_s;
   j["dt_s"] = scene.simulation.dt_s;
   j["settle_s"] = scene.analysis.settle_s;
-  j["ode"] = backend_json(c.ode);
-  j["reference"] = backend_json(c.reference);
+  j["ode"] = backend_json(scene, c.ode);
+  j["reference"] = backend_json(scene, c.reference);
   j["speed_rel_diff"] = number_or_null(c.speed_rel_diff);
   j["head_path_max_dev_mm"] = c.head_path_max_dev_mm;
   j["joint_angle_rms_diff_rad"] = c.joint_angle_rms_diff_rad;

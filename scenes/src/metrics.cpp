@@ -3,6 +3,8 @@
 #include <cmath>
 #include <optional>
 
+#include "animat/scenes/summary.hpp"
+
 namespace animat::scenes {
 namespace {
 
@@ -12,27 +14,18 @@ nlohmann::ordered_json or_null(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
 }
 
-void add_locomotion(nlohmann::ordered_json& j, const Experiment& experiment, const ExperimentResult& result) {
+void add_locomotion(nlohmann::ordered_json& j, const Experiment& experiment, const ExperimentResult& result,
+                    const Summary& sum) {
+  j["diverged"] = sum.diverged;
+  if (sum.diverged) j["divergence_reason"] = sum.divergence_reason;
+  j["speed_m_s"] = or_null(sum.speed_m_s);
+  j["path_speed_m_s"] = or_null(sum.path_speed_m_s);
+  j["wavelength_body_lengths"] = or_null(sum.wavelength_body_lengths);
+  j["heading_change_rad"] = or_null(sum.heading_change_rad);
+  j["head_amplitude_m"] = or_null(sum.head_amplitude_m);
+  j["tail_amplitude_m"] = or_null(sum.tail_amplitude_m);
   const Scene& s = experiment.scene();
   const auto& loc = result.locomotion;
-  const auto& osc = result.oscillation;
-  auto get = [&](double LocomotionMetrics::*field) -> std::optional<double> {
-    if (!loc) return std::nullopt;
-    return (*loc).*field;
-  };
-  j["diverged"] = result.diverged;
-  if (result.diverged) j["divergence_reason"] = result.divergence_reason;
-  j["speed_m_s"] = or_null(get(&LocomotionMetrics::speed_m_s));
-  j["path_speed_m_s"] = or_null(get(&LocomotionMetrics::path_speed_m_s));
-  // One body length holds `segments` segments, so a lag of x cycles per segment is a wave of
-  // 1 / (x · segments) body lengths (model.md 2.3: ≈ 1 body length at ≈ 1 % per segment).
-  std::optional<double> wavelength;
-  if (osc.oscillating && osc.phase_lag_per_segment > 1e-9)
-    wavelength = 1.0 / (osc.phase_lag_per_segment * s.cpg.segments);
-  j["wavelength_body_lengths"] = or_null(wavelength);
-  j["heading_change_rad"] = or_null(get(&LocomotionMetrics::heading_change_rad));
-  j["head_amplitude_m"] = or_null(get(&LocomotionMetrics::head_amplitude_m));
-  j["tail_amplitude_m"] = or_null(get(&LocomotionMetrics::tail_amplitude_m));
   j["backend"] = engine::to_string(s.backend);
   j["medium"] = engine::to_string(s.medium.kind);
   j["body"] = to_string(s.body_kind);
@@ -47,7 +40,7 @@ void add_locomotion(nlohmann::ordered_json& j, const Experiment& experiment, con
 
 nlohmann::ordered_json metrics_json(const Experiment& experiment, const ExperimentResult& result) {
   const Scene& s = experiment.scene();
-  const auto& m = result.oscillation;
+  const Summary m = summarise(s, result);
   nlohmann::ordered_json j;
   j["oscillating"] = m.oscillating;
   if (!m.oscillating) j["reason"] = m.reason;
@@ -55,7 +48,7 @@ nlohmann::ordered_json metrics_json(const Experiment& experiment, const Experime
   j["lr_phase"] = m.lr_phase;
   j["phase_lag_per_segment"] = m.phase_lag_per_segment;
   j["lag_by_segment"] = m.lag_by_segment;
-  if (experiment.closed_loop()) add_locomotion(j, experiment, result);
+  if (experiment.closed_loop()) add_locomotion(j, experiment, result, m);
   j["scene"] = s.path.string();
   j["description"] = s.description;
   j["segments"] = s.cpg.segments;

@@ -10,6 +10,7 @@
 
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/schema.hpp"
+#include "animat/scenes/summary.hpp"
 
 namespace animat::scenes {
 namespace {
@@ -70,23 +71,18 @@ std::string opt_text(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? full_text(*v) : std::string();
 }
 
-SweepPoint summarise(const std::vector<std::string>& values, const Experiment& exp, const ExperimentResult& r) {
+SweepPoint sweep_point(const std::vector<std::string>& values, const Experiment& exp, const ExperimentResult& r) {
+  const Summary m = summarise(exp.scene(), r);
   SweepPoint p;
   p.values = values;
-  const auto& m = r.oscillation;
   p.oscillating = m.oscillating;
   p.frequency_hz = m.frequency_hz;
   p.lr_phase = m.lr_phase;
   p.phase_lag_per_segment = m.phase_lag_per_segment;
-  // The same definition as metrics.json (metrics.cpp): a lag of x cycles per segment over
-  // `segments` segments is a wave of 1 / (x · segments) body lengths.
-  if (m.oscillating && m.phase_lag_per_segment > 1e-9)
-    p.wavelength_body_lengths = 1.0 / (m.phase_lag_per_segment * exp.scene().cpg.segments);
-  if (r.locomotion) {
-    p.speed_m_s = r.locomotion->speed_m_s;
-    p.heading_change_rad = r.locomotion->heading_change_rad;
-  }
-  p.diverged = r.diverged;
+  p.wavelength_body_lengths = m.wavelength_body_lengths;
+  p.speed_m_s = m.speed_m_s;
+  p.heading_change_rad = m.heading_change_rad;
+  p.diverged = m.diverged;
   return p;
 }
 
@@ -175,7 +171,7 @@ std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis
         if (axes.size() == 2) values.push_back(axes[1].values[i % inner]);
         Experiment exp(std::move(scenes[i]));
         const ExperimentResult r = exp.run();
-        points[i] = summarise(values, exp, r);
+        points[i] = sweep_point(values, exp, r);
       } catch (...) {
         errors[i] = std::current_exception();
         for (std::size_t e = first_error.load(); i < e && !first_error.compare_exchange_weak(e, i);) {

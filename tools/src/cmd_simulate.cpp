@@ -11,6 +11,7 @@
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/schema.hpp"
+#include "animat/scenes/summary.hpp"
 #include "animat/tools/render.hpp"
 #include "command.hpp"
 #include "scene_options.hpp"
@@ -58,7 +59,7 @@ struct Options {
 
 void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult& r, const std::string& out) {
   const auto& s = exp.scene();
-  const auto& m = r.oscillation;
+  const scenes::Summary m = scenes::summarise(s, r);
   std::printf("scene %s: %d segment%s, %d units, %g s at dt = %g s\n", s.path.c_str(), s.cpg.segments,
               s.cpg.segments == 1 ? "" : "s", exp.cpg().network().unit_count(), r.simulated_s, s.simulation.dt_s);
   std::printf("  drive: global %g, extra %g on %d rostral segments, asymmetry %g\n", s.drive.global, s.drive.extra,
@@ -79,15 +80,14 @@ void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult
   if (exp.closed_loop()) {
     std::printf("  body: %s in %s, %s backend\n", scenes::to_string(s.body_kind), engine::to_string(s.medium.kind),
                 engine::to_string(s.backend));
-    if (r.diverged) std::printf("  DIVERGED: %s\n", r.divergence_reason.c_str());
-    if (r.locomotion) {
-      const auto& l = *r.locomotion;
-      std::printf("  speed_m_s: %.4f (centre of mass, after %g s)\n", l.speed_m_s, s.analysis.settle_s);
-      std::printf("  heading_change_rad: %.4f (> 0 turned left)\n", l.heading_change_rad);
-      std::printf("  head/tail lateral amplitude: %.1f / %.1f mm\n", 1e3 * l.head_amplitude_m, 1e3 * l.tail_amplitude_m);
+    if (m.diverged) std::printf("  DIVERGED: %s\n", m.divergence_reason.c_str());
+    if (m.speed_m_s) {
+      std::printf("  speed_m_s: %.4f (centre of mass, after %g s)\n", *m.speed_m_s, s.analysis.settle_s);
+      std::printf("  heading_change_rad: %.4f (> 0 turned left)\n", *m.heading_change_rad);
+      std::printf("  head/tail lateral amplitude: %.1f / %.1f mm\n", 1e3 * *m.head_amplitude_m,
+                  1e3 * *m.tail_amplitude_m);
     }
-    if (m.oscillating && m.phase_lag_per_segment > 1e-9)
-      std::printf("  wavelength_body_lengths: %.3f\n", 1.0 / (m.phase_lag_per_segment * s.cpg.segments));
+    if (m.wavelength_body_lengths) std::printf("  wavelength_body_lengths: %.3f\n", *m.wavelength_body_lengths);
   }
   std::printf("  wrote %s/trace.csv (%lld rows), %s/metrics.json\n", out.c_str(), r.samples, out.c_str());
 }
