@@ -66,8 +66,8 @@ INSTANTIATE_TEST_SUITE_P(
         CliBad{"set_negative", nullptr, "--set simulation.dt_s=-1", {"--set: simulation.dt_s = -1: must be a number in (0, 0.01]"}},
         CliBad{"negative_duration", nullptr, "--duration -2",
                {"--duration: simulation.duration_s = -2: must be a number in (0, 100000]"}},
-        CliBad{"duration_before_settle", nullptr, "--duration 1",
-               {"analysis.settle_s = 2: must be less than simulation.duration_s = 1"}}),
+        CliBad{"nothing_to_measure", nullptr, "--duration 0.005",
+               {"--duration: simulation.duration_s = 0.005: must be at least two samples long"}}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(CliSimulate, MissingSceneFile) {
@@ -254,4 +254,22 @@ TEST(CliSimulate, SameSceneTwiceGivesByteIdenticalTrace) {
   EXPECT_GT(a.size(), 100000u);
   EXPECT_TRUE(a == b) << "trace.csv differs between two runs of the same scene";
   EXPECT_EQ(test::read_file(dir / "a" / "metrics.json"), test::read_file(dir / "b" / "metrics.json"));
+}
+
+// A run shorter than analysis.settle_s still writes its outputs and metrics, analysed over the
+// second half of the run, with one warning naming analysis.settle_s.
+TEST(CliSimulate, ShortRunGivesMetricsWithAWarning) {
+  auto dir = test::scratch_dir("cli-short");
+  std::string out;
+  ASSERT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) +
+                         " --duration 1.5 --out " + test::shell_quote(dir),
+                     &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("warning: analysis.settle_s = 2 is not less than simulation.duration_s = 1.5"), std::string::npos)
+      << out;
+  const auto m = metrics(dir);
+  EXPECT_DOUBLE_EQ(m["analysis"]["settle_s"].get<double>(), 0.75);
+  EXPECT_DOUBLE_EQ(m["duration_s"].get<double>(), 1.5);
+  EXPECT_TRUE(m.contains("frequency_hz"));
 }

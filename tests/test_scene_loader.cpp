@@ -227,9 +227,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"dt_above_time_constant", "neural.units.MN.tau_d_s = 0.0004\n", {},
                 "x.toml: simulation.dt_s = 0.0005 (built-in default): must be less than every unit time constant "
                 "(neural.units.MN.tau_d_s = 0.0004)"},
-        BadCase{"settle_after_end", "simulation.duration_s = 1\n", {},
-                "x.toml: analysis.settle_s = 2 (built-in default): must be less than simulation.duration_s = 1 "
-                "(nothing would be analysed)"},
+        BadCase{"nothing_to_measure", "simulation.duration_s = 0.006\n", {},
+                "x.toml: simulation.duration_s = 0.006: must be at least two samples long (2 × "
+                "simulation.sample_interval_s = 0.01): nothing could be measured"},
         BadCase{"extra_segments_beyond_chain", "drive.extra_segments = 101\n", {},
                 "x.toml: drive.extra_segments = 101: must be in [0, 100] (neural.segments)"},
         BadCase{"edge_cell_site_beyond_chain", "neural.edge_cells.segments = [10, 100]\n", {},
@@ -384,4 +384,13 @@ TEST(SceneLoader, EveryParameterErrorMapsToASchemaKey) {
 TEST(SceneLoader, EngineErrorsCarryTheSceneKey) {
   std::string e = error_of("[body]\nkind = \"lamprey\"\n[body.trunk]\nwidths_m = [0.02, 0.02]\n");
   EXPECT_NE(e.find("x.toml: body.trunk.widths_m has 2 entries"), std::string::npos) << e;
+}
+
+TEST(SceneLoader, ShortRunAnalysesTheSecondHalf) {
+  auto s = scenes::parse_scene("simulation.duration_s = 1\n", "x.toml");
+  auto warning = scenes::fit_analysis_window(s);
+  ASSERT_TRUE(warning.has_value());
+  EXPECT_NE(warning->find("analysis.settle_s = 2 is not less than simulation.duration_s = 1"), std::string::npos);
+  EXPECT_DOUBLE_EQ(s.analysis.settle_s, 0.5);
+  EXPECT_FALSE(scenes::fit_analysis_window(s).has_value());
 }

@@ -1,6 +1,7 @@
 // Cross-key validation of a resolved scene: what one key's range cannot say (the sample interval
 // against dt, extents against the chain length, the closed loop's arrays against its body).
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "animat/engine/parameter_error.hpp"
@@ -88,9 +89,12 @@ void validate(const Scene& s) {
                        " = " + fmt(tau) + ")");
     }
   }
-  if (s.analysis.settle_s >= sim.duration_s)
-    fail_cross(s, "analysis.settle_s", fmt(s.analysis.settle_s),
-               "must be less than simulation.duration_s = " + fmt(sim.duration_s) + " (nothing would be analysed)");
+  // A run shorter than analysis.settle_s is analysed over what there is (fit_analysis_window);
+  // with fewer than two trace samples there is nothing to measure at all.
+  if (sim.duration_s < 2.0 * sim.sample_interval_s)
+    fail_cross(s, "simulation.duration_s", fmt(sim.duration_s),
+               "must be at least two samples long (2 × simulation.sample_interval_s = " +
+                   fmt(2.0 * sim.sample_interval_s) + "): nothing could be measured");
   if (s.drive.extra_segments > n)
     fail_cross(s, "drive.extra_segments", std::to_string(s.drive.extra_segments),
                "must be in [0, " + std::to_string(n) + "] (neural.segments)");
@@ -134,6 +138,15 @@ void validate(const Scene& s) {
       fail_cross(s, "analysis.first_lag_segment", std::to_string(a.first_lag_segment),
                  "must be in [0, analysis.last_lag_segment = " + std::to_string(a.last_lag_segment) + "]");
   }
+}
+
+std::optional<std::string> fit_analysis_window(Scene& s) {
+  const double duration = s.simulation.duration_s;
+  if (s.analysis.settle_s < duration) return std::nullopt;
+  const double was = s.analysis.settle_s;
+  s.analysis.settle_s = duration / 2.0;
+  return "analysis.settle_s = " + fmt(was) + " is not less than simulation.duration_s = " + fmt(duration) +
+         ": analysing the second half of the run (analysis.settle_s = " + fmt(s.analysis.settle_s) + ")";
 }
 
 }  // namespace animat::scenes

@@ -282,7 +282,7 @@ void add_neural_specs(std::vector<KeySpec>& s, const Scene& scene) {
 }
 
 void add_analysis_specs(std::vector<KeySpec>& s) {
-  s.push_back(number("analysis.settle_s", "s", {0, 1e5}, "[I] 5", "samples before this time are not analysed (< duration)",
+  s.push_back(number("analysis.settle_s", "s", {0, 1e5}, "[I] 5", "samples before this time are not analysed (a run not longer analyses its second half)",
                      [](Scene& x) -> double& { return x.analysis.settle_s; }));
   s.push_back(number("analysis.threshold_fraction", "-", {0, 1, true, true}, "[I]",
                      "burst threshold as a fraction of each MN's range",

@@ -31,6 +31,7 @@ scenes::Scene load_scene(const SceneOptions& o) {
     std::snprintf(buf, sizeof buf, "%.17g", *o.duration_s);
     scenes::apply_override(scene, std::string("simulation.duration_s=") + buf, "--duration");
   }
+  if (auto warning = scenes::fit_analysis_window(scene)) std::fprintf(stderr, "animat: warning: %s\n", warning->c_str());
   return scene;
 }
 

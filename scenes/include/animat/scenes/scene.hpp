@@ -4,6 +4,7 @@
 // The schema (every key, its type, unit, default, range and model.md tag) lives in schema.hpp.
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -76,6 +77,13 @@ Scene parse_scene(std::string_view toml_text, const std::string& name,
 void apply_override(Scene& scene, const std::string& assignment, const std::string& origin = "--set");
 
 // Cross-key checks (sample interval vs dt, extents vs chain length, ...). Throws SceneError.
+// A run of fewer than two trace samples is refused: nothing could be measured.
 void validate(const Scene& scene);
+
+// A run asked to be shorter than analysis.settle_s still gives its metrics: the analysis window
+// becomes the second half of the run (settle_s = duration / 2, past the start-up transient of
+// the initial kick). Returns the one-line warning naming analysis.settle_s, or none if the
+// window was already inside the run.
+std::optional<std::string> fit_analysis_window(Scene& scene);
 
 }  // namespace animat::scenes
