@@ -72,17 +72,9 @@ std::string opt_text(const std::optional<double>& v) {
 }
 
 SweepPoint sweep_point(const std::vector<std::string>& values, const Experiment& exp, const ExperimentResult& r) {
-  const Summary m = summarise(exp.scene(), r);
   SweepPoint p;
+  static_cast<Summary&>(p) = summarise(exp.scene(), r);
   p.values = values;
-  p.oscillating = m.oscillating;
-  p.frequency_hz = m.frequency_hz;
-  p.lr_phase = m.lr_phase;
-  p.phase_lag_per_segment = m.phase_lag_per_segment;
-  p.wavelength_body_lengths = m.wavelength_body_lengths;
-  p.speed_m_s = m.speed_m_s;
-  p.heading_change_rad = m.heading_change_rad;
-  p.diverged = m.diverged;
   return p;
 }
 

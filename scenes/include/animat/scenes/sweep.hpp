@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "animat/scenes/scene.hpp"
+#include "animat/scenes/summary.hpp"
 
 namespace animat::scenes {
 
@@ -25,16 +26,9 @@ SweepAxis parse_sweep_axis(const std::string& spec, const Scene& base);
 
 // The summary of one grid point. Optional fields are absent when the run does not have them
 // (no oscillation, no body, diverged before settling).
-struct SweepPoint {
+// One grid point: the values of its axes and the run's Summary.
+struct SweepPoint : Summary {
   std::vector<std::string> values;  // one per axis, as in SweepAxis::values
-  bool oscillating = false;
-  double frequency_hz = 0.0;
-  double lr_phase = 0.0;
-  double phase_lag_per_segment = 0.0;
-  std::optional<double> wavelength_body_lengths;
-  std::optional<double> speed_m_s;
-  std::optional<double> heading_change_rad;
-  bool diverged = false;
 };
 
 // Every point of the grid (first axis outermost), each `base` plus "--vary" overrides, validated
