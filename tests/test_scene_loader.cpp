@@ -394,3 +394,17 @@ TEST(SceneLoader, ShortRunAnalysesTheSecondHalf) {
   EXPECT_DOUBLE_EQ(s.analysis.settle_s, 0.5);
   EXPECT_FALSE(scenes::fit_analysis_window(s).has_value());
 }
+
+// body.kind = salamander is the engine's salamander preset (the scene's body.* keys start from the
+// lamprey preset, which differs from it only in having limbs).
+TEST(SceneLoader, SalamanderIsTheEnginePreset) {
+  auto s = scenes::parse_scene("[body]\nkind = \"salamander\"\n", "x.toml");
+  const engine::Body mine = engine::build_body(s.body);
+  const engine::Body preset = engine::build_body(engine::salamander_body_params());
+  EXPECT_EQ(mine.links.size(), preset.links.size());
+  EXPECT_EQ(mine.limbs.size(), preset.limbs.size());
+  EXPECT_EQ(mine.joints.size(), preset.joints.size());
+  EXPECT_DOUBLE_EQ(mine.total_mass_kg(), preset.total_mass_kg());
+  auto l = scenes::parse_scene("[body]\nkind = \"lamprey\"\n", "x.toml");
+  EXPECT_EQ(engine::build_body(l.body).links.size(), engine::build_body(engine::lamprey_body_params()).links.size());
+}

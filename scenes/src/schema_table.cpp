@@ -328,7 +328,10 @@ void add_body_specs(std::vector<KeySpec>& s) {
       {"none", "lamprey", "salamander"},
       [](Scene& x, const std::string& v) {
         x.body_kind = v == "lamprey" ? BodyKind::Lamprey : v == "salamander" ? BodyKind::Salamander : BodyKind::None;
-        x.body.limbs.enabled = x.body_kind == BodyKind::Salamander;
+        // The engine's presets say what each body is; the other body.* keys stay as set.
+        const engine::BodyParams preset =
+            x.body_kind == BodyKind::Salamander ? engine::salamander_body_params() : engine::lamprey_body_params();
+        x.body.limbs.enabled = preset.limbs.enabled;
       },
       [](const Scene& x) { return std::string(to_string(x.body_kind)); }));
   s.push_back(number("body.density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] 4.1", "body density (water: 1000)",
