@@ -41,7 +41,7 @@ Medium water_medium();
 Medium ground_medium();
 Medium vacuum_medium();
 
-// Throws std::invalid_argument naming the field ("medium.ground.mu", ...) and its allowed range.
+// Throws ParameterError naming the field relative to Medium ("ground.mu", ...) and its allowed range.
 void validate(const Medium& medium);
 
 // Whether a limb in stance is pinned to the world at its foot in this medium (ground only;
