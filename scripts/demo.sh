@@ -17,7 +17,7 @@ echo "== Ekeberg chain, 100 segments, extra rostral drive (neural only)"
 metric() { sed -n "s/^  \"$2\": \(.*\),\{0,1\}$/\1/p" "$1/metrics.json" | sed 's/,$//' | head -n 1; }
 
 echo
-echo "== Headline figures (model.md 10 expects ~3.2 Hz for the segment at drive 0.4, and"
+echo "== Headline figures (docs/reproduction.md expects ~3.2 Hz for the segment at drive 0.4, and"
 echo "   ~3.8 Hz with a lag of ~0.76 % of a cycle per segment for the chain with +0.3 rostral drive)"
 printf '%-10s %-12s %-13s %-9s %s\n' run oscillating frequency_Hz lr_phase "lag_%_cycle/segment"
 for run in segment chain; do

@@ -1,6 +1,6 @@
 // The reproduced behaviours of docs/reproduction.md on the full-length runs of the shipped scenes
 // (CTest label "long": `scripts/animat test-long`, or ctest -L long). Each expectation is the
-// paper's or model.md's; each tolerance says where it comes from. None was widened to pass: where
+// paper's or the reconstruction's (docs/reproduction.md); each tolerance says where it comes from. None was widened to pass: where
 // our figures differ from the reference, docs/reproduction.md reports the difference.
 #include <algorithm>
 #include <cmath>
@@ -31,17 +31,17 @@ scenes::ExperimentResult run(scenes::Scene scene) {
   return exp.run();
 }
 
-// model.md §10 gives its check values to two significant digits: 3.5 Hz stands for [3.45, 3.55).
+// docs/reproduction.md gives its check values to two significant digits: 3.5 Hz stands for [3.45, 3.55).
 // Our frequency is the mean over ≥ 15 cycles, exact to a few mHz, so the tolerance is the
 // rounding half-width plus 0.01 Hz.
 constexpr double kFrequencyTol_Hz = 0.06;
 
-// Lags: model.md §10 rounds to 0.01 % (±0.005 %) and says neither which segments its mean covers
+// Lags: docs/reproduction.md rounds to 0.01 % (±0.005 %) and says neither which segments its mean covers
 // nor how it timed the bursts. Averaging segments 6-95 or 21-80 instead of our 11-90 moves the
 // mean lag at 0.4 + 0.3 by 0.018 % (measured); twice that plus the rounding is 0.04 %.
 constexpr double kLagTol = 0.0004;  // fraction of a cycle per segment
 
-// Speeds: model.md §10's check values have two digits (0.075 = [0.0745, 0.0755), ±0.7 %) and no
+// Speeds: docs/reproduction.md's check values have two digits (0.075 = [0.0745, 0.0755), ±0.7 %) and no
 // stated averaging window. The speed is still creeping up after 5 s: averaged from 4 s it is
 // 1.0 % lower than from 5 s, from 10 s (of 20) 0.76 % higher (re-measured at 0.4 + 0.3, at both
 // 0.5 and 1 ms). ±3 % was set from an earlier, wrong 2.3 % for the first; it was not widened.
@@ -49,7 +49,7 @@ constexpr double kSpeedRelTol = 0.03;
 
 }  // namespace
 
-// model.md 1.2 / 10: one isolated segment, left/right antiphase, 1.65 Hz at drive 0.2 rising
+// Ekeberg 1993 / 10: one isolated segment, left/right antiphase, 1.65 Hz at drive 0.2 rising
 // monotonically to 5.5 Hz at 1.0.
 TEST(LongReproduction, SegmentFrequencyRisesWithDrive) {
   const auto p = sweep(shipped("ekeberg_segment.toml"), "drive.global=0.2,0.4,0.6,1.0");
@@ -64,7 +64,7 @@ TEST(LongReproduction, SegmentFrequencyRisesWithDrive) {
   }
 }
 
-// model.md 2.3 / 10: more extra rostral drive gives a larger lag (a shorter wave) and a higher
+// paper §2 / 10: more extra rostral drive gives a larger lag (a shorter wave) and a higher
 // frequency; at drive 0.4 the lags are 0.32, 0.76, 1.24 % at 3.5, 3.8, 4.2 Hz, and 0.8 + 0.3
 // gives 5.25 Hz and 0.59 %. Without extra drive the chain is synchronous.
 TEST(LongReproduction, ChainExtraDriveSetsTheLag) {
@@ -86,7 +86,7 @@ TEST(LongReproduction, ChainExtraDriveSetsTheLag) {
   EXPECT_NEAR(fast.oscillation.phase_lag_per_segment, 0.0059, kLagTol);
 }
 
-// Closed loop (issue 3, model.md 2.3): more extra drive shortens the body wave, and from a wave of
+// Closed loop (issue 3, paper §2): more extra drive shortens the body wave, and from a wave of
 // about 1.8 body lengths down to 0.8 the lamprey swims faster the shorter its wave.
 TEST(LongReproduction, ClosedLoopMoreExtraShortensTheWaveAndSpeedsUp) {
   const auto p = sweep(shipped("lamprey_swim.toml"), "drive.extra=0.2:0.6:0.1");
@@ -99,7 +99,7 @@ TEST(LongReproduction, ClosedLoopMoreExtraShortensTheWaveAndSpeedsUp) {
     EXPECT_LT(*p[i].wavelength_body_lengths, *p[i - 1].wavelength_body_lengths) << p[i].values[0];
     EXPECT_GT(*p[i].speed_m_s, *p[i - 1].speed_m_s) << p[i].values[0];
   }
-  // The end points: model.md 2.3's "about one body length" lies inside the range.
+  // The end points: paper §2's "about one body length" lies inside the range.
   EXPECT_GT(*p.front().wavelength_body_lengths, 1.5);
   EXPECT_LT(*p.back().wavelength_body_lengths, 0.9);
 }
@@ -120,7 +120,7 @@ TEST(LongReproduction, ClosedLoopSpeedRisesWithGlobalDriveFrom05To07) {
   }
 }
 
-// model.md 10: steady speeds 0.075 m/s (0.4 + 0.3), 0.095 (0.8 + 0.3), 0.15 (0.25 + 0.2).
+// docs/reproduction.md: steady speeds 0.075 m/s (0.4 + 0.3), 0.095 (0.8 + 0.3), 0.15 (0.25 + 0.2).
 TEST(LongReproduction, ClosedLoopSpeedsMatchModelSection10) {
   struct Case {
     const char* global;
@@ -144,7 +144,7 @@ TEST(LongReproduction, OdeAndReferenceSwimAtTheSameSpeed) {
   EXPECT_NEAR(ode.locomotion->speed_m_s, ref.locomotion->speed_m_s, 0.02 * ref.locomotion->speed_m_s);
 }
 
-// model.md 2.3: asymmetric drive turns the body towards the more excited side (asymmetry > 0 is
+// paper §2: asymmetric drive turns the body towards the more excited side (asymmetry > 0 is
 // added on the left; heading > 0 is a left turn). Symmetric drive keeps the heading within
 // 0.05 rad (measured 0.019); 0.05 of asymmetry turns it by about 0.45 rad in 10 s, each way.
 TEST(LongReproduction, AsymmetricDriveTurnsTowardsTheExcitedSide) {
@@ -156,7 +156,7 @@ TEST(LongReproduction, AsymmetricDriveTurnsTowardsTheExcitedSide) {
   EXPECT_GT(*p[2].heading_change_rad, 0.3);
 }
 
-// model.md 7.3: without feedback the lamprey does not cross a band flowing faster than it swims,
+// paper §3.3: without feedback the lamprey does not cross a band flowing faster than it swims,
 // it turns until it swims perpendicular to its initial heading. Our 21 %-faster band does that;
 // with the edge cells of speed_barrier_feedback.toml the body crosses (it also swims 2.4× faster
 // in still water, which docs/reproduction.md §7 reports as the larger part of the story).

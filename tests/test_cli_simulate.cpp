@@ -96,7 +96,7 @@ TEST(CliSimulate, HelpListsOptionsAndDefaults) {
     EXPECT_NE(out.find(s), std::string::npos) << s << " missing from:\n" << out;
   ASSERT_EQ(simulate("--list-keys", &out), 0);
   EXPECT_NE(out.find("neural.units.EIN.tau_a_s"), std::string::npos);
-  EXPECT_NE(out.find("[R+S] 1.2"), std::string::npos);
+  EXPECT_NE(out.find("[R+S] Ekeberg 1993"), std::string::npos);
 }
 
 TEST(CliSimulate, SegmentSceneWritesTraceAndMetrics) {
@@ -143,7 +143,7 @@ TEST(CliSimulate, SegmentSceneWritesTraceAndMetrics) {
   EXPECT_DOUBLE_EQ(m["drive"]["global"].get<double>(), 0.4);
   EXPECT_TRUE(m["oscillating"].get<bool>()) << m.dump();
   EXPECT_FALSE(m.contains("reason"));
-  // model.md 1.2's check: 3.2 Hz at drive 0.4, left and right in antiphase.
+  // Ekeberg 1993's check: 3.2 Hz at drive 0.4, left and right in antiphase.
   EXPECT_GT(m["frequency_hz"].get<double>(), 2.5);
   EXPECT_LT(m["frequency_hz"].get<double>(), 4.0);
   EXPECT_NEAR(m["lr_phase"].get<double>(), 0.5, 0.05);
@@ -210,7 +210,7 @@ TEST(CliSimulate, SetExtraDriveReachesTheChain) {
   EXPECT_DOUBLE_EQ(small["drive"]["extra"].get<double>(), 0.1);
   ASSERT_TRUE(small["oscillating"].get<bool>()) << small.dump();
   ASSERT_TRUE(large["oscillating"].get<bool>()) << large.dump();
-  // More extra rostral drive, a larger lag (model.md 2.3).
+  // More extra rostral drive, a larger lag (paper §2).
   EXPECT_GT(large["phase_lag_per_segment"].get<double>(), small["phase_lag_per_segment"].get<double>() + 0.002);
 }
 

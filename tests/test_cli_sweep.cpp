@@ -138,7 +138,7 @@ TEST(CliSweep, RowsMatchSimulatePointByPoint) {
     EXPECT_EQ(std::stod(rows[r][8]), m["heading_change_rad"].get<double>());
     EXPECT_EQ(rows[r][9], "0");
   }
-  // The chain's frequency rises with the global drive (model.md 2.3), here 0.3 → 0.5.
+  // The chain's frequency rises with the global drive (paper §2), here 0.3 → 0.5.
   EXPECT_GT(std::stod(rows[2][3]), std::stod(rows[1][3]) + 0.5);
 }
 
@@ -171,7 +171,7 @@ TEST(CliSweep, NeuralOnlySceneHasEmptyLocomotionFields) {
     EXPECT_EQ(rows[r][6], "");    // speed
     EXPECT_EQ(rows[r][7], "");    // heading
   }
-  // model.md 10: the isolated segment runs at 1.65 Hz at drive 0.2 and 5.5 Hz at 1.0.
+  // docs/reproduction.md: the isolated segment runs at 1.65 Hz at drive 0.2 and 5.5 Hz at 1.0.
   EXPECT_NEAR(std::stod(rows[1][2]), 1.65, 0.1);
   EXPECT_NEAR(std::stod(rows[2][2]), 5.5, 0.2);
   const std::string speed = test::read_file(dir / "sw" / "speed.csv");

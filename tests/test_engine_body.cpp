@@ -1,4 +1,4 @@
-// build_body against model.md 4.2 (Table 2 reconstructed) and 4.3, and its input checks.
+// build_body against paper Table 2 (Table 2 reconstructed) and 4.3, and its input checks.
 #include <gtest/gtest.h>
 
 #include "animat/engine/parameter_error.hpp"
@@ -13,7 +13,7 @@
 using namespace animat::engine;
 
 namespace {
-// model.md 4.2: link, m (g), I (g·mm²); links 6-9 are "≈" in the table.
+// paper Table 2: link, m (g), I (g·mm²); links 6-9 are "≈" in the table.
 struct Row {
   double m_g, i_g_mm2;
   bool exact;
@@ -73,7 +73,7 @@ TEST(EngineBody, SalamanderLimbsMatchModel43AndAttachAtJoints1And4) {
     EXPECT_EQ(limb.joint, 9 + k);
     EXPECT_EQ(limb.side, sides[k]);
     EXPECT_EQ(limb.girdle, girdles[k]);
-    EXPECT_EQ(limb.trunk_joint, k < 2 ? 0 : 3);  // model.md 4.1: 1st and 4th joints (1-based)
+    EXPECT_EQ(limb.trunk_joint, k < 2 ? 0 : 3);  // paper §4.1: 1st and 4th joints (1-based)
     EXPECT_EQ(l.kind, LinkKind::Limb);
     EXPECT_NEAR(l.mass_kg * 1e3, 3.1, 0.05);            // 3.1 g
     EXPECT_NEAR(l.inertia_kg_m2 * 1e9, 439, 0.5);       // 439 g·mm²

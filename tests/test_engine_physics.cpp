@@ -13,7 +13,7 @@ using namespace animat::engine;
 
 namespace {
 
-constexpr double kDt = 5e-4;  // s, model.md 5 [I]
+constexpr double kDt = 5e-4;  // s, numerics [I]
 
 // A short trunk of `links` uniform links (30 mm × 20 mm × 30 mm).
 BodyParams chain_params(int links) {

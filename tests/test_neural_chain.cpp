@@ -1,4 +1,4 @@
-// The 100-segment Ekeberg chain (model.md 2.2-2.4, section 10; issue 2 "What it must show").
+// The 100-segment Ekeberg chain (paper §2-2.4, section 10; issue 2 "What it must show").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,7 +28,7 @@ OscillationMetrics run_chain(ChainCase c) {
   CpgRun run;
   run.duration_s = 8.0;
   run.drive.global = c.global;
-  run.drive.extra = c.extra;  // on the first 5 segments (model.md 2.4 [I])
+  run.drive.extra = c.extra;  // on the first 5 segments (paper §2 [I])
   const OscillationMetrics m = run_cpg(chain(), run);
   char key[48], value[96];
   std::snprintf(key, sizeof key, "drive_%.2f_extra_%.2f", c.global, c.extra);
@@ -93,7 +93,7 @@ TEST(Chain, MoreExtraDriveLargerLag) {
   EXPECT_GT(lag_change, 3.0 * f_change);
 }
 
-// Global drive changes the frequency much more than the lag (model.md 2.3: nearly independent).
+// Global drive changes the frequency much more than the lag (paper §2: nearly independent).
 TEST(Chain, GlobalDriveChangesFrequencyMoreThanLag) {
   const OscillationMetrics lo = run_chain({0.4, 0.3});
   const OscillationMetrics hi = run_chain({0.8, 0.3});

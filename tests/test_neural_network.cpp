@@ -94,7 +94,7 @@ TEST(Network, BuilderRejectsBadInput) {
   EXPECT_EQ(b.unit(c, 2), 7);
 }
 
-// model.md 2.2 as stated in network.hpp: target i hears sources [i − caudal, i + rostral], each
+// paper §2 as stated in network.hpp: target i hears sources [i − caudal, i + rostral], each
 // weighted weight / (number of sources in range).
 TEST(Network, BandMeanOverSourcesInRange) {
   const UnitParams p = UnitTable::ekeberg()[UnitType::EIN];

@@ -1,4 +1,4 @@
-// One isolated Ekeberg segment (model.md 1.2 check, issue 2 "What it must show").
+// One isolated Ekeberg segment (Ekeberg 1993 check, issue 2 "What it must show").
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -25,7 +25,7 @@ OscillationMetrics at_drive(const Cpg& cpg, double drive) {
 }  // namespace
 
 // Left/right antiphase and a frequency rising with the drive, across the working range; the
-// drive → frequency table is recorded for the report (model.md 1.2: 0.2 → 1.65 Hz, 0.4 → 3.2,
+// drive → frequency table is recorded for the report (Ekeberg 1993: 0.2 → 1.65 Hz, 0.4 → 3.2,
 // 0.6 → 4.0, 1.0 → 5.5).
 TEST(Segment, AntiphaseAndFrequencyRisesWithDrive) {
   const Cpg cpg = one_segment();

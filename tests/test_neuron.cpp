@@ -1,4 +1,4 @@
-// The Ekeberg unit (model.md 1.1, 1.2): parameter table, transfer function, the network's exp.
+// The Ekeberg unit (Ekeberg 1993, 1.2): parameter table, transfer function, the network's exp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -82,7 +82,7 @@ TEST(Neuron, NetworkExpAccuracy) {
   EXPECT_LT(network_exp(-1e6), 1e-300);
 }
 
-// One unit alone: the forward-Euler recursion of model.md 1.1 in closed form.
+// One unit alone: the forward-Euler recursion of Ekeberg 1993 in closed form.
 TEST(Neuron, SingleUnitEulerRecursion) {
   const UnitTable t = UnitTable::ekeberg();
   NetworkBuilder b;

@@ -38,7 +38,7 @@ TEST(ClosedLoop, EkebergControllerSwimsForwardHeadFirst) {
   ASSERT_FALSE(r.diverged) << r.divergence_reason;
   ASSERT_TRUE(r.oscillation.oscillating) << r.oscillation.reason;
   ASSERT_TRUE(r.locomotion.has_value());
-  // model.md §10 measured 0.075 m/s at drive 0.4 + 0.3; "forward" means towards +x, where the
+  // docs/reproduction.md measured 0.075 m/s at drive 0.4 + 0.3; "forward" means towards +x, where the
   // head points at t = 0, and faster than drifting (> 1 cm/s).
   EXPECT_GT(r.locomotion->speed_m_s, 0.01);
   EXPECT_GT(r.locomotion->com_end_x_m - r.locomotion->com_start_x_m, 0.05);
@@ -72,10 +72,10 @@ TEST(ClosedLoop, SwimIsConvergedAtTheSceneTimeStep) {
 
 TEST(ClosedLoop, SpeedRisesWithGlobalDriveOverARange) {
   // At a fixed extra drive of 0.3 the speed rises with the global drive from 0.5 to 0.7
-  // (measured 0.072 → 0.098 m/s; model.md §10: 0.075 m/s at 0.4, 0.095 m/s at 0.8). Outside
+  // (measured 0.072 → 0.098 m/s; docs/reproduction.md: 0.075 m/s at 0.4, 0.095 m/s at 0.8). Outside
   // that range it does not: below 0.5 the extra drive is large relative to the global drive, the
   // wave shortens towards one body length and the body swims faster (0.156 m/s at 0.3); at 0.8
-  // it levels off (0.095 m/s) and above ~0.85 the segmental pattern breaks down (model.md 1.2).
+  // it levels off (0.095 m/s) and above ~0.85 the segmental pattern breaks down (Ekeberg 1993).
   // docs/reproduction.md has the whole sweep.
   double previous = -1.0;
   for (double global : {0.5, 0.55, 0.6, 0.65, 0.7}) {

@@ -41,7 +41,7 @@ TEST(SceneLoader, ShippedSegmentScene) {
     EXPECT_EQ(c.rostral_extent, 0);
     EXPECT_EQ(c.caudal_extent, 0);
   }
-  // The listed weights are model.md 2.1's, the same as the built-in chain's.
+  // The listed weights are paper §2's, the same as the built-in chain's.
   auto builtin = neural::CpgParams::ekeberg_connections();
   ASSERT_EQ(builtin.size(), s.cpg.connections.size());
   for (size_t i = 0; i < builtin.size(); ++i) {
@@ -75,7 +75,7 @@ TEST(SceneLoader, EmptySceneIsTheBuiltInDefaults) {
     EXPECT_EQ(s.cpg.units[t].threshold, p.units[t].threshold);
     EXPECT_EQ(s.cpg.units[t].tau_a_s, p.units[t].tau_a_s);
   }
-  // model.md 1.2 [R+S], in SI (τ in s)
+  // Ekeberg 1993 [R+S], in SI (τ in s)
   EXPECT_DOUBLE_EQ(s.cpg.units[neural::UnitType::EIN].threshold, -0.2);
   EXPECT_DOUBLE_EQ(s.cpg.units[neural::UnitType::EIN].tau_d_s, 0.030);
   EXPECT_DOUBLE_EQ(s.cpg.units[neural::UnitType::EIN].tau_a_s, 0.400);
@@ -284,7 +284,7 @@ TEST(SceneLoader, KeyListCoversEveryKeyWithItsDefault) {
   EXPECT_EQ(find("drive.global")->range, "[0, 10]");
   EXPECT_EQ(find("simulation.dt_s")->unit, "s");
   EXPECT_EQ(find("neural.units.EIN.tau_a_s")->value, "0.4");
-  EXPECT_EQ(find("neural.units.EIN.tau_a_s")->tag, "[R+S] 1.2");
+  EXPECT_EQ(find("neural.units.EIN.tau_a_s")->tag, "[R+S] Ekeberg 1993");
   // Every listed key is settable with its own default value.
   scenes::Scene s = scenes::default_scene();
   for (const auto& d : keys) {

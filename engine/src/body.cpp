@@ -39,7 +39,7 @@ void validate_muscle(const std::string& prefix, const MuscleParams& m) {
   require_non_negative(prefix + ".delta_nms_per_rad", m.delta_nms_per_rad);
 }
 
-// Elliptic cylinder of length L, cross-section axes w (across) and h (vertical), model.md 4.1.
+// Elliptic cylinder of length L, cross-section axes w (across) and h (vertical), paper §4.1.
 Link make_link(LinkKind kind, double length, double width, double height, double density,
                double water_density, double c_perp, double lambda_par) {
   Link l;
@@ -133,7 +133,7 @@ Body build_body(const BodyParams& p) {
         limb.trunk_joint = g == Girdle::Fore ? lp.fore_joint : lp.hind_joint;
         limb.trunk_link = limb.trunk_joint;
         limb.link = b.link_count();
-        // A limb is a circular cylinder: its height equals its width (model.md 4.3).
+        // A limb is a circular cylinder: its height equals its width (paper Table 2).
         b.links.push_back(make_link(LinkKind::Limb, lp.length_m, lp.width_m, lp.width_m,
                                     p.density_kg_m3, p.water_density_kg_m3, lp.c_perp,
                                     lp.lambda_par));

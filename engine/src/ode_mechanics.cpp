@@ -1,4 +1,4 @@
-// The ODE backend (DESIGN.md "ODE, facts that shape the backend"). dWorldStep (not QuickStep,
+// The ODE backend (docs/model-mechanics.md, "ODE backend"). dWorldStep (not QuickStep,
 // whose process-wide random constraint reordering breaks determinism), one self-threaded
 // threading implementation per world (two threads stepping worlds with ODE's default one abort
 // inside ODE), dInitODE2 once per process and per-thread ODE data on every stepping thread.

@@ -19,7 +19,7 @@ int type_index(UnitType t) { return static_cast<int>(t); }
 }  // namespace
 
 std::vector<SegmentConnection> CpgParams::ekeberg_connections() {
-  // Weights: model.md 2.1 [R+S]. Extents: model.md 2.2 [I] (EIN, LIN 5 rostral / 5 caudal;
+  // Weights: paper §2 [R+S]. Extents: paper §2 [I] (EIN, LIN 5 rostral / 5 caudal;
   // CIN 1 rostral / 10 caudal; MN has no outgoing connections).
   constexpr int kEinRostral = 5, kEinCaudal = 5;
   constexpr int kCinRostral = 1, kCinCaudal = 10;
@@ -72,7 +72,7 @@ void Cpg::apply_drive(const Drive& drive, NetworkState& state) const {
 
 void Cpg::set_stretch(int site, Side side, double elongation_m, NetworkState& state) const {
   if (!std::isfinite(elongation_m)) throw std::invalid_argument("Cpg::set_stretch: elongation must be finite");
-  // A compressed side is not stretched: the receptor sees max(0, e) (model.md 2.5).
+  // A compressed side is not stretched: the receptor sees max(0, e) (paper §3.3).
   const double e = elongation_m > 0.0 ? elongation_m : 0.0;
   state.external[unit(UnitType::EC, side, site)] = params_.edge_cell_gain_per_m * e;
 }
@@ -153,7 +153,7 @@ Cpg build_cpg(const CpgParams& params) {
           b.add_block("EC/" + std::string(name(side)), UnitType::EC, side, sites, params.units[UnitType::EC], 0.0);
     }
     // Each connection is a band whose sources sit at the sites' segments: normalised like the
-    // segmental bands (model.md 2.2), a target receives the mean over the sites whose range reaches
+    // segmental bands (paper §2), a target receives the mean over the sites whose range reaches
     // it, so overlapping sites do not add up and the weight keeps its segmental scale.
     for (const auto& c : params.edge_cell_connections) {
       for (Side side : {Side::Left, Side::Right}) {

@@ -36,13 +36,13 @@ std::optional<UnitType> unit_type_from_name(std::string_view text) {
 
 UnitTable UnitTable::ekeberg() {
   UnitTable t;
-  // model.md 1.2 [R+S]; time constants converted from ms once, here.
+  // Ekeberg 1993 [R+S]; time constants converted from ms once, here.
   t[UnitType::EIN] = UnitParams{-0.2, 1.8, 0.030 /* 30 ms */, 0.3, 0.400 /* 400 ms */};
   t[UnitType::CIN] = UnitParams{0.5, 1.0, 0.020 /* 20 ms */, 0.3, 0.200 /* 200 ms */};
   // LIN and MN do not adapt (μ = 0); τ_A is then irrelevant and set to a harmless 200 ms.
   t[UnitType::LIN] = UnitParams{8.0, 0.5, 0.050 /* 50 ms */, 0.0, 0.200};
   t[UnitType::MN] = UnitParams{0.1, 0.3, 0.020 /* 20 ms */, 0.0, 0.200};
-  // Edge cell: not recovered; the placeholder of model.md 1.2/2.5 [I]: Θ = 0, Γ = 1, τ_D = 20 ms, μ = 0.
+  // Edge cell: not recovered; the placeholder of Ekeberg 1993/2.5 [I]: Θ = 0, Γ = 1, τ_D = 20 ms, μ = 0.
   t[UnitType::EC] = UnitParams{0.0, 1.0, 0.020 /* 20 ms */, 0.0, 0.200};
   return t;
 }

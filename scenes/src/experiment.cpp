@@ -17,7 +17,7 @@ std::unique_ptr<Plant> build_plant(const Scene& scene) {
   if (!scene.closed_loop()) return nullptr;
   try {
     auto body = std::make_unique<engine::Body>(engine::build_body(scene.body));
-    // model.md 5: body straight, limbs perpendicular, head at the origin heading +x.
+    // numerics: body straight, limbs perpendicular, head at the origin heading +x.
     auto mechanics = engine::make_mechanics(scene.backend, *body, scene.medium, {}, scene.mechanics);
     return std::make_unique<Plant>(std::move(body), std::move(mechanics));
   } catch (const std::invalid_argument& e) {

@@ -51,7 +51,7 @@ std::string format_keys_markdown(const std::vector<KeyDoc>& keys) {
     for (size_t p = v.find('|'); p != std::string::npos; p = v.find('|', p + 2)) v.replace(p, 1, "\\|");
     return v;
   };
-  std::string out = "| key | type | unit | default | allowed | model.md | meaning |\n|---|---|---|---|---|---|---|\n";
+  std::string out = "| key | type | unit | default | allowed | source | meaning |\n|---|---|---|---|---|---|---|\n";
   std::vector<std::string> seen;
   // array key ("neural.connections") → its entries' field names and rows of values
   std::vector<std::pair<std::string, std::vector<std::string>>> fields;

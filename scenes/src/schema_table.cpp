@@ -165,18 +165,18 @@ constexpr Range kWeightRange{-100, 100};
 void add_connection_specs(std::vector<KeySpec>& specs, size_t i) {
   std::string p = "neural.connections[" + std::to_string(i) + "].";
   auto c = [i](Scene& s) -> neural::SegmentConnection& { return s.cpg.connections[i]; };
-  specs.push_back(type_choice(p + "from", "[R+S] 2.1", "presynaptic cell type",
+  specs.push_back(type_choice(p + "from", "[R+S] paper §2", "presynaptic cell type",
                               [c](Scene& s) -> UnitType& { return c(s).from; }));
-  specs.push_back(type_choice(p + "to", "[R+S] 2.1", "postsynaptic cell type",
+  specs.push_back(type_choice(p + "to", "[R+S] paper §2", "postsynaptic cell type",
                               [c](Scene& s) -> UnitType& { return c(s).to; }));
-  specs.push_back(boolean(p + "contralateral", "[R+S] 2.1", "target on the opposite side",
+  specs.push_back(boolean(p + "contralateral", "[R+S] paper §2", "target on the opposite side",
                           [c](Scene& s) -> bool& { return c(s).contralateral; }));
-  specs.push_back(number(p + "weight", "-", kWeightRange, "[R+S] 2.1", "synaptic weight, < 0 inhibitory",
+  specs.push_back(number(p + "weight", "-", kWeightRange, "[R+S] paper §2", "synaptic weight, < 0 inhibitory",
                          [c](Scene& s) -> double& { return c(s).weight; }));
-  specs.push_back(integer(p + "rostral_extent", "segments", kExtentRange, "[I] 2.2",
+  specs.push_back(integer(p + "rostral_extent", "segments", kExtentRange, "[I] paper §2",
                           "segments the projection reaches towards the head (≤ neural.segments − 1)",
                           [c](Scene& s) -> int& { return c(s).rostral_extent; }));
-  specs.push_back(integer(p + "caudal_extent", "segments", kExtentRange, "[I] 2.2",
+  specs.push_back(integer(p + "caudal_extent", "segments", kExtentRange, "[I] paper §2",
                           "segments the projection reaches towards the tail (≤ neural.segments − 1)",
                           [c](Scene& s) -> int& { return c(s).caudal_extent; }));
 }
@@ -184,16 +184,16 @@ void add_connection_specs(std::vector<KeySpec>& specs, size_t i) {
 void add_edge_connection_specs(std::vector<KeySpec>& specs, size_t i) {
   std::string p = "neural.edge_cells.connections[" + std::to_string(i) + "].";
   auto c = [i](Scene& s) -> neural::EdgeCellConnection& { return s.cpg.edge_cell_connections[i]; };
-  specs.push_back(type_choice(p + "to", "[I] 2.5", "postsynaptic cell type",
+  specs.push_back(type_choice(p + "to", "[I] paper §3.3", "postsynaptic cell type",
                               [c](Scene& s) -> UnitType& { return c(s).to; }));
-  specs.push_back(boolean(p + "contralateral", "[I] 2.5", "target on the opposite side",
+  specs.push_back(boolean(p + "contralateral", "[I] paper §3.3", "target on the opposite side",
                           [c](Scene& s) -> bool& { return c(s).contralateral; }));
-  specs.push_back(number(p + "weight", "-", kWeightRange, "[I] 2.5", "synaptic weight, < 0 inhibitory",
+  specs.push_back(number(p + "weight", "-", kWeightRange, "[I] paper §3.3", "synaptic weight, < 0 inhibitory",
                          [c](Scene& s) -> double& { return c(s).weight; }));
-  specs.push_back(integer(p + "rostral_extent", "segments", kExtentRange, "[I] 2.5",
+  specs.push_back(integer(p + "rostral_extent", "segments", kExtentRange, "[I] paper §3.3",
                           "segments reached towards the head of the site (≤ neural.segments − 1)",
                           [c](Scene& s) -> int& { return c(s).rostral_extent; }));
-  specs.push_back(integer(p + "caudal_extent", "segments", kExtentRange, "[I] 2.5",
+  specs.push_back(integer(p + "caudal_extent", "segments", kExtentRange, "[I] paper §3.3",
                           "segments reached towards the tail of the site (≤ neural.segments − 1)",
                           [c](Scene& s) -> int& { return c(s).caudal_extent; }));
 }
@@ -208,40 +208,40 @@ void add_top_level_specs(std::vector<KeySpec>& s) {
 }
 
 void add_simulation_specs(std::vector<KeySpec>& s) {
-  s.push_back(number("simulation.duration_s", "s", {0, 1e5, true, false}, "[I] 5", "simulated time",
+  s.push_back(number("simulation.duration_s", "s", {0, 1e5, true, false}, "[I] our choice", "simulated time",
                      [](Scene& x) -> double& { return x.simulation.duration_s; }));
-  s.push_back(number("simulation.dt_s", "s", {0, 0.01, true, false}, "[I] 5",
+  s.push_back(number("simulation.dt_s", "s", {0, 0.01, true, false}, "[I] our choice",
                      "forward-Euler step (< every unit time constant)",
                      [](Scene& x) -> double& { return x.simulation.dt_s; }));
   s.push_back(number("simulation.sample_interval_s", "s", {0, 10, true, false}, "[I]",
                      "trace.csv row spacing; a whole multiple of simulation.dt_s",
                      [](Scene& x) -> double& { return x.simulation.sample_interval_s; }));
-  s.push_back(number("initial.kick_left", "-", {0, 10}, "[I] 5",
+  s.push_back(number("initial.kick_left", "-", {0, 10}, "[I] our choice",
                      "ξ+ given to the left EIN and CIN of every segment at t = 0 (0: none)",
                      [](Scene& x) -> double& { return x.initial.kick_left; }));
 }
 
 // These names are fixed by issue 2 so scripts can rely on them.
 void add_drive_specs(std::vector<KeySpec>& s) {
-  s.push_back(number("drive.global", "-", {0, 10}, "[I] 10", "tonic brainstem drive to every segment, both sides",
+  s.push_back(number("drive.global", "-", {0, 10}, "[I] docs/reproduction.md", "tonic brainstem drive to every segment, both sides",
                      [](Scene& x) -> double& { return x.drive.global; }));
-  s.push_back(number("drive.extra", "-", {-10, 10}, "[I] 2.4",
+  s.push_back(number("drive.extra", "-", {-10, 10}, "[I] paper §2",
                      "added to the drive of the first drive.extra_segments rostral segments",
                      [](Scene& x) -> double& { return x.drive.extra; }));
-  s.push_back(integer("drive.extra_segments", "segments", {0, kMaxSegments}, "[I] 2.4",
+  s.push_back(integer("drive.extra_segments", "segments", {0, kMaxSegments}, "[I] paper §2",
                       "rostral segments receiving drive.extra (≤ neural.segments)",
                       [](Scene& x) -> int& { return x.drive.extra_segments; }));
-  s.push_back(number("drive.asymmetry", "-", {-10, 10}, "[I] 2.3", "added on the left side, subtracted on the right",
+  s.push_back(number("drive.asymmetry", "-", {-10, 10}, "[I] paper §2", "added on the left side, subtracted on the right",
                      [](Scene& x) -> double& { return x.drive.asymmetry; }));
 }
 
 // Entries of the arrays of tables are listed per index of the scene's current lists.
 void add_neural_specs(std::vector<KeySpec>& s, const Scene& scene) {
-  s.push_back(integer("neural.segments", "segments", {1, kMaxSegments}, "[E] 2.2", "segments in the chain",
+  s.push_back(integer("neural.segments", "segments", {1, kMaxSegments}, "[E] paper §2", "segments in the chain",
                       [](Scene& x) -> int& { return x.cpg.segments; }));
   for (UnitType t : neural::kAllUnitTypes) {
     std::string p = "neural.units." + type_name(t) + ".";
-    std::string tag = t == UnitType::EC ? "[I] 1.2/2.5" : "[R+S] 1.2";
+    std::string tag = t == UnitType::EC ? "[I] Ekeberg 1993" : "[R+S] Ekeberg 1993";
     auto u = [t](Scene& x) -> neural::UnitParams& { return x.cpg.units[t]; };
     s.push_back(number(p + "threshold", "-", {-100, 100}, tag, "threshold Θ",
                        [u](Scene& x) -> double& { return u(x).threshold; }));
@@ -255,13 +255,13 @@ void add_neural_specs(std::vector<KeySpec>& s, const Scene& scene) {
                        [u](Scene& x) -> double& { return u(x).tau_a_s; }));
   }
   for (size_t i = 0; i < kTargetTypes.size(); ++i) {
-    s.push_back(number("neural.drive_weight." + kTargetNames[i], "-", {0, 100}, "[R+S] 2.1",
+    s.push_back(number("neural.drive_weight." + kTargetNames[i], "-", {0, 100}, "[R+S] paper §2",
                        "weight of the brainstem drive onto " + kTargetNames[i],
                        [i](Scene& x) -> double& { return x.cpg.drive_weight[i]; }));
   }
   for (size_t i = 0; i < scene.cpg.connections.size(); ++i) add_connection_specs(s, i);
   {
-    KeySpec e{"neural.edge_cells.segments", Kind::IntArray, "segment", "[I] 2.5",
+    KeySpec e{"neural.edge_cells.segments", Kind::IntArray, "segment", "[I] paper §3.3",
               "segment index of each edge-cell site (distinct, < neural.segments); [] = no edge cells",
               {0, kMaxSegments - 1}, {}, {}, {}};
     e.set = [](Scene& sc, const Value& v) {
@@ -275,14 +275,14 @@ void add_neural_specs(std::vector<KeySpec>& s, const Scene& scene) {
     };
     s.push_back(std::move(e));
   }
-  s.push_back(number("neural.edge_cells.gain_per_m", "1/m", {0, 1e5}, "[I] 2.5",
+  s.push_back(number("neural.edge_cells.gain_per_m", "1/m", {0, 1e5}, "[I] paper §3.3",
                      "edge-cell ξ+ input per metre of elongation of its side",
                      [](Scene& x) -> double& { return x.cpg.edge_cell_gain_per_m; }));
   for (size_t i = 0; i < scene.cpg.edge_cell_connections.size(); ++i) add_edge_connection_specs(s, i);
 }
 
 void add_analysis_specs(std::vector<KeySpec>& s) {
-  s.push_back(number("analysis.settle_s", "s", {0, 1e5}, "[I] 5", "samples before this time are not analysed (a run not longer analyses its second half)",
+  s.push_back(number("analysis.settle_s", "s", {0, 1e5}, "[I] our choice", "samples before this time are not analysed (a run not longer analyses its second half)",
                      [](Scene& x) -> double& { return x.analysis.settle_s; }));
   s.push_back(number("analysis.threshold_fraction", "-", {0, 1, true, true}, "[I]",
                      "burst threshold as a fraction of each MN's range",
@@ -294,10 +294,10 @@ void add_analysis_specs(std::vector<KeySpec>& s) {
                      [](Scene& x) -> double& { return x.analysis.max_period_cv; }));
   s.push_back(integer("analysis.min_bursts", "-", {2, 1e6}, "[I]", "bursts needed to call it an oscillation",
                       [](Scene& x) -> int& { return x.analysis.min_bursts; }));
-  s.push_back(integer("analysis.first_lag_segment", "segment", {0, kMaxSegments - 2}, "[E] 2.3",
+  s.push_back(integer("analysis.first_lag_segment", "segment", {0, kMaxSegments - 2}, "[E] paper §2",
                       "first 0-based segment whose lag to the next is averaged (≤ last_lag_segment)",
                       [](Scene& x) -> int& { return x.analysis.first_lag_segment; }));
-  s.push_back(integer("analysis.last_lag_segment", "segment", {0, kMaxSegments - 2}, "[E] 2.3",
+  s.push_back(integer("analysis.last_lag_segment", "segment", {0, kMaxSegments - 2}, "[E] paper §2",
                       "last averaged 0-based segment (≤ neural.segments − 2; unused with 1 segment)",
                       [](Scene& x) -> int& { return x.analysis.last_lag_segment; }));
 }
@@ -324,7 +324,7 @@ constexpr Range kGainRange{0, 1e9};
 
 void add_body_specs(std::vector<KeySpec>& s) {
   s.push_back(choice(
-      "body.kind", "[E] 4.1", "what the CPG drives: none (neural only), lamprey (10 trunk links), salamander (+4 limbs)",
+      "body.kind", "[E] paper §4.1", "what the CPG drives: none (neural only), lamprey (10 trunk links), salamander (+4 limbs)",
       {"none", "lamprey", "salamander"},
       [](Scene& x, const std::string& v) {
         x.body_kind = v == "lamprey" ? BodyKind::Lamprey : v == "salamander" ? BodyKind::Salamander : BodyKind::None;
@@ -334,41 +334,41 @@ void add_body_specs(std::vector<KeySpec>& s) {
         x.body.limbs.enabled = preset.limbs.enabled;
       },
       [](const Scene& x) { return std::string(to_string(x.body_kind)); }));
-  s.push_back(number("body.density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] 4.1", "body density (water: 1000)",
+  s.push_back(number("body.density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] paper §4.1", "body density (water: 1000)",
                      [](Scene& x) -> double& { return x.body.density_kg_m3; }));
-  s.push_back(number("body.water_density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] 4.2",
+  s.push_back(number("body.water_density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] paper Table 2",
                      "water density in λ = ½ ρ C A", [](Scene& x) -> double& { return x.body.water_density_kg_m3; }));
-  s.push_back(integer("body.trunk.link_count", "links", {2, 100}, "[P] 4.1",
+  s.push_back(integer("body.trunk.link_count", "links", {2, 100}, "[P] paper §4.1",
                       "trunk links (joints = links − 1); the per-link arrays must have this length",
                       [](Scene& x) -> int& { return x.body.trunk.link_count; }));
-  s.push_back(number("body.trunk.link_length_m", "m", kPositiveLength, "[P] 4.1", "length of every trunk link",
+  s.push_back(number("body.trunk.link_length_m", "m", kPositiveLength, "[P] paper §4.1", "length of every trunk link",
                      [](Scene& x) -> double& { return x.body.trunk.link_length_m; }));
-  s.push_back(number("body.trunk.height_m", "m", kPositiveLength, "[P] 4.1", "height of the elliptic cross-section",
+  s.push_back(number("body.trunk.height_m", "m", kPositiveLength, "[P] paper §4.1", "height of the elliptic cross-section",
                      [](Scene& x) -> double& { return x.body.trunk.height_m; }));
-  s.push_back(numbers("body.trunk.widths_m", "m", {0, 10, true, false}, "[P] 4.2", "width of each trunk link, head first",
+  s.push_back(numbers("body.trunk.widths_m", "m", {0, 10, true, false}, "[P] paper Table 2", "width of each trunk link, head first",
                       [](Scene& x) -> std::vector<double>& { return x.body.trunk.widths_m; }));
-  s.push_back(numbers("body.trunk.c_perp", "-", {0, 100}, "[P] 4.2", "perpendicular drag coefficient C⊥ of each trunk link",
+  s.push_back(numbers("body.trunk.c_perp", "-", {0, 100}, "[P] paper Table 2", "perpendicular drag coefficient C⊥ of each trunk link",
                       [](Scene& x) -> std::vector<double>& { return x.body.trunk.c_perp; }));
-  s.push_back(numbers("body.trunk.lambda_par", "N·s²/m²", {0, 100}, "[P] 4.2 / 9.5",
+  s.push_back(numbers("body.trunk.lambda_par", "N·s²/m²", {0, 100}, "[P] paper Table 2",
                       "parallel drag λ∥ of each trunk link", [](Scene& x) -> std::vector<double>& { return x.body.trunk.lambda_par; }));
-  s.push_back(number("body.limbs.length_m", "m", kPositiveLength, "[P] 4.3", "limb length (salamander)",
+  s.push_back(number("body.limbs.length_m", "m", kPositiveLength, "[P] paper Table 2", "limb length (salamander)",
                      [](Scene& x) -> double& { return x.body.limbs.length_m; }));
-  s.push_back(number("body.limbs.width_m", "m", kPositiveLength, "[P] 4.3", "limb width (circular section)",
+  s.push_back(number("body.limbs.width_m", "m", kPositiveLength, "[P] paper Table 2", "limb width (circular section)",
                      [](Scene& x) -> double& { return x.body.limbs.width_m; }));
-  s.push_back(number("body.limbs.c_perp", "-", {0, 100}, "[I] 4.2", "limb perpendicular drag coefficient",
+  s.push_back(number("body.limbs.c_perp", "-", {0, 100}, "[I] paper Table 2", "limb perpendicular drag coefficient",
                      [](Scene& x) -> double& { return x.body.limbs.c_perp; }));
-  s.push_back(number("body.limbs.lambda_par", "N·s²/m²", {0, 100}, "[P] 4.2", "limb parallel drag λ∥",
+  s.push_back(number("body.limbs.lambda_par", "N·s²/m²", {0, 100}, "[P] paper Table 2", "limb parallel drag λ∥",
                      [](Scene& x) -> double& { return x.body.limbs.lambda_par; }));
-  s.push_back(integer("body.limbs.fore_joint", "joint", {0, 98}, "[E] 4.1", "0-based trunk joint of the forelimbs",
+  s.push_back(integer("body.limbs.fore_joint", "joint", {0, 98}, "[E] paper §4.1", "0-based trunk joint of the forelimbs",
                       [](Scene& x) -> int& { return x.body.limbs.fore_joint; }));
-  s.push_back(integer("body.limbs.hind_joint", "joint", {0, 98}, "[E] 4.1", "0-based trunk joint of the hindlimbs",
+  s.push_back(integer("body.limbs.hind_joint", "joint", {0, 98}, "[E] paper §4.1", "0-based trunk joint of the hindlimbs",
                       [](Scene& x) -> int& { return x.body.limbs.hind_joint; }));
 }
 
 void add_feet_specs(std::vector<KeySpec>& s) {
-  s.push_back(boolean("feet.pin", "[E] 4.4", "pin a stance foot to the ground (false: feet never pinned, an ablation)",
+  s.push_back(boolean("feet.pin", "[E] paper App. A", "pin a stance foot to the ground (false: feet never pinned, an ablation)",
                       [](Scene& x) -> bool& { return x.body.feet.pin; }));
-  s.push_back(number("feet.stance_margin", "-", {0, 1}, "[I] 4.4",
+  s.push_back(number("feet.stance_margin", "-", {0, 1}, "[I] paper App. A",
                      "a limb is in stance while flexor MN > extensor MN + this margin (paper: 0)",
                      [](Scene& x) -> double& { return x.body.feet.stance_margin; }));
 }
@@ -378,7 +378,7 @@ void add_muscle_specs(std::vector<KeySpec>& s) {
   for (const char* which : {"trunk", "limb"}) {
     const bool trunk = std::string(which) == "trunk";
     const std::string p = std::string("muscle.") + which + ".";
-    const std::string tag = trunk ? "[R,P] 3.2" : "[I] 3.2 / 9.1";
+    const std::string tag = trunk ? "[R,P] paper App. A" : "[I] paper App. A";
     auto m = [trunk](Scene& x) -> engine::MuscleParams& { return trunk ? x.body.trunk_muscle : x.body.limb_muscle; };
     s.push_back(number(p + "alpha", "N·m", kGainRange, tag, "α: torque per unit of MN output difference",
                        [m](Scene& x) -> double& { return m(x).alpha_nm; }));
@@ -392,25 +392,25 @@ void add_muscle_specs(std::vector<KeySpec>& s) {
 }
 
 void add_medium_specs(std::vector<KeySpec>& s) {
-  s.push_back(choice("medium.kind", "[E] 4.4", "water (drag on every link) or ground (trunk friction, pinned feet)",
+  s.push_back(choice("medium.kind", "[E] paper App. A", "water (drag on every link) or ground (trunk friction, pinned feet)",
                      {"water", "ground"},
                      [](Scene& x, const std::string& v) {
                        x.medium.kind = v == "ground" ? engine::MediumKind::Ground : engine::MediumKind::Water;
                      },
                      [](const Scene& x) { return std::string(engine::to_string(x.medium.kind)); }));
-  s.push_back(boolean("medium.counter_flow.enabled", "[E] 7.3", "a band of water flowing towards −x (the speed barrier)",
+  s.push_back(boolean("medium.counter_flow.enabled", "[E] paper §3.3", "a band of water flowing towards −x (the speed barrier)",
                       [](Scene& x) -> bool& { return x.medium.water.counter_flow.enabled; }));
-  s.push_back(number("medium.counter_flow.x_start_m", "m", {-1e3, 1e3}, "[I] 7.3", "world x of the band's upstream edge",
+  s.push_back(number("medium.counter_flow.x_start_m", "m", {-1e3, 1e3}, "[I] paper §3.3", "world x of the band's upstream edge",
                      [](Scene& x) -> double& { return x.medium.water.counter_flow.x_start_m; }));
-  s.push_back(number("medium.counter_flow.width_m", "m", {0, 1e3, true, false}, "[E] 7.3", "band width (half the body)",
+  s.push_back(number("medium.counter_flow.width_m", "m", {0, 1e3, true, false}, "[E] paper §3.3", "band width (half the body)",
                      [](Scene& x) -> double& { return x.medium.water.counter_flow.width_m; }));
-  s.push_back(number("medium.counter_flow.speed_m_s", "m/s", {0, 100}, "[P] 7.3", "flow speed inside the band, towards −x",
+  s.push_back(number("medium.counter_flow.speed_m_s", "m/s", {0, 100}, "[P] paper §3.3", "flow speed inside the band, towards −x",
                      [](Scene& x) -> double& { return x.medium.water.counter_flow.speed_m_s; }));
-  s.push_back(number("medium.ground.mu", "-", {0, 10}, "[I] 4.4 / 9.4", "sliding friction coefficient of the trunk",
+  s.push_back(number("medium.ground.mu", "-", {0, 10}, "[I] paper App. A", "sliding friction coefficient of the trunk",
                      [](Scene& x) -> double& { return x.medium.ground.mu; }));
-  s.push_back(number("medium.ground.g_m_s2", "m/s²", {0, 100, true, false}, "[I] 4.4", "gravity",
+  s.push_back(number("medium.ground.g_m_s2", "m/s²", {0, 100, true, false}, "[I] paper App. A", "gravity",
                      [](Scene& x) -> double& { return x.medium.ground.g_m_s2; }));
-  s.push_back(number("medium.ground.smoothing_speed_m_s", "m/s", {0, 10, true, false}, "[I] 4.4",
+  s.push_back(number("medium.ground.smoothing_speed_m_s", "m/s", {0, 10, true, false}, "[I] paper App. A",
                      "below this speed friction falls linearly to 0 (no chatter)",
                      [](Scene& x) -> double& { return x.medium.ground.smoothing_speed_m_s; }));
 }
@@ -422,18 +422,18 @@ void add_mechanics_specs(std::vector<KeySpec>& s) {
                        x.backend = v == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
                      },
                      [](const Scene& x) { return std::string(engine::to_string(x.backend)); }));
-  s.push_back(number("mechanics.erp", "-", {0, 1, true, false}, "[I] 4.5",
+  s.push_back(number("mechanics.erp", "-", {0, 1, true, false}, "[I] paper App. A",
                      "fraction of joint error corrected per step (both backends)",
                      [](Scene& x) -> double& { return x.mechanics.erp; }));
   s.push_back(number("mechanics.max_speed_m_s", "m/s", {0, 1e6, true, false}, "[I]",
                      "a link faster than this ends the run as diverged",
                      [](Scene& x) -> double& { return x.mechanics.max_speed_m_s; }));
-  s.push_back(integer("wiring.first_segment", "segment", {0, kMaxSegments - 1}, "[I] 2.6",
+  s.push_back(integer("wiring.first_segment", "segment", {0, kMaxSegments - 1}, "[I] paper §3.2",
                       "0-based segment whose MNs drive trunk joint 0", [](Scene& x) -> int& { return x.wiring.first_segment; }));
-  s.push_back(integer("wiring.segment_stride", "segments", {1, kMaxSegments}, "[E] 2.6",
+  s.push_back(integer("wiring.segment_stride", "segments", {1, kMaxSegments}, "[E] paper §3.2",
                       "segments between the MN sources of consecutive joints (every tenth)",
                       [](Scene& x) -> int& { return x.wiring.segment_stride; }));
-  s.push_back(boolean("wiring.edge_cells_at_joints", "[I] 2.5",
+  s.push_back(boolean("wiring.edge_cells_at_joints", "[I] paper §3.3",
                       "one edge-cell pair at each trunk joint's segment, stretched by that joint's bending "
                       "(replaces neural.edge_cells.segments)",
                       [](Scene& x) -> bool& { return x.wiring.edge_cells_at_joints; }));

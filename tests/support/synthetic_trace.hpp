@@ -35,13 +35,13 @@ struct SyntheticPose {
   double x, y, theta;
 };
 
-// The model's trunk (model.md §4.1): 10 links of 30 mm; widths 20 mm for links 1-4 tapering to 1.7 mm.
+// The model's trunk (paper §4.1): 10 links of 30 mm; widths 20 mm for links 1-4 tapering to 1.7 mm.
 inline constexpr double kLinkLength_m = 0.030;  // 30 mm
 inline const std::vector<double>& trunk_widths_m() {
   static const std::vector<double> w{0.020, 0.020, 0.020, 0.020, 0.0172, 0.0141, 0.0110, 0.0079, 0.0048, 0.0017};
   return w;
 }
-inline constexpr double kLimbLength_m = 0.040;  // 40 mm (model.md §4.3, preferred candidate)
+inline constexpr double kLimbLength_m = 0.040;  // 40 mm (paper Table 2, preferred candidate)
 inline constexpr double kLimbWidth_m = 0.010;   // 10 mm
 constexpr double kPi = 3.14159265358979323846;
 

@@ -14,12 +14,12 @@ namespace {
 
 using namespace animat::neural;
 
-constexpr double kDt = 0.0005;  // s, model.md 5 [I]
+constexpr double kDt = 0.0005;  // s, numerics [I]
 
 // The closed loop's layout: EC sites at segments 10·j − 1 for joints j = 1..9. By default each
 // site reaches every segmental type ipsi- and contralaterally (the GA's full set of 8, so the
 // benchmark does not flatter the edge cells); `connections` = 4 keeps the recalled biology
-// (model.md 2.5: SR-E excite ipsilateral EIN and MN, SR-I inhibit contralateral CIN and LIN),
+// (paper §3.3: SR-E excite ipsilateral EIN and MN, SR-I inhibit contralateral CIN and LIN),
 // 0 leaves the edge cells unconnected.
 CpgParams bench_params(int connections) {
   CpgParams p;
@@ -40,7 +40,7 @@ struct Setup {
     state = cpg.network().initial_state();
     cpg.apply_drive({0.4, 0.3, 5, 0.0}, state);
     cpg.kick_left(state);
-    // Settle into the travelling wave (model.md 5: ≥ 2 s) with the edge cells stretched half the
+    // Settle into the travelling wave (numerics: ≥ 2 s) with the edge cells stretched half the
     // time, as a bending body would.
     for (int n = 0; n < 8000; ++n) {
       if (n % 20 == 0) stretch(n);

@@ -38,7 +38,7 @@ std::string help_footer() {
   for (const auto& [left, range] : lines)
     os << "  " << left << std::string(width + 2 - left.size(), ' ') << "in " << range << "\n";
   os << "--list-keys prints all " << keys.size()
-     << " keys (unit, default, range, model.md tag); docs/manual.md describes them.\n"
+     << " keys (unit, default, range, source tag); docs/manual.md describes them.\n"
         "Writes DIR/trace.csv (docs/trace-format.md; t_s and every segment's MN left/right output,\n"
         "one row per simulation.sample_interval_s) and DIR/metrics.json, each complete or not at all.\n"
         "A closed-loop scene (body.kind = lamprey|salamander) adds link poses, joint angles and stance\n"
@@ -136,7 +136,7 @@ const RegisterCommand registration{Command{
                         {.scene_required = false});
       sub.add_option("--out", o->out, "Output directory, created if missing (required)")->type_name("DIR");
       sub.add_flag("--render", o->render, "Also render the run's snapshot strip to DIR/strip.png (closed-loop scenes)");
-      sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and model.md tag");
+      sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and source tag");
       sub.add_flag("--list-keys-markdown", o->list_keys_markdown,
                    "The same as Markdown tables (the key reference of docs/manual.md is this output)");
       sub.footer(help_footer());

@@ -10,7 +10,7 @@ namespace animat::test {
 
 struct CpgRun {
   double duration_s = 8.0;  // s
-  double dt_s = 0.0005;     // s, model.md 5 [I]
+  double dt_s = 0.0005;     // s, numerics [I]
   int sample_every = 1;     // steps between the samples given to the analysis
   neural::Drive drive;
   neural::AnalysisParams analysis;

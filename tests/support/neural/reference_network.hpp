@@ -1,5 +1,5 @@
 #pragma once
-// The plain implementation of model.md 1.1 that the optimised Network::step is checked against:
+// The plain implementation of Ekeberg 1993 that the optimised Network::step is checked against:
 // every synapse of Network::expanded_synapses() (bands already divided by their source count),
 // one multiply-add each, std::exp, forward Euler in the order documented on Network::step.
 // Deliberately naive; header-only so the benchmark can time it in the same binary.

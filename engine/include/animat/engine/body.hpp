@@ -1,6 +1,6 @@
 #pragma once
 // The body model as plain data: a planar chain of rigid trunk links (0 = head) with optional
-// limbs, built once from BodyParams and read-only afterwards (model.md 4). SI units throughout.
+// limbs, built once from BodyParams and read-only afterwards (paper App. A). SI units throughout.
 #include <string>
 #include <vector>
 
@@ -8,7 +8,7 @@
 
 namespace animat::engine {
 
-// Ekeberg's muscle: T = α(M_L − M_R) − β(M_L + M_R + γ)Δφ − δ dΔφ/dt (model.md 3.1, muscle.hpp).
+// Ekeberg's muscle: T = α(M_L − M_R) − β(M_L + M_R + γ)Δφ − δ dΔφ/dt (paper App. A, muscle.hpp).
 struct MuscleParams {
   double alpha_nm = 0.0;           // α, N·m per unit of MN output difference
   double beta_nm_per_rad = 0.0;    // β, N·m/rad per unit of (M_L + M_R + γ): stiffness
@@ -16,37 +16,37 @@ struct MuscleParams {
   double delta_nms_per_rad = 0.0;  // δ, N·m·s/rad: damping
 };
 
-// Spinal-cord muscles, model.md 3.2 [R,P]: α 3.0 N·mm, β 0.3 N·mm/rad, γ 10, δ 30 N·mm·ms/rad.
+// Spinal-cord muscles, paper App. A [R,P]: α 3.0 N·mm, β 0.3 N·mm/rad, γ 10, δ 30 N·mm·ms/rad.
 inline constexpr MuscleParams kTrunkMuscleDefaults{3.0e-3, 3.0e-4, 10.0, 3.0e-5};
-// Limb flexor/extensor placeholder, model.md 3.2 / 9.1 [I]: α 30 N·mm, β 0.3 N·mm/rad, γ 10,
+// Limb flexor/extensor placeholder, paper App. A / 9.1 [I]: α 30 N·mm, β 0.3 N·mm/rad, γ 10,
 // δ 300 N·mm·ms/rad.
 inline constexpr MuscleParams kLimbMuscleDefaults{30.0e-3, 0.3e-3, 10.0, 300.0e-6};
 
 struct TrunkParams {
-  int link_count = 10;            // model.md 4.1 [P]: 10 links, 9 joints
-  double link_length_m = 0.030;   // model.md 4.1 [P]: 30 mm
-  double height_m = 0.030;        // model.md 4.1 [P]: elliptic cross-section 30 mm high
-  // Width of the elliptic cross-section per link, model.md 4.2 (20.0 ×4, 17.2, 14.1, 11.0, 7.9,
+  int link_count = 10;            // paper §4.1 [P]: 10 links, 9 joints
+  double link_length_m = 0.030;   // paper §4.1 [P]: 30 mm
+  double height_m = 0.030;        // paper §4.1 [P]: elliptic cross-section 30 mm high
+  // Width of the elliptic cross-section per link, paper Table 2 (20.0 ×4, 17.2, 14.1, 11.0, 7.9,
   // 4.8, 1.7 mm). Size must equal link_count.
   std::vector<double> widths_m = {0.0200, 0.0200, 0.0200, 0.0200, 0.0172,
                                   0.0141, 0.0110, 0.0079, 0.0048, 0.0017};
-  // C⊥ per link, dimensionless, model.md 4.2 [P]: 1. λ⊥ = ½ ρ_water C⊥ (length × height).
+  // C⊥ per link, dimensionless, paper Table 2 [P]: 1. λ⊥ = ½ ρ_water C⊥ (length × height).
   std::vector<double> c_perp = std::vector<double>(10, 1.0);
-  // λ∥ per link in N·s²/m², given directly (model.md 4.2 [P] link 2 = 0.2; link 1 [I] 0.2, 9.5).
+  // λ∥ per link in N·s²/m², given directly (paper Table 2 [P] link 2 = 0.2; link 1 [I] 0.2, 9.5).
   std::vector<double> lambda_par = {0.2, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 };
 
 struct LimbParams {
   bool enabled = false;          // the lamprey has none; the salamander has four
-  double length_m = 0.040;       // model.md 4.3 [P, preferred candidate]: 40 mm
-  double width_m = 0.010;        // model.md 4.3 [P]: 10 mm, circular cross-section (height = width)
+  double length_m = 0.040;       // paper Table 2 [P, preferred candidate]: 40 mm
+  double width_m = 0.010;        // paper Table 2 [P]: 10 mm, circular cross-section (height = width)
   double c_perp = 1.0;           // dimensionless [I]; λ⊥ = ½ ρ_water C⊥ (length × width) = 0.20
-  double lambda_par = 0.0;       // N·s²/m², model.md 4.2 table: 0.0
-  int fore_joint = 0;            // trunk joint (0-based) of the forelimbs: model.md 4.1 "1st joint" [E]
+  double lambda_par = 0.0;       // N·s²/m², paper Table 2 table: 0.0
+  int fore_joint = 0;            // trunk joint (0-based) of the forelimbs: paper §4.1 "1st joint" [E]
   int hind_joint = 3;            // trunk joint (0-based) of the hindlimbs: "4th joint" [E]
 };
 
-// The stance rule of model.md 4.4 [E]: a limb is on the ground while its flexor MN output exceeds
+// The stance rule of paper App. A [E]: a limb is on the ground while its flexor MN output exceeds
 // its extensor's, and its foot is then pinned. Both knobs default to the paper's rule.
 struct FeetParams {
   bool pin = true;             // false: feet never pinned (an ablation: limbs push on nothing)
@@ -56,8 +56,8 @@ struct FeetParams {
 struct BodyParams {
   TrunkParams trunk;
   LimbParams limbs;
-  double density_kg_m3 = 1000.0;        // body density = water, model.md 4.1 [E] (1 g/cm³)
-  // Water density entering λ = ½ ρ C A (model.md 4.2 [E]). It lives here, not in Medium, because
+  double density_kg_m3 = 1000.0;        // body density = water, paper §4.1 [E] (1 g/cm³)
+  // Water density entering λ = ½ ρ C A (paper Table 2 [E]). It lives here, not in Medium, because
   // the drag coefficients λ are a property of the body table (Table 2) and are computed once.
   double water_density_kg_m3 = 1000.0;
   MuscleParams trunk_muscle = kTrunkMuscleDefaults;
@@ -78,7 +78,7 @@ struct Link {
   double length_m = 0.0;
   double width_m = 0.0;
   double height_m = 0.0;
-  double mass_kg = 0.0;            // m = ρ π h w L / 4 (elliptic cylinder, model.md 4.1)
+  double mass_kg = 0.0;            // m = ρ π h w L / 4 (elliptic cylinder, paper §4.1)
   double inertia_kg_m2 = 0.0;      // about the vertical axis through the centre: m (L²/12 + w²/16)
   double lambda_perp = 0.0;        // N·s²/m², F⊥ = −λ⊥ v⊥|v⊥|
   double lambda_par = 0.0;         // N·s²/m², F∥ = −λ∥ v∥|v∥|
@@ -132,7 +132,7 @@ struct Body {
   double total_mass_kg() const;
 };
 
-// Masses, inertias and λ from geometry and density (model.md 4.1-4.3). Throws
+// Masses, inertias and λ from geometry and density (paper §4.1-4.3). Throws
 // ParameterError naming the field relative to BodyParams (e.g. "trunk.widths_m[3]") and its allowed range.
 Body build_body(const BodyParams& params);
 

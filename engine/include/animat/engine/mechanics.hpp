@@ -68,7 +68,7 @@ struct MechanicsStatus {
 
 // Placement at time 0. The head link's centre at `head`; each joint at the given angle (one per
 // Body joint; empty = all 0: straight trunk along the head's heading, limbs perpendicular,
-// model.md 5). All links start with the same velocity `velocity` (rigid translation of the
+// numerics). All links start with the same velocity `velocity` (rigid translation of the
 // whole body plus a common ω) unless link_velocities (one per link) is given.
 struct InitialState {
   Pose2 head;

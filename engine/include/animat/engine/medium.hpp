@@ -1,6 +1,6 @@
 #pragma once
 // The medium the body moves in: water (drag, with an optional counter-flow band, the "speed
-// barrier" of model.md 7.3) or ground (sliding friction on the trunk, pinned feet). Vacuum has no
+// barrier" of paper §3.3) or ground (sliding friction on the trunk, pinned feet). Vacuum has no
 // environment force at all and exists for the physics tests.
 #include "animat/engine/body.hpp"
 
@@ -14,8 +14,8 @@ const char* to_string(MediumKind);
 struct CounterFlow {
   bool enabled = false;
   double x_start_m = 0.0;    // m, world x of the band's upstream (−x) edge
-  double width_m = 0.150;    // m, model.md 7.3 [E]: 150 mm, half the lamprey's length
-  double speed_m_s = 0.0;    // m/s, ≥ 0; model.md 7.3 [P]: XX % above the swimming speed
+  double width_m = 0.150;    // m, paper §3.3 [E]: 150 mm, half the lamprey's length
+  double speed_m_s = 0.0;    // m/s, ≥ 0; paper §3.3 [P]: XX % above the swimming speed
 };
 
 struct WaterParams {
@@ -23,8 +23,8 @@ struct WaterParams {
 };
 
 struct GroundParams {
-  double mu = 0.5;                      // sliding friction coefficient, model.md 4.4 / 9.4 [I] (0.3-1.0)
-  double g_m_s2 = 9.81;                 // m/s², model.md 4.4 [I]
+  double mu = 0.5;                      // sliding friction coefficient, paper App. A / 9.4 [I] (0.3-1.0)
+  double g_m_s2 = 9.81;                 // m/s², paper App. A [I]
   // Friction is F = −μ g m v/√(|v|² + v_s²): full μ g m above v_s, linear through zero below so it
   // does not chatter. Explicit stepping stays stable while v_s > μ g dt / 2 (1.2 mm/s at μ = 0.5,
   // dt = 0.5 ms). [I]

@@ -1,5 +1,5 @@
 #pragma once
-// The muscle stage (model.md 3.1, 4.4) as pure functions of MN outputs and joint state.
+// The muscle stage (paper App. A, 4.4) as pure functions of MN outputs and joint state.
 #include <span>
 
 #include "animat/engine/body.hpp"
@@ -19,7 +19,7 @@ inline double muscle_torque(const MuscleParams& p, double m_left, double m_right
          p.delta_nms_per_rad * rate_rad_s;
 }
 
-// model.md 4.4 [E]: a limb is on the ground (stance) when its flexor MN output exceeds its
+// paper App. A [E]: a limb is on the ground (stance) when its flexor MN output exceeds its
 // extensor's.
 // `margin` (≥ 0, FeetParams::stance_margin) is 0 in the paper's rule.
 inline bool limb_stance(double flexor, double extensor, double margin = 0.0) { return flexor > extensor + margin; }

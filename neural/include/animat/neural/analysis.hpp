@@ -7,7 +7,7 @@
 namespace animat::neural {
 
 struct AnalysisParams {
-  double settle_s = 2.0;        // s: ignore samples before this time (model.md 5 [I])
+  double settle_s = 2.0;        // s: ignore samples before this time (numerics [I])
   // s: right after settling, each channel's range (max − min) is measured over this window; the
   // burst thresholds are fixed from it and bursts are detected from the end of the window on.
   // It must cover at least one cycle (0.6 s at the slowest 1.6 Hz).

@@ -1,5 +1,5 @@
 #pragma once
-// Builders of Ekeberg's lamprey CPG (model.md 2): one segment, the chain of segments with
+// Builders of Ekeberg's lamprey CPG (paper §2): one segment, the chain of segments with
 // rostral/caudal extents, and edge cells whose stretch input the caller sets each step.
 #include <array>
 #include <vector>
@@ -34,11 +34,11 @@ struct EdgeCellConnection {
 };
 
 struct CpgParams {
-  int segments = 100;  // model.md 2.2 [E]
+  int segments = 100;  // paper §2 [E]
   UnitTable units = UnitTable::ekeberg();
-  // Ekeberg's segment (model.md 2.1) with the extents of model.md 2.2 [I]: EIN, LIN 5/5, CIN 1/10.
+  // Ekeberg's segment (paper §2) with the extents of paper §2 [I]: EIN, LIN 5/5, CIN 1/10.
   std::vector<SegmentConnection> connections = ekeberg_connections();
-  // Brainstem → EIN, CIN, LIN, MN (model.md 2.1), dimensionless. Edge cells get no drive.
+  // Brainstem → EIN, CIN, LIN, MN (paper §2), dimensionless. Edge cells get no drive.
   std::array<double, 4> drive_weight{2.0, 7.0, 5.0, 5.0};
 
   // Edge cells: one left/right pair per site, at these segment indices (empty: none).
@@ -53,7 +53,7 @@ struct CpgParams {
 struct Drive {
   double global = 0.4;     // tonic drive to every segment, both sides
   double extra = 0.0;      // added on the first `extra_segments` rostral segments
-  int extra_segments = 5;  // model.md 2.4 [I]; more than the chain has means the whole chain
+  int extra_segments = 5;  // paper §2 [I]; more than the chain has means the whole chain
   double asymmetry = 0.0;  // added on the left side, subtracted on the right
 };
 
@@ -74,7 +74,7 @@ class Cpg {
   // edge_cell_gain_per_m × max(0, elongation) (a compressed side is not stretched).
   // std::out_of_range for a bad site, std::invalid_argument for a non-finite elongation.
   void set_stretch(int site, Side side, double elongation_m, NetworkState& state) const;
-  // Excites the left EIN and CIN of every segment (model.md 5 [I]): sets their ξ+ to `xi` and
+  // Excites the left EIN and CIN of every segment (numerics [I]): sets their ξ+ to `xi` and
   // their output to match. Breaks the left/right symmetry of the all-zero initial state.
   void kick_left(NetworkState& state, double xi = 1.0) const;
 

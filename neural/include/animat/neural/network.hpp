@@ -25,7 +25,7 @@ struct Block {
 // The target at position i of `target_block` receives weight × (mean of u over the source
 // positions j whose projection reaches i). A source at j reaches j − rostral_extent ..
 // j + caudal_extent (clipped to the block), so i hears j in [i − caudal_extent, i + rostral_extent].
-// Dividing by the number of sources in range is model.md 2.2's normalisation; it also corrects
+// Dividing by the number of sources in range is paper §2's normalisation; it also corrects
 // the chain ends. Both blocks must have the same count. Weight < 0 is inhibition (enters ξ− as |w|).
 //
 // A band may also be given source positions (NetworkBuilder::add_band's second argument): source

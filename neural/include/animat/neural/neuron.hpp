@@ -1,5 +1,5 @@
 #pragma once
-// Ekeberg's leaky-integrator neuron unit (model.md 1.1): one unit stands for a population of similar
+// Ekeberg's leaky-integrator neuron unit (Ekeberg 1993): one unit stands for a population of similar
 // neurons, its output u in [0, 1] a mean firing rate.
 #include <array>
 #include <cstdint>
@@ -34,7 +34,7 @@ struct UnitTable {
   std::array<UnitParams, kUnitTypes> by_type{};
   UnitParams& operator[](UnitType t) { return by_type[static_cast<int>(t)]; }
   const UnitParams& operator[](UnitType t) const { return by_type[static_cast<int>(t)]; }
-  // model.md 1.2 [R+S]; EC is the placeholder of model.md 1.2/2.5 [I].
+  // Ekeberg 1993 [R+S]; EC is the placeholder of Ekeberg 1993/2.5 [I].
   static UnitTable ekeberg();
 };
 

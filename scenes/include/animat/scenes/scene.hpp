@@ -1,7 +1,7 @@
 #pragma once
-// A scene: everything one evaluation needs, resolved from built-in defaults (model.md), a TOML
+// A scene: everything one evaluation needs, resolved from built-in defaults (docs/model-neural.md, docs/model-mechanics.md), a TOML
 // scene file (optionally inheriting a `base` file) and command-line overrides, then validated.
-// The schema (every key, its type, unit, default, range and model.md tag) lives in schema.hpp.
+// The schema (every key, its type, unit, default, range and source tag) lives in schema.hpp.
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -25,14 +25,14 @@ struct SceneError : std::runtime_error {
 };
 
 struct SimulationParams {
-  double duration_s = 10.0;         // simulated time, s [I] (model.md 5: measure after ≥ 2-3 s)
-  double dt_s = 0.0005;             // fixed step, s: forward Euler at 0.5 ms (model.md 5 [I])
+  double duration_s = 10.0;         // simulated time, s [I] (numerics: measure after ≥ 2-3 s)
+  double dt_s = 0.0005;             // fixed step, s: forward Euler at 0.5 ms (numerics [I])
   double sample_interval_s = 0.005; // trace.csv row spacing, s; a whole multiple of dt_s [I]
 };
 
 struct InitialParams {
   // ξ+ given to the left EIN and CIN of every segment at t = 0 to break the left/right symmetry
-  // (model.md 5 [I]); dimensionless, 0 = no kick.
+  // (numerics [I]); dimensionless, 0 = no kick.
   double kick_left = 1.0;
 };
 

@@ -16,7 +16,7 @@ struct KeyDoc {
   std::string unit;           // SI unit, or "-" for dimensionless
   std::string value;          // the value in the scene it was generated from (defaults: default_scene())
   std::string range;          // allowed values, e.g. "[0, 10]", "(0, 0.01]", "EIN|CIN|LIN|MN"
-  std::string tag;            // model.md confidence tag and section, e.g. "[I] 2.4"
+  std::string tag;            // confidence tag and source (docs/manual.md, "Scene keys"), e.g. "[I] paper §2"
   std::string meaning;
 };
 

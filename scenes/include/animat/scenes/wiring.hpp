@@ -1,5 +1,5 @@
 #pragma once
-// The wiring between the CPG and the body (model.md 2.5, 2.6): which MNs drive which muscles, and
+// The wiring between the CPG and the body (paper §3.3, 2.6): which MNs drive which muscles, and
 // how joint angles become edge-cell stretch. The only place that knows both neural and engine
 // indexing; the LampreyController calls it twice per step (sense before the network step, the
 // motor output after).
@@ -14,11 +14,11 @@ namespace animat::scenes {
 
 struct WiringParams {
   // Trunk joint j (0-based) takes its left/right MN outputs from segment
-  // first_segment + j·segment_stride: model.md 2.6 [I] "joint j ← segment 10·j" (1-based), i.e.
+  // first_segment + j·segment_stride: paper §3.2 [I] "joint j ← segment 10·j" (1-based), i.e.
   // 9, 19, …, 89 in 0-based segments.
   int first_segment = 9;
   int segment_stride = 10;
-  // Put one edge-cell pair at each trunk joint's segment (model.md 2.5 [I]); their connections
+  // Put one edge-cell pair at each trunk joint's segment (paper §3.3 [I]); their connections
   // come from the CPG parameters (neural.edge_cells).
   bool edge_cells_at_joints = false;
 };
