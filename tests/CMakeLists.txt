@@ -46,3 +46,25 @@ file(GLOB ANIMAT_LONG_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/long_*
 foreach(f ${ANIMAT_LONG_TESTS})
   animat_test(${f} long)
 endforeach()
+
+# The MPI evaluator (label "mpi", part of the default suite): where animat_ga_mpi was built and
+# mpirun exists. tests/mpi/ga_driver.cpp is the small evolution job the tests run under mpirun.
+if(TARGET animat_ga_mpi AND MPIEXEC_EXECUTABLE)
+  add_executable(mpi_ga_driver ${CMAKE_CURRENT_SOURCE_DIR}/mpi/ga_driver.cpp)
+  target_include_directories(mpi_ga_driver PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(mpi_ga_driver PRIVATE animat_ga_mpi animat_scenes)
+  animat_warnings(mpi_ga_driver)
+  file(GLOB ANIMAT_MPI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi_*.cpp)
+  foreach(f ${ANIMAT_MPI_TESTS})
+    get_filename_component(name ${f} NAME_WE)
+    add_executable(${name} ${f})
+    target_link_libraries(${name} PRIVATE animat_ga_mpi animat_test_support GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE ANIMAT_MPI_DRIVER="$<TARGET_FILE:mpi_ga_driver>"
+      ANIMAT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    add_dependencies(${name} mpi_ga_driver animat)
+    animat_warnings(${name})
+    # CI runs as root, where Open MPI's mpirun refuses to start without these.
+    gtest_discover_tests(${name} PROPERTIES LABELS mpi DISCOVERY_TIMEOUT 60
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
+endif()
