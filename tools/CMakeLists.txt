@@ -28,3 +28,10 @@ if(ANIMAT_BENCH_SOURCES)
   endif()
   animat_warnings(animat_bench)
 endif()
+
+# The MPI evaluator's benchmark (a program of its own: it runs under mpirun).
+if(TARGET animat_ga_mpi)
+  add_executable(animat_bench_mpi ${CMAKE_CURRENT_SOURCE_DIR}/bench/mpi/bench_mpi.cpp)
+  target_link_libraries(animat_bench_mpi PRIVATE animat_ga_mpi animat_scenes benchmark::benchmark Threads::Threads)
+  animat_warnings(animat_bench_mpi)
+endif()

@@ -61,31 +61,26 @@ std::string receive(const MPI_Status& probed) {
 }
 
 // Waiting without holding a core: Open MPI's blocking receive spins, which on a node whose cores
-// are all evaluating would take one away from the evaluations. Polls back-to-back (yielding) for
-// the first kSpinPolls, then sleeps, doubling from kFirstSleep to kMaxSleep: a message that
-// arrives while a rank sleeps waits at most kMaxSleep, small against an evaluation of the
-// simulator (docs/performance.md, "MPI").
+// are all evaluating would take one away from the evaluations. Polls back-to-back for the first
+// kSpin (an answer that is on its way, such as a worker's next chunk, is caught without a
+// context switch), then sleeps, doubling from kFirstSleep to kMaxSleep: a message that arrives
+// while a rank sleeps waits at most kMaxSleep (plus the scheduler's wake-up), small against an
+// evaluation of the simulator (docs/performance.md, "MPI evaluator").
 class Backoff {
  public:
-  static constexpr int kSpinPolls = 200;
+  static constexpr std::chrono::microseconds kSpin{100};
   static constexpr std::chrono::microseconds kFirstSleep{10};
   static constexpr std::chrono::microseconds kMaxSleep{200};
 
-  void reset() {
-    polls_ = 0;
-    sleep_ = kFirstSleep;
-  }
   void wait() {
-    if (++polls_ <= kSpinPolls) {
-      std::this_thread::yield();
-      return;
-    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - start_ < kSpin) return;
     std::this_thread::sleep_for(sleep_);
     sleep_ = std::min(kMaxSleep, sleep_ * 2);
   }
 
  private:
-  int polls_ = 0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::chrono::microseconds sleep_ = kFirstSleep;
 };
 
