@@ -71,7 +71,7 @@ class SwimProblem final : public Problem {
 
 std::string scene_file() {
   if (const char* s = std::getenv("ANIMAT_LOOP_SCENE")) return s;
-  return (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path().parent_path() / "scenes" / "lamprey_swim.toml").string();
+  return (std::filesystem::path(ANIMAT_SOURCE_DIR) / "scenes" / "lamprey_swim.toml").string();
 }
 
 Evaluator* g_evaluator = nullptr;
