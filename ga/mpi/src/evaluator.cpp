@@ -63,30 +63,40 @@ std::string receive(const MPI_Status& probed) {
 // Waiting without holding a core: Open MPI's blocking receive spins, which on a node whose cores
 // are all evaluating would take one away from the evaluations. Polls back-to-back for the first
 // kSpin (an answer that is on its way, such as a worker's next chunk, is caught without a
-// context switch), then sleeps, doubling from kFirstSleep to kMaxSleep: a message that arrives
-// while a rank sleeps waits at most kMaxSleep (plus the scheduler's wake-up), small against an
-// evaluation of the simulator (docs/performance.md, "MPI evaluator").
+// context switch), then sleeps, doubling from kFirstSleep up to a cap. The cap follows the work:
+// 1/kCapDivisor of the time the last chunk took to evaluate, within [kMinCap, kMaxCap], so a
+// message that arrives while a rank sleeps waits at most about 0.5 % of an evaluation, and a rank
+// waiting through a long evaluation wakes only a few hundred times (docs/performance.md, "MPI
+// evaluator").
+using Micros = std::chrono::microseconds;
+constexpr Micros kSpin{100};
+constexpr Micros kFirstSleep{10};
+constexpr Micros kMinCap{20};
+constexpr Micros kMaxCap{2000};
+constexpr long kCapDivisor = 200;
+
+Micros sleep_cap(std::chrono::steady_clock::duration chunk_time) {
+  return std::clamp(std::chrono::duration_cast<Micros>(chunk_time) / kCapDivisor, kMinCap, kMaxCap);
+}
+
 class Backoff {
  public:
-  static constexpr std::chrono::microseconds kSpin{100};
-  static constexpr std::chrono::microseconds kFirstSleep{10};
-  static constexpr std::chrono::microseconds kMaxSleep{200};
-
+  explicit Backoff(Micros cap) : cap_(cap) {}
   void wait() {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - start_ < kSpin) return;
+    if (std::chrono::steady_clock::now() - start_ < kSpin) return;
     std::this_thread::sleep_for(sleep_);
-    sleep_ = std::min(kMaxSleep, sleep_ * 2);
+    sleep_ = std::min(cap_, sleep_ * 2);
   }
 
  private:
+  Micros cap_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-  std::chrono::microseconds sleep_ = kFirstSleep;
+  Micros sleep_ = kFirstSleep;
 };
 
 // Polls for a message from `source` with `tag` (MPI_ANY_* allowed) until one is there.
-MPI_Status wait_for(int source, int tag, const std::function<bool()>& interrupted = {}) {
-  Backoff backoff;
+MPI_Status wait_for(int source, int tag, Micros cap, const std::function<bool()>& interrupted = {}) {
+  Backoff backoff(cap);
   for (;;) {
     int flag = 0;
     MPI_Status status;
@@ -192,7 +202,7 @@ std::uint64_t MpiEvaluator::send_problem(const Problem& problem) {
   for (int w = 1; w < size_; ++w) send(w, kTagProblem, message);
   std::string errors;
   for (int w = 1; w < size_; ++w) {
-    const AckMessage ack = decode_ack(receive(wait_for(w, kTagAck, interrupt_)));
+    const AckMessage ack = decode_ack(receive(wait_for(w, kTagAck, kMinCap, interrupt_)));
     if (ack.error.empty()) continue;
     if (!errors.empty()) errors += "; ";
     errors += "rank " + std::to_string(w) + ": " + ack.error;
@@ -246,6 +256,8 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
 
   try {
     std::vector<std::pair<std::size_t, std::size_t>> out(static_cast<std::size_t>(size_), {0, 0});  // chunk each worker holds
+    std::vector<std::chrono::steady_clock::time_point> sent_at(static_cast<std::size_t>(size_));
+    auto& chunk_time = last_chunk_time_;
     int busy = 0;
     auto dispatch = [&](int w) {
       const std::size_t chunk = safe ? std::max<std::size_t>(1, threads_[static_cast<std::size_t>(w)]) : 1;
@@ -254,12 +266,14 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
       WorkMessage m{problem_id, first, {genomes.begin() + static_cast<std::ptrdiff_t>(first), genomes.begin() + static_cast<std::ptrdiff_t>(end)}};
       send(w, kTagWork, encode(m));
       out[static_cast<std::size_t>(w)] = {first, end};
+      sent_at[static_cast<std::size_t>(w)] = std::chrono::steady_clock::now();
       ++busy;
     };
     for (int w = 1; w < size_; ++w) dispatch(w);
     while (busy > 0) {
-      const MPI_Status status = wait_for(MPI_ANY_SOURCE, kTagResult, interrupt_);
+      const MPI_Status status = wait_for(MPI_ANY_SOURCE, kTagResult, sleep_cap(chunk_time), interrupt_);
       const int w = status.MPI_SOURCE;
+      chunk_time = std::chrono::steady_clock::now() - sent_at[static_cast<std::size_t>(w)];
       ResultMessage m = decode_result(receive(status));
       auto& held = out[static_cast<std::size_t>(w)];
       if (m.first != held.first || m.results.size() != held.second - held.first)
@@ -289,8 +303,9 @@ void serve(const Session& session, const FactoryRegistry& factories, std::size_t
   gather_threads(threads, session.size());
   std::map<std::uint64_t, std::unique_ptr<Problem>> problems;
   const ThreadPoolEvaluator evaluator_prototype(threads);
+  std::chrono::steady_clock::duration chunk_time{};  // of the last chunk evaluated
   for (;;) {
-    const MPI_Status status = wait_for(0, MPI_ANY_TAG);
+    const MPI_Status status = wait_for(0, MPI_ANY_TAG, sleep_cap(chunk_time));
     const std::string bytes = receive(status);
     switch (status.MPI_TAG) {
       case kTagStop:
@@ -321,7 +336,9 @@ void serve(const Session& session, const FactoryRegistry& factories, std::size_t
             throw MpiError("MPI worker: a genome of " + std::to_string(g.size()) + " genes for a problem of dimension " +
                            std::to_string(p->second->dimension()));
         ThreadPoolEvaluator evaluator = evaluator_prototype;
+        const auto start = std::chrono::steady_clock::now();
         ResultMessage r{m.first, evaluator.evaluate(*p->second, m.genomes)};
+        chunk_time = std::chrono::steady_clock::now() - start;
         send(0, kTagResult, encode(r));
         break;
       }

@@ -9,6 +9,7 @@
 //   BM_RoundTrip/genes: a batch of 256 genomes of a problem that costs nothing (the sum of the
 //     genes): the per-evaluation cost of the evaluator itself (messages, encoding, hand-out);
 //     with --rank0-threads=0 on 2 ranks every evaluation is one MPI round trip to the worker.
+//   BM_Wire/genes: encoding and decoding one work message and its result (CPU only).
 //   BM_Swim: a batch of 8 evaluations of the shipped lamprey swim (scenes/lamprey_swim.toml,
 //     100 segments + 10-link body in water, 10 s): evaluations per second on a realistic load.
 // Figures and the projection to many ranks: docs/performance.md, "MPI".
@@ -95,6 +96,21 @@ void BM_RoundTrip(benchmark::State& state) {
   state.SetLabel(g_evaluator->description());
 }
 BENCHMARK(BM_RoundTrip)->Arg(10)->Arg(100)->Arg(1000)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// Encoding and decoding one genome's work message and its result (10 named metrics): the CPU
+// part of a round trip, without MPI.
+void BM_Wire(benchmark::State& state) {
+  const auto genes = static_cast<std::size_t>(state.range(0));
+  const std::vector<Genome> one = genomes(1, genes);
+  EvaluationResult result{0.5, {}, false, ""};
+  for (int k = 0; k < 10; ++k) result.metrics.emplace_back("metric_" + std::to_string(k), 0.1 * k);
+  for (auto _ : state) {
+    const mpi::WorkMessage w = mpi::decode_work(mpi::encode(mpi::WorkMessage{1, 0, one}));
+    const mpi::ResultMessage r = mpi::decode_result(mpi::encode(mpi::ResultMessage{w.first, {result}}));
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_Wire)->Arg(10)->Arg(100)->Arg(1000);
 
 void BM_Swim(benchmark::State& state) {
   const SwimProblem problem(scene_file());

@@ -16,6 +16,7 @@
 // same whoever evaluated what. Message format: wire.hpp. Design and measurements:
 // docs/cluster.md, docs/performance.md.
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -107,6 +108,7 @@ class MpiEvaluator final : public Evaluator {
   std::function<bool()> interrupt_;
   std::map<std::string, std::uint64_t> problem_ids_;  // encoded description → id sent to the workers
   std::uint64_t next_problem_id_ = 1;
+  std::chrono::steady_clock::duration last_chunk_time_{};  // how long workers take: sets how long rank 0 sleeps between polls
   bool stopped_ = false;
 };
 
