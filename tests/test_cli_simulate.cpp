@@ -1,12 +1,14 @@
 // `animat simulate` end to end: exit statuses, messages naming the key, trace.csv and
 // metrics.json contents, outputs never clobbered by a failed run, determinism.
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "animat/scenes/trace_columns.hpp"
+#include "animat/scenes/trace.hpp"
+#include "cli.hpp"
 #include "paths.hpp"
 
 using namespace animat;
@@ -145,8 +147,7 @@ TEST(CliSimulate, SegmentSceneWritesTraceAndMetrics) {
   EXPECT_GT(m["frequency_hz"].get<double>(), 2.5);
   EXPECT_LT(m["frequency_hz"].get<double>(), 4.0);
   EXPECT_NEAR(m["lr_phase"].get<double>(), 0.5, 0.05);
-  EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
-  EXPECT_FALSE(fs::exists(dir / "metrics.json.tmp"));
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
 }
 
 TEST(CliSimulate, SetReachesTheNetwork) {
@@ -224,21 +225,28 @@ TEST(CliSimulate, FailedRunLeavesEarlierOutputsIntact) {
   EXPECT_EQ(simulate(scene + " --set drive.global=-1 --out " + test::shell_quote(dir)), 1);
   EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
   EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
-  // The trace cannot be written (its temporary path is taken by a directory).
-  fs::create_directory(dir / "trace.csv.tmp");
+  // The trace cannot be written (its path is taken by a directory, found before the run):
+  // metrics.json stays as it was.
+  fs::rename(dir / "trace.csv", dir / "trace.saved");
+  fs::create_directories(dir / "trace.csv" / "inside");
   std::string out;
   EXPECT_EQ(simulate(scene + " --duration 4 --out " + test::shell_quote(dir), &out), 1);
-  EXPECT_NE(out.find("trace.csv.tmp"), std::string::npos) << out;
-  EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
+  EXPECT_NE(out.find("trace.csv': it is a directory"), std::string::npos) << out;
   EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
-  fs::remove(dir / "trace.csv.tmp");
-  // metrics.json cannot be written: the new trace must not replace the old one either.
-  fs::create_directory(dir / "metrics.json.tmp");
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
+  fs::remove_all(dir / "trace.csv");
+  fs::rename(dir / "trace.saved", dir / "trace.csv");
+  // metrics.json cannot be written (found after the run, before the trace is renamed): the new
+  // trace must not replace the old one either.
+  fs::rename(dir / "metrics.json", dir / "metrics.saved");
+  fs::create_directories(dir / "metrics.json" / "inside");
   EXPECT_EQ(simulate(scene + " --duration 4 --out " + test::shell_quote(dir), &out), 1);
-  EXPECT_NE(out.find("metrics.json.tmp"), std::string::npos) << out;
+  EXPECT_NE(out.find("metrics.json': it is a directory"), std::string::npos) << out;
   EXPECT_EQ(test::read_file(dir / "trace.csv"), trace);
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
+  fs::remove_all(dir / "metrics.json");
+  fs::rename(dir / "metrics.saved", dir / "metrics.json");
   EXPECT_EQ(test::read_file(dir / "metrics.json"), json);
-  EXPECT_FALSE(fs::exists(dir / "trace.csv.tmp"));
   // --out names a file.
   test::write_file(dir / "plain", "x");
   EXPECT_EQ(simulate(scene + " --out " + test::shell_quote(dir / "plain"), &out), 1);
@@ -254,4 +262,22 @@ TEST(CliSimulate, SameSceneTwiceGivesByteIdenticalTrace) {
   EXPECT_GT(a.size(), 100000u);
   EXPECT_TRUE(a == b) << "trace.csv differs between two runs of the same scene";
   EXPECT_EQ(test::read_file(dir / "a" / "metrics.json"), test::read_file(dir / "b" / "metrics.json"));
+}
+
+TEST(CliSimulate, AbsurdMuscleGainDivergesWithAReasonAndANonZeroExit) {
+  const auto dir = test::scratch_dir("diverge");
+  std::string out;
+  const std::string cmd = test::animat_binary().string() + " simulate --scene " +
+                          (test::source_dir() / "scenes" / "lamprey_swim.toml").string() +
+                          " --set muscle.trunk.alpha=1e6 --out " + dir.string();
+  const int status = test::run_command(cmd, &out);
+  EXPECT_EQ(status, 3) << out;
+  EXPECT_NE(out.find("DIVERGED"), std::string::npos) << out;
+  std::ifstream in(dir / "metrics.json");
+  ASSERT_TRUE(in) << "metrics.json is written for a diverged run";
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j.at("diverged").get<bool>());
+  EXPECT_FALSE(j.at("divergence_reason").get<std::string>().empty());
+  EXPECT_TRUE(j.at("speed_m_s").is_null() || std::isfinite(j.at("speed_m_s").get<double>()));
+  EXPECT_LT(j.at("steps").get<long long>(), 20000) << "the run stopped at the divergence";
 }

@@ -10,7 +10,7 @@
 
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/sweep.hpp"
-#include "paths.hpp"
+#include "cli.hpp"
 
 using namespace animat;
 namespace fs = std::filesystem;
@@ -208,5 +208,5 @@ TEST(CliSweep, FailureKeepsThePreviousTable) {
   ASSERT_FALSE(before.empty());
   EXPECT_EQ(animat_cmd("sweep --scene " + scene + " --vary drive.global=0.5,-1 --out " + test::shell_quote(dir), &out), 1);
   EXPECT_EQ(test::read_file(dir / "sweep.csv"), before);
-  EXPECT_FALSE(fs::exists(dir / "sweep.csv.tmp"));
+  EXPECT_TRUE(test::temporaries_in(dir).empty());
 }

@@ -6,9 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include "animat/scenes/trace.hpp"
 #include "animat/tools/plot.hpp"
 #include "animat/tools/render.hpp"
-#include "animat/tools/trace_reader.hpp"
 #include "paths.hpp"
 #include "synthetic_trace.hpp"
 
@@ -164,21 +164,6 @@ TEST_F(PlotTest, BadInputGivesOneClearErrorAndNoFile) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) left.push_back(e.path().filename().string());
   std::sort(left.begin(), left.end());
   EXPECT_EQ(left, (std::vector<std::string>{"log.jsonl", "neural.csv", "speed.csv", "swim.csv"}));
-}
-
-TEST_F(PlotTest, CommandLine) {
-  const auto trace = swim();
-  const std::string animat = animat::test::animat_binary().string();
-  std::string output;
-  int rc = animat::test::run_command(animat + " plot --trace " + trace.string() + " --kind activity --segments 5,95 --out " + (dir / "a.svg").string(), &output);
-  EXPECT_EQ(rc, 0) << output;
-  expect_svg(dir / "a.svg", {"segment 5", "segment 95"});
-  rc = animat::test::run_command(animat + " plot --out " + (dir / "b.png").string(), &output);
-  EXPECT_EQ(rc, 1);
-  EXPECT_NE(output.find("give one input"), std::string::npos) << output;
-  rc = animat::test::run_command(animat + " plot --trace " + trace.string() + " --kind joints --out " + (dir / "j.png").string() + " --joints 3,12", &output);
-  EXPECT_EQ(rc, 1);
-  EXPECT_NE(output.find("joint 12 is not in the trace"), std::string::npos) << output;
 }
 
 }  // namespace

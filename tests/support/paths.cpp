@@ -1,5 +1,6 @@
 #include "paths.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -9,7 +10,6 @@
 
 namespace animat::test {
 std::filesystem::path source_dir() { return ANIMAT_SOURCE_DIR; }
-std::filesystem::path animat_binary() { return ANIMAT_BINARY; }
 
 std::filesystem::path scratch_dir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("animat-test-" + name + "-" + std::to_string(::getpid()));
@@ -39,10 +39,6 @@ std::string shell_quote(const std::filesystem::path& p) {
   return s;
 }
 
-int run_animat(const std::string& args, std::string* output) {
-  return run_command(shell_quote(animat_binary()) + " " + args, output);
-}
-
 std::filesystem::path shipped_scene(const std::string& name) { return source_dir() / "scenes" / name; }
 
 std::string read_file(const std::filesystem::path& p) {
@@ -53,4 +49,13 @@ std::string read_file(const std::filesystem::path& p) {
 }
 
 void write_file(const std::filesystem::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+std::vector<std::string> temporaries_in(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.find(".tmp.") != std::string::npos) names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
 }  // namespace animat::test
