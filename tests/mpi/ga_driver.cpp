@@ -195,9 +195,7 @@ int run(const Options& o, const animat::ga::mpi::Session& session) {
   auto after = [&](const GeneticAlgorithm& g, const GenerationStats& s) {
     log += log_line(s, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     animat::scenes::PendingFile l(log_path, log), b(best_path, best_json(g)), c(checkpoint_path, g.checkpoint());
-    l.commit();
-    b.commit();
-    c.commit();
+    animat::scenes::commit_together({&l, &b, &c});
     if (o.stop_after >= 0 && s.generation == static_cast<std::size_t>(o.stop_after)) throw StopRequested{};
   };
   try {
