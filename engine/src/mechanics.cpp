@@ -24,6 +24,7 @@ Vec2 rotate(double c, double s, Vec2 r) { return {c * r.x - s * r.y, s * r.x + c
 }  // namespace
 
 const char* to_string(Backend b) { return b == Backend::Ode ? "ode" : "reference"; }
+const char* to_string(MuscleScheme m) { return m == MuscleScheme::Explicit ? "explicit" : "implicit"; }
 
 Actuation Actuation::zero(const Body& body) {
   Actuation a;
@@ -135,15 +136,32 @@ bool Mechanics::check_actuation(const Actuation& a, double dt_s) {
                                 std::to_string(body_.joints.size()) + ") and one stance flag per limb (" +
                                 std::to_string(body_.limbs.size()) + ")");
   }
+  const bool spring = !a.stiffness_nm_per_rad.empty() || !a.damping_nms_per_rad.empty();
+  if (spring && (a.stiffness_nm_per_rad.size() != body_.joints.size() ||
+                 a.damping_nms_per_rad.size() != body_.joints.size())) {
+    throw std::invalid_argument("mechanics: actuation's implicit spring-damper needs one stiffness and one damping "
+                                "per joint (" + std::to_string(body_.joints.size()) + ") or none");
+  }
   for (std::size_t j = 0; j < a.torque_nm.size(); ++j) {
-    if (!std::isfinite(a.torque_nm[j])) {
+    const bool ok = std::isfinite(a.torque_nm[j]) &&
+                    (!spring || (std::isfinite(a.stiffness_nm_per_rad[j]) && a.stiffness_nm_per_rad[j] >= 0.0 &&
+                                 std::isfinite(a.damping_nms_per_rad[j]) && a.damping_nms_per_rad[j] >= 0.0));
+    if (!ok) {
       std::ostringstream os;
-      os << "joint " << j << " torque is not finite (" << a.torque_nm[j] << " N m) at t = " << time_s_ << " s";
+      os << "joint " << j << " torque is not finite (" << a.torque_nm[j] << " N m";
+      if (spring) os << ", stiffness " << a.stiffness_nm_per_rad[j] << " N m/rad, damping " << a.damping_nms_per_rad[j] << " N m s/rad";
+      os << ") at t = " << time_s_ << " s";
       status_ = {true, os.str(), time_s_};
       return false;
     }
   }
   return true;
+}
+
+void Mechanics::add_implicit_muscle_torque(int joint, double t) {
+  const Joint& jt = body_.joints[joint];
+  forces_.muscle[jt.link_a].torque_nm += jt.sign * t;
+  forces_.muscle[jt.link_b].torque_nm -= jt.sign * t;
 }
 
 bool Mechanics::check_state() {

@@ -124,6 +124,8 @@ class OdeMechanics final : public Mechanics {
     ensure_ode_thread();
     update_pins(act);
     compute_applied_forces(act, /*orientation_cached=*/true);
+    const bool spring = !act.stiffness_nm_per_rad.empty();
+    if (spring) set_springs(act, dt);
     const auto n = bodies_.size();
     // Forces accumulate in ODE until the step clears them: each source is added exactly once.
     for (std::size_t i = 0; i < n; ++i) {
@@ -134,6 +136,11 @@ class OdeMechanics final : public Mechanics {
     dWorldStep(world_, dt);
     time_s_ += dt;
     read_state();
+    if (spring) {
+      for (std::size_t j = 0; j < springs_.size(); ++j) {
+        if (spring_on_[j]) add_implicit_muscle_torque(static_cast<int>(j), body_.joints[j].sign * spring_feedback_[j].t1[2]);
+      }
+    }
     return check_state();
   }
 
@@ -204,6 +211,51 @@ class OdeMechanics final : public Mechanics {
     }
   }
 
+  // The implicit joint spring-damper (Actuation): per joint a one-axis AMotor about z whose stop
+  // sits at Δφ = 0 with lo = hi, which ODE treats as a two-sided soft row J v = dΔφ/dt (its
+  // joint.cpp addLimot): rhs −(erp/dt) err, cfm on the diagonal. With erp = dt k / (dt k + c) and
+  // cfm = 1 / (dt k + c) that row is backward Euler for T = −k Δφ − c dΔφ/dt (ODE manual, "How
+  // do I make a spring"), the reference backend's discretisation. The motors are made on the
+  // first such step, so runs without them keep ODE's exact joint set.
+  void set_springs(const Actuation& act, double dt) {
+    const auto nj = body_.joints.size();
+    if (springs_.empty()) {
+      springs_.resize(nj);
+      spring_on_.assign(nj, 0);
+      spring_feedback_.resize(nj);
+      for (std::size_t j = 0; j < nj; ++j) {
+        const Joint& jt = body_.joints[j];
+        dJointID id = dJointCreateAMotor(world_, nullptr);
+        dJointAttach(id, bodies_[jt.link_a], bodies_[jt.link_b]);
+        dJointSetAMotorMode(id, dAMotorUser);
+        dJointSetAMotorNumAxes(id, 1);
+        dJointSetAMotorAxis(id, 0, 0, 0.0, 0.0, 1.0);  // world z (rel 0)
+        dJointSetAMotorParam(id, dParamFMax, 0.0);   // never powered: the stop alone acts
+        dJointSetFeedback(id, &spring_feedback_[j]);
+        springs_[j] = id;
+      }
+    }
+    for (std::size_t j = 0; j < nj; ++j) {
+      const double k = act.stiffness_nm_per_rad[j], c = act.damping_nms_per_rad[j];
+      const double kc = dt * k + c;
+      dJointID id = springs_[j];
+      const std::uint8_t on = kc > 0.0 ? 1 : 0;
+      if (on != spring_on_[j]) {
+        // lo = hi = 0 makes the stop two-sided and always active; ±∞ switches it off.
+        dJointSetAMotorParam(id, dParamLoStop, on ? 0.0 : -dInfinity);
+        dJointSetAMotorParam(id, dParamHiStop, on ? 0.0 : dInfinity);
+        spring_on_[j] = on;
+      }
+      if (!on) continue;
+      // The AMotor's row is J v = ω_a − ω_b (body 1 minus body 2 about its axis), i.e.
+      // sign · dΔφ/dt, so its angle is sign · Δφ.
+      const Joint& jt = body_.joints[j];
+      dJointSetAMotorAngle(id, 0, jt.sign * joint_angle(static_cast<int>(j)));
+      dJointSetAMotorParam(id, dParamStopERP, dt * k / kc);
+      dJointSetAMotorParam(id, dParamStopCFM, 1.0 / kc);
+    }
+  }
+
   void update_pins(const Actuation& act) {
     if (!pins_feet(medium_)) return;
     for (std::size_t k = 0; k < pins_.size(); ++k) {
@@ -232,6 +284,9 @@ class OdeMechanics final : public Mechanics {
   std::vector<dJointID> joints_;
   std::vector<dJointID> pins_;
   std::vector<dJointFeedback> feedback_;  // sized once: ODE keeps pointers into it
+  std::vector<dJointID> springs_;         // implicit spring-dampers, one per joint (set_springs)
+  std::vector<std::uint8_t> spring_on_;
+  std::vector<dJointFeedback> spring_feedback_;  // sized once, as feedback_
   std::size_t projected_ = 0;
   double max_out_of_plane_ = 0.0;
 };

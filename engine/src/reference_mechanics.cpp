@@ -6,6 +6,10 @@
 // J M⁻¹ Jᵀ has one 2×2 block per pair of constraints sharing a link. The constraints form a tree
 // (the body is a tree of links), and eliminating them leaves-first (post-order from the head) is
 // a perfect elimination order: no fill-in, so the block LDLᵀ solve is linear in the link count.
+// With an implicit joint spring-damper (Actuation's stiffness k and damping c) every joint gets a
+// third, angular row J v = dΔφ/dt made soft exactly as ODE makes a joint stop soft: erp = dt k /
+// (dt k + c), cfm = 1 / (dt k + c), which is backward Euler for T = −k Δφ − c dΔφ/dt (the ODE
+// manual's "How do I make a spring"). The blocks are then 3 × 3; a foot's third row is a dummy.
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
@@ -15,9 +19,6 @@
 namespace animat::engine::detail {
 namespace {
 
-using Mat2 = Eigen::Matrix2d;
-using Vec2d = Eigen::Vector2d;
-using Mat23 = Eigen::Matrix<double, 2, 3>;
 
 struct Constraint {
   int body[2] = {-1, -1};   // link indices; body[1] = −1 for a foot pinned to the world
@@ -33,8 +34,28 @@ struct OffBlock {
   int i = 0, k = 0;
   int shared_body = -1;
   int side_i = 0, side_k = 0;  // which end of each constraint the shared body is
-  Mat2 a = Mat2::Zero();
-  Mat2 l = Mat2::Zero();  // L_ki = A_ki D_i⁻¹ (stored transposed as needed)
+};
+
+// The numbers of the block solve with D rows per constraint (2: point constraints only; 3: joints
+// with their angular spring-damper row).
+template <int D>
+struct Blocks {
+  using Mat = Eigen::Matrix<double, D, D>;
+  using Vec = Eigen::Matrix<double, D, 1>;
+  using Jac = Eigen::Matrix<double, D, 3>;
+  std::vector<Mat> diag, diag_inv;
+  std::vector<Vec> rhs;
+  std::vector<std::array<Jac, 2>> jac;
+  std::vector<Mat> off_a, off_l;  // per off block: A_ik, and L_ki = A_ki D_i⁻¹ (stored transposed as needed)
+
+  void resize(std::size_t constraints, std::size_t off_blocks) {
+    diag.assign(constraints, Mat::Zero());
+    diag_inv.assign(constraints, Mat::Zero());
+    rhs.assign(constraints, Vec::Zero());
+    jac.assign(constraints, {Jac::Zero(), Jac::Zero()});
+    off_a.assign(off_blocks, Mat::Zero());
+    off_l.assign(off_blocks, Mat::Zero());
+  }
 };
 
 // An update A_kl −= A_ki D_i⁻¹ A_il that eliminating i causes (block indices, −1 = diagonal).
@@ -81,6 +102,7 @@ class ReferenceMechanics final : public Mechanics {
     if (!check_actuation(act, dt)) return false;
     update_pins(act);
     compute_applied_forces(act);
+    const bool spring = !act.stiffness_nm_per_rad.empty();
     const auto n = poses_.size();
     for (std::size_t i = 0; i < n; ++i) {
       const Wrench2& f = applied_[i];
@@ -89,7 +111,11 @@ class ReferenceMechanics final : public Mechanics {
                    v.omega_rad_s + dt * inv_inertia_[i] * f.torque_nm};
       forces_.constraint[i] = Wrench2{};
     }
-    solve_constraints(dt);
+    if (spring) {
+      solve_constraints(dt, blocks3_, &act);
+    } else {
+      solve_constraints(dt, blocks2_, nullptr);
+    }
     for (std::size_t i = 0; i < n; ++i) {
       velocities_[i] = vstar_[i];
       poses_[i].x_m += dt * vstar_[i].vx_m_s;
@@ -120,10 +146,6 @@ class ReferenceMechanics final : public Mechanics {
     cons_.clear();
     visit(0);
     const auto m = cons_.size();
-    diag_.assign(m, Mat2::Zero());
-    diag_inv_.assign(m, Mat2::Zero());
-    rhs_.assign(m, Vec2d::Zero());
-    jac_.assign(m, {Mat23::Zero(), Mat23::Zero()});
     off_.clear();
     upper_.assign(m, {});
     for (std::size_t i = 0; i < m; ++i) {
@@ -165,6 +187,8 @@ class ReferenceMechanics final : public Mechanics {
         }
       }
     }
+    blocks2_.resize(m, off_.size());
+    blocks3_.resize(m, off_.size());
   }
 
   int find_block(int k, int l) const {
@@ -198,17 +222,41 @@ class ReferenceMechanics final : public Mechanics {
     }
   }
 
-  void solve_constraints(double dt) {
+  // act: the step's actuation when D == 3 (its stiffness and damping per joint), else nullptr.
+  template <int D>
+  void solve_constraints(double dt, Blocks<D>& bk, const Actuation* act) {
     const auto m = cons_.size();
     if (m == 0) return;
+    using Vec = typename Blocks<D>::Vec;
+    auto& diag = bk.diag;
+    auto& diag_inv = bk.diag_inv;
+    auto& rhs = bk.rhs;
+    auto& jac = bk.jac;
+    auto& off_a = bk.off_a;
+    auto& off_l = bk.off_l;
     const double bias = options_.erp / dt;
     const double cfm_over_dt = options_.cfm / dt;  // ODE's regularisation, same meaning
     // Jacobians, right-hand sides, diagonal blocks.
     for (std::size_t i = 0; i < m; ++i) {
       const Constraint& c = cons_[i];
-      Vec2d err = Vec2d::Zero();
-      Vec2d jv = Vec2d::Zero();
-      diag_[i].setZero();
+      Vec err = Vec::Zero();
+      Vec jv = Vec::Zero();
+      diag[i].setZero();
+      // The angular row's softness (D == 3): 1 / (dt k + c), and k / (dt k + c) = erp / dt.
+      double soft = 0.0, ang_bias = 0.0, ang_sign = 0.0;
+      if constexpr (D == 3) {
+        if (c.joint >= 0) {
+          const auto j = static_cast<std::size_t>(c.joint);
+          const double k = act->stiffness_nm_per_rad[j], d = act->damping_nms_per_rad[j];
+          const double kc = dt * k + d;
+          if (kc > 0.0) {
+            soft = 1.0 / kc;
+            ang_bias = k / kc;
+            ang_sign = body_.joints[j].sign;
+            err(2) = joint_angle(c.joint);
+          }
+        }
+      }
       for (int s = 0; s < 2; ++s) {
         const int b = c.body[s];
         if (b < 0) continue;
@@ -216,54 +264,65 @@ class ReferenceMechanics final : public Mechanics {
         const double sign = s == 0 ? 1.0 : -1.0;
         const double rx = cos_theta_[bi] * c.anchor[s].x - sin_theta_[bi] * c.anchor[s].y;
         const double ry = sin_theta_[bi] * c.anchor[s].x + cos_theta_[bi] * c.anchor[s].y;
-        Mat23& jb = jac_[i][s];
-        jb << sign, 0.0, -sign * ry, 0.0, sign, sign * rx;
-        err += sign * Vec2d(poses_[bi].x_m + rx, poses_[bi].y_m + ry);
+        auto& jb = jac[i][s];
+        jb.template topRows<2>() << sign, 0.0, -sign * ry, 0.0, sign, sign * rx;
+        // J v = dΔφ/dt with Δφ = sign_joint (θ_a − θ_b) − rest (Mechanics::joint_angle).
+        if constexpr (D == 3) jb.row(2) << 0.0, 0.0, sign * ang_sign;
+        err.template head<2>() += sign * Eigen::Vector2d(poses_[bi].x_m + rx, poses_[bi].y_m + ry);
         const Twist2& v = vstar_[bi];
         jv += jb * Eigen::Vector3d(v.vx_m_s, v.vy_m_s, v.omega_rad_s);
         const Eigen::Vector3d minv(inv_mass_[bi], inv_mass_[bi], inv_inertia_[bi]);
-        diag_[i].noalias() += jb * minv.asDiagonal() * jb.transpose();
+        diag[i].noalias() += jb * minv.asDiagonal() * jb.transpose();
       }
-      if (c.body[1] < 0) err -= Vec2d(c.world_point.x, c.world_point.y);
-      rhs_[i] = -bias * err - jv;
-      diag_[i].diagonal().array() += cfm_over_dt;
+      if (c.body[1] < 0) err.template head<2>() -= Eigen::Vector2d(c.world_point.x, c.world_point.y);
+      rhs[i].template head<2>() = -bias * err.template head<2>() - jv.template head<2>();
+      diag[i].diagonal().template head<2>().array() += cfm_over_dt;
+      if constexpr (D == 3) {
+        if (soft > 0.0) {
+          rhs[i](2) = -ang_bias * err(2) - jv(2);
+          diag[i](2, 2) += soft / dt;
+        } else {  // no angular row: a decoupled dummy with Λ = 0
+          rhs[i](2) = 0.0;
+          diag[i](2, 2) = 1.0;
+        }
+      }
     }
-    for (OffBlock& o : off_) {
+    for (std::size_t ob = 0; ob < off_.size(); ++ob) {
+      const OffBlock& o = off_[ob];
       const auto b = static_cast<std::size_t>(o.shared_body);
       const Eigen::Vector3d minv(inv_mass_[b], inv_mass_[b], inv_inertia_[b]);
-      o.a.noalias() = jac_[o.i][o.side_i] * minv.asDiagonal() * jac_[o.k][o.side_k].transpose();  // A_ik
+      off_a[ob].noalias() = jac[o.i][o.side_i] * minv.asDiagonal() * jac[o.k][o.side_k].transpose();  // A_ik
     }
     // Block LDLᵀ, leaves first. Updates are grouped by i in order, so D_i is final when used.
     std::size_t u = 0;
     for (std::size_t i = 0; i < m; ++i) {
-      diag_inv_[i] = diag_[i].inverse();
-      for (int bk : upper_[i]) off_[bk].l.noalias() = off_[bk].a.transpose() * diag_inv_[i];  // L_ki
+      diag_inv[i] = diag[i].inverse();
+      for (int b : upper_[i]) off_l[b].noalias() = off_a[b].transpose() * diag_inv[i];  // L_ki
       for (; u < updates_.size() && updates_[u].i == static_cast<int>(i); ++u) {
         const Update& up = updates_[u];
-        const OffBlock& ki = off_[up.block_ki];
-        const OffBlock& li = off_[up.block_li];
         // A_kl −= A_ki D_i⁻¹ A_il = L_ki A_il
         if (up.diag >= 0) {
-          diag_[up.diag].noalias() -= ki.l * li.a;
+          diag[up.diag].noalias() -= off_l[up.block_ki] * off_a[up.block_li];
         } else {
-          off_[up.target].a.noalias() -= ki.l * li.a;
+          off_a[up.target].noalias() -= off_l[up.block_ki] * off_a[up.block_li];
         }
       }
     }
-    // Forward, diagonal, backward substitution in place on rhs_.
+    // Forward, diagonal, backward substitution in place on rhs.
     for (std::size_t i = 0; i < m; ++i)
-      for (int bk : upper_[i]) rhs_[off_[bk].k].noalias() -= off_[bk].l * rhs_[i];
-    for (std::size_t i = 0; i < m; ++i) rhs_[i] = diag_inv_[i] * rhs_[i];
+      for (int b : upper_[i]) rhs[off_[b].k].noalias() -= off_l[b] * rhs[i];
+    for (std::size_t i = 0; i < m; ++i) rhs[i] = diag_inv[i] * rhs[i];
     for (std::size_t i = m; i-- > 0;)
-      for (int bk : upper_[i]) rhs_[i].noalias() -= off_[bk].l.transpose() * rhs_[off_[bk].k];
-    // Apply the impulses Λ; the constraint bucket is the mean reaction force Jᵀ Λ / dt.
+      for (int b : upper_[i]) rhs[i].noalias() -= off_l[b].transpose() * rhs[off_[b].k];
+    // Apply the impulses Λ; the constraint bucket is the mean reaction force Jᵀ Λ / dt, the
+    // angular row's torque Λ₃ / dt goes to the muscle bucket (it is the muscle's spring-damper).
     for (std::size_t i = 0; i < m; ++i) {
       const Constraint& c = cons_[i];
       for (int s = 0; s < 2; ++s) {
         const int b = c.body[s];
         if (b < 0) continue;
         const auto bi = static_cast<std::size_t>(b);
-        const Eigen::Vector3d imp = jac_[i][s].transpose() * rhs_[i];
+        const Eigen::Vector3d imp = jac[i][s].template topRows<2>().transpose() * rhs[i].template head<2>();
         vstar_[bi].vx_m_s += inv_mass_[bi] * imp.x();
         vstar_[bi].vy_m_s += inv_mass_[bi] * imp.y();
         vstar_[bi].omega_rad_s += inv_inertia_[bi] * imp.z();
@@ -271,6 +330,10 @@ class ReferenceMechanics final : public Mechanics {
         w.fx_n += imp.x() / dt;
         w.fy_n += imp.y() / dt;
         w.torque_nm += imp.z() / dt;
+        if constexpr (D == 3) vstar_[bi].omega_rad_s += inv_inertia_[bi] * jac[i][s](2, 2) * rhs[i](2);
+      }
+      if constexpr (D == 3) {
+        if (c.joint >= 0) add_implicit_muscle_torque(c.joint, rhs[i](2) / dt);
       }
     }
   }
@@ -279,10 +342,9 @@ class ReferenceMechanics final : public Mechanics {
   std::vector<Twist2> vstar_;
   std::vector<std::vector<int>> children_;
   std::vector<Constraint> cons_;
-  std::vector<Mat2> diag_, diag_inv_;
-  std::vector<Vec2d> rhs_;
-  std::vector<std::array<Mat23, 2>> jac_;
   std::vector<OffBlock> off_;
+  Blocks<2> blocks2_;
+  Blocks<3> blocks3_;
   std::vector<std::vector<int>> upper_;
   std::vector<Update> updates_;
 };

@@ -450,6 +450,15 @@ void add_mechanics_specs(std::vector<KeySpec>& s) {
                        x.backend = v == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
                      },
                      [](const Scene& x) { return std::string(engine::to_string(x.backend)); }));
+  s.push_back(choice("mechanics.muscles", "-",
+                     "how the muscles' spring-damper is integrated: explicit (the torque from the state at the "
+                     "start of the step), or implicit (backward Euler in the constraint solve: stable for stiff "
+                     "or strongly damped muscles at any time step)",
+                     {"explicit", "implicit"},
+                     [](Scene& x, const std::string& v) {
+                       x.mechanics.muscles = v == "implicit" ? engine::MuscleScheme::Implicit : engine::MuscleScheme::Explicit;
+                     },
+                     [](const Scene& x) { return std::string(engine::to_string(x.mechanics.muscles)); }));
   s.push_back(number("mechanics.erp", "-", {0, 1, true, false}, "[I] 4.5",
                      "fraction of joint error corrected per step (both backends)",
                      [](Scene& x) -> double& { return x.mechanics.erp; }));

@@ -36,9 +36,15 @@ struct Wrench2 {
 // (Body::joints order), > 0 increases that joint's angle. stance: one per limb, 1 = foot on the
 // ground. A foot is pinned at the step where stance goes 0 → 1 and released when it goes 1 → 0;
 // pins exist on ground only (in water and vacuum stance is ignored).
+// stiffness/damping: empty, or one per joint: a joint spring-damper T = −k Δφ − c dΔφ/dt (k in
+// N·m/rad, c in N·m·s/rad, both finite and ≥ 0) that the backend treats implicitly, solved with
+// the constraints (backward Euler in Δφ and its rate: T = −k (Δφ + dt Δφ') − c Δφ' at the end of
+// the step), on top of the explicit torque_nm. Both backends use that one discretisation.
 struct Actuation {
   std::vector<double> torque_nm;
   std::vector<std::uint8_t> stance;
+  std::vector<double> stiffness_nm_per_rad;
+  std::vector<double> damping_nms_per_rad;
 
   static Actuation zero(const Body& body);
 };
@@ -91,6 +97,14 @@ struct InitialState {
 //  - HingePlane2DEach: a hinge per joint and a Plane2D per body (3 rows repeated per joint).
 enum class OdePlanarScheme { BallProjected, HingeRootPlane2D, HingePlane2DEach };
 
+// How the muscle stage hands the muscles' restoring part −β(M_L + M_R + γ)Δφ − δ dΔφ/dt to the
+// mechanics (engine::muscle_actuation reads it):
+//  - Explicit: the whole torque from the state at the start of the step (the paper's model as
+//    written; stable while δ dt / I and k dt² / I of the lightest link stay well below 2).
+//  - Implicit: α(M_L − M_R) explicit, the spring-damper through Actuation's stiffness/damping,
+//    backward Euler inside the constraint solve; stable for any δ and k at any dt.
+enum class MuscleScheme { Explicit, Implicit };
+
 struct MechanicsOptions {
   double erp = 0.2;                          // fraction of constraint error corrected per step (both backends)
   double max_speed_m_s = 100.0;              // a link faster than this means the run diverged
@@ -99,10 +113,12 @@ struct MechanicsOptions {
   // Constraint force mixing (both backends; ODE's meaning: A + (cfm/dt)·I). Regularises the
   // redundant z row of ODE's ball joints and near-singular pinned configurations.
   double cfm = 1.0e-10;
+  MuscleScheme muscles = MuscleScheme::Explicit;
 };
 
 enum class Backend { Ode, Reference };
 const char* to_string(Backend);
+const char* to_string(MuscleScheme);
 
 class Mechanics {
  public:
@@ -125,6 +141,7 @@ class Mechanics {
 
   const Body& body() const { return body_; }
   const Medium& medium() const { return medium_; }
+  const MechanicsOptions& options() const { return options_; }
   double time_s() const { return time_s_; }
   const MechanicsStatus& status() const { return status_; }
 
@@ -145,6 +162,7 @@ class Mechanics {
   bool foot_pinned(int limb) const { return pinned_[limb] != 0; }
   Vec2 foot_pin_point(int limb) const { return pin_points_[limb]; }
 
+  // The muscle bucket includes the implicit spring-damper torque of the step (Actuation).
   const ForceBuckets& forces() const { return forces_; }
 
   // Whole-body quantities (for metrics and tests).
@@ -163,6 +181,9 @@ class Mechanics {
   void compute_applied_forces(const Actuation& actuation, bool orientation_cached = false);
   // Checks the actuation before a step; sets status_ and returns false when it is not finite.
   bool check_actuation(const Actuation& actuation, double dt_s);
+  // Adds the implicit spring-damper torque t (N·m, > 0 increases the joint angle) of one joint,
+  // as solved in the step, to the muscle bucket.
+  void add_implicit_muscle_torque(int joint, double t);
   // Checks the state after a step; sets status_ and returns false when it diverged.
   bool check_state();
   static std::vector<Pose2> initial_poses(const Body& body, const InitialState& init);

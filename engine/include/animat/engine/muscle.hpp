@@ -19,6 +19,13 @@ inline double muscle_torque(const MuscleParams& p, double m_left, double m_right
          p.delta_nms_per_rad * rate_rad_s;
 }
 
+// The joint stiffness β(M_L + M_R + γ) of that law, N·m/rad. MN outputs are ≥ 0 and γ ≥ 0, but a
+// hand-built Body may break that; the implicit scheme needs k ≥ 0, so it is clamped there.
+inline double muscle_stiffness(const MuscleParams& p, double m_left, double m_right) {
+  const double k = p.beta_nm_per_rad * (m_left + m_right + p.gamma);
+  return k > 0.0 ? k : 0.0;
+}
+
 // model.md 4.4 [E]: a limb is on the ground (stance) when its flexor MN output exceeds its
 // extensor's.
 // `margin` (≥ 0, FeetParams::stance_margin) is 0 in the paper's rule.
@@ -31,7 +38,8 @@ namespace animat::engine {
 // The whole muscle stage of one step: torques of every joint from the MN outputs and the current
 // joint state, and the stance flag of every limb. m_left/m_right: one per Body joint (trunk joints:
 // left/right MN; limb joints: flexor/extensor MN). `out` is resized as needed (no allocation once
-// sized).
+// sized). With MechanicsOptions::muscles Implicit the spring-damper goes to Actuation's
+// stiffness/damping and torque_nm holds α(M_L − M_R) only.
 void muscle_actuation(const Body& body, std::span<const double> m_left,
                       std::span<const double> m_right, const Mechanics& mechanics, Actuation& out);
 
