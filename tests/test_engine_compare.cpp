@@ -22,8 +22,8 @@ struct RunResult {
 };
 
 RunResult run(Backend backend, const Body& body, const Medium& medium, const TravellingWave& wave,
-        double duration_s) {
-  auto m = make_mechanics(backend, body, medium);
+        double duration_s, const MechanicsOptions& options = {}) {
+  auto m = make_mechanics(backend, body, medium, {}, options);
   std::vector<double> l, r, angles;
   Actuation a;
   RunResult out;
@@ -98,6 +98,44 @@ TEST(EngineCompare, WalkingLikeBodyWithPinnedFeetOdeMatchesReference) {
   EXPECT_GT(ref.speed_m_s, 0.005);
   EXPECT_LT(rel, 0.05);
   EXPECT_LT(rms, 0.02);
+}
+
+// The implicit muscle spring-damper (the same discretisation on both backends) keeps the
+// agreement of the explicit runs above, swimming and walking with pinned feet.
+TEST(EngineCompare, ImplicitMusclesOdeMatchesReference) {
+  MechanicsOptions implicit;
+  implicit.muscles = MuscleScheme::Implicit;
+  {
+    const Body body = build_body(lamprey_body_params());
+    const RunResult ode = run(Backend::Ode, body, water_medium(), TravellingWave{}, 10.0, implicit);
+    const RunResult ref = run(Backend::Reference, body, water_medium(), TravellingWave{}, 10.0, implicit);
+    const double rel = std::abs(ode.speed_m_s - ref.speed_m_s) / ref.speed_m_s;
+    std::cout << "lamprey swim, implicit: speed ode " << ode.speed_m_s << " m/s, reference " << ref.speed_m_s
+              << " m/s, rel diff " << rel << ", joint-angle RMS diff " << rms_diff(ode, ref) << " rad\n";
+    EXPECT_GT(ref.speed_m_s, 0.05);
+    EXPECT_LT(rel, 0.02);
+    EXPECT_LT(rms_diff(ode, ref), 0.02);
+  }
+  {
+    const Body body = build_body(salamander_body_params());
+    Medium ground = ground_medium();
+    ground.ground.mu = 0.1;
+    TravellingWave wave;
+    wave.frequency_hz = 1.0;
+    wave.lag_cycles_per_joint = 0.0;
+    wave.trunk_amplitude = 0.2;
+    wave.limb_amplitude = 0.1;
+    const RunResult ode = run(Backend::Ode, body, ground, wave, 10.0, implicit);
+    const RunResult ref = run(Backend::Reference, body, ground, wave, 10.0, implicit);
+    const double rel = std::abs(ode.speed_m_s - ref.speed_m_s) / ref.speed_m_s;
+    std::cout << "walking-like, implicit: speed ode " << ode.speed_m_s << " m/s, reference " << ref.speed_m_s
+              << " m/s, rel diff " << rel << ", joint-angle RMS diff " << rms_diff(ode, ref) << " rad\n";
+    EXPECT_EQ(ode.pin_events, ref.pin_events);
+    EXPECT_GE(ref.pin_events, 36);
+    EXPECT_GT(ref.speed_m_s, 0.005);
+    EXPECT_LT(rel, 0.05);
+    EXPECT_LT(rms_diff(ode, ref), 0.02);
+  }
 }
 
 // The prescribed head-to-tail wave drives the lamprey head first (+x).

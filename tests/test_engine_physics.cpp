@@ -162,6 +162,39 @@ TEST_P(EnginePhysics, MuscleBendsTrunkJointTowardsTheMoreActiveSide) {
   }
 }
 
+// The implicit spring-damper is backward Euler: the torque the step applied (muscle bucket) is
+// −k Δφ − c dΔφ/dt of the state at the END of the step, and a damping far beyond the explicit
+// limit (c dt / I ≈ 21 here) neither diverges nor overshoots: the bend creeps back to 0.
+TEST_P(EnginePhysics, ImplicitSpringDamperIsBackwardEulerAndStableWhenStiff) {
+  const Body body = build_body(chain_params(2));
+  InitialState init;
+  init.joint_angles_rad = {0.4};
+  auto m = make_mechanics(GetParam(), body, vacuum_medium(), init);
+  Actuation a = Actuation::zero(body);
+  const double k = 0.2, c = 6e-2;  // N·m/rad, N·m·s/rad
+  a.stiffness_nm_per_rad = {k};
+  a.damping_nms_per_rad = {c};
+  const double inertia = body.links[1].inertia_kg_m2;
+  ASSERT_GT(c * kDt / inertia, 20.0);  // the explicit step would blow up
+  double previous = m->joint_angle(0);
+  for (int i = 0; i < 400; ++i) {
+    ASSERT_TRUE(m->step(a, kDt)) << m->status().reason;
+    const double angle = m->joint_angle(0), rate = m->joint_rate(0);
+    const Joint& jt = body.joints[0];
+    const double torque = jt.sign * m->forces().muscle[static_cast<std::size_t>(jt.link_a)].torque_nm;
+    EXPECT_NEAR(torque, -k * angle - c * rate, 1e-6 * k * 0.4) << "step " << i;
+    EXPECT_NEAR(m->forces().muscle[static_cast<std::size_t>(jt.link_b)].torque_nm,
+                -m->forces().muscle[static_cast<std::size_t>(jt.link_a)].torque_nm, 1e-15);
+    EXPECT_GE(angle, 0.0);
+    EXPECT_LE(angle, previous + 1e-12);
+    previous = angle;
+  }
+  EXPECT_LT(previous, 0.4 * 0.95);  // it did relax
+  // The wrong sizes are a programming error.
+  a.damping_nms_per_rad.clear();
+  EXPECT_THROW(m->step(a, kDt), std::invalid_argument);
+}
+
 // Flexor > extensor swings a limb backwards (foot towards the tail) on both sides.
 TEST_P(EnginePhysics, FlexorSwingsEitherLimbBackwards) {
   const Body body = build_body(salamander_body_params());
