@@ -16,6 +16,7 @@
 
 #include "animat/scenes/trace_columns.hpp"
 #include "animat/tools/render.hpp"
+#include "animat/tools/study.hpp"
 #include "animat/tools/trace_reader.hpp"
 #include "detail.hpp"
 
@@ -699,6 +700,36 @@ void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::f
     case TracePlot::heatmap: plot_heatmap(reader, out, options); break;
     case TracePlot::joints: plot_joints(reader, out, options); break;
   }
+}
+
+void plot_speed_vs_frequency(const std::filesystem::path& sweep_csv, const std::vector<double>& waves_bl,
+                             const std::filesystem::path& out, const PlotOptions& options) {
+  check_plot_options(options);
+  if (waves_bl.empty()) throw PlotError("speed against frequency: give at least one wave length");
+  std::vector<Series> series;
+  for (double w : waves_bl) {
+    std::vector<WavePoint> pts;
+    try {
+      pts = speed_along_wave(sweep_csv, w);
+    } catch (const StudyError& e) {
+      throw PlotError(e.what());
+    }
+    if (pts.size() < 1) continue;
+    Series s;
+    std::ostringstream label;
+    label << "wave " << w << " body lengths";
+    s.label = label.str();
+    s.markers = true;
+    for (const WavePoint& p : pts) {
+      s.x.push_back(p.frequency_hz);
+      s.y.push_back(p.speed_m_s);
+    }
+    series.push_back(std::move(s));
+  }
+  if (series.empty()) throw PlotError(sweep_csv.string() + ": no drive level reaches any of the wave lengths asked for");
+  for (std::size_t i = 0; i < series.size(); ++i) series[i].colour = categorical()[i % categorical().size()];
+  line_plot(out, options, "Speed against frequency at constant wave length (" + sweep_csv.parent_path().filename().string() + ")",
+            "frequency (Hz)", "speed (m/s)", series, true);
 }
 
 void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesystem::path& out, const PlotOptions& options) {

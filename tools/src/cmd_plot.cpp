@@ -1,4 +1,4 @@
-// animat plot: neural activity, joint angles, speed against drive, fitness against generation.
+// animat plot: neural activity, joint angles, speed against drive or frequency, fitness against generation.
 #include <iostream>
 
 #include "animat/tools/plot.hpp"
@@ -8,21 +8,28 @@ namespace animat::tools {
 namespace {
 
 struct PlotArgs {
-  std::string trace, log, speed_table, out, kind = "activity";
+  std::string trace, log, speed_table, sweep, out, kind = "activity";
+  std::vector<double> waves{1.0};
   PlotOptions options;
   double end_s = 0.0;
 };
 
 const RegisterCommand kPlot{{
     "plot",
-    "Plot a trace (MN activity, heat map, joint angles), speed against drive, or fitness against generation (PNG or SVG)",
+    "Plot a trace (MN activity, heat map, joint angles), speed against drive or frequency, or fitness against generation (PNG or SVG)",
     [](CLI::App& sub) -> std::function<int()> {
       auto a = std::make_shared<PlotArgs>();
       auto* trace = sub.add_option("--trace", a->trace, "trace.csv to plot (with --kind)");
       auto* log = sub.add_option("--log", a->log, "evolution log (JSON lines: generation, best_fitness, mean_fitness)");
       auto* speed = sub.add_option("--speed-vs-drive", a->speed_table, "table of drive,speed_m_s[,series] (CSV) or a JSON array");
-      trace->excludes(log)->excludes(speed);
-      log->excludes(speed);
+      auto* sweep = sub.add_option("--speed-vs-frequency", a->sweep,
+                                   "sweep.csv of animat sweep --vary drive.global=... --vary drive.extra=... (closed loop): "
+                                   "speed against frequency along constant wave lengths (--waves)");
+      trace->excludes(log)->excludes(speed)->excludes(sweep);
+      log->excludes(speed)->excludes(sweep);
+      speed->excludes(sweep);
+      sub.add_option("--waves", a->waves, "with --speed-vs-frequency: wave lengths in body lengths, e.g. 0.8,1,1.2 (default 1)")
+          ->delimiter(',');
       sub.add_option("--kind", a->kind, "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints")
           ->check(CLI::IsMember({"activity", "heatmap", "joints"}));
       sub.add_option("--out", a->out, "output file; .png or .svg")->required();
@@ -42,8 +49,10 @@ const RegisterCommand kPlot{{
           plot_fitness(a->log, a->out, a->options);
         } else if (!a->speed_table.empty()) {
           plot_speed_vs_drive(a->speed_table, a->out, a->options);
+        } else if (!a->sweep.empty()) {
+          plot_speed_vs_frequency(a->sweep, a->waves, a->out, a->options);
         } else {
-          throw UserError("give one input: --trace FILE (with --kind), --log FILE or --speed-vs-drive FILE");
+          throw UserError("give one input: --trace FILE (with --kind), --log FILE, --speed-vs-drive FILE or --speed-vs-frequency FILE");
         }
         std::cout << "wrote " << a->out << "\n";
         return 0;

@@ -34,6 +34,11 @@ void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::f
 // Speed against drive level from a CSV (columns drive,speed_m_s[,series]) or JSON
 // ([{"drive": d, "speed_m_s": v, "series": "name"}, ...]) file.
 void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesystem::path& out, const PlotOptions& options = {});
+// Speed against frequency along lines of constant wave length (one line per entry of waves_bl,
+// body lengths), read from a drive.global × drive.extra sweep.csv by speed_along_wave (study.hpp).
+// A wave no drive level reaches is left out; none at all is a PlotError.
+void plot_speed_vs_frequency(const std::filesystem::path& sweep_csv, const std::vector<double>& waves_bl,
+                             const std::filesystem::path& out, const PlotOptions& options = {});
 // Fitness against generation from an evolution log: JSON lines with at least generation,
 // best_fitness and mean_fitness.
 void plot_fitness(const std::filesystem::path& log, const std::filesystem::path& out, const PlotOptions& options = {});
