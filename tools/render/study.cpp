@@ -8,27 +8,18 @@
 #include <numbers>
 #include <sstream>
 
-#include "animat/scenes/trace_columns.hpp"
-#include "animat/tools/trace_reader.hpp"
+#include "animat/scenes/text.hpp"
+#include "animat/scenes/trace.hpp"
 
 namespace animat::tools {
 namespace {
 
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> f;
-  std::stringstream ls(line);
-  std::string x;
-  while (std::getline(ls, x, ',')) f.push_back(x);
-  if (!line.empty() && line.back() == ',') f.emplace_back();
-  return f;
-}
-
 // An empty field is an absent quantity (sweep.csv); anything else must be a number.
-std::optional<double> field(const std::string& text, const std::string& where) {
+std::optional<double> field(std::string_view text, const std::string& where) {
+  text = scenes::text::trim(text);
   if (text.empty()) return std::nullopt;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size() || !std::isfinite(v)) throw StudyError(where + ": malformed number '" + text + "'");
+  const auto v = scenes::text::parse_finite_number(text);
+  if (!v) throw StudyError(where + ": malformed number '" + std::string(text) + "'");
   return v;
 }
 
@@ -47,13 +38,12 @@ std::vector<WavePoint> speed_along_wave(const std::filesystem::path& sweep_csv, 
   long line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    const auto f = split_csv(line);
+    if (scenes::text::trim(line).empty() || line[0] == '#') continue;
+    const auto f = scenes::text::split(line, ',');
     const std::string where = sweep_csv.string() + ":" + std::to_string(line_no);
     if (col.empty()) {
       for (const char* n : names) {
-        const auto it = std::find(f.begin(), f.end(), n);
+        const auto it = std::find_if(f.begin(), f.end(), [&](std::string_view x) { return scenes::text::trim(x) == n; });
         if (it == f.end())
           throw StudyError(where + ": no column '" + n + "' (a sweep.csv of animat sweep --vary drive.global=... --vary drive.extra=... on a closed-loop scene)");
         col.push_back(static_cast<std::size_t>(it - f.begin()));
@@ -119,7 +109,7 @@ MnShape mn_shape(const std::filesystem::path& run_dir) {
   } catch (const nlohmann::json::exception& e) {
     throw StudyError(metrics_path.string() + ": " + e.what());
   }
-  TraceReader trace(run_dir);
+  scenes::TraceReader trace(run_dir);
   std::vector<int> joints;
   for (int j = 0; trace.find_column(tc::joint_angle(j)); ++j) joints.push_back(j);
   if (joints.empty()) throw StudyError(trace.path().string() + ": no joint columns (a closed-loop run is needed)");

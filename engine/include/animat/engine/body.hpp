@@ -4,12 +4,9 @@
 #include <string>
 #include <vector>
 
-namespace animat::engine {
+#include "animat/engine/geometry.hpp"
 
-struct Vec2 {
-  double x = 0.0;
-  double y = 0.0;
-};
+namespace animat::engine {
 
 // Ekeberg's muscle: T = α(M_L − M_R) − β(M_L + M_R + γ)Δφ − δ dΔφ/dt (model.md 3.1, muscle.hpp).
 struct MuscleParams {
@@ -136,7 +133,7 @@ struct Body {
 };
 
 // Masses, inertias and λ from geometry and density (model.md 4.1-4.3). Throws
-// std::invalid_argument naming the field (e.g. "body.trunk.widths_m[3]") and its allowed range.
+// ParameterError naming the field relative to BodyParams (e.g. "trunk.widths_m[3]") and its allowed range.
 Body build_body(const BodyParams& params);
 
 // The defaults above: the lamprey (no limbs) and the salamander (the same trunk plus four limbs).
