@@ -159,7 +159,8 @@ TEST(SceneProblem, EkebergSegmentScoresAsAnOscillator) {
   // Ekeberg's segment oscillates at every drive level, in antiphase, its frequency rising with
   // drive (1.65-5.6 Hz over drive 0.2-1.0, docs/reproduction.md).
   EXPECT_EQ(metric(r, "oscillating_levels"), 4.0);
-  EXPECT_GT(metric(r, "fit_quality"), 0.9);
+  EXPECT_GT(metric(r, "fit_antiphase"), 0.9);
+  EXPECT_EQ(metric(r, "interneurons"), 6.0);  // EIN, CIN and LIN on both sides
   EXPECT_GT(metric(r, "range_hz"), 2.5);
   EXPECT_LT(metric(r, "range_hz"), 5.0);
   EXPECT_GT(r.fitness, 0.2);
@@ -175,8 +176,10 @@ TEST(SceneProblem, SilentOscillatorScoresTheFloorAndStopsEarly) {
   const auto r = p->evaluate(zeros);
   EXPECT_FALSE(r.failed);
   EXPECT_EQ(r.fitness, 0.0);
-  // Three levels without oscillation and one left cannot make two: the fourth is never run.
+  // Three levels without oscillation and one left cannot make two: the fourth is never run, and
+  // each of the three stops at the check time, before the end of its run.
   EXPECT_EQ(metric(r, "runs"), 3.0);
+  EXPECT_EQ(metric(r, "stopped_early"), 3.0);
 }
 
 TEST(SceneProblem, EvaluateIsDeterministicOnAnyThread) {
@@ -220,6 +223,42 @@ TEST(SceneProblem, GenomeSceneReproducesTheEvaluation) {
   Experiment e(scene_for_genome(file_of(spec, g)));  // the reference drive, level 0.4
   const Summary s = summarise(e.scene(), e.run());
   EXPECT_EQ(s.frequency_hz, metric(r, "f_hz@0.4"));
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+// Ekeberg's coupling as a coupling_bio genome: extents per interneuron type (rostral, caudal),
+// genes = extent / 10 segments.
+ga::Genome ekeberg_coupling_bio_genome() {
+  ga::Genome g;
+  for (neural::UnitType from : {neural::UnitType::EIN, neural::UnitType::CIN, neural::UnitType::LIN})
+    for (const auto& c : neural::CpgParams::ekeberg_connections())
+      if (c.from == from) {
+        g.push_back(c.rostral_extent / 10.0);
+        g.push_back(c.caudal_extent / 10.0);
+        break;
+      }
+  return g;
+}
+
+TEST(SceneProblem, EkebergChainSwimsAtEveryCouplingGridPoint) {
+  auto p = make_stage_problem(StageSpec{"coupling_bio", "", "", {}, ""});
+  const auto r = p->evaluate(ekeberg_coupling_bio_genome());
+  ASSERT_FALSE(r.failed) << r.failure_reason;
+  for (const auto& [k, v] : r.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  // Three runs, none stopped: a head-to-tail wave over the analysed segments at every point
+  // (docs/reproduction.md §2-4: lag 0.59-1.24 %/segment, 0.07-0.19 m/s head first).
+  EXPECT_EQ(metric(r, "runs"), 3.0);
+  EXPECT_EQ(metric(r, "stopped_early"), 0.0);
+  for (const char* k : {"g0.wave", "g1.wave", "g2.wave"}) EXPECT_GT(metric(r, k), 0.9) << k;
+  for (const char* k : {"g0.speed_m_s", "g1.speed_m_s", "g2.speed_m_s"}) EXPECT_GT(metric(r, k), 0.03) << k;
+  EXPECT_GT(r.fitness, 0.0);
+  EXPECT_LT(metric(r, "v_max_m_s"), 0.3);  // far below the paper's evolved 0.6X m/s
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include "animat/scenes/problem.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -12,6 +13,7 @@
 
 #include "animat/neural/neuron.hpp"
 #include "animat/scenes/experiment.hpp"
+#include "animat/scenes/fitness.hpp"
 #include "animat/scenes/summary.hpp"
 
 namespace animat::scenes {
@@ -30,7 +32,6 @@ constexpr double kAbsentWeight = 1.0;
 constexpr double kMaxDriveWeight = 10.0;  // Ekeberg's largest drive weight is 7 (CIN) [I]
 constexpr int kMaxExtent = 10;            // segments; Ekeberg's longest is the CIN's 10 caudal [I]
 constexpr double kMaxEdgeWeight = 3.0;    // |edge-cell weight| [I]
-constexpr double kFloor = 0.05;           // every factor's floor: other factors still rank [I]
 
 std::string stage_error(const std::string& stage, const std::string& what) {
   return "stage " + (stage.empty() ? std::string("\"\"") : stage) + ": " + what;
@@ -48,8 +49,6 @@ std::string read_text(const std::filesystem::path& file) {
 
 std::filesystem::path shipped_scene(const char* name) { return std::filesystem::path(ANIMAT_SCENES_DIR) / name; }
 
-double clip01(double x) { return std::clamp(x, 0.0, 1.0); }
-double ramp(double x, double full) { return kFloor + (1.0 - kFloor) * clip01(x / full); }
 
 enum class Kind { Oscillator, OscillatorBio, Coupling, CouplingBio, Feedback };
 
@@ -112,6 +111,10 @@ void stage_timing(Kind kind, Scene& s) {
       break;
     case Kind::Feedback: break;  // the barrier scene's own 20 s
   }
+  // The swimming stages run on the reference mechanics: it solves the same equations as ODE to
+  // round-off (speeds within 6e-15, docs/reproduction.md §4) at 2.6× the speed
+  // (docs/performance.md "Closed loop"). A user's override (mechanics.backend) still wins.
+  if (kind != Kind::Oscillator && kind != Kind::OscillatorBio) s.backend = engine::Backend::Reference;
 }
 
 GeneSpec gene(std::string name, std::string target, double min, double max, std::string unit) {
@@ -174,6 +177,28 @@ std::vector<GeneSpec> genes_of(Kind kind, const Scene& base) {
       break;
   }
   return g;
+}
+
+// The interneurons a segment uses, both sides counted (the paper's "4 interneurons" of section
+// 3.1 are two types on each side): a type is used when it receives input (drive or a connection)
+// and projects to the MNs or to another used interneuron. A fixed point from the MNs backwards.
+int active_interneurons(const Scene& s) {
+  std::array<bool, 4> used{false, false, false, true};  // EIN, CIN, LIN, MN
+  const auto idx = [](UnitType t) { return static_cast<size_t>(t); };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (UnitType t : kInterneurons) {
+      if (used[idx(t)]) continue;
+      bool input = s.cpg.drive_weight[idx(t)] != 0.0, output = false;
+      for (const auto& c : s.cpg.connections) {
+        if (c.weight == 0.0) continue;
+        if (c.to == t && c.from != t) input = true;
+        if (c.from == t && c.to != t && used[idx(c.to)]) output = true;
+      }
+      if (input && output) used[idx(t)] = changed = true;
+    }
+  }
+  return 2 * static_cast<int>(used[0] + used[1] + used[2]);
 }
 
 // The previous stage's controller into this stage's base scene.
@@ -288,42 +313,50 @@ Scene genome_scene(const StageDef& d, std::span<const double> genome) {
   return s;
 }
 
-// One run, stopped once it can no longer score: at check_s after the start it must oscillate.
+// One run, stopped as soon as it can no longer score (docs/evolution.md section 2.5): at
+// check_time, a run in which some MN has not burst once is silent, and a swimming body whose
+// centre of mass has not moved forward by kStoppedSpeedMS has stopped.
 struct Run {
   Summary summary;
   bool stopped_early = false;
   double simulated_s = 0.0;
 };
 
-Run run_scene(const Scene& scene, double check_s) {
+// Settling, calibration and two periods at the slowest frequency the stages reward (1.5 Hz,
+// below Ekeberg's 1.65 Hz at the lowest drive): an MN that has not burst by then is silent
+// (its range stayed below analysis.min_amplitude, or it is held on or off).
+constexpr double kSlowestHz = 1.5;
+double check_time(const Scene& s) { return s.analysis.settle_s + s.analysis.calibration_s + 2.0 / kSlowestHz; }
+
+Run run_scene(const Scene& scene) {
   Experiment e(scene);
   e.start();
+  const double check_s = check_time(scene);
   bool checked = false;
   Run r;
   while (e.advance()) {
-    if (!checked && e.time_s() >= check_s) {
-      checked = true;
-      ExperimentResult partial = e.result();
-      if (!partial.oscillation.oscillating && !partial.diverged) {
-        r.summary = summarise(e.scene(), partial);
-        r.stopped_early = true;
-        r.simulated_s = e.time_s();
-        return r;
+    if (checked || e.time_s() < check_s) continue;
+    checked = true;
+    ExperimentResult partial = e.result();
+    if (partial.diverged) break;
+    const auto& bursts = partial.oscillation.bursts_by_channel;
+    const bool silent = bursts.empty() || *std::min_element(bursts.begin(), bursts.end()) == 0;
+    const bool stopped = e.closed_loop() && partial.locomotion &&
+                         partial.locomotion->speed_m_s < fitness::kStoppedSpeedMS;
+    if (silent || stopped) {
+      r.summary = summarise(e.scene(), partial);
+      if (silent) {
+        r.summary.oscillating = false;
+        if (r.summary.reason.empty()) r.summary.reason = "an MN had not burst by the check time";
       }
+      r.stopped_early = true;
+      r.simulated_s = e.time_s();
+      return r;
     }
   }
   r.summary = summarise(e.scene(), e.result());
   r.simulated_s = e.time_s();
   return r;
-}
-
-// The time by which a run that will score already oscillates: settle, calibration and
-// min_bursts + 1 periods at the slowest frequency the stages reward (1.5 Hz). A run not
-// oscillating then can still start later, but the analysis would not count it: stopping loses
-// nothing the fitness could see.
-constexpr double kSlowestHz = 1.5;
-double check_time(const Scene& s) {
-  return s.analysis.settle_s + s.analysis.calibration_s + (s.analysis.min_bursts + 1) / kSlowestHz;
 }
 
 ga::EvaluationResult diverged(const Run& r, Metrics m, const std::string& where) {
@@ -335,162 +368,144 @@ ga::EvaluationResult diverged(const Run& r, Metrics m, const std::string& where)
   return res;
 }
 
-// Stage (a) drive levels [I], ascending.
-constexpr std::array<double, 4> kOscDrives{0.2, 0.4, 0.7, 1.0};
-constexpr double kFullRangeHz = 10.0;  // the frequency range that scores 1 [P/I]
+std::string drive_label(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
 
 ga::EvaluationResult evaluate_oscillator(const StageDef& d, const Scene& s0) {
   Metrics m;
   m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
-  int connections = 0;
+  std::size_t connections = 0;
   for (const auto& c : s0.cpg.connections) connections += c.weight != 0.0 ? 1 : 0;
-  std::vector<double> freq(kOscDrives.size(), std::numeric_limits<double>::quiet_NaN());
-  std::vector<double> quality;
+  std::array<fitness::OscillatorLevel, fitness::kOscillatorDrives.size()> levels{};
   int oscillating = 0;
-  size_t run_count = 0;
-  for (size_t k = 0; k < kOscDrives.size(); ++k) {
+  size_t run_count = 0, early = 0;
+  for (size_t k = 0; k < levels.size(); ++k) {
     // Fewer than two oscillating levels score 0 whatever the rest do: stop.
-    if (oscillating + static_cast<int>(kOscDrives.size() - k) < 2) break;
+    if (oscillating + static_cast<int>(levels.size() - k) < 2) break;
     Scene s = s0;
-    s.drive.global = kOscDrives[k];
-    Run r = run_scene(s, check_time(s));
+    s.drive.global = fitness::kOscillatorDrives[k];
+    Run r = run_scene(s);
     ++run_count;
-    if (r.summary.diverged) return diverged(r, m, "drive " + std::to_string(kOscDrives[k]));
-    const Summary& q = r.summary;
-    if (!q.oscillating) continue;
-    ++oscillating;
-    freq[k] = q.frequency_hz;
-    const double antiphase = clip01(1.0 - 4.0 * std::abs(q.lr_phase - 0.5));
-    quality.push_back(antiphase);
+    early += r.stopped_early ? 1 : 0;
+    if (r.summary.diverged) return diverged(r, m, "drive " + drive_label(s.drive.global));
+    levels[k] = {r.summary.oscillating, r.summary.frequency_hz, r.summary.lr_phase};
+    oscillating += r.summary.oscillating ? 1 : 0;
   }
-  // Regularity: one burst per period is what the burst analysis measures a frequency from; a
-  // double-peaked output gives bursts out of antiphase or no oscillation, scored by the antiphase
-  // factor and the oscillation count.
-  double fit_quality = 0.0;
-  for (double q : quality) fit_quality += q;
-  fit_quality = quality.empty() ? 0.0 : fit_quality / static_cast<double>(quality.size());
-  // The widest frequency range over consecutive oscillating drive levels where it rises.
-  double range = 0.0;
-  for (size_t a = 0; a < freq.size(); ++a) {
-    if (std::isnan(freq[a])) continue;
-    for (size_t b = a + 1; b < freq.size() && !std::isnan(freq[b]) && freq[b] > freq[b - 1]; ++b)
-      range = std::max(range, freq[b] - freq[a]);
-  }
-  const double fit_range = ramp(range, kFullRangeHz);
-  const double fit_few = d.kind == Kind::Oscillator ? 1.0 - 0.5 * connections / 24.0 : 1.0;
-  const double fitness = oscillating >= 2 ? fit_quality * fit_range * fit_few : 0.0;
-  for (size_t k = 0; k < kOscDrives.size(); ++k)
-    m.emplace_back("f_hz@" + std::to_string(kOscDrives[k]).substr(0, 3), std::isnan(freq[k]) ? 0.0 : freq[k]);
-  m.emplace_back("oscillating_levels", oscillating);
-  m.emplace_back("range_hz", range);
-  m.emplace_back("connections", connections);
-  m.emplace_back("fit_quality", fit_quality);
-  m.emplace_back("fit_range", fit_range);
-  m.emplace_back("fit_few", fit_few);
+  const auto sc = fitness::score_oscillator(levels, connections, d.kind == Kind::Oscillator);
+  for (size_t k = 0; k < levels.size(); ++k)
+    m.emplace_back("f_hz@" + drive_label(fitness::kOscillatorDrives[k]), levels[k].oscillating ? levels[k].frequency_hz : 0.0);
+  m.emplace_back("oscillating_levels", sc.oscillating_levels);
+  m.emplace_back("range_hz", sc.range_hz);
+  m.emplace_back("connections", static_cast<double>(connections));
+  m.emplace_back("interneurons", static_cast<double>(active_interneurons(s0)));
+  m.emplace_back("fit_antiphase", sc.fit_antiphase);
+  m.emplace_back("fit_range", sc.fit_range);
+  m.emplace_back("fit_few", sc.fit_few);
   m.emplace_back("runs", static_cast<double>(run_count));
-  return {fitness, std::move(m), false, ""};
+  m.emplace_back("stopped_early", static_cast<double>(early));
+  return {sc.fitness, std::move(m), false, ""};
 }
 
-// Stage (b) grid [I]: reference, more global drive, more extra rostral drive.
-struct DrivePoint {
-  double global, extra;
-};
-constexpr std::array<DrivePoint, 3> kCouplingGrid{{{0.4, 0.0}, {0.8, 0.0}, {0.4, 0.4}}};
-constexpr double kFullSpeed = 0.6;  // m/s: the paper's evolved maximum (section 8 results) [P]
+// Head-to-tail lags measured over segments first_lag_segment..last_lag_segment (the analysis'
+// own window, which leaves out the chain's ends where the lag falls, paper section 2).
+double wave_fraction(const Scene& s, const Summary& q) {
+  const auto& lag = q.lag_by_segment;
+  const int first = std::max(0, s.analysis.first_lag_segment);
+  const int last = std::min(static_cast<int>(lag.size()) - 1, s.analysis.last_lag_segment);
+  if (last < first) return 0.0;
+  int good = 0;
+  for (int i = first; i <= last; ++i) good += (std::isfinite(lag[static_cast<size_t>(i)]) && lag[static_cast<size_t>(i)] > 0.0) ? 1 : 0;
+  return static_cast<double>(good) / static_cast<double>(last - first + 1);
+}
 
 ga::EvaluationResult evaluate_coupling(const Scene& s0) {
   Metrics m;
-  m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
-  std::array<Summary, kCouplingGrid.size()> q{};
-  double wave = 0.0;
-  size_t runs = 0;
-  for (size_t k = 0; k < kCouplingGrid.size(); ++k) {
+  m.reserve(32);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
+  std::array<fitness::CouplingPoint, fitness::kCouplingGrid.size()> p{};
+  size_t runs = 0, early = 0;
+  for (size_t k = 0; k < p.size(); ++k) {
     Scene s = s0;
-    s.drive.global = kCouplingGrid[k].global;
-    s.drive.extra = kCouplingGrid[k].extra;
-    Run r = run_scene(s, check_time(s));
+    s.drive.global = fitness::kCouplingGrid[k].global;
+    s.drive.extra = fitness::kCouplingGrid[k].extra;
+    Run r = run_scene(s);
     ++runs;
-    if (r.summary.diverged) return diverged(r, m, "drive " + std::to_string(s.drive.global));
-    q[k] = r.summary;
-    if (!q[k].oscillating) break;  // no wave at one grid point: the product is the floor
-    // Stable travelling wave: the fraction of segment pairs whose lag is measured and head to tail.
-    size_t good = 0;
-    for (double lag : q[k].lag_by_segment) good += (std::isfinite(lag) && lag > 0.0) ? 1 : 0;
-    wave += q[k].lag_by_segment.empty() ? 0.0
-                                        : static_cast<double>(good) / static_cast<double>(q[k].lag_by_segment.size());
+    early += r.stopped_early ? 1 : 0;
+    if (r.summary.diverged) return diverged(r, m, "drive " + drive_label(s.drive.global) + " + " + drive_label(s.drive.extra));
+    const Summary& q = r.summary;
+    p[k] = {q.oscillating, q.frequency_hz, q.phase_lag_per_segment, q.oscillating ? wave_fraction(s, q) : 0.0,
+            q.speed_m_s.value_or(0.0)};
+    // No wave or no swimming at one grid point: the fitness is 0 whatever the others do.
+    if (!q.oscillating || p[k].speed_m_s < fitness::kStoppedSpeedMS) break;
   }
-  bool all = runs == kCouplingGrid.size();
-  for (const auto& x : q) all = all && x.oscillating;
-  double fitness = 0.0, v_max = 0.0, df = 0.0, dlag = 0.0;
-  if (all) {
-    const double fit_wave = wave / static_cast<double>(kCouplingGrid.size());
-    for (const auto& x : q) v_max = std::max(v_max, x.speed_m_s.value_or(0.0));
-    df = (q[1].frequency_hz - q[0].frequency_hz) / q[0].frequency_hz;
-    const double lag0 = std::max(std::abs(q[0].phase_lag_per_segment), 1e-4);
-    dlag = std::abs(q[2].phase_lag_per_segment - q[0].phase_lag_per_segment) / lag0;
-    const double f_extra = std::abs(q[2].frequency_hz - q[0].frequency_hz) / q[0].frequency_hz;
-    const double fit_speed = ramp(v_max, kFullSpeed);
-    const double fit_freq = ramp(df, 0.5);
-    const double fit_lag = ramp(dlag, 0.5) * std::max(kFloor, 1.0 - f_extra / 0.5);
-    fitness = fit_wave * fit_speed * fit_freq * fit_lag;
-    m.emplace_back("fit_wave", fit_wave);
-    m.emplace_back("fit_speed", fit_speed);
-    m.emplace_back("fit_freq", fit_freq);
-    m.emplace_back("fit_lag", fit_lag);
+  const auto sc = fitness::score_coupling(p);
+  m.emplace_back("fit_wave", sc.fit_wave);
+  m.emplace_back("fit_speed", sc.fit_speed);
+  m.emplace_back("fit_adjust", sc.fit_adjust);
+  m.emplace_back("fit_freq", sc.fit_freq);
+  m.emplace_back("fit_lag", sc.fit_lag);
+  for (size_t k = 0; k < p.size(); ++k) {
+    const std::string pre = "g" + std::to_string(k) + ".";
+    m.emplace_back(pre + "f_hz", p[k].frequency_hz);
+    m.emplace_back(pre + "lag", p[k].phase_lag_per_segment);
+    m.emplace_back(pre + "wave", p[k].wave_fraction);
+    m.emplace_back(pre + "speed_m_s", p[k].speed_m_s);
   }
-  for (size_t k = 0; k < q.size(); ++k) {
-    const std::string p = "g" + std::to_string(k) + ".";
-    m.emplace_back(p + "f_hz", q[k].frequency_hz);
-    m.emplace_back(p + "lag", q[k].phase_lag_per_segment);
-    m.emplace_back(p + "speed_m_s", q[k].speed_m_s.value_or(0.0));
-  }
-  m.emplace_back("v_max_m_s", v_max);
+  m.emplace_back("v_max_m_s", sc.v_max_m_s);
   m.emplace_back("runs", static_cast<double>(runs));
-  return {fitness, std::move(m), false, ""};
+  m.emplace_back("stopped_early", static_cast<double>(early));
+  return {sc.fitness, std::move(m), false, ""};
 }
 
-// Stage (c): open water (the barrier switched off, 10 s, measured over the last 5 s) [I].
+// Stage (c)'s open water: the barrier switched off, 10 s, speed over the last 5 s (the still-water
+// speed is steady after about 5 s, docs/reproduction.md §3).
 Scene open_water(Scene s) {
   s.medium.water.counter_flow.enabled = false;
   s.simulation.duration_s = 10.0;
   s.analysis.settle_s = 5.0;
   return s;
 }
-constexpr double kFlowFactor = 1.2;  // flow = 1.2 × own no-feedback speed [P/I]
 
 ga::EvaluationResult evaluate_feedback(const Scene& s0, double v_no_feedback) {
   Metrics m;
   m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
-  Run open = run_scene(open_water(s0), check_time(open_water(s0)));
+  Run open = run_scene(open_water(s0));
   if (open.summary.diverged) return diverged(open, m, "open water");
   const double v_fb = open.summary.speed_m_s.value_or(0.0);
   m.emplace_back("v_open_feedback_m_s", v_fb);
   m.emplace_back("v_open_no_feedback_m_s", v_no_feedback);
-  if (!open.summary.oscillating) return {0.0, std::move(m), false, ""};
+  if (!open.summary.oscillating || v_fb < fitness::kStoppedSpeedMS) {
+    m.emplace_back("stopped_early", 1.0);
+    return {0.0, std::move(m), false, ""};
+  }
   Scene b = s0;
-  b.medium.water.counter_flow.speed_m_s = kFlowFactor * v_no_feedback;
+  b.medium.water.counter_flow.speed_m_s = fitness::kFlowFactor * v_no_feedback;
   Experiment e(b);
   ExperimentResult res = e.run();
   Summary q = summarise(e.scene(), res);
-  Run br{q, false, res.simulated_s};
-  if (q.diverged) return diverged(br, m, "barrier");
+  if (q.diverged) return diverged(Run{q, false, res.simulated_s}, m, "barrier");
   const auto& loc = res.locomotion;
-  const double x_goal = b.medium.water.counter_flow.x_start_m + b.medium.water.counter_flow.width_m;
+  const auto& flow = b.medium.water.counter_flow;
+  const double x_goal = flow.x_start_m + flow.width_m;
   double progress = 0.0;
   if (loc) progress = (loc->com_end_x_m - loc->com_start_x_m) / std::max(1e-6, x_goal - loc->com_start_x_m);
+  // A run that ended before settling has no heading: it counts as turned around.
   const double heading = q.heading_change_rad.value_or(std::numbers::pi);
-  const double fit_progress = ramp(progress, 1.0);
-  const double fit_heading = std::max(kFloor, std::cos(heading));
-  const double fit_speed = std::max(kFloor, 1.0 - std::abs(v_fb - v_no_feedback) / std::max(v_no_feedback, 1e-6));
-  m.emplace_back("flow_m_s", b.medium.water.counter_flow.speed_m_s);
+  const auto sc = fitness::score_feedback(progress, heading, v_fb, v_no_feedback);
+  m.emplace_back("flow_m_s", flow.speed_m_s);
   m.emplace_back("progress", progress);
+  m.emplace_back("crossed", loc && loc->com_end_x_m > x_goal ? 1.0 : 0.0);
   m.emplace_back("com_end_x_m", loc ? loc->com_end_x_m : 0.0);
   m.emplace_back("heading_change_rad", heading);
-  m.emplace_back("fit_progress", fit_progress);
-  m.emplace_back("fit_heading", fit_heading);
-  m.emplace_back("fit_speed", fit_speed);
-  return {fit_progress * fit_heading * fit_speed, std::move(m), false, ""};
+  m.emplace_back("fit_progress", sc.fit_progress);
+  m.emplace_back("fit_heading", sc.fit_heading);
+  m.emplace_back("fit_speed", sc.fit_speed);
+  m.emplace_back("stopped_early", 0.0);
+  return {sc.fitness, std::move(m), false, ""};
 }
+
 
 class StageProblem final : public ga::Problem {
  public:
@@ -498,7 +513,7 @@ class StageProblem final : public ga::Problem {
     if (def_.kind == Kind::Feedback) {
       Scene s = def_.base;
       s.cpg.edge_cell_connections.clear();
-      Run r = run_scene(open_water(s), check_time(open_water(s)));
+      Run r = run_scene(open_water(s));
       if (r.summary.diverged || !r.summary.oscillating || r.summary.speed_m_s.value_or(0.0) <= 0.0)
         throw SceneError(def_.spec.scene_name + ": the controller without feedback does not swim forward in open "
                                                 "water, so the barrier's flow cannot be set from its speed");
@@ -749,10 +764,10 @@ Scene scene_for_genome(const GenomeFile& file) {
   StageDef d = make_def(file.spec);
   Scene s = genome_scene(d, file.genome);
   if (d.kind == Kind::Coupling || d.kind == Kind::CouplingBio) {
-    s.drive.global = kCouplingGrid[0].global;
-    s.drive.extra = kCouplingGrid[0].extra;
+    s.drive.global = fitness::kCouplingGrid[0].global;
+    s.drive.extra = fitness::kCouplingGrid[0].extra;
   } else if (d.kind == Kind::Oscillator || d.kind == Kind::OscillatorBio) {
-    s.drive.global = kOscDrives[1];
+    s.drive.global = fitness::kOscillatorReferenceDrive;
   }
   validate(s);
   return s;
