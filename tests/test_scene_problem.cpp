@@ -7,6 +7,7 @@
 
 #include "animat/ga/evaluator.hpp"
 #include "animat/scenes/experiment.hpp"
+#include "animat/scenes/fitness.hpp"
 #include "animat/scenes/problem.hpp"
 #include "animat/scenes/summary.hpp"
 
@@ -259,6 +260,42 @@ TEST(SceneProblem, EkebergChainSwimsAtEveryCouplingGridPoint) {
   for (const char* k : {"g0.speed_m_s", "g1.speed_m_s", "g2.speed_m_s"}) EXPECT_GT(metric(r, k), 0.03) << k;
   EXPECT_GT(r.fitness, 0.0);
   EXPECT_LT(metric(r, "v_max_m_s"), 0.3);  // far below the paper's evolved 0.6X m/s
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
+  auto p = make_stage_problem(StageSpec{"feedback", "", "", {}, ""});
+  ASSERT_EQ(p->dimension(), 3u);
+  // Gene 0.5 is weight 0: the controller without feedback, the same as the one whose open-water
+  // speed sets the flow.
+  const auto none = p->evaluate(ga::Genome(3, 0.5));
+  ASSERT_FALSE(none.failed) << none.failure_reason;
+  for (const auto& [k, v] : none.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  EXPECT_EQ(metric(none, "v_open_feedback_m_s"), metric(none, "v_open_no_feedback_m_s"));
+  EXPECT_EQ(metric(none, "fit_speed"), 1.0);
+  EXPECT_NEAR(metric(none, "flow_m_s"), fitness::kFlowFactor * metric(none, "v_open_no_feedback_m_s"), 1e-12);
+  // Flowing 20 % faster than it swims, the controller without feedback does not get through.
+  EXPECT_EQ(metric(none, "crossed"), 0.0);
+  EXPECT_LT(metric(none, "progress"), 1.0);
+  // ... it turns away (paper section 3.3: until it swims perpendicular to its first heading).
+  EXPECT_GT(std::abs(metric(none, "heading_change_rad")), 1.0);
+  // The scene's hand-picked weights (SR-E → EIN, MN +1; SR-I → contralateral CIN −1).
+  const auto shipped = p->evaluate(ga::Genome{4.0 / 6.0, 4.0 / 6.0, 2.0 / 6.0});
+  ASSERT_FALSE(shipped.failed) << shipped.failure_reason;
+  for (const auto& [k, v] : shipped.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  // They cross, straight on, but by swimming more than twice as fast in open water: the speed
+  // factor is at its floor (docs/evolution.md section 2.3).
+  EXPECT_EQ(metric(shipped, "crossed"), 1.0);
+  EXPECT_LT(std::abs(metric(shipped, "heading_change_rad")), 0.3);
+  EXPECT_GT(metric(shipped, "v_open_feedback_m_s"), 2.0 * metric(shipped, "v_open_no_feedback_m_s"));
+  EXPECT_EQ(metric(shipped, "fit_speed"), fitness::kFitnessFloor);
 }
 
 }  // namespace

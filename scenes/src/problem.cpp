@@ -489,8 +489,11 @@ ga::EvaluationResult evaluate_feedback(const Scene& s0, double v_no_feedback) {
   const auto& loc = res.locomotion;
   const auto& flow = b.medium.water.counter_flow;
   const double x_goal = flow.x_start_m + flow.width_m;
+  // Progress of the centre of mass at the end of the run: 0 one band width before the band's
+  // near edge, 0.5 at it, 1 at its far edge (crossed). Measured from a fixed place, not from the
+  // position at settle_s, which a fast swimmer has already passed the band by.
   double progress = 0.0;
-  if (loc) progress = (loc->com_end_x_m - loc->com_start_x_m) / std::max(1e-6, x_goal - loc->com_start_x_m);
+  if (loc) progress = (loc->com_end_x_m - (flow.x_start_m - flow.width_m)) / (2.0 * flow.width_m);
   // A run that ended before settling has no heading: it counts as turned around.
   const double heading = q.heading_change_rad.value_or(std::numbers::pi);
   const auto sc = fitness::score_feedback(progress, heading, v_fb, v_no_feedback);

@@ -89,7 +89,7 @@ inline constexpr double kFlowFactor = 1.2;  // barrier flow = 1.2 × the no-feed
 
 struct FeedbackScore {
   double fitness = 0.0;
-  double fit_progress = 0.0;  // ramp(progress, 1): progress = COM advance / distance to the band's far edge
+  double fit_progress = 0.0;  // ramp(progress, 1): progress 0 one band width before the band, 1 past it
   double fit_heading = 0.0;   // max(floor, cos(heading change))
   double fit_speed = 0.0;     // max(floor, 1 − |v_feedback − v_no_feedback| / v_no_feedback), open water
 };
