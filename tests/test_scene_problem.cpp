@@ -300,3 +300,59 @@ TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
 
 }  // namespace
 }  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+// Ekeberg's segment as an oscillator genome: 24 weight genes (from EIN, CIN, LIN × to EIN, CIN,
+// LIN, MN × ipsi, contra), 3 sign genes, 4 drive genes.
+ga::Genome ekeberg_oscillator_genome(const std::vector<GeneSpec>& genes) {
+  using neural::UnitType;
+  ga::Genome g(genes.size(), 0.0);  // 0 is weight −5: absent
+  const auto conns = neural::CpgParams::ekeberg_connections();
+  size_t k = 0;
+  for (UnitType from : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
+    for (UnitType to : {UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN})
+      for (bool contra : {false, true}) {
+        for (const auto& c : conns)
+          if (c.from == from && c.to == to && c.contralateral == contra)
+            g[k] = (std::abs(c.weight) - genes[k].min) / (genes[k].max - genes[k].min);
+        ++k;
+      }
+  g[k++] = 1.0;  // EIN excitatory
+  g[k++] = 0.0;  // CIN inhibitory
+  g[k++] = 0.0;  // LIN inhibitory
+  const neural::CpgParams defaults;
+  for (size_t t = 0; t < 4; ++t, ++k) g[k] = defaults.drive_weight[t] / genes[k].max;
+  return g;
+}
+
+TEST(SceneProblem, EkebergSegmentAsAnOscillatorGenomeFeedsTheCouplingStage) {
+  const StageSpec osc{"oscillator", "", "", {}, ""};
+  const auto genes = stage_genes(osc);
+  const ga::Genome g = ekeberg_oscillator_genome(genes);
+  const GenomeFile file = file_of(osc, g);
+  const Scene seg = scene_for_genome(file);
+  EXPECT_EQ(seg.cpg.connections.size(), neural::CpgParams::ekeberg_connections().size());
+  const auto r = make_stage_problem(osc)->evaluate(g);
+  const auto bio = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""})
+                       ->evaluate(ekeberg_bio_genome(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""})));
+  // The same network, so the same frequencies (the weights pass through different gene maps, so
+  // equal to round-off, not bit for bit).
+  EXPECT_NEAR(metric(r, "f_hz@0.4"), metric(bio, "f_hz@0.4"), 1e-6);
+  EXPECT_NEAR(metric(r, "range_hz"), metric(bio, "range_hz"), 1e-6);
+  EXPECT_EQ(metric(r, "connections"), 9.0);
+  // The oscillator stage charges for connections; the bio stage does not.
+  EXPECT_LT(metric(r, "fit_few"), 1.0);
+  // Its best.json as the coupling stage's input: 9 connections × (rostral, caudal) extents, on
+  // the 100-segment swimming chain.
+  const StageSpec cpl{"coupling", "", "", {}, file.to_json()};
+  EXPECT_EQ(stage_genes(cpl).size(), 18u);
+  const auto p = make_stage_problem(cpl);
+  EXPECT_EQ(p->dimension(), 18u);
+  // An input that is not a best.json is refused.
+  EXPECT_THROW(make_stage_problem(StageSpec{"coupling", "", "", {}, "{not json"}), SceneError);
+}
+
+}  // namespace
+}  // namespace animat::scenes

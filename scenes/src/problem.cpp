@@ -25,10 +25,12 @@ using Metrics = std::vector<std::pair<std::string, double>>;
 constexpr std::array<UnitType, 3> kInterneurons{UnitType::EIN, UnitType::CIN, UnitType::LIN};
 constexpr std::array<UnitType, 4> kTargets{UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN};
 
-// Stage (a): weight magnitudes in [0, kMaxWeight] (Ekeberg's largest is 13, EIN → LIN); below
-// kAbsentWeight a connection counts as absent, so the GA can remove it [I].
+// Stage (a): a connection's gene maps onto [kAbsentWeight, kMaxWeight]; at or below 0 the
+// connection is absent, above it the value is the weight's magnitude (Ekeberg's largest is 13,
+// EIN → LIN; his smallest 0.4, EIN → EIN, is representable). A random genome so lacks a quarter
+// of its 24 connections, and the GA removes one by a gene below 0.25 [I].
 constexpr double kMaxWeight = 15.0;
-constexpr double kAbsentWeight = 1.0;
+constexpr double kAbsentWeight = -5.0;
 constexpr double kMaxDriveWeight = 10.0;  // Ekeberg's largest drive weight is 7 (CIN) [I]
 constexpr int kMaxExtent = 10;            // segments; Ekeberg's longest is the CIN's 10 caudal [I]
 constexpr double kMaxEdgeWeight = 3.0;    // |edge-cell weight| [I]
@@ -134,8 +136,8 @@ std::vector<GeneSpec> genes_of(Kind kind, const Scene& base) {
           for (bool contra : {false, true}) {
             neural::SegmentConnection c{from, to, contra, 0.0, 0, 0};
             g.push_back(gene("w." + conn_name(c), "|weight| of neural.connections " + conn_name(c) +
-                                                      " (absent below " + std::to_string(kAbsentWeight) + ")",
-                             0.0, kMaxWeight, "1"));
+                                                      " (absent at or below 0)",
+                             kAbsentWeight, kMaxWeight, "1"));
           }
       for (UnitType from : kInterneurons)
         g.push_back(gene("sign." + unit_name(from), "sign of every " + unit_name(from) +
@@ -279,7 +281,7 @@ Scene genome_scene(const StageDef& d, std::span<const double> genome) {
           for (bool contra : {false, true}) {
             const double w = v(k++);
             const double sign = genome[signs + fi] < 0.5 ? -1.0 : 1.0;
-            if (w >= kAbsentWeight) conns.push_back({kInterneurons[fi], to, contra, sign * w, 0, 0});
+            if (w > 0.0) conns.push_back({kInterneurons[fi], to, contra, sign * w, 0, 0});
           }
       k = signs + kInterneurons.size();
       for (size_t t = 0; t < kTargets.size(); ++t) s.cpg.drive_weight[t] = v(k++);
