@@ -58,7 +58,7 @@ TEST(SceneProblem, GenesMapLinearlyOntoTheirRange) {
   EXPECT_EQ(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""}).size(), 9u + 4u);
   EXPECT_EQ(stage_genes(StageSpec{"coupling", "", "", {}, ""}).size(), 18u);
   EXPECT_EQ(stage_genes(StageSpec{"coupling_bio", "", "", {}, ""}).size(), 6u);
-  EXPECT_EQ(stage_genes(StageSpec{"feedback", "", "", {}, ""}).size(), 3u);
+  EXPECT_EQ(stage_genes(StageSpec{"feedback", "", "", {}, ""}).size(), 8u);  // EC → 4 types × ipsi/contra
 }
 
 TEST(SceneProblem, BoundsGiveTheRangeEndsInTheScene) {
@@ -270,10 +270,10 @@ namespace {
 
 TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
   auto p = make_stage_problem(StageSpec{"feedback", "", "", {}, ""});
-  ASSERT_EQ(p->dimension(), 3u);
+  ASSERT_EQ(p->dimension(), 8u);
   // Gene 0.5 is weight 0: the controller without feedback, the same as the one whose open-water
   // speed sets the flow.
-  const auto none = p->evaluate(ga::Genome(3, 0.5));
+  const auto none = p->evaluate(ga::Genome(8, 0.5));
   ASSERT_FALSE(none.failed) << none.failure_reason;
   for (const auto& [k, v] : none.metrics) std::cout << k << "=" << v << " ";
   std::cout << "\n";
@@ -286,7 +286,11 @@ TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
   // ... it turns away (paper section 3.3: until it swims perpendicular to its first heading).
   EXPECT_GT(std::abs(metric(none, "heading_change_rad")), 1.0);
   // The scene's hand-picked weights (SR-E → EIN, MN +1; SR-I → contralateral CIN −1).
-  const auto shipped = p->evaluate(ga::Genome{4.0 / 6.0, 4.0 / 6.0, 2.0 / 6.0});
+  // Genes in the order EIN, CIN, LIN, MN × ipsi, contra; 0.5 is weight 0.
+  ga::Genome w(8, 0.5);
+  w[0] = w[6] = 4.0 / 6.0;  // EIN ipsi, MN ipsi: +1
+  w[3] = 2.0 / 6.0;         // CIN contra: −1
+  const auto shipped = p->evaluate(w);
   ASSERT_FALSE(shipped.failed) << shipped.failure_reason;
   for (const auto& [k, v] : shipped.metrics) std::cout << k << "=" << v << " ";
   std::cout << "\n";

@@ -221,6 +221,25 @@ void apply_network(Scene& scene, const Scene& from) {
   }
 }
 
+// Stage (c) evolves the edge cells' connections to every neuron type of the segment, ipsi- and
+// contralateral (8 weights; paper section 3.3: excitatory and inhibitory edge-cell connections,
+// their targets left to evolution). The scene's connections give the extents (its first one's)
+// and the starting weights of the targets it lists; the others start at 0.
+void all_edge_cell_connections(neural::CpgParams& cpg) {
+  const auto& old = cpg.edge_cell_connections;
+  const int rostral = old.empty() ? 5 : old.front().rostral_extent;
+  const int caudal = old.empty() ? 5 : old.front().caudal_extent;
+  std::vector<neural::EdgeCellConnection> all;
+  for (UnitType to : kTargets)
+    for (bool contra : {false, true}) {
+      neural::EdgeCellConnection c{to, contra, 0.0, rostral, caudal};
+      for (const auto& o : old)
+        if (o.to == to && o.contralateral == contra) c.weight = o.weight;
+      all.push_back(c);
+    }
+  cpg.edge_cell_connections = std::move(all);
+}
+
 StageDef make_def(const StageSpec& spec_in) {
   StageDef d;
   d.spec = spec_in;
@@ -257,6 +276,7 @@ StageDef make_def(const StageSpec& spec_in) {
   if (d.kind == Kind::Feedback && !d.base.medium.water.counter_flow.enabled)
     throw SceneError(d.spec.scene_name + ": medium.water.counter_flow.enabled = false: stage feedback runs the "
                                          "speed barrier");
+  if (d.kind == Kind::Feedback) all_edge_cell_connections(d.base.cpg);
   d.genes = genes_of(d.kind, d.base);
   validate(d.base);
   return d;
