@@ -1,13 +1,11 @@
 #include "animat/scenes/sweep.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <sstream>
-#include <thread>
 
+#include "animat/ga/parallel.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/schema.hpp"
 #include "animat/scenes/text.hpp"
@@ -125,39 +123,15 @@ std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis
   if (n == 0) return {};  // an axis built by hand with no values
   const std::size_t inner = axes.size() == 2 ? axes[1].values.size() : 1;
   std::vector<SweepPoint> points(n);
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<std::size_t> next{0};
-  // After a failure no later point is started (they would be thrown away); earlier ones were
-  // all handed out before it, so the lowest failing index is still found.
-  std::atomic<std::size_t> first_error{n};
-
-  auto worker = [&] {
-    for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) {
-      if (i > first_error.load()) continue;
-      try {
-        std::vector<std::string> values{axes[0].values[i / inner]};
-        if (axes.size() == 2) values.push_back(axes[1].values[i % inner]);
-        Experiment exp(std::move(scenes[i]));
-        const ExperimentResult r = exp.run();
-        points[i] = sweep_point(values, exp, r);
-      } catch (...) {
-        errors[i] = std::current_exception();
-        for (std::size_t e = first_error.load(); i < e && !first_error.compare_exchange_weak(e, i);) {
-        }
-      }
-    }
-  };
-  const std::size_t nthreads = std::clamp<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), 1, n);
-  if (nthreads == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(nthreads);
-    for (std::size_t t = 0; t < nthreads; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-  }
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  // The shared work loop of every batch of independent runs (evolve uses it too): a failing point
+  // ends the sweep with the error of the lowest failing index, whatever the thread count.
+  ga::parallel_for(n, static_cast<std::size_t>(std::max(threads, 1)), [&](std::size_t i) {
+    std::vector<std::string> values{axes[0].values[i / inner]};
+    if (axes.size() == 2) values.push_back(axes[1].values[i % inner]);
+    Experiment exp(std::move(scenes[i]));
+    const ExperimentResult r = exp.run();
+    points[i] = sweep_point(values, exp, r);
+  });
   return points;
 }
 

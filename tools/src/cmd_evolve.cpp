@@ -1,0 +1,56 @@
+// animat evolve: batch runs of the paper's GA on one stage, resumable after a kill. The runner is
+// evolve_run.hpp; this file parses and validates the command line.
+#include <limits>
+
+#include "command.hpp"
+#include "evolve_run.hpp"
+
+namespace animat::tools {
+namespace {
+
+template <class T>
+void optional_option(CLI::App& sub, const std::string& name, std::optional<T>& target, const std::string& help,
+                     T lo, T hi) {
+  sub.add_option_function<T>(name, [&target](const T& v) { target = v; }, help)->check(CLI::Range(lo, hi));
+}
+
+const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: batch runs, checkpoints, --resume",
+                           [](CLI::App& sub) -> std::function<int()> {
+  auto o = std::make_shared<evolve::JobOptions>();
+  std::string stages;
+  for (const auto& n : evolve::stage_names()) stages += (stages.empty() ? "" : ", ") + n;
+  sub.add_option_function<std::string>("--stage", [o](const std::string& v) { o->stage = v; },
+                                       "the stage to evolve (" + stages +
+                                           "); on --resume taken from the checkpoint when omitted")
+      ->check(CLI::IsMember(evolve::stage_names()));
+  sub.add_option("--from", o->from, "the previous stage's best.json to start from (stages that read a controller)");
+  sub.add_option("--scene", o->scene, "scene file the stage evaluates on (stages that run a scene)");
+  sub.add_option("--set", o->sets, "KEY=VALUE of the stage (repeatable); selftest: dimension=N (1-1000), work=N (1-10^7)");
+  sub.add_option_function<std::uint64_t>("--seed", [o](const std::uint64_t& v) { o->seed = v; },
+                                         "seed of the first run; run k has seed N+k")
+      ->required()
+      ->check(CLI::Range(std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max() - 1000000));
+  sub.add_option("--runs", o->runs, "number of runs R (seeds N..N+R-1), 1-1000")->check(CLI::Range(1, 1000));
+  optional_option<std::size_t>(sub, "--generations", o->generations,
+                               "generations after the initial population, 1-10^6 (on --resume: extends the run)",
+                               1, 1000000);
+  optional_option<std::size_t>(sub, "--population", o->population, "population size mu, 2-10^6", 2, 1000000);
+  optional_option<std::size_t>(sub, "--children", o->children, "children per generation lambda, 1-10^6", 1, 1000000);
+  optional_option<double>(sub, "--p-xover", o->p_xover, "probability of two-point crossover, 0-1", 0.0, 1.0);
+  optional_option<double>(sub, "--p-mut", o->p_mut, "probability that a gene mutates, 0-1", 0.0, 1.0);
+  optional_option<double>(sub, "--mutation-range", o->mutation_range,
+                          "Mut_Range: a mutation adds range * U[-0.5, 0.5), 0-2", 0.0, 2.0);
+  sub.add_option("--threads", o->threads, "threads evaluating (shared by all runs), 1-1024; the result does not depend on it")
+      ->check(CLI::Range(1, 1024));
+  sub.add_option("--out", o->out, "job directory; run k in DIR/run_<seed>/")->required();
+  sub.add_flag("--resume", o->resume, "continue every run from its checkpoint (a finished run is left as it is)");
+  sub.add_flag("!--no-render", o->render, "skip fitness.png and best_strip.png at the end of each run");
+  sub.footer(
+      "Each run directory holds log.jsonl, best.json and checkpoint, committed together after every generation, "
+      "and at the end fitness.png (and best_strip.png for a stage with a body). SIGINT, SIGTERM and SIGHUP abandon "
+      "the current generation, keep the last checkpoint and exit 130, 143 and 129. docs/evolution.md, \"Batch jobs\".");
+  return [o] { return evolve::run_job(*o); };
+}}};
+
+}  // namespace
+}  // namespace animat::tools
