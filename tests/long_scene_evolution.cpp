@@ -36,11 +36,11 @@ struct Scale {
 };
 
 const std::map<std::string, Scale> kScale{
-    {"oscillator", {40, 30, {1, 2, 3}}},
+    {"oscillator", {50, 40, {1, 2, 3, 4, 5}}},
     {"oscillator_bio", {30, 20, {1, 2}}},
-    {"coupling", {24, 12, {1, 2}}},
+    {"coupling", {30, 15, {1, 2}}},
     {"coupling_bio", {20, 10, {1}}},
-    {"feedback", {16, 8, {1}}},
+    {"feedback", {20, 10, {1}}},
 };
 
 std::filesystem::path out_dir() {

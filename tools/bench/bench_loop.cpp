@@ -21,6 +21,7 @@
 #include "animat/engine/mechanics.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/loop.hpp"
+#include "stage_clock.hpp"
 #include "animat/scenes/scene.hpp"
 
 namespace {
@@ -89,19 +90,7 @@ void BM_LoopSetup(benchmark::State& state, engine::Backend backend) {
 constexpr std::array<const char*, scenes::kStageCount> kStageNames = {"sense_us", "neural_us", "actuate_us",
                                                                       "mechanics_us", "record_us"};
 
-class StageClock final : public scenes::StageObserver {
- public:
-  void restart() { t_ = Clock::now(); }
-  void after(scenes::Stage s) override {
-    const Clock::time_point now = Clock::now();
-    stage_s[static_cast<std::size_t>(s)] += std::chrono::duration<double>(now - t_).count();
-    t_ = now;
-  }
-  std::array<double, scenes::kStageCount> stage_s{};
-
- private:
-  Clock::time_point t_;
-};
+using bench::StageClock;
 
 void BM_LoopStages(benchmark::State& state, engine::Backend backend) {
   const scenes::Scene scene = lamprey_scene(backend);

@@ -19,6 +19,7 @@
 #include "animat/neural/cpg.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/loop.hpp"
+#include "stage_clock.hpp"
 #include "animat/scenes/problem.hpp"
 
 namespace {
@@ -128,19 +129,7 @@ void BM_StageEvaluations(benchmark::State& state, const char* stage, bool random
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kBatch));
 }
 
-class StageClock final : public scenes::StageObserver {
- public:
-  void restart() { t_ = Clock::now(); }
-  void after(scenes::Stage s) override {
-    const Clock::time_point now = Clock::now();
-    stage_s[static_cast<std::size_t>(s)] += std::chrono::duration<double>(now - t_).count();
-    t_ = now;
-  }
-  std::array<double, scenes::kStageCount> stage_s{};
-
- private:
-  Clock::time_point t_;
-};
+using bench::StageClock;
 
 constexpr std::array<const char*, scenes::kStageCount> kStageNames = {"sense_pct", "neural_pct", "actuate_pct",
                                                                       "mechanics_pct", "record_pct"};
