@@ -1,7 +1,8 @@
 // `animat evolve`: the run directory, determinism over thread counts, SIGKILL at random moments
 // then --resume ending with the uninterrupted run's best.json, refused checkpoints (truncated,
 // corrupted, other settings), a finished run resumed as a no-op, SIGTERM keeping the checkpoint.
-// All on the selftest stage (an analytic function, no simulation) so the file takes seconds.
+// All on the oscillator_bio stage (one segment, neural only: about 20 ms an evaluation) with small
+// populations, so the file takes seconds; best_strip.png on a shortened coupling_bio run.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -27,9 +28,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A generation of 20 evaluations of about 1 ms each (work = 4000 repeats of an 8-gene Rastrigin):
-// slow enough for a kill to land inside one, fast enough for the whole file to take seconds.
-const std::string kJob = "--stage selftest --set work=4000 --population 20 --children 20 --no-render";
+// A generation of 8 evaluations of about 20 ms each: slow enough for a kill to land inside one,
+// fast enough for the whole file to take seconds.
+const std::string kJob = "--stage oscillator_bio --population 8 --children 8 --no-render";
 
 int evolve(const std::string& args, std::string* out = nullptr) { return test::run_animat("evolve " + args, out); }
 
@@ -82,7 +83,7 @@ std::vector<std::string> split(const std::string& s) {
 TEST(CliEvolve, WritesTheRunDirectory) {
   const fs::path dir = test::scratch_dir("evolve_layout");
   std::string out;
-  ASSERT_EQ(evolve("--stage selftest --population 10 --children 10 --generations 5 --seed 3 --runs 2" + out_arg(dir), &out), 0)
+  ASSERT_EQ(evolve("--stage oscillator_bio --population 6 --children 4 --generations 3 --seed 3 --runs 2" + out_arg(dir), &out), 0)
       << out;
   for (const char* run : {"run_3", "run_4"}) {
     for (const char* f : {"log.jsonl", "best.json", "checkpoint", "fitness.png"})
@@ -97,10 +98,11 @@ TEST(CliEvolve, WritesTheRunDirectory) {
         EXPECT_TRUE(j.contains(k)) << k;
       EXPECT_EQ(j.at("evaluator").get<std::string>(), "1 thread");
     }
-    EXPECT_EQ(lines, 6u);  // generation 0 and 5 more
+    EXPECT_EQ(lines, 4u);  // generation 0 and 3 more
     const auto best = nlohmann::json::parse(test::read_file(dir / run / "best.json"));
-    EXPECT_EQ(best.at("stage"), "selftest");
-    EXPECT_EQ(best.at("genome").size(), 8u);
+    EXPECT_EQ(best.at("stage"), "oscillator_bio");
+    EXPECT_EQ(best.at("genome").size(), 13u);  // Ekeberg's 9 connection weights and 4 drive weights
+    EXPECT_FALSE(fs::exists(dir / run / "best_strip.png")) << "a segment without a body has no strip";
   }
   EXPECT_NE(out.find("evaluated on 1 thread"), std::string::npos) << out;
   EXPECT_NE(test::read_file(dir / "run_3/best.json"), test::read_file(dir / "run_4/best.json"));
@@ -108,7 +110,7 @@ TEST(CliEvolve, WritesTheRunDirectory) {
 
 TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
   const fs::path one = test::scratch_dir("evolve_t1"), two = test::scratch_dir("evolve_t2");
-  const std::string job = "--stage selftest --set work=50 --population 16 --children 12 --generations 12 --seed 7 --runs 2 --no-render";
+  const std::string job = "--stage oscillator_bio --population 10 --children 8 --generations 5 --seed 7 --runs 2 --no-render";
   std::string out;
   ASSERT_EQ(evolve(job + " --threads 1" + out_arg(one), &out), 0) << out;
   ASSERT_EQ(evolve(job + " --threads 2" + out_arg(two), &out), 0) << out;
@@ -119,7 +121,7 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
   }
   // And a run made alongside another is the run made alone.
   const fs::path alone = test::scratch_dir("evolve_alone");
-  ASSERT_EQ(evolve("--stage selftest --set work=50 --population 16 --children 12 --generations 12 --seed 8 --no-render" +
+  ASSERT_EQ(evolve("--stage oscillator_bio --population 10 --children 8 --generations 5 --seed 8 --no-render" +
                    out_arg(alone), &out), 0) << out;
   EXPECT_EQ(test::read_file(one / "run_8/best.json"), test::read_file(alone / "run_8/best.json"));
 }
@@ -137,11 +139,11 @@ TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
   const fs::path ref = test::scratch_dir("evolve_kill_ref");
   std::string out;
   const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(evolve(kJob + " --generations 16 --seed 11" + out_arg(ref), &out), 0) << out;
+  ASSERT_EQ(evolve(kJob + " --generations 10 --seed 11" + out_arg(ref), &out), 0) << out;
   const auto total = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0);
 
   const fs::path dir = test::scratch_dir("evolve_kill");
-  std::vector<std::string> args = split(kJob + " --generations 16 --seed 11 --out " + dir.string());
+  std::vector<std::string> args = split(kJob + " --generations 10 --seed 11 --out " + dir.string());
   std::vector<std::string> resume = args;
   resume.push_back("--resume");
   // First: killed early, most likely inside generation 0 (before any checkpoint exists).
@@ -163,7 +165,7 @@ TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
 
 TEST(CliEvolve, RefusesTruncatedAndCorruptedCheckpoints) {
   const fs::path dir = test::scratch_dir("evolve_bad_ck");
-  const std::string job = "--stage selftest --population 8 --children 8 --seed 5 --no-render" + out_arg(dir);
+  const std::string job = "--stage oscillator_bio --population 6 --children 4 --seed 5 --no-render" + out_arg(dir);
   std::string out;
   ASSERT_EQ(evolve(job + " --generations 3", &out), 0) << out;
   const fs::path ck = dir / "run_5/checkpoint";
@@ -190,7 +192,7 @@ TEST(CliEvolve, RefusesTruncatedAndCorruptedCheckpoints) {
 
 TEST(CliEvolve, ResumeRefusesOtherSettingsAndIsANoOpWhenFinished) {
   const fs::path dir = test::scratch_dir("evolve_resume");
-  const std::string job = "--stage selftest --population 8 --children 8 --seed 5 --no-render" + out_arg(dir);
+  const std::string job = "--stage oscillator_bio --population 6 --children 4 --seed 5 --no-render" + out_arg(dir);
   std::string out;
   ASSERT_EQ(evolve(job + " --generations 3", &out), 0) << out;
   const std::string best = test::read_file(dir / "run_5/best.json");
@@ -201,17 +203,17 @@ TEST(CliEvolve, ResumeRefusesOtherSettingsAndIsANoOpWhenFinished) {
   EXPECT_NE(out.find("nothing to do"), std::string::npos) << out;
   EXPECT_EQ(test::read_file(dir / "run_5/best.json"), best);
 
-  EXPECT_EQ(evolve("--stage selftest --population 9 --generations 3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
+  EXPECT_EQ(evolve("--stage oscillator_bio --population 9 --generations 3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
   EXPECT_NE(out.find("--population"), std::string::npos) << out;
-  EXPECT_EQ(evolve("--stage selftest --p-mut 0.3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
+  EXPECT_EQ(evolve("--stage oscillator_bio --p-mut 0.3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
   EXPECT_NE(out.find("--p-mut"), std::string::npos) << out;
-  EXPECT_EQ(evolve("--stage selftest --set dimension=3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
+  EXPECT_EQ(evolve("--stage oscillator_bio --set drive.global=0.3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
   EXPECT_NE(out.find("--set"), std::string::npos) << out;
 
   // Extending a run continues it: the result is the run made with 6 generations from the start.
   ASSERT_EQ(evolve(job + " --resume --generations 6", &out), 0) << out;
   const fs::path whole = test::scratch_dir("evolve_whole");
-  ASSERT_EQ(evolve("--stage selftest --population 8 --children 8 --generations 6 --seed 5 --no-render" + out_arg(whole), &out), 0);
+  ASSERT_EQ(evolve("--stage oscillator_bio --population 6 --children 4 --generations 6 --seed 5 --no-render" + out_arg(whole), &out), 0);
   EXPECT_EQ(test::read_file(dir / "run_5/best.json"), test::read_file(whole / "run_5/best.json"));
 }
 
@@ -220,13 +222,18 @@ TEST(CliEvolve, ValidatesEveryNumber) {
   std::string out;
   for (const std::string bad : {"--population 1", "--population x", "--children 0", "--p-xover 1.5", "--p-mut -0.1",
                                 "--mutation-range 3", "--generations 0", "--threads 0", "--runs 0", "--seed -1"}) {
-    EXPECT_NE(evolve("--stage selftest --seed 1 " + bad + out_arg(dir), &out), 0) << bad;
+    EXPECT_NE(evolve("--stage oscillator_bio --seed 1 " + bad + out_arg(dir), &out), 0) << bad;
     EXPECT_NE(out.find(split(bad)[0]), std::string::npos) << bad << ": " << out;
   }
-  EXPECT_EQ(evolve("--stage selftest --seed 1 --set work=0" + out_arg(dir), &out), 1);
-  EXPECT_NE(out.find("work"), std::string::npos) << out;
-  EXPECT_EQ(evolve("--stage selftest --seed 1 --set nokey=1" + out_arg(dir), &out), 1);
+  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --set simulation.duration_s=-1" + out_arg(dir), &out), 1);
+  EXPECT_NE(out.find("simulation.duration_s"), std::string::npos) << out;
+  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --set nokey=1" + out_arg(dir), &out), 1);
   EXPECT_NE(out.find("nokey"), std::string::npos) << out;
+  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --from " + test::shell_quote(dir / "missing.json") + out_arg(dir), &out), 1);
+  EXPECT_NE(out.find("missing.json"), std::string::npos) << out;
+  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) +
+                   out_arg(dir), &out), 1);
+  EXPECT_NE(out.find("neural.segments"), std::string::npos) << out;
   EXPECT_NE(evolve("--stage nosuch --seed 1" + out_arg(dir), &out), 0);
   EXPECT_NE(out.find("--stage"), std::string::npos) << out;
 }
@@ -255,4 +262,17 @@ TEST(CliEvolve, SigtermAndSighupKeepTheLastCheckpointAndNoTemporaries) {
   EXPECT_NE(out.find("resumed after generation " + std::to_string(kept - 1)), std::string::npos) << out;
   EXPECT_NE(out.find("interrupted by SIGHUP"), std::string::npos) << out;
   EXPECT_TRUE(test::temporaries_in(dir / "run_2").empty());
+}
+
+// A stage with a body ends with the best controller's strip; the trace drawn is not left behind.
+TEST(CliEvolve, BodyStageEndsWithFitnessPlotAndBestStrip) {
+  const fs::path dir = test::scratch_dir("evolve_strip");
+  std::string out;
+  ASSERT_EQ(evolve("--stage coupling_bio --population 2 --children 1 --generations 1 --seed 1 "
+                   "--set simulation.duration_s=2 --set analysis.settle_s=1" + out_arg(dir), &out), 0) << out;
+  for (const char* f : {"log.jsonl", "best.json", "checkpoint", "fitness.png", "best_strip.png"})
+    EXPECT_TRUE(fs::exists(dir / "run_1" / f)) << f << '\n' << out;
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir / "run_1")) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names.size(), 5u) << testing::PrintToString(names);
 }

@@ -15,6 +15,11 @@ target_link_libraries(animat PRIVATE animat_scenes CLI11::CLI11 nlohmann_json::n
 if(TARGET animat_render)
   target_link_libraries(animat PRIVATE animat_render)
 endif()
+# Under mpirun, `animat evolve` evaluates on every rank (docs/cluster.md); without MPI it is not offered.
+if(TARGET animat_ga_mpi)
+  target_link_libraries(animat PRIVATE animat_ga_mpi)
+  target_compile_definitions(animat PRIVATE ANIMAT_HAVE_MPI=1)
+endif()
 animat_warnings(animat)
 
 # Benchmarks (Google Benchmark): every tools/bench/bench_*.cpp adds to one binary.

@@ -2,6 +2,7 @@
 // evolve_run.hpp; this file parses and validates the command line.
 #include <limits>
 
+#include "animat/scenes/problem.hpp"
 #include "command.hpp"
 #include "evolve_run.hpp"
 
@@ -18,14 +19,18 @@ const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: ba
                            [](CLI::App& sub) -> std::function<int()> {
   auto o = std::make_shared<evolve::JobOptions>();
   std::string stages;
-  for (const auto& n : evolve::stage_names()) stages += (stages.empty() ? "" : ", ") + n;
+  for (const auto& n : scenes::stage_names()) stages += (stages.empty() ? "" : ", ") + n;
   sub.add_option_function<std::string>("--stage", [o](const std::string& v) { o->stage = v; },
                                        "the stage to evolve (" + stages +
                                            "); on --resume taken from the checkpoint when omitted")
-      ->check(CLI::IsMember(evolve::stage_names()));
-  sub.add_option("--from", o->from, "the previous stage's best.json to start from (stages that read a controller)");
-  sub.add_option("--scene", o->scene, "scene file the stage evaluates on (stages that run a scene)");
-  sub.add_option("--set", o->sets, "KEY=VALUE of the stage (repeatable); selftest: dimension=N (1-1000), work=N (1-10^7)");
+      ->check(CLI::IsMember(scenes::stage_names()));
+  sub.add_option("--from", o->from, "the previous stage's best.json: its controller is the stage's input (default: Ekeberg's)")
+      ->type_name("FILE");
+  sub.add_option("--scene", o->scene, "scene file the stage evaluates on (default: the stage's own, docs/evolution.md)")
+      ->type_name("FILE");
+  sub.add_option("--set", o->sets, "override a key of the stage's scene, e.g. --set simulation.duration_s=2 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->take_all();
   sub.add_option_function<std::uint64_t>("--seed", [o](const std::uint64_t& v) { o->seed = v; },
                                          "seed of the first run; run k has seed N+k")
       ->required()
@@ -48,7 +53,8 @@ const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: ba
   sub.footer(
       "Each run directory holds log.jsonl, best.json and checkpoint, committed together after every generation, "
       "and at the end fitness.png (and best_strip.png for a stage with a body). SIGINT, SIGTERM and SIGHUP abandon "
-      "the current generation, keep the last checkpoint and exit 130, 143 and 129. docs/evolution.md, \"Batch jobs\".");
+      "the current generation, keep the last checkpoint and exit 130, 143 and 129. Under mpirun (or srun) rank 0 "
+      "runs the job and every rank evaluates on --threads threads (docs/cluster.md). docs/evolution.md, \"Batch jobs\".");
   return [o] { return evolve::run_job(*o); };
 }}};
 

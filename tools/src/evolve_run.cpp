@@ -10,16 +10,23 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <numbers>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "animat/ga/algorithm.hpp"
+#include "animat/ga/evaluator.hpp"
 #include "animat/ga/parallel.hpp"
 #include "animat/scenes/output.hpp"
-#include "animat/scenes/text.hpp"
+#include "animat/scenes/problem.hpp"
 #include "animat/tools/plot.hpp"
 #include "command.hpp"
+#include "swim_strip.hpp"
+#ifdef ANIMAT_HAVE_MPI
+#include "animat/ga/mpi/evaluator.hpp"
+#endif
 
 namespace animat::tools::evolve {
 namespace fs = std::filesystem;
@@ -30,89 +37,13 @@ std::atomic<int> g_stop{0};
 
 extern "C" void on_stop_signal(int signo) { g_stop.store(signo); }
 
+// Thrown out of a generation abandoned because of a signal; the last checkpoint is intact.
+struct Interrupted {
+  int signal;
+};
+
 void check_stop() {
-  if (const int s = g_stop.load()) throw Interrupted(s);
-}
-
-// ---- the stages ------------------------------------------------------------------------------
-
-// `selftest`: the Rastrigin function over `dimension` genes (x = 10.24 g − 5.12, fitness
-// −(10 n + Σ x² − 10 cos 2πx), optimum 0 at g = 0.5), evaluated `work` times per genome so a test
-// can give an evaluation a measurable cost. No simulation: it checks the runner (checkpoints,
-// resume, determinism) in milliseconds.
-class SelftestProblem final : public ga::Problem {
- public:
-  SelftestProblem(std::size_t dimension, std::size_t work) : n_(dimension), work_(work) {}
-  std::size_t dimension() const override { return n_; }
-  ga::EvaluationResult evaluate(std::span<const double> g) const override {
-    double s = 0.0;
-    for (std::size_t w = 0; w < work_; ++w) {
-      s = 10.0 * static_cast<double>(n_);
-      for (std::size_t k = 0; k < n_; ++k) {
-        const double x = 10.24 * g[k] - 5.12 + 1e-300 * static_cast<double>(w);
-        s += x * x - 10.0 * std::cos(2.0 * std::numbers::pi * x);
-      }
-    }
-    double distance = 0.0;
-    for (std::size_t k = 0; k < n_; ++k) distance += (g[k] - 0.5) * (g[k] - 0.5);
-    return {-s, {{"distance_to_optimum", std::sqrt(distance)}}, false, ""};
-  }
-  double worst_fitness() const override { return -100.0 * static_cast<double>(n_); }
-  std::optional<ga::ProblemDescription> describe() const override {
-    return ga::ProblemDescription{"selftest", selftest_spec(n_, work_)};
-  }
-  static std::string selftest_spec(std::size_t n, std::size_t work) {
-    return "dimension=" + std::to_string(n) + "\nwork=" + std::to_string(work) + "\n";
-  }
-
- private:
-  std::size_t n_, work_;
-};
-
-constexpr std::size_t kSelftestMaxDimension = 1000;
-constexpr std::size_t kSelftestMaxWork = 10000000;
-
-std::size_t parse_count(const std::string& key, const std::string& value, std::size_t lo, std::size_t hi,
-                        const std::string& where) {
-  std::size_t pos = 0;
-  unsigned long long v = 0;
-  try {
-    v = std::stoull(value, &pos);
-  } catch (const std::exception&) {
-    pos = 0;
-  }
-  if (pos == 0 || pos != value.size() || value[0] == '-' || v < lo || v > hi)
-    throw UserError(where + ": " + key + " = '" + value + "' must be a whole number in [" + std::to_string(lo) +
-                    ", " + std::to_string(hi) + "]");
-  return static_cast<std::size_t>(v);
-}
-
-struct SelftestSpec {
-  std::size_t dimension = 8;
-  std::size_t work = 1;
-};
-
-SelftestSpec read_selftest_spec(const std::vector<std::string>& sets, const std::string& where) {
-  SelftestSpec s;
-  for (const auto& kv : sets) {
-    const auto eq = kv.find('=');
-    const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    if (key == "dimension")
-      s.dimension = parse_count(key, value, 1, kSelftestMaxDimension, where);
-    else if (key == "work")
-      s.work = parse_count(key, value, 1, kSelftestMaxWork, where);
-    else
-      throw UserError(where + ": stage selftest has no key '" + key + "' (keys: dimension, work)");
-  }
-  return s;
-}
-
-std::vector<std::string> spec_lines(const std::string& spec) {
-  std::vector<std::string> lines;
-  std::istringstream in(spec);
-  for (std::string l; std::getline(in, l);)
-    if (!l.empty()) lines.push_back(l);
-  return lines;
+  if (const int s = g_stop.load()) throw Interrupted{s};
 }
 
 // ---- the evaluator -----------------------------------------------------------------------------
@@ -172,12 +103,12 @@ void append_blob(std::string& out, const char* name, const std::string& bytes) {
 struct Run {
   std::uint64_t seed = 0;
   fs::path dir;
-  std::string stage, spec;
-  std::unique_ptr<ga::Problem> problem;
+  scenes::StageSpec spec;
+  std::string spec_bytes;                // spec.to_bytes(), as the checkpoint holds it
+  std::vector<scenes::GeneSpec> genes;
+  std::shared_ptr<const ga::Problem> problem;  // shared by the runs of one spec
   std::optional<ga::GeneticAlgorithm> ga;
   std::string log;
-  double wall_s = 0.0;  // evaluation wall time of this process's generations, for the rate
-  std::uint64_t evaluations_here = 0;
   bool was_finished = false;
 };
 
@@ -195,37 +126,36 @@ std::string log_line(const ga::GenerationStats& s, double wall_s, const std::str
   return j.dump() + "\n";
 }
 
-std::string best_json(const Run& r) {
+scenes::GenomeFile genome_file(const Run& r) {
   const ga::Individual& b = r.ga->best();
-  nlohmann::ordered_json j;
-  j["format"] = "animat-genome";
-  j["version"] = 1;
-  j["stage"] = r.stage;
-  j["seed"] = r.seed;
-  j["generation"] = r.ga->generation();
-  j["fitness"] = b.result.fitness;
-  j["failed"] = b.result.failed;
-  nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
-  for (const auto& [k, v] : b.result.metrics) metrics[k] = v;
-  j["metrics"] = metrics;
-  j["genome"] = b.genome;
-  j["spec"] = r.spec;
-  return j.dump(2) + "\n";
+  scenes::GenomeFile f;
+  f.stage = r.spec.stage;
+  f.genes = r.genes;
+  f.genome = b.genome;
+  f.fitness = b.result.fitness;
+  f.metrics = b.result.metrics;
+  f.failed = b.result.failed;
+  f.failure = b.result.failure_reason;
+  f.spec = r.spec;
+  f.seed = r.seed;
+  f.generation = r.ga->generation();
+  return f;
 }
 
-// Commits log.jsonl, best.json and checkpoint of a run together: all three temporaries written
-// first, then renamed checkpoint last, so the checkpoint never describes a generation whose log
-// and best.json are not in place (resume rewrites both from the checkpoint anyway).
+// Commits log.jsonl, best.json and checkpoint of a run together (scenes::commit_together): all
+// three written to temporaries first, then renamed, so after a kill the directory holds one
+// generation's files, never a mix that could not be resumed.
 void commit_run(const Run& r) {
   scenes::PendingFile log(r.dir / "log.jsonl", r.log);
-  scenes::PendingFile best(r.dir / "best.json", best_json(r));
-  scenes::PendingFile ck(r.dir / "checkpoint", checkpoint_text({r.stage, r.spec, r.log, r.ga->checkpoint()}));
+  scenes::PendingFile best(r.dir / "best.json", genome_file(r).to_json());
+  scenes::PendingFile ck(r.dir / "checkpoint",
+                         checkpoint_text({r.spec.stage, r.spec_bytes, r.log, r.ga->checkpoint()}));
   scenes::commit_together({&log, &best, &ck});
 }
 
-std::string read_whole(const fs::path& p) {
+std::string read_whole(const fs::path& p, const std::string& what) {
   std::ifstream in(p, std::ios::binary);
-  if (!in) throw UserError(p.string() + ": cannot be read");
+  if (!in) throw UserError(what + " " + p.string() + ": cannot be read");
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
@@ -282,52 +212,258 @@ const char* signal_name(int s) {
   }
 }
 
+std::string run_name(const Run& r) { return "run_" + std::to_string(r.seed); }
+
+// fitness.png always; best_strip.png when the stage's controller has a body to draw.
 void render_run(const Run& r) {
   plot_fitness(r.dir / "log.jsonl", r.dir / "fitness.png");
-  std::fprintf(stderr, "run_%llu: fitness.png written; stage %s has no controller to render, no best_strip.png\n",
-               static_cast<unsigned long long>(r.seed), r.stage.c_str());
+  const scenes::Scene scene = scenes::scene_for_genome(genome_file(r));
+  if (scene.closed_loop()) {
+    render_scene_strip(scene, r.dir / "best_strip.png");
+    std::fprintf(stderr, "%s: wrote fitness.png and best_strip.png\n", run_name(r).c_str());
+  } else {
+    std::fprintf(stderr, "%s: wrote fitness.png; stage %s evolves a network without a body, so no best_strip.png\n",
+                 run_name(r).c_str(), r.spec.stage.c_str());
+  }
 }
+
+// The stage spec of the command line: the files it names read now, so the spec (and with it every
+// checkpoint) holds their text and a resumed run rebuilds exactly the problem it started with.
+scenes::StageSpec spec_of(const JobOptions& o) {
+  scenes::StageSpec spec;
+  spec.stage = *o.stage;
+  if (!o.scene.empty()) {
+    spec.scene_toml = read_whole(o.scene, "--scene");
+    spec.scene_name = o.scene;
+  }
+  spec.overrides = o.sets;
+  if (!o.from.empty()) {
+    spec.from_genome_json = read_whole(o.from, "--from");
+    scenes::GenomeFile::from_json(spec.from_genome_json, o.from);  // its own errors name the file
+  }
+  return spec;
+}
+
+// Every run of the job, fresh or read back from its checkpoint, checked before any evaluation.
+std::vector<Run> prepare_runs(const JobOptions& o) {
+  if (o.runs < 1) throw UserError("--runs must be at least 1");
+  if (o.threads < 1) throw UserError("--threads must be at least 1");
+  if (!o.seed) throw UserError("--seed N is required");
+  std::optional<scenes::StageSpec> fresh_spec;
+  if (o.stage) fresh_spec = spec_of(o);
+  const std::optional<std::string> fresh_bytes = fresh_spec ? std::optional(fresh_spec->to_bytes()) : std::nullopt;
+
+  // The settings of a fresh run: the stage's defaults, then every flag given.
+  auto fresh_parameters = [&](const std::string& stage, std::uint64_t seed) {
+    ga::GaParameters p = scenes::stage_ga_defaults(stage);
+    if (o.generations) p.generations = *o.generations;
+    if (o.population) p.population = *o.population;
+    if (o.children) p.children = *o.children;
+    if (o.p_xover) p.p_xover = *o.p_xover;
+    if (o.p_mut) p.p_mut = *o.p_mut;
+    if (o.mutation_range) p.mutation_range = *o.mutation_range;
+    p.seed = seed;
+    try {
+      ga::validate(p);
+    } catch (const ga::GaError& e) {
+      throw UserError(e.what());
+    }
+    return p;
+  };
+  // One problem per distinct spec: building one may run simulations (the feedback stage measures
+  // the controller without feedback first).
+  std::map<std::string, std::pair<std::shared_ptr<const ga::Problem>, std::vector<scenes::GeneSpec>>> problems;
+  auto problem_of = [&](Run& r) {
+    auto it = problems.find(r.spec_bytes);
+    if (it == problems.end())
+      it = problems.emplace(r.spec_bytes, std::pair{std::shared_ptr<const ga::Problem>(scenes::make_stage_problem(r.spec)),
+                                                    scenes::stage_genes(r.spec)})
+               .first;
+    r.problem = it->second.first;
+    r.genes = it->second.second;
+  };
+
+  scenes::ensure_directory(o.out);
+  std::vector<Run> runs;
+  for (std::size_t k = 0; k < o.runs; ++k) {
+    Run r;
+    r.seed = *o.seed + k;
+    r.dir = o.out / ("run_" + std::to_string(r.seed));
+    const fs::path ck = r.dir / "checkpoint";
+    if (fs::exists(ck)) {
+      if (!o.resume)
+        throw UserError(ck.string() + " exists: add --resume to continue that run, or choose another --out");
+      const RunCheckpoint c = parse_checkpoint(read_whole(ck, "checkpoint"), ck);
+      if (o.stage && *o.stage != c.stage)
+        throw UserError(ck.string() + ": --resume with --stage " + *o.stage + " but the run is stage " + c.stage);
+      if (fresh_bytes && *fresh_bytes != c.spec)
+        throw UserError(ck.string() + ": --resume with --from/--scene/--set (or files they name) other than the "
+                        "run's own; resume with the same ones (or give --resume without --stage and them)");
+      try {
+        r.spec = scenes::StageSpec::from_bytes(c.spec);
+      } catch (const std::exception& e) {
+        throw UserError(ck.string() + ": its stage spec: " + e.what());
+      }
+      if (r.spec.stage != c.stage) throw UserError(ck.string() + ": the stage line and the spec disagree");
+      r.spec_bytes = c.spec;
+      r.log = c.log;
+      try {
+        r.ga.emplace(ga::GeneticAlgorithm::from_checkpoint(c.ga));
+      } catch (const ga::CheckpointError& e) {
+        throw UserError(ck.string() + ": " + e.what());
+      }
+      const ga::GaParameters& p = r.ga->parameters();
+      check_same(o.population, p.population, "--population", ck);
+      check_same(o.children, p.children, "--children", ck);
+      check_same(o.p_xover, p.p_xover, "--p-xover", ck);
+      check_same(o.p_mut, p.p_mut, "--p-mut", ck);
+      check_same(o.mutation_range, p.mutation_range, "--mutation-range", ck);
+      if (p.seed != r.seed)
+        throw UserError(ck.string() + ": the checkpoint is of seed " + std::to_string(p.seed) + ", not " +
+                        std::to_string(r.seed));
+      // --generations alone may change: a run extended from G to G' generations is the run made
+      // with G' from the start (ga::GeneticAlgorithm::set_generations).
+      if (o.generations && *o.generations != p.generations) {
+        try {
+          r.ga->set_generations(*o.generations);
+        } catch (const ga::GaError& e) {
+          throw UserError(ck.string() + ": --generations: " + e.what());
+        }
+      }
+      problem_of(r);
+      if (r.ga->dimension() != r.problem->dimension())
+        throw UserError(ck.string() + ": genomes of " + std::to_string(r.ga->dimension()) + " genes, the stage has " +
+                        std::to_string(r.problem->dimension()));
+      r.was_finished = r.ga->finished();
+    } else {
+      if (!o.stage) throw UserError("--stage is required to start " + r.dir.string() + " (it has no checkpoint)");
+      r.spec = *fresh_spec;
+      r.spec_bytes = *fresh_bytes;
+      problem_of(r);
+      r.ga.emplace(fresh_parameters(r.spec.stage, r.seed));
+      scenes::ensure_directory(r.dir);
+    }
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+// The generations of every run until all are finished or a signal stops the job.
+int evolve_runs(const JobOptions& o, std::vector<Run>& runs, ga::Evaluator& evaluator) {
+  const std::string who = evaluator.description();
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  std::fprintf(stderr, "evolve: %zu run%s of stage %s, evaluated on %s, output %s\n", runs.size(),
+               runs.size() == 1 ? "" : "s", runs.front().spec.stage.c_str(), who.c_str(), o.out.string().c_str());
+  for (const Run& r : runs) {
+    if (r.was_finished) {
+      std::fprintf(stderr, "%s: finished at generation %zu, nothing to do\n", run_name(r).c_str(), r.ga->generation());
+      // A kill between the last checkpoint and the end of rendering leaves the pictures missing.
+      if (o.render && !fs::exists(r.dir / "fitness.png")) render_run(r);
+    } else if (r.ga->initialised()) {
+      std::fprintf(stderr, "%s: resumed after generation %zu of %zu\n", run_name(r).c_str(), r.ga->generation(),
+                   r.ga->parameters().generations);
+    }
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t evals_total = 0;
+  std::size_t steps_left = 0;
+  for (const Run& r : runs)
+    steps_left += r.ga->parameters().generations + (r.ga->initialised() ? 0 : 1) - r.ga->generation();
+  bool progress_shown = false;
+  try {
+    // Generations of the R runs in turn, each evaluated as one batch on every thread (or rank):
+    // the cores stay busy for any R, and each run's result is that of the run made alone.
+    for (bool any = true; any;) {
+      any = false;
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        Run& r = runs[k];
+        if (r.ga->finished()) continue;
+        any = true;
+        check_stop();
+        const auto g0 = std::chrono::steady_clock::now();
+        ga::GenerationStats s;
+        try {
+          s = r.ga->initialised() ? r.ga->step_generation(*r.problem, evaluator) : r.ga->init(*r.problem, evaluator);
+        } catch (const Interrupted&) {
+          throw;
+        } catch (const std::exception&) {
+          // An evaluator stopped by the signal (the MPI one throws its own error); the GA is
+          // unchanged and the last checkpoint is the last.
+          check_stop();
+          throw;
+        }
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
+        r.log += log_line(s, wall, who);
+        commit_run(r);
+        evals_total += s.evaluations;
+        --steps_left;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double rate = elapsed > 0 ? static_cast<double>(evals_total) / elapsed : 0.0;
+        const double per_step = evals_total > 0 ? elapsed / static_cast<double>(evals_total) * static_cast<double>(s.evaluations) : 0.0;
+        const std::string left = duration_text(per_step * static_cast<double>(steps_left));
+        if (tty) {
+          std::fprintf(stderr, "\r\033[Krun %zu/%zu (seed %llu)  generation %zu/%zu  best %.6g  %.2f eval/s  left %s",
+                       k + 1, runs.size(), static_cast<unsigned long long>(r.seed), s.generation,
+                       r.ga->parameters().generations, s.best_fitness, rate, left.c_str());
+          progress_shown = true;
+        } else {
+          std::fprintf(stderr,
+                       "%s generation %zu/%zu best %.9g mean %.9g worst %.9g evaluations %zu failures %zu %.2f eval/s "
+                       "left %s\n",
+                       run_name(r).c_str(), s.generation, r.ga->parameters().generations, s.best_fitness,
+                       s.mean_fitness, s.worst_fitness, s.evaluations, s.failures, rate, left.c_str());
+        }
+        if (r.ga->finished()) {
+          if (progress_shown) std::fputc('\n', stderr), progress_shown = false;
+          std::fprintf(stderr, "%s: finished, best fitness %.9g (%s)\n", run_name(r).c_str(),
+                       r.ga->best().result.fitness, (r.dir / "best.json").string().c_str());
+          check_stop();
+          if (o.render) render_run(r);
+        }
+      }
+    }
+  } catch (const Interrupted& e) {
+    if (progress_shown) std::fputc('\n', stderr);
+    std::fprintf(stderr,
+                 "animat evolve: interrupted by %s; every run keeps its last checkpoint (continue with --resume)\n",
+                 signal_name(e.signal));
+    return 128 + e.signal;
+  }
+  if (progress_shown) std::fputc('\n', stderr);
+  return 0;
+}
+
+#ifdef ANIMAT_HAVE_MPI
+// Under mpirun/srun: rank 0 runs the job on an MpiEvaluator; every other rank evaluates until
+// rank 0 says stop. A rank that cannot go on ends the whole job (MPI jobs are not fault tolerant).
+int run_job_mpi(const JobOptions& o) {
+  ga::mpi::Session session;
+  if (session.rank() != 0) {
+    ga::mpi::serve(session, {{scenes::kStageProblemKind, scenes::stage_problem_factory()}}, o.threads);
+    return 0;
+  }
+  int status = 0;
+  try {
+    SignalGuard guard;
+    std::vector<Run> runs = prepare_runs(o);
+    ga::mpi::MpiEvaluator evaluator(session, o.threads);
+    evaluator.set_interrupt_check([] { return g_stop.load() != 0; });
+    status = evolve_runs(o, runs, evaluator);
+    if (status == 0) return 0;  // the evaluator tells the workers to stop; Session finalises
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "animat evolve: rank 0: %s\n", e.what());
+    if (session.size() > 1) session.abort(1);
+    return 1;
+  }
+  // Interrupted: the launcher is ending the job (it signals every rank), so no worker is left to
+  // say goodbye to; the checkpoint is in place.
+  std::fflush(stderr);
+  std::_Exit(status);
+}
+#endif
 
 }  // namespace
-
-Interrupted::Interrupted(int signo) : std::runtime_error(std::string("interrupted by ") + signal_name(signo)), signal(signo) {}
-
-std::vector<std::string> stage_names() { return {"selftest"}; }
-
-std::string make_spec(const std::string& stage, const std::string& from, const std::string& scene,
-                      const std::vector<std::string>& sets) {
-  if (stage == "selftest") {
-    if (!from.empty()) throw UserError("--from: stage selftest reads no controller");
-    if (!scene.empty()) throw UserError("--scene: stage selftest runs no scene");
-    const SelftestSpec s = read_selftest_spec(sets, "--set");
-    return SelftestProblem::selftest_spec(s.dimension, s.work);
-  }
-  std::string names;
-  for (const auto& n : stage_names()) names += (names.empty() ? "" : ", ") + n;
-  throw UserError("--stage '" + stage + "' is not a stage (stages: " + names + ")");
-}
-
-std::unique_ptr<ga::Problem> make_problem(const std::string& stage, const std::string& spec) {
-  if (stage == "selftest") {
-    const SelftestSpec s = read_selftest_spec(spec_lines(spec), "stage selftest spec");
-    return std::make_unique<SelftestProblem>(s.dimension, s.work);
-  }
-  throw UserError("stage '" + stage + "' is not a stage of this animat");
-}
-
-ga::GaParameters stage_defaults(const std::string& stage) {
-  ga::GaParameters p;
-  if (stage == "selftest") {
-    p.population = 20;
-    p.children = 20;
-    p.generations = 30;
-  }
-  return p;
-}
-
-std::unique_ptr<ga::Evaluator> make_evaluator(std::size_t threads) {
-  return std::make_unique<StoppableThreadEvaluator>(threads);
-}
 
 std::string checkpoint_text(const RunCheckpoint& c) {
   std::string b = std::string(kCheckpointMagic) + '\n';
@@ -396,161 +532,15 @@ RunCheckpoint parse_checkpoint(const std::string& text, const fs::path& file) {
   return c;
 }
 
+
 int run_job(const JobOptions& o) {
-  if (o.runs < 1) throw UserError("--runs must be at least 1");
-  if (o.threads < 1) throw UserError("--threads must be at least 1");
+#ifdef ANIMAT_HAVE_MPI
+  if (ga::mpi::launched_by_mpi_launcher()) return run_job_mpi(o);
+#endif
   SignalGuard guard;
-  scenes::ensure_directory(o.out);
-
-  // The settings of a fresh run: the stage's defaults, then every flag given.
-  auto fresh_parameters = [&](const std::string& stage, std::uint64_t seed) {
-    ga::GaParameters p = stage_defaults(stage);
-    if (o.generations) p.generations = *o.generations;
-    if (o.population) p.population = *o.population;
-    if (o.children) p.children = *o.children;
-    if (o.p_xover) p.p_xover = *o.p_xover;
-    if (o.p_mut) p.p_mut = *o.p_mut;
-    if (o.mutation_range) p.mutation_range = *o.mutation_range;
-    p.seed = seed;
-    try {
-      ga::validate(p);
-    } catch (const ga::GaError& e) {
-      throw UserError(e.what());
-    }
-    return p;
-  };
-
-  if (!o.seed) throw UserError("--seed N is required");
-  std::optional<std::string> fresh_spec;
-  if (o.stage) fresh_spec = make_spec(*o.stage, o.from, o.scene, o.sets);
-
-  const auto evaluator = make_evaluator(o.threads);
-  const std::string who = evaluator->description();
-  std::vector<Run> runs;
-  for (std::size_t k = 0; k < o.runs; ++k) {
-    Run r;
-    r.seed = *o.seed + k;
-    r.dir = o.out / ("run_" + std::to_string(r.seed));
-    const fs::path ck = r.dir / "checkpoint";
-    if (fs::exists(ck)) {
-      if (!o.resume)
-        throw UserError(ck.string() + " exists: add --resume to continue that run, or choose another --out");
-      const RunCheckpoint c = parse_checkpoint(read_whole(ck), ck);
-      if (o.stage && *o.stage != c.stage)
-        throw UserError(ck.string() + ": --resume with --stage " + *o.stage + " but the run is stage " + c.stage);
-      if (fresh_spec && *fresh_spec != c.spec)
-        throw UserError(ck.string() + ": --resume with --from/--scene/--set other than the run's own; "
-                        "resume with the same ones (or drop them)");
-      r.stage = c.stage;
-      r.spec = c.spec;
-      r.log = c.log;
-      try {
-        r.ga.emplace(ga::GeneticAlgorithm::from_checkpoint(c.ga));
-      } catch (const ga::CheckpointError& e) {
-        throw UserError(ck.string() + ": " + e.what());
-      }
-      const ga::GaParameters& p = r.ga->parameters();
-      check_same(o.population, p.population, "--population", ck);
-      check_same(o.children, p.children, "--children", ck);
-      check_same(o.p_xover, p.p_xover, "--p-xover", ck);
-      check_same(o.p_mut, p.p_mut, "--p-mut", ck);
-      check_same(o.mutation_range, p.mutation_range, "--mutation-range", ck);
-      if (p.seed != r.seed)
-        throw UserError(ck.string() + ": the checkpoint is of seed " + std::to_string(p.seed) + ", not " +
-                        std::to_string(r.seed));
-      // --generations alone may change: a run extended from G to G' generations is the run made
-      // with G' from the start (ga::GeneticAlgorithm::set_generations).
-      if (o.generations && *o.generations != p.generations) {
-        try {
-          r.ga->set_generations(*o.generations);
-        } catch (const ga::GaError& e) {
-          throw UserError(ck.string() + ": --generations: " + e.what());
-        }
-      }
-      r.problem = make_problem(r.stage, r.spec);
-      r.was_finished = r.ga->finished();
-    } else {
-      if (!o.stage) throw UserError("--stage is required to start " + r.dir.string() + " (it has no checkpoint)");
-      r.stage = *o.stage;
-      r.spec = *fresh_spec;
-      r.problem = make_problem(r.stage, r.spec);
-      r.ga.emplace(fresh_parameters(r.stage, r.seed));
-      scenes::ensure_directory(r.dir);
-    }
-    runs.push_back(std::move(r));
-  }
-
-  const bool tty = ::isatty(STDERR_FILENO) == 1;
-  std::fprintf(stderr, "evolve: %zu run%s, evaluated on %s, output %s\n", runs.size(), runs.size() == 1 ? "" : "s",
-               who.c_str(), o.out.string().c_str());
-  for (const Run& r : runs) {
-    if (r.was_finished) {
-      std::fprintf(stderr, "run_%llu: finished at generation %zu, nothing to do\n",
-                   static_cast<unsigned long long>(r.seed), r.ga->generation());
-      // A kill between the last checkpoint and the end of rendering leaves the pictures missing.
-      if (o.render && !fs::exists(r.dir / "fitness.png")) render_run(r);
-    }
-    else if (r.ga->initialised())
-      std::fprintf(stderr, "run_%llu: resumed after generation %zu of %zu\n", static_cast<unsigned long long>(r.seed),
-                   r.ga->generation(), r.ga->parameters().generations);
-  }
-
-  const auto t0 = std::chrono::steady_clock::now();
-  std::uint64_t evals_total = 0;
-  std::size_t steps_left = 0;
-  for (const Run& r : runs)
-    steps_left += r.ga->parameters().generations + (r.ga->initialised() ? 0 : 1) - r.ga->generation();
-  bool progress_shown = false;
-  try {
-    // Generations of the R runs interleaved, each evaluated as one batch on every thread: the
-    // cores stay busy for any R, and each run's result is that of the run made alone.
-    for (bool any = true; any;) {
-      any = false;
-      for (std::size_t k = 0; k < runs.size(); ++k) {
-        Run& r = runs[k];
-        if (r.ga->finished()) continue;
-        any = true;
-        check_stop();
-        const auto g0 = std::chrono::steady_clock::now();
-        const ga::GenerationStats s =
-            r.ga->initialised() ? r.ga->step_generation(*r.problem, *evaluator) : r.ga->init(*r.problem, *evaluator);
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
-        r.log += log_line(s, wall, who);
-        commit_run(r);
-        evals_total += s.evaluations;
-        --steps_left;
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double rate = elapsed > 0 ? static_cast<double>(evals_total) / elapsed : 0.0;
-        const double done = static_cast<double>(evals_total);
-        const double per_step = done > 0 ? elapsed / done * static_cast<double>(s.evaluations) : 0.0;
-        const std::string left = duration_text(per_step * static_cast<double>(steps_left));
-        if (tty) {
-          std::fprintf(stderr, "\r\033[Krun %zu/%zu (seed %llu)  generation %zu/%zu  best %.6g  %.1f eval/s  left %s",
-                       k + 1, runs.size(), static_cast<unsigned long long>(r.seed), s.generation,
-                       r.ga->parameters().generations, s.best_fitness, rate, left.c_str());
-          progress_shown = true;
-        } else {
-          std::fprintf(stderr, "run_%llu generation %zu/%zu best %.9g mean %.9g worst %.9g evaluations %zu failures %zu %.1f eval/s left %s\n",
-                       static_cast<unsigned long long>(r.seed), s.generation, r.ga->parameters().generations,
-                       s.best_fitness, s.mean_fitness, s.worst_fitness, s.evaluations, s.failures, rate, left.c_str());
-        }
-        if (r.ga->finished()) {
-          if (progress_shown) std::fputc('\n', stderr), progress_shown = false;
-          std::fprintf(stderr, "run_%llu: finished, best fitness %.9g (%s)\n", static_cast<unsigned long long>(r.seed),
-                       r.ga->best().result.fitness, (r.dir / "best.json").string().c_str());
-          check_stop();
-          if (o.render) render_run(r);
-        }
-      }
-    }
-  } catch (const Interrupted& e) {
-    if (progress_shown) std::fputc('\n', stderr);
-    std::fprintf(stderr, "animat evolve: %s; every run keeps its last checkpoint (continue with --resume)\n",
-                 e.what());
-    return 128 + e.signal;
-  }
-  if (progress_shown) std::fputc('\n', stderr);
-  return 0;
+  std::vector<Run> runs = prepare_runs(o);
+  StoppableThreadEvaluator evaluator(o.threads);
+  return evolve_runs(o, runs, evaluator);
 }
 
 }  // namespace animat::tools::evolve
