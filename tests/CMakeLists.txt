@@ -141,10 +141,11 @@ if(TARGET animat_ga_mpi AND MPIEXEC_EXECUTABLE)
   foreach(f ${ANIMAT_MPI_TESTS})
     get_filename_component(name ${f} NAME_WE)
     add_executable(${name} ${f})
-    target_link_libraries(${name} PRIVATE animat_ga_mpi animat_test_support GTest::gtest_main)
+    # animat_test_cli: the path of the animat executable (mpi_cli_* tests run `mpirun animat evolve`).
+    target_link_libraries(${name} PRIVATE animat_ga_mpi animat_test_cli GTest::gtest_main nlohmann_json::nlohmann_json)
     target_compile_definitions(${name} PRIVATE ANIMAT_MPI_DRIVER="$<TARGET_FILE:mpi_ga_driver>"
       ANIMAT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-    add_dependencies(${name} mpi_ga_driver)
+    add_dependencies(${name} mpi_ga_driver animat)
     animat_warnings(${name})
     # CI runs as root, where Open MPI's mpirun refuses to start without these.
     gtest_discover_tests(${name} PROPERTIES LABELS mpi DISCOVERY_TIMEOUT 60
