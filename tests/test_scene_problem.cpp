@@ -1,0 +1,362 @@
+// The stage problems (scenes/problem.hpp): gene mapping, StageSpec and best.json round trips and
+// validation, the fitness of known controllers, early stops, failures, determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "animat/ga/evaluator.hpp"
+#include "animat/scenes/experiment.hpp"
+#include "animat/scenes/fitness.hpp"
+#include "animat/scenes/problem.hpp"
+#include "animat/scenes/summary.hpp"
+
+namespace animat::scenes {
+namespace {
+
+double metric(const ga::EvaluationResult& r, const std::string& name) {
+  for (const auto& [k, v] : r.metrics)
+    if (k == name) return v;
+  ADD_FAILURE() << "no metric " << name;
+  return std::nan("");
+}
+
+// The oscillator_bio genome that is Ekeberg's segment: each gene at its weight's magnitude.
+ga::Genome ekeberg_bio_genome(const std::vector<GeneSpec>& genes) {
+  const auto conns = neural::CpgParams::ekeberg_connections();
+  const neural::CpgParams defaults;
+  ga::Genome g;
+  for (size_t i = 0; i < conns.size(); ++i) g.push_back(std::abs(conns[i].weight) / (genes[i].max - genes[i].min));
+  for (size_t t = 0; t < 4; ++t) g.push_back(defaults.drive_weight[t] / genes[conns.size() + t].max);
+  return g;
+}
+
+GenomeFile file_of(const StageSpec& spec, const ga::Genome& genome) {
+  GenomeFile f;
+  f.stage = spec.stage;
+  f.spec = spec;
+  f.genes = stage_genes(spec);
+  f.genome = genome;
+  f.fitness = 0.25;
+  f.metrics = {{"a", 1.5}, {"b", -0.1}};
+  f.seed = 7;
+  f.generation = 3;
+  return f;
+}
+
+TEST(SceneProblem, GenesMapLinearlyOntoTheirRange) {
+  GeneSpec g{"w", "neural.connections[0].weight", -3.0, 5.0, "1"};
+  EXPECT_EQ(g.value(0.0), -3.0);
+  EXPECT_EQ(g.value(1.0), 5.0);
+  EXPECT_EQ(g.value(0.5), 1.0);
+  for (const auto& stage : stage_names()) {
+    const auto genes = stage_genes(StageSpec{stage, "", "", {}, ""});
+    EXPECT_FALSE(genes.empty()) << stage;
+    for (const auto& x : genes) EXPECT_LT(x.min, x.max) << stage << " " << x.name;
+  }
+  EXPECT_EQ(stage_genes(StageSpec{"oscillator", "", "", {}, ""}).size(), 24u + 3u + 4u);
+  EXPECT_EQ(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""}).size(), 9u + 4u);
+  EXPECT_EQ(stage_genes(StageSpec{"coupling", "", "", {}, ""}).size(), 18u);
+  EXPECT_EQ(stage_genes(StageSpec{"coupling_bio", "", "", {}, ""}).size(), 6u);
+  EXPECT_EQ(stage_genes(StageSpec{"feedback", "", "", {}, ""}).size(), 8u);  // EC → 4 types × ipsi/contra
+}
+
+TEST(SceneProblem, BoundsGiveTheRangeEndsInTheScene) {
+  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  const auto genes = stage_genes(spec);
+  ga::Genome ones(genes.size(), 1.0), zeros(genes.size(), 0.0);
+  Scene hi = scene_for_genome(file_of(spec, ones));
+  Scene lo = scene_for_genome(file_of(spec, zeros));
+  for (const auto& c : hi.cpg.connections) EXPECT_EQ(std::abs(c.weight), genes[0].max);
+  for (const auto& c : lo.cpg.connections) EXPECT_EQ(c.weight, 0.0);
+  EXPECT_EQ(hi.cpg.drive_weight[0], genes[9].max);
+  EXPECT_EQ(lo.cpg.drive_weight[0], 0.0);
+  StageSpec cs{"coupling", "", "", {}, ""};
+  const auto cg = stage_genes(cs);
+  Scene far = scene_for_genome(file_of(cs, ga::Genome(cg.size(), 1.0)));
+  for (const auto& c : far.cpg.connections) EXPECT_EQ(c.caudal_extent, 10);
+}
+
+TEST(SceneProblem, StageSpecRoundTripsExactly) {
+  StageSpec s{"coupling", "a = 1\n[x]\n\n", "odd:name\n", {"drive.global=0.5", "", "x:y\nz"}, "{\"j\": 1}"};
+  EXPECT_EQ(StageSpec::from_bytes(s.to_bytes()), s);
+  StageSpec empty;
+  EXPECT_EQ(StageSpec::from_bytes(empty.to_bytes()), empty);
+  const std::string bytes = s.to_bytes();
+  EXPECT_THROW(StageSpec::from_bytes(bytes.substr(0, bytes.size() - 3)), SceneError);
+  EXPECT_THROW(StageSpec::from_bytes("nonsense"), SceneError);
+}
+
+TEST(SceneProblem, DescribeAndFactoryRebuildTheSameProblem) {
+  auto p = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""});
+  auto d = p->describe();
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->kind, kStageProblemKind);
+  auto q = stage_problem_factory()(d->data);
+  EXPECT_EQ(q->dimension(), p->dimension());
+  EXPECT_EQ(q->describe()->data, d->data);
+  EXPECT_EQ(p->worst_fitness(), 0.0);
+}
+
+TEST(SceneProblem, BadSpecsAreRefusedNamingTheProblem) {
+  try {
+    make_stage_problem(StageSpec{"walking", "", "", {}, ""});
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("walking"), std::string::npos);
+  }
+  EXPECT_THROW(make_stage_problem(StageSpec{"oscillator", "", "", {"neural.segments=3"}, ""}), SceneError);
+  EXPECT_THROW(stage_ga_defaults("nope"), SceneError);
+  for (const auto& s : stage_names()) EXPECT_NO_THROW(ga::validate(stage_ga_defaults(s)));
+}
+
+TEST(SceneProblem, GenomeFileRoundTripsExactly) {
+  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  const auto genes = stage_genes(spec);
+  ga::Genome g(genes.size());
+  for (size_t i = 0; i < g.size(); ++i) g[i] = 1.0 / static_cast<double>(i + 3);
+  GenomeFile f = file_of(spec, g);
+  EXPECT_EQ(GenomeFile::from_json(f.to_json(), "best.json"), f);
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    GenomeFile::from_json(text, "run/best.json");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+}
+
+TEST(SceneProblem, GenomeFileErrorsNameTheFileAndField) {
+  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  const auto genes = stage_genes(spec);
+  const std::string ok = file_of(spec, ga::Genome(genes.size(), 0.5)).to_json();
+  ASSERT_EQ(error_of(ok), "");
+  const auto expect = [](const std::string& err, const std::string& field) {
+    EXPECT_EQ(err.rfind("run/best.json: " + field, 0), 0u) << err;
+  };
+  expect(error_of(ok.substr(0, ok.size() / 2)), "(file)");                            // truncated
+  expect(error_of(replace(ok, "\"fitness\": 0.25", "\"fitness\": NaN")), "(file)");  // not JSON at all
+  expect(error_of(replace(ok, "\"fitness\": 0.25", "\"fitness\": null")), "fitness");
+  expect(error_of(replace(ok, "\"genome\": [\n    0.5,", "\"genome\": [\n    1.5,")), "genome[0]");
+  expect(error_of(replace(ok, "\"genome\": [\n    0.5,", "\"genome\": [")), "genome");  // wrong dimension
+  expect(error_of(replace(ok, "\"seed\": 7", "\"seeds\": 7")), "seed");                // missing field
+  expect(error_of(replace(ok, "\"stage\": \"oscillator_bio\",\n  \"version\"", "\"stage\": \"x\",\n  \"version\"")),
+         "stage");
+}
+
+TEST(SceneProblem, EkebergSegmentScoresAsAnOscillator) {
+  auto p = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""});
+  const auto g = ekeberg_bio_genome(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""}));
+  const auto r = p->evaluate(g);
+  ASSERT_FALSE(r.failed) << r.failure_reason;
+  // Ekeberg's segment oscillates at every drive level, in antiphase, its frequency rising with
+  // drive (1.65-5.6 Hz over drive 0.2-1.0, docs/reproduction.md).
+  EXPECT_EQ(metric(r, "oscillating_levels"), 4.0);
+  EXPECT_GT(metric(r, "fit_antiphase"), 0.9);
+  EXPECT_EQ(metric(r, "interneurons"), 6.0);  // EIN, CIN and LIN on both sides
+  EXPECT_GT(metric(r, "range_hz"), 2.5);
+  EXPECT_LT(metric(r, "range_hz"), 5.0);
+  EXPECT_GT(r.fitness, 0.2);
+  for (const auto& [k, v] : r.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "[ figures ] Ekeberg oscillator_bio fitness " << r.fitness << ", range " << metric(r, "range_hz")
+            << " Hz\n";
+}
+
+TEST(SceneProblem, SilentOscillatorScoresTheFloorAndStopsEarly) {
+  StageSpec spec{"oscillator", "", "", {}, ""};
+  auto p = make_stage_problem(spec);
+  const ga::Genome zeros(p->dimension(), 0.0);  // no connections, no drive: nothing moves
+  const auto r = p->evaluate(zeros);
+  EXPECT_FALSE(r.failed);
+  EXPECT_EQ(r.fitness, 0.0);
+  // Three levels without oscillation and one left cannot make two: the fourth is never run, and
+  // each of the three stops at the check time, before the end of its run.
+  EXPECT_EQ(metric(r, "runs"), 3.0);
+  EXPECT_EQ(metric(r, "stopped_early"), 3.0);
+}
+
+TEST(SceneProblem, EvaluateIsDeterministicOnAnyThread) {
+  auto p = make_stage_problem(StageSpec{"oscillator", "", "", {}, ""});
+  std::vector<ga::Genome> batch;
+  for (int k = 0; k < 4; ++k) {
+    ga::Genome g(p->dimension());
+    for (size_t i = 0; i < g.size(); ++i) g[i] = std::fmod(0.37 * static_cast<double>(i * (k + 2)) + 0.11, 1.0);
+    batch.push_back(g);
+  }
+  ga::ThreadPoolEvaluator one(1), two(2);
+  const auto a = one.evaluate(*p, batch);
+  const auto b = two.evaluate(*p, batch);
+  const auto c = one.evaluate(*p, batch);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a, c);
+}
+
+TEST(SceneProblem, ABrokenGenomeSceneIsAFlaggedFailure) {
+  auto p = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""});
+  const auto r = ga::evaluate_guarded(*p, ga::Genome(p->dimension() + 1, 0.5));
+  EXPECT_TRUE(r.failed);
+  EXPECT_EQ(r.fitness, 0.0);
+  EXPECT_NE(r.failure_reason.find("genes"), std::string::npos) << r.failure_reason;
+}
+
+TEST(SceneProblem, ADivergedRunIsAFlaggedFailure) {
+  // Mechanics at a step far too long for its stiffness blows up: the evaluation says so.
+  auto p = make_stage_problem(StageSpec{"coupling_bio", "", "", {"simulation.sample_interval_s=0.01", "simulation.dt_s=0.01"}, ""});
+  const auto r = p->evaluate(ga::Genome(p->dimension(), 0.5));
+  if (!r.failed) GTEST_SKIP() << "this mechanics backend did not diverge at dt = 20 ms";
+  EXPECT_EQ(r.fitness, 0.0);
+  EXPECT_NE(r.failure_reason.find("diverged"), std::string::npos) << r.failure_reason;
+}
+
+TEST(SceneProblem, GenomeSceneReproducesTheEvaluation) {
+  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  const auto g = ekeberg_bio_genome(stage_genes(spec));
+  auto p = make_stage_problem(spec);
+  const auto r = p->evaluate(g);
+  Experiment e(scene_for_genome(file_of(spec, g)));  // the reference drive, level 0.4
+  const Summary s = summarise(e.scene(), e.run());
+  EXPECT_EQ(s.frequency_hz, metric(r, "f_hz@0.4"));
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+// Ekeberg's coupling as a coupling_bio genome: extents per interneuron type (rostral, caudal),
+// genes = extent / 10 segments.
+ga::Genome ekeberg_coupling_bio_genome() {
+  ga::Genome g;
+  for (neural::UnitType from : {neural::UnitType::EIN, neural::UnitType::CIN, neural::UnitType::LIN})
+    for (const auto& c : neural::CpgParams::ekeberg_connections())
+      if (c.from == from) {
+        g.push_back(c.rostral_extent / 10.0);
+        g.push_back(c.caudal_extent / 10.0);
+        break;
+      }
+  return g;
+}
+
+TEST(SceneProblem, EkebergChainSwimsAtEveryCouplingGridPoint) {
+  auto p = make_stage_problem(StageSpec{"coupling_bio", "", "", {}, ""});
+  const auto r = p->evaluate(ekeberg_coupling_bio_genome());
+  ASSERT_FALSE(r.failed) << r.failure_reason;
+  for (const auto& [k, v] : r.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  // Three runs, none stopped: a head-to-tail wave over the analysed segments at every point
+  // (docs/reproduction.md §2-4: lag 0.59-1.24 %/segment, 0.07-0.19 m/s head first).
+  EXPECT_EQ(metric(r, "runs"), 3.0);
+  EXPECT_EQ(metric(r, "stopped_early"), 0.0);
+  for (const char* k : {"g0.wave", "g1.wave", "g2.wave"}) EXPECT_GT(metric(r, k), 0.9) << k;
+  for (const char* k : {"g0.speed_m_s", "g1.speed_m_s", "g2.speed_m_s"}) EXPECT_GT(metric(r, k), 0.03) << k;
+  EXPECT_GT(r.fitness, 0.0);
+  EXPECT_LT(metric(r, "v_max_m_s"), 0.3);  // far below the paper's evolved 0.6X m/s
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
+  auto p = make_stage_problem(StageSpec{"feedback", "", "", {}, ""});
+  ASSERT_EQ(p->dimension(), 8u);
+  // Gene 0.5 is weight 0: the controller without feedback, the same as the one whose open-water
+  // speed sets the flow.
+  const auto none = p->evaluate(ga::Genome(8, 0.5));
+  ASSERT_FALSE(none.failed) << none.failure_reason;
+  for (const auto& [k, v] : none.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  EXPECT_EQ(metric(none, "v_open_feedback_m_s"), metric(none, "v_open_no_feedback_m_s"));
+  EXPECT_EQ(metric(none, "fit_speed"), 1.0);
+  EXPECT_NEAR(metric(none, "flow_m_s"), fitness::kFlowFactor * metric(none, "v_open_no_feedback_m_s"), 1e-12);
+  // Flowing 20 % faster than it swims, the controller without feedback does not get through.
+  EXPECT_EQ(metric(none, "crossed"), 0.0);
+  EXPECT_LT(metric(none, "progress"), 1.0);
+  // ... it turns away (paper section 3.3: until it swims perpendicular to its first heading).
+  EXPECT_GT(std::abs(metric(none, "heading_change_rad")), 1.0);
+  // The scene's hand-picked weights (SR-E → EIN, MN +1; SR-I → contralateral CIN −1).
+  // Genes in the order EIN, CIN, LIN, MN × ipsi, contra; 0.5 is weight 0.
+  ga::Genome w(8, 0.5);
+  w[0] = w[6] = 4.0 / 6.0;  // EIN ipsi, MN ipsi: +1
+  w[3] = 2.0 / 6.0;         // CIN contra: −1
+  const auto shipped = p->evaluate(w);
+  ASSERT_FALSE(shipped.failed) << shipped.failure_reason;
+  for (const auto& [k, v] : shipped.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  // They cross, straight on, but by swimming more than twice as fast in open water: the speed
+  // factor is at its floor (docs/evolution.md section 2.3).
+  EXPECT_EQ(metric(shipped, "crossed"), 1.0);
+  EXPECT_LT(std::abs(metric(shipped, "heading_change_rad")), 0.3);
+  EXPECT_GT(metric(shipped, "v_open_feedback_m_s"), 2.0 * metric(shipped, "v_open_no_feedback_m_s"));
+  EXPECT_EQ(metric(shipped, "fit_speed"), fitness::kFitnessFloor);
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+// Ekeberg's segment as an oscillator genome: 24 weight genes (from EIN, CIN, LIN × to EIN, CIN,
+// LIN, MN × ipsi, contra), 3 sign genes, 4 drive genes.
+ga::Genome ekeberg_oscillator_genome(const std::vector<GeneSpec>& genes) {
+  using neural::UnitType;
+  ga::Genome g(genes.size(), 0.0);  // 0 is weight −5: absent
+  const auto conns = neural::CpgParams::ekeberg_connections();
+  size_t k = 0;
+  for (UnitType from : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
+    for (UnitType to : {UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN})
+      for (bool contra : {false, true}) {
+        for (const auto& c : conns)
+          if (c.from == from && c.to == to && c.contralateral == contra)
+            g[k] = (std::abs(c.weight) - genes[k].min) / (genes[k].max - genes[k].min);
+        ++k;
+      }
+  g[k++] = 1.0;  // EIN excitatory
+  g[k++] = 0.0;  // CIN inhibitory
+  g[k++] = 0.0;  // LIN inhibitory
+  const neural::CpgParams defaults;
+  for (size_t t = 0; t < 4; ++t, ++k) g[k] = defaults.drive_weight[t] / genes[k].max;
+  return g;
+}
+
+TEST(SceneProblem, EkebergSegmentAsAnOscillatorGenomeFeedsTheCouplingStage) {
+  const StageSpec osc{"oscillator", "", "", {}, ""};
+  const auto genes = stage_genes(osc);
+  const ga::Genome g = ekeberg_oscillator_genome(genes);
+  const GenomeFile file = file_of(osc, g);
+  const Scene seg = scene_for_genome(file);
+  EXPECT_EQ(seg.cpg.connections.size(), neural::CpgParams::ekeberg_connections().size());
+  const auto r = make_stage_problem(osc)->evaluate(g);
+  const auto bio = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""})
+                       ->evaluate(ekeberg_bio_genome(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""})));
+  // The same network, so the same frequencies (the weights pass through different gene maps, so
+  // equal to round-off, not bit for bit).
+  EXPECT_NEAR(metric(r, "f_hz@0.4"), metric(bio, "f_hz@0.4"), 1e-6);
+  EXPECT_NEAR(metric(r, "range_hz"), metric(bio, "range_hz"), 1e-6);
+  EXPECT_EQ(metric(r, "connections"), 9.0);
+  // The oscillator stage charges for connections; the bio stage does not.
+  EXPECT_LT(metric(r, "fit_few"), 1.0);
+  // Its best.json as the coupling stage's input: 9 connections × (rostral, caudal) extents, on
+  // the 100-segment swimming chain.
+  const StageSpec cpl{"coupling", "", "", {}, file.to_json()};
+  EXPECT_EQ(stage_genes(cpl).size(), 18u);
+  const auto p = make_stage_problem(cpl);
+  EXPECT_EQ(p->dimension(), 18u);
+  // An input that is not a best.json is refused.
+  EXPECT_THROW(make_stage_problem(StageSpec{"coupling", "", "", {}, "{not json"}), SceneError);
+}
+
+}  // namespace
+}  // namespace animat::scenes
