@@ -276,3 +276,45 @@ TEST(CliEvolve, BodyStageEndsWithFitnessPlotAndBestStrip) {
   for (const auto& e : fs::directory_iterator(dir / "run_1")) names.push_back(e.path().filename().string());
   EXPECT_EQ(names.size(), 5u) << testing::PrintToString(names);
 }
+
+// An evolved controller runs like any scene: simulate (on the scene it was evolved on, where it
+// measures what its fitness measured, and on another scene), sweep, compare and render.
+TEST(CliEvolve, EvolvedControllerRunsInSimulateSweepCompareAndRender) {
+  const fs::path dir = test::scratch_dir("evolve_genome");
+  std::string out;
+  ASSERT_EQ(evolve("--stage oscillator_bio --population 4 --children 2 --generations 1 --seed 4 --no-render" +
+                   out_arg(dir / "job"), &out), 0) << out;
+  const fs::path genome = dir / "job/run_4/best.json";
+  const auto best = nlohmann::json::parse(test::read_file(genome));
+  double f_ref = -1.0;  // the stage's frequency at its reference drive (scenes::scene_for_genome)
+  for (const auto& m : best.at("metrics"))
+    if (m.at("name") == "f_hz@0.4") f_ref = m.at("value").get<double>();
+  ASSERT_GT(f_ref, 0.0) << best.dump(2);
+  const std::string g = " --genome " + test::shell_quote(genome);
+
+  ASSERT_EQ(test::run_animat("simulate" + g + " --out " + test::shell_quote(dir / "sim"), &out), 0) << out;
+  const auto metrics = nlohmann::json::parse(test::read_file(dir / "sim/metrics.json"));
+  EXPECT_EQ(metrics.at("frequency_hz").get<double>(), f_ref) << "the same run as the evaluation's";
+
+  const std::string segment = test::shell_quote(test::shipped_scene("ekeberg_segment.toml"));
+  ASSERT_EQ(test::run_animat("sweep --scene " + segment + g + " --vary drive.global=0.4,0.7 --out " +
+                             test::shell_quote(dir / "sweep"), &out), 0) << out;
+  ASSERT_EQ(test::run_animat("sweep --scene " + segment + " --vary drive.global=0.4,0.7 --out " +
+                             test::shell_quote(dir / "sweep_ekeberg"), &out), 0) << out;
+  EXPECT_NE(test::read_file(dir / "sweep/sweep.csv"), test::read_file(dir / "sweep_ekeberg/sweep.csv"))
+      << "the evolved weights are not Ekeberg's";
+
+  const std::string swim = test::shell_quote(test::shipped_scene("lamprey_swim.toml"));
+  ASSERT_EQ(test::run_animat("compare --scene " + swim + g + " --duration 0.5 --out " + test::shell_quote(dir / "cmp"), &out), 0) << out;
+  EXPECT_TRUE(fs::exists(dir / "cmp/compare.json"));
+
+  ASSERT_EQ(test::run_animat("render --scene " + swim + g + " --duration 1 --out " + test::shell_quote(dir / "r/strip.png"), &out), 1)
+      << "the directory does not exist: " << out;
+  fs::create_directories(dir / "r");
+  ASSERT_EQ(test::run_animat("render --scene " + swim + g + " --duration 1 --out " + test::shell_quote(dir / "r/strip.png"), &out), 0) << out;
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir / "r")) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"strip.png"}) << "no trace left behind";
+  EXPECT_EQ(test::run_animat("render" + g + " --out " + test::shell_quote(dir / "r/none.png"), &out), 1);
+  EXPECT_NE(out.find("body"), std::string::npos) << "a segment alone has no body to draw: " << out;
+}

@@ -1,10 +1,13 @@
-// animat render: snapshot strips (PNG) and videos (MP4 through ffmpeg) of traces.
+// animat render: snapshot strips (PNG) and videos (MP4 through ffmpeg) of traces, or the strip of
+// an evolved controller (--genome) run first.
 #include <iostream>
 
 #include "animat/scenes/text.hpp"
 #include "animat/scenes/trace.hpp"
 #include "animat/tools/render.hpp"
 #include "command.hpp"
+#include "scene_options.hpp"
+#include "swim_strip.hpp"
 
 namespace animat::tools {
 namespace {
@@ -36,6 +39,7 @@ struct RenderArgs {
   VideoOptions movie;
   bool end_given = false;
   double end_s = 0.0;
+  SceneOptions scene;  // --genome [--scene] [--set]: run the controller, then draw it
 };
 
 const RegisterCommand kRender{{
@@ -45,8 +49,11 @@ const RegisterCommand kRender{{
       auto args = std::make_shared<RenderArgs>();
       sub.add_option("--trace", args->traces,
                      "trace.csv to draw; give two (e.g. walk then swim) for a combined figure, first on top")
-          ->required()
           ->take_all();
+      add_scene_options(sub, args->scene,
+                        "with --genome: the scene to run the evolved controller on (default: the one it was evolved on)",
+                        "with --genome: override a scene key, e.g. --set drive.global=0.6 (repeatable)",
+                        {.scene_required = false});
       sub.add_option("--out", args->out, "PNG file to write (written to a temporary file, then renamed)");
       sub.add_option("--video", args->video, "MP4 file to write by piping frames to ffmpeg (must be on PATH)");
       sub.add_option("--every", args->every,
@@ -65,9 +72,23 @@ const RegisterCommand kRender{{
       sub.add_option("--speed", args->movie.speed, "video: simulated seconds per second of playback (default 1)");
       return [args, &sub]() {
         if (args->out.empty() && args->video.empty()) throw UserError("give --out FILE.png and/or --video FILE.mp4");
-        std::vector<std::filesystem::path> traces(args->traces.begin(), args->traces.end());
         args->strip.layout = args->layout == "row" ? StripLayout::row : StripLayout::stack;
         if (sub.count("--end") > 0) args->strip.end_s = args->end_s;
+        const bool genome = !args->scene.genome.empty();
+        if (genome == !args->traces.empty())
+          throw UserError(genome ? "give --trace or --genome, not both" : "give --trace FILE.csv (or --genome best.json)");
+        if (!genome && (!args->scene.scene.empty() || !args->scene.sets.empty() || !args->scene.backend.empty() ||
+                        args->scene.duration_s))
+          throw UserError("--scene, --set, --backend and --duration go with --genome (a trace is drawn as it is)");
+        if (genome) {
+          if (args->out.empty() || !args->video.empty() || !args->every.empty())
+            throw UserError("--genome draws a strip to --out FILE.png (for --video or --every, run animat simulate "
+                            "--genome, then animat render --trace)");
+          render_scene_strip(load_scene(args->scene), args->out, args->strip);
+          std::cout << "wrote " << args->out << "\n";
+          return 0;
+        }
+        std::vector<std::filesystem::path> traces(args->traces.begin(), args->traces.end());
         if (!args->every.empty()) {
           args->strip.every_s = parse_time("--every", args->every);
           // An interval longer than the trace draws a single snapshot: almost always a unit slip.

@@ -101,8 +101,8 @@ int run(const Options& o) {
     std::cout << scenes::format_keys(scenes::scene_keys(scenes::default_scene()));
     return 0;
   }
-  if (o.scene.scene.empty() || o.out.empty()) {
-    std::cerr << "animat simulate: --scene FILE and --out DIR are required (see animat simulate --help)\n";
+  if ((o.scene.scene.empty() && o.scene.genome.empty()) || o.out.empty()) {
+    std::cerr << "animat simulate: --scene FILE (or --genome FILE) and --out DIR are required (see animat simulate --help)\n";
     return 2;
   }
   scenes::Scene scene = load_scene(o.scene);

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "animat/scenes/problem.hpp"
+
 namespace animat::tools {
 
 void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_help, const std::string& set_help,
@@ -9,6 +11,12 @@ void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_
   auto* scene = sub.add_option("--scene", o.scene, scene_help)->type_name("FILE");
   if (choice.scene_required) scene->required();
   sub.add_option("--set", o.sets, set_help)->type_name("KEY=VALUE")->take_all();
+  sub.add_option("--genome", o.genome,
+                 choice.scene_required
+                     ? "best.json of `animat evolve`: run its evolved controller on --scene (docs/evolution.md)"
+                     : "best.json of `animat evolve`: run its evolved controller, on --scene or, without it, on the "
+                       "scene it was evolved on (docs/evolution.md)")
+      ->type_name("FILE");
   if (choice.backend) {
     sub.add_option("--backend", o.backend,
                    "Mechanics of a closed-loop scene: ode or reference; same as --set mechanics.backend=NAME")
@@ -24,7 +32,19 @@ void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_
 }
 
 scenes::Scene load_scene(const SceneOptions& o) {
-  scenes::Scene scene = scenes::load_scene(o.scene, o.sets);
+  scenes::Scene scene;
+  if (o.genome.empty()) {
+    scene = scenes::load_scene(o.scene, o.sets);
+  } else {
+    const scenes::GenomeFile genome = scenes::GenomeFile::read(o.genome);
+    if (o.scene.empty()) {
+      scene = scenes::scene_for_genome(genome);
+      for (const auto& s : o.sets) scenes::apply_override(scene, s, "--set");
+    } else {
+      scene = scenes::load_scene(o.scene, o.sets);
+      scenes::apply_genome(scene, genome);
+    }
+  }
   if (!o.backend.empty()) scenes::apply_override(scene, "mechanics.backend=" + o.backend, "--backend");
   if (o.duration_s) {
     char buf[32];

@@ -1,6 +1,7 @@
 #pragma once
-// The options every scene-running command shares (--scene, --set, --backend, --duration) and the
-// one way they turn into a Scene, so simulate, compare and sweep cannot disagree about them.
+// The options every scene-running command shares (--scene, --set, --genome, --backend, --duration)
+// and the one way they turn into a Scene, so simulate, compare, sweep and render cannot disagree
+// about them.
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@ namespace animat::tools {
 struct SceneOptions {
   std::string scene;
   std::vector<std::string> sets;
+  std::string genome;               // best.json of `animat evolve`; "" = the scene's own controller
   std::string backend;              // "" = the scene's own mechanics.backend
   std::optional<double> duration_s;
 };
@@ -27,8 +29,11 @@ struct SceneOptionChoice {
 void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_help,
                        const std::string& set_help, SceneOptionChoice choice = {});
 
-// Loads the scene with the --set overrides, then --backend, then --duration, each validated and
-// named in errors by its option. Throws scenes::SceneError.
+// Loads the scene with the --set overrides, then the --genome's controller (scenes::apply_genome:
+// its network replaces the scene's, so it wins over a --set of the same key), then --backend,
+// then --duration, each validated and named in errors by its option. With --genome and no
+// --scene, the genome's own scene (scenes::scene_for_genome) with the --set overrides. Throws
+// scenes::SceneError.
 scenes::Scene load_scene(const SceneOptions& o);
 
 }  // namespace animat::tools
