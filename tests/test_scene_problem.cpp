@@ -7,6 +7,7 @@
 
 #include "animat/ga/evaluator.hpp"
 #include "animat/scenes/experiment.hpp"
+#include "animat/scenes/fitness.hpp"
 #include "animat/scenes/problem.hpp"
 #include "animat/scenes/summary.hpp"
 
@@ -57,7 +58,7 @@ TEST(SceneProblem, GenesMapLinearlyOntoTheirRange) {
   EXPECT_EQ(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""}).size(), 9u + 4u);
   EXPECT_EQ(stage_genes(StageSpec{"coupling", "", "", {}, ""}).size(), 18u);
   EXPECT_EQ(stage_genes(StageSpec{"coupling_bio", "", "", {}, ""}).size(), 6u);
-  EXPECT_EQ(stage_genes(StageSpec{"feedback", "", "", {}, ""}).size(), 3u);
+  EXPECT_EQ(stage_genes(StageSpec{"feedback", "", "", {}, ""}).size(), 8u);  // EC → 4 types × ipsi/contra
 }
 
 TEST(SceneProblem, BoundsGiveTheRangeEndsInTheScene) {
@@ -159,7 +160,8 @@ TEST(SceneProblem, EkebergSegmentScoresAsAnOscillator) {
   // Ekeberg's segment oscillates at every drive level, in antiphase, its frequency rising with
   // drive (1.65-5.6 Hz over drive 0.2-1.0, docs/reproduction.md).
   EXPECT_EQ(metric(r, "oscillating_levels"), 4.0);
-  EXPECT_GT(metric(r, "fit_quality"), 0.9);
+  EXPECT_GT(metric(r, "fit_antiphase"), 0.9);
+  EXPECT_EQ(metric(r, "interneurons"), 6.0);  // EIN, CIN and LIN on both sides
   EXPECT_GT(metric(r, "range_hz"), 2.5);
   EXPECT_LT(metric(r, "range_hz"), 5.0);
   EXPECT_GT(r.fitness, 0.2);
@@ -175,8 +177,10 @@ TEST(SceneProblem, SilentOscillatorScoresTheFloorAndStopsEarly) {
   const auto r = p->evaluate(zeros);
   EXPECT_FALSE(r.failed);
   EXPECT_EQ(r.fitness, 0.0);
-  // Three levels without oscillation and one left cannot make two: the fourth is never run.
+  // Three levels without oscillation and one left cannot make two: the fourth is never run, and
+  // each of the three stops at the check time, before the end of its run.
   EXPECT_EQ(metric(r, "runs"), 3.0);
+  EXPECT_EQ(metric(r, "stopped_early"), 3.0);
 }
 
 TEST(SceneProblem, EvaluateIsDeterministicOnAnyThread) {
@@ -220,6 +224,138 @@ TEST(SceneProblem, GenomeSceneReproducesTheEvaluation) {
   Experiment e(scene_for_genome(file_of(spec, g)));  // the reference drive, level 0.4
   const Summary s = summarise(e.scene(), e.run());
   EXPECT_EQ(s.frequency_hz, metric(r, "f_hz@0.4"));
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+// Ekeberg's coupling as a coupling_bio genome: extents per interneuron type (rostral, caudal),
+// genes = extent / 10 segments.
+ga::Genome ekeberg_coupling_bio_genome() {
+  ga::Genome g;
+  for (neural::UnitType from : {neural::UnitType::EIN, neural::UnitType::CIN, neural::UnitType::LIN})
+    for (const auto& c : neural::CpgParams::ekeberg_connections())
+      if (c.from == from) {
+        g.push_back(c.rostral_extent / 10.0);
+        g.push_back(c.caudal_extent / 10.0);
+        break;
+      }
+  return g;
+}
+
+TEST(SceneProblem, EkebergChainSwimsAtEveryCouplingGridPoint) {
+  auto p = make_stage_problem(StageSpec{"coupling_bio", "", "", {}, ""});
+  const auto r = p->evaluate(ekeberg_coupling_bio_genome());
+  ASSERT_FALSE(r.failed) << r.failure_reason;
+  for (const auto& [k, v] : r.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  // Three runs, none stopped: a head-to-tail wave over the analysed segments at every point
+  // (docs/reproduction.md §2-4: lag 0.59-1.24 %/segment, 0.07-0.19 m/s head first).
+  EXPECT_EQ(metric(r, "runs"), 3.0);
+  EXPECT_EQ(metric(r, "stopped_early"), 0.0);
+  for (const char* k : {"g0.wave", "g1.wave", "g2.wave"}) EXPECT_GT(metric(r, k), 0.9) << k;
+  for (const char* k : {"g0.speed_m_s", "g1.speed_m_s", "g2.speed_m_s"}) EXPECT_GT(metric(r, k), 0.03) << k;
+  EXPECT_GT(r.fitness, 0.0);
+  EXPECT_LT(metric(r, "v_max_m_s"), 0.3);  // far below the paper's evolved 0.6X m/s
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
+  auto p = make_stage_problem(StageSpec{"feedback", "", "", {}, ""});
+  ASSERT_EQ(p->dimension(), 8u);
+  // Gene 0.5 is weight 0: the controller without feedback, the same as the one whose open-water
+  // speed sets the flow.
+  const auto none = p->evaluate(ga::Genome(8, 0.5));
+  ASSERT_FALSE(none.failed) << none.failure_reason;
+  for (const auto& [k, v] : none.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  EXPECT_EQ(metric(none, "v_open_feedback_m_s"), metric(none, "v_open_no_feedback_m_s"));
+  EXPECT_EQ(metric(none, "fit_speed"), 1.0);
+  EXPECT_NEAR(metric(none, "flow_m_s"), fitness::kFlowFactor * metric(none, "v_open_no_feedback_m_s"), 1e-12);
+  // Flowing 20 % faster than it swims, the controller without feedback does not get through.
+  EXPECT_EQ(metric(none, "crossed"), 0.0);
+  EXPECT_LT(metric(none, "progress"), 1.0);
+  // ... it turns away (paper section 3.3: until it swims perpendicular to its first heading).
+  EXPECT_GT(std::abs(metric(none, "heading_change_rad")), 1.0);
+  // The scene's hand-picked weights (SR-E → EIN, MN +1; SR-I → contralateral CIN −1).
+  // Genes in the order EIN, CIN, LIN, MN × ipsi, contra; 0.5 is weight 0.
+  ga::Genome w(8, 0.5);
+  w[0] = w[6] = 4.0 / 6.0;  // EIN ipsi, MN ipsi: +1
+  w[3] = 2.0 / 6.0;         // CIN contra: −1
+  const auto shipped = p->evaluate(w);
+  ASSERT_FALSE(shipped.failed) << shipped.failure_reason;
+  for (const auto& [k, v] : shipped.metrics) std::cout << k << "=" << v << " ";
+  std::cout << "\n";
+  // They cross, straight on, but by swimming more than twice as fast in open water: the speed
+  // factor is at its floor (docs/evolution.md section 2.3).
+  EXPECT_EQ(metric(shipped, "crossed"), 1.0);
+  EXPECT_LT(std::abs(metric(shipped, "heading_change_rad")), 0.3);
+  EXPECT_GT(metric(shipped, "v_open_feedback_m_s"), 2.0 * metric(shipped, "v_open_no_feedback_m_s"));
+  EXPECT_EQ(metric(shipped, "fit_speed"), fitness::kFitnessFloor);
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+// Ekeberg's segment as an oscillator genome: 24 weight genes (from EIN, CIN, LIN × to EIN, CIN,
+// LIN, MN × ipsi, contra), 3 sign genes, 4 drive genes.
+ga::Genome ekeberg_oscillator_genome(const std::vector<GeneSpec>& genes) {
+  using neural::UnitType;
+  ga::Genome g(genes.size(), 0.0);  // 0 is weight −5: absent
+  const auto conns = neural::CpgParams::ekeberg_connections();
+  size_t k = 0;
+  for (UnitType from : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
+    for (UnitType to : {UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN})
+      for (bool contra : {false, true}) {
+        for (const auto& c : conns)
+          if (c.from == from && c.to == to && c.contralateral == contra)
+            g[k] = (std::abs(c.weight) - genes[k].min) / (genes[k].max - genes[k].min);
+        ++k;
+      }
+  g[k++] = 1.0;  // EIN excitatory
+  g[k++] = 0.0;  // CIN inhibitory
+  g[k++] = 0.0;  // LIN inhibitory
+  const neural::CpgParams defaults;
+  for (size_t t = 0; t < 4; ++t, ++k) g[k] = defaults.drive_weight[t] / genes[k].max;
+  return g;
+}
+
+TEST(SceneProblem, EkebergSegmentAsAnOscillatorGenomeFeedsTheCouplingStage) {
+  const StageSpec osc{"oscillator", "", "", {}, ""};
+  const auto genes = stage_genes(osc);
+  const ga::Genome g = ekeberg_oscillator_genome(genes);
+  const GenomeFile file = file_of(osc, g);
+  const Scene seg = scene_for_genome(file);
+  EXPECT_EQ(seg.cpg.connections.size(), neural::CpgParams::ekeberg_connections().size());
+  const auto r = make_stage_problem(osc)->evaluate(g);
+  const auto bio = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""})
+                       ->evaluate(ekeberg_bio_genome(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""})));
+  // The same network, so the same frequencies (the weights pass through different gene maps, so
+  // equal to round-off, not bit for bit).
+  EXPECT_NEAR(metric(r, "f_hz@0.4"), metric(bio, "f_hz@0.4"), 1e-6);
+  EXPECT_NEAR(metric(r, "range_hz"), metric(bio, "range_hz"), 1e-6);
+  EXPECT_EQ(metric(r, "connections"), 9.0);
+  // The oscillator stage charges for connections; the bio stage does not.
+  EXPECT_LT(metric(r, "fit_few"), 1.0);
+  // Its best.json as the coupling stage's input: 9 connections × (rostral, caudal) extents, on
+  // the 100-segment swimming chain.
+  const StageSpec cpl{"coupling", "", "", {}, file.to_json()};
+  EXPECT_EQ(stage_genes(cpl).size(), 18u);
+  const auto p = make_stage_problem(cpl);
+  EXPECT_EQ(p->dimension(), 18u);
+  // An input that is not a best.json is refused.
+  EXPECT_THROW(make_stage_problem(StageSpec{"coupling", "", "", {}, "{not json"}), SceneError);
 }
 
 }  // namespace
