@@ -148,16 +148,29 @@ TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
   resume.push_back("--resume");
   // First: killed early, most likely inside generation 0 (before any checkpoint exists).
   std::uniform_int_distribution<long> early(0, std::max<long>(1, static_cast<long>(total.count() / 20)));
-  int killed = 0;
-  killed += start_and_kill(args, std::chrono::microseconds(early(rng)));
+  int killed = 0, mid_run = 0;
+  // Generations committed so far (the log is committed with the checkpoint).
+  auto committed = [&] {
+    const fs::path log = dir / "run_11/log.jsonl";
+    if (!fs::exists(log)) return 0L;
+    const std::string text = test::read_file(log);
+    return static_cast<long>(std::count(text.begin(), text.end(), '\n'));
+  };
+  auto kill_after = [&](const std::vector<std::string>& a, long us) {
+    killed += start_and_kill(a, std::chrono::microseconds(us));
+    const long g = committed();
+    mid_run += g > 0 && g < 11 ? 1 : 0;
+  };
+  kill_after(args, early(rng));
   // Then: resumed and killed at random moments, the last one near the end of what is left.
   for (int k = 0; k < 4; ++k) {
     std::uniform_int_distribution<long> anywhere(0, static_cast<long>(total.count()));
-    killed += start_and_kill(resume, std::chrono::microseconds(anywhere(rng)));
+    kill_after(resume, anywhere(rng));
   }
   std::uniform_int_distribution<long> late(static_cast<long>(total.count() * 8 / 10), static_cast<long>(total.count()));
-  killed += start_and_kill(resume, std::chrono::microseconds(late(rng)));
-  ASSERT_EQ(evolve(kJob + " --seed 11 --resume" + out_arg(dir), &out), 0) << out;
+  kill_after(resume, late(rng));
+  EXPECT_GE(mid_run, 1) << "no kill left a run part-way (with checkpoints) to resume from";
+  ASSERT_EQ(evolve(kJob + " --generations 10 --seed 11 --resume" + out_arg(dir), &out), 0) << out;
   EXPECT_GE(killed, 1) << "no kill landed while the job ran";
   EXPECT_EQ(test::read_file(dir / "run_11/best.json"), test::read_file(ref / "run_11/best.json"));
   EXPECT_EQ(fitness_columns(dir / "run_11/log.jsonl"), fitness_columns(ref / "run_11/log.jsonl"));
