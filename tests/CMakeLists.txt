@@ -31,7 +31,7 @@ animat_warnings(animat_test_support)
 
 # The animat executable, for the CLI tests alone.
 add_library(animat_test_cli STATIC ${ANIMAT_SUPPORT}/cli.cpp)
-target_link_libraries(animat_test_cli PUBLIC animat_test_support)
+target_link_libraries(animat_test_cli PUBLIC animat_test_support PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(animat_test_cli PRIVATE ANIMAT_BINARY="$<TARGET_FILE:animat>")
 animat_warnings(animat_test_cli)
 

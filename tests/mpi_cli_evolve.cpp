@@ -34,25 +34,13 @@ std::string mpirun(int ranks, const std::string& command) {
          std::to_string(ranks) + " " + command;
 }
 
-// The log without wall time and evaluator: what must not depend on who evaluated.
-std::string fitness_columns(const fs::path& log) {
-  std::istringstream in(test::read_file(log));
-  std::string text;
-  for (std::string line; std::getline(in, line);) {
-    auto j = nlohmann::json::parse(line);
-    j.erase("wall_time_s");
-    j.erase("evaluator");
-    text += j.dump() + "\n";
-  }
-  return text;
-}
 
 void expect_same_runs(const fs::path& expected, const fs::path& actual) {
   for (const char* run : {"run_21", "run_22"}) {
     SCOPED_TRACE(run);
-    const std::string log = fitness_columns(expected / run / "log.jsonl");
+    const std::string log = test::evolve_fitness_columns(expected / run / "log.jsonl");
     ASSERT_FALSE(log.empty());
-    EXPECT_EQ(fitness_columns(actual / run / "log.jsonl"), log);
+    EXPECT_EQ(test::evolve_fitness_columns(actual / run / "log.jsonl"), log);
     EXPECT_EQ(test::read_file(actual / run / "best.json"), test::read_file(expected / run / "best.json"));
   }
 }

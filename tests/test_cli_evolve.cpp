@@ -36,22 +36,19 @@ int evolve(const std::string& args, std::string* out = nullptr) { return test::r
 
 std::string out_arg(const fs::path& dir) { return " --out " + test::shell_quote(dir); }
 
-// The fitness columns of a log.jsonl (everything but wall time and who evaluated).
-std::string fitness_columns(const fs::path& log) {
-  std::istringstream in(test::read_file(log));
-  std::string text;
-  for (std::string line; std::getline(in, line);) {
-    auto j = nlohmann::json::parse(line);
-    j.erase("wall_time_s");
-    j.erase("evaluator");
-    text += j.dump() + "\n";
-  }
-  return text;
+
+// Lines of a log.jsonl: generations committed (the log is committed with the checkpoint).
+long log_lines(const fs::path& log) {
+  if (!fs::exists(log)) return 0;
+  const std::string text = test::read_file(log);
+  return static_cast<long>(std::count(text.begin(), text.end(), '\n'));
 }
 
-// Starts `animat evolve ARGS` without a shell and SIGKILLs it after `delay`; returns whether the
-// process was still running when killed.
-bool start_and_kill(const std::vector<std::string>& args, std::chrono::microseconds delay) {
+// Starts `animat evolve ARGS` without a shell, waits until `log` holds `lines` lines (at once for
+// 0), then `delay` more, and SIGKILLs it: a kill at a chosen generation, at a random moment inside
+// the next one, however loaded the machine. Returns whether the process was still running.
+bool start_and_kill(const std::vector<std::string>& args, const fs::path& log, long lines,
+                    std::chrono::microseconds delay) {
   std::vector<std::string> argv{test::animat_binary().string(), "evolve"};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargv;
@@ -64,9 +61,13 @@ bool start_and_kill(const std::vector<std::string>& args, std::chrono::microseco
   const int rc = posix_spawn(&pid, cargv[0], &fa, nullptr, cargv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   EXPECT_EQ(rc, 0);
+  int status = 0;
+  for (int polls = 0; lines > 0 && log_lines(log) < lines && polls < 60000; ++polls) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;  // ended before: nothing to kill
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   std::this_thread::sleep_for(delay);
   const bool alive = ::kill(pid, SIGKILL) == 0;
-  int status = 0;
   waitpid(pid, &status, 0);
   return alive && WIFSIGNALED(status);
 }
@@ -116,7 +117,7 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
   ASSERT_EQ(evolve(job + " --threads 2" + out_arg(two), &out), 0) << out;
   EXPECT_NE(out.find("evaluated on 2 threads"), std::string::npos) << out;
   for (const char* run : {"run_7", "run_8"}) {
-    EXPECT_EQ(fitness_columns(one / run / "log.jsonl"), fitness_columns(two / run / "log.jsonl")) << run;
+    EXPECT_EQ(test::evolve_fitness_columns(one / run / "log.jsonl"), test::evolve_fitness_columns(two / run / "log.jsonl")) << run;
     EXPECT_EQ(test::read_file(one / run / "best.json"), test::read_file(two / run / "best.json")) << run;
   }
   // And a run made alongside another is the run made alone.
@@ -126,9 +127,11 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
   EXPECT_EQ(test::read_file(one / "run_8/best.json"), test::read_file(alone / "run_8/best.json"));
 }
 
-// SIGKILL at random moments (the first generation, the middle, near the end), each followed by a
-// --resume that is killed in turn, then a last --resume to the end: best.json and the fitness
-// columns are those of the uninterrupted run. The kill times come from a seed printed on failure.
+// SIGKILL at random moments (inside the first generation, inside random later ones, inside the
+// last), each followed by a --resume that is killed in turn, then a last --resume to the end:
+// best.json and the fitness columns are those of the uninterrupted run. The kill moments come
+// from a seed printed on failure; they are placed by generation (the log's length) plus a random
+// part of a generation's time, so they land mid-run on a loaded machine too.
 TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
   const std::uint64_t seed = std::random_device{}();
   SCOPED_TRACE("kill-time seed " + std::to_string(seed) + " (set ANIMAT_KILL_SEED to repeat)");
@@ -146,34 +149,29 @@ TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
   std::vector<std::string> args = split(kJob + " --generations 10 --seed 11 --out " + dir.string());
   std::vector<std::string> resume = args;
   resume.push_back("--resume");
-  // First: killed early, most likely inside generation 0 (before any checkpoint exists).
-  std::uniform_int_distribution<long> early(0, std::max<long>(1, static_cast<long>(total.count() / 20)));
+  const fs::path log = dir / "run_11/log.jsonl";
+  const long per_generation_us = std::max<long>(1, static_cast<long>(total.count() / 11));
   int killed = 0, mid_run = 0;
-  // Generations committed so far (the log is committed with the checkpoint).
-  auto committed = [&] {
-    const fs::path log = dir / "run_11/log.jsonl";
-    if (!fs::exists(log)) return 0L;
-    const std::string text = test::read_file(log);
-    return static_cast<long>(std::count(text.begin(), text.end(), '\n'));
-  };
-  auto kill_after = [&](const std::vector<std::string>& a, long us) {
-    killed += start_and_kill(a, std::chrono::microseconds(us));
-    const long g = committed();
+  auto kill_at = [&](const std::vector<std::string>& a, long lines, long us) {
+    killed += start_and_kill(a, log, lines, std::chrono::microseconds(us));
+    const long g = log_lines(log);
     mid_run += g > 0 && g < 11 ? 1 : 0;
   };
-  kill_after(args, early(rng));
-  // Then: resumed and killed at random moments, the last one near the end of what is left.
-  for (int k = 0; k < 4; ++k) {
-    std::uniform_int_distribution<long> anywhere(0, static_cast<long>(total.count()));
-    kill_after(resume, anywhere(rng));
-  }
-  std::uniform_int_distribution<long> late(static_cast<long>(total.count() * 8 / 10), static_cast<long>(total.count()));
-  kill_after(resume, late(rng));
+  // First: killed early, most likely inside generation 0 (before any checkpoint exists).
+  kill_at(args, 0, std::uniform_int_distribution<long>(0, per_generation_us / 2)(rng));
+  // Then resumed and killed at a random moment of a random later generation, five times, the
+  // generations drawn in order so the run gets on; the last near the end.
+  std::vector<long> at;
+  for (int k = 0; k < 4; ++k) at.push_back(std::uniform_int_distribution<long>(1, 9)(rng));
+  std::sort(at.begin(), at.end());
+  at.push_back(10);
+  std::uniform_int_distribution<long> inside(0, per_generation_us);
+  for (long lines : at) kill_at(resume, lines, inside(rng));
   EXPECT_GE(mid_run, 1) << "no kill left a run part-way (with checkpoints) to resume from";
   ASSERT_EQ(evolve(kJob + " --generations 10 --seed 11 --resume" + out_arg(dir), &out), 0) << out;
   EXPECT_GE(killed, 1) << "no kill landed while the job ran";
   EXPECT_EQ(test::read_file(dir / "run_11/best.json"), test::read_file(ref / "run_11/best.json"));
-  EXPECT_EQ(fitness_columns(dir / "run_11/log.jsonl"), fitness_columns(ref / "run_11/log.jsonl"));
+  EXPECT_EQ(test::evolve_fitness_columns(dir / "run_11/log.jsonl"), test::evolve_fitness_columns(ref / "run_11/log.jsonl"));
 }
 
 TEST(CliEvolve, RefusesTruncatedAndCorruptedCheckpoints) {
