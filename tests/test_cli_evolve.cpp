@@ -329,3 +329,20 @@ TEST(CliEvolve, EvolvedControllerRunsInSimulateSweepCompareAndRender) {
   EXPECT_EQ(test::run_animat("render" + g + " --out " + test::shell_quote(dir / "r/none.png"), &out), 1);
   EXPECT_NE(out.find("body"), std::string::npos) << "a segment alone has no body to draw: " << out;
 }
+
+// On a terminal one progress line is rewritten in place (carriage return, erase line); into a
+// pipe every generation is a plain line of its own.
+TEST(CliEvolve, ProgressLineOnATerminalPlainLinesOtherwise) {
+  const fs::path dir = test::scratch_dir("evolve_tty");
+  const std::string job = "evolve --stage oscillator_bio --population 4 --children 2 --generations 2 --seed 1 --no-render";
+  std::string out;
+  ASSERT_EQ(test::run_animat(job + out_arg(dir / "pipe"), &out), 0) << out;
+  EXPECT_EQ(out.find('\r'), std::string::npos) << out;
+  EXPECT_NE(out.find("run_1 generation 2/2 best"), std::string::npos) << out;
+  if (test::run_command("command -v script", nullptr) != 0) GTEST_SKIP() << "no script(1) to give the job a terminal";
+  // script(1) runs the command on a pseudo-terminal.
+  const std::string inner = test::shell_quote(test::animat_binary()) + " " + job + out_arg(dir / "tty");
+  ASSERT_EQ(test::run_command("script -qec \"" + inner + "\" /dev/null", &out), 0) << out;
+  EXPECT_NE(out.find("\r\033[Krun 1/1 (seed 1)  generation 2/2  best"), std::string::npos) << out;
+  EXPECT_EQ(out.find("run_1 generation 2/2 best"), std::string::npos) << out;
+}
