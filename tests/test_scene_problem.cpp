@@ -10,6 +10,7 @@
 #include "animat/scenes/fitness.hpp"
 #include "animat/scenes/problem.hpp"
 #include "animat/scenes/summary.hpp"
+#include "paths.hpp"
 
 namespace animat::scenes {
 namespace {
@@ -356,6 +357,35 @@ TEST(SceneProblem, EkebergSegmentAsAnOscillatorGenomeFeedsTheCouplingStage) {
   EXPECT_EQ(p->dimension(), 18u);
   // An input that is not a best.json is refused.
   EXPECT_THROW(make_stage_problem(StageSpec{"coupling", "", "", {}, "{not json"}), SceneError);
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+TEST(SceneProblem, ApplyGenomeReplacesTheNetworkAndKeepsTheRest) {
+  const StageSpec spec{"coupling_bio", "", "", {}, ""};
+  ga::Genome g(stage_genes(spec).size(), 0.3);  // every extent 3 segments
+  const GenomeFile f = file_of(spec, g);
+  Scene user = load_scene((test::source_dir() / "scenes") / "lamprey_swim.toml",
+                          {"simulation.duration_s=3", "drive.global=0.6"});
+  apply_genome(user, f);
+  for (const auto& c : user.cpg.connections) {
+    EXPECT_EQ(c.rostral_extent, 3);
+    EXPECT_EQ(c.caudal_extent, 3);
+  }
+  EXPECT_EQ(user.simulation.duration_s, 3.0);  // the user's run, not the stage's
+  EXPECT_EQ(user.drive.global, 0.6);
+  EXPECT_EQ(user.backend, engine::Backend::Ode);  // the scene's backend stays
+  // A one-segment scene cannot hold a chain's extents; a scene without edge cells cannot hold
+  // a feedback genome.
+  Scene segment = load_scene((test::source_dir() / "scenes") / "ekeberg_segment.toml", {});
+  EXPECT_THROW(apply_genome(segment, f), SceneError);
+  const StageSpec fb{"feedback", "", "", {}, ""};
+  Scene swim = load_scene((test::source_dir() / "scenes") / "lamprey_swim.toml", {});
+  EXPECT_THROW(apply_genome(swim, file_of(fb, ga::Genome(stage_genes(fb).size(), 0.7))), SceneError);
 }
 
 }  // namespace

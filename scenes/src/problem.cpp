@@ -799,7 +799,12 @@ Scene scene_for_genome(const GenomeFile& file) {
 }
 
 void apply_genome(Scene& scene, const GenomeFile& file) {
-  apply_network(scene, scene_for_genome(file));
+  const Scene evolved = scene_for_genome(file);
+  // A chain's evolved extents would be dropped silently by a one-segment scene.
+  if (evolved.cpg.segments > 1 && scene.cpg.segments == 1)
+    throw SceneError(scene.path.string() + ": neural.segments = 1: the " + file.stage + " genome is a " +
+                     std::to_string(evolved.cpg.segments) + "-segment controller (its extents need a chain)");
+  apply_network(scene, evolved);
   validate(scene);
 }
 
