@@ -1,8 +1,20 @@
 // `mpirun -np N animat evolve ...`: the same command as on one machine, rank 0 running the job and
 // every rank evaluating; the result is byte for byte the threaded one (log.jsonl fitness columns,
 // best.json), the log says how many ranks and threads evaluated, and a run resumes across the
-// switch between threads and ranks. Oversubscribed on loopback, so it runs on any machine with mpirun.
+// switch between threads and ranks, and a rank killed mid-run ends the job with the checkpoint
+// intact. Oversubscribed on loopback, so it runs on any machine with mpirun.
 #include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <thread>
+#include <vector>
 
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +24,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+
+extern char** environ;
 
 namespace {
 
@@ -74,6 +88,64 @@ TEST(MpiCliEvolve, BadInputOnRankZeroEndsTheJobWithItsMessage) {
   std::string out;
   EXPECT_NE(test::run_command(mpirun(2, animat_cmd(kJob + " --set nokey=1 --out " + test::shell_quote(dir))), &out), 0) << out;
   EXPECT_NE(out.find("nokey"), std::string::npos) << out;
+}
+
+long log_lines(const fs::path& log) {
+  if (!fs::exists(log)) return 0;
+  const std::string text = test::read_file(log);
+  return static_cast<long>(std::count(text.begin(), text.end(), '\n'));
+}
+
+// The process among mpirun's children that is MPI rank `rank` (Open MPI puts
+// OMPI_COMM_WORLD_RANK in each rank's environment); 0 if none.
+pid_t rank_pid(pid_t mpirun_pid, int rank) {
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string pid, comm, state;
+    long ppid = 0;
+    if (!(stat >> pid >> comm >> state >> ppid) || ppid != mpirun_pid) continue;
+    std::ifstream env(entry.path() / "environ", std::ios::binary);
+    const std::string want = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank);
+    for (std::string var; std::getline(env, var, '\0');)
+      if (var == want) return static_cast<pid_t>(std::stol(name));
+  }
+  return 0;
+}
+
+// A rank killed mid-run ends the job with a non-zero exit; the checkpoint it leaves is whole and
+// resumes (here on threads alone) to the uninterrupted run's result.
+TEST(MpiCliEvolve, AKilledRankEndsTheJobAndTheRunResumes) {
+  const fs::path dir = test::scratch_dir("mpi_cli_kill");
+  const std::string job = " evolve --stage oscillator_bio --population 8 --children 6 --seed 31 --generations 40 --no-render";
+  std::string out;
+  ASSERT_EQ(test::run_command(animat_cmd(job + " --threads 2 --out " + test::shell_quote(dir / "whole")), &out), 0) << out;
+
+  const fs::path killed = dir / "killed", log = killed / "run_31/log.jsonl";
+  const std::string line = "exec " + mpirun(3, animat_cmd(job + " --out " + test::shell_quote(killed))) + " > " +
+                           test::shell_quote(dir / "killed.txt") + " 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", line.c_str(), nullptr};
+  pid_t job_pid = 0;
+  ASSERT_EQ(posix_spawn(&job_pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  for (int polls = 0; polls < 6000 && log_lines(log) < 4; ++polls) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(log_lines(log), 4) << test::read_file(dir / "killed.txt");
+  const pid_t worker = rank_pid(job_pid, 2);
+  ASSERT_GT(worker, 0) << "rank 2 not found among mpirun's children";
+  ASSERT_EQ(kill(worker, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(job_pid, &status, 0), job_pid);
+  const std::string said = test::read_file(dir / "killed.txt");
+  ASSERT_TRUE(WIFEXITED(status)) << said;
+  EXPECT_NE(WEXITSTATUS(status), 0) << said;
+  EXPECT_NE(said.find("exited on signal 9"), std::string::npos) << said;  // mpirun names the lost rank
+  EXPECT_LT(log_lines(log), 41) << "the job ended before the kill";
+  for (const auto& e : fs::directory_iterator(killed / "run_31"))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+
+  ASSERT_EQ(test::run_command(animat_cmd(job + " --threads 2 --resume --out " + test::shell_quote(killed)), &out), 0) << out;
+  EXPECT_EQ(test::evolve_fitness_columns(log), test::evolve_fitness_columns(dir / "whole/run_31/log.jsonl"));
+  EXPECT_EQ(test::read_file(killed / "run_31/best.json"), test::read_file(dir / "whole/run_31/best.json"));
 }
 
 }  // namespace
