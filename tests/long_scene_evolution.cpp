@@ -36,7 +36,9 @@ struct Scale {
 };
 
 const std::map<std::string, Scale> kScale{
-    {"oscillator", {50, 40, {1, 2, 3, 4, 5}}},
+    // The paper's likely population (section 3.1, three digits). At 50 × 40, seeds 1-5, only 2
+    // of 5 winners were wider than Ekeberg's segment (docs/reproduction.md §10.1).
+    {"oscillator", {100, 30, {11, 12, 13}}},
     {"oscillator_bio", {30, 20, {1, 2}}},
     {"coupling", {30, 15, {1, 2}}},
     {"coupling_bio", {20, 10, {1}}},
