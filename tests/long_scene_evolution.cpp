@@ -163,6 +163,18 @@ TEST(SceneEvolution, CouplingBioRuns) {
   }
 }
 
+// Whether the controller of `f` crosses the barrier flowing at `flow_m_s`, and its heading change.
+std::pair<bool, double> barrier_run(const GenomeFile& f, double flow_m_s) {
+  Scene s = scene_for_genome(f);
+  s.medium.water.counter_flow.speed_m_s = flow_m_s;
+  Experiment e(s);
+  const ExperimentResult r = e.run();
+  const Summary q = summarise(e.scene(), r);
+  const auto& band = s.medium.water.counter_flow;
+  const bool crossed = r.locomotion && r.locomotion->com_end_x_m > band.x_start_m + band.width_m;
+  return {crossed, q.heading_change_rad.value_or(std::nan(""))};
+}
+
 TEST(SceneEvolution, FeedbackCrossesTheBarrier) {
   for (auto seed : kScale.at("feedback").seeds) {
     const GenomeFile f = evolve("feedback", seed);
@@ -170,6 +182,19 @@ TEST(SceneEvolution, FeedbackCrossesTheBarrier) {
     // Paper section 3.3: every run crosses; the controller without feedback turns away
     // (SceneProblem.FeedbackStageRunsTheBarrierAtItsOwnSpeed).
     EXPECT_EQ(metric(f.metrics, "crossed"), 1.0);
+    // How far above its own open-water speed each controller still crosses (docs/reproduction.md
+    // §7 found no hand-picked weights crossing more than 7 % above theirs).
+    GenomeFile none = f;
+    none.genome.assign(f.genome.size(), 0.5);  // every edge-cell weight 0
+    const double v_fb = metric(f.metrics, "v_open_feedback_m_s");
+    const double v_nf = metric(f.metrics, "v_open_no_feedback_m_s");
+    for (const double k : {1.0, 1.05, 1.1, 1.2, 1.3, 1.5}) {
+      const auto [fb_crossed, fb_heading] = barrier_run(f, k * v_fb);
+      const auto [nf_crossed, nf_heading] = barrier_run(none, k * v_nf);
+      std::cout << "[ figures ] feedback seed " << seed << " flow " << k << " x own speed: evolved "
+                << (fb_crossed ? "crossed" : "not crossed") << " (heading " << fb_heading << " rad), without feedback "
+                << (nf_crossed ? "crossed" : "not crossed") << " (heading " << nf_heading << " rad)\n";
+    }
   }
 }
 
