@@ -3,6 +3,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <unordered_map>
 
 #include <toml++/toml.h>
 
@@ -95,7 +96,83 @@ void set_from_node(Scene& scene, const KeySpec& spec, const toml::node& n, const
 
 constexpr int kMaxBaseDepth = 8;
 
+// A scene is a small hand-written file; anything bigger is a mistake (or /dev/zero), and is refused
+// before it is read rather than after it has filled the memory.
+constexpr std::uintmax_t kMaxSceneBytes = 4u << 20;  // 4 MiB
+// toml++ parses nested tables, arrays and dotted keys recursively; a few thousand levels overflow
+// the stack. No scene needs more than a handful, so deeper text is refused before it is parsed.
+constexpr std::size_t kMaxTomlDepth = 64;
+// The model's connection lists have tens of entries; the cap keeps a generated scene's load and
+// network build short, and names the key when it is hit.
+constexpr std::size_t kMaxTableArrayEntries = 10000;
+
+std::string read_text(const std::filesystem::path& file, const std::string& shown) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(file, ec);
+  if (!std::filesystem::exists(st)) throw SceneError(shown + ": no such scene file");
+  if (std::filesystem::is_directory(st)) throw SceneError(shown + ": is a directory, not a scene file");
+  if (!std::filesystem::is_regular_file(st)) throw SceneError(shown + ": is not a regular file (a device or pipe?)");
+  const auto size = std::filesystem::file_size(file, ec);
+  if (ec) throw SceneError(shown + ": cannot be read (" + ec.message() + ")");
+  if (size > kMaxSceneBytes)
+    throw SceneError(shown + ": is " + std::to_string(size) + " bytes; a scene file may be at most " +
+                     std::to_string(kMaxSceneBytes) + " bytes (4 MiB)");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw SceneError(shown + ": cannot be read");
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return text;
+}
+
+// A cheap over-estimate of the nesting toml++ will recurse into: the open brackets and braces
+// plus the components of the key being read (a header's or a dotted key's, before its '=').
+// Strings and comments are skipped; the parser itself reports any other syntax error.
+void check_nesting(std::string_view text, const std::string& name) {
+  int line = 1;
+  std::size_t dots = 0;
+  std::string open;  // 'h' a table header, '[' an array, '{' an inline table
+  bool key = true;   // reading a key (dots separate its components), not a value
+  char quote = 0;
+  bool comment = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      comment = false;
+      if (quote == '"' || quote == '\'') quote = 0;  // one-line strings end with their line
+      if (open.empty() || open.back() == 'h') {
+        open.clear();
+        key = true;
+        dots = 0;
+      }
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (quote == '"' && c == '\\') ++i;
+      else if (c == quote) quote = 0;
+      continue;
+    }
+    switch (c) {
+      case '#': comment = true; break;
+      case '"': case '\'': quote = c; break;
+      case '[': open += key && open.empty() ? 'h' : '['; break;
+      case '{': open += '{'; key = true; dots = 0; break;
+      case ']': case '}': if (!open.empty()) open.pop_back(); break;
+      case ',': if (!open.empty() && open.back() == '{') { key = true; dots = 0; } break;
+      case '=': key = false; dots = 0; break;
+      case '.': if (key) ++dots; break;
+      default: break;
+    }
+    if (open.size() + dots > kMaxTomlDepth)
+      throw SceneError(name + ":" + std::to_string(line) + ": tables, arrays or dotted keys nest deeper than " +
+                       std::to_string(kMaxTomlDepth) + " levels; a scene needs a handful");
+  }
+}
+
 toml::table parse_toml(std::string_view text, const std::string& name) {
+  check_nesting(text, name);
   try {
     return toml::parse(text, name);
   } catch (const toml::parse_error& e) {
@@ -104,17 +181,6 @@ toml::table parse_toml(std::string_view text, const std::string& name) {
        << e.description();
     throw SceneError(os.str());
   }
-}
-
-std::string read_text(const std::filesystem::path& file, const std::string& shown) {
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) throw SceneError(shown + ": no such scene file");
-  if (std::filesystem::is_directory(file, ec)) throw SceneError(shown + ": is a directory, not a scene file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(shown + ": cannot be read");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
 }
 
 // Later tables win key by key; arrays and values replace.
@@ -137,6 +203,7 @@ toml::table load_table(std::string_view text, const std::string& name, int depth
     if (!s) fail_value(name, "base", node_text(*b), "must be a string naming another scene file");
     if (depth >= kMaxBaseDepth)
       fail_value(name, "base", node_text(*b), "bases nest deeper than " + std::to_string(kMaxBaseDepth) + " (a cycle?)");
+    if (s->get().empty()) fail_value(name, "base", node_text(*b), "must name a scene file (it is empty)");
     std::filesystem::path bp = s->get();
     if (bp.is_relative()) {
       auto near = std::filesystem::path(name).parent_path() / bp;
@@ -146,8 +213,16 @@ toml::table load_table(std::string_view text, const std::string& name, int depth
     std::error_code ec;
     if (!std::filesystem::exists(bp, ec))
       fail_value(name, "base", node_text(*b), "no such scene file (looked beside this file and in " ANIMAT_SCENES_DIR ")");
+    if (std::filesystem::is_directory(bp, ec))
+      fail_value(name, "base", node_text(*b), "is a directory (" + bp.string() + "), not a scene file");
     std::string bname = bp.string();
-    toml::table merged = load_table(read_text(bp, bname), bname, depth + 1);
+    std::string btext;
+    try {
+      btext = read_text(bp, bname);
+    } catch (const SceneError& e) {
+      fail_value(name, "base", node_text(*b), e.what());
+    }
+    toml::table merged = load_table(btext, bname, depth + 1);
     t.erase("base");
     merge_into(merged, t);
     return merged;
@@ -166,18 +241,27 @@ void apply_table(Scene& scene, const toml::table& t, const std::string& prefix, 
       auto arr = node.as_array();
       if (!arr || !arr->is_array_of_tables())
         fail_value(where, key, node_text(node), "must be an array of tables ([[" + key + "]] entries)");
+      if (arr->size() > kMaxTableArrayEntries)
+        fail(where, key, std::to_string(arr->size()) + " entries; at most " + std::to_string(kMaxTableArrayEntries) +
+                             " are allowed (the model's lists have tens)");
       array->resize(scene, arr->size());
       for (auto it = scene.origin.begin(); it != scene.origin.end();)
         it = it->first.compare(0, key.size() + 1, key + "[") == 0 ? scene.origin.erase(it) : std::next(it);
       auto specs = make_specs(scene);
+      // One look-up table for the entries' fields: a linear search per field would make loading
+      // quadratic in the number of entries.
+      std::unordered_map<std::string_view, const KeySpec*> entry_specs;
+      for (const auto& sp : specs)
+        if (sp.key.compare(0, key.size() + 1, key + "[") == 0) entry_specs.emplace(sp.key, &sp);
       for (size_t i = 0; i < arr->size(); ++i) {
         const auto& entry = *(*arr)[i].as_table();
         std::string p = key + "[" + std::to_string(i) + "].";
         std::string ewhere = source_of(entry, where);
         for (const auto& [fk, fv] : entry) {
           std::string fkey = p + std::string(fk.str());
-          const KeySpec* spec = find_spec(specs, fkey);
-          if (!spec) fail_unknown(specs, source_of(fv, ewhere), fkey);
+          const auto found = entry_specs.find(fkey);
+          if (found == entry_specs.end()) fail_unknown(specs, source_of(fv, ewhere), fkey);
+          const KeySpec* spec = found->second;
           set_from_node(scene, *spec, fv, source_of(fv, ewhere));
         }
         for (const auto& r : array->required)

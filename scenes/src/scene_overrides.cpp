@@ -1,6 +1,7 @@
 // `--set KEY=VALUE` overrides: each value parsed with its key's type and checked on its own; the
 // scene is validated as a whole once all are in.
 #include <charconv>
+#include <cstdio>
 #include <optional>
 
 #include "schema_table.hpp"
@@ -51,6 +52,18 @@ void assign(Scene& scene, const std::string& assignment, const std::string& wher
     throw SceneError(where + " " + assignment + ": expected KEY=VALUE (e.g. drive.global=0.5)");
   std::string key = assignment.substr(0, eq);
   std::string text = assignment.substr(eq + 1);
+  // A newline would let an array value smuggle further TOML lines past the key check; no key's
+  // value needs any control character, so all are refused.
+  for (char c : assignment) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof code, "0x%02x", u);
+      fail(where, key.find_first_of("\n\r") == std::string::npos ? key : "(key with a control character)",
+           std::string("the assignment contains the control character ") + code +
+               " (a newline?); a --set value is one line of printable text");
+    }
+  }
   auto specs = make_specs(scene);
   const KeySpec* spec = find_spec(specs, key);
   if (!spec) {

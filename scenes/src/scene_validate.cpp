@@ -70,6 +70,12 @@ void validate(const Scene& s) {
   const int n = s.cpg.segments;
   if (sim.dt_s > sim.duration_s)
     fail_cross(s, "simulation.dt_s", fmt(sim.dt_s), "must not exceed simulation.duration_s = " + fmt(sim.duration_s));
+  // The step count is an integer only if it fits one: a tiny dt would otherwise wrap it (to 0 steps
+  // and a silent empty run). Runs that fit but are long are bounded by the command (--max-steps).
+  if (!(sim.duration_s / sim.dt_s <= kMaxRepresentableSteps))
+    fail_cross(s, "simulation.dt_s", fmt(sim.dt_s),
+               "gives simulation.duration_s / simulation.dt_s = " + fmt(sim.duration_s / sim.dt_s) +
+                   " steps, more than any run can take (" + fmt(kMaxRepresentableSteps) + ")");
   double k = sim.sample_interval_s / sim.dt_s;
   if (k < 1.0 - 1e-9)
     fail_cross(s, "simulation.sample_interval_s", fmt(sim.sample_interval_s),
@@ -147,6 +153,14 @@ std::optional<std::string> fit_analysis_window(Scene& s) {
   s.analysis.settle_s = duration / 2.0;
   return "analysis.settle_s = " + fmt(was) + " is not less than simulation.duration_s = " + fmt(duration) +
          ": analysing the second half of the run (analysis.settle_s = " + fmt(s.analysis.settle_s) + ")";
+}
+
+void check_step_budget(const Scene& s, double max_steps, const std::string& flag) {
+  const double steps = std::ceil(s.simulation.duration_s / s.simulation.dt_s);
+  if (steps > max_steps)
+    fail_cross(s, "simulation.duration_s", fmt(s.simulation.duration_s),
+               "at simulation.dt_s = " + fmt(s.simulation.dt_s) + " takes " + fmt(steps) + " steps, more than the " +
+                   fmt(max_steps) + " allowed per run (" + flag + " N raises the bound)");
 }
 
 }  // namespace animat::scenes

@@ -319,7 +319,12 @@ KeySpec numbers(std::string key, std::string unit, Range r, std::string tag, std
 
 // Physical parameters are bounded only where a value is meaningless (negative mass, zero length);
 // an absurd but finite muscle gain is accepted so that its divergence is reported as a result.
-constexpr Range kPositiveLength{0, 10, true, false};  // m
+// Geometry is bounded to what a body can physically be, not merely "> 0": a link of 1e-300 m or a
+// density of 1e-300 kg/m^3 gives masses and inertias that underflow (subnormal or zero), and the
+// rigid-body solver then fails inside its own normalisations. 0.1 mm .. 10 m spans every animal
+// the model describes (links of 10-30 mm, limbs of a few mm) with orders of magnitude to spare.
+constexpr Range kPositiveLength{1e-4, 10};  // m
+constexpr Range kDensityRange{1, 1e5};      // kg/m^3: from gases' order to well above any metal
 constexpr Range kGainRange{0, 1e9};
 
 void add_body_specs(std::vector<KeySpec>& s) {
@@ -334,7 +339,7 @@ void add_body_specs(std::vector<KeySpec>& s) {
         x.body.limbs.enabled = preset.limbs.enabled;
       },
       [](const Scene& x) { return std::string(to_string(x.body_kind)); }));
-  s.push_back(number("body.density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] 4.1", "body density (water: 1000)",
+  s.push_back(number("body.density_kg_m3", "kg/m³", kDensityRange, "[E] 4.1", "body density (water: 1000)",
                      [](Scene& x) -> double& { return x.body.density_kg_m3; }));
   s.push_back(number("body.water_density_kg_m3", "kg/m³", {0, 1e5, true, false}, "[E] 4.2",
                      "water density in λ = ½ ρ C A", [](Scene& x) -> double& { return x.body.water_density_kg_m3; }));
@@ -345,7 +350,7 @@ void add_body_specs(std::vector<KeySpec>& s) {
                      [](Scene& x) -> double& { return x.body.trunk.link_length_m; }));
   s.push_back(number("body.trunk.height_m", "m", kPositiveLength, "[P] 4.1", "height of the elliptic cross-section",
                      [](Scene& x) -> double& { return x.body.trunk.height_m; }));
-  s.push_back(numbers("body.trunk.widths_m", "m", {0, 10, true, false}, "[P] 4.2", "width of each trunk link, head first",
+  s.push_back(numbers("body.trunk.widths_m", "m", kPositiveLength, "[P] 4.2", "width of each trunk link, head first",
                       [](Scene& x) -> std::vector<double>& { return x.body.trunk.widths_m; }));
   s.push_back(numbers("body.trunk.c_perp", "-", {0, 100}, "[P] 4.2", "perpendicular drag coefficient C⊥ of each trunk link",
                       [](Scene& x) -> std::vector<double>& { return x.body.trunk.c_perp; }));

@@ -102,7 +102,26 @@ SweepAxis parse_sweep_axis(const std::string& spec, const Scene& base) {
   return axis;
 }
 
+void check_sweep_size(const std::vector<SweepAxis>& axes, double max_points, const std::string& flag) {
+  double total = 1.0;
+  std::string keys;
+  for (const auto& a : axes) {
+    total *= static_cast<double>(a.values.size());
+    keys += (keys.empty() ? "" : " x ") + a.key + " (" + std::to_string(a.values.size()) + ")";
+  }
+  auto count = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.15g", v);
+    return std::string(buf);
+  };
+  if (total > max_points)
+    throw SceneError(std::string(kOrigin) + " " + keys + ": " + count(total) + " points, more than the " + count(max_points) +
+                     " allowed per sweep" + (flag.empty() ? std::string() : " (" + flag + " N raises the bound)"));
+}
+
 std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>& axes) {
+  // Every point's scene is held at once: bounded whatever the caller checked.
+  check_sweep_size(axes, static_cast<double>(kMaxPoints), "");
   if (axes.empty() || axes.size() > 2) throw SceneError(std::string(kOrigin) + ": give one or two keys to vary");
   if (axes.size() == 2 && axes[0].key == axes[1].key)
     throw SceneError(std::string(kOrigin) + ": " + axes[0].key + " is varied twice");

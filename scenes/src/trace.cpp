@@ -238,7 +238,18 @@ bool TraceReader::read_data_line() {
 bool TraceReader::next() {
   if (!read_data_line()) return false;
   parse_row();
+  check_time_order();
   return true;
+}
+
+void TraceReader::check_time_order() {
+  const double t = values_[time_column_];
+  if (has_previous_ && !(t > previous_time_))
+    fail("column '" + std::string(cols::kTime) + "' (column " + std::to_string(time_column_ + 1) + "): time " +
+         number(t, 12) + " s is not after the previous row's " + number(previous_time_, 12) +
+         " s; rows must be in strictly increasing time");
+  previous_time_ = t;
+  has_previous_ = true;
 }
 
 void TraceReader::parse_row() {
@@ -251,6 +262,9 @@ void TraceReader::parse_row() {
     std::string_view field = line.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start);
     if (!parse_double(field, values_[col]))
       fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): malformed number '" + std::string(text::trim(field)) + "'");
+    if (!std::isfinite(values_[col]))
+      fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): '" + std::string(text::trim(field)) +
+           "' is not a finite number");
     start = pos + 1;
   }
 }
@@ -268,8 +282,10 @@ bool TraceReader::next_time_only() {
   }
   std::size_t end = line.find(',', start);
   std::string_view field = line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
-  if (!parse_double(field, values_[time_column_]))
-    fail("column '" + std::string(cols::kTime) + "': malformed number '" + std::string(text::trim(field)) + "'");
+  if (!parse_double(field, values_[time_column_]) || !std::isfinite(values_[time_column_]))
+    fail("column '" + std::string(cols::kTime) + "' (column " + std::to_string(time_column_ + 1) +
+         "): malformed or non-finite number '" + std::string(text::trim(field)) + "'");
+  check_time_order();
   return true;
 }
 

@@ -16,7 +16,7 @@ Colour viridis(double v) {
   static const Colour k[] = {{0.267, 0.005, 0.329}, {0.283, 0.141, 0.458}, {0.254, 0.265, 0.530}, {0.207, 0.372, 0.553},
                              {0.164, 0.471, 0.558}, {0.128, 0.567, 0.551}, {0.135, 0.659, 0.518}, {0.267, 0.749, 0.441},
                              {0.478, 0.821, 0.318}, {0.741, 0.873, 0.150}, {0.993, 0.906, 0.144}};
-  v = std::clamp(v, 0.0, 1.0) * 10.0;
+  v = v >= 0.0 ? std::min(v, 1.0) * 10.0 : 0.0;  // NaN (an overflowed mean) shows as the lowest colour
   const int i = std::min(9, static_cast<int>(v));
   const double f = v - i;
   return {k[i].r + f * (k[i + 1].r - k[i].r), k[i].g + f * (k[i + 1].g - k[i].g), k[i].b + f * (k[i + 1].b - k[i].b)};
@@ -27,6 +27,12 @@ Ticks nice_ticks(double lo, double hi, int target) {
   if (lo > hi) std::swap(lo, hi);
   if (!(hi > lo)) hi = lo + 1.0;
   const double raw = (hi - lo) / std::max(1, target);
+  // A span that overflows (|values| near 1e308) or vanishes below the spacing of doubles has no
+  // round ticks; the two ends are labelled as they are.
+  if (!std::isfinite(raw) || !(raw > std::fabs(lo) * 1e-12) || !(raw > std::numeric_limits<double>::min())) {
+    t.values = {lo, hi};
+    return t;
+  }
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   double step = mag;
   for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
@@ -34,7 +40,7 @@ Ticks nice_ticks(double lo, double hi, int target) {
       step = m * mag;
       break;
     }
-  t.decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
+  t.decimals = std::clamp(-static_cast<int>(std::floor(std::log10(step) + 1e-9)), 0, 17);
   if (std::fabs(step / std::pow(10.0, -t.decimals) - std::round(step / std::pow(10.0, -t.decimals))) > 1e-6) ++t.decimals;
   for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; k += 1.0) t.values.push_back(k * step);
   return t;
@@ -55,6 +61,7 @@ void round_range(double& lo, double& hi, int target) {
   }
   const Ticks t = nice_ticks(lo, hi, target);
   const double step = t.values.size() > 1 ? t.values[1] - t.values[0] : (hi - lo);
+  if (!std::isfinite(step) || !(step > 0.0)) return;  // no round frame for an overflowing span
   lo = std::floor(lo / step + 1e-9) * step;
   hi = std::ceil(hi / step - 1e-9) * step;
 }

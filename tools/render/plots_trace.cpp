@@ -98,8 +98,9 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
   const double panel_h = (H - top - bottom - gap) / 2.0;
   // One bin per pixel column at most: memory is segments x width, whatever the trace length.
   const double dt = (span.last_s - span.first_s) / static_cast<double>(std::max(1L, span.rows - 1));
-  const long rows_in_window = static_cast<long>(std::ceil((t1 - t0) / std::max(1e-12, dt))) + 1;
-  const int bins = static_cast<int>(std::clamp<long>(rows_in_window, 2, static_cast<long>(a.w)));
+  // Compared as a double: the ratio may exceed any integer type.
+  const double rows_in_window = std::ceil((t1 - t0) / std::max(1e-12, dt)) + 1.0;
+  const int bins = static_cast<int>(std::clamp(rows_in_window, 2.0, std::max(2.0, a.w)));
   std::vector<double> sum(2 * static_cast<std::size_t>(nseg) * static_cast<std::size_t>(bins), 0.0);
   std::vector<int> count(static_cast<std::size_t>(bins), 0);
   std::vector<std::size_t> lcol, rcol;
@@ -115,7 +116,7 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
     const double t = r.time();
     if (t < t0) continue;
     if (t > t1) break;
-    const int b = std::min(bins - 1, static_cast<int>((t - t0) / (t1 - t0) * bins));
+    const int b = static_cast<int>(std::clamp((t - t0) / (t1 - t0) * bins, 0.0, static_cast<double>(bins - 1)));
     ++count[static_cast<std::size_t>(b)];
     for (int s = 0; s < nseg; ++s) {
       at(0, s, b) += r.value(lcol[static_cast<std::size_t>(s)]);

@@ -88,7 +88,10 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
       break;  // a diverged run: nothing after this is meaningful
     }
     if (open_ended)  // directly, not by stepping: a tiny --every must not mean a long loop
-      next_target = static_cast<std::size_t>(std::floor((t + std::max(tolerance, 0.0) - o.start_s) / o.every_s)) + 1;
+      // The ratio may exceed any integer (t = 1e20 s, --every 1e-20 s): clamped before converting.
+      next_target = static_cast<std::size_t>(
+                        std::clamp(std::floor((t + std::max(tolerance, 0.0) - o.start_s) / o.every_s), 0.0, 1e15)) +
+                    1;
     while (more(next_target) && t >= target(next_target) - std::max(tolerance, 0.0)) ++next_target;
     if (static_cast<int>(sec.frames.size()) >= RenderOptions::kMaxFrames)
       throw RenderError(path.string() + ": more than " + std::to_string(RenderOptions::kMaxFrames) +

@@ -12,6 +12,9 @@
 #include "gl_context.hpp"
 
 namespace animat::tools {
+namespace {
+constexpr long kMaxVideoFrames = 90000;  // an hour at 25 fps: bounds the encode of a long trace
+}  // namespace
 using namespace detail;
 
 std::filesystem::path find_executable(const std::string& name) {
@@ -109,6 +112,9 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
     const Image img = surface_to_image(surface.get());
     if (std::fwrite(img.rgb.data(), 1, img.rgb.size(), pipe) != img.rgb.size()) throw RenderError("ffmpeg stopped reading frames");
     ++frames;
+    if (frames > kMaxVideoFrames)
+      throw RenderError(trace.string() + ": more than " + std::to_string(kMaxVideoFrames) +
+                        " video frames (an hour at 25 fps); raise --speed, lower --fps or narrow --start/--end");
   }
   const int status = ::pclose(pipe);
   pipe = nullptr;

@@ -92,6 +92,23 @@ void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult
   std::printf("  wrote %s/trace.csv (%lld rows), %s/metrics.json\n", out.c_str(), r.samples, out.c_str());
 }
 
+// A long run that fills the disk fails only at its end, after hours; refuse it before it starts.
+// The estimate is the rows times the columns times a generous 16 bytes per printed number.
+void check_free_space(const scenes::Scene& scene, const std::filesystem::path& dir) {
+  const auto& sim = scene.simulation;
+  const double rows = std::floor(sim.duration_s / sim.sample_interval_s) + 1.0;
+  const double columns = 1.0 + 2.0 * scene.cpg.segments + (scene.closed_loop() ? 4.0 * (scene.body.trunk.link_count + 4) + 4.0 : 0.0);  // poses, joints, stance
+  const double bytes = rows * columns * 16.0;
+  std::error_code ec;
+  const auto space = std::filesystem::space(dir, ec);
+  if (ec) return;  // unknown: the write itself reports a full disk
+  if (bytes > static_cast<double>(space.available))
+    throw UserError(scene.path + ": the trace of simulation.duration_s = " + std::to_string(sim.duration_s) +
+                    " s at simulation.sample_interval_s = " + std::to_string(sim.sample_interval_s) + " s needs about " +
+                    std::to_string(static_cast<long long>(bytes / 1e6)) + " MB, more than the " +
+                    std::to_string(space.available / 1000000) + " MB free in " + dir.string());
+}
+
 int run(const Options& o) {
   if (o.list_keys_markdown) {
     std::cout << scenes::format_keys_markdown(scenes::scene_keys(scenes::default_scene()));
@@ -111,6 +128,7 @@ int run(const Options& o) {
     throw UserError(o.scene.scene + ": --render draws bodies, and this scene has none (body.kind = none)");
   const std::filesystem::path dir = o.out;
   scenes::ensure_directory(dir);
+  check_free_space(scene, dir);
   scenes::Experiment exp(std::move(scene));
   scenes::TraceWriter trace(dir / "trace.csv", exp.trace_header(), exp.trace_columns());
   const scenes::ExperimentResult result = exp.run(&trace);

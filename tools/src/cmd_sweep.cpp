@@ -20,6 +20,7 @@ struct Options {
   std::string out;
   int threads = 1;
   bool speed_table = false;
+  double max_points = scenes::kDefaultMaxSweepPoints;
 };
 
 std::string field(const std::optional<double>& v, const char* fmt) {
@@ -51,6 +52,7 @@ int run(const Options& o) {
   scenes::Scene base = load_scene(o.scene);
   std::vector<scenes::SweepAxis> axes;
   for (const auto& v : o.vary) axes.push_back(scenes::parse_sweep_axis(v, base));
+  scenes::check_sweep_size(axes, o.max_points, "--max-points");
   // Every point is built and validated here, so bad combinations fail before any work.
   const std::size_t n = scenes::sweep_scenes(base, axes).size();
 
@@ -81,6 +83,10 @@ const RegisterCommand registration{Command{
                      "(the first is the outer loop and the plot's x axis)")
           ->type_name("KEY=VALUES")
           ->take_all();
+      sub.add_option("--max-points", o->max_points,
+                     "Refuse a grid of more points than this (the product over the --vary axes; default 10000)")
+          ->type_name("N")
+          ->check(CLI::PositiveNumber);
       sub.add_option("--threads", o->threads, "Worker threads, one point each at a time (default 1)")
           ->check(CLI::Range(1, 256))
           ->type_name("N");

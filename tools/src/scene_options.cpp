@@ -15,6 +15,11 @@ void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_
         ->check(CLI::IsMember({"ode", "reference"}))
         ->type_name("ode|reference");
   }
+  sub.add_option("--max-steps", o.max_steps,
+                 "Refuse a run of more steps than this (simulation.duration_s / simulation.dt_s; default 1e8, "
+                 "a few hours): raise it when a run that long is meant")
+      ->type_name("N")
+      ->check(CLI::PositiveNumber);
   if (choice.duration) {
     sub.add_option_function<double>(
            "--duration", [&o](double d) { o.duration_s = d; },
@@ -31,6 +36,7 @@ scenes::Scene load_scene(const SceneOptions& o) {
     std::snprintf(buf, sizeof buf, "%.17g", *o.duration_s);
     scenes::apply_override(scene, std::string("simulation.duration_s=") + buf, "--duration");
   }
+  scenes::check_step_budget(scene, o.max_steps, "--max-steps");
   if (auto warning = scenes::fit_analysis_window(scene)) std::fprintf(stderr, "animat: warning: %s\n", warning->c_str());
   return scene;
 }

@@ -16,6 +16,7 @@ struct SceneOptions {
   std::vector<std::string> sets;
   std::string backend;              // "" = the scene's own mechanics.backend
   std::optional<double> duration_s;
+  double max_steps = scenes::kDefaultMaxSteps;  // --max-steps: bound on one run's steps
 };
 
 struct SceneOptionChoice {

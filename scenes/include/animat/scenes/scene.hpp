@@ -80,6 +80,16 @@ void apply_override(Scene& scene, const std::string& assignment, const std::stri
 // A run of fewer than two trace samples is refused: nothing could be measured.
 void validate(const Scene& scene);
 
+// Steps beyond this cannot be counted exactly (doubles stop at 2^53); validate() refuses them.
+inline constexpr double kMaxRepresentableSteps = 1e15;
+// The default bound on one run's steps (a few hours of the closed loop on one core): longer runs
+// are refused unless the command is told otherwise (--max-steps).
+inline constexpr double kDefaultMaxSteps = 1e8;
+
+// Throws SceneError naming simulation.duration_s and simulation.dt_s when the run takes more than
+// `max_steps` steps; `flag` is how the user raises the bound, for the message.
+void check_step_budget(const Scene& scene, double max_steps, const std::string& flag);
+
 // A run asked to be shorter than analysis.settle_s still gives its metrics: the analysis window
 // becomes the second half of the run (settle_s = duration / 2, past the start-up transient of
 // the initial kick). Returns the one-line warning naming analysis.settle_s, or none if the

@@ -35,6 +35,12 @@ struct SweepPoint : Summary {
 // before anything runs. Throws SceneError for a combination the scene rejects.
 std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>& axes);
 
+// The default bound on a grid's points (the product over the axes), which the command can raise.
+inline constexpr double kDefaultMaxSweepPoints = 10000;
+// Throws SceneError naming the --vary keys and the point count when the grid has more than
+// `max_points` points; `flag` is how the user raises the bound, for the message.
+void check_sweep_size(const std::vector<SweepAxis>& axes, double max_points, const std::string& flag);
+
 // Runs the grid on `threads` worker threads (≥ 1; more than the point count is clamped).
 // The returned points are in grid order. An exception thrown by a point (e.g. a model that cannot
 // be built) is rethrown after all workers have stopped: the lowest failing index wins, so the

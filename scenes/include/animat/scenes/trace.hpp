@@ -112,7 +112,8 @@ class TraceReader {
   std::size_t column(std::string_view name) const;
 
   // Reads the next data row; false at the end of the file. Throws TraceError on a wrong column
-  // count or a malformed number (naming file, line and column).
+  // count, a malformed or non-finite number, or a time not after the previous row's (naming file,
+  // line and column): a trace is finite samples in increasing time, or it is refused.
   bool next();
   // Like next() but parses only the time column (and checks the column count): the cheap pass
   // that finds the duration or skips rows that will not be drawn. parse_row() then parses the
@@ -130,6 +131,7 @@ class TraceReader {
 
  private:
   bool read_data_line();
+  void check_time_order();
   void parse_header_comment(std::string_view line);
 
   std::filesystem::path path_;
@@ -138,6 +140,8 @@ class TraceReader {
   std::vector<std::string> columns_;
   std::vector<double> values_;
   std::size_t time_column_ = 0;
+  double previous_time_ = 0.0;
+  bool has_previous_ = false;
   long line_number_ = 0;
   std::string line_;
 };
