@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
@@ -24,9 +26,27 @@ struct OdeThreadData {
   ~OdeThreadData() { dCleanupODEAllDataForThread(); }
 };
 
+// ODE reports an internal error (a failed assertion, e.g. a degenerate mass or quaternion) by
+// calling its error or debug handler and then abort()ing the process if the handler returns.
+// Ours throws instead, so the failure unwinds out of ODE to the step or construction that
+// caused it and becomes one run's failure with ODE's message, not the end of the process.
+struct OdeError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+[[noreturn]] void throw_ode_error(int number, const char* format, va_list args) {
+  char text[512];
+  std::vsnprintf(text, sizeof text, format, args);
+  throw OdeError("ODE internal error " + std::to_string(number) + ": " + text);
+}
+
 void ensure_ode_thread() {
   static std::once_flag once;
-  std::call_once(once, [] { dInitODE2(0); });
+  std::call_once(once, [] {
+    dSetErrorHandler(throw_ode_error);
+    dSetDebugHandler(throw_ode_error);
+    dInitODE2(0);
+  });
   thread_local OdeThreadData data;
   (void)data;
 }
@@ -47,6 +67,47 @@ class OdeMechanics final : public Mechanics {
     ensure_ode_thread();
     poses_ = initial_poses(body_, init);
     velocities_ = initial_velocities(body_, init);
+    try {
+      build();
+    } catch (const OdeError& e) {
+      failed_ = true;
+      throw std::invalid_argument(std::string("mechanics: ODE cannot build this body (") + e.what() + ")");
+    }
+    check_state();
+  }
+
+  ~OdeMechanics() override { destroy(); }
+
+  Backend backend() const override { return Backend::Ode; }
+  double out_of_plane_drift() const override { return max_out_of_plane_; }
+
+  bool step(const Actuation& act, double dt) override {
+    if (!check_actuation(act, dt)) return false;
+    ensure_ode_thread();
+    try {
+      update_pins(act);
+      compute_applied_forces(act, /*orientation_cached=*/true);
+      const auto n = bodies_.size();
+      // Forces accumulate in ODE until the step clears them: each source is added exactly once.
+      for (std::size_t i = 0; i < n; ++i) {
+        const Wrench2& f = applied_[i];
+        dBodyAddForce(bodies_[i], f.fx_n, f.fy_n, 0.0);
+        dBodyAddTorque(bodies_[i], 0.0, 0.0, f.torque_nm);
+      }
+      dWorldStep(world_, dt);
+      time_s_ += dt;
+      read_state();
+    } catch (const OdeError& e) {
+      // The run ends here like a diverged one: its state is no longer meaningful.
+      failed_ = true;
+      status_ = {true, std::string(e.what()) + " at t = " + std::to_string(time_s_) + " s", time_s_};
+      return false;
+    }
+    return check_state();
+  }
+
+ private:
+  void build() {
     world_ = dWorldCreate();
     dWorldSetGravity(world_, 0.0, 0.0, 0.0);  // horizontal plane; friction is computed by us
     dWorldSetERP(world_, options_.erp);
@@ -106,38 +167,21 @@ class OdeMechanics final : public Mechanics {
     }
     projected_ = scheme == OdePlanarScheme::HingeRootPlane2D ? 1 : n;
     pins_.assign(body_.limbs.size(), nullptr);
-    check_state();
   }
 
-  ~OdeMechanics() override {
+  void destroy() {
     ensure_ode_thread();
-    dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
-    dThreadingFreeImplementation(threading_);
-    dWorldDestroy(world_);  // destroys its bodies and joints
+    // After an ODE error the world is inconsistent (a step interrupted half-way leaves jobs queued
+    // in its threading implementation), and freeing it trips further assertions inside ODE. It is
+    // left allocated: one world per failed run, which the load-time bounds make rare.
+    if (failed_) return;
+    if (world_) dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
+    if (threading_) dThreadingFreeImplementation(threading_);
+    if (world_) dWorldDestroy(world_);  // destroys its bodies and joints
+    world_ = nullptr;
+    threading_ = nullptr;
   }
 
-  Backend backend() const override { return Backend::Ode; }
-  double out_of_plane_drift() const override { return max_out_of_plane_; }
-
-  bool step(const Actuation& act, double dt) override {
-    if (!check_actuation(act, dt)) return false;
-    ensure_ode_thread();
-    update_pins(act);
-    compute_applied_forces(act, /*orientation_cached=*/true);
-    const auto n = bodies_.size();
-    // Forces accumulate in ODE until the step clears them: each source is added exactly once.
-    for (std::size_t i = 0; i < n; ++i) {
-      const Wrench2& f = applied_[i];
-      dBodyAddForce(bodies_[i], f.fx_n, f.fy_n, 0.0);
-      dBodyAddTorque(bodies_[i], 0.0, 0.0, f.torque_nm);
-    }
-    dWorldStep(world_, dt);
-    time_s_ += dt;
-    read_state();
-    return check_state();
-  }
-
- private:
   void set_body_state(std::size_t i) {
     const Pose2& p = poses_[i];
     const Twist2& v = velocities_[i];
@@ -234,6 +278,7 @@ class OdeMechanics final : public Mechanics {
   std::vector<dJointFeedback> feedback_;  // sized once: ODE keeps pointers into it
   std::size_t projected_ = 0;
   double max_out_of_plane_ = 0.0;
+  bool failed_ = false;  // an ODE error interrupted a call: the world is not to be touched again
 };
 
 }  // namespace

@@ -93,20 +93,24 @@ void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult
 }
 
 // A long run that fills the disk fails only at its end, after hours; refuse it before it starts.
-// The estimate is the rows times the columns times a generous 16 bytes per printed number.
-void check_free_space(const scenes::Scene& scene, const std::filesystem::path& dir) {
-  const auto& sim = scene.simulation;
+// The estimate is the rows times the columns times 16 bytes, a generous width for one printed
+// number (at most 12 significant digits, sign, exponent and comma).
+void check_free_space(const scenes::Experiment& exp, const std::filesystem::path& dir) {
+  const auto& sim = exp.scene().simulation;
   const double rows = std::floor(sim.duration_s / sim.sample_interval_s) + 1.0;
-  const double columns = 1.0 + 2.0 * scene.cpg.segments + (scene.closed_loop() ? 4.0 * (scene.body.trunk.link_count + 4) + 4.0 : 0.0);  // poses, joints, stance
-  const double bytes = rows * columns * 16.0;
+  const double bytes = rows * static_cast<double>(exp.trace_columns().size()) * 16.0;
   std::error_code ec;
   const auto space = std::filesystem::space(dir, ec);
   if (ec) return;  // unknown: the write itself reports a full disk
-  if (bytes > static_cast<double>(space.available))
-    throw UserError(scene.path + ": the trace of simulation.duration_s = " + std::to_string(sim.duration_s) +
-                    " s at simulation.sample_interval_s = " + std::to_string(sim.sample_interval_s) + " s needs about " +
-                    std::to_string(static_cast<long long>(bytes / 1e6)) + " MB, more than the " +
-                    std::to_string(space.available / 1000000) + " MB free in " + dir.string());
+  if (bytes > static_cast<double>(space.available)) {
+    char msg[512];
+    std::snprintf(msg, sizeof msg,
+                  "%s: simulation.duration_s = %g s at simulation.sample_interval_s = %g s writes a trace of "
+                  "about %.0f MB, more than the %.0f MB free in %s",
+                  exp.scene().path.c_str(), sim.duration_s, sim.sample_interval_s, bytes / 1e6,
+                  static_cast<double>(space.available) / 1e6, dir.c_str());
+    throw UserError(msg);
+  }
 }
 
 int run(const Options& o) {
@@ -128,8 +132,8 @@ int run(const Options& o) {
     throw UserError(o.scene.scene + ": --render draws bodies, and this scene has none (body.kind = none)");
   const std::filesystem::path dir = o.out;
   scenes::ensure_directory(dir);
-  check_free_space(scene, dir);
   scenes::Experiment exp(std::move(scene));
+  check_free_space(exp, dir);
   scenes::TraceWriter trace(dir / "trace.csv", exp.trace_header(), exp.trace_columns());
   const scenes::ExperimentResult result = exp.run(&trace);
   trace.close();

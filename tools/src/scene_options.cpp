@@ -16,8 +16,8 @@ void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_
         ->type_name("ode|reference");
   }
   sub.add_option("--max-steps", o.max_steps,
-                 "Refuse a run of more steps than this (simulation.duration_s / simulation.dt_s; default 1e8, "
-                 "a few hours): raise it when a run that long is meant")
+                 "Refuse a run of more steps than this (simulation.duration_s / simulation.dt_s; default 1e7, "
+                 "a few minutes of the swimmer): raise it when a run that long is meant")
       ->type_name("N")
       ->check(CLI::PositiveNumber);
   if (choice.duration) {

@@ -82,9 +82,10 @@ void validate(const Scene& scene);
 
 // Steps beyond this cannot be counted exactly (doubles stop at 2^53); validate() refuses them.
 inline constexpr double kMaxRepresentableSteps = 1e15;
-// The default bound on one run's steps (a few hours of the closed loop on one core): longer runs
-// are refused unless the command is told otherwise (--max-steps).
-inline constexpr double kDefaultMaxSteps = 1e8;
+// The default bound on one run's steps: 1e7 is 10^4 s of model time at dt = 1 ms, a few minutes of
+// the closed-loop swimmer on one core and a trace of about 4 GB at the usual 5 ms sampling. Longer
+// runs are refused unless the command is told otherwise (--max-steps).
+inline constexpr double kDefaultMaxSteps = 1e7;
 
 // Throws SceneError naming simulation.duration_s and simulation.dt_s when the run takes more than
 // `max_steps` steps; `flag` is how the user raises the bound, for the message.
