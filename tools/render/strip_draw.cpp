@@ -51,6 +51,9 @@ void draw_grid(const Painter& p, const SnapshotView& v, double scale, double spa
                double y_bottom, Colour col) {
   const double wx_left = v.x0_m + (x_left - v.origin_x_px) / scale;
   const double wx_right = v.x0_m + (x_right - v.origin_x_px) / scale;
+  // More lines than pixel columns would be a solid fill, and a long or endless loop at an
+  // extreme scale: no grid then.
+  if (!((wx_right - wx_left) / spacing <= x_right - x_left)) return;
   for (double k = std::ceil(wx_left / spacing); k * spacing <= wx_right; k += 1.0) {
     const double px = v.origin_x_px + (k * spacing - v.x0_m) * scale;
     p.dotted_vertical(px, y_top, y_bottom, col);

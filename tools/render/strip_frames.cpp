@@ -2,6 +2,7 @@
 // while streaming (only their time is parsed until one is wanted).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "strip.hpp"
@@ -70,29 +71,33 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
 
   double tolerance = 0.5 * sec.header.sample_interval_s;
   double previous_t = std::numeric_limits<double>::quiet_NaN();
+  // The listed targets are walked by index (at most kMaxFrames of them). An open-ended --every
+  // keeps the next snapshot's time instead, computed from the row's time directly: an index could
+  // exceed any integer (t = 1e20 s, --every 1e-20 s), and stepping it would be a near-endless loop.
+  // Each row gives at most one snapshot, so the frame cap below ends any run of too many.
   std::size_t next_target = 0;
-  auto target = [&](std::size_t k) { return open_ended ? o.start_s + static_cast<double>(k) * o.every_s : targets[k]; };
-  auto more = [&](std::size_t k) { return open_ended || k < targets.size(); };
+  double next_time = o.start_s;
+  auto target = [&] { return open_ended ? next_time : targets[next_target]; };
+  auto more = [&] { return open_ended || next_target < targets.size(); };
   // Rows between snapshots are only split far enough to read their time.
   while (reader.next_time_only()) {
     const double t = reader.time();
     if (tolerance <= 0.0 && std::isfinite(previous_t)) tolerance = 0.5 * (t - previous_t);
     previous_t = t;
-    if (t > o.end_s + std::max(tolerance, 0.0)) break;
-    if (!more(next_target)) break;  // every snapshot taken: the rest of the file is not needed
-    if (t < target(next_target) - std::max(tolerance, 0.0)) continue;
+    const double tol = std::max(tolerance, 0.0);
+    if (t > o.end_s + tol) break;
+    if (!more()) break;  // every snapshot taken: the rest of the file is not needed
+    if (t < target() - tol) continue;
     reader.parse_row();
     scenes::BodyFrame frame = poses.read(reader);
     if (!frame.finite()) {
       sec.diverged_at = t;
       break;  // a diverged run: nothing after this is meaningful
     }
-    if (open_ended)  // directly, not by stepping: a tiny --every must not mean a long loop
-      // The ratio may exceed any integer (t = 1e20 s, --every 1e-20 s): clamped before converting.
-      next_target = static_cast<std::size_t>(
-                        std::clamp(std::floor((t + std::max(tolerance, 0.0) - o.start_s) / o.every_s), 0.0, 1e15)) +
-                    1;
-    while (more(next_target) && t >= target(next_target) - std::max(tolerance, 0.0)) ++next_target;
+    if (open_ended)
+      next_time = o.start_s + (std::floor((t + tol - o.start_s) / o.every_s) + 1.0) * o.every_s;
+    else
+      while (more() && t >= target() - tol) ++next_target;
     if (static_cast<int>(sec.frames.size()) >= RenderOptions::kMaxFrames)
       throw RenderError(path.string() + ": more than " + std::to_string(RenderOptions::kMaxFrames) +
                         " snapshots; raise --every or set --frames");
@@ -101,7 +106,22 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
   if (sec.frames.empty())
     throw RenderError(path.string() + ": no snapshot in the chosen time window (start " + std::to_string(o.start_s) + " s)" +
                       (sec.diverged_at >= 0.0 ? "; the run diverged at t = " + std::to_string(sec.diverged_at) + " s" : ""));
-  for (const auto& f : sec.frames) sec.shapes.push_back(make_shape(sec.header, f));
+  // Rigid links joined end to end span at most the sum of their lengths and widths. A snapshot
+  // far wider than that is not a body but corrupt positions (1e300 m, say), which would only
+  // give a picture of nothing at an absurd scale.
+  double reach_m = 0.0;
+  for (const auto& l : sec.header.links) reach_m += l.length_m + l.width_m;
+  for (std::size_t k = 0; k < sec.frames.size(); ++k) {
+    sec.shapes.push_back(make_shape(sec.header, sec.frames[k]));
+    const BodyShape& b = sec.shapes.back();
+    const double span = std::max(b.xmax - b.xmin, b.ymax - b.ymin);
+    if (reach_m > 0.0 && !(span <= 2.0 * reach_m)) {
+      char msg[256];
+      std::snprintf(msg, sizeof msg, ": at t = %g s the link positions span %g m, more than the body's links can reach (%g m)",
+                    sec.frames[k].t_s, span, reach_m);
+      throw RenderError(path.string() + msg + "; the trace's pose columns are not a body");
+    }
+  }
   return sec;
 }
 

@@ -40,17 +40,18 @@ StripPlan plan_sections(std::vector<Section>& sections, const RenderOptions& o) 
     const Extents e = extents(sec);
     ext.push_back(e);
     const double n = static_cast<double>(sec.frames.size());
-    double sx, sy = std::numeric_limits<double>::infinity();
+    double sx, sy;
     if (stack) {
       sx = avail_w / (e.union_xmax - e.union_xmin + 2 * kPadX_m);
     } else {
       sx = (avail_w - (n - 1) * kCellGap) / (n * (e.max_w + 2 * kPadX_m));
     }
-    if (o.height_px > 0) {
-      const double hs = static_cast<double>(o.height_px) / nsec - kCaption - bottom;
-      if (hs < 10) throw RenderError("--height " + std::to_string(o.height_px) + " px leaves no room for " + std::to_string(nsec) + " strips");
-      sy = stack ? hs / (n * (e.max_h + 2 * kPadY_m)) : hs / (e.max_h + 2 * kPadY_m);
-    }
+    // An automatic height is bounded like a given one: a tall, narrow body (swimming along y)
+    // at the width's scale would otherwise ask for an image of any height.
+    const int height_px = o.height_px > 0 ? o.height_px : RenderOptions::kMaxPixels;
+    const double hs = static_cast<double>(height_px) / nsec - kCaption - bottom;
+    if (hs < 10) throw RenderError("--height " + std::to_string(height_px) + " px leaves no room for " + std::to_string(nsec) + " strips");
+    sy = stack ? hs / (n * (e.max_h + 2 * kPadY_m)) : hs / (e.max_h + 2 * kPadY_m);
     scale = std::min({scale, sx, sy});
   }
   if (!(scale > 0.0) || !std::isfinite(scale)) throw RenderError("the bodies have no extent to draw");

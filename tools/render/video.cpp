@@ -1,6 +1,7 @@
 // Video: one frame per 1/fps of playback, the camera following the body, piped to ffmpeg.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -12,9 +13,6 @@
 #include "gl_context.hpp"
 
 namespace animat::tools {
-namespace {
-constexpr long kMaxVideoFrames = 90000;  // an hour at 25 fps: bounds the encode of a long trace
-}  // namespace
 using namespace detail;
 
 std::filesystem::path find_executable(const std::string& name) {
@@ -44,6 +42,22 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
   if (!(o.fps > 0.0 && o.fps <= 240.0)) throw RenderError("--fps must be in (0, 240]");
   if (!(o.speed > 0.0)) throw RenderError("--speed must be > 0");
   if (o.supersample < 1 || o.supersample > 4) throw RenderError("--supersample must be in [1, 4]");
+  if (!(o.max_frames >= 1.0)) throw RenderError("--max-video-frames must be >= 1");
+  const double frame_dt = o.speed / o.fps;
+  {
+    // The frame count from the time window, as a double (it may exceed any integer), before any work.
+    const scenes::TraceTimeSpan span = scenes::scan_time_span(trace);
+    const double first = std::max(o.start_s, span.first_s), last = std::min(o.end_s, span.last_s);
+    const double frames = last >= first ? std::floor((last - first) / frame_dt) + 1.0 : 0.0;
+    if (frames > o.max_frames) {
+      char msg[400];
+      std::snprintf(msg, sizeof msg,
+                    "%s: %.0f s of trace at --speed %g and --fps %g is %.6g video frames, more than the %.6g allowed "
+                    "(raise --speed, lower --fps, narrow --start/--end, or raise --max-video-frames)",
+                    trace.c_str(), last - first, o.speed, o.fps, frames, o.max_frames);
+      throw RenderError(msg);
+    }
+  }
   const auto ffmpeg = find_executable(o.ffmpeg);
   if (ffmpeg.empty())
     throw RenderError("--video needs the '" + o.ffmpeg +
@@ -79,7 +93,6 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
   const int ss = o.supersample;
   GlContext gl(W * ss, H * ss);
   const Painter painter(ss, gl.height());
-  const double frame_dt = o.speed / o.fps;
   double next_t = o.start_s;
   long frames = 0;
   double tol = 0.5 * header.sample_interval_s;
@@ -112,9 +125,6 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
     const Image img = surface_to_image(surface.get());
     if (std::fwrite(img.rgb.data(), 1, img.rgb.size(), pipe) != img.rgb.size()) throw RenderError("ffmpeg stopped reading frames");
     ++frames;
-    if (frames > kMaxVideoFrames)
-      throw RenderError(trace.string() + ": more than " + std::to_string(kMaxVideoFrames) +
-                        " video frames (an hour at 25 fps); raise --speed, lower --fps or narrow --start/--end");
   }
   const int status = ::pclose(pipe);
   pipe = nullptr;

@@ -63,6 +63,9 @@ const RegisterCommand kRender{{
       sub.add_option("--supersample", args->strip.supersample, "anti-aliasing factor 1-4 (default 3)");
       sub.add_option("--fps", args->movie.fps, "video frames per second (default 25)");
       sub.add_option("--speed", args->movie.speed, "video: simulated seconds per second of playback (default 1)");
+      sub.add_option("--max-video-frames", args->movie.max_frames,
+                     "video: refuse more frames than this (the time window x fps / speed; default 90000, an hour at 25 fps)")
+          ->type_name("N");
       return [args, &sub]() {
         if (args->out.empty() && args->video.empty()) throw UserError("give --out FILE.png and/or --video FILE.mp4");
         std::vector<std::filesystem::path> traces(args->traces.begin(), args->traces.end());

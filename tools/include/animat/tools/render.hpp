@@ -112,6 +112,10 @@ struct VideoOptions {
   double end_s = std::numeric_limits<double>::infinity();
   int supersample = 2;
   std::string ffmpeg = "ffmpeg";   // executable, looked up on PATH unless it contains '/'
+  // Bound on the frames of one video (the time window / (speed / fps)), checked before ffmpeg
+  // starts; the default is an hour at 25 fps. --max-video-frames raises it.
+  static constexpr double kDefaultMaxFrames = 90000;
+  double max_frames = kDefaultMaxFrames;
 };
 // Streams frames (camera following the body, grid fixed in the world) into ffmpeg writing an
 // MP4. Throws RenderError with a clear message when ffmpeg is not installed.
