@@ -110,7 +110,7 @@ std::string block_name(const std::vector<Block>& blocks, int b) {
 using v8d = double __attribute__((vector_size(64)));
 using v8l = std::int64_t __attribute__((vector_size(64)));
 constexpr int kLanes = 8;
-constexpr int kMaxTerms = 16;  // band inputs per block and sign handled without spilling to a list
+constexpr int kMaxTerms = kMaxBandsPerTarget;  // band inputs per block and sign handled without spilling to a list
 
 struct BlockConstants {
   double kd, ka, threshold, gain, mu, drive_w;

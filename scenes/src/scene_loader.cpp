@@ -1,6 +1,7 @@
 // The TOML side of a scene: reading the file, following `base`, merging, and setting each key
 // through the schema table. Cross-key checks are in scene_validate.cpp, --set in scene_overrides.cpp.
 #include <fstream>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <unordered_map>
@@ -98,13 +99,14 @@ constexpr int kMaxBaseDepth = 8;
 
 // A scene is a small hand-written file; anything bigger is a mistake (or /dev/zero), and is refused
 // before it is read rather than after it has filled the memory.
-constexpr std::uintmax_t kMaxSceneBytes = 4u << 20;  // 4 MiB
+constexpr std::uintmax_t kMaxSceneBytes = 16u << 20;  // 16 MiB: the shipped scenes are 1-3 KB
 // toml++ parses nested tables, arrays and dotted keys recursively; a few thousand levels overflow
 // the stack. No scene needs more than a handful, so deeper text is refused before it is parsed.
 constexpr std::size_t kMaxTomlDepth = 64;
-// The model's connection lists have tens of entries; the cap keeps a generated scene's load and
-// network build short, and names the key when it is hit.
-constexpr std::size_t kMaxTableArrayEntries = 10000;
+// The model's connection lists have tens of entries, and no more than 16 of one sign may reach
+// one cell type (validate()), so no valid list has more than a few hundred. The cap names the key
+// and keeps the load of a generated scene short.
+constexpr std::size_t kMaxTableArrayEntries = 1000;
 
 std::string read_text(const std::filesystem::path& file, const std::string& shown) {
   std::error_code ec;
@@ -116,7 +118,7 @@ std::string read_text(const std::filesystem::path& file, const std::string& show
   if (ec) throw SceneError(shown + ": cannot be read (" + ec.message() + ")");
   if (size > kMaxSceneBytes)
     throw SceneError(shown + ": is " + std::to_string(size) + " bytes; a scene file may be at most " +
-                     std::to_string(kMaxSceneBytes) + " bytes (4 MiB)");
+                     std::to_string(kMaxSceneBytes) + " bytes (16 MiB)");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw SceneError(shown + ": cannot be read");
   std::string text(static_cast<std::size_t>(size), '\0');
@@ -125,45 +127,99 @@ std::string read_text(const std::filesystem::path& file, const std::string& show
   return text;
 }
 
+// The key of the header starting at text[i] ("[KEY]" or "[[KEY]]"), blanks removed; "" if the
+// header is malformed (the parser then says so).
+std::string header_key(std::string_view text, std::size_t i, bool array) {
+  const std::size_t open = i + (array ? 2 : 1);
+  const std::size_t end = text.find(array ? "]]" : "]", open);
+  const std::size_t eol = text.find('\n', i);
+  if (end == std::string_view::npos || end > eol) return "";
+  std::string key;
+  for (char c : text.substr(open, end - open))
+    if (c != ' ' && c != '\t') key += c;
+  return key;
+}
+
 // A cheap over-estimate of the nesting toml++ will recurse into: the open brackets and braces
 // plus the components of the key being read (a header's or a dotted key's, before its '=').
 // Strings and comments are skipped; the parser itself reports any other syntax error.
 void check_nesting(std::string_view text, const std::string& name) {
+  // Entries of each array of tables, as [[KEY]] headers or inline tables in an array value, are
+  // counted here too: past kMaxTableArrayEntries the scene is refused, naming the key, before the
+  // parser builds them all.
+  std::map<std::string, std::size_t, std::less<>> entries;
+  std::string table, key_text, value_key;
+  auto count_entry = [&](const std::string& k, int at) {
+    if (++entries[k] > kMaxTableArrayEntries)
+      throw SceneError(name + ":" + std::to_string(at) + ": " + k + ": more than " + std::to_string(kMaxTableArrayEntries) +
+                       " entries are not allowed (the model's lists have tens)");
+  };
   int line = 1;
   std::size_t dots = 0;
   std::string open;  // 'h' a table header, '[' an array, '{' an inline table
   bool key = true;   // reading a key (dots separate its components), not a value
   char quote = 0;
+  bool multiline = false;  // inside a """ or ''' string, which may hold newlines and brackets
   bool comment = false;
+  auto triple = [&](std::size_t i, char q) { return i + 2 < text.size() && text[i + 1] == q && text[i + 2] == q; };
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\n') {
       ++line;
       comment = false;
-      if (quote == '"' || quote == '\'') quote = 0;  // one-line strings end with their line
+      if (quote && !multiline) quote = 0;  // one-line strings end with their line
       if (open.empty() || open.back() == 'h') {
         open.clear();
         key = true;
         dots = 0;
+        key_text.clear();
       }
       continue;
     }
     if (comment) continue;
     if (quote) {
-      if (quote == '"' && c == '\\') ++i;
-      else if (c == quote) quote = 0;
+      if (quote == '"' && c == '\\') {
+        if (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // an escaped character (a line-ending \ continues)
+      } else if (c == quote && (!multiline || triple(i, c))) {
+        if (multiline) i += 2;
+        quote = 0;
+        multiline = false;
+      }
       continue;
     }
     switch (c) {
       case '#': comment = true; break;
-      case '"': case '\'': quote = c; break;
-      case '[': open += key && open.empty() ? 'h' : '['; break;
-      case '{': open += '{'; key = true; dots = 0; break;
+      case '"': case '\'':
+        quote = c;
+        multiline = triple(i, c);
+        if (multiline) i += 2;
+        break;
+      case '[':
+        if (key && open.empty()) {
+          const bool array = i + 1 < text.size() && text[i + 1] == '[';
+          table = header_key(text, i, array);
+          if (array) count_entry(table, line);
+        }
+        open += key && open.empty() ? 'h' : '[';
+        break;
+      case '{':
+        if (!open.empty() && open.back() == '[') count_entry(value_key, line);
+        open += '{';
+        key = true;
+        dots = 0;
+        key_text.clear();
+        break;
       case ']': case '}': if (!open.empty()) open.pop_back(); break;
-      case ',': if (!open.empty() && open.back() == '{') { key = true; dots = 0; } break;
-      case '=': key = false; dots = 0; break;
-      case '.': if (key) ++dots; break;
-      default: break;
+      case ',': if (!open.empty() && open.back() == '{') { key = true; dots = 0; key_text.clear(); } break;
+      case '=':
+        if (open.empty()) value_key = (table.empty() ? "" : table + ".") + key_text;
+        key = false;
+        dots = 0;
+        break;
+      case '.': if (key) ++dots; key_text += c; break;
+      default:
+        if (key && c != ' ' && c != '\t' && c != '\r') key_text += c;
+        break;
     }
     if (open.size() + dots > kMaxTomlDepth)
       throw SceneError(name + ":" + std::to_string(line) + ": tables, arrays or dotted keys nest deeper than " +
@@ -269,7 +325,7 @@ void apply_table(Scene& scene, const toml::table& t, const std::string& prefix, 
       }
       continue;
     }
-    auto specs = make_specs(scene);
+    const auto& specs = fixed_specs();
     if (auto sub = node.as_table()) {
       if (!is_section(specs, key)) fail_unknown(specs, where, key);
       apply_table(scene, *sub, key + ".", name);
@@ -288,7 +344,9 @@ void apply_table(Scene& scene, const toml::table& t, const std::string& prefix, 
 
 std::optional<Value> array_from_toml_text(const KeySpec& spec, const std::string& text) {
   try {
-    toml::table t = toml::parse("v = " + text);
+    const std::string line = "v = " + text;
+    check_nesting(line, "--set " + spec.key);  // the value is parsed like a file's: bounded the same way
+    toml::table t = toml::parse(line);
     return from_node(spec, *t.get("v"));
   } catch (const toml::parse_error&) {
     return std::nullopt;

@@ -1,10 +1,13 @@
 // Cross-key validation of a resolved scene: what one key's range cannot say (the sample interval
 // against dt, extents against the chain length, the closed loop's arrays against its body).
 #include <cmath>
+#include <map>
 #include <optional>
 #include <set>
 
 #include "animat/engine/parameter_error.hpp"
+#include "animat/neural/network.hpp"
+#include "animat/neural/neuron.hpp"
 #include "animat/neural/parameter_error.hpp"
 #include "animat/scenes/schema.hpp"
 #include "schema_table.hpp"
@@ -118,6 +121,27 @@ void validate(const Scene& s) {
     std::string p = "neural.edge_cells.connections[" + std::to_string(i) + "].";
     check_extent(p + "rostral_extent", s.cpg.edge_cell_connections[i].rostral_extent);
     check_extent(p + "caudal_extent", s.cpg.edge_cell_connections[i].caudal_extent);
+  }
+  // Each connection is one band onto its target on either side; the network takes a bounded
+  // number of one sign per target (neural/network.hpp). The first connection past the bound is
+  // refused here, by its key.
+  {
+    std::map<std::pair<UnitType, bool>, int> bands;
+    auto count = [&](const std::string& key, UnitType to, double weight) {
+      const int nth = ++bands[{to, weight < 0.0}];
+      if (nth > neural::kMaxBandsPerTarget)
+        fail_cross(s, key, std::string(neural::name(to)),
+                   "is connection " + std::to_string(nth) + (weight < 0.0 ? " of negative" : " of non-negative") +
+                       " weight onto " + std::string(neural::name(to)) + "; at most " +
+                       std::to_string(neural::kMaxBandsPerTarget) +
+                       " of one sign may reach one cell type (neural.connections and neural.edge_cells.connections together)");
+    };
+    for (size_t i = 0; i < s.cpg.connections.size(); ++i)
+      count("neural.connections[" + std::to_string(i) + "].to", s.cpg.connections[i].to, s.cpg.connections[i].weight);
+    if (!s.cpg.edge_cell_segments.empty())
+      for (size_t i = 0; i < s.cpg.edge_cell_connections.size(); ++i)
+        count("neural.edge_cells.connections[" + std::to_string(i) + "].to", s.cpg.edge_cell_connections[i].to,
+              s.cpg.edge_cell_connections[i].weight);
   }
   std::set<int> sites;
   for (int seg : s.cpg.edge_cell_segments) {

@@ -582,6 +582,15 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
 }
 
 
+const std::vector<KeySpec>& fixed_specs() {
+  static const std::vector<KeySpec> specs = [] {
+    Scene empty;
+    for (const auto& a : table_arrays()) a.resize(empty, 0);
+    return make_specs(empty);
+  }();
+  return specs;
+}
+
 const KeySpec* find_spec(const std::vector<KeySpec>& specs, const std::string& key) {
   for (const auto& s : specs)
     if (s.key == key) return &s;

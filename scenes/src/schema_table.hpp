@@ -45,6 +45,9 @@ struct TableArray {
 
 // Every key of `scene`; the entries of the arrays of tables are listed per index of its lists.
 std::vector<KeySpec> make_specs(const Scene& scene);
+// The specs of every key outside the arrays of tables: the same for every scene, built once, so
+// that looking a key up does not cost a pass over a long array's entries.
+const std::vector<KeySpec>& fixed_specs();
 const std::vector<TableArray>& table_arrays();
 
 std::string fmt(double v);  // %.10g, "nan"

@@ -32,6 +32,10 @@ struct Block {
 // unit j then sits at target position positions[j] instead of j (sites along the chain, e.g. the
 // edge cells at the trunk joints); the blocks may differ in count, several sources may share a
 // position, and targets that no source reaches receive nothing from that band.
+// The bands of one sign that may reach one block: the optimised step keeps their terms in a
+// fixed-size list. A network with more is refused when it is built.
+inline constexpr int kMaxBandsPerTarget = 16;
+
 struct BandProjection {
   int source_block = 0;
   int target_block = 0;
