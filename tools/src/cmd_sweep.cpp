@@ -54,7 +54,10 @@ int run(const Options& o) {
   for (const auto& v : o.vary) axes.push_back(scenes::parse_sweep_axis(v, base));
   scenes::check_sweep_size(axes, o.max_points, "--max-points");
   // Every point is built and validated here, so bad combinations fail before any work.
-  const std::size_t n = scenes::sweep_scenes(base, axes).size();
+  // Each point is a run, bounded like one (a varied simulation.dt_s can make any point long).
+  const std::vector<scenes::Scene> grid = scenes::sweep_scenes(base, axes);
+  for (const auto& point : grid) scenes::check_step_budget(point, o.scene.max_steps, "--max-steps");
+  const std::size_t n = grid.size();
 
   const std::filesystem::path dir = o.out;
   scenes::ensure_directory(dir);
