@@ -282,9 +282,9 @@ bool TraceReader::next_time_only() {
   }
   std::size_t end = line.find(',', start);
   std::string_view field = line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
-  if (!parse_double(field, values_[time_column_]) || !std::isfinite(values_[time_column_]))
-    fail("column '" + std::string(cols::kTime) + "' (column " + std::to_string(time_column_ + 1) +
-         "): malformed or non-finite number '" + std::string(text::trim(field)) + "'");
+  const std::string where = "column '" + std::string(cols::kTime) + "' (column " + std::to_string(time_column_ + 1) + "): ";
+  if (!parse_double(field, values_[time_column_])) fail(where + "malformed number '" + std::string(text::trim(field)) + "'");
+  if (!std::isfinite(values_[time_column_])) fail(where + "'" + std::string(text::trim(field)) + "' is not a finite number");
   check_time_order();
   return true;
 }

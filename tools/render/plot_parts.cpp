@@ -47,7 +47,11 @@ Ticks nice_ticks(double lo, double hi, int target) {
 }
 std::string tick_label(double v, int decimals) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  // Fixed notation past 1e9 would be a label wider than the plot (1e308 has 309 digits).
+  if (std::fabs(v) >= 1e9)
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   std::string s = buf;
   if (s.find_first_not_of("-0.") == std::string::npos && s.front() == '-') s.erase(0, 1);  // no "-0"
   return s;
@@ -62,8 +66,10 @@ void round_range(double& lo, double& hi, int target) {
   const Ticks t = nice_ticks(lo, hi, target);
   const double step = t.values.size() > 1 ? t.values[1] - t.values[0] : (hi - lo);
   if (!std::isfinite(step) || !(step > 0.0)) return;  // no round frame for an overflowing span
-  lo = std::floor(lo / step + 1e-9) * step;
-  hi = std::ceil(hi / step - 1e-9) * step;
+  const double rounded_lo = std::floor(lo / step + 1e-9) * step, rounded_hi = std::ceil(hi / step - 1e-9) * step;
+  if (!std::isfinite(rounded_lo) || !std::isfinite(rounded_hi)) return;  // rounding out would pass DBL_MAX
+  lo = rounded_lo;
+  hi = rounded_hi;
 }
 
 

@@ -30,8 +30,10 @@ void round_range(double& lo, double& hi, int target);
 struct Axes {
   double x = 0, y = 0, w = 0, h = 0;      // plotting area, px
   double x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // data range
-  double px(double v) const { return x + (v - x0) / (x1 - x0) * w; }
-  double py(double v) const { return y + h - (v - y0) / (y1 - y0) * h; }
+  // Halved before subtracting: a difference of two finite doubles may overflow (1e308 - -1e308),
+  // half of each never does, and the ratio is the same.
+  double px(double v) const { return x + (0.5 * v - 0.5 * x0) / (0.5 * x1 - 0.5 * x0) * w; }
+  double py(double v) const { return y + h - (0.5 * v - 0.5 * y0) / (0.5 * y1 - 0.5 * y0) * h; }
 };
 
 inline constexpr double kTickFont = 11.0, kLabelFont = 12.5, kTitleFont = 14.0;
