@@ -235,6 +235,16 @@ INSTANTIATE_TEST_SUITE_P(
                    return "render --trace " + trace_file(d, corrupt("lamprey_swim", "link04_y_m", 0, "1e250", true)) + " --out OUT/plot.png";
                  },
                  {"trace.csv", "link positions span"}},
+        BadInput{"render_header_link_huge",
+                 [](const fs::path& d) {
+                   std::string text = test::read_file(trace_of("lamprey_swim"));
+                   const std::string line = "# link=3,trunk,0.03,0.02\n";
+                   const auto at = text.find(line);
+                   EXPECT_NE(at, std::string::npos);
+                   if (at != std::string::npos) text.replace(at, line.size(), "# link=3,trunk,1e308,1e308\n");
+                   return "render --trace " + trace_file(d, text) + " --out OUT/plot.png";
+                 },
+                 {"trace.csv"}},
         BadInput{"video_frames",
                  [](const fs::path&) {
                    return "render --trace " + test::shell_quote(trace_of("lamprey_swim")) + " --speed 1e-9 --video OUT/plot.mp4";

@@ -54,7 +54,11 @@ StripPlan plan_sections(std::vector<Section>& sections, const RenderOptions& o) 
     sy = stack ? hs / (n * (e.max_h + 2 * kPadY_m)) : hs / (e.max_h + 2 * kPadY_m);
     scale = std::min({scale, sx, sy});
   }
-  if (!(scale > 0.0) || !std::isfinite(scale)) throw RenderError("the bodies have no extent to draw");
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    std::string traces;
+    for (const auto& sec : sections) traces += (traces.empty() ? "" : ", ") + sec.trace.string();
+    throw RenderError(traces + ": the bodies have no extent that fits a picture (link sizes or positions out of any scale)");
+  }
 
   StripPlan plan;
   plan.width_px = W;
