@@ -340,4 +340,18 @@ TEST(CliBadInputs, HugeFiniteValuesPlot) {
                                        &out);
       EXPECT_EQ(rc, 0) << kind << " " << file << ": " << out;
     }
+  // The same for the table plots: an evolution log and a speed table.
+  test::write_file(dir / "log.jsonl",
+                   "{\"generation\":0,\"best_fitness\":1e308,\"mean_fitness\":-1e308}\n"
+                   "{\"generation\":1,\"best_fitness\":-1.7e308,\"mean_fitness\":1.7e308}\n");
+  test::write_file(dir / "speed.csv", "drive,speed_m_s\n1.7e308,1.7e308\n-1.7e308,-1.7e308\n");
+  test::write_file(dir / "flat.csv", "drive,speed_m_s\n1.7e308,1.7e308\n1.7e308,1.7e308\n");
+  for (const std::string& args : {"--log " + test::shell_quote(dir / "log.jsonl"), "--speed-vs-drive " + test::shell_quote(dir / "speed.csv"),
+                                 "--speed-vs-drive " + test::shell_quote(dir / "flat.csv")}) {
+    std::string out;
+    const int rc = test::run_command(std::string(kTimeout) + test::shell_quote(test::animat_binary()) + " plot " + args +
+                                         " --out " + test::shell_quote(dir / "p.png"),
+                                     &out);
+    EXPECT_EQ(rc, 0) << args << ": " << out;
+  }
 }

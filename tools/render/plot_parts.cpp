@@ -60,8 +60,9 @@ std::string tick_label(double v, int decimals) {
 void round_range(double& lo, double& hi, int target) {
   if (!(hi > lo)) {
     const double pad = lo == 0.0 ? 1.0 : 0.1 * std::fabs(lo);
-    lo -= pad;
-    hi += pad;
+    // Near ±DBL_MAX one side cannot move out; the other always can.
+    if (std::isfinite(lo - pad)) lo -= pad;
+    if (std::isfinite(hi + pad)) hi += pad;
   }
   const Ticks t = nice_ticks(lo, hi, target);
   const double step = t.values.size() > 1 ? t.values[1] - t.values[0] : (hi - lo);
@@ -229,7 +230,8 @@ void line_plot(const std::filesystem::path& out, const PlotOptions& o, const std
   a.h = H - a.y - 58;
   data_range(series, a.x0, a.x1, a.y0, a.y1);
   if (zero_based_y) a.y0 = std::min(a.y0, 0.0);
-  a.y1 += 0.04 * (a.y1 - a.y0);  // headroom: the highest point does not sit on the frame
+  // Headroom: the highest point does not sit on the frame (the span halved: it may overflow).
+  if (const double top = a.y1 + 0.08 * (0.5 * a.y1 - 0.5 * a.y0); std::isfinite(top)) a.y1 = top;
   round_range(a.y0, a.y1, 5);
   round_range(a.x0, a.x1, 6);
   cv.text(o.title.empty() ? title : o.title, 0.5 * o.width_px, 24, kTitleFont, Align::centre, 0.0, true);

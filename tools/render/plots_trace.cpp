@@ -155,7 +155,7 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
         const int src = count[static_cast<std::size_t>(b)] > 0 ? b : last;
         if (count[static_cast<std::size_t>(b)] > 0) last = b;
         const double v = src >= 0 ? at(side, s, src) / count[static_cast<std::size_t>(src)] : 0.0;
-        const Colour c = viridis((v - vmin) / (vmax - vmin));
+        const Colour c = viridis((0.5 * v - 0.5 * vmin) / (0.5 * vmax - 0.5 * vmin));  // halves: no overflow
         row[b] = static_cast<std::uint32_t>(std::lround(c.r * 255)) << 16 | static_cast<std::uint32_t>(std::lround(c.g * 255)) << 8 |
                  static_cast<std::uint32_t>(std::lround(c.b * 255));
       }
