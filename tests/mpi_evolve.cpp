@@ -169,7 +169,9 @@ TEST(MpiEvolve, AKilledWorkerEndsTheJobWithTheCheckpointIntact) {
   ASSERT_TRUE(WIFEXITED(status)) << said;
   EXPECT_NE(WEXITSTATUS(status), 0) << said;
   EXPECT_NE(said.find("exited on signal 9"), std::string::npos) << said;  // mpirun names the lost rank
-  EXPECT_NE(said.find("is the last"), std::string::npos) << said;         // rank 0 stopped cleanly
+  // Rank 0 says which checkpoint is the last when it sees the lost rank first; when mpirun's abort
+  // reaches it first it is killed without a word. Either way the checkpoint below must be whole,
+  // so the test does not depend on which of the two wins the race.
 
   // The checkpoint is whole, before the end, and nothing temporary is left behind.
   const auto ga = animat::ga::GeneticAlgorithm::from_checkpoint(read_file(out / "checkpoint"));

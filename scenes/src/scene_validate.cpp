@@ -1,10 +1,13 @@
 // Cross-key validation of a resolved scene: what one key's range cannot say (the sample interval
 // against dt, extents against the chain length, the closed loop's arrays against its body).
 #include <cmath>
+#include <map>
 #include <optional>
 #include <set>
 
 #include "animat/engine/parameter_error.hpp"
+#include "animat/neural/network.hpp"
+#include "animat/neural/neuron.hpp"
 #include "animat/neural/parameter_error.hpp"
 #include "animat/scenes/schema.hpp"
 #include "schema_table.hpp"
@@ -70,6 +73,12 @@ void validate(const Scene& s) {
   const int n = s.cpg.segments;
   if (sim.dt_s > sim.duration_s)
     fail_cross(s, "simulation.dt_s", fmt(sim.dt_s), "must not exceed simulation.duration_s = " + fmt(sim.duration_s));
+  // The step count is an integer only if it fits one: a tiny dt would otherwise wrap it (to 0 steps
+  // and a silent empty run). Runs that fit but are long are bounded by the command (--max-steps).
+  if (!(sim.duration_s / sim.dt_s <= kMaxRepresentableSteps))
+    fail_cross(s, "simulation.dt_s", fmt(sim.dt_s),
+               "gives simulation.duration_s / simulation.dt_s = " + fmt(sim.duration_s / sim.dt_s) +
+                   " steps, more than any run can take (" + fmt(kMaxRepresentableSteps) + ")");
   double k = sim.sample_interval_s / sim.dt_s;
   if (k < 1.0 - 1e-9)
     fail_cross(s, "simulation.sample_interval_s", fmt(sim.sample_interval_s),
@@ -113,6 +122,27 @@ void validate(const Scene& s) {
     check_extent(p + "rostral_extent", s.cpg.edge_cell_connections[i].rostral_extent);
     check_extent(p + "caudal_extent", s.cpg.edge_cell_connections[i].caudal_extent);
   }
+  // Each connection is one band onto its target on either side; the network takes a bounded
+  // number of one sign per target (neural/network.hpp). The first connection past the bound is
+  // refused here, by its key.
+  {
+    std::map<std::pair<UnitType, bool>, int> bands;
+    auto count = [&](const std::string& key, UnitType to, double weight) {
+      const int nth = ++bands[{to, weight < 0.0}];
+      if (nth > neural::kMaxBandsPerTarget)
+        fail_cross(s, key, std::string(neural::name(to)),
+                   "is connection " + std::to_string(nth) + (weight < 0.0 ? " of negative" : " of non-negative") +
+                       " weight onto " + std::string(neural::name(to)) + "; at most " +
+                       std::to_string(neural::kMaxBandsPerTarget) +
+                       " of one sign may reach one cell type (neural.connections and neural.edge_cells.connections together)");
+    };
+    for (size_t i = 0; i < s.cpg.connections.size(); ++i)
+      count("neural.connections[" + std::to_string(i) + "].to", s.cpg.connections[i].to, s.cpg.connections[i].weight);
+    if (!s.cpg.edge_cell_segments.empty())
+      for (size_t i = 0; i < s.cpg.edge_cell_connections.size(); ++i)
+        count("neural.edge_cells.connections[" + std::to_string(i) + "].to", s.cpg.edge_cell_connections[i].to,
+              s.cpg.edge_cell_connections[i].weight);
+  }
   std::set<int> sites;
   for (int seg : s.cpg.edge_cell_segments) {
     std::string shown = std::to_string(seg);
@@ -147,6 +177,14 @@ std::optional<std::string> fit_analysis_window(Scene& s) {
   s.analysis.settle_s = duration / 2.0;
   return "analysis.settle_s = " + fmt(was) + " is not less than simulation.duration_s = " + fmt(duration) +
          ": analysing the second half of the run (analysis.settle_s = " + fmt(s.analysis.settle_s) + ")";
+}
+
+void check_step_budget(const Scene& s, double max_steps, const std::string& flag) {
+  const double steps = std::ceil(s.simulation.duration_s / s.simulation.dt_s);
+  if (steps > max_steps)
+    fail_cross(s, "simulation.duration_s", fmt(s.simulation.duration_s),
+               "at simulation.dt_s = " + fmt(s.simulation.dt_s) + " takes " + fmt(steps) + " steps, more than the " +
+                   fmt(max_steps) + " allowed per run (" + flag + " N raises the bound)");
 }
 
 }  // namespace animat::scenes

@@ -16,7 +16,7 @@ Colour viridis(double v) {
   static const Colour k[] = {{0.267, 0.005, 0.329}, {0.283, 0.141, 0.458}, {0.254, 0.265, 0.530}, {0.207, 0.372, 0.553},
                              {0.164, 0.471, 0.558}, {0.128, 0.567, 0.551}, {0.135, 0.659, 0.518}, {0.267, 0.749, 0.441},
                              {0.478, 0.821, 0.318}, {0.741, 0.873, 0.150}, {0.993, 0.906, 0.144}};
-  v = std::clamp(v, 0.0, 1.0) * 10.0;
+  v = v >= 0.0 ? std::min(v, 1.0) * 10.0 : 0.0;  // NaN (an overflowed mean) shows as the lowest colour
   const int i = std::min(9, static_cast<int>(v));
   const double f = v - i;
   return {k[i].r + f * (k[i + 1].r - k[i].r), k[i].g + f * (k[i + 1].g - k[i].g), k[i].b + f * (k[i + 1].b - k[i].b)};
@@ -27,6 +27,12 @@ Ticks nice_ticks(double lo, double hi, int target) {
   if (lo > hi) std::swap(lo, hi);
   if (!(hi > lo)) hi = lo + 1.0;
   const double raw = (hi - lo) / std::max(1, target);
+  // A span that overflows (|values| near 1e308) or vanishes below the spacing of doubles has no
+  // round ticks; the two ends are labelled as they are.
+  if (!std::isfinite(raw) || !(raw > std::fabs(lo) * 1e-12) || !(raw > std::numeric_limits<double>::min())) {
+    t.values = {lo, hi};
+    return t;
+  }
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   double step = mag;
   for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
@@ -34,14 +40,18 @@ Ticks nice_ticks(double lo, double hi, int target) {
       step = m * mag;
       break;
     }
-  t.decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
+  t.decimals = std::clamp(-static_cast<int>(std::floor(std::log10(step) + 1e-9)), 0, 17);
   if (std::fabs(step / std::pow(10.0, -t.decimals) - std::round(step / std::pow(10.0, -t.decimals))) > 1e-6) ++t.decimals;
   for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; k += 1.0) t.values.push_back(k * step);
   return t;
 }
 std::string tick_label(double v, int decimals) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  // Fixed notation past 1e9 would be a label wider than the plot (1e308 has 309 digits).
+  if (std::fabs(v) >= 1e9)
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   std::string s = buf;
   if (s.find_first_not_of("-0.") == std::string::npos && s.front() == '-') s.erase(0, 1);  // no "-0"
   return s;
@@ -50,13 +60,17 @@ std::string tick_label(double v, int decimals) {
 void round_range(double& lo, double& hi, int target) {
   if (!(hi > lo)) {
     const double pad = lo == 0.0 ? 1.0 : 0.1 * std::fabs(lo);
-    lo -= pad;
-    hi += pad;
+    // Near ±DBL_MAX one side cannot move out; the other always can.
+    if (std::isfinite(lo - pad)) lo -= pad;
+    if (std::isfinite(hi + pad)) hi += pad;
   }
   const Ticks t = nice_ticks(lo, hi, target);
   const double step = t.values.size() > 1 ? t.values[1] - t.values[0] : (hi - lo);
-  lo = std::floor(lo / step + 1e-9) * step;
-  hi = std::ceil(hi / step - 1e-9) * step;
+  if (!std::isfinite(step) || !(step > 0.0)) return;  // no round frame for an overflowing span
+  const double rounded_lo = std::floor(lo / step + 1e-9) * step, rounded_hi = std::ceil(hi / step - 1e-9) * step;
+  if (!std::isfinite(rounded_lo) || !std::isfinite(rounded_hi)) return;  // rounding out would pass DBL_MAX
+  lo = rounded_lo;
+  hi = rounded_hi;
 }
 
 
@@ -216,7 +230,8 @@ void line_plot(const std::filesystem::path& out, const PlotOptions& o, const std
   a.h = H - a.y - 58;
   data_range(series, a.x0, a.x1, a.y0, a.y1);
   if (zero_based_y) a.y0 = std::min(a.y0, 0.0);
-  a.y1 += 0.04 * (a.y1 - a.y0);  // headroom: the highest point does not sit on the frame
+  // Headroom: the highest point does not sit on the frame (the span halved: it may overflow).
+  if (const double top = a.y1 + 0.08 * (0.5 * a.y1 - 0.5 * a.y0); std::isfinite(top)) a.y1 = top;
   round_range(a.y0, a.y1, 5);
   round_range(a.x0, a.x1, 6);
   cv.text(o.title.empty() ? title : o.title, 0.5 * o.width_px, 24, kTitleFont, Align::centre, 0.0, true);

@@ -92,6 +92,27 @@ void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult
   std::printf("  wrote %s/trace.csv (%lld rows), %s/metrics.json\n", out.c_str(), r.samples, out.c_str());
 }
 
+// A long run that fills the disk fails only at its end, after hours; refuse it before it starts.
+// The estimate is the rows times the columns times 16 bytes, a generous width for one printed
+// number (at most 12 significant digits, sign, exponent and comma).
+void check_free_space(const scenes::Experiment& exp, const std::filesystem::path& dir) {
+  const auto& sim = exp.scene().simulation;
+  const double rows = std::floor(sim.duration_s / sim.sample_interval_s) + 1.0;
+  const double bytes = rows * static_cast<double>(exp.trace_columns().size()) * 16.0;
+  std::error_code ec;
+  const auto space = std::filesystem::space(dir, ec);
+  if (ec) return;  // unknown: the write itself reports a full disk
+  if (bytes > static_cast<double>(space.available)) {
+    char msg[512];
+    std::snprintf(msg, sizeof msg,
+                  "%s: simulation.duration_s = %g s at simulation.sample_interval_s = %g s writes a trace of "
+                  "about %.0f MB, more than the %.0f MB free in %s",
+                  exp.scene().path.c_str(), sim.duration_s, sim.sample_interval_s, bytes / 1e6,
+                  static_cast<double>(space.available) / 1e6, dir.c_str());
+    throw UserError(msg);
+  }
+}
+
 int run(const Options& o) {
   if (o.list_keys_markdown) {
     std::cout << scenes::format_keys_markdown(scenes::scene_keys(scenes::default_scene()));
@@ -112,6 +133,7 @@ int run(const Options& o) {
   const std::filesystem::path dir = o.out;
   scenes::ensure_directory(dir);
   scenes::Experiment exp(std::move(scene));
+  check_free_space(exp, dir);
   scenes::TraceWriter trace(dir / "trace.csv", exp.trace_header(), exp.trace_columns());
   const scenes::ExperimentResult result = exp.run(&trace);
   trace.close();

@@ -18,6 +18,7 @@ struct SceneOptions {
   std::string genome;               // best.json of `animat evolve`; "" = the scene's own controller
   std::string backend;              // "" = the scene's own mechanics.backend
   std::optional<double> duration_s;
+  double max_steps = scenes::kDefaultMaxSteps;  // --max-steps: bound on one run's steps
 };
 
 struct SceneOptionChoice {
