@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ANIMAT_WERROR "Treat warnings in animat's own code as errors" ON)
+option(ANIMAT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/animat fuzz)" OFF)
 
 # Warnings apply to the project's own targets only, never to third-party headers (found as SYSTEM).
 function(animat_warnings target)
@@ -61,3 +62,6 @@ add_subdirectory(tools)
 
 enable_testing()
 add_subdirectory(tests)
+if(ANIMAT_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

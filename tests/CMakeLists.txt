@@ -81,6 +81,8 @@ function(animat_test file label)
   endif()
   add_executable(${name} ${file})
   target_link_libraries(${name} PRIVATE ${libs} GTest::gtest_main)
+  # The fuzz targets' corpora, replayed by test_*_fuzz_corpus.cpp through the targets' entries.
+  target_compile_definitions(${name} PRIVATE ANIMAT_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
   if(module STREQUAL "cli")
     add_dependencies(${name} animat)
   endif()

@@ -236,8 +236,8 @@ TEST(CliSimulate, FailedRunLeavesEarlierOutputsIntact) {
   EXPECT_TRUE(test::temporaries_in(dir).empty());
   fs::remove_all(dir / "trace.csv");
   fs::rename(dir / "trace.saved", dir / "trace.csv");
-  // metrics.json cannot be written (found after the run, before the trace is renamed): the new
-  // trace must not replace the old one either.
+  // metrics.json cannot be written (found before the run, and checked again before the first
+  // rename): the new trace must not replace the old one either.
   fs::rename(dir / "metrics.json", dir / "metrics.saved");
   fs::create_directories(dir / "metrics.json" / "inside");
   EXPECT_EQ(simulate(scene + " --duration 4 --out " + test::shell_quote(dir), &out), 1);

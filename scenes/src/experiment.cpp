@@ -1,4 +1,5 @@
 #include "animat/scenes/experiment.hpp"
+#include "animat/scenes/interrupt.hpp"
 
 #include <cmath>
 #include <span>
@@ -154,6 +155,7 @@ void Experiment::start(TraceWriter* trace) {
 bool Experiment::advance(TraceWriter* trace, StageObserver* observer) {
   if (!started_) start(trace);
   if (diverged_ || step_ >= total_steps_) return false;
+  check_interrupt();
   const bool ok = step(observer);
   ++steps_taken_;
   if (!ok) {

@@ -1,5 +1,8 @@
 #include "animat/scenes/output.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -110,6 +113,73 @@ void commit_together(std::initializer_list<PendingFile*> files) {
     }
   for (PendingFile* f : files)
     if (f && !f->committed_) f->rename_into_place();
+}
+
+namespace {
+
+// The pid written in a lock file, or "" when it cannot be read.
+std::string lock_holder(int fd) {
+  char buf[32] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  if (n <= 0) return "";
+  std::string pid(buf, static_cast<std::size_t>(n));
+  while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+  return pid;
+}
+
+bool same_file(int fd, const std::filesystem::path& path) {
+  struct stat a {}, b {};
+  return ::fstat(fd, &a) == 0 && ::stat(path.c_str(), &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+}
+
+}  // namespace
+
+DirectoryLock::DirectoryLock(const std::filesystem::path& dir) : path_(dir / ".animat.lock") {
+  // The holder removes the file on release; a run that opened it just before then may lock a file
+  // no longer in the directory. So the lock counts only if the path still names the locked file.
+  for (int attempt = 0; attempt < kNameAttempts; ++attempt) {
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0)
+      throw OutputError("cannot lock output directory '" + dir.string() + "': cannot open '" + path_.string() +
+                        "': " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      const std::string holder = err == EWOULDBLOCK ? lock_holder(fd) : "";
+      ::close(fd);
+      if (err != EWOULDBLOCK)
+        throw OutputError("cannot lock output directory '" + dir.string() + "': " + std::strerror(err));
+      throw OutputError("output directory '" + dir.string() + "' is in use by another animat run (process " +
+                        (holder.empty() ? std::string("id unknown") : holder) + ", lock " + path_.string() +
+                        "); wait for it to finish or choose another --out");
+    }
+    if (!same_file(fd, path_)) {
+      ::close(fd);
+      continue;
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+      const int err = errno;
+      ::close(fd);
+      throw OutputError("cannot lock output directory '" + dir.string() + "': cannot write '" + path_.string() +
+                        "': " + std::strerror(err));
+    }
+    fd_ = fd;
+    return;
+  }
+  throw OutputError("cannot lock output directory '" + dir.string() + "': '" + path_.string() +
+                    "' keeps being replaced");
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ < 0) return;
+  // Removed while still held, so no other run can be holding the path's file at this point.
+  ::unlink(path_.c_str());
+  ::close(fd_);
+}
+
+DirectoryLock lock_output_directory(const std::filesystem::path& dir) {
+  ensure_directory(dir);
+  return DirectoryLock(dir);
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view content) {

@@ -119,7 +119,8 @@ std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>&
   return scenes;
 }
 
-std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis>& axes, int threads) {
+std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis>& axes, int threads,
+                                  const std::function<void(std::size_t, std::size_t)>& on_point) {
   std::vector<Scene> scenes = sweep_scenes(base, axes);
   const std::size_t n = scenes.size();
   if (n == 0) return {};  // an axis built by hand with no values
@@ -127,6 +128,7 @@ std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis
   std::vector<SweepPoint> points(n);
   std::vector<std::exception_ptr> errors(n);
   std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
   // After a failure no later point is started (they would be thrown away); earlier ones were
   // all handed out before it, so the lowest failing index is still found.
   std::atomic<std::size_t> first_error{n};
@@ -140,6 +142,7 @@ std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis
         Experiment exp(std::move(scenes[i]));
         const ExperimentResult r = exp.run();
         points[i] = sweep_point(values, exp, r);
+        if (on_point) on_point(++done, n);
       } catch (...) {
         errors[i] = std::current_exception();
         for (std::size_t e = first_error.load(); i < e && !first_error.compare_exchange_weak(e, i);) {

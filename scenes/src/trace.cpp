@@ -8,6 +8,7 @@
 #include <cstring>
 #include <initializer_list>
 
+#include "animat/scenes/interrupt.hpp"
 #include "animat/scenes/text.hpp"
 
 namespace animat::scenes {
@@ -225,6 +226,8 @@ void TraceReader::fail(std::string_view what) const {
 }
 
 bool TraceReader::read_data_line() {
+  // Rendering or plotting a long trace is a long run too: it stops at the next row.
+  check_interrupt();
   while (std::getline(in_, line_)) {
     ++line_number_;
     std::string_view line = text::trim(line_);

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "animat/scenes/compare.hpp"
+#include "animat/scenes/interrupt.hpp"
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/scene.hpp"
 #include "command.hpp"
@@ -20,8 +21,9 @@ struct Options {
 int run(const Options& o) {
   scenes::Scene scene = load_scene(o.scene);
   const std::filesystem::path dir = o.out;
-  scenes::ensure_directory(dir);
+  const scenes::DirectoryLock lock = scenes::lock_output_directory(dir);
   const scenes::BackendComparison c = scenes::compare_backends(scene);
+  scenes::check_interrupt();
   scenes::write_file_atomically(dir / "compare.json", scenes::comparison_json(scene, c).dump(2) + "\n");
 
   auto speed = [](const scenes::ExperimentResult& r) {

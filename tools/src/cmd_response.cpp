@@ -280,7 +280,7 @@ int run(const Options& o) {
   if (nj < 1) throw UserError(o.scene.scene + ": the body has no trunk joint");
 
   const std::filesystem::path dir = o.out;
-  scenes::ensure_directory(dir);
+  const scenes::DirectoryLock lock = scenes::lock_output_directory(dir);
   const double wavelength_bl = 1.0 / (std::abs(o.lag) * body.trunk_link_count);
   std::printf("response %s: %zu frequenc%s, MN amplitude %g, lag %g cycles/joint (wave %.3g body lengths%s), "
               "%s backend, settle %g s, %d thread%s\n",

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "animat/scenes/experiment.hpp"
+#include "animat/scenes/interrupt.hpp"
 #include "animat/scenes/metrics.hpp"
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/scene.hpp"
@@ -14,6 +15,7 @@
 #include "animat/scenes/summary.hpp"
 #include "animat/tools/render.hpp"
 #include "command.hpp"
+#include "progress.hpp"
 #include "scene_options.hpp"
 
 namespace animat::tools {
@@ -110,12 +112,29 @@ int run(const Options& o) {
   if (o.render && !scene.closed_loop())
     throw UserError(o.scene.scene + ": --render draws bodies, and this scene has none (body.kind = none)");
   const std::filesystem::path dir = o.out;
-  scenes::ensure_directory(dir);
+  // One run per directory at a time, held until both files are in place.
+  const scenes::DirectoryLock lock = scenes::lock_output_directory(dir);
   scenes::Experiment exp(std::move(scene));
+  // Both targets are checked (and their temporaries created) before any work, so a run whose
+  // metrics.json could not be written fails before it starts, not after.
   scenes::TraceWriter trace(dir / "trace.csv", exp.trace_header(), exp.trace_columns());
-  const scenes::ExperimentResult result = exp.run(&trace);
+  scenes::PendingFile metrics(dir / "metrics.json");
+  Progress progress("simulate");
+  const double dt = exp.scene().simulation.dt_s;
+  const double duration = static_cast<double>(exp.total_steps()) * dt;
+  exp.start(&trace);
+  while (exp.advance(&trace)) {
+    if (progress.enabled() && exp.step_index() % 256 == 0) {
+      char detail[64];
+      std::snprintf(detail, sizeof detail, "t = %.3g of %.3g s", exp.time_s(), duration);
+      progress.update(static_cast<double>(exp.step_index()), static_cast<double>(exp.total_steps()), detail);
+    }
+  }
+  const scenes::ExperimentResult result = exp.result();
   trace.close();
-  scenes::PendingFile metrics(dir / "metrics.json", scenes::metrics_json(exp, result).dump(2) + "\n");
+  metrics.write(scenes::metrics_json(exp, result).dump(2) + "\n");
+  // A signal during the last step: stop here rather than replace the outputs of an earlier run.
+  scenes::check_interrupt();
   // Both files are complete before either replaces its predecessor.
   scenes::commit_together({&trace.output(), &metrics});
   print_summary(exp, result, o.out);

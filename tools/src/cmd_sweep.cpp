@@ -5,10 +5,12 @@
 #include <iostream>
 #include <memory>
 
+#include "animat/scenes/interrupt.hpp"
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/sweep.hpp"
 #include "command.hpp"
+#include "progress.hpp"
 #include "scene_options.hpp"
 
 namespace animat::tools {
@@ -55,11 +57,16 @@ int run(const Options& o) {
   const std::size_t n = scenes::sweep_scenes(base, axes).size();
 
   const std::filesystem::path dir = o.out;
-  scenes::ensure_directory(dir);
+  const scenes::DirectoryLock lock = scenes::lock_output_directory(dir);
   std::printf("sweep %s: %zu point%s on %d thread%s\n", o.scene.scene.c_str(), n, n == 1 ? "" : "s", o.threads,
               o.threads == 1 ? "" : "s");
   std::fflush(stdout);
-  const auto points = scenes::run_sweep(base, axes, o.threads);
+  Progress progress("sweep");
+  const auto points = scenes::run_sweep(base, axes, o.threads, [&](std::size_t done, std::size_t total) {
+    progress.update(static_cast<double>(done), static_cast<double>(total),
+                    std::to_string(done) + " of " + std::to_string(total) + " points");
+  });
+  scenes::check_interrupt();
   // Both files complete before either replaces an earlier one.
   scenes::PendingFile csv(dir / "sweep.csv", scenes::sweep_csv(axes, points));
   std::unique_ptr<scenes::PendingFile> speed;

@@ -2,6 +2,7 @@
 #include <iostream>
 #include <map>
 
+#include "animat/scenes/interrupt.hpp"
 #include "command.hpp"
 
 namespace animat::tools {
@@ -30,14 +31,23 @@ int main(int argc, char** argv) {
     // --help/--version exit 0; every other parse error is a usage error (2), whatever CLI11's own code.
     return app.exit(e) == 0 ? 0 : 2;
   }
+  animat::scenes::install_interrupt_handlers();
+  // A run stopped by a signal reports that (one line) and exits 128 + its number, whatever error
+  // the stop surfaced as (a write beyond the file size limit fails with EFBIG after SIGXFSZ).
+  // The temporaries were removed while the stack unwound; earlier outputs are untouched.
+  auto interrupted = [](const std::string& command, int sig) {
+    std::cerr << "animat " << command << ": interrupted by " << animat::scenes::signal_name(sig)
+              << "; no output written, earlier outputs left as they were\n";
+    return animat::scenes::interrupt_exit_status(sig);
+  };
   for (auto& [sub, run] : runners) {
     if (!sub->parsed()) continue;
     try {
       return run();
-    } catch (const UserError& e) {
-      std::cerr << "animat " << sub->get_name() << ": " << e.what() << "\n";
-      return 1;
+    } catch (const animat::scenes::Interrupted& e) {
+      return interrupted(sub->get_name(), e.signal);
     } catch (const std::exception& e) {
+      if (const int sig = animat::scenes::interrupt_signal()) return interrupted(sub->get_name(), sig);
       std::cerr << "animat " << sub->get_name() << ": " << e.what() << "\n";
       return 1;
     }

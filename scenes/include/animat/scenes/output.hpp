@@ -68,6 +68,27 @@ class PendingFile {
 // not replaced.
 void commit_together(std::initializer_list<PendingFile*> files);
 
+// An exclusive lock on an output directory for as long as the object lives: flock(2) on
+// DIR/.animat.lock, which holds the holder's process id. A second run on the same directory is
+// refused with OutputError naming that process id, so two runs never interleave their outputs.
+// The kernel drops the lock when its holder exits, however it ends, so a stale lock file left by a
+// killed run does not block the next one. The file is removed again on release.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::filesystem::path& dir);
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+  ~DirectoryLock();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
+
+// ensure_directory(dir), then the directory's lock.
+DirectoryLock lock_output_directory(const std::filesystem::path& dir);
+
 // PendingFile + commit in one call.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 

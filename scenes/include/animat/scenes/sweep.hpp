@@ -3,6 +3,7 @@
 // points spread over worker threads. Each point is its own Scene and Experiment (models and state
 // are per evaluation), and results are stored by grid index, so the table is the same whatever
 // the thread count. No traces: a sweep keeps only each point's summary (a few doubles).
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,8 +39,10 @@ std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>&
 // Runs the grid on `threads` worker threads (≥ 1; more than the point count is clamped).
 // The returned points are in grid order. An exception thrown by a point (e.g. a model that cannot
 // be built) is rethrown after all workers have stopped: the lowest failing index wins, so the
-// error is the same whatever the thread count.
-std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis>& axes, int threads);
+// error is the same whatever the thread count. `on_point(done, total)`, if given, is called
+// after each point, from the worker threads (it must be thread-safe).
+std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis>& axes, int threads,
+                                  const std::function<void(std::size_t, std::size_t)>& on_point = {});
 
 // sweep.csv: a header naming the axes' keys, then oscillating, frequency_hz, lr_phase,
 // phase_lag_per_segment, wavelength_body_lengths, speed_m_s, heading_change_rad, diverged; one

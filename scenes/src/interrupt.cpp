@@ -1,0 +1,48 @@
+#include "animat/scenes/interrupt.hpp"
+
+#include <csignal>
+
+namespace animat::scenes {
+namespace {
+
+// Written by the handler only; the first signal wins so the exit status names the cause.
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void record_signal(int sig) {
+  if (g_signal == 0) g_signal = sig;
+}
+
+constexpr int kHandled[] = {SIGINT, SIGTERM, SIGHUP, SIGXFSZ};
+
+}  // namespace
+
+Interrupted::Interrupted(int sig) : std::runtime_error("interrupted by " + signal_name(sig)), signal(sig) {}
+
+void install_interrupt_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = record_signal;
+  sigemptyset(&sa.sa_mask);
+  // No SA_RESTART: a blocking read or write returns EINTR, so a run waiting on I/O stops too.
+  sa.sa_flags = 0;
+  for (const int sig : kHandled) sigaction(sig, &sa, nullptr);
+}
+
+int interrupt_signal() { return g_signal; }
+
+void check_interrupt() {
+  if (const int sig = g_signal) throw Interrupted(sig);
+}
+
+int interrupt_exit_status(int sig) { return 128 + sig; }
+
+std::string signal_name(int sig) {
+  switch (sig) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    case SIGXFSZ: return "SIGXFSZ (file size limit exceeded)";
+    default: return "signal " + std::to_string(sig);
+  }
+}
+
+}  // namespace animat::scenes

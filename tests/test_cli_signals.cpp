@@ -1,0 +1,165 @@
+// Interrupted and concurrent runs (docs/architecture.md, "Interrupted and concurrent runs"):
+// SIGINT, SIGTERM and SIGHUP stop a long run at its next step with exit 128 + the signal, one
+// line on stderr, no temporary file left and the earlier outputs untouched; a second run on a
+// directory in use is refused with the holder's process id, so two runs never splice a trace.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "cli.hpp"
+#include "paths.hpp"
+
+using namespace animat;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A neural-only run far longer than any test waits for (the chain at 0.5 ms for 1000 s).
+std::vector<std::string> long_run(const fs::path& out) {
+  return {"simulate", "--scene", test::shipped_scene("ekeberg_chain.toml").string(), "--set",
+          "simulation.duration_s=1000", "--out", out.string()};
+}
+
+// Starts animat with `args`, its stdout and stderr into `log`.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const std::string bin = test::animat_binary().string();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> argv{const_cast<char*>(bin.c_str())};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Waits (up to a minute: the machine may be busy) until the run has written part of its trace.
+bool wait_for_partial_trace(const fs::path& dir, pid_t pid) {
+  for (int i = 0; i < 6000; ++i) {
+    for (const auto& name : test::temporaries_in(dir)) {
+      std::error_code ec;
+      if (name.rfind("trace.csv", 0) == 0 && fs::file_size(dir / name, ec) > 0 && !ec) return true;
+    }
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return false;  // ended before it got going
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  if (::waitpid(pid, &status, 0) != pid) return -1;
+  if (WIFSIGNALED(status)) return 1000 + WTERMSIG(status);  // killed by the signal: not handled
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A finished short run in `dir`, whose outputs the interrupted ones must not touch.
+void earlier_outputs(const fs::path& dir, std::string& trace, std::string& metrics) {
+  ASSERT_EQ(test::run_animat("simulate --scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) +
+                             " --duration 1 --out " + test::shell_quote(dir)),
+            0);
+  trace = test::read_file(dir / "trace.csv");
+  metrics = test::read_file(dir / "metrics.json");
+  ASSERT_FALSE(trace.empty());
+  ASSERT_FALSE(metrics.empty());
+}
+
+std::vector<std::string> entries(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+struct SignalCase {
+  int signal;
+  int exit_status;
+  const char* name;
+};
+
+class CliSignals : public ::testing::TestWithParam<SignalCase> {};
+
+}  // namespace
+
+TEST_P(CliSignals, StopCleanlyAndKeepEarlierOutputs) {
+  const auto& c = GetParam();
+  const fs::path dir = test::scratch_dir(std::string("cli-signal-") + c.name);
+  std::string trace, metrics;
+  earlier_outputs(dir / "out", trace, metrics);
+  const pid_t pid = spawn(long_run(dir / "out"), dir / "log");
+  ASSERT_TRUE(wait_for_partial_trace(dir / "out", pid)) << test::read_file(dir / "log");
+  ASSERT_EQ(::kill(pid, c.signal), 0);
+  EXPECT_EQ(wait_exit(pid), c.exit_status) << test::read_file(dir / "log");
+
+  const std::string log = test::read_file(dir / "log");
+  EXPECT_NE(log.find(std::string("interrupted by ") + c.name), std::string::npos) << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;  // one line, no progress (not a terminal)
+  // No temporary, no lock file, the earlier outputs byte for byte.
+  EXPECT_EQ(entries(dir / "out"), (std::vector<std::string>{"metrics.json", "trace.csv"}));
+  EXPECT_EQ(test::read_file(dir / "out" / "trace.csv"), trace);
+  EXPECT_EQ(test::read_file(dir / "out" / "metrics.json"), metrics);
+}
+
+INSTANTIATE_TEST_SUITE_P(Each, CliSignals,
+                         ::testing::Values(SignalCase{SIGTERM, 143, "SIGTERM"}, SignalCase{SIGINT, 130, "SIGINT"},
+                                           SignalCase{SIGHUP, 129, "SIGHUP"}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(CliConcurrency, SecondRunOnABusyDirectoryIsRefusedWithTheHoldersPid) {
+  const fs::path dir = test::scratch_dir("cli-concurrent");
+  std::string trace, metrics;
+  earlier_outputs(dir / "out", trace, metrics);
+  const pid_t pid = spawn(long_run(dir / "out"), dir / "log");
+  ASSERT_TRUE(wait_for_partial_trace(dir / "out", pid)) << test::read_file(dir / "log");
+
+  // simulate, sweep and compare all take the directory's lock; each is refused, naming the holder.
+  const std::string segment = test::shell_quote(test::shipped_scene("ekeberg_segment.toml"));
+  const std::string out = " --out " + test::shell_quote(dir / "out");
+  for (const std::string& cmd : {"simulate --scene " + segment + " --duration 1" + out,
+                                 "sweep --scene " + segment + " --vary drive.global=0.3,0.4 --duration 1" + out}) {
+    std::string msg;
+    EXPECT_EQ(test::run_animat(cmd, &msg), 1) << cmd;
+    EXPECT_NE(msg.find("in use by another animat run (process " + std::to_string(pid) + ","), std::string::npos)
+        << msg;
+  }
+  // The refused runs touched nothing; the holder is still running.
+  EXPECT_EQ(test::read_file(dir / "out" / "trace.csv"), trace);
+  EXPECT_EQ(test::read_file(dir / "out" / "metrics.json"), metrics);
+  int status = 0;
+  EXPECT_EQ(::waitpid(pid, &status, WNOHANG), 0);
+
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 143);
+  // Once the holder is gone the directory is free again.
+  EXPECT_EQ(test::run_animat("simulate --scene " + segment + " --duration 1" + out), 0);
+  EXPECT_EQ(test::read_file(dir / "out" / "trace.csv"), trace);  // same scene, same bytes
+}
+
+TEST(CliConcurrency, LockLeftByAKilledRunDoesNotBlock) {
+  // SIGKILL cannot be handled: the lock file stays behind, but the kernel released its lock.
+  const fs::path dir = test::scratch_dir("cli-stale-lock");
+  fs::create_directories(dir / "out");
+  const pid_t pid = spawn(long_run(dir / "out"), dir / "log");
+  ASSERT_TRUE(wait_for_partial_trace(dir / "out", pid)) << test::read_file(dir / "log");
+  ::kill(pid, SIGKILL);
+  EXPECT_EQ(wait_exit(pid), 1000 + SIGKILL);
+  EXPECT_TRUE(fs::exists(dir / "out" / ".animat.lock"));
+  std::string msg;
+  EXPECT_EQ(test::run_animat("simulate --scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) +
+                                 " --duration 1 --out " + test::shell_quote(dir / "out"),
+                             &msg),
+            0)
+      << msg;
+  EXPECT_FALSE(fs::exists(dir / "out" / ".animat.lock"));
+}
