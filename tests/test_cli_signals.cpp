@@ -4,9 +4,11 @@
 // directory in use is refused with the holder's process id, so two runs never splice a trace.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -26,11 +28,16 @@ std::vector<std::string> long_run(const fs::path& out) {
           "simulation.duration_s=1000", "--out", out.string()};
 }
 
-// Starts animat with `args`, its stdout and stderr into `log`.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+// Starts animat with `args`, its stdout and stderr into `log`; with `file_size_limit` > 0 its
+// files may grow to that many bytes (RLIMIT_FSIZE), beyond which the kernel sends SIGXFSZ.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log, rlim_t file_size_limit = 0) {
   const std::string bin = test::animat_binary().string();
   const pid_t pid = ::fork();
   if (pid == 0) {
+    if (file_size_limit > 0) {
+      const struct rlimit limit {file_size_limit, file_size_limit};
+      ::setrlimit(RLIMIT_FSIZE, &limit);
+    }
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(fd, 1);
     ::dup2(fd, 2);
@@ -88,6 +95,8 @@ struct SignalCase {
   const char* name;
 };
 
+void PrintTo(const SignalCase& c, std::ostream* os) { *os << c.name; }
+
 class CliSignals : public ::testing::TestWithParam<SignalCase> {};
 
 }  // namespace
@@ -114,7 +123,82 @@ TEST_P(CliSignals, StopCleanlyAndKeepEarlierOutputs) {
 INSTANTIATE_TEST_SUITE_P(Each, CliSignals,
                          ::testing::Values(SignalCase{SIGTERM, 143, "SIGTERM"}, SignalCase{SIGINT, 130, "SIGINT"},
                                            SignalCase{SIGHUP, 129, "SIGHUP"}),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
+
+TEST(CliSignals, FileSizeLimitStopsTheRunLikeASignal) {
+  // SIGXFSZ is handled too: the write beyond the limit fails, the run stops with 128 + SIGXFSZ
+  // and its temporary is removed, not left truncated at the limit.
+  const fs::path dir = test::scratch_dir("cli-signal-SIGXFSZ");
+  std::string trace, metrics;
+  earlier_outputs(dir / "out", trace, metrics);
+  const pid_t pid = spawn(long_run(dir / "out"), dir / "log", 1 << 20);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGXFSZ) << test::read_file(dir / "log");
+  const std::string log = test::read_file(dir / "log");
+  EXPECT_NE(log.find("interrupted by SIGXFSZ"), std::string::npos) << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_EQ(entries(dir / "out"), (std::vector<std::string>{"metrics.json", "trace.csv"}));
+  EXPECT_EQ(test::read_file(dir / "out" / "trace.csv"), trace);
+  EXPECT_EQ(test::read_file(dir / "out" / "metrics.json"), metrics);
+}
+
+TEST(CliSignals, SweepStopsAtItsNextStepOnEveryThread) {
+  // Points far longer than the test waits, on two threads: both workers stop at their next step.
+  const fs::path dir = test::scratch_dir("cli-signal-sweep");
+  fs::create_directories(dir / "out");
+  const pid_t pid = spawn({"sweep", "--scene", test::shipped_scene("ekeberg_chain.toml").string(), "--vary",
+                           "drive.global=0.3,0.4,0.5,0.6", "--set", "simulation.duration_s=1000", "--threads", "2",
+                           "--out", (dir / "out").string()},
+                          dir / "log");
+  // The sweep announces itself once its lock is held and its points are built.
+  bool started = false;
+  for (int i = 0; i < 6000 && !started; ++i) {
+    started = test::read_file(dir / "log").find("4 points") != std::string::npos;
+    if (!started) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(started) << test::read_file(dir / "log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  EXPECT_EQ(wait_exit(pid), 130) << test::read_file(dir / "log");
+  const std::string log = test::read_file(dir / "log");
+  EXPECT_NE(log.find("animat sweep: interrupted by SIGINT"), std::string::npos) << log;
+  EXPECT_TRUE(entries(dir / "out").empty());
+}
+
+TEST(CliConcurrency, RunsStartedTogetherOnOneDirectoryNeverSplice) {
+  // Two runs of different lengths race for one directory, several times: each either finishes or
+  // is refused, and what is left is exactly one run's trace and metrics, never a mix.
+  const fs::path dir = test::scratch_dir("cli-race");
+  const std::string scene = test::shipped_scene("ekeberg_segment.toml").string();
+  auto run = [&](const std::string& duration, const fs::path& out) {
+    return std::vector<std::string>{"simulate", "--scene", scene, "--duration", duration, "--out", out.string()};
+  };
+  const std::string durations[] = {"2", "3"};
+  std::string trace[2], metrics[2];
+  for (int k = 0; k < 2; ++k) {
+    const fs::path ref = dir / ("ref" + std::to_string(k));
+    ASSERT_EQ(wait_exit(spawn(run(durations[k], ref), dir / "ref.log")), 0) << test::read_file(dir / "ref.log");
+    trace[k] = test::read_file(ref / "trace.csv");
+    metrics[k] = test::read_file(ref / "metrics.json");
+  }
+  ASSERT_NE(trace[0], trace[1]);
+  for (int round = 0; round < 3; ++round) {
+    const fs::path out = dir / ("out" + std::to_string(round));
+    const pid_t a = spawn(run(durations[0], out), dir / "a.log");
+    const pid_t b = spawn(run(durations[1], out), dir / "b.log");
+    const int ea = wait_exit(a), eb = wait_exit(b);
+    for (const auto& [status, log] : {std::pair{ea, dir / "a.log"}, std::pair{eb, dir / "b.log"}}) {
+      const std::string text = test::read_file(log);
+      if (status != 0) {
+        EXPECT_EQ(status, 1) << text;
+        EXPECT_NE(text.find("in use by another animat run (process "), std::string::npos) << text;
+      }
+    }
+    EXPECT_TRUE(ea == 0 || eb == 0);
+    const std::string t = test::read_file(out / "trace.csv"), m = test::read_file(out / "metrics.json");
+    EXPECT_TRUE((t == trace[0] && m == metrics[0]) || (t == trace[1] && m == metrics[1])) << "round " << round;
+    EXPECT_EQ(entries(out), (std::vector<std::string>{"metrics.json", "trace.csv"}));
+  }
+}
 
 TEST(CliConcurrency, SecondRunOnABusyDirectoryIsRefusedWithTheHoldersPid) {
   const fs::path dir = test::scratch_dir("cli-concurrent");

@@ -95,6 +95,41 @@ TEST(CommitTogether, ATargetThatCannotBeReplacedLeavesEveryEarlierFileIntact) {
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 
+TEST(CommitTogether, ARenameThatFailsAfterTheChecksPutsTheEarlierTargetsBack) {
+  const auto dir = animat::test::scratch_dir("output-set-rollback");
+  write_file(dir / "trace.csv", "old trace\n");
+  {
+    PendingFile trace(dir / "trace.csv", "new trace\n");
+    PendingFile metrics(dir / "metrics.json", "new metrics\n");
+    PendingFile log(dir / "log.txt", "new log\n");
+    // Passes every check, fails only at its rename: the first file is in place by then.
+    fs::remove(log.temp_path());
+    try {
+      commit_together({&trace, &metrics, &log});
+      ADD_FAILURE() << "commit_together did not throw";
+    } catch (const OutputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find((dir / "log.txt").string()), std::string::npos) << m;
+      EXPECT_NE(m.find("no file of its set was replaced"), std::string::npos) << m;
+    }
+    EXPECT_FALSE(trace.committed());
+    EXPECT_FALSE(metrics.committed());
+  }
+  EXPECT_EQ(read_file(dir / "trace.csv"), "old trace\n");  // the old one, put back
+  EXPECT_FALSE(fs::exists(dir / "metrics.json"));          // had none before: has none after
+  EXPECT_FALSE(fs::exists(dir / "log.txt"));
+  EXPECT_TRUE(temporaries_in(dir).empty());
+}
+
+TEST(CommitTogether, KeepsNoCopyOfTheOldTargetsOnceCommitted) {
+  const auto dir = animat::test::scratch_dir("output-set-kept");
+  write_file(dir / "a", "old a\n");
+  PendingFile a(dir / "a", "new a\n");
+  commit_together({&a});
+  EXPECT_EQ(read_file(dir / "a"), "new a\n");
+  EXPECT_TRUE(temporaries_in(dir).empty());
+}
+
 TEST(CommitTogether, ReplacesEveryTargetAndSkipsNullEntries) {
   const auto dir = animat::test::scratch_dir("output-set-ok");
   write_file(dir / "a", "old a\n");

@@ -25,6 +25,12 @@ void install_interrupt_handlers() {
   // No SA_RESTART: a blocking read or write returns EINTR, so a run waiting on I/O stops too.
   sa.sa_flags = 0;
   for (const int sig : kHandled) sigaction(sig, &sa, nullptr);
+  // A write to a pipe whose reader is gone (ffmpeg stopped by the same Ctrl-C) fails with EPIPE
+  // and surfaces as an error that unwinds, instead of SIGPIPE killing the run with its temporaries.
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGPIPE, &ignore, nullptr);
 }
 
 int interrupt_signal() { return g_signal; }

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <vector>
 
 namespace animat::scenes {
 namespace {
@@ -105,14 +106,74 @@ void PendingFile::rename_into_place() {
 
 void PendingFile::commit() { commit_together({this}); }
 
+namespace {
+
+// An old target kept under a temporary name while its set is being replaced.
+struct KeptTarget {
+  std::filesystem::path target;
+  std::filesystem::path kept;  // empty: there was no old target
+};
+
+// Keeps the old target under a hard link (a copy where the file system has none), so the target
+// itself stays in place, and can be put back, until the whole set has been renamed.
+KeptTarget keep_old(const std::filesystem::path& target) {
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(target, ec))) return {target, {}};
+  const std::filesystem::path kept = next_temporary_path(target);
+  std::filesystem::create_hard_link(target, kept, ec);
+  if (ec) {
+    ec.clear();
+    std::filesystem::copy_file(target, kept, ec);
+  }
+  if (ec) fail(target, "cannot keep the old file while the new set is written: " + ec.message());
+  return {target, kept};
+}
+
+void drop_kept(const std::vector<KeptTarget>& kept) {
+  std::error_code ec;
+  for (const KeptTarget& k : kept)
+    if (!k.kept.empty()) std::filesystem::remove(k.kept, ec);
+}
+
+}  // namespace
+
 void commit_together(std::initializer_list<PendingFile*> files) {
+  std::vector<PendingFile*> set;
   for (PendingFile* f : files)
-    if (f && !f->committed_) {
-      f->close();
-      f->check_target();
+    if (f && !f->committed_) set.push_back(f);
+  for (PendingFile* f : set) {
+    f->close();
+    f->check_target();
+  }
+  std::vector<KeptTarget> kept;
+  try {
+    for (PendingFile* f : set) kept.push_back(keep_old(f->target_));
+  } catch (...) {
+    drop_kept(kept);
+    throw;
+  }
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    try {
+      set[i]->rename_into_place();
+    } catch (const OutputError& e) {
+      // Put the files already replaced back as they were: the set is replaced whole or not at all.
+      std::string unrestored;
+      for (std::size_t j = 0; j < i; ++j) {
+        std::error_code ec;
+        if (kept[j].kept.empty())
+          std::filesystem::remove(kept[j].target, ec);
+        else
+          std::filesystem::rename(kept[j].kept, kept[j].target, ec);
+        if (ec) unrestored += (unrestored.empty() ? "" : ", ") + kept[j].target.string();
+        set[j]->committed_ = false;
+      }
+      drop_kept(kept);
+      throw OutputError(std::string(e.what()) +
+                        (unrestored.empty() ? "; no file of its set was replaced"
+                                            : "; and could not put back the earlier " + unrestored));
     }
-  for (PendingFile* f : files)
-    if (f && !f->committed_) f->rename_into_place();
+  }
+  drop_kept(kept);
 }
 
 namespace {

@@ -17,7 +17,8 @@ struct Interrupted : std::runtime_error {
 
 // Installs the recording handler for SIGINT, SIGTERM, SIGHUP and SIGXFSZ (the latter so that a
 // write beyond the file size limit fails with EFBIG instead of killing the process before its
-// temporaries are removed). Idempotent.
+// temporaries are removed), and ignores SIGPIPE (a broken pipe to ffmpeg is then an error that
+// unwinds like any other). Idempotent.
 void install_interrupt_handlers();
 
 // The first handled signal received since the handlers were installed, or 0.

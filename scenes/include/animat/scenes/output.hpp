@@ -60,12 +60,12 @@ class PendingFile {
   bool committed_ = false;
 };
 
-// Commits a set of files together (null entries are skipped): first every file is closed and
-// every target checked again; any failure there throws before the first rename and leaves every
-// target as it was. Then the temporary files are renamed in the order given. A rename can still
-// fail after that (a directory removed meanwhile, an I/O error): the files before it are then in
-// place, the one that failed and those after it are not, and OutputError names the first target
-// not replaced.
+// Commits a set of files together (null entries are skipped), whole or not at all: first every
+// file is closed and every target checked again; any failure there throws before the first
+// rename. Then each old target is kept under a temporary name (a hard link) and the temporary
+// files are renamed in the order given; when a rename fails (a directory removed meanwhile, an I/O
+// error), the targets already replaced are put back as they were and OutputError names the target
+// that failed. Only a crash of the process in the middle of the renames can leave a mixed set.
 void commit_together(std::initializer_list<PendingFile*> files);
 
 // An exclusive lock on an output directory for as long as the object lives: flock(2) on
