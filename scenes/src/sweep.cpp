@@ -1,6 +1,7 @@
 #include "animat/scenes/sweep.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -136,7 +137,8 @@ std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>&
   return scenes;
 }
 
-std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis>& axes, int threads) {
+std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis>& axes, int threads,
+                                  const std::function<void(std::size_t, std::size_t)>& on_point) {
   std::vector<Scene> scenes = sweep_scenes(base, axes);
   const std::size_t n = scenes.size();
   if (n == 0) return {};  // an axis built by hand with no values
@@ -144,12 +146,14 @@ std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis
   std::vector<SweepPoint> points(n);
   // The shared work loop of every batch of independent runs (evolve uses it too): a failing point
   // ends the sweep with the error of the lowest failing index, whatever the thread count.
+  std::atomic<std::size_t> done{0};
   ga::parallel_for(n, static_cast<std::size_t>(std::max(threads, 1)), [&](std::size_t i) {
     std::vector<std::string> values{axes[0].values[i / inner]};
     if (axes.size() == 2) values.push_back(axes[1].values[i % inner]);
     Experiment exp(std::move(scenes[i]));
     const ExperimentResult r = exp.run();
     points[i] = sweep_point(values, exp, r);
+    if (on_point) on_point(++done, n);
   });
   return points;
 }

@@ -60,13 +60,34 @@ class PendingFile {
   bool committed_ = false;
 };
 
-// Commits a set of files together (null entries are skipped): first every file is closed and
-// every target checked again; any failure there throws before the first rename and leaves every
-// target as it was. Then the temporary files are renamed in the order given. A rename can still
-// fail after that (a directory removed meanwhile, an I/O error): the files before it are then in
-// place, the one that failed and those after it are not, and OutputError names the first target
-// not replaced.
+// Commits a set of files together (null entries are skipped), whole or not at all: first every
+// file is closed and every target checked again; any failure there throws before the first
+// rename. Then each old target is kept under a temporary name (a hard link) and the temporary
+// files are renamed in the order given; when a rename fails (a directory removed meanwhile, an I/O
+// error), the targets already replaced are put back as they were and OutputError names the target
+// that failed. Only a crash of the process in the middle of the renames can leave a mixed set.
 void commit_together(std::initializer_list<PendingFile*> files);
+
+// An exclusive lock on an output directory for as long as the object lives: flock(2) on
+// DIR/.animat.lock, which holds the holder's process id. A second run on the same directory is
+// refused with OutputError naming that process id, so two runs never interleave their outputs.
+// The kernel drops the lock when its holder exits, however it ends, so a stale lock file left by a
+// killed run does not block the next one. The file is removed again on release.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::filesystem::path& dir);
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+  ~DirectoryLock();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
+
+// ensure_directory(dir), then the directory's lock.
+DirectoryLock lock_output_directory(const std::filesystem::path& dir);
 
 // PendingFile + commit in one call.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
