@@ -1,5 +1,6 @@
 // The stage problems (scenes/problem.hpp): gene mapping, StageSpec and best.json round trips and
 // validation, the fitness of known controllers, early stops, failures, determinism.
+#include <limits>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -118,6 +119,21 @@ TEST(SceneProblem, GenomeFileRoundTripsExactly) {
   for (size_t i = 0; i < g.size(); ++i) g[i] = 1.0 / static_cast<double>(i + 3);
   GenomeFile f = file_of(spec, g);
   EXPECT_EQ(GenomeFile::from_json(f.to_json(), "best.json"), f);
+}
+
+// A coupling run whose segment does not oscillate has no lag: that metric is NaN, written as
+// null, and the file must still read back (simulate --genome, evolve --from take it).
+TEST(SceneProblem, AnUnmeasuredMetricRoundTripsAsNull) {
+  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  GenomeFile f = file_of(spec, ga::Genome(stage_genes(spec).size(), 0.5));
+  f.metrics = {{"g0.lag", std::numeric_limits<double>::quiet_NaN()}, {"g0.frequency_hz", 3.5}};
+  const std::string text = f.to_json();
+  EXPECT_NE(text.find("\"value\": null"), std::string::npos) << text;
+  const GenomeFile back = GenomeFile::from_json(text, "best.json");
+  ASSERT_EQ(back.metrics.size(), 2u);
+  EXPECT_EQ(back.metrics[0].first, "g0.lag");
+  EXPECT_TRUE(std::isnan(back.metrics[0].second));
+  EXPECT_EQ(back.metrics[1].second, 3.5);
 }
 
 std::string error_of(const std::string& text) {

@@ -751,7 +751,11 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
   for (size_t i = 0; i < metrics.size(); ++i) {
     const std::string w = "metrics[" + std::to_string(i) + "]";
     if (!metrics[i].is_object()) bad(name, w, "not an object");
-    f.metrics.emplace_back(text(metrics[i], "name", name, w), finite(metrics[i], "value", name, w));
+    // A metric the run could not measure (the lag of a segment that does not oscillate) is NaN,
+    // which JSON writes as null; it reads back as NaN. Every other value must be finite.
+    const std::string metric = text(metrics[i], "name", name, w);
+    const bool unmeasured = metrics[i].contains("value") && metrics[i]["value"].is_null();
+    f.metrics.emplace_back(metric, unmeasured ? std::numeric_limits<double>::quiet_NaN() : finite(metrics[i], "value", name, w));
   }
   f.failed = field(j, "failed", name, "", json::value_t::boolean).get<bool>();
   f.failure = text(j, "failure", name, "");
