@@ -89,7 +89,9 @@ void Cpg::kick_left(NetworkState& state, double xi) const {
   }
 }
 
-Cpg build_cpg(const CpgParams& params) {
+Cpg build_cpg(const CpgParams& params) { return build_cpg(params, CpgExtension{}); }
+
+Cpg build_cpg(const CpgParams& params, const CpgExtension& extend) {
   require(params.segments >= 1, "cpg.segments must be >= 1, got " + std::to_string(params.segments));
   for (std::size_t k = 0; k < params.connections.size(); ++k) {
     const auto& c = params.connections[k];
@@ -158,6 +160,7 @@ Cpg build_cpg(const CpgParams& params) {
       }
     }
   }
+  if (extend) extend(b, cpg.block_);
   cpg.network_ = std::move(b).build();
   return cpg;
 }

@@ -2,7 +2,9 @@
 
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
+#include "animat/scenes/salamander.hpp"
 #include "animat/scenes/scene.hpp"
 
 namespace animat::scenes {
@@ -52,7 +54,41 @@ void LampreyController::motor_output(std::span<double> m_left, std::span<double>
   wiring_->motor_output(state_, m_left, m_right);
 }
 
+namespace {
+
+std::unique_ptr<Controller> make_salamander_controller(const Scene& scene, const engine::Body* body) {
+  if (!body) throw std::invalid_argument("controller.kind = \"salamander\" needs a body (body.kind = \"salamander\")");
+  auto cpg = [&] {
+    try {
+      neural::WalkingParams w = neural::WalkingParams::from_swimming(scene.cpg);
+      w.connections = scene.walking.connections;
+      std::tie(w.anterior_mn_segments, w.posterior_mn_segments) = walking_regions(
+          scene.wiring, body->trunk_joint_count, scene.cpg.segments, scene.walking.anterior_joints);
+      return neural::build_salamander_cpg(network_params(scene), w);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("the network cannot be built: ") + e.what());
+    }
+  }();
+  const auto& d = scene.salamander_drive;
+  neural::SalamanderDrive before{scene.drive, d.walking, d.limb_flexor};
+  neural::SalamanderDrive after = before;
+  after.swimming.global = d.after_global;
+  after.walking = d.after_walking;
+  after.limb_flexor = d.after_limb_flexor;
+  auto c = std::make_unique<SalamanderController>(std::move(cpg), before, after, d.switch_time_s,
+                                                  scene.initial.kick_left, scene.walking.kick_left);
+  try {
+    c->attach(*body, scene.wiring);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("the body cannot be built: ") + e.what());
+  }
+  return c;
+}
+
+}  // namespace
+
 std::unique_ptr<Controller> make_controller(const Scene& scene, const engine::Body* body) {
+  if (scene.controller == ControllerKind::Salamander) return make_salamander_controller(scene, body);
   auto cpg = [&] {
     try {
       return neural::build_cpg(network_params(scene));

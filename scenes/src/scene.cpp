@@ -225,6 +225,8 @@ const std::vector<TableArray>& table_arrays() {
        [](Scene& s, size_t n) { s.cpg.connections.assign(n, neural::SegmentConnection{}); }},
       {"neural.edge_cells.connections", {"to", "weight"},
        [](Scene& s, size_t n) { s.cpg.edge_cell_connections.assign(n, neural::EdgeCellConnection{}); }},
+      {"walking.connections", {"from", "to", "weight"},
+       [](Scene& s, size_t n) { s.walking.connections.assign(n, neural::WalkingConnection{}); }},
   };
   return arrays;
 }
@@ -467,6 +469,75 @@ void add_mechanics_specs(std::vector<KeySpec>& s) {
                       [](Scene& x) -> bool& { return x.wiring.edge_cells_at_joints; }));
 }
 
+const std::vector<std::string>& walking_end_names(bool sources) {
+  static const std::vector<std::string> from{"brainstem",      "anterior.EIN", "anterior.CIN", "anterior.LIN",
+                                             "posterior.EIN", "posterior.CIN", "posterior.LIN"};
+  static const std::vector<std::string> to{"anterior.EIN",  "anterior.CIN",  "anterior.LIN",    "posterior.EIN",
+                                           "posterior.CIN", "posterior.LIN", "fore.flexor",     "fore.extensor",
+                                           "hind.flexor",   "hind.extensor", "anterior.trunk", "posterior.trunk"};
+  return sources ? from : to;
+}
+
+KeySpec walking_end(std::string key, bool source, std::string meaning,
+                    std::function<neural::WalkingEnd&(Scene&)> field) {
+  KeySpec s{std::move(key), Kind::String, "-", "[E] paper 4.2", std::move(meaning), {}, walking_end_names(source), {}, {}};
+  s.set = [field](Scene& sc, const Value& v) { field(sc) = *neural::walking_end_from_string(std::get<std::string>(v)); };
+  s.get = [field](const Scene& sc) { return Value{neural::to_string(field(const_cast<Scene&>(sc)))}; };
+  return s;
+}
+
+void add_walking_connection_specs(std::vector<KeySpec>& specs, size_t i) {
+  std::string p = "walking.connections[" + std::to_string(i) + "].";
+  auto c = [i](Scene& s) -> neural::WalkingConnection& { return s.walking.connections[i]; };
+  specs.push_back(walking_end(p + "from", true, "presynaptic: an oscillator's interneuron, or the brainstem",
+                              [c](Scene& s) -> neural::WalkingEnd& { return c(s).from; }));
+  specs.push_back(walking_end(p + "to", false,
+                              "postsynaptic: the other oscillator's interneuron, or an MN group of the source's region",
+                              [c](Scene& s) -> neural::WalkingEnd& { return c(s).to; }));
+  KeySpec side{p + "side", Kind::String, "-", "[E] paper 4.2", "target on the same side or the opposite side (symmetric pair)",
+               {}, {"ipsilateral", "contralateral"}, {}, {}};
+  side.set = [c](Scene& s, const Value& v) { c(s).contralateral = std::get<std::string>(v) == "contralateral"; };
+  side.get = [c](const Scene& s) {
+    return Value{std::string(c(const_cast<Scene&>(s)).contralateral ? "contralateral" : "ipsilateral")};
+  };
+  specs.push_back(std::move(side));
+  specs.push_back(number(p + "weight", "-", kWeightRange, "[P] paper 4.2",
+                         "synaptic weight: <= 0 from an inhibitory cell, >= 0 from an excitatory one or the brainstem",
+                         [c](Scene& s) -> double& { return c(s).weight; }));
+}
+
+void add_walking_specs(std::vector<KeySpec>& s, const Scene& scene) {
+  s.push_back(choice("controller.kind", "[E] paper 4.2",
+                     "lamprey: the swimming CPG alone; salamander: swimming + walking CPG (body.kind = salamander)",
+                     {"lamprey", "salamander"},
+                     [](Scene& x, const std::string& v) {
+                       x.controller = v == "salamander" ? ControllerKind::Salamander : ControllerKind::Lamprey;
+                     },
+                     [](const Scene& x) { return std::string(to_string(x.controller)); }));
+  s.push_back(integer("walking.anterior_joints", "joints", {1, 98}, "[I]",
+                      "trunk joints 0 .. this − 1 are the anterior oscillator's region, the rest the posterior's",
+                      [](Scene& x) -> int& { return x.walking.anterior_joints; }));
+  s.push_back(number("walking.kick_left", "-", {0, 10}, "[E] paper 4.2",
+                     "ξ+ given at t = 0 to the left EIN, CIN, LIN of the anterior oscillator (0: none)",
+                     [](Scene& x) -> double& { return x.walking.kick_left; }));
+  for (size_t i = 0; i < scene.walking.connections.size(); ++i) add_walking_connection_specs(s, i);
+  s.push_back(number("drive.walking", "-", {0, 10}, "[E] paper 4.2",
+                     "brainstem drive of the walking pathway (salamander controller)",
+                     [](Scene& x) -> double& { return x.salamander_drive.walking; }));
+  s.push_back(number("drive.limb_flexor", "-", {0, 10}, "[E] paper 4.2",
+                     "ξ+ input to every limb flexor MN: holds the limbs along the trunk for swimming",
+                     [](Scene& x) -> double& { return x.salamander_drive.limb_flexor; }));
+  s.push_back(number("drive.switch_time_s", "s", {0, 1e5}, "[I]",
+                     "from this time the drive.after_switch levels apply (0: no switch; < simulation.duration_s)",
+                     [](Scene& x) -> double& { return x.salamander_drive.switch_time_s; }));
+  s.push_back(number("drive.after_switch.global", "-", {0, 10}, "[I]", "drive.global after the switch",
+                     [](Scene& x) -> double& { return x.salamander_drive.after_global; }));
+  s.push_back(number("drive.after_switch.walking", "-", {0, 10}, "[I]", "drive.walking after the switch",
+                     [](Scene& x) -> double& { return x.salamander_drive.after_walking; }));
+  s.push_back(number("drive.after_switch.limb_flexor", "-", {0, 10}, "[I]", "drive.limb_flexor after the switch",
+                     [](Scene& x) -> double& { return x.salamander_drive.after_limb_flexor; }));
+}
+
 std::vector<KeySpec> make_specs(const Scene& scene) {
   std::vector<KeySpec> s;
   add_top_level_specs(s);
@@ -479,6 +550,7 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
   add_feet_specs(s);
   add_medium_specs(s);
   add_mechanics_specs(s);
+  add_walking_specs(s, scene);
   return s;
 }
 
@@ -814,9 +886,44 @@ void validate_closed_loop(const Scene& s) {
                "must be [] when wiring.edge_cells_at_joints = true (the sites are the joints' segments)");
 }
 
+// The walking keys: meaningful with the salamander controller only, and its connections must
+// obey the architecture (neural::check_walking_connections).
+void validate_walking(const Scene& s) {
+  const auto& d = s.salamander_drive;
+  if (s.controller == ControllerKind::Lamprey) {
+    for (auto [v, key] : {std::pair{d.walking, "drive.walking"}, std::pair{d.limb_flexor, "drive.limb_flexor"},
+                          std::pair{d.switch_time_s, "drive.switch_time_s"}}) {
+      if (v != 0.0) fail_cross(s, key, fmt(v), "needs controller.kind = \"salamander\" (0 with the lamprey controller)");
+    }
+    return;
+  }
+  if (s.body_kind != BodyKind::Salamander)
+    fail_cross(s, "controller.kind", "\"salamander\"", "needs body.kind = \"salamander\" (the walking CPG drives four limbs)");
+  if (d.switch_time_s >= s.simulation.duration_s)
+    fail_cross(s, "drive.switch_time_s", fmt(d.switch_time_s),
+               "must be less than simulation.duration_s = " + fmt(s.simulation.duration_s) + " (0: no switch)");
+  const int trunk_joints = s.body.trunk.link_count - 1;
+  if (s.walking.anterior_joints >= trunk_joints)
+    fail_cross(s, "walking.anterior_joints", std::to_string(s.walking.anterior_joints),
+               "must be in [1, " + std::to_string(trunk_joints - 1) + "] (both regions need a trunk joint)");
+  try {
+    neural::check_walking_connections(s.walking.connections, neural::WalkingParams::from_swimming(s.cpg).segment);
+  } catch (const std::invalid_argument& e) {
+    std::string msg = e.what();
+    const std::string key = msg.substr(0, msg.find(':'));
+    std::string where, note;
+    origin_or_default(s, key + ".weight", where, note);
+    throw SceneError(where + ": " + msg);
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+
+const char* to_string(ControllerKind kind) {
+  return kind == ControllerKind::Salamander ? "salamander" : "lamprey";
+}
 
 const char* to_string(BodyKind kind) {
   switch (kind) {
@@ -884,6 +991,7 @@ void validate(const Scene& s) {
       fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]", "sites must be distinct");
   }
   if (s.closed_loop()) validate_closed_loop(s);
+  validate_walking(s);
   if (n >= 2) {
     const auto& a = s.analysis;
     if (a.last_lag_segment > n - 2)
@@ -909,8 +1017,9 @@ void assign(Scene& scene, const std::string& assignment, const std::string& wher
   if (!spec) {
     for (const auto& a : table_arrays()) {
       if (key.compare(0, a.key.size() + 1, a.key + "[") != 0) continue;
-      size_t count = a.key == "neural.connections" ? scene.cpg.connections.size()
-                                                   : scene.cpg.edge_cell_connections.size();
+      size_t count = a.key == "neural.connections"    ? scene.cpg.connections.size()
+                     : a.key == "walking.connections" ? scene.walking.connections.size()
+                                                      : scene.cpg.edge_cell_connections.size();
       std::string have = count == 0 ? "none" : "indices 0-" + std::to_string(count - 1);
       fail(where, key,
            "unknown key (" + a.key + " has " + std::to_string(count) + " entries, " + have +

@@ -2,6 +2,7 @@
 // Builders of Ekeberg's lamprey CPG (model.md 2): one segment, the chain of segments with
 // rostral/caudal extents, and edge cells whose stretch input the caller sets each step.
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "animat/neural/network.hpp"
@@ -57,6 +58,13 @@ struct Drive {
   double asymmetry = 0.0;  // added on the left side, subtracted on the right
 };
 
+// The block index of the chain's units per [type][side] (−1 if absent), for an extension.
+using CpgBlocks = std::array<std::array<int, 2>, kUnitTypes>;
+// Called by build_cpg after the chain (and its edge cells) are in the builder: adds further units
+// and synapses to the same network (the salamander's walking CPG). The chain's units keep their
+// indices and everything the chain does.
+using CpgExtension = std::function<void(NetworkBuilder& builder, const CpgBlocks& chain)>;
+
 class Cpg {
  public:
   const Network& network() const { return network_; }
@@ -79,13 +87,15 @@ class Cpg {
   void kick_left(NetworkState& state, double xi = 1.0) const;
 
  private:
-  friend Cpg build_cpg(const CpgParams& params);
+  friend Cpg build_cpg(const CpgParams& params, const CpgExtension& extend);
   Network network_;
   CpgParams params_;
-  std::array<std::array<int, 2>, kUnitTypes> block_{};  // [type][side] → block index, −1 if absent
+  CpgBlocks block_{};  // [type][side] → block index, −1 if absent
 };
 
 // Throws std::invalid_argument naming the field on an invalid parameter.
 Cpg build_cpg(const CpgParams& params);
+
+Cpg build_cpg(const CpgParams& params, const CpgExtension& extend);
 
 }  // namespace animat::neural

@@ -80,8 +80,8 @@ class LampreyController final : public Controller {
   std::vector<int> mn_units_;  // [2·segment + side] → unit index
 };
 
-// The controller a scene asks for (today always the lamprey CPG; a scene key will select the
-// others). `body` is null for a neural-only scene. Throws std::invalid_argument naming the field,
+// The controller a scene asks for (controller.kind: the lamprey CPG, or the salamander's
+// swimming + walking CPG, SalamanderController in salamander.hpp). `body` is null for a neural-only scene. Throws std::invalid_argument naming the field,
 // after "the network cannot be built: " or "the body cannot be built: ".
 std::unique_ptr<Controller> make_controller(const Scene& scene, const engine::Body* body);
 

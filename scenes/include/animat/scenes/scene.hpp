@@ -13,6 +13,7 @@
 #include "animat/engine/medium.hpp"
 #include "animat/neural/analysis.hpp"
 #include "animat/neural/cpg.hpp"
+#include "animat/scenes/salamander.hpp"
 #include "animat/scenes/wiring.hpp"
 
 namespace animat::scenes {
@@ -40,6 +41,11 @@ struct InitialParams {
 enum class BodyKind { None, Lamprey, Salamander };
 const char* to_string(BodyKind kind);
 
+// Which controller drives the body: Ekeberg's swimming CPG alone (the lamprey), or the
+// salamander's swimming + walking CPG (needs the salamander body).
+enum class ControllerKind { Lamprey, Salamander };
+const char* to_string(ControllerKind kind);
+
 struct Scene {
   std::filesystem::path path;   // the scene file as named by the caller ("" for built-in)
   std::string description;      // free text from the file
@@ -55,6 +61,9 @@ struct Scene {
   engine::Backend backend = engine::Backend::Ode;
   engine::MechanicsOptions mechanics;
   WiringParams wiring;
+  ControllerKind controller = ControllerKind::Lamprey;
+  WalkingSceneParams walking;             // controller.kind = salamander only
+  SalamanderDriveParams salamander_drive;  // drive.walking, drive.limb_flexor, drive.switch_time_s, drive.after_switch.*
   bool closed_loop() const { return body_kind != BodyKind::None; }
   // Where each key that is not at its built-in default was last set: a file path or "--set".
   std::map<std::string, std::string> origin;

@@ -1,0 +1,101 @@
+#include "animat/scenes/salamander.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace animat::scenes {
+
+using neural::WalkingCell;
+using neural::WalkingConnection;
+using neural::WalkingSegment;
+
+std::vector<WalkingConnection> WalkingSceneParams::hand_picked_walking_connections() {
+  // Chosen by hand for stepping under the stance rule, not evolved (docs/model-neural.md).
+  // Weights are within the gene ranges ([-5, 0] inhibitory, [0, 10] excitatory).
+  std::vector<WalkingConnection> c;
+  for (WalkingSegment s : neural::kWalkingSegments) {
+    c.push_back({{s, WalkingCell::EIN}, {s, WalkingCell::Flexor}, false, 1.0});
+    c.push_back({{s, WalkingCell::EIN}, {s, WalkingCell::Extensor}, true, 1.0});
+    // A tonic flexor bias: stance overlaps at the switch of the diagonals (duty factor > 0.5).
+    c.push_back({{WalkingSegment::Anterior, WalkingCell::Brainstem}, {s, WalkingCell::Flexor}, false, 1.0});
+    c.push_back({{s, WalkingCell::EIN}, {s, WalkingCell::Trunk}, false, 1.0});
+    c.push_back({{s, WalkingCell::CIN}, {s, WalkingCell::Trunk}, true, -2.0});
+  }
+  // Fore and hind in antiphase: each oscillator's EIN excites the other's contralateral EIN.
+  c.push_back({{WalkingSegment::Anterior, WalkingCell::EIN}, {WalkingSegment::Posterior, WalkingCell::EIN}, true, 1.0});
+  c.push_back({{WalkingSegment::Posterior, WalkingCell::EIN}, {WalkingSegment::Anterior, WalkingCell::EIN}, true, 1.0});
+  return c;
+}
+
+std::pair<std::vector<int>, std::vector<int>> walking_regions(const WiringParams& wiring, int trunk_joints,
+                                                              int segments, int anterior_joints) {
+  if (anterior_joints < 1 || anterior_joints >= trunk_joints) {
+    throw std::invalid_argument("walking.anterior_joints = " + std::to_string(anterior_joints) + ": must be in [1, " +
+                                std::to_string(trunk_joints - 1) + "] (both regions need a trunk joint)");
+  }
+  const auto seg = joint_segments(wiring, trunk_joints, segments);
+  std::pair<std::vector<int>, std::vector<int>> out;
+  for (int j = 0; j < trunk_joints; ++j) (j < anterior_joints ? out.first : out.second).push_back(seg[static_cast<std::size_t>(j)]);
+  return out;
+}
+
+SalamanderController::SalamanderController(neural::SalamanderCpg cpg, const neural::SalamanderDrive& before,
+                                           const neural::SalamanderDrive& after, double switch_time_s,
+                                           double swim_kick_left, double walk_kick_left)
+    : cpg_(std::move(cpg)), state_(cpg_.network().initial_state()), after_(after), switch_time_s_(switch_time_s) {
+  const int n = cpg_.swimming().segments();
+  for (int s = 0; s < n; ++s) {
+    mn_units_.push_back(cpg_.swimming().mn(s, neural::Side::Left));
+    mn_units_.push_back(cpg_.swimming().mn(s, neural::Side::Right));
+  }
+  // Body::limbs order: fore-left, fore-right, hind-left, hind-right.
+  for (WalkingSegment g : neural::kWalkingSegments) {
+    for (neural::Side side : {neural::Side::Left, neural::Side::Right}) {
+      mn_units_.push_back(cpg_.limb_mn(g, true, side));
+      mn_units_.push_back(cpg_.limb_mn(g, false, side));
+    }
+  }
+  cpg_.apply_drive(before, state_);
+  if (swim_kick_left > 0.0) cpg_.swimming().kick_left(state_, swim_kick_left);
+  if (walk_kick_left > 0.0) cpg_.kick_walking_left(state_, walk_kick_left);
+}
+
+void SalamanderController::attach(const engine::Body& body, const WiringParams& wiring) {
+  if (body.limb_count() != 4)
+    throw std::invalid_argument("controller.kind = \"salamander\" needs body.kind = \"salamander\" (four limbs)");
+  // mn_units_ holds the limbs in this order (the constructor knows no body).
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& l = body.limbs[k];
+    const bool fore = k < 2, left = k % 2 == 0;
+    if ((l.girdle == engine::Girdle::Fore) != fore || (l.side == engine::Side::Left) != left)
+      throw std::invalid_argument("the salamander controller expects the limbs fore-left, fore-right, hind-left, hind-right");
+  }
+  wiring_ = std::make_unique<BodyWiring>(cpg_.swimming(), body, wiring);
+  body_ = &body;
+}
+
+void SalamanderController::mn_outputs(std::span<double> out) const {
+  for (std::size_t i = 0; i < mn_units_.size(); ++i) out[i] = state_.output[static_cast<std::size_t>(mn_units_[i])];
+}
+
+void SalamanderController::sense(const engine::Mechanics& mechanics) { wiring_->sense(mechanics, state_); }
+
+void SalamanderController::step(double t_s, double dt_s) {
+  if (switch_time_s_ > 0.0 && !switched_ && t_s >= switch_time_s_) {
+    cpg_.apply_drive(after_, state_);
+    switched_ = true;
+  }
+  cpg_.network().step(state_, dt_s);
+}
+
+void SalamanderController::motor_output(std::span<double> m_left, std::span<double> m_right) const {
+  wiring_->motor_output(state_, m_left, m_right);
+  const auto base = 2 * static_cast<std::size_t>(cpg_.swimming().segments());
+  for (std::size_t k = 0; k < body_->limbs.size(); ++k) {
+    const auto j = static_cast<std::size_t>(body_->limbs[k].joint);
+    m_left[j] = state_.output[static_cast<std::size_t>(mn_units_[base + 2 * k])];
+    m_right[j] = state_.output[static_cast<std::size_t>(mn_units_[base + 2 * k + 1])];
+  }
+}
+
+}  // namespace animat::scenes
