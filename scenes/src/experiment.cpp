@@ -49,6 +49,8 @@ Experiment::Experiment(Scene scene, const ControllerFactory& make)
   steps_per_sample_ = std::max(1LL, std::llround(sim.sample_interval_s / sim.dt_s));
   mn_values_.resize(2 * static_cast<size_t>(controller_->mn_pairs()));
   column_count_ = trace_columns().size();
+  salamander_ = plant_ ? dynamic_cast<const SalamanderController*>(controller_.get()) : nullptr;
+  gait_.sample_interval_s = static_cast<double>(steps_per_sample_) * sim.dt_s;
 }
 
 Experiment::~Experiment() = default;
@@ -138,11 +140,27 @@ void Experiment::record(TraceWriter* trace) {
   analyzer_.add_sample(time_s(), mn_values_.data());
   if (step_ % steps_per_sample_ != 0) return;
   if (plant_) locomotion_.add_sample(time_s(), *plant_->mechanics);
+  if (salamander_ && time_s() >= scene_.analysis.settle_s) record_gait();
   if (trace) {
     sample(row_);
     trace->write_row(row_);
     ++samples_;
   }
+}
+
+void Experiment::record_gait() {
+  const engine::Mechanics& m = *plant_->mechanics;
+  std::array<bool, kGaitLimbs> stance{};
+  for (int k = 0; k < kGaitLimbs; ++k) stance[static_cast<std::size_t>(k)] = m.foot_pinned(k);
+  gait_.stance.push_back(stance);
+  // The MN outputs the analyzer just got (mn_values_): chain pairs, then (flexor, extensor) per limb.
+  const auto& cpg = salamander_->cpg();
+  double trunk = 0.0;
+  const auto& anterior = cpg.trunk_mn_segments(neural::WalkingSegment::Anterior);
+  for (int seg : anterior) trunk += mn_values_[2 * static_cast<std::size_t>(seg)] - mn_values_[2 * static_cast<std::size_t>(seg) + 1];
+  gait_.anterior_trunk_lr.push_back(anterior.empty() ? 0.0 : trunk / static_cast<double>(anterior.size()));
+  const auto limbs = 2 * static_cast<std::size_t>(cpg.swimming().segments());
+  gait_.fore_flexor_lr.push_back(mn_values_[limbs] - mn_values_[limbs + 2]);  // fore-left minus fore-right flexor
 }
 
 void Experiment::start(TraceWriter* trace) {
@@ -176,6 +194,7 @@ ExperimentResult Experiment::result() const {
   r.diverged = diverged_;
   if (diverged_) r.divergence_reason = plant_->mechanics->status().reason;
   if (plant_) r.locomotion = locomotion_.finish();
+  if (salamander_) r.gait = analyse_gait(gait_);
   return r;
 }
 

@@ -1,5 +1,6 @@
 #include "animat/scenes/metrics.hpp"
 
+#include <array>
 #include <cmath>
 #include <optional>
 
@@ -43,6 +44,29 @@ void add_locomotion(nlohmann::ordered_json& j, const Experiment& experiment, con
   }
 }
 
+nlohmann::ordered_json gait_json(const GaitMetrics& g) {
+  static const std::array<const char*, kGaitLimbs> names{"fore_left", "fore_right", "hind_left", "hind_right"};
+  nlohmann::ordered_json limbs;
+  for (std::size_t k = 0; k < kGaitLimbs; ++k) {
+    const auto& l = g.limbs[k];
+    limbs[names[k]] = {{"used", l.used},
+                       {"touchdowns", l.touchdowns},
+                       {"duty_factor", l.duty_factor},
+                       {"stride_frequency_hz", or_null(l.stride_frequency_hz)}};
+  }
+  nlohmann::ordered_json j;
+  j["limbs_used"] = g.limbs_used;
+  j["limbs"] = limbs;
+  j["fore_left_right_phase"] = or_null(g.fore_left_right_phase);
+  j["hind_left_right_phase"] = or_null(g.hind_left_right_phase);
+  j["fore_hind_phase"] = or_null(g.fore_hind_phase);
+  j["fore_hind"] = g.fore_hind;
+  j["stride_frequency_hz"] = or_null(g.stride_frequency_hz);
+  j["trunk_flexor_correlation"] = or_null(g.trunk_flexor_correlation);
+  j["anterior_trunk_with_ipsilateral_flexor"] = g.anterior_trunk_with_ipsilateral_flexor;
+  return j;
+}
+
 }  // namespace
 
 nlohmann::ordered_json metrics_json(const Experiment& experiment, const ExperimentResult& result) {
@@ -56,6 +80,7 @@ nlohmann::ordered_json metrics_json(const Experiment& experiment, const Experime
   j["phase_lag_per_segment"] = m.phase_lag_per_segment;
   j["lag_by_segment"] = m.lag_by_segment;
   if (experiment.closed_loop()) add_locomotion(j, experiment, result);
+  if (result.gait) j["gait"] = gait_json(*result.gait);
   j["scene"] = s.path.string();
   j["description"] = s.description;
   j["segments"] = s.cpg.segments;
@@ -69,6 +94,17 @@ nlohmann::ordered_json metrics_json(const Experiment& experiment, const Experime
                 {"extra_segments", s.drive.extra_segments},
                 {"asymmetry", s.drive.asymmetry}};
   j["initial"] = {{"kick_left", s.initial.kick_left}};
+  if (s.controller == ControllerKind::Salamander) {
+    const auto& d = s.salamander_drive;
+    j["controller"] = to_string(s.controller);
+    j["drive"]["walking"] = d.walking;
+    j["drive"]["limb_flexor"] = d.limb_flexor;
+    if (d.switch_time_s > 0.0)
+      j["drive"]["after_switch"] = {{"time_s", d.switch_time_s}, {"global", d.after_global},
+                                    {"walking", d.after_walking}, {"limb_flexor", d.after_limb_flexor}};
+    j["walking"] = {{"anterior_joints", s.walking.anterior_joints}, {"kick_left", s.walking.kick_left},
+                    {"connections", s.walking.connections.size()}};
+  }
   j["analysis"] = {{"settle_s", s.analysis.settle_s},
                    {"first_lag_segment", s.analysis.first_lag_segment},
                    {"last_lag_segment", s.analysis.last_lag_segment}};

@@ -14,8 +14,10 @@
 #include "animat/engine/mechanics.hpp"
 #include "animat/neural/analysis.hpp"
 #include "animat/scenes/controller.hpp"
+#include "animat/scenes/gait.hpp"
 #include "animat/scenes/locomotion.hpp"
 #include "animat/scenes/loop.hpp"
+#include "animat/scenes/salamander.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/trace_writer.hpp"
 
@@ -29,6 +31,8 @@ struct ExperimentResult {
   long long steps = 0;                            // steps taken
   long long samples = 0;                          // trace rows written (0 without a trace)
   double simulated_s = 0.0;                       // s
+  // Salamander controller only: the gait over [settle_s, end] (stance flags at the sample interval).
+  std::optional<GaitMetrics> gait;
 };
 
 class Experiment {
@@ -79,6 +83,7 @@ class Experiment {
 
  private:
   void record(TraceWriter* trace);
+  void record_gait();
   Scene scene_;
   std::unique_ptr<Plant> plant_;  // closed loop only; built before the controller, which wires to it
   std::unique_ptr<Controller> controller_;
@@ -86,6 +91,8 @@ class Experiment {
   LocomotionTracker locomotion_;
   std::vector<double> mn_values_;    // scratch: MN outputs in the analyzer's channel order
   std::vector<double> row_;          // scratch: one trace row
+  const SalamanderController* salamander_ = nullptr;  // the controller, when it is the salamander's
+  GaitSamples gait_;                 // salamander only: samples after settle_s
   size_t column_count_ = 0;
   long long total_steps_ = 0;
   long long steps_per_sample_ = 1;

@@ -14,7 +14,12 @@ namespace animat::scenes {
 // last_lag_segment}. A closed-loop scene adds, after lag_by_segment: diverged,
 // divergence_reason (only when diverged), speed_m_s, path_speed_m_s, wavelength_body_lengths,
 // heading_change_rad, head_amplitude_m, tail_amplitude_m, backend, medium, body, body_mass_kg,
-// com_start_m, com_end_m. Quantities that do not exist for the run are null.
+// com_start_m, com_end_m. The salamander controller adds gait{limbs_used, limbs{fore_left, ...:
+// used, touchdowns, duty_factor, stride_frequency_hz}, fore_left_right_phase,
+// hind_left_right_phase, fore_hind_phase, fore_hind, stride_frequency_hz,
+// trunk_flexor_correlation, anterior_trunk_with_ipsilateral_flexor} after those, controller,
+// drive{walking, limb_flexor, after_switch} and walking{anterior_joints, kick_left, connections}.
+// Quantities that do not exist for the run are null.
 nlohmann::ordered_json metrics_json(const Experiment& experiment, const ExperimentResult& result);
 
 }  // namespace animat::scenes
