@@ -1,0 +1,208 @@
+// The walking CPG (neural::build_salamander_cpg): which neuron reaches which MN, the separate
+// drive pathways, the genome layout and its symmetric, signed gene → weight map.
+#include <algorithm>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "animat/neural/walking.hpp"
+
+using namespace animat::neural;
+
+namespace {
+
+CpgParams small_chain() {
+  CpgParams p;
+  p.segments = 20;
+  return p;
+}
+
+WalkingParams walking(std::vector<WalkingConnection> c) {
+  WalkingParams w = WalkingParams::from_swimming(small_chain());
+  w.connections = std::move(c);
+  w.anterior_mn_segments = {2, 4};
+  w.posterior_mn_segments = {10, 12, 14};
+  return w;
+}
+
+// The weight of the explicit synapse source → target, 0 if none.
+double synapse(const Network& n, int source, int target) {
+  double w = 0.0;
+  for (const auto& s : n.synapses())
+    if (s.source_unit == source && s.target_unit == target) w += s.weight;
+  return w;
+}
+
+constexpr WalkingSegment A = WalkingSegment::Anterior;
+constexpr WalkingSegment P = WalkingSegment::Posterior;
+
+}  // namespace
+
+TEST(WalkingCpg, OscillatorsCopyTheSwimmingSegmentsInterneurons) {
+  const auto w = WalkingParams::from_swimming(small_chain());
+  for (const auto& c : w.segment) {
+    EXPECT_NE(c.from, UnitType::MN);
+    EXPECT_NE(c.to, UnitType::MN);
+  }
+  // Ekeberg's segment has 9 connections, two of them onto MN.
+  EXPECT_EQ(w.segment.size(), 7u);
+  EXPECT_FALSE(is_inhibitory(UnitType::EIN, w.segment));
+  EXPECT_TRUE(is_inhibitory(UnitType::CIN, w.segment));
+  EXPECT_TRUE(is_inhibitory(UnitType::LIN, w.segment));
+}
+
+TEST(WalkingCpg, EachProjectionReachesExactlyItsMotoneurons) {
+  const auto sal = build_salamander_cpg(small_chain(), walking({
+      {{A, WalkingCell::EIN}, {A, WalkingCell::Flexor}, false, 2.0},
+      {{P, WalkingCell::EIN}, {P, WalkingCell::Extensor}, true, 3.0},
+      {{A, WalkingCell::CIN}, {A, WalkingCell::Trunk}, true, -1.5},
+      {{A, WalkingCell::EIN}, {P, WalkingCell::LIN}, false, 0.5},
+  }));
+  const Network& n = sal.network();
+  const Cpg& chain = sal.swimming();
+  for (Side side : {Side::Left, Side::Right}) {
+    const Side other = opposite(side);
+    EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::EIN, side), sal.limb_mn(A, true, side)), 2.0);
+    EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::EIN, side), sal.limb_mn(A, true, other)), 0.0);
+    EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::EIN, side), sal.limb_mn(P, true, side)), 0.0);
+    EXPECT_EQ(synapse(n, sal.walking_unit(P, UnitType::EIN, side), sal.limb_mn(P, false, other)), 3.0);
+    EXPECT_EQ(synapse(n, sal.walking_unit(P, UnitType::EIN, side), sal.limb_mn(P, false, side)), 0.0);
+    for (int seg : {2, 4}) EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::CIN, side), chain.mn(seg, other)), -1.5);
+    for (int seg : {10, 12, 14, 3}) EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::CIN, side), chain.mn(seg, other)), 0.0);
+    EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::EIN, side), sal.walking_unit(P, UnitType::LIN, side)), 0.5);
+  }
+  // Everything the walking CPG reaches in the chain is an MN of a trunk region: never a swimming
+  // interneuron.
+  std::set<int> walking_units;
+  for (WalkingSegment s : kWalkingSegments)
+    for (UnitType t : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
+      for (Side side : {Side::Left, Side::Right}) walking_units.insert(sal.walking_unit(s, t, side));
+  const int chain_units = build_cpg(small_chain()).network().unit_count();
+  int into_chain = 0;
+  for (const auto& s : n.synapses()) {
+    if (!walking_units.count(s.source_unit) || s.target_unit >= chain_units) continue;
+    EXPECT_EQ(n.type(s.target_unit), UnitType::MN);
+    ++into_chain;
+  }
+  EXPECT_EQ(into_chain, 4);  // CIN → 2 anterior trunk MNs, both sides
+}
+
+TEST(WalkingCpg, TheChainIsUnchangedByTheWalkingUnits) {
+  const auto sal = build_salamander_cpg(small_chain(), walking({}));
+  const Cpg plain = build_cpg(small_chain());
+  ASSERT_GT(sal.network().unit_count(), plain.network().unit_count());
+  for (int s = 0; s < 20; ++s) EXPECT_EQ(sal.swimming().mn(s, Side::Left), plain.mn(s, Side::Left));
+  // Stepped alone (walking pathway silent), the chain's MNs follow the plain chain exactly.
+  auto a = sal.network().initial_state();
+  auto b = plain.network().initial_state();
+  SalamanderDrive d;
+  d.swimming.global = 0.5;
+  sal.apply_drive(d, a);
+  plain.apply_drive(d.swimming, b);
+  sal.swimming().kick_left(a);
+  plain.kick_left(b);
+  for (int k = 0; k < 2000; ++k) {
+    sal.network().step(a, 0.0005);
+    plain.network().step(b, 0.0005);
+  }
+  for (int s = 0; s < 20; ++s) EXPECT_EQ(a.output[plain.mn(s, Side::Left)], b.output[plain.mn(s, Side::Left)]);
+}
+
+TEST(WalkingCpg, TwoPathways) {
+  const auto sal = build_salamander_cpg(small_chain(), walking({
+      {{A, WalkingCell::Brainstem}, {A, WalkingCell::Flexor}, false, 1.5},
+      {{A, WalkingCell::Brainstem}, {P, WalkingCell::Trunk}, false, 2.0},
+  }));
+  auto st = sal.network().initial_state();
+  SalamanderDrive d;
+  d.swimming.global = 0.3;
+  d.walking = 0.7;
+  d.limb_flexor = 0.2;
+  sal.apply_drive(d, st);
+  const auto& n = sal.network();
+  const int ein = sal.walking_unit(A, UnitType::EIN, Side::Left);
+  EXPECT_EQ(st.drive[ein], 0.7);
+  EXPECT_EQ(st.drive[sal.swimming().unit(UnitType::EIN, Side::Left, 3)], 0.3);
+  const int flexor = sal.limb_mn(A, true, Side::Right);
+  EXPECT_DOUBLE_EQ(st.drive[flexor] * n.drive_weight(flexor), 0.7 * 1.5);
+  EXPECT_EQ(st.external[flexor], 0.2);
+  EXPECT_EQ(n.drive_weight(sal.limb_mn(P, true, Side::Right)), 0.0);
+  EXPECT_DOUBLE_EQ(st.external[sal.swimming().mn(12, Side::Left)], 0.7 * 2.0);
+  EXPECT_EQ(st.external[sal.swimming().mn(2, Side::Left)], 0.0);
+}
+
+TEST(WalkingCpg, KickExcitesTheLeftAnteriorInterneuronsOnly) {
+  const auto sal = build_salamander_cpg(small_chain(), walking({}));
+  auto st = sal.network().initial_state();
+  sal.kick_walking_left(st, 1.0);
+  for (UnitType t : {UnitType::EIN, UnitType::CIN, UnitType::LIN}) {
+    EXPECT_EQ(st.xi_exc[sal.walking_unit(A, t, Side::Left)], 1.0);
+    EXPECT_EQ(st.xi_exc[sal.walking_unit(A, t, Side::Right)], 0.0);
+    EXPECT_EQ(st.xi_exc[sal.walking_unit(P, t, Side::Left)], 0.0);
+  }
+}
+
+TEST(WalkingCpg, RejectsConnectionsTheArchitectureForbids) {
+  auto bad = [](WalkingConnection c) {
+    EXPECT_THROW(build_salamander_cpg(small_chain(), walking({c})), std::invalid_argument) << to_string(c.from)
+                                                                                            << " -> " << to_string(c.to);
+  };
+  bad({{A, WalkingCell::EIN}, {P, WalkingCell::Flexor}, false, 1.0});   // anterior onto hindlimb
+  bad({{A, WalkingCell::EIN}, {A, WalkingCell::CIN}, false, 1.0});      // within an oscillator
+  bad({{A, WalkingCell::CIN}, {A, WalkingCell::Flexor}, false, 1.0});   // inhibitory cell, positive weight
+  bad({{A, WalkingCell::EIN}, {A, WalkingCell::Flexor}, false, -1.0});  // excitatory cell, negative weight
+  bad({{A, WalkingCell::Brainstem}, {A, WalkingCell::EIN}, false, 1.0});  // brainstem → oscillator is fixed
+  bad({{A, WalkingCell::Brainstem}, {A, WalkingCell::Flexor}, true, 1.0});
+}
+
+TEST(WalkingCpg, EndNamesRoundTrip) {
+  for (const auto& c : walking_gene_slots()) {
+    for (const auto& e : {c.from, c.to}) {
+      auto back = walking_end_from_string(to_string(e));
+      ASSERT_TRUE(back);
+      EXPECT_EQ(to_string(*back), to_string(e));
+    }
+  }
+  EXPECT_FALSE(walking_end_from_string("fore.EIN"));
+  EXPECT_EQ(to_string(WalkingEnd{P, WalkingCell::Flexor}), "hind.flexor");
+}
+
+TEST(WalkingGenome, LayoutIsSymmetricAndComplete) {
+  const auto slots = walking_gene_slots();
+  EXPECT_EQ(slots.size(), 78u);
+  // One gene per symmetric pair: no slot names a side, and no slot repeats.
+  std::set<std::string> seen;
+  for (const auto& s : slots) {
+    EXPECT_TRUE(seen.insert(to_string(s.from) + ">" + to_string(s.to) + (s.contralateral ? "c" : "i")).second);
+  }
+  // Every slot is a connection the builder accepts.
+  auto genes = std::vector<double>(slots.size(), 0.5);
+  const auto w = WalkingParams::from_swimming(small_chain());
+  auto conns = decode_walking_genome(genes, w.segment);
+  EXPECT_NO_THROW(build_salamander_cpg(small_chain(), walking(conns)));
+}
+
+TEST(WalkingGenome, SignFollowsThePresynapticCell) {
+  const auto slots = walking_gene_slots();
+  const auto w = WalkingParams::from_swimming(small_chain());
+  std::vector<double> genes(slots.size(), 1.0);
+  const auto conns = decode_walking_genome(genes, w.segment);
+  ASSERT_EQ(conns.size(), slots.size());
+  for (const auto& c : conns) {
+    if (c.from.cell == WalkingCell::EIN || c.from.cell == WalkingCell::Brainstem) EXPECT_EQ(c.weight, 10.0);
+    else EXPECT_EQ(c.weight, -5.0);
+  }
+  genes.assign(slots.size(), 0.0);
+  EXPECT_TRUE(decode_walking_genome(genes, w.segment).empty());
+  genes[0] = 0.25;  // anterior EIN → fore flexor, ipsilateral
+  const auto one = decode_walking_genome(genes, w.segment);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].weight, 2.5);
+  // A symmetric gene gives mirror synapses on both sides with the same weight.
+  const auto sal = build_salamander_cpg(small_chain(), walking(one));
+  EXPECT_EQ(synapse(sal.network(), sal.walking_unit(A, UnitType::EIN, Side::Left), sal.limb_mn(A, true, Side::Left)),
+            synapse(sal.network(), sal.walking_unit(A, UnitType::EIN, Side::Right), sal.limb_mn(A, true, Side::Right)));
+  genes[1] = 1.5;
+  EXPECT_THROW(decode_walking_genome(genes, w.segment), std::invalid_argument);
+  EXPECT_THROW(decode_walking_genome(std::vector<double>(3, 0.0), w.segment), std::invalid_argument);
+}
