@@ -1,0 +1,218 @@
+// The salamander's walking: gait analysis on synthetic stance sequences, the walking fitness on
+// hand-made speeds, the foot-state rule through the controller, the walking scene keys, and the
+// shipped hand-picked walking controller on the ground.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "animat/scenes/experiment.hpp"
+#include "animat/scenes/gait.hpp"
+#include "animat/scenes/salamander.hpp"
+#include "animat/scenes/scene.hpp"
+#include "paths.hpp"
+
+using namespace animat;
+using scenes::GaitSamples;
+
+namespace {
+
+// A stance sequence: limb k is on the ground while the cycle phase (t·f − offset[k]) mod 1 < duty.
+GaitSamples synthetic(std::array<double, 4> offset, std::array<bool, 4> moving, double duty = 0.6, double f = 2.0,
+                      double seconds = 4.0, double dt = 0.005) {
+  GaitSamples g;
+  g.sample_interval_s = dt;
+  const int n = static_cast<int>(seconds / dt);
+  for (int i = 0; i < n; ++i) {
+    std::array<bool, 4> row{};
+    for (std::size_t k = 0; k < 4; ++k) {
+      double ph = std::fmod(i * dt * f - offset[k] + 10.0, 1.0);
+      row[k] = moving[k] ? ph < duty : true;
+    }
+    g.stance.push_back(row);
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST(Gait, TrotIsLeftRightAndForeHindAntiphase) {
+  // Fore-left with hind-right, fore-right with hind-left.
+  const auto m = scenes::analyse_gait(synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true}));
+  EXPECT_EQ(m.limbs_used, 4);
+  EXPECT_NEAR(*m.fore_left_right_phase, 0.5, 0.01);
+  EXPECT_NEAR(*m.hind_left_right_phase, 0.5, 0.01);
+  EXPECT_NEAR(*m.fore_hind_phase, 0.5, 0.01);
+  EXPECT_EQ(m.fore_hind, "antiphase");
+  EXPECT_NEAR(*m.stride_frequency_hz, 2.0, 0.01);
+  for (const auto& l : m.limbs) EXPECT_NEAR(l.duty_factor, 0.6, 0.01);
+}
+
+TEST(Gait, PaceIsForeHindInPhase) {
+  // Ipsilateral limbs together.
+  const auto m = scenes::analyse_gait(synthetic({0.0, 0.5, 0.0, 0.5}, {true, true, true, true}, 0.5, 1.5));
+  EXPECT_NEAR(*m.fore_left_right_phase, 0.5, 0.01);
+  EXPECT_NEAR(std::min(*m.fore_hind_phase, 1.0 - *m.fore_hind_phase), 0.0, 0.01);
+  EXPECT_EQ(m.fore_hind, "in phase");
+  EXPECT_NEAR(*m.stride_frequency_hz, 1.5, 0.01);
+}
+
+TEST(Gait, BetweenAndHindlimbsOnly) {
+  const auto between = scenes::analyse_gait(synthetic({0.0, 0.5, 0.25, 0.75}, {true, true, true, true}));
+  EXPECT_EQ(between.fore_hind, "between");
+  EXPECT_NEAR(*between.fore_hind_phase, 0.25, 0.01);
+  // Forelimbs never lifted (always on the ground): they are not used.
+  const auto hind = scenes::analyse_gait(synthetic({0.0, 0.0, 0.0, 0.5}, {false, false, true, true}));
+  EXPECT_EQ(hind.limbs_used, 2);
+  EXPECT_FALSE(hind.limbs[0].used);
+  EXPECT_FALSE(hind.limbs[1].used);
+  EXPECT_EQ(hind.limbs[0].duty_factor, 1.0);
+  EXPECT_FALSE(hind.fore_left_right_phase);
+  EXPECT_NEAR(*hind.hind_left_right_phase, 0.5, 0.01);
+  EXPECT_EQ(hind.fore_hind, "n/a");
+}
+
+TEST(Gait, TrunkWithIpsilateralFlexor) {
+  auto g = synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true});
+  for (std::size_t i = 0; i < g.stance.size(); ++i) {
+    const double s = std::sin(0.1 * static_cast<double>(i));
+    g.fore_flexor_lr.push_back(s);
+    g.anterior_trunk_lr.push_back(0.5 * s + 0.1);
+  }
+  EXPECT_TRUE(scenes::analyse_gait(g).anterior_trunk_with_ipsilateral_flexor);
+  for (auto& v : g.anterior_trunk_lr) v = -v;
+  EXPECT_FALSE(scenes::analyse_gait(g).anterior_trunk_with_ipsilateral_flexor);
+}
+
+TEST(WalkingFitness, SpeedRangeCountsOnlyWhereSpeedRises) {
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.01, 0.02, 0.05, 0.04, 0.06}), 0.04);
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.05, 0.04, 0.03}), 0.0);
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.10, 0.01, 0.02, 0.03, 0.04}), 0.03);
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.02, 0.02, 0.03}), 0.01);  // equal speeds break a run
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.2}), 0.0);
+}
+
+TEST(WalkingFitness, FactorsRampFromTheFloorAndClip) {
+  const std::array<double, 4> all_ground{0.5, 0.5, 0.5, 0.5};
+  auto f = scenes::walking_fitness({0.05, 0.10, 0.15}, all_ground);
+  EXPECT_DOUBLE_EQ(f.max_speed_m_s, 0.15);
+  EXPECT_DOUBLE_EQ(f.fit_max_speed, 0.5);
+  EXPECT_NEAR(f.fit_speed_range, 0.1 / 0.3, 1e-12);
+  EXPECT_DOUBLE_EQ(f.fit_limbs, 1.0);
+  EXPECT_NEAR(f.fitness, 0.5 * 0.1 / 0.3, 1e-12);
+  // A falling speed: no range, the factor sits on its floor.
+  f = scenes::walking_fitness({0.4, 0.3}, all_ground);
+  EXPECT_DOUBLE_EQ(f.fit_max_speed, 1.0);
+  EXPECT_DOUBLE_EQ(f.fit_speed_range, 0.05);
+  // Two limbs never on the ground: two floors in the product; one at 20 % of 40 %: 0.5.
+  f = scenes::walking_fitness({0.1, 0.2}, {0.0, 0.5, 0.0, 0.2});
+  EXPECT_NEAR(f.fit_limbs, 0.05 * 0.05 * 0.5, 1e-12);
+}
+
+namespace {
+const char* kWalk = R"(
+description = "walk"
+[simulation]
+duration_s = 1.0
+dt_s = 0.001
+[analysis]
+settle_s = 0.2
+[initial]
+kick_left = 0.0
+[controller]
+kind = "salamander"
+[drive]
+global = 0.0
+walking = 0.5
+[body]
+kind = "salamander"
+[medium]
+kind = "ground"
+)";
+}  // namespace
+
+TEST(SalamanderController, StanceIsFlexorAboveExtensor) {
+  scenes::Experiment e(scenes::parse_scene(kWalk, "walk.toml"));
+  const auto& c = e.controller();
+  ASSERT_EQ(c.mn_pairs(), 104);
+  std::vector<double> mn(2 * 104);
+  int stance = 0, swing = 0;
+  for (int k = 0; k < 800; ++k) {
+    ASSERT_TRUE(e.step());
+    c.mn_outputs(mn);
+    // The foot state after the step follows the MNs the step's actuation read.
+    for (int limb = 0; limb < 4; ++limb) {
+      const bool on = mn[200 + 2 * limb] > mn[200 + 2 * limb + 1];
+      EXPECT_EQ(e.mechanics()->foot_pinned(limb), on) << "step " << k << " limb " << limb;
+      (on ? stance : swing)++;
+    }
+  }
+  EXPECT_GT(stance, 0);
+  EXPECT_GT(swing, 0);
+}
+
+TEST(SalamanderScene, KeysAreValidated) {
+  // Walking keys need the salamander controller, which needs the salamander body.
+  EXPECT_THROW(scenes::parse_scene("drive.walking = 0.5\n", "x.toml"), scenes::SceneError);
+  EXPECT_THROW(scenes::parse_scene("[controller]\nkind = \"salamander\"\n[body]\nkind = \"lamprey\"\n", "x.toml"),
+               scenes::SceneError);
+  const std::string base = kWalk;
+  // An excitatory cell with a negative weight, named by its key.
+  try {
+    scenes::parse_scene(base + "[[walking.connections]]\nfrom = \"anterior.EIN\"\nto = \"fore.flexor\"\nweight = -1\n",
+                        "x.toml");
+    FAIL() << "accepted a negative weight from an EIN";
+  } catch (const scenes::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("walking.connections[0]"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(scenes::parse_scene(base + "[[walking.connections]]\nfrom = \"fore.flexor\"\nto = \"fore.flexor\"\n"
+                                          "weight = 1\n", "x.toml"),
+               scenes::SceneError);
+  EXPECT_THROW(scenes::parse_scene(base + "[[walking.connections]]\nfrom = \"anterior.EIN\"\nto = \"hind.flexor\"\n"
+                                          "weight = 1\n", "x.toml"),
+               scenes::SceneError);
+  EXPECT_THROW(scenes::parse_scene(base, "x.toml", {"walking.anterior_joints=9"}), scenes::SceneError);
+  EXPECT_THROW(scenes::parse_scene(base, "x.toml", {"drive.switch_time_s=2"}), scenes::SceneError);
+  const auto s = scenes::parse_scene(base + "[[walking.connections]]\nfrom = \"posterior.CIN\"\nto = \"anterior.EIN\"\n"
+                                            "side = \"contralateral\"\nweight = -0.5\n", "x.toml");
+  ASSERT_EQ(s.walking.connections.size(), 1u);
+  EXPECT_TRUE(s.walking.connections[0].contralateral);
+  EXPECT_EQ(s.walking.connections[0].weight, -0.5);
+}
+
+TEST(SalamanderScene, DriveSwitchesDuringTheRun) {
+  auto s = scenes::parse_scene(kWalk, "walk.toml", {"drive.switch_time_s=0.5", "drive.after_switch.global=0.4",
+                                                     "drive.after_switch.limb_flexor=0.7"});
+  scenes::Experiment e(s);
+  const auto& c = dynamic_cast<const scenes::SalamanderController&>(e.controller());
+  const auto& sal = c.cpg();
+  const int swim_ein = sal.swimming().unit(neural::UnitType::EIN, neural::Side::Left, 10);
+  const int walk_ein = sal.walking_unit(neural::WalkingSegment::Anterior, neural::UnitType::EIN, neural::Side::Left);
+  const int flexor = sal.limb_mn(neural::WalkingSegment::Posterior, true, neural::Side::Right);
+  while (e.time_s() < 0.45) e.step();
+  EXPECT_EQ(c.network_state()->drive[swim_ein], 0.0);
+  EXPECT_EQ(c.network_state()->drive[walk_ein], 0.5);
+  while (e.time_s() < 0.55) e.step();
+  EXPECT_EQ(c.network_state()->drive[swim_ein], 0.4);
+  EXPECT_EQ(c.network_state()->drive[walk_ein], 0.0);
+  EXPECT_EQ(c.network_state()->external[flexor], 0.7);
+}
+
+// The shipped scene's hand-picked controller steps forward on the ground with all four limbs, a
+// trot: left and right in antiphase, fore and hind in antiphase. (Its speed is small, about 2 cm/s,
+// and it turns: docs/reproduction.md, "Walking".)
+TEST(SalamanderScene, ShippedWalkerTrotsForward) {
+  scenes::Experiment e(scenes::load_scene(test::shipped_scene("salamander_walk.toml")));
+  const auto r = e.run();
+  ASSERT_FALSE(r.diverged);
+  ASSERT_TRUE(r.locomotion);
+  ASSERT_TRUE(r.gait);
+  EXPECT_GT(r.locomotion->speed_m_s, 0.01);
+  EXPECT_EQ(r.gait->limbs_used, 4);
+  EXPECT_NEAR(*r.gait->fore_left_right_phase, 0.5, 0.05);
+  EXPECT_NEAR(*r.gait->hind_left_right_phase, 0.5, 0.05);
+  EXPECT_EQ(r.gait->fore_hind, "antiphase");
+  for (const auto& l : r.gait->limbs) {
+    EXPECT_GT(l.duty_factor, 0.3);
+    EXPECT_LT(l.duty_factor, 0.9);
+  }
+}
