@@ -9,6 +9,7 @@
 #include "animat/scenes/compare.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/scene.hpp"
+#include "animat/scenes/summary.hpp"
 #include "paths.hpp"
 
 namespace animat::scenes {
@@ -37,7 +38,7 @@ TEST(ClosedLoop, EkebergControllerSwimsForwardHeadFirst) {
   ASSERT_FALSE(r.diverged) << r.divergence_reason;
   ASSERT_TRUE(r.oscillation.oscillating) << r.oscillation.reason;
   ASSERT_TRUE(r.locomotion.has_value());
-  // model.md §10 measured 0.075 m/s at drive 0.4 + 0.3; "forward" means towards +x, where the
+  // docs/reproduction.md measured 0.075 m/s at drive 0.4 + 0.3; "forward" means towards +x, where the
   // head points at t = 0, and faster than drifting (> 1 cm/s).
   EXPECT_GT(r.locomotion->speed_m_s, 0.01);
   EXPECT_GT(r.locomotion->com_end_x_m - r.locomotion->com_start_x_m, 0.05);
@@ -71,10 +72,10 @@ TEST(ClosedLoop, SwimIsConvergedAtTheSceneTimeStep) {
 
 TEST(ClosedLoop, SpeedRisesWithGlobalDriveOverARange) {
   // At a fixed extra drive of 0.3 the speed rises with the global drive from 0.5 to 0.7
-  // (measured 0.072 → 0.098 m/s; model.md §10: 0.075 m/s at 0.4, 0.095 m/s at 0.8). Outside
+  // (measured 0.072 → 0.098 m/s; docs/reproduction.md: 0.075 m/s at 0.4, 0.095 m/s at 0.8). Outside
   // that range it does not: below 0.5 the extra drive is large relative to the global drive, the
   // wave shortens towards one body length and the body swims faster (0.156 m/s at 0.3); at 0.8
-  // it levels off (0.095 m/s) and above ~0.85 the segmental pattern breaks down (model.md 1.2).
+  // it levels off (0.095 m/s) and above ~0.85 the segmental pattern breaks down (Ekeberg 1993).
   // docs/reproduction.md has the whole sweep.
   double previous = -1.0;
   for (double global : {0.5, 0.55, 0.6, 0.65, 0.7}) {
@@ -85,11 +86,12 @@ TEST(ClosedLoop, SpeedRisesWithGlobalDriveOverARange) {
 }
 
 TEST(ClosedLoop, MoreExtraRostralDriveShortensTheBodyWave) {
-  const auto low = run(swim({"drive.extra=0.1"}));
-  const auto high = run(swim({"drive.extra=0.5"}));
-  ASSERT_TRUE(low.oscillation.oscillating && high.oscillation.oscillating);
-  const double lambda_low = 1.0 / (low.oscillation.phase_lag_per_segment * 100);
-  const double lambda_high = 1.0 / (high.oscillation.phase_lag_per_segment * 100);
+  const Scene low_scene = swim({"drive.extra=0.1"}), high_scene = swim({"drive.extra=0.5"});
+  const Summary low = summarise(low_scene, run(low_scene));
+  const Summary high = summarise(high_scene, run(high_scene));
+  ASSERT_TRUE(low.wavelength_body_lengths && high.wavelength_body_lengths);
+  const double lambda_low = *low.wavelength_body_lengths;
+  const double lambda_high = *high.wavelength_body_lengths;
   EXPECT_LT(lambda_high, 0.75 * lambda_low) << lambda_low << " → " << lambda_high << " body lengths";
 }
 

@@ -1,10 +1,15 @@
 // The scene loader in process: shipped scenes, defaults, partial overrides, base inheritance,
 // --set typing, and one clear message per kind of bad input.
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
 
+#include "animat/engine/parameter_error.hpp"
+#include "animat/neural/parameter_error.hpp"
+#include "animat/neural/walking.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/schema.hpp"
 #include "paths.hpp"
@@ -37,7 +42,7 @@ TEST(SceneLoader, ShippedSegmentScene) {
     EXPECT_EQ(c.rostral_extent, 0);
     EXPECT_EQ(c.caudal_extent, 0);
   }
-  // The listed weights are model.md 2.1's, the same as the built-in chain's.
+  // The listed weights are paper §2's, the same as the built-in chain's.
   auto builtin = neural::CpgParams::ekeberg_connections();
   ASSERT_EQ(builtin.size(), s.cpg.connections.size());
   for (size_t i = 0; i < builtin.size(); ++i) {
@@ -71,7 +76,7 @@ TEST(SceneLoader, EmptySceneIsTheBuiltInDefaults) {
     EXPECT_EQ(s.cpg.units[t].threshold, p.units[t].threshold);
     EXPECT_EQ(s.cpg.units[t].tau_a_s, p.units[t].tau_a_s);
   }
-  // model.md 1.2 [R+S], in SI (τ in s)
+  // Ekeberg 1993 [R+S], in SI (τ in s)
   EXPECT_DOUBLE_EQ(s.cpg.units[neural::UnitType::EIN].threshold, -0.2);
   EXPECT_DOUBLE_EQ(s.cpg.units[neural::UnitType::EIN].tau_d_s, 0.030);
   EXPECT_DOUBLE_EQ(s.cpg.units[neural::UnitType::EIN].tau_a_s, 0.400);
@@ -178,10 +183,10 @@ INSTANTIATE_TEST_SUITE_P(
     Table, SceneLoaderErrors,
     ::testing::Values(
         BadCase{"unknown_key", "[drive]\nglobl = 0.4\n", {},
-                "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry)"},
+                "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, limb_flexor, switch_time_s, after_switch)"},
         BadCase{"unknown_section", "[bodies]\nlength_m = 0.3\n", {},
                 "x.toml: bodies: unknown key (the top level has: description, simulation, initial, drive, neural, "
-                "analysis, body, muscle, feet, medium, mechanics, wiring, base)"},
+                "analysis, body, muscle, feet, medium, mechanics, wiring, controller, walking, base)"},
         BadCase{"unknown_unit_type", "[neural.units.XIN]\ngain = 1\n", {},
                 "x.toml: neural.units.XIN: unknown key ([neural.units] has: EIN, CIN, LIN, MN, EC)"},
         BadCase{"wrong_type_string", "drive.global = \"high\"\n", {},
@@ -223,15 +228,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"dt_above_time_constant", "neural.units.MN.tau_d_s = 0.0004\n", {},
                 "x.toml: simulation.dt_s = 0.0005 (built-in default): must be less than every unit time constant "
                 "(neural.units.MN.tau_d_s = 0.0004)"},
-        BadCase{"settle_after_end", "simulation.duration_s = 1\n", {},
-                "x.toml: analysis.settle_s = 2 (built-in default): must be less than simulation.duration_s = 1 "
-                "(nothing would be analysed)"},
+        BadCase{"nothing_to_measure", "simulation.duration_s = 0.006\n", {},
+                "x.toml: simulation.duration_s = 0.006: must be at least two samples long (2 × "
+                "simulation.sample_interval_s = 0.01): nothing could be measured"},
         BadCase{"extra_segments_beyond_chain", "drive.extra_segments = 101\n", {},
                 "x.toml: drive.extra_segments = 101: must be in [0, 100] (neural.segments)"},
         BadCase{"edge_cell_site_beyond_chain", "neural.edge_cells.segments = [10, 100]\n", {},
                 "x.toml: neural.edge_cells.segments = [.., 100, ..]: each must be in [0, 99] (neural.segments − 1)"},
         BadCase{"set_unknown_key", "", {"drive.globl=1"},
-                "--set: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry)"},
+                "--set: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, limb_flexor, switch_time_s, after_switch)"},
         BadCase{"set_bad_number", "", {"drive.global=abc"}, "--set: drive.global = abc: must be a number in [0, 10]"},
         BadCase{"set_out_of_range", "", {"drive.global=11"}, "--set: drive.global = 11: must be a number in [0, 10]"},
         BadCase{"set_nan", "", {"drive.global=nan"}, "--set: drive.global = nan: must be a number in [0, 10]"},
@@ -243,7 +248,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "--set: neural.connections[40].weight: unknown key (neural.connections has 9 entries, indices 0-8; "
                 "fields: from, to, contralateral, weight, rostral_extent, caudal_extent)"},
         BadCase{"set_section", "", {"drive=1"},
-                "--set: drive: is a section, not a key (it has: global, extra, extra_segments, asymmetry)"},
+                "--set: drive: is a section, not a key (it has: global, extra, extra_segments, asymmetry, walking, limb_flexor, switch_time_s, after_switch)"},
         BadCase{"set_cross_check", "", {"simulation.dt_s=0.001", "simulation.sample_interval_s=0.0015"},
                 "--set: simulation.sample_interval_s = 0.0015: must be a whole multiple of simulation.dt_s = 0.001"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
@@ -280,7 +285,7 @@ TEST(SceneLoader, KeyListCoversEveryKeyWithItsDefault) {
   EXPECT_EQ(find("drive.global")->range, "[0, 10]");
   EXPECT_EQ(find("simulation.dt_s")->unit, "s");
   EXPECT_EQ(find("neural.units.EIN.tau_a_s")->value, "0.4");
-  EXPECT_EQ(find("neural.units.EIN.tau_a_s")->tag, "[R+S] 1.2");
+  EXPECT_EQ(find("neural.units.EIN.tau_a_s")->tag, "[R+S] Ekeberg 1993");
   // Every listed key is settable with its own default value.
   scenes::Scene s = scenes::default_scene();
   for (const auto& d : keys) {
@@ -297,4 +302,119 @@ TEST(SceneLoader, ManualKeyReferenceIsCurrent) {
   const std::string generated = scenes::format_keys_markdown(scenes::scene_keys(scenes::default_scene()));
   EXPECT_NE(manual.find(generated), std::string::npos)
       << "docs/manual.md's key reference is stale: regenerate it with `animat simulate --list-keys-markdown`";
+}
+
+// The engine and neural layers name a bad field relative to their own struct; the one table in
+// scenes maps it to a key. Every key it maps to exists, and a bad value of each kind of struct
+// (body, muscle, medium, CPG, drive, analysis) is reported under an existing key.
+TEST(SceneLoader, EveryParameterErrorMapsToASchemaKey) {
+  scenes::Scene scene = scenes::default_scene();
+  scene.cpg.edge_cell_connections.resize(1);
+  auto docs = scenes::scene_keys(scene);
+  auto exists = [&](const std::string& key) {
+    return std::any_of(docs.begin(), docs.end(), [&](const auto& d) { return d.key == key; });
+  };
+  for (const auto& key : scenes::field_table_keys()) EXPECT_TRUE(exists(key)) << key;
+
+  std::vector<std::pair<std::string, std::string>> reported;  // owner, field
+  auto record = [&](auto&& f) {
+    try {
+      f();
+      ADD_FAILURE() << "accepted a bad parameter";
+    } catch (const engine::ParameterError& e) {
+      reported.emplace_back(e.owner, e.field);
+    } catch (const neural::ParameterError& e) {
+      reported.emplace_back(e.owner, e.field);
+    }
+  };
+  auto body = [&](auto&& change) {
+    engine::BodyParams p = engine::salamander_body_params();
+    change(p);
+    record([&] { (void)engine::build_body(p); });
+  };
+  body([](auto& p) { p.density_kg_m3 = 0; });
+  body([](auto& p) { p.trunk.link_count = 0; });
+  body([](auto& p) { p.trunk.widths_m.pop_back(); });
+  body([](auto& p) { p.trunk.c_perp[2] = -1; });
+  body([](auto& p) { p.limbs.fore_joint = 50; });
+  body([](auto& p) { p.trunk_muscle.beta_nm_per_rad = -1; });
+  body([](auto& p) { p.limb_muscle.gamma = -1; });
+  body([](auto& p) { p.feet.stance_margin = -1; });
+  auto medium = [&](auto&& change) {
+    engine::Medium m = engine::water_medium();
+    change(m);
+    record([&] { engine::validate(m); });
+  };
+  medium([](auto& m) { m.water.counter_flow.width_m = -1; });
+  medium([](auto& m) { m.ground.smoothing_speed_m_s = 0; });
+  auto cpg = [&](auto&& change) {
+    neural::CpgParams p = scene.cpg;
+    change(p);
+    record([&] { neural::validate(p); });
+  };
+  cpg([](auto& p) { p.segments = 0; });
+  cpg([](auto& p) { p.connections[3].weight = NAN; });
+  cpg([](auto& p) { p.drive_weight[2] = NAN; });
+  cpg([](auto& p) { p.edge_cell_segments = {500}; });
+  cpg([](auto& p) { p.edge_cell_connections[0].caudal_extent = -1; });
+  auto analysis = [&](auto&& change) {
+    neural::AnalysisParams a = scene.analysis;
+    change(a);
+    record([&] { neural::validate(a); });
+  };
+  analysis([](auto& a) { a.settle_s = -1; });
+  analysis([](auto& a) { a.min_bursts = 1; });
+  record([&] {
+    neural::Cpg c = neural::build_cpg(scene.cpg);
+    auto state = c.network().initial_state();
+    c.apply_drive({0.4, NAN, 5, 0.0}, state);
+  });
+  auto walking = [&](auto&& change) {
+    std::vector<neural::WalkingConnection> w = scene.walking.connections;
+    change(w);
+    record([&] { neural::check_walking_connections(w, scene.cpg.connections); });
+  };
+  walking([](auto& w) { w[0].weight = -1; });  // from an EIN: must be >= 0
+  walking([](auto& w) { w[2].contralateral = true; });  // the brainstem reaches its own side
+  walking([](auto& w) { w[0].to.segment = neural::WalkingSegment::Posterior; });  // not its region
+  ASSERT_EQ(reported.size(), 21u);
+  for (const auto& [owner, field] : reported) {
+    auto key = scenes::key_for_field(owner, field);
+    ASSERT_TRUE(key.has_value()) << owner << ": " << field;
+    EXPECT_TRUE(exists(*key)) << owner << ": " << field << " -> " << *key;
+  }
+  EXPECT_EQ(scenes::key_for_field("medium", "water.counter_flow.width_m"), "medium.counter_flow.width_m");
+  EXPECT_EQ(scenes::key_for_field("cpg", "connections[3].weight"), "neural.connections[3].weight");
+  EXPECT_EQ(scenes::key_for_field("body", "trunk.c_perp[2]"), "body.trunk.c_perp");
+  EXPECT_EQ(scenes::key_for_field("walking", "connections[4].weight"), "walking.connections[4].weight");
+}
+
+// A scene whose value passes its key's range but fails the engine's check is reported under the
+// scene key, with the file that set it.
+TEST(SceneLoader, EngineErrorsCarryTheSceneKey) {
+  std::string e = error_of("[body]\nkind = \"lamprey\"\n[body.trunk]\nwidths_m = [0.02, 0.02]\n");
+  EXPECT_NE(e.find("x.toml: body.trunk.widths_m has 2 entries"), std::string::npos) << e;
+}
+
+TEST(SceneLoader, ShortRunAnalysesTheSecondHalf) {
+  auto s = scenes::parse_scene("simulation.duration_s = 1\n", "x.toml");
+  auto warning = scenes::fit_analysis_window(s);
+  ASSERT_TRUE(warning.has_value());
+  EXPECT_NE(warning->find("analysis.settle_s = 2 is not less than simulation.duration_s = 1"), std::string::npos);
+  EXPECT_DOUBLE_EQ(s.analysis.settle_s, 0.5);
+  EXPECT_FALSE(scenes::fit_analysis_window(s).has_value());
+}
+
+// body.kind = salamander is the engine's salamander preset (the scene's body.* keys start from the
+// lamprey preset, which differs from it only in having limbs).
+TEST(SceneLoader, SalamanderIsTheEnginePreset) {
+  auto s = scenes::parse_scene("[body]\nkind = \"salamander\"\n", "x.toml");
+  const engine::Body mine = engine::build_body(s.body);
+  const engine::Body preset = engine::build_body(engine::salamander_body_params());
+  EXPECT_EQ(mine.links.size(), preset.links.size());
+  EXPECT_EQ(mine.limbs.size(), preset.limbs.size());
+  EXPECT_EQ(mine.joints.size(), preset.joints.size());
+  EXPECT_DOUBLE_EQ(mine.total_mass_kg(), preset.total_mass_kg());
+  auto l = scenes::parse_scene("[body]\nkind = \"lamprey\"\n", "x.toml");
+  EXPECT_EQ(engine::build_body(l.body).links.size(), engine::build_body(engine::lamprey_body_params()).links.size());
 }

@@ -162,7 +162,7 @@ TEST(SalamanderScene, KeysAreValidated) {
                         "x.toml");
     FAIL() << "accepted a negative weight from an EIN";
   } catch (const scenes::SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("walking.connections[0]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("x.toml: walking.connections[0].weight = -1"), std::string::npos) << e.what();
   }
   EXPECT_THROW(scenes::parse_scene(base + "[[walking.connections]]\nfrom = \"fore.flexor\"\nto = \"fore.flexor\"\n"
                                           "weight = 1\n", "x.toml"),

@@ -1,5 +1,7 @@
 #include "animat/neural/walking.hpp"
 
+#include "animat/neural/parameter_error.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -135,35 +137,39 @@ void check_walking_connections(const std::vector<WalkingConnection>& connections
                                const std::vector<SegmentConnection>& segment) {
   for (std::size_t k = 0; k < connections.size(); ++k) {
     const auto& c = connections[k];
-    const std::string where = "walking.connections[" + std::to_string(k) + "]: ";
-    require(std::isfinite(c.weight), where + "weight must be finite");
-    require(c.from.cell == WalkingCell::Brainstem || is_interneuron(c.from.cell),
-            where + "from must be an interneuron of an oscillator or the brainstem, got " + to_string(c.from));
-    require(c.to.cell != WalkingCell::Brainstem, where + "to cannot be the brainstem");
+    const std::string p = "connections[" + std::to_string(k) + "].";
+    auto check = [&](bool ok, const char* field, const std::string& problem) {
+      if (!ok) throw ParameterError("walking", p + field, problem);
+    };
+    check(std::isfinite(c.weight), "weight", "must be finite");
+    check(c.from.cell == WalkingCell::Brainstem || is_interneuron(c.from.cell), "from",
+          "must be an interneuron of an oscillator or the brainstem, got " + to_string(c.from));
+    check(c.to.cell != WalkingCell::Brainstem, "to", "cannot be the brainstem");
     if (c.from.cell == WalkingCell::Brainstem) {
-      require(!is_interneuron(c.to.cell),
-              where + "brainstem → oscillator connections are fixed (copied from the swimming segment); to must be "
-                      "a flexor, extensor or trunk");
-      require(!c.contralateral, where + "the brainstem pathway reaches its own side: contralateral must be false");
-      require(c.weight >= 0.0, where + "weight from the brainstem must be >= 0 (excitatory)");
+      check(!is_interneuron(c.to.cell), "to",
+            "= " + to_string(c.to) + ": brainstem → oscillator connections are fixed (copied from the swimming "
+            "segment); from the brainstem, to must be a flexor, extensor or trunk");
+      check(!c.contralateral, "side", "must be ipsilateral from the brainstem (each side's pathway reaches its own side)");
+      check(c.weight >= 0.0, "weight", "= " + std::to_string(c.weight) + " must be >= 0 from the brainstem (excitatory)");
       continue;
     }
     if (is_interneuron(c.to.cell)) {
-      require(c.to.segment != c.from.segment,
-              where + "connections within an oscillator are fixed (copied from the swimming segment); " +
-                  to_string(c.from) + " may reach the other oscillator's interneurons only");
+      check(c.to.segment != c.from.segment, "to",
+            "= " + to_string(c.to) + ": connections within an oscillator are fixed (copied from the swimming segment); " +
+                to_string(c.from) + " may reach the other oscillator's interneurons only");
     } else {
-      require(c.to.segment == c.from.segment, where + "the " +
-                                                  std::string(c.from.segment == WalkingSegment::Anterior ? "anterior" : "posterior") +
-                                                  " oscillator projects to its own region's MNs, not " + to_string(c.to));
+      check(c.to.segment == c.from.segment, "to",
+            "= " + to_string(c.to) + ": the " +
+                std::string(c.from.segment == WalkingSegment::Anterior ? "anterior" : "posterior") +
+                " oscillator projects to its own region's MNs only");
     }
     const UnitType from_type = interneuron_type(c.from.cell);
     if (is_inhibitory(from_type, segment)) {
-      require(c.weight <= 0.0, where + "weight = " + std::to_string(c.weight) + ": " + std::string(name(from_type)) +
-                                   " is inhibitory in the segment, so its weights must be <= 0");
+      check(c.weight <= 0.0, "weight", "= " + std::to_string(c.weight) + " must be <= 0: " +
+                                           std::string(name(from_type)) + " is inhibitory in the segment");
     } else {
-      require(c.weight >= 0.0, where + "weight = " + std::to_string(c.weight) + ": " + std::string(name(from_type)) +
-                                   " is excitatory in the segment, so its weights must be >= 0");
+      check(c.weight >= 0.0, "weight", "= " + std::to_string(c.weight) + " must be >= 0: " +
+                                           std::string(name(from_type)) + " is excitatory in the segment");
     }
   }
 }

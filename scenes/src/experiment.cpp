@@ -4,7 +4,7 @@
 #include <span>
 #include <stdexcept>
 
-#include "animat/scenes/trace_columns.hpp"
+#include "animat/scenes/trace.hpp"
 
 namespace animat::scenes {
 namespace {
@@ -17,7 +17,7 @@ std::unique_ptr<Plant> build_plant(const Scene& scene) {
   if (!scene.closed_loop()) return nullptr;
   try {
     auto body = std::make_unique<engine::Body>(engine::build_body(scene.body));
-    // model.md 5: body straight, limbs perpendicular, head at the origin heading +x.
+    // numerics: body straight, limbs perpendicular, head at the origin heading +x.
     auto mechanics = engine::make_mechanics(scene.backend, *body, scene.medium, {}, scene.mechanics);
     return std::make_unique<Plant>(std::move(body), std::move(mechanics));
   } catch (const std::invalid_argument& e) {
@@ -86,11 +86,11 @@ TraceHeader Experiment::trace_header() const {
     h.medium = engine::to_string(scene_.medium.kind);
     for (int i = 0; i < body.link_count(); ++i) {
       const auto& l = body.links[i];
-      h.links.push_back(TraceLink{i, l.kind == engine::LinkKind::Limb, l.length_m, l.width_m});
+      h.links.push_back(TraceLink{i, l.kind, l.length_m, l.width_m});
     }
     for (int k = 0; k < body.limb_count(); ++k) {
       const auto& l = body.limbs[k];
-      h.limbs.push_back(TraceLimb{k, l.link, l.side == engine::Side::Left, l.girdle == engine::Girdle::Fore});
+      h.limbs.push_back(TraceLimb{k, l.link, l.side, l.girdle});
     }
   }
   return h;

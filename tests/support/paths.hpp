@@ -3,6 +3,7 @@
 // Needs none of animat's libraries; running the animat executable is cli.hpp's (CLI tests only).
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace animat::test {
 std::filesystem::path source_dir();
@@ -17,4 +18,7 @@ std::filesystem::path shipped_scene(const std::string& name);
 // Whole file as bytes ("" if it cannot be read); and the reverse.
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);
+// Names of the files in `dir` that are temporaries of scenes::PendingFile ("<name>.tmp.<pid>.<n>"),
+// sorted: empty once every output is committed or abandoned.
+std::vector<std::string> temporaries_in(const std::filesystem::path& dir);
 }  // namespace animat::test

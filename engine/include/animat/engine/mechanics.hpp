@@ -10,15 +10,10 @@
 #include <vector>
 
 #include "animat/engine/body.hpp"
+#include "animat/engine/geometry.hpp"
 #include "animat/engine/medium.hpp"
 
 namespace animat::engine {
-
-struct Pose2 {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double theta_rad = 0.0;  // heading of the link's local +x; continuous (not wrapped)
-};
 
 struct Twist2 {
   double vx_m_s = 0.0;
@@ -73,7 +68,7 @@ struct MechanicsStatus {
 
 // Placement at time 0. The head link's centre at `head`; each joint at the given angle (one per
 // Body joint; empty = all 0: straight trunk along the head's heading, limbs perpendicular,
-// model.md 5). All links start with the same velocity `velocity` (rigid translation of the
+// numerics). All links start with the same velocity `velocity` (rigid translation of the
 // whole body plus a common ω) unless link_velocities (one per link) is given.
 struct InitialState {
   Pose2 head;

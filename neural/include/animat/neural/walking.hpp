@@ -111,14 +111,14 @@ class SalamanderCpg {
 };
 
 // The architecture's rules for the connections (see WalkingConnection) and the sign of each
-// weight against its presynaptic cell in `segment`. std::invalid_argument naming
-// "walking.connections[k]" otherwise.
+// weight against its presynaptic cell in `segment`. ParameterError with owner "walking" and field
+// "connections[k].from|to|side|weight" otherwise.
 void check_walking_connections(const std::vector<WalkingConnection>& connections,
                                const std::vector<SegmentConnection>& segment);
 
-// Throws std::invalid_argument naming the field ("walking.connections[3]: ...") on an invalid
-// parameter, a connection the architecture does not allow, or a weight of the wrong sign for its
-// presynaptic cell.
+// Throws std::invalid_argument naming the field on an invalid parameter, and ParameterError (as
+// check_walking_connections) for a connection the architecture does not allow or a weight of the
+// wrong sign for its presynaptic cell.
 SalamanderCpg build_salamander_cpg(const CpgParams& swimming, const WalkingParams& walking);
 
 // The walking genome (the paper, section 4.2, "Encoding"): one gene per allowed symmetric

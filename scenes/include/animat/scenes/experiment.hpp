@@ -19,7 +19,7 @@
 #include "animat/scenes/loop.hpp"
 #include "animat/scenes/salamander.hpp"
 #include "animat/scenes/scene.hpp"
-#include "animat/scenes/trace_writer.hpp"
+#include "animat/scenes/trace.hpp"
 
 namespace animat::scenes {
 

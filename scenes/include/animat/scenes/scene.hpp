@@ -1,9 +1,10 @@
 #pragma once
-// A scene: everything one evaluation needs, resolved from built-in defaults (model.md), a TOML
+// A scene: everything one evaluation needs, resolved from built-in defaults (docs/model-neural.md, docs/model-mechanics.md), a TOML
 // scene file (optionally inheriting a `base` file) and command-line overrides, then validated.
-// The schema (every key, its type, unit, default, range and model.md tag) lives in schema.hpp.
+// The schema (every key, its type, unit, default, range and source tag) lives in schema.hpp.
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,14 +26,14 @@ struct SceneError : std::runtime_error {
 };
 
 struct SimulationParams {
-  double duration_s = 10.0;         // simulated time, s [I] (model.md 5: measure after ≥ 2-3 s)
-  double dt_s = 0.0005;             // fixed step, s: forward Euler at 0.5 ms (model.md 5 [I])
+  double duration_s = 10.0;         // simulated time, s [I] (numerics: measure after ≥ 2-3 s)
+  double dt_s = 0.0005;             // fixed step, s: forward Euler at 0.5 ms (numerics [I])
   double sample_interval_s = 0.005; // trace.csv row spacing, s; a whole multiple of dt_s [I]
 };
 
 struct InitialParams {
   // ξ+ given to the left EIN and CIN of every segment at t = 0 to break the left/right symmetry
-  // (model.md 5 [I]); dimensionless, 0 = no kick.
+  // (numerics [I]); dimensionless, 0 = no kick.
   double kick_left = 1.0;
 };
 
@@ -85,6 +86,13 @@ Scene parse_scene(std::string_view toml_text, const std::string& name,
 void apply_override(Scene& scene, const std::string& assignment, const std::string& origin = "--set");
 
 // Cross-key checks (sample interval vs dt, extents vs chain length, ...). Throws SceneError.
+// A run of fewer than two trace samples is refused: nothing could be measured.
 void validate(const Scene& scene);
+
+// A run asked to be shorter than analysis.settle_s still gives its metrics: the analysis window
+// becomes the second half of the run (settle_s = duration / 2, past the start-up transient of
+// the initial kick). Returns the one-line warning naming analysis.settle_s, or none if the
+// window was already inside the run.
+std::optional<std::string> fit_analysis_window(Scene& scene);
 
 }  // namespace animat::scenes
