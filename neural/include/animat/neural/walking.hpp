@@ -135,6 +135,7 @@ std::vector<WalkingConnection> walking_gene_slots();
 struct WalkingGeneRanges {
   double inhibitory_max = 5.0;
   double excitatory_max = 10.0;
+  friend bool operator==(const WalkingGeneRanges&, const WalkingGeneRanges&) = default;
 };
 
 // Genes → connections (zero weights dropped). genes.size() must equal walking_gene_slots().size()

@@ -60,6 +60,7 @@ struct WalkingFitnessParams {
   double speed_full_m_s = 0.3;       // max speed at which fit_max_speed reaches 1 (from 0), m/s
   double range_full_m_s = 0.3;       // speed range at which fit_speed_range reaches 1 (from 0), m/s
   double ground_full_fraction = 0.4; // a limb's ground-time fraction at which its factor reaches 1 (from 0)
+  friend bool operator==(const WalkingFitnessParams&, const WalkingFitnessParams&) = default;
 };
 
 struct WalkingFitness {

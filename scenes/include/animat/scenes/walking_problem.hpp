@@ -1,0 +1,75 @@
+#pragma once
+// The walking stage of the paper's evolution (section 4.2, "Encoding" and "Evaluation") as a
+// ga::Problem: the genome is the walking CPG's connections (neural::walking_gene_slots, mapped by
+// neural::decode_walking_genome), the fitness the product of the max-speed, speed-range and
+// four-limb factors (scenes/gait.hpp, walking_fitness) over runs at several levels of the walking
+// drive. The swimming controller the walking CPG copies its segment from is the base scene's
+// (Ekeberg's by default, an evolved one through the scene's neural.connections). Formulas, gene
+// list and where every number comes from: docs/evolution.md, section 3.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "animat/ga/problem.hpp"
+#include "animat/neural/walking.hpp"
+#include "animat/scenes/gait.hpp"
+#include "animat/scenes/scene.hpp"
+
+namespace animat::scenes {
+
+inline constexpr const char* kWalkingProblemKind = "animat.walking";
+
+// What the walking stage evolves on: plain data, so a remote worker rebuilds the same problem.
+struct WalkingStageSpec {
+  std::string scene_toml;               // base scene text; "" = scenes/salamander_walk.toml
+  std::string scene_name;               // stands for the scene in messages ("" = "walking")
+  std::vector<std::string> overrides;   // "dotted.key=value", applied after scene_toml
+  // drive.walking at each evaluation run, increasing (dimensionless) [I].
+  std::vector<double> levels{0.3, 0.5, 0.7, 0.9};
+  neural::WalkingGeneRanges ranges;      // [P] digit counts only; values [I]
+  WalkingFitnessParams fitness;          // [P] digit counts only; values [I]
+
+  // Exact round trip: from_bytes(to_bytes()) == *this. from_bytes throws SceneError.
+  std::string to_bytes() const;
+  static WalkingStageSpec from_bytes(const std::string& bytes);
+  friend bool operator==(const WalkingStageSpec&, const WalkingStageSpec&) = default;
+};
+
+// One evaluation's measurements, per level and of the level the fitness takes the ground times
+// from (the fastest).
+struct WalkingEvaluation {
+  std::vector<double> speeds_m_s;  // per level
+  std::size_t fastest_level = 0;
+  GaitMetrics gait;                // of the fastest level's run
+  WalkingFitness fitness;
+};
+
+class WalkingProblem final : public ga::Problem {
+ public:
+  // Throws SceneError naming the scene and key when the spec's scene is bad or is not a salamander
+  // scene with the salamander controller, or a level is out of drive.walking's range.
+  explicit WalkingProblem(WalkingStageSpec spec);
+
+  std::size_t dimension() const override;
+  ga::EvaluationResult evaluate(std::span<const double> genome) const override;
+  double worst_fitness() const override { return 0.0; }  // a product of factors in [0, 1]
+  std::optional<ga::ProblemDescription> describe() const override;
+
+  const WalkingStageSpec& spec() const { return spec_; }
+  const Scene& base_scene() const { return base_; }
+  // The scene of one evaluation run: the genome's connections at drive.walking = level.
+  Scene scene_for(std::span<const double> genome, double level) const;
+  // Every measurement behind evaluate(); throws (SceneError, std::invalid_argument) when a run
+  // cannot be built, and std::runtime_error when one diverged.
+  WalkingEvaluation measure(std::span<const double> genome) const;
+
+ private:
+  WalkingStageSpec spec_;
+  Scene base_;
+};
+
+// The factory of kWalkingProblemKind (ga::ProblemDescription::data is WalkingStageSpec bytes).
+ga::ProblemFactory walking_problem_factory();
+
+}  // namespace animat::scenes

@@ -1,0 +1,119 @@
+// The walking stage as a GA problem and the Table 1 batch: the spec's exact round trip, the genome
+// decoded into the scene's walking connections, the fitness equal to the product of the factors
+// of its own measurements, determinism, bad specs refused, and a tiny batch that resumes from its
+// checkpoints and gives the same table.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "animat/neural/walking.hpp"
+#include "animat/scenes/table1.hpp"
+#include "animat/scenes/walking_problem.hpp"
+#include "paths.hpp"
+
+using namespace animat;
+
+namespace {
+
+// Short runs: the problem's arithmetic, not the gait, is under test.
+scenes::WalkingStageSpec short_spec() {
+  scenes::WalkingStageSpec s;
+  s.overrides = {"simulation.duration_s=1.0", "analysis.settle_s=0.5"};
+  s.levels = {0.4, 0.8};
+  return s;
+}
+
+std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+}  // namespace
+
+TEST(WalkingProblem, SpecRoundTripsExactly) {
+  auto s = short_spec();
+  s.ranges.excitatory_max = 7.25;
+  s.fitness.floor = 0.1;
+  s.scene_name.assign(1, 'x');  // assign: GCC 12 warns (-Wrestrict) on the literal here
+  EXPECT_EQ(scenes::WalkingStageSpec::from_bytes(s.to_bytes()), s);
+  EXPECT_THROW(scenes::WalkingStageSpec::from_bytes("{}"), scenes::SceneError);
+}
+
+TEST(WalkingProblem, GenomeBecomesTheSceneConnections) {
+  const scenes::WalkingProblem p(short_spec());
+  EXPECT_EQ(p.dimension(), neural::walking_gene_slots().size());
+  std::vector<double> g(p.dimension(), 0.0);
+  g[0] = 0.5;  // first slot: anterior EIN onto the forelimb flexor, ipsilateral (excitatory)
+  const auto scene = p.scene_for(g, 0.8);
+  ASSERT_EQ(scene.walking.connections.size(), 1u);
+  EXPECT_EQ(scene.walking.connections[0].from, neural::walking_gene_slots()[0].from);
+  EXPECT_DOUBLE_EQ(scene.walking.connections[0].weight, 0.5 * neural::WalkingGeneRanges{}.excitatory_max);
+  EXPECT_DOUBLE_EQ(scene.salamander_drive.walking, 0.8);
+}
+
+TEST(WalkingProblem, FitnessIsTheProductOfItsFactorsAndDeterministic) {
+  const scenes::WalkingProblem p(short_spec());
+  std::vector<double> g(p.dimension(), 0.3);
+  const auto a = p.evaluate(g), b = p.evaluate(g);
+  EXPECT_EQ(a, b);
+  const auto m = p.measure(g);
+  ASSERT_EQ(m.speeds_m_s.size(), 2u);
+  EXPECT_DOUBLE_EQ(a.fitness, m.fitness.fit_max_speed * m.fitness.fit_speed_range * m.fitness.fit_limbs);
+  EXPECT_GE(a.fitness, 0.0);
+  EXPECT_LE(a.fitness, 1.0);
+  EXPECT_DOUBLE_EQ(m.fitness.max_speed_m_s, std::max(m.speeds_m_s[0], m.speeds_m_s[1]));
+}
+
+TEST(WalkingProblem, BadSpecsAreRefused) {
+  auto s = short_spec();
+  s.levels = {0.8, 0.4};
+  EXPECT_THROW(scenes::WalkingProblem{s}, scenes::SceneError);
+  s = short_spec();
+  s.overrides.push_back("controller.kind=lamprey");
+  s.overrides.push_back("drive.walking=0");
+  EXPECT_THROW(scenes::WalkingProblem{s}, scenes::SceneError);
+  s = short_spec();
+  s.levels = {};
+  EXPECT_THROW(scenes::WalkingProblem{s}, scenes::SceneError);
+}
+
+TEST(Table1, TinyBatchResumesToTheSameTable) {
+  const auto dir = test::scratch_dir("table1_batch");
+  scenes::Table1Batch b;
+  b.dir = dir;
+  b.spec = short_spec();
+  b.spec.levels = {0.5};
+  b.ga.population = 2;
+  b.ga.children = 2;
+  b.ga.generations = 1;
+  b.ekeberg_runs = 2;
+  b.evolved_runs = 0;
+  b.threads = 2;
+  scenes::run_table1_batch(b);
+  const auto rows = scenes::read_table1_runs(dir);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].origin, "Ekeberg");
+  EXPECT_EQ(rows[1].seed, rows[0].seed + 1);
+  // The re-measured best genome scores what the run logged.
+  EXPECT_DOUBLE_EQ(rows[0].evaluation.fitness.fitness, rows[0].fitness);
+  // Asked for one more generation, each run goes on from its checkpoint and ends where a run made
+  // with two generations from the start ends.
+  b.ga.generations = 2;
+  scenes::run_table1_batch(b);
+  const auto fresh = test::scratch_dir("table1_batch_fresh");
+  b.dir = fresh;
+  scenes::run_table1_batch(b);
+  for (const char* run : {"run01", "run02"}) {
+    EXPECT_EQ(read(dir / run / "checkpoint"), read(fresh / run / "checkpoint")) << run;
+    EXPECT_EQ(read(dir / run / "best.json"), read(fresh / run / "best.json")) << run;
+  }
+  EXPECT_NE(read(dir / "run01" / "log.csv").find("run01,2,"), std::string::npos);
+  // Another spec in the same directory is refused.
+  b.dir = dir;
+  b.spec.levels = {0.6};
+  EXPECT_THROW(scenes::run_table1_batch(b), scenes::SceneError);
+}
