@@ -38,4 +38,16 @@ echo "== Plots"
 "$animat" plot --trace "$out/swim/trace.csv" --kind activity --segments 9,49,89 --start 5 --end 7 --out "$out/swim/activity.png"
 "$animat" plot --trace "$out/swim/trace.csv" --kind joints --joints 0,4,8 --start 5 --end 7 --out "$out/swim/joints.png"
 "$animat" plot --trace "$out/swim/trace.csv" --kind heatmap --start 5 --end 7 --out "$out/swim/heatmap.png"
-echo "Outputs in $out (swimming strip: $out/swim/strip.png)"
+
+echo
+echo "== The salamander: one controller walks (walking CPG excited, on ground) and swims (swimming"
+echo "   CPG excited, limb flexors held, in water). The walker is the best Table 1 run shipped in"
+echo "   scenes/genomes/ (docs/evolution.md section 3; docs/reproduction.md, Walking: Table 1)."
+"$animat" simulate --scene "$root/scenes/genomes/walking_table1_run03.toml" --out "$out/salamander_walk" | grep -E "speed|heading"
+"$animat" simulate --scene "$root/scenes/salamander_swim.toml" --out "$out/salamander_swim" | grep -E "speed|heading"
+"$animat" render --trace "$out/salamander_walk/trace.csv" --trace "$out/salamander_swim/trace.csv" --frames 6 --start 3 \
+  --out "$out/salamander_strips.png"
+"$animat" plot --trace "$out/salamander_walk/trace.csv" --kind gait --start 4 --end 6 --width 1200 \
+  --title "Gait diagram of the walk: stance phases (bars: foot on the ground)" --out "$out/salamander_gait.png"
+"$animat" plot --stack "$out/salamander_strips.png" --stack "$out/salamander_gait.png" --out "$out/salamander.png"
+echo "Outputs in $out (swimming strip: $out/swim/strip.png; salamander figure: $out/salamander.png)"

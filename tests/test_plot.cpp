@@ -2,6 +2,8 @@
 // show the data, and bad input gives one clear error and no file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -167,3 +169,42 @@ TEST_F(PlotTest, BadInputGivesOneClearErrorAndNoFile) {
 }
 
 }  // namespace
+
+// The gait diagram: one row per limb with a bar while the foot is in stance. The synthetic trace
+// trots (fore-left with hind-right), each foot on the ground half the cycle.
+TEST_F(PlotTest, GaitDiagramShowsStancePhasesAndStackAddsHeights) {
+  SyntheticTraceSpec spec;
+  spec.body = animat::test::SyntheticBody::salamander;
+  spec.duration_s = 1.0;
+  const auto trace = dir / "walk.csv";
+  animat::test::write_synthetic_trace(trace, spec);
+  EXPECT_THROW(plot_trace(swim(), TracePlot::gait, dir / "none.png", {}), animat::scenes::TraceError);
+  PlotOptions o;
+  o.width_px = 600;
+  o.height_px = 260;
+  plot_trace(trace, TracePlot::gait, dir / "g.png", o);
+  plot_trace(trace, TracePlot::gait, dir / "g.svg", o);
+  expect_svg(dir / "g.svg", {"time (s)", "fore-left", "hind-right"});
+  const Image g = read_png(dir / "g.png");
+  const double top = 42, h = 260 - 42 - 56, row = h / 4;
+  std::array<std::vector<bool>, 4> dark;
+  for (int k = 0; k < 4; ++k) {
+    const int y = static_cast<int>(top + row * (k + 0.5));
+    for (int x = 100; x < 600 - 34; ++x) dark[static_cast<std::size_t>(k)].push_back(g.at(x, y).r < 80);
+  }
+  auto fraction = [](const std::vector<bool>& v) { return static_cast<double>(std::count(v.begin(), v.end(), true)) / static_cast<double>(v.size()); };
+  auto agree = [](const std::vector<bool>& a, const std::vector<bool>& b) {
+    long same = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) same += a[i] == b[i];
+    return static_cast<double>(same) / static_cast<double>(a.size());
+  };
+  for (const auto& d : dark) EXPECT_NEAR(fraction(d), 0.5, 0.08);
+  EXPECT_GT(agree(dark[0], dark[3]), 0.9);  // fore-left with hind-right
+  EXPECT_LT(agree(dark[0], dark[1]), 0.1);  // left and right alternate
+  stack_png({dir / "g.png", dir / "g.png"}, dir / "s.png");
+  const Image s = read_png(dir / "s.png");
+  EXPECT_EQ(s.width, 600);
+  EXPECT_EQ(s.height, 520);
+  EXPECT_THROW(stack_png({dir / "missing.png"}, dir / "t.png"), PlotError);
+  EXPECT_FALSE(std::filesystem::exists(dir / "t.png"));
+}

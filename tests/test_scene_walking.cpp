@@ -216,3 +216,18 @@ TEST(SalamanderScene, ShippedWalkerTrotsForward) {
     EXPECT_LT(l.duty_factor, 0.9);
   }
 }
+
+// The shipped evolved walker (Table 1 run 3, scenes/genomes/): forward on all four limbs with the
+// hindlimbs in antiphase. Its forelimbs step together (left-right phase near 0 or 1), unlike the
+// paper's walkers: docs/reproduction.md reports it.
+TEST(SalamanderScene, ShippedEvolvedWalkerWalksOnFourLimbs) {
+  scenes::Experiment e(scenes::load_scene(test::shipped_scene("genomes/walking_table1_run03.toml")));
+  const auto r = e.run();
+  ASSERT_FALSE(r.diverged);
+  ASSERT_TRUE(r.locomotion);
+  ASSERT_TRUE(r.gait);
+  EXPECT_GT(r.locomotion->speed_m_s, 0.05);
+  EXPECT_EQ(r.gait->limbs_used, 4);
+  EXPECT_NEAR(*r.gait->hind_left_right_phase, 0.5, 0.05);
+  for (const auto& l : r.gait->limbs) EXPECT_GT(l.duty_factor, 0.3);
+}

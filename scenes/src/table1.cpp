@@ -191,6 +191,8 @@ std::vector<Table1Row> read_table1_runs(const fs::path& dir) {
         throw SceneError("genome has " + std::to_string(genome.size()) + " genes, the walking stage " +
                          std::to_string(problem.dimension()));
       r.evaluation = problem.measure(genome);
+      r.fastest_drive = problem.spec().levels[r.evaluation.fastest_level];
+      r.connections = problem.scene_for(genome, r.fastest_drive).walking.connections;
       rows.push_back(std::move(r));
     } catch (const nlohmann::json::exception& e) {
       throw SceneError((rd / "best.json").string() + ": " + e.what());
@@ -262,6 +264,25 @@ std::string table1_markdown(const std::vector<Table1Row>& rows) {
       t += " |";
     }
     t += "\n";
+  }
+  return t;
+}
+
+std::string walking_scene_toml(const Table1Row& r) {
+  char buf[64];
+  std::string t = "# Table 1 run " + std::to_string(r.run) + " (" + r.origin + " swimming controller), seed " +
+                  std::to_string(r.seed) + ", generation " + std::to_string(r.generation) + ": fitness " +
+                  fmt(r.fitness, "%.4f") + ", max speed " + fmt(r.evaluation.fitness.max_speed_m_s, "%.4f") +
+                  " m/s.\n# Written by `animat table1` (docs/evolution.md, section 3).\n";
+  if (r.origin != "Ekeberg") t += "# The run's swimming segment is not in this file: give it as neural.connections too.\n";
+  t += "base = \"salamander_walk.toml\"\ndescription = \"Salamander walking: evolved walking controller of Table 1 run " +
+       std::to_string(r.run) + "\"\n\n[drive]\n";
+  std::snprintf(buf, sizeof buf, "%.17g", r.fastest_drive);
+  t += std::string("walking = ") + buf + "\n";
+  for (const auto& c : r.connections) {
+    std::snprintf(buf, sizeof buf, "%.17g", c.weight);
+    t += "\n[[walking.connections]]\nfrom = \"" + neural::to_string(c.from) + "\"\nto = \"" + neural::to_string(c.to) +
+         "\"\nside = \"" + (c.contralateral ? "contralateral" : "ipsilateral") + "\"\nweight = " + buf + "\n";
   }
   return t;
 }

@@ -29,17 +29,16 @@ using Clock = std::chrono::steady_clock;
 
 // The bench binary is not told the source tree, so the scene is found from this file's path
 // (CMake compiles it by absolute path); ANIMAT_LOOP_SCENE overrides.
-std::filesystem::path scene_file() {
+std::filesystem::path scene_file(const char* name = "lamprey_swim.toml") {
   if (const char* s = std::getenv("ANIMAT_LOOP_SCENE")) return s;
-  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "scenes" /
-         "lamprey_swim.toml";
+  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "scenes" / name;
 }
 
-// dt_s = 0: the scene's own step.
-scenes::Scene lamprey_scene(engine::Backend backend, double dt_s = 0.0) {
+// dt_s = 0: the scene's own step. `name`: a shipped scene (the salamander's for the walking stage).
+scenes::Scene lamprey_scene(engine::Backend backend, double dt_s = 0.0, const char* name = "lamprey_swim.toml") {
   std::vector<std::string> overrides;
   if (dt_s > 0.0) overrides.push_back("simulation.dt_s=" + std::to_string(dt_s));
-  scenes::Scene s = scenes::load_scene(scene_file(), overrides);
+  scenes::Scene s = scenes::load_scene(scene_file(name), overrides);
   s.backend = backend;
   return s;
 }
@@ -103,8 +102,8 @@ class StageClock final : public scenes::StageObserver {
   Clock::time_point t_;
 };
 
-void BM_LoopStages(benchmark::State& state, engine::Backend backend) {
-  const scenes::Scene scene = lamprey_scene(backend);
+void BM_LoopStages(benchmark::State& state, engine::Backend backend, const char* name) {
+  const scenes::Scene scene = lamprey_scene(backend, 0.0, name);
   // The reference result to reproduce.
   double expected_speed = 0.0;
   {
@@ -142,7 +141,10 @@ BENCHMARK_CAPTURE(BM_LoopEvaluation, ode, engine::Backend::Ode, 0.0)->Unit(bench
 BENCHMARK_CAPTURE(BM_LoopEvaluation, reference, engine::Backend::Reference, 0.0)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopEvaluation, ode_dt_0_5ms, engine::Backend::Ode, 0.0005)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopEvaluation, reference_dt_0_5ms, engine::Backend::Reference, 0.0005)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_LoopStages, ode, engine::Backend::Ode)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_LoopStages, reference, engine::Backend::Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoopStages, ode, engine::Backend::Ode, "lamprey_swim.toml")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoopStages, reference, engine::Backend::Reference, "lamprey_swim.toml")->Unit(benchmark::kMillisecond);
+// One walking-stage run (the evolved walker on ground: pinned feet, 4 limbs, 820 units).
+BENCHMARK_CAPTURE(BM_LoopStages, salamander_walk_ode, engine::Backend::Ode, "genomes/walking_table1_run03.toml")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopSetup, ode, engine::Backend::Ode)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopSetup, reference, engine::Backend::Reference)->Unit(benchmark::kMillisecond);

@@ -1,5 +1,5 @@
 // The plots of tables: speed against drive and fitness against generation (inputs read by
-// plot_inputs.cpp).
+// plot_inputs.cpp); and PNGs stacked into one figure.
 #include <algorithm>
 
 #include "plot_inputs.hpp"
@@ -42,6 +42,33 @@ void plot_fitness(const std::filesystem::path& log, const std::filesystem::path&
   best.markers = best.x.size() <= 60;
   std::vector<Series> series{best, mean};
   line_plot(out, options, "Fitness during evolution (" + log.filename().string() + ")", "generation", "fitness", series, true);
+}
+
+}  // namespace animat::tools
+
+namespace animat::tools {
+
+void stack_png(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& out) {
+  if (inputs.empty()) throw PlotError("--stack needs at least one PNG");
+  std::vector<std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>> parts;
+  int width = 0, height = 0;
+  for (const auto& in : inputs) {
+    parts.emplace_back(cairo_image_surface_create_from_png(in.string().c_str()), &cairo_surface_destroy);
+    if (cairo_surface_status(parts.back().get()) != CAIRO_STATUS_SUCCESS)
+      throw PlotError("--stack: cannot read '" + in.string() + "' as a PNG: " +
+                      cairo_status_to_string(cairo_surface_status(parts.back().get())));
+    width = std::max(width, cairo_image_surface_get_width(parts.back().get()));
+    height += cairo_image_surface_get_height(parts.back().get());
+  }
+  Canvas cv(out, width, height);
+  cairo_t* cr = cv.cr();
+  double y = 0;
+  for (const auto& p : parts) {
+    cairo_set_source_surface(cr, p.get(), 0, y);
+    cairo_paint(cr);
+    y += cairo_image_surface_get_height(p.get());
+  }
+  cv.finish();
 }
 
 }  // namespace animat::tools

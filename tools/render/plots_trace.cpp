@@ -255,6 +255,59 @@ void plot_joints(TraceReader& r, const std::filesystem::path& out, const PlotOpt
   draw_legend(cv, a, entries, true);
   cv.finish();
 }
+
+// The paper's gait diagram: one row per limb, a bar while its foot is on the ground (stance).
+void plot_gait(TraceReader& r, const std::filesystem::path& out, const PlotOptions& o) {
+  static const char* kNames[] = {"fore-left", "fore-right", "hind-left", "hind-right"};
+  std::vector<std::size_t> sc;
+  while (r.find_column(cols::limb_stance(static_cast<int>(sc.size())))) sc.push_back(r.column(cols::limb_stance(static_cast<int>(sc.size()))));
+  if (sc.empty())
+    throw TraceError(r.path().string() + ": the trace has no limb stance columns (" + cols::limb_stance(0) +
+                     ", ...); it was written by a body without limbs");
+  const std::size_t n = sc.size();
+  std::vector<double> t;
+  std::vector<std::vector<bool>> stance(n);
+  while (r.next()) {
+    const double time = r.time();
+    if (time < o.start_s) continue;
+    if (time > o.end_s) break;
+    t.push_back(time);
+    for (std::size_t k = 0; k < n; ++k) stance[k].push_back(r.value(sc[k]) > 0.5);
+  }
+  if (t.size() < 2) throw PlotError(r.path().string() + ": fewer than two samples in the chosen time window");
+  const int H = o.height_px > 0 ? o.height_px : static_cast<int>(100 + 34 * n);
+  Canvas cv(out, o.width_px, H);
+  Axes a;
+  a.x = 96;
+  a.y = 42;
+  a.w = o.width_px - a.x - 30;
+  a.h = H - a.y - 56;
+  a.x0 = t.front();
+  a.x1 = t.back();
+  a.y0 = 0;
+  a.y1 = static_cast<double>(n);
+  cv.text(o.title.empty() ? "Gait diagram: stance phases (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px, 24, kTitleFont,
+          Align::centre, 0.0, true);
+  cairo_t* cr = cv.cr();
+  const double row_h = a.h / static_cast<double>(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double y = a.y + row_h * static_cast<double>(k) + 0.2 * row_h;
+    cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+    for (std::size_t i = 0; i + 1 < t.size(); ++i) {
+      if (!stance[k][i]) continue;
+      std::size_t j = i;
+      while (j + 1 < t.size() && stance[k][j + 1]) ++j;
+      const double x0 = a.px(t[i]), x1 = a.px(j + 1 < t.size() ? t[j + 1] : t[j]);
+      cairo_rectangle(cr, x0, y, std::max(1.0, x1 - x0), 0.6 * row_h);
+      i = j;
+    }
+    cairo_fill(cr);
+    cv.text(k < 4 ? kNames[k] : "limb " + std::to_string(k), a.x - 8, y + 0.3 * row_h + 4, kTickFont, Align::right);
+  }
+  a.y0 = 0;
+  draw_axes(cv, a, "time (s)", "", true, 0, false);
+  cv.finish();
+}
 }  // namespace
 
 void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::filesystem::path& out, const PlotOptions& options) {
@@ -264,6 +317,7 @@ void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::f
     case TracePlot::activity: plot_activity(reader, out, options); break;
     case TracePlot::heatmap: plot_heatmap(reader, out, options); break;
     case TracePlot::joints: plot_joints(reader, out, options); break;
+    case TracePlot::gait: plot_gait(reader, out, options); break;
   }
 }
 

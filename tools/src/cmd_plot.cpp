@@ -9,6 +9,7 @@ namespace {
 
 struct PlotArgs {
   std::string trace, log, speed_table, out, kind = "activity";
+  std::vector<std::string> stack;
   PlotOptions options;
   double end_s = 0.0;
 };
@@ -21,10 +22,12 @@ const RegisterCommand kPlot{{
       auto* trace = sub.add_option("--trace", a->trace, "trace.csv to plot (with --kind)");
       auto* log = sub.add_option("--log", a->log, "evolution log (JSON lines: generation, best_fitness, mean_fitness)");
       auto* speed = sub.add_option("--speed-vs-drive", a->speed_table, "table of drive,speed_m_s[,series] (CSV) or a JSON array");
-      trace->excludes(log)->excludes(speed);
-      log->excludes(speed);
-      sub.add_option("--kind", a->kind, "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints")
-          ->check(CLI::IsMember({"activity", "heatmap", "joints"}));
+      auto* stack = sub.add_option("--stack", a->stack, "PNGs to put one above the other into --out (repeatable)");
+      trace->excludes(log)->excludes(speed)->excludes(stack);
+      log->excludes(speed)->excludes(stack);
+      speed->excludes(stack);
+      sub.add_option("--kind", a->kind, "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints, gait (stance phases)")
+          ->check(CLI::IsMember({"activity", "heatmap", "joints", "gait"}));
       sub.add_option("--out", a->out, "output file; .png or .svg")->required();
       sub.add_option("--segments", a->options.segments, "activity: segments to draw, e.g. 10,50,90 (0 = head)")->delimiter(',');
       sub.add_option("--joints", a->options.joints, "joints: joint numbers to draw, e.g. 0,4,8 (default all)")->delimiter(',');
@@ -36,14 +39,19 @@ const RegisterCommand kPlot{{
       return [a, &sub]() {
         if (sub.count("--end") > 0) a->options.end_s = a->end_s;
         if (!a->trace.empty()) {
-          const TracePlot kind = a->kind == "heatmap" ? TracePlot::heatmap : a->kind == "joints" ? TracePlot::joints : TracePlot::activity;
+          const TracePlot kind = a->kind == "heatmap" ? TracePlot::heatmap
+                                 : a->kind == "joints" ? TracePlot::joints
+                                 : a->kind == "gait"   ? TracePlot::gait
+                                                       : TracePlot::activity;
           plot_trace(a->trace, kind, a->out, a->options);
+        } else if (!a->stack.empty()) {
+          stack_png({a->stack.begin(), a->stack.end()}, a->out);
         } else if (!a->log.empty()) {
           plot_fitness(a->log, a->out, a->options);
         } else if (!a->speed_table.empty()) {
           plot_speed_vs_drive(a->speed_table, a->out, a->options);
         } else {
-          throw UserError("give one input: --trace FILE (with --kind), --log FILE or --speed-vs-drive FILE");
+          throw UserError("give one input: --trace FILE (with --kind), --log FILE, --speed-vs-drive FILE or --stack PNG...");
         }
         std::cout << "wrote " << a->out << "\n";
         return 0;

@@ -63,8 +63,14 @@ int run(const Options& o) {
   const std::string md = scenes::table1_markdown(rows), csv = scenes::table1_csv(rows);
   scenes::PendingFile m(dir / "table1.md", md), c(dir / "table1.csv", csv);
   scenes::commit_together({&m, &c});
+  for (const auto& r : rows) {
+    char name[16];
+    std::snprintf(name, sizeof name, "run%02d", r.run);
+    scenes::write_file_atomically(dir / name / "walking.toml", scenes::walking_scene_toml(r));
+  }
   std::printf("%s", md.c_str());
-  std::printf("wrote %s, %s\n", (dir / "table1.md").string().c_str(), (dir / "table1.csv").string().c_str());
+  std::printf("wrote %s, %s and runNN/walking.toml (each run's best controller as a scene)\n",
+              (dir / "table1.md").string().c_str(), (dir / "table1.csv").string().c_str());
   return 0;
 }
 

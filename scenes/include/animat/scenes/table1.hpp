@@ -41,6 +41,8 @@ struct Table1Row {
   std::size_t generation = 0;
   double fitness = 0.0;
   WalkingEvaluation evaluation;  // of the best genome, re-measured
+  std::vector<neural::WalkingConnection> connections;  // the best genome decoded
+  double fastest_drive = 0.0;    // drive.walking of the fastest level
 };
 
 // The rows of every run directory under `dir` that has a best.json, in run order. Re-measures
@@ -49,5 +51,9 @@ std::vector<Table1Row> read_table1_runs(const std::filesystem::path& dir);
 
 std::string table1_markdown(const std::vector<Table1Row>& rows);
 std::string table1_csv(const std::vector<Table1Row>& rows);
+
+// A scene file of the run's best controller on Ekeberg's swimming segment: base
+// salamander_walk.toml, drive.walking at the fastest level, the decoded walking.connections.
+std::string walking_scene_toml(const Table1Row& row);
 
 }  // namespace animat::scenes

@@ -19,6 +19,7 @@ enum class TracePlot {
   activity,  // left and right MN output against time, one panel per chosen segment
   heatmap,   // MN output as a segment-by-time image, left and right side
   joints,    // trunk joint angles against time
+  gait,      // gait diagram: each limb's stance phases (foot on the ground) against time
 };
 
 struct PlotOptions {
@@ -38,5 +39,7 @@ void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesyst
 // Fitness against generation from an evolution log: JSON lines with at least generation,
 // best_fitness and mean_fitness.
 void plot_fitness(const std::filesystem::path& log, const std::filesystem::path& out, const PlotOptions& options = {});
+// PNGs one above the other, left-aligned on white, into one PNG (a strip above its gait diagram).
+void stack_png(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& out);
 
 }  // namespace animat::tools
