@@ -273,7 +273,7 @@ std::string walking_scene_toml(const Table1Row& r) {
   std::string t = "# Table 1 run " + std::to_string(r.run) + " (" + r.origin + " swimming controller), seed " +
                   std::to_string(r.seed) + ", generation " + std::to_string(r.generation) + ": fitness " +
                   fmt(r.fitness, "%.4f") + ", max speed " + fmt(r.evaluation.fitness.max_speed_m_s, "%.4f") +
-                  " m/s.\n# Written by `animat table1` (docs/evolution.md, section 3).\n";
+                  " m/s.\n# Written by `animat table1` (docs/evolution.md, section 4).\n";
   if (r.origin != "Ekeberg") t += "# The run's swimming segment is not in this file: give it as neural.connections too.\n";
   t += "base = \"salamander_walk.toml\"\ndescription = \"Salamander walking: evolved walking controller of Table 1 run " +
        std::to_string(r.run) + "\"\n\n[drive]\n";

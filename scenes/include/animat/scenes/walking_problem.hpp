@@ -5,7 +5,7 @@
 // four-limb factors (scenes/gait.hpp, walking_fitness) over runs at several levels of the walking
 // drive. The swimming controller the walking CPG copies its segment from is the base scene's
 // (Ekeberg's by default, an evolved one through the scene's neural.connections). Formulas, gene
-// list and where every number comes from: docs/evolution.md, section 3.
+// list and where every number comes from: docs/evolution.md, section 4.
 #include <array>
 #include <memory>
 #include <string>
