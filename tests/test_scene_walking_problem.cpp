@@ -2,6 +2,7 @@
 // decoded into the scene's walking connections, the fitness equal to the product of the factors
 // of its own measurements, determinism, bad specs refused, and a tiny batch that resumes from its
 // checkpoints and gives the same table.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -116,4 +117,50 @@ TEST(Table1, TinyBatchResumesToTheSameTable) {
   b.dir = dir;
   b.spec.levels = {0.6};
   EXPECT_THROW(scenes::run_table1_batch(b), scenes::SceneError);
+}
+
+// The walking stage through the stage interface of problem.hpp (what `animat evolve --stage
+// walking` and the MPI workers use): registered by name, described as a stage problem, its gene
+// specs give exactly the decoded weights, and its best.json round-trips.
+TEST(WalkingStage, IsAStageProblemWithGeneSpecsThatDecode) {
+  const auto names = scenes::stage_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), "walking"), names.end());
+  scenes::StageSpec spec;
+  spec.stage = "walking";
+  spec.overrides = {"simulation.duration_s=1.0", "analysis.settle_s=0.5"};
+  const auto problem = scenes::make_stage_problem(spec);
+  ASSERT_EQ(problem->dimension(), neural::walking_gene_slots().size());
+  const auto d = problem->describe();
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->kind, scenes::kStageProblemKind);
+  EXPECT_EQ(scenes::StageSpec::from_bytes(d->data), spec);
+  const auto genes = scenes::stage_genes(spec);
+  ASSERT_EQ(genes.size(), problem->dimension());
+  std::vector<double> g(genes.size());
+  for (std::size_t k = 0; k < g.size(); ++k) g[k] = static_cast<double>(k % 7 + 1) / 8.0;
+  const scenes::WalkingProblem wp(scenes::walking_stage_spec(spec));
+  const auto decoded = wp.scene_for(g, 0.5).walking.connections;
+  ASSERT_EQ(decoded.size(), genes.size());  // no gene is 0, so none is dropped
+  for (std::size_t k = 0; k < genes.size(); ++k) EXPECT_DOUBLE_EQ(decoded[k].weight, genes[k].value(g[k])) << genes[k].name;
+
+  scenes::GenomeFile f;
+  f.stage = "walking";
+  f.genes = genes;
+  f.genome = g;
+  f.spec = spec;
+  f.seed = 7;
+  const auto back = scenes::GenomeFile::from_json(f.to_json(), "best.json");
+  EXPECT_EQ(back, f);
+  const auto scene = scenes::scene_for_genome(back);
+  EXPECT_EQ(scene.walking.connections.size(), genes.size());
+  EXPECT_DOUBLE_EQ(scene.salamander_drive.walking, wp.spec().levels.back());
+  EXPECT_EQ(scenes::stage_ga_defaults("walking").population, 30u);
+}
+
+TEST(WalkingStage, RestsOnASwimmingGenomeOnly) {
+  scenes::StageSpec spec;
+  spec.stage = "walking";
+  spec.scene_toml = "description = \"x\"\n";
+  spec.from_genome_json = "{}";
+  EXPECT_THROW(scenes::make_stage_problem(spec), scenes::SceneError);
 }

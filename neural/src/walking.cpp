@@ -257,6 +257,10 @@ SalamanderCpg build_salamander_cpg(const CpgParams& swimming, const WalkingParam
   return out;
 }
 
+bool is_inhibitory_source(WalkingEnd from, const std::vector<SegmentConnection>& segment) {
+  return is_interneuron(from.cell) && is_inhibitory(interneuron_type(from.cell), segment);
+}
+
 std::vector<WalkingConnection> walking_gene_slots() {
   std::vector<WalkingConnection> slots;
   constexpr std::array<WalkingCell, 3> inter{WalkingCell::EIN, WalkingCell::CIN, WalkingCell::LIN};
@@ -289,8 +293,7 @@ std::vector<WalkingConnection> decode_walking_genome(std::span<const double> gen
     require(g >= 0.0 && g <= 1.0, "walking genome: gene " + std::to_string(i) + " = " + std::to_string(g) +
                                       " must be in [0, 1]");
     WalkingConnection c = slots[i];
-    const bool inhibitory =
-        c.from.cell != WalkingCell::Brainstem && is_inhibitory(interneuron_type(c.from.cell), segment);
+    const bool inhibitory = is_inhibitory_source(c.from, segment);
     c.weight = inhibitory ? -ranges.inhibitory_max * g : ranges.excitatory_max * g;
     if (c.weight != 0.0) out.push_back(c);
   }

@@ -1,6 +1,8 @@
 // The stage problems: genes → scene, scene → runs, runs → fitness (docs/evolution.md section 2).
 #include "animat/scenes/problem.hpp"
 
+#include "animat/scenes/walking_problem.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
@@ -628,11 +630,18 @@ StageSpec StageSpec::from_bytes(const std::string& bytes) {
   return s;
 }
 
-std::vector<std::string> stage_names() { return {"oscillator", "coupling", "feedback", "oscillator_bio", "coupling_bio"}; }
+std::vector<std::string> stage_names() {
+  return {"oscillator", "coupling", "feedback", "oscillator_bio", "coupling_bio", kWalkingStage};
+}
 
-std::vector<GeneSpec> stage_genes(const StageSpec& spec) { return make_def(spec).genes; }
+// The walking stage lives in problem_walking.cpp; these entry points hand it over.
+std::vector<GeneSpec> stage_genes(const StageSpec& spec) {
+  if (spec.stage == kWalkingStage) return walking_stage_genes(spec);
+  return make_def(spec).genes;
+}
 
 std::unique_ptr<ga::Problem> make_stage_problem(const StageSpec& spec) {
+  if (spec.stage == kWalkingStage) return make_walking_stage_problem(spec);
   return std::make_unique<StageProblem>(make_def(spec));
 }
 
@@ -641,6 +650,15 @@ ga::ProblemFactory stage_problem_factory() {
 }
 
 ga::GaParameters stage_ga_defaults(const std::string& stage) {
+  if (stage == kWalkingStage) {
+    // [P] "small populations", two-digit numbers not recovered; the scale of the Table 1 batch
+    // (docs/evolution.md section 4.3) [I].
+    ga::GaParameters p;
+    p.population = 30;
+    p.children = 30;
+    p.generations = 12;
+    return p;
+  }
   auto kind = kind_of(stage);
   if (!kind) throw SceneError(stage_error(stage, "unknown stage"));
   ga::GaParameters p;
@@ -727,7 +745,7 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
     bad(name, "version", "only version 1 is known");
   GenomeFile f;
   f.stage = text(j, "stage", name, "");
-  if (!kind_of(f.stage)) bad(name, "stage", "unknown stage \"" + f.stage + "\"");
+  if (!kind_of(f.stage) && f.stage != kWalkingStage) bad(name, "stage", "unknown stage \"" + f.stage + "\"");
   const json& genes = field(j, "genes", name, "", json::value_t::array);
   for (size_t i = 0; i < genes.size(); ++i) {
     const std::string w = "genes[" + std::to_string(i) + "]";
@@ -786,6 +804,7 @@ GenomeFile GenomeFile::read(const std::filesystem::path& file) {
 }
 
 Scene scene_for_genome(const GenomeFile& file) {
+  if (file.stage == kWalkingStage) return walking_scene_for_genome(file);
   StageDef d = make_def(file.spec);
   Scene s = genome_scene(d, file.genome);
   if (d.kind == Kind::Coupling || d.kind == Kind::CouplingBio) {

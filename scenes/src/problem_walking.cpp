@@ -1,6 +1,7 @@
 #include "animat/scenes/walking_problem.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -67,7 +68,8 @@ WalkingStageSpec WalkingStageSpec::from_bytes(const std::string& bytes) {
   }
 }
 
-WalkingProblem::WalkingProblem(WalkingStageSpec spec) : spec_(std::move(spec)) {
+WalkingProblem::WalkingProblem(WalkingStageSpec spec, std::optional<ga::ProblemDescription> describe_as)
+    : spec_(std::move(spec)), description_(std::move(describe_as)) {
   const std::string name = scene_label(spec_);
   const std::string text = spec_.scene_toml.empty() ? built_in_scene_text() : spec_.scene_toml;
   const std::string resolve_as =
@@ -135,7 +137,70 @@ ga::EvaluationResult WalkingProblem::evaluate(std::span<const double> genome) co
 }
 
 std::optional<ga::ProblemDescription> WalkingProblem::describe() const {
+  if (description_) return description_;
   return ga::ProblemDescription{kWalkingProblemKind, spec_.to_bytes()};
+}
+
+std::string walking_scene_on_swimmer(const Scene& swimmer, const std::string& why) {
+  std::string t = "# walking stage on " + why + "\nbase = \"salamander_walk.toml\"\n";
+  char buf[64];
+  for (const auto& c : swimmer.cpg.connections) {
+    t += "\n[[neural.connections]]\nfrom = \"" + std::string(neural::name(c.from)) + "\"\nto = \"" +
+         std::string(neural::name(c.to)) + "\"\ncontralateral = " + (c.contralateral ? "true" : "false") + "\n";
+    std::snprintf(buf, sizeof buf, "%.17g", c.weight);
+    t += std::string("weight = ") + buf + "\nrostral_extent = " + std::to_string(c.rostral_extent) +
+         "\ncaudal_extent = " + std::to_string(c.caudal_extent) + "\n";
+  }
+  return t;
+}
+
+WalkingStageSpec walking_stage_spec(const StageSpec& spec) {
+  if (spec.stage != kWalkingStage) throw SceneError("stage " + spec.stage + ": not the walking stage");
+  WalkingStageSpec w;
+  w.scene_toml = spec.scene_toml;
+  w.scene_name = spec.scene_name;
+  w.overrides = spec.overrides;
+  if (!spec.from_genome_json.empty()) {
+    if (!spec.scene_toml.empty())
+      throw SceneError("stage walking: --from (a swimming genome) needs the built-in walking scene (no --scene)");
+    const GenomeFile prev = GenomeFile::from_json(spec.from_genome_json, "--from genome");
+    if (prev.stage == kWalkingStage) throw SceneError("--from genome: stage walking rests on a swimming genome, not a walking one");
+    w.scene_toml = walking_scene_on_swimmer(scene_for_genome(prev), "the swimming controller of a " + prev.stage + " genome");
+    if (w.scene_name.empty()) w.scene_name = "walking on a " + prev.stage + " genome";
+  }
+  return w;
+}
+
+std::unique_ptr<ga::Problem> make_walking_stage_problem(const StageSpec& spec) {
+  return std::make_unique<WalkingProblem>(walking_stage_spec(spec),
+                                          ga::ProblemDescription{kStageProblemKind, spec.to_bytes()});
+}
+
+std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec) {
+  const WalkingProblem p(walking_stage_spec(spec));
+  const auto segment = neural::WalkingParams::from_swimming(p.base_scene().cpg).segment;
+  const auto& r = p.spec().ranges;
+  std::vector<GeneSpec> out;
+  const auto slots = neural::walking_gene_slots();
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    const auto& c = slots[k];
+    const bool inhibitory = neural::is_inhibitory_source(c.from, segment);
+    out.push_back(GeneSpec{"w." + neural::to_string(c.from) + ">" + neural::to_string(c.to) +
+                               (c.contralateral ? ".contra" : ".ipsi"),
+                           "walking.connections (gene slot " + std::to_string(k) + ")", 0.0,
+                           inhibitory ? -r.inhibitory_max : r.excitatory_max, "1"});
+  }
+  return out;
+}
+
+Scene walking_scene_for_genome(const GenomeFile& file) {
+  const WalkingProblem p(walking_stage_spec(file.spec));
+  if (file.genome.size() != p.dimension())
+    throw SceneError("walking genome: " + std::to_string(file.genome.size()) + " genes, the stage has " +
+                     std::to_string(p.dimension()));
+  Scene s = p.scene_for(file.genome, p.spec().levels.back());
+  validate(s);
+  return s;
 }
 
 ga::ProblemFactory walking_problem_factory() {

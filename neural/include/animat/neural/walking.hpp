@@ -69,6 +69,8 @@ struct WalkingParams {
 // Whether a presynaptic interneuron type is inhibitory in a segment: its connections within the
 // segment are all ≤ 0 and one is < 0 (Ekeberg's: EIN excitatory, CIN and LIN inhibitory).
 bool is_inhibitory(UnitType type, const std::vector<SegmentConnection>& segment);
+// Whether a walking connection's source is an inhibitory interneuron (the brainstem is not).
+bool is_inhibitory_source(WalkingEnd from, const std::vector<SegmentConnection>& segment);
 
 // The brainstem levels of the two pathways, plus the hold of the limbs (swimming with the limbs
 // along the trunk: the paper, section 4.2, "Results"), all dimensionless.

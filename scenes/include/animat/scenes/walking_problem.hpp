@@ -14,6 +14,7 @@
 #include "animat/ga/problem.hpp"
 #include "animat/neural/walking.hpp"
 #include "animat/scenes/gait.hpp"
+#include "animat/scenes/problem.hpp"
 #include "animat/scenes/scene.hpp"
 
 namespace animat::scenes {
@@ -49,7 +50,9 @@ class WalkingProblem final : public ga::Problem {
  public:
   // Throws SceneError naming the scene and key when the spec's scene is bad or is not a salamander
   // scene with the salamander controller, or a level is out of drive.walking's range.
-  explicit WalkingProblem(WalkingStageSpec spec);
+  // describe_as: what describe() gives (default {kWalkingProblemKind, spec.to_bytes()}); the
+  // walking stage of make_stage_problem describes itself as a stage problem.
+  explicit WalkingProblem(WalkingStageSpec spec, std::optional<ga::ProblemDescription> describe_as = {});
 
   std::size_t dimension() const override;
   ga::EvaluationResult evaluate(std::span<const double> genome) const override;
@@ -67,7 +70,21 @@ class WalkingProblem final : public ga::Problem {
  private:
   WalkingStageSpec spec_;
   Scene base_;
+  std::optional<ga::ProblemDescription> description_;
 };
+
+// The walking stage of the stage interface (problem.hpp; stage name "walking"): a StageSpec gives
+// the scene (empty: scenes/salamander_walk.toml), the overrides and, in from_genome_json, the
+// swimming controller's best.json whose network the walking CPG copies (empty: Ekeberg's);
+// levels, gene ranges and fitness settings are WalkingStageSpec's defaults. Throws SceneError.
+WalkingStageSpec walking_stage_spec(const StageSpec& spec);
+std::unique_ptr<ga::Problem> make_walking_stage_problem(const StageSpec& spec);
+// One GeneSpec per gene of neural::walking_gene_slots(): value = gene · max, max < 0 for an
+// inhibitory presynaptic cell (min 0), so GeneSpec::value is the decoded weight.
+std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec);
+// The genome's walking scene at the highest level (the `animat simulate --genome` scene).
+Scene walking_scene_for_genome(const GenomeFile& file);
+inline constexpr const char* kWalkingStage = "walking";
 
 // The factory of kWalkingProblemKind (ga::ProblemDescription::data is WalkingStageSpec bytes).
 ga::ProblemFactory walking_problem_factory();
