@@ -36,22 +36,19 @@ int evolve(const std::string& args, std::string* out = nullptr) { return test::r
 
 std::string out_arg(const fs::path& dir) { return " --out " + test::shell_quote(dir); }
 
-// The fitness columns of a log.jsonl (everything but wall time and who evaluated).
-std::string fitness_columns(const fs::path& log) {
-  std::istringstream in(test::read_file(log));
-  std::string text;
-  for (std::string line; std::getline(in, line);) {
-    auto j = nlohmann::json::parse(line);
-    j.erase("wall_time_s");
-    j.erase("evaluator");
-    text += j.dump() + "\n";
-  }
-  return text;
+
+// Lines of a log.jsonl: generations committed (the log is committed with the checkpoint).
+long log_lines(const fs::path& log) {
+  if (!fs::exists(log)) return 0;
+  const std::string text = test::read_file(log);
+  return static_cast<long>(std::count(text.begin(), text.end(), '\n'));
 }
 
-// Starts `animat evolve ARGS` without a shell and SIGKILLs it after `delay`; returns whether the
-// process was still running when killed.
-bool start_and_kill(const std::vector<std::string>& args, std::chrono::microseconds delay) {
+// Starts `animat evolve ARGS` without a shell, waits until `log` holds `lines` lines (at once for
+// 0), then `delay` more, and SIGKILLs it: a kill at a chosen generation, at a random moment inside
+// the next one, however loaded the machine. Returns whether the process was still running.
+bool start_and_kill(const std::vector<std::string>& args, const fs::path& log, long lines,
+                    std::chrono::microseconds delay) {
   std::vector<std::string> argv{test::animat_binary().string(), "evolve"};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargv;
@@ -64,9 +61,13 @@ bool start_and_kill(const std::vector<std::string>& args, std::chrono::microseco
   const int rc = posix_spawn(&pid, cargv[0], &fa, nullptr, cargv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   EXPECT_EQ(rc, 0);
+  int status = 0;
+  for (int polls = 0; lines > 0 && log_lines(log) < lines && polls < 60000; ++polls) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;  // ended before: nothing to kill
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   std::this_thread::sleep_for(delay);
   const bool alive = ::kill(pid, SIGKILL) == 0;
-  int status = 0;
   waitpid(pid, &status, 0);
   return alive && WIFSIGNALED(status);
 }
@@ -116,7 +117,7 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
   ASSERT_EQ(evolve(job + " --threads 2" + out_arg(two), &out), 0) << out;
   EXPECT_NE(out.find("evaluated on 2 threads"), std::string::npos) << out;
   for (const char* run : {"run_7", "run_8"}) {
-    EXPECT_EQ(fitness_columns(one / run / "log.jsonl"), fitness_columns(two / run / "log.jsonl")) << run;
+    EXPECT_EQ(test::evolve_fitness_columns(one / run / "log.jsonl"), test::evolve_fitness_columns(two / run / "log.jsonl")) << run;
     EXPECT_EQ(test::read_file(one / run / "best.json"), test::read_file(two / run / "best.json")) << run;
   }
   // And a run made alongside another is the run made alone.
@@ -126,9 +127,11 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
   EXPECT_EQ(test::read_file(one / "run_8/best.json"), test::read_file(alone / "run_8/best.json"));
 }
 
-// SIGKILL at random moments (the first generation, the middle, near the end), each followed by a
-// --resume that is killed in turn, then a last --resume to the end: best.json and the fitness
-// columns are those of the uninterrupted run. The kill times come from a seed printed on failure.
+// SIGKILL at random moments (inside the first generation, inside random later ones, inside the
+// last), each followed by a --resume that is killed in turn, then a last --resume to the end:
+// best.json and the fitness columns are those of the uninterrupted run. The kill moments come
+// from a seed printed on failure; they are placed by generation (the log's length) plus a random
+// part of a generation's time, so they land mid-run on a loaded machine too.
 TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
   const std::uint64_t seed = std::random_device{}();
   SCOPED_TRACE("kill-time seed " + std::to_string(seed) + " (set ANIMAT_KILL_SEED to repeat)");
@@ -146,21 +149,29 @@ TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
   std::vector<std::string> args = split(kJob + " --generations 10 --seed 11 --out " + dir.string());
   std::vector<std::string> resume = args;
   resume.push_back("--resume");
+  const fs::path log = dir / "run_11/log.jsonl";
+  const long per_generation_us = std::max<long>(1, static_cast<long>(total.count() / 11));
+  int killed = 0, mid_run = 0;
+  auto kill_at = [&](const std::vector<std::string>& a, long lines, long us) {
+    killed += start_and_kill(a, log, lines, std::chrono::microseconds(us));
+    const long g = log_lines(log);
+    mid_run += g > 0 && g < 11 ? 1 : 0;
+  };
   // First: killed early, most likely inside generation 0 (before any checkpoint exists).
-  std::uniform_int_distribution<long> early(0, std::max<long>(1, static_cast<long>(total.count() / 20)));
-  int killed = 0;
-  killed += start_and_kill(args, std::chrono::microseconds(early(rng)));
-  // Then: resumed and killed at random moments, the last one near the end of what is left.
-  for (int k = 0; k < 4; ++k) {
-    std::uniform_int_distribution<long> anywhere(0, static_cast<long>(total.count()));
-    killed += start_and_kill(resume, std::chrono::microseconds(anywhere(rng)));
-  }
-  std::uniform_int_distribution<long> late(static_cast<long>(total.count() * 8 / 10), static_cast<long>(total.count()));
-  killed += start_and_kill(resume, std::chrono::microseconds(late(rng)));
-  ASSERT_EQ(evolve(kJob + " --seed 11 --resume" + out_arg(dir), &out), 0) << out;
+  kill_at(args, 0, std::uniform_int_distribution<long>(0, per_generation_us / 2)(rng));
+  // Then resumed and killed at a random moment of a random later generation, five times, the
+  // generations drawn in order so the run gets on; the last near the end.
+  std::vector<long> at;
+  for (int k = 0; k < 4; ++k) at.push_back(std::uniform_int_distribution<long>(1, 9)(rng));
+  std::sort(at.begin(), at.end());
+  at.push_back(10);
+  std::uniform_int_distribution<long> inside(0, per_generation_us);
+  for (long lines : at) kill_at(resume, lines, inside(rng));
+  EXPECT_GE(mid_run, 1) << "no kill left a run part-way (with checkpoints) to resume from";
+  ASSERT_EQ(evolve(kJob + " --generations 10 --seed 11 --resume" + out_arg(dir), &out), 0) << out;
   EXPECT_GE(killed, 1) << "no kill landed while the job ran";
   EXPECT_EQ(test::read_file(dir / "run_11/best.json"), test::read_file(ref / "run_11/best.json"));
-  EXPECT_EQ(fitness_columns(dir / "run_11/log.jsonl"), fitness_columns(ref / "run_11/log.jsonl"));
+  EXPECT_EQ(test::evolve_fitness_columns(dir / "run_11/log.jsonl"), test::evolve_fitness_columns(ref / "run_11/log.jsonl"));
 }
 
 TEST(CliEvolve, RefusesTruncatedAndCorruptedCheckpoints) {
@@ -275,4 +286,63 @@ TEST(CliEvolve, BodyStageEndsWithFitnessPlotAndBestStrip) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir / "run_1")) names.push_back(e.path().filename().string());
   EXPECT_EQ(names.size(), 5u) << testing::PrintToString(names);
+}
+
+// An evolved controller runs like any scene: simulate (on the scene it was evolved on, where it
+// measures what its fitness measured, and on another scene), sweep, compare and render.
+TEST(CliEvolve, EvolvedControllerRunsInSimulateSweepCompareAndRender) {
+  const fs::path dir = test::scratch_dir("evolve_genome");
+  std::string out;
+  ASSERT_EQ(evolve("--stage oscillator_bio --population 4 --children 2 --generations 1 --seed 4 --no-render" +
+                   out_arg(dir / "job"), &out), 0) << out;
+  const fs::path genome = dir / "job/run_4/best.json";
+  const auto best = nlohmann::json::parse(test::read_file(genome));
+  double f_ref = -1.0;  // the stage's frequency at its reference drive (scenes::scene_for_genome)
+  for (const auto& m : best.at("metrics"))
+    if (m.at("name") == "f_hz@0.4") f_ref = m.at("value").get<double>();
+  ASSERT_GT(f_ref, 0.0) << best.dump(2);
+  const std::string g = " --genome " + test::shell_quote(genome);
+
+  ASSERT_EQ(test::run_animat("simulate" + g + " --out " + test::shell_quote(dir / "sim"), &out), 0) << out;
+  const auto metrics = nlohmann::json::parse(test::read_file(dir / "sim/metrics.json"));
+  EXPECT_EQ(metrics.at("frequency_hz").get<double>(), f_ref) << "the same run as the evaluation's";
+
+  const std::string segment = test::shell_quote(test::shipped_scene("ekeberg_segment.toml"));
+  ASSERT_EQ(test::run_animat("sweep --scene " + segment + g + " --vary drive.global=0.4,0.7 --out " +
+                             test::shell_quote(dir / "sweep"), &out), 0) << out;
+  ASSERT_EQ(test::run_animat("sweep --scene " + segment + " --vary drive.global=0.4,0.7 --out " +
+                             test::shell_quote(dir / "sweep_ekeberg"), &out), 0) << out;
+  EXPECT_NE(test::read_file(dir / "sweep/sweep.csv"), test::read_file(dir / "sweep_ekeberg/sweep.csv"))
+      << "the evolved weights are not Ekeberg's";
+
+  const std::string swim = test::shell_quote(test::shipped_scene("lamprey_swim.toml"));
+  ASSERT_EQ(test::run_animat("compare --scene " + swim + g + " --duration 0.5 --out " + test::shell_quote(dir / "cmp"), &out), 0) << out;
+  EXPECT_TRUE(fs::exists(dir / "cmp/compare.json"));
+
+  ASSERT_EQ(test::run_animat("render --scene " + swim + g + " --duration 1 --out " + test::shell_quote(dir / "r/strip.png"), &out), 1)
+      << "the directory does not exist: " << out;
+  fs::create_directories(dir / "r");
+  ASSERT_EQ(test::run_animat("render --scene " + swim + g + " --duration 1 --out " + test::shell_quote(dir / "r/strip.png"), &out), 0) << out;
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir / "r")) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"strip.png"}) << "no trace left behind";
+  EXPECT_EQ(test::run_animat("render" + g + " --out " + test::shell_quote(dir / "r/none.png"), &out), 1);
+  EXPECT_NE(out.find("body"), std::string::npos) << "a segment alone has no body to draw: " << out;
+}
+
+// On a terminal one progress line is rewritten in place (carriage return, erase line); into a
+// pipe every generation is a plain line of its own.
+TEST(CliEvolve, ProgressLineOnATerminalPlainLinesOtherwise) {
+  const fs::path dir = test::scratch_dir("evolve_tty");
+  const std::string job = "evolve --stage oscillator_bio --population 4 --children 2 --generations 2 --seed 1 --no-render";
+  std::string out;
+  ASSERT_EQ(test::run_animat(job + out_arg(dir / "pipe"), &out), 0) << out;
+  EXPECT_EQ(out.find('\r'), std::string::npos) << out;
+  EXPECT_NE(out.find("run_1 generation 2/2 best"), std::string::npos) << out;
+  if (test::run_command("command -v script", nullptr) != 0) GTEST_SKIP() << "no script(1) to give the job a terminal";
+  // script(1) runs the command on a pseudo-terminal.
+  const std::string inner = test::shell_quote(test::animat_binary()) + " " + job + out_arg(dir / "tty");
+  ASSERT_EQ(test::run_command("script -qec \"" + inner + "\" /dev/null", &out), 0) << out;
+  EXPECT_NE(out.find("\r\033[Krun 1/1 (seed 1)  generation 2/2  best"), std::string::npos) << out;
+  EXPECT_EQ(out.find("run_1 generation 2/2 best"), std::string::npos) << out;
 }

@@ -187,12 +187,21 @@ TEST(WalkingGenome, SignFollowsThePresynapticCell) {
   const auto w = WalkingParams::from_swimming(small_chain());
   std::vector<double> genes(slots.size(), 1.0);
   const auto conns = decode_walking_genome(genes, w.segment);
-  ASSERT_EQ(conns.size(), slots.size());
+  ASSERT_GT(conns.size(), 0u);
+  ASSERT_LT(conns.size(), slots.size());
+  // All genes 1: the excitatory sources at their maximum, the inhibitory ones at 0 (dropped).
   for (const auto& c : conns) {
-    if (c.from.cell == WalkingCell::EIN || c.from.cell == WalkingCell::Brainstem) EXPECT_EQ(c.weight, 10.0);
-    else EXPECT_EQ(c.weight, -5.0);
+    EXPECT_TRUE(c.from.cell == WalkingCell::EIN || c.from.cell == WalkingCell::Brainstem);
+    EXPECT_EQ(c.weight, 10.0);
   }
   genes.assign(slots.size(), 0.0);
+  // All genes 0: the inhibitory sources at −5, the excitatory ones dropped.
+  for (const auto& c : decode_walking_genome(genes, w.segment)) {
+    EXPECT_TRUE(c.from.cell == WalkingCell::CIN || c.from.cell == WalkingCell::LIN);
+    EXPECT_EQ(c.weight, -5.0);
+  }
+  for (std::size_t k = 0; k < slots.size(); ++k)
+    if (is_inhibitory_source(slots[k].from, w.segment)) genes[k] = 1.0;
   EXPECT_TRUE(decode_walking_genome(genes, w.segment).empty());
   genes[0] = 0.25;  // anterior EIN → fore flexor, ipsilateral
   const auto one = decode_walking_genome(genes, w.segment);

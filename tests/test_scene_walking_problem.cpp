@@ -47,7 +47,11 @@ TEST(WalkingProblem, SpecRoundTripsExactly) {
 TEST(WalkingProblem, GenomeBecomesTheSceneConnections) {
   const scenes::WalkingProblem p(short_spec());
   EXPECT_EQ(p.dimension(), neural::walking_gene_slots().size());
+  // Every gene at its zero weight (0 from an excitatory source, 1 from an inhibitory one) but one.
+  const auto slots = neural::walking_gene_slots();
+  const auto segment = neural::WalkingParams::from_swimming(p.base_scene().cpg).segment;
   std::vector<double> g(p.dimension(), 0.0);
+  for (std::size_t k = 0; k < g.size(); ++k) g[k] = neural::is_inhibitory_source(slots[k].from, segment) ? 1.0 : 0.0;
   g[0] = 0.5;  // first slot: anterior EIN onto the forelimb flexor, ipsilateral (excitatory)
   const auto scene = p.scene_for(g, 0.8);
   ASSERT_EQ(scene.walking.connections.size(), 1u);

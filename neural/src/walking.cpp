@@ -294,7 +294,8 @@ std::vector<WalkingConnection> decode_walking_genome(std::span<const double> gen
                                       " must be in [0, 1]");
     WalkingConnection c = slots[i];
     const bool inhibitory = is_inhibitory_source(c.from, segment);
-    c.weight = inhibitory ? -ranges.inhibitory_max * g : ranges.excitatory_max * g;
+    // min + g · (max − min) on [−X, 0] or [0, XY], as every stage's genes (scenes::GeneSpec).
+    c.weight = inhibitory ? -ranges.inhibitory_max * (1.0 - g) : ranges.excitatory_max * g;
     if (c.weight != 0.0) out.push_back(c);
   }
   return out;

@@ -187,8 +187,8 @@ std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec) {
     const bool inhibitory = neural::is_inhibitory_source(c.from, segment);
     out.push_back(GeneSpec{"w." + neural::to_string(c.from) + ">" + neural::to_string(c.to) +
                                (c.contralateral ? ".contra" : ".ipsi"),
-                           "walking.connections (gene slot " + std::to_string(k) + ")", 0.0,
-                           inhibitory ? -r.inhibitory_max : r.excitatory_max, "1"});
+                           "walking.connections (gene slot " + std::to_string(k) + ")",
+                           inhibitory ? -r.inhibitory_max : 0.0, inhibitory ? 0.0 : r.excitatory_max, "1"});
   }
   return out;
 }

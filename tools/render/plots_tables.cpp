@@ -1,6 +1,9 @@
-// The plots of tables: speed against drive and fitness against generation (inputs read by
+// The plots of tables: speed against drive or frequency and fitness against generation (inputs read by
 // plot_inputs.cpp); and PNGs stacked into one figure.
 #include <algorithm>
+#include <sstream>
+
+#include "animat/tools/study.hpp"
 
 #include "plot_inputs.hpp"
 #include "plot_parts.hpp"
@@ -28,6 +31,36 @@ void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesyst
     series.push_back(std::move(sorted));
   }
   line_plot(out, options, "Speed against drive (" + table.filename().string() + ")", "drive (tonic excitation)", "speed (m/s)", series, true);
+}
+
+void plot_speed_vs_frequency(const std::filesystem::path& sweep_csv, const std::vector<double>& waves_bl,
+                             const std::filesystem::path& out, const PlotOptions& options) {
+  check_plot_options(options);
+  if (waves_bl.empty()) throw PlotError("speed against frequency: give at least one wave length");
+  std::vector<Series> series;
+  for (double w : waves_bl) {
+    std::vector<WavePoint> pts;
+    try {
+      pts = speed_along_wave(sweep_csv, w);
+    } catch (const StudyError& e) {
+      throw PlotError(e.what());
+    }
+    if (pts.empty()) continue;
+    Series s;
+    std::ostringstream label;
+    label << "wave " << w << " body lengths";
+    s.label = label.str();
+    s.markers = true;
+    s.colour = categorical()[series.size() % categorical().size()];
+    for (const WavePoint& p : pts) {
+      s.x.push_back(p.frequency_hz);
+      s.y.push_back(p.speed_m_s);
+    }
+    series.push_back(std::move(s));
+  }
+  if (series.empty()) throw PlotError(sweep_csv.string() + ": no drive level reaches any of the wave lengths asked for");
+  line_plot(out, options, "Speed against frequency at constant wave length (" + sweep_csv.parent_path().filename().string() + ")",
+            "frequency (Hz)", "speed (m/s)", series, true);
 }
 
 void plot_fitness(const std::filesystem::path& log, const std::filesystem::path& out, const PlotOptions& options) {

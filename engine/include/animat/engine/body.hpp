@@ -32,7 +32,7 @@ struct TrunkParams {
                                   0.0141, 0.0110, 0.0079, 0.0048, 0.0017};
   // C⊥ per link, dimensionless, paper Table 2 [P]: 1. λ⊥ = ½ ρ_water C⊥ (length × height).
   std::vector<double> c_perp = std::vector<double>(10, 1.0);
-  // λ∥ per link in N·s²/m², given directly (paper Table 2 [P] link 2 = 0.2; link 1 [I] 0.2, 9.5).
+  // λ∥ per link in N·s²/m², given directly (paper Table 2 [P] link 2 = 0.2; link 1 [I] 0.2: docs/reproduction.md, "Speed and frequency").
   std::vector<double> lambda_par = {0.2, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 };
 

@@ -131,8 +131,8 @@ SalamanderCpg build_salamander_cpg(const CpgParams& swimming, const WalkingParam
 // The paper's gene count is not recovered (a two-digit number).
 std::vector<WalkingConnection> walking_gene_slots();
 
-// Linear gene → weight maps: a gene g in [0, 1] gives −inhibitory_max·g from an inhibitory
-// presynaptic cell, excitatory_max·g otherwise. The paper: [−X, 0] and [0, XY] with X one digit
+// Linear gene → weight maps: a gene g in [0, 1] gives −inhibitory_max·(1 − g) (the range
+// [−inhibitory_max, 0]) from an inhibitory presynaptic cell, excitatory_max·g otherwise. The paper: [−X, 0] and [0, XY] with X one digit
 // and XY two (values not recovered); the defaults 5 and 10 are a documented choice.
 struct WalkingGeneRanges {
   double inhibitory_max = 5.0;

@@ -79,8 +79,8 @@ class WalkingProblem final : public ga::Problem {
 // levels, gene ranges and fitness settings are WalkingStageSpec's defaults. Throws SceneError.
 WalkingStageSpec walking_stage_spec(const StageSpec& spec);
 std::unique_ptr<ga::Problem> make_walking_stage_problem(const StageSpec& spec);
-// One GeneSpec per gene of neural::walking_gene_slots(): value = gene · max, max < 0 for an
-// inhibitory presynaptic cell (min 0), so GeneSpec::value is the decoded weight.
+// One GeneSpec per gene of neural::walking_gene_slots(): [−X, 0] for an inhibitory presynaptic
+// cell, [0, XY] otherwise, so GeneSpec::value is the decoded weight.
 std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec);
 // The genome's walking scene at the highest level (the `animat simulate --genome` scene).
 Scene walking_scene_for_genome(const GenomeFile& file);
