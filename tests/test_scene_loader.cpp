@@ -9,6 +9,7 @@
 
 #include "animat/engine/parameter_error.hpp"
 #include "animat/neural/parameter_error.hpp"
+#include "animat/neural/walking.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/schema.hpp"
 #include "paths.hpp"
@@ -182,10 +183,10 @@ INSTANTIATE_TEST_SUITE_P(
     Table, SceneLoaderErrors,
     ::testing::Values(
         BadCase{"unknown_key", "[drive]\nglobl = 0.4\n", {},
-                "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry)"},
+                "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, limb_flexor, switch_time_s, after_switch)"},
         BadCase{"unknown_section", "[bodies]\nlength_m = 0.3\n", {},
                 "x.toml: bodies: unknown key (the top level has: description, simulation, initial, drive, neural, "
-                "analysis, body, muscle, feet, medium, mechanics, wiring, base)"},
+                "analysis, body, muscle, feet, medium, mechanics, wiring, controller, walking, base)"},
         BadCase{"unknown_unit_type", "[neural.units.XIN]\ngain = 1\n", {},
                 "x.toml: neural.units.XIN: unknown key ([neural.units] has: EIN, CIN, LIN, MN, EC)"},
         BadCase{"wrong_type_string", "drive.global = \"high\"\n", {},
@@ -235,7 +236,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"edge_cell_site_beyond_chain", "neural.edge_cells.segments = [10, 100]\n", {},
                 "x.toml: neural.edge_cells.segments = [.., 100, ..]: each must be in [0, 99] (neural.segments − 1)"},
         BadCase{"set_unknown_key", "", {"drive.globl=1"},
-                "--set: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry)"},
+                "--set: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, limb_flexor, switch_time_s, after_switch)"},
         BadCase{"set_bad_number", "", {"drive.global=abc"}, "--set: drive.global = abc: must be a number in [0, 10]"},
         BadCase{"set_out_of_range", "", {"drive.global=11"}, "--set: drive.global = 11: must be a number in [0, 10]"},
         BadCase{"set_nan", "", {"drive.global=nan"}, "--set: drive.global = nan: must be a number in [0, 10]"},
@@ -247,7 +248,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "--set: neural.connections[40].weight: unknown key (neural.connections has 9 entries, indices 0-8; "
                 "fields: from, to, contralateral, weight, rostral_extent, caudal_extent)"},
         BadCase{"set_section", "", {"drive=1"},
-                "--set: drive: is a section, not a key (it has: global, extra, extra_segments, asymmetry)"},
+                "--set: drive: is a section, not a key (it has: global, extra, extra_segments, asymmetry, walking, limb_flexor, switch_time_s, after_switch)"},
         BadCase{"set_cross_check", "", {"simulation.dt_s=0.001", "simulation.sample_interval_s=0.0015"},
                 "--set: simulation.sample_interval_s = 0.0015: must be a whole multiple of simulation.dt_s = 0.001"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
@@ -368,7 +369,15 @@ TEST(SceneLoader, EveryParameterErrorMapsToASchemaKey) {
     auto state = c.network().initial_state();
     c.apply_drive({0.4, NAN, 5, 0.0}, state);
   });
-  ASSERT_EQ(reported.size(), 18u);
+  auto walking = [&](auto&& change) {
+    std::vector<neural::WalkingConnection> w = scene.walking.connections;
+    change(w);
+    record([&] { neural::check_walking_connections(w, scene.cpg.connections); });
+  };
+  walking([](auto& w) { w[0].weight = -1; });  // from an EIN: must be >= 0
+  walking([](auto& w) { w[2].contralateral = true; });  // the brainstem reaches its own side
+  walking([](auto& w) { w[0].to.segment = neural::WalkingSegment::Posterior; });  // not its region
+  ASSERT_EQ(reported.size(), 21u);
   for (const auto& [owner, field] : reported) {
     auto key = scenes::key_for_field(owner, field);
     ASSERT_TRUE(key.has_value()) << owner << ": " << field;
@@ -377,6 +386,7 @@ TEST(SceneLoader, EveryParameterErrorMapsToASchemaKey) {
   EXPECT_EQ(scenes::key_for_field("medium", "water.counter_flow.width_m"), "medium.counter_flow.width_m");
   EXPECT_EQ(scenes::key_for_field("cpg", "connections[3].weight"), "neural.connections[3].weight");
   EXPECT_EQ(scenes::key_for_field("body", "trunk.c_perp[2]"), "body.trunk.c_perp");
+  EXPECT_EQ(scenes::key_for_field("walking", "connections[4].weight"), "walking.connections[4].weight");
 }
 
 // A scene whose value passes its key's range but fails the engine's check is reported under the

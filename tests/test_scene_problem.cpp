@@ -102,10 +102,10 @@ TEST(SceneProblem, DescribeAndFactoryRebuildTheSameProblem) {
 
 TEST(SceneProblem, BadSpecsAreRefusedNamingTheProblem) {
   try {
-    make_stage_problem(StageSpec{"walking", "", "", {}, ""});
+    make_stage_problem(StageSpec{"running", "", "", {}, ""});
     FAIL();
   } catch (const SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("walking"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("running"), std::string::npos);
   }
   EXPECT_THROW(make_stage_problem(StageSpec{"oscillator", "", "", {"neural.segments=3"}, ""}), SceneError);
   EXPECT_THROW(stage_ga_defaults("nope"), SceneError);

@@ -122,7 +122,9 @@ void validate(const CpgParams& params) {
   }
 }
 
-Cpg build_cpg(const CpgParams& params) {
+Cpg build_cpg(const CpgParams& params) { return build_cpg(params, CpgExtension{}); }
+
+Cpg build_cpg(const CpgParams& params, const CpgExtension& extend) {
   validate(params);
 
   Cpg cpg;
@@ -165,6 +167,7 @@ Cpg build_cpg(const CpgParams& params) {
       }
     }
   }
+  if (extend) extend(b, cpg.block_);
   cpg.network_ = std::move(b).build();
   return cpg;
 }

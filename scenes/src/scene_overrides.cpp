@@ -69,8 +69,7 @@ void assign(Scene& scene, const std::string& assignment, const std::string& wher
   if (!spec) {
     for (const auto& a : table_arrays()) {
       if (key.compare(0, a.key.size() + 1, a.key + "[") != 0) continue;
-      size_t count = a.key == "neural.connections" ? scene.cpg.connections.size()
-                                                   : scene.cpg.edge_cell_connections.size();
+      const size_t count = a.size(scene);
       std::string have = count == 0 ? "none" : "indices 0-" + std::to_string(count - 1);
       fail(where, key,
            "unknown key (" + a.key + " has " + std::to_string(count) + " entries, " + have +

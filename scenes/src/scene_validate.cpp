@@ -66,6 +66,33 @@ void validate_closed_loop(const Scene& s) {
                "must be [] when wiring.edge_cells_at_joints = true (the sites are the joints' segments)");
 }
 
+// The walking keys mean something with the salamander controller only; its connections obey the
+// architecture of the paper's section 4.2 (neural::check_walking_connections).
+void validate_walking(const Scene& s) {
+  const auto& d = s.salamander_drive;
+  if (s.controller == ControllerKind::Lamprey) {
+    for (auto [v, key] : {std::pair{d.walking, "drive.walking"}, std::pair{d.limb_flexor, "drive.limb_flexor"},
+                          std::pair{d.switch_time_s, "drive.switch_time_s"}}) {
+      if (v != 0.0) fail_cross(s, key, fmt(v), "needs controller.kind = \"salamander\" (0 with the lamprey controller)");
+    }
+    return;
+  }
+  if (s.body_kind != BodyKind::Salamander)
+    fail_cross(s, "controller.kind", "\"salamander\"", "needs body.kind = \"salamander\" (the walking CPG drives four limbs)");
+  if (d.switch_time_s >= s.simulation.duration_s)
+    fail_cross(s, "drive.switch_time_s", fmt(d.switch_time_s),
+               "must be less than simulation.duration_s = " + fmt(s.simulation.duration_s) + " (0: no switch)");
+  const int trunk_joints = s.body.trunk.link_count - 1;
+  if (s.walking.anterior_joints >= trunk_joints)
+    fail_cross(s, "walking.anterior_joints", std::to_string(s.walking.anterior_joints),
+               "must be in [1, " + std::to_string(trunk_joints - 1) + "] (both regions need a trunk joint)");
+  try {
+    neural::check_walking_connections(s.walking.connections, neural::WalkingParams::from_swimming(s.cpg).segment);
+  } catch (const neural::ParameterError& e) {
+    fail_field(s, e);
+  }
+}
+
 }  // namespace
 
 void validate(const Scene& s) {
@@ -153,6 +180,7 @@ void validate(const Scene& s) {
       fail_cross(s, "neural.edge_cells.segments", "[.., " + shown + ", ..]", "sites must be distinct");
   }
   if (s.closed_loop()) validate_closed_loop(s);
+  validate_walking(s);
   try {
     neural::validate(s.cpg);
     neural::validate(s.analysis);

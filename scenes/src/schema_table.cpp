@@ -19,6 +19,10 @@ const char* to_string(BodyKind kind) {
   return "?";
 }
 
+const char* to_string(ControllerKind kind) {
+  return kind == ControllerKind::Salamander ? "salamander" : "lamprey";
+}
+
 namespace detail {
 
 using neural::UnitType;
@@ -453,6 +457,75 @@ void add_mechanics_specs(std::vector<KeySpec>& s) {
                       [](Scene& x) -> bool& { return x.wiring.edge_cells_at_joints; }));
 }
 
+const std::vector<std::string>& walking_end_names(bool sources) {
+  static const std::vector<std::string> from{"brainstem",      "anterior.EIN", "anterior.CIN", "anterior.LIN",
+                                             "posterior.EIN", "posterior.CIN", "posterior.LIN"};
+  static const std::vector<std::string> to{"anterior.EIN",  "anterior.CIN",  "anterior.LIN",    "posterior.EIN",
+                                           "posterior.CIN", "posterior.LIN", "fore.flexor",     "fore.extensor",
+                                           "hind.flexor",   "hind.extensor", "anterior.trunk", "posterior.trunk"};
+  return sources ? from : to;
+}
+
+KeySpec walking_end(std::string key, bool source, std::string meaning,
+                    std::function<neural::WalkingEnd&(Scene&)> field) {
+  KeySpec s{std::move(key), Kind::String, "-", "[E] paper §4.2", std::move(meaning), {}, walking_end_names(source), {}, {}};
+  s.set = [field](Scene& sc, const Value& v) { field(sc) = *neural::walking_end_from_string(std::get<std::string>(v)); };
+  s.get = [field](const Scene& sc) { return Value{neural::to_string(field(const_cast<Scene&>(sc)))}; };
+  return s;
+}
+
+void add_walking_connection_specs(std::vector<KeySpec>& specs, size_t i) {
+  std::string p = "walking.connections[" + std::to_string(i) + "].";
+  auto c = [i](Scene& s) -> neural::WalkingConnection& { return s.walking.connections[i]; };
+  specs.push_back(walking_end(p + "from", true, "presynaptic: an oscillator's interneuron, or the brainstem",
+                              [c](Scene& s) -> neural::WalkingEnd& { return c(s).from; }));
+  specs.push_back(walking_end(p + "to", false,
+                              "postsynaptic: the other oscillator's interneuron, or an MN group of the source's region",
+                              [c](Scene& s) -> neural::WalkingEnd& { return c(s).to; }));
+  KeySpec side{p + "side", Kind::String, "-", "[E] paper §4.2", "target on the same side or the opposite side (symmetric pair)",
+               {}, {"ipsilateral", "contralateral"}, {}, {}};
+  side.set = [c](Scene& s, const Value& v) { c(s).contralateral = std::get<std::string>(v) == "contralateral"; };
+  side.get = [c](const Scene& s) {
+    return Value{std::string(c(const_cast<Scene&>(s)).contralateral ? "contralateral" : "ipsilateral")};
+  };
+  specs.push_back(std::move(side));
+  specs.push_back(number(p + "weight", "-", kWeightRange, "[P] paper §4.2",
+                         "synaptic weight: <= 0 from an inhibitory cell, >= 0 from an excitatory one or the brainstem",
+                         [c](Scene& s) -> double& { return c(s).weight; }));
+}
+
+void add_walking_specs(std::vector<KeySpec>& s, const Scene& scene) {
+  s.push_back(choice("controller.kind", "[E] paper §4.2",
+                     "lamprey: the swimming CPG alone; salamander: swimming + walking CPG (body.kind = salamander)",
+                     {"lamprey", "salamander"},
+                     [](Scene& x, const std::string& v) {
+                       x.controller = v == "salamander" ? ControllerKind::Salamander : ControllerKind::Lamprey;
+                     },
+                     [](const Scene& x) { return std::string(to_string(x.controller)); }));
+  s.push_back(integer("walking.anterior_joints", "joints", {1, 98}, "[I]",
+                      "trunk joints 0 .. this − 1 are the anterior oscillator's region, the rest the posterior's",
+                      [](Scene& x) -> int& { return x.walking.anterior_joints; }));
+  s.push_back(number("walking.kick_left", "-", {0, 10}, "[E] paper §4.2",
+                     "ξ+ given at t = 0 to the left EIN, CIN, LIN of the anterior oscillator (0: none)",
+                     [](Scene& x) -> double& { return x.walking.kick_left; }));
+  for (size_t i = 0; i < scene.walking.connections.size(); ++i) add_walking_connection_specs(s, i);
+  s.push_back(number("drive.walking", "-", {0, 10}, "[E] paper §4.2",
+                     "brainstem drive of the walking pathway (salamander controller)",
+                     [](Scene& x) -> double& { return x.salamander_drive.walking; }));
+  s.push_back(number("drive.limb_flexor", "-", {0, 10}, "[E] paper §4.2",
+                     "ξ+ input to every limb flexor MN: holds the limbs along the trunk for swimming",
+                     [](Scene& x) -> double& { return x.salamander_drive.limb_flexor; }));
+  s.push_back(number("drive.switch_time_s", "s", {0, 1e5}, "[I]",
+                     "from this time the drive.after_switch levels apply (0: no switch; < simulation.duration_s)",
+                     [](Scene& x) -> double& { return x.salamander_drive.switch_time_s; }));
+  s.push_back(number("drive.after_switch.global", "-", {0, 10}, "[I]", "drive.global after the switch",
+                     [](Scene& x) -> double& { return x.salamander_drive.after_global; }));
+  s.push_back(number("drive.after_switch.walking", "-", {0, 10}, "[I]", "drive.walking after the switch",
+                     [](Scene& x) -> double& { return x.salamander_drive.after_walking; }));
+  s.push_back(number("drive.after_switch.limb_flexor", "-", {0, 10}, "[I]", "drive.limb_flexor after the switch",
+                     [](Scene& x) -> double& { return x.salamander_drive.after_limb_flexor; }));
+}
+
 // The engine's and neural's parameter structs name a bad field relative to the struct
 // (ParameterError::field); this is the one table from those names to scene keys. "[i]" stands for
 // an index, carried over when the key has one too and dropped when the key is the whole array.
@@ -514,6 +587,10 @@ constexpr FieldKey kFieldKeys[] = {
     {"drive", "extra", "drive.extra"},
     {"drive", "extra_segments", "drive.extra_segments"},
     {"drive", "asymmetry", "drive.asymmetry"},
+    {"walking", "connections[i].from", "walking.connections[i].from"},
+    {"walking", "connections[i].to", "walking.connections[i].to"},
+    {"walking", "connections[i].side", "walking.connections[i].side"},
+    {"walking", "connections[i].weight", "walking.connections[i].weight"},
     {"analysis", "settle_s", "analysis.settle_s"},
     {"analysis", "threshold_fraction", "analysis.threshold_fraction"},
     {"analysis", "min_amplitude", "analysis.min_amplitude"},
@@ -560,9 +637,14 @@ namespace detail {
 const std::vector<TableArray>& table_arrays() {
   static const std::vector<TableArray> arrays{
       {"neural.connections", {"from", "to", "weight"},
-       [](Scene& s, size_t n) { s.cpg.connections.assign(n, neural::SegmentConnection{}); }},
+       [](Scene& s, size_t n) { s.cpg.connections.assign(n, neural::SegmentConnection{}); },
+       [](const Scene& s) { return s.cpg.connections.size(); }},
       {"neural.edge_cells.connections", {"to", "weight"},
-       [](Scene& s, size_t n) { s.cpg.edge_cell_connections.assign(n, neural::EdgeCellConnection{}); }},
+       [](Scene& s, size_t n) { s.cpg.edge_cell_connections.assign(n, neural::EdgeCellConnection{}); },
+       [](const Scene& s) { return s.cpg.edge_cell_connections.size(); }},
+      {"walking.connections", {"from", "to", "weight"},
+       [](Scene& s, size_t n) { s.walking.connections.assign(n, neural::WalkingConnection{}); },
+       [](const Scene& s) { return s.walking.connections.size(); }},
   };
   return arrays;
 }
@@ -579,6 +661,7 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
   add_feet_specs(s);
   add_medium_specs(s);
   add_mechanics_specs(s);
+  add_walking_specs(s, scene);
   return s;
 }
 

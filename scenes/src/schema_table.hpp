@@ -41,6 +41,7 @@ struct TableArray {
   std::string key;
   std::vector<std::string> required;  // fields every entry must give
   std::function<void(Scene&, size_t)> resize;
+  std::function<size_t(const Scene&)> size;  // entries the scene has now
 };
 
 // Every key of `scene`; the entries of the arrays of tables are listed per index of its lists.

@@ -22,6 +22,7 @@ Summary summarise(const Scene& scene, const ExperimentResult& result) {
   }
   s.diverged = result.diverged;
   s.divergence_reason = result.divergence_reason;
+  s.gait = result.gait;
   return s;
 }
 

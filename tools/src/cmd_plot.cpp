@@ -10,6 +10,7 @@ namespace {
 struct PlotArgs {
   std::string trace, log, speed_table, sweep, out, kind = "activity";
   std::vector<double> waves{1.0};
+  std::vector<std::string> stack;
   PlotOptions options;
   double end_s = 0.0;
 };
@@ -25,13 +26,15 @@ const RegisterCommand kPlot{{
       auto* sweep = sub.add_option("--speed-vs-frequency", a->sweep,
                                    "sweep.csv of animat sweep --vary drive.global=... --vary drive.extra=... (closed loop): "
                                    "speed against frequency along constant wave lengths (--waves)");
-      trace->excludes(log)->excludes(speed)->excludes(sweep);
-      log->excludes(speed)->excludes(sweep);
-      speed->excludes(sweep);
+      auto* stack = sub.add_option("--stack", a->stack, "PNGs to put one above the other into --out (repeatable)");
+      trace->excludes(log)->excludes(speed)->excludes(sweep)->excludes(stack);
+      log->excludes(speed)->excludes(sweep)->excludes(stack);
+      speed->excludes(sweep)->excludes(stack);
+      sweep->excludes(stack);
       sub.add_option("--waves", a->waves, "with --speed-vs-frequency: wave lengths in body lengths, e.g. 0.8,1,1.2 (default 1)")
           ->delimiter(',');
-      sub.add_option("--kind", a->kind, "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints")
-          ->check(CLI::IsMember({"activity", "heatmap", "joints"}));
+      sub.add_option("--kind", a->kind, "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints, gait (stance phases)")
+          ->check(CLI::IsMember({"activity", "heatmap", "joints", "gait"}));
       sub.add_option("--out", a->out, "output file; .png or .svg")->required();
       sub.add_option("--segments", a->options.segments, "activity: segments to draw, e.g. 10,50,90 (0 = head)")->delimiter(',');
       sub.add_option("--joints", a->options.joints, "joints: joint numbers to draw, e.g. 0,4,8 (default all)")->delimiter(',');
@@ -43,8 +46,13 @@ const RegisterCommand kPlot{{
       return [a, &sub]() {
         if (sub.count("--end") > 0) a->options.end_s = a->end_s;
         if (!a->trace.empty()) {
-          const TracePlot kind = a->kind == "heatmap" ? TracePlot::heatmap : a->kind == "joints" ? TracePlot::joints : TracePlot::activity;
+          const TracePlot kind = a->kind == "heatmap" ? TracePlot::heatmap
+                                 : a->kind == "joints" ? TracePlot::joints
+                                 : a->kind == "gait"   ? TracePlot::gait
+                                                       : TracePlot::activity;
           plot_trace(a->trace, kind, a->out, a->options);
+        } else if (!a->stack.empty()) {
+          stack_png({a->stack.begin(), a->stack.end()}, a->out);
         } else if (!a->log.empty()) {
           plot_fitness(a->log, a->out, a->options);
         } else if (!a->speed_table.empty()) {
@@ -52,7 +60,7 @@ const RegisterCommand kPlot{{
         } else if (!a->sweep.empty()) {
           plot_speed_vs_frequency(a->sweep, a->waves, a->out, a->options);
         } else {
-          throw UserError("give one input: --trace FILE (with --kind), --log FILE, --speed-vs-drive FILE or --speed-vs-frequency FILE");
+          throw UserError("give one input: --trace FILE (with --kind), --log FILE, --speed-vs-drive FILE, --speed-vs-frequency FILE or --stack PNG...");
         }
         std::cout << "wrote " << a->out << "\n";
         return 0;

@@ -31,6 +31,8 @@ struct Summary {
   std::optional<double> tail_amplitude_m;   // m
   bool diverged = false;
   std::string divergence_reason;
+  // Salamander controller only: the gait over [settle_s, end] (limbs used, phases, duty factors).
+  std::optional<GaitMetrics> gait;
 };
 
 Summary summarise(const Scene& scene, const ExperimentResult& result);
