@@ -738,6 +738,9 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
     j = json::parse(text_in);
   } catch (const json::parse_error& e) {
     bad(name, "(file)", std::string("not valid JSON (truncated?): ") + e.what());
+  } catch (const json::out_of_range& e) {
+    // A number too large for a double (1e999) is refused by the parser as out_of_range, not parse_error.
+    bad(name, "(file)", std::string("a number out of range: ") + e.what());
   }
   if (!j.is_object()) bad(name, "(file)", "not a JSON object");
   if (text(j, "format", name, "") != "animat.genome") bad(name, "format", "not \"animat.genome\"");
