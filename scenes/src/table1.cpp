@@ -35,18 +35,8 @@ std::string run_name(int run) {
 // The walking scene on the evolved swimming controller: the built-in walking scene as base, the
 // evolved segment's connections replacing Ekeberg's.
 std::string evolved_scene_toml(const fs::path& swimming_scene) {
-  const Scene swim = load_scene(swimming_scene);
-  std::string t = "# walking stage on the swimming controller of " + swimming_scene.filename().string() +
-                  "\nbase = \"salamander_walk.toml\"\n";
-  char buf[64];
-  for (const auto& c : swim.cpg.connections) {
-    t += "\n[[neural.connections]]\nfrom = \"" + std::string(neural::name(c.from)) + "\"\nto = \"" +
-         std::string(neural::name(c.to)) + "\"\ncontralateral = " + (c.contralateral ? "true" : "false") + "\n";
-    std::snprintf(buf, sizeof buf, "%.17g", c.weight);
-    t += std::string("weight = ") + buf + "\nrostral_extent = " + std::to_string(c.rostral_extent) +
-         "\ncaudal_extent = " + std::to_string(c.caudal_extent) + "\n";
-  }
-  return t;
+  return walking_scene_on_swimmer(load_scene(swimming_scene),
+                                  "the swimming controller of " + swimming_scene.filename().string());
 }
 
 std::string run_spec_json(const WalkingStageSpec& spec, const ga::GaParameters& ga, int run, const std::string& origin) {

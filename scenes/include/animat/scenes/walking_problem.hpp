@@ -89,4 +89,8 @@ inline constexpr const char* kWalkingStage = "walking";
 // The factory of kWalkingProblemKind (ga::ProblemDescription::data is WalkingStageSpec bytes).
 ga::ProblemFactory walking_problem_factory();
 
+// The walking stage's scene text on a swimming controller: salamander_walk.toml with the
+// swimmer's segmental connections replacing Ekeberg's. `why` names the swimmer in a comment line.
+std::string walking_scene_on_swimmer(const Scene& swimmer, const std::string& why);
+
 }  // namespace animat::scenes
