@@ -13,6 +13,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "backends.hpp"
 
@@ -38,6 +39,18 @@ struct OdeError : std::runtime_error {
   char text[512];
   std::vsnprintf(text, sizeof text, format, args);
   throw OdeError("ODE internal error " + std::to_string(number) + ": " + text);
+}
+
+// An ODE error inside dWorldStep unwinds out of a job of the world's threading implementation,
+// leaving that job and its dependants on the implementation's job list. ODE offers no call that
+// drains the list, and freeing the implementation then fails ODE's own assertion that the list is
+// empty. So an interrupted implementation is kept here, owned and reachable (about 66 KB each,
+// one per ODE error in a step), while its world, bodies and joints are freed as usual.
+void keep_interrupted_threading(dThreadingImplementationID impl) {
+  static std::mutex mutex;
+  static auto* kept = new std::vector<dThreadingImplementationID>;  // outlives every world
+  std::lock_guard lock(mutex);
+  kept->push_back(impl);
 }
 
 void ensure_ode_thread() {
@@ -107,6 +120,7 @@ class OdeMechanics final : public Mechanics {
     } catch (const OdeError& e) {
       // The run ends here like a diverged one: its state is no longer meaningful.
       failed_ = true;
+      step_failed_ = true;
       status_ = {true, std::string(e.what()) + " at t = " + std::to_string(time_s_) + " s", time_s_};
       return false;
     }
@@ -178,12 +192,11 @@ class OdeMechanics final : public Mechanics {
 
   void destroy() {
     ensure_ode_thread();
-    // After an ODE error the world is inconsistent (a step interrupted half-way leaves jobs queued
-    // in its threading implementation), and freeing it trips further assertions inside ODE. It is
-    // left allocated: one world per failed run, which the load-time bounds make rare.
-    if (failed_) return;
     if (world_) dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
-    if (threading_) dThreadingFreeImplementation(threading_);
+    if (threading_) {
+      if (step_failed_) keep_interrupted_threading(threading_);
+      else dThreadingFreeImplementation(threading_);
+    }
     if (world_) dWorldDestroy(world_);  // destroys its bodies and joints
     world_ = nullptr;
     threading_ = nullptr;
@@ -334,6 +347,7 @@ class OdeMechanics final : public Mechanics {
   std::size_t projected_ = 0;
   double max_out_of_plane_ = 0.0;
   bool failed_ = false;  // an ODE error interrupted a call: the world is not to be touched again
+  bool step_failed_ = false;  // ... and it was a step: threading_ cannot be freed
 };
 
 }  // namespace
