@@ -43,7 +43,7 @@ echo
 echo "== The salamander: one controller walks (walking CPG excited, on ground) and swims (swimming"
 echo "   CPG excited, limb flexors held, in water). The walker is the best Table 1 run shipped in"
 echo "   scenes/genomes/ (docs/evolution.md section 4; docs/reproduction.md, Walking: Table 1)."
-"$animat" simulate --scene "$root/scenes/genomes/walking_table1_run03.toml" --out "$out/salamander_walk" | grep -E "speed|heading"
+"$animat" simulate --scene "$root/scenes/genomes/walking_table1_run08.toml" --out "$out/salamander_walk" | grep -E "speed|heading"
 "$animat" simulate --scene "$root/scenes/salamander_swim.toml" --out "$out/salamander_swim" | grep -E "speed|heading"
 "$animat" render --trace "$out/salamander_walk/trace.csv" --trace "$out/salamander_swim/trace.csv" --frames 6 --start 3 \
   --out "$out/salamander_strips.png"

@@ -406,3 +406,43 @@ TEST(SceneProblem, ApplyGenomeReplacesTheNetworkAndKeepsTheRest) {
 
 }  // namespace
 }  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+// A genome written as a scene file (`animat simulate --genome --save-scene`) reads back as the
+// genome's own network: connections with their extents, drive weights, edge cells.
+TEST(SceneProblem, GenomeSceneFileReadsBackAsTheGenomesNetwork) {
+  auto check = [](const StageSpec& spec, double gene) {
+    const GenomeFile f = file_of(spec, ga::Genome(stage_genes(spec).size(), gene));
+    const Scene evolved = scene_for_genome(f);
+    const std::string text = genome_scene_toml(f, "best.json");
+    const Scene back = parse_scene(text, (test::source_dir() / "scenes" / "genomes" / "x.toml").string());
+    ASSERT_EQ(back.cpg.connections.size(), evolved.cpg.connections.size()) << spec.stage;
+    for (std::size_t i = 0; i < back.cpg.connections.size(); ++i) {
+      const auto &a = back.cpg.connections[i], &b = evolved.cpg.connections[i];
+      EXPECT_EQ(a.from, b.from);
+      EXPECT_EQ(a.to, b.to);
+      EXPECT_EQ(a.contralateral, b.contralateral);
+      EXPECT_EQ(a.weight, b.weight) << spec.stage << " connection " << i;  // exact: %.17g
+      EXPECT_EQ(a.rostral_extent, b.rostral_extent);
+      EXPECT_EQ(a.caudal_extent, b.caudal_extent);
+    }
+    EXPECT_EQ(back.cpg.drive_weight, evolved.cpg.drive_weight) << spec.stage;
+    ASSERT_EQ(back.cpg.edge_cell_connections.size(), evolved.cpg.edge_cell_connections.size());
+    for (std::size_t i = 0; i < back.cpg.edge_cell_connections.size(); ++i)
+      EXPECT_EQ(back.cpg.edge_cell_connections[i].weight, evolved.cpg.edge_cell_connections[i].weight);
+    EXPECT_EQ(back.cpg.segments, evolved.cpg.segments) << "the stage's own scene is the base";
+  };
+  check(StageSpec{"oscillator_bio", "", "", {}, ""}, 0.37);
+  check(StageSpec{"coupling_bio", "", "", {}, ""}, 0.3);
+  check(StageSpec{"feedback", "", "", {}, ""}, 0.7);
+  // Evolved on a scene of its own, its network would be written over another base: refused.
+  EXPECT_THROW(genome_scene_toml(file_of(StageSpec{"oscillator_bio", "", "", {"drive.global=0.5"}, ""},
+                                         ga::Genome(13, 0.5)),
+                                 "best.json"),
+               SceneError);
+}
+
+}  // namespace
+}  // namespace animat::scenes

@@ -7,6 +7,7 @@
 
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/gait.hpp"
+#include "animat/scenes/problem.hpp"
 #include "animat/scenes/salamander.hpp"
 #include "animat/scenes/scene.hpp"
 #include "paths.hpp"
@@ -32,6 +33,10 @@ GaitSamples synthetic(std::array<double, 4> offset, std::array<bool, 4> moving, 
   }
   return g;
 }
+
+// The shipped evolved walker (scenes/genomes/README.md).
+const char* const kShippedWalker = "genomes/walking_table1_run08.toml";
+const char* const kShippedWalkerGenome = "genomes/walking_table1_run08.best.json";
 
 }  // namespace
 
@@ -217,17 +222,70 @@ TEST(SalamanderScene, ShippedWalkerTrotsForward) {
   }
 }
 
-// The shipped evolved walker (Table 1 run 3, scenes/genomes/): forward on all four limbs with the
-// hindlimbs in antiphase. Its forelimbs step together (left-right phase near 0 or 1), unlike the
-// paper's walkers: docs/reproduction.md reports it.
+// The shipped evolved walker (Table 1 run 8, scenes/genomes/): forward on all four limbs, left and
+// right in antiphase at both girdles (fore-hind "between": docs/reproduction.md §7b).
 TEST(SalamanderScene, ShippedEvolvedWalkerWalksOnFourLimbs) {
-  scenes::Experiment e(scenes::load_scene(test::shipped_scene("genomes/walking_table1_run03.toml")));
+  scenes::Experiment e(scenes::load_scene(test::shipped_scene(kShippedWalker)));
   const auto r = e.run();
   ASSERT_FALSE(r.diverged);
   ASSERT_TRUE(r.locomotion);
   ASSERT_TRUE(r.gait);
   EXPECT_GT(r.locomotion->speed_m_s, 0.05);
   EXPECT_EQ(r.gait->limbs_used, 4);
+  ASSERT_TRUE(r.gait->fore_left_right_phase && r.gait->hind_left_right_phase);
+  EXPECT_NEAR(*r.gait->fore_left_right_phase, 0.5, 0.05);
   EXPECT_NEAR(*r.gait->hind_left_right_phase, 0.5, 0.05);
   for (const auto& l : r.gait->limbs) EXPECT_GT(l.duty_factor, 0.3);
+}
+
+// Its genome (best.json of the stage interface) on the walking scene, at the scene file's drive,
+// is the same controller: the same run to the last bit.
+TEST(SalamanderScene, ShippedWalkerGenomeOnTheWalkingSceneIsTheShippedScene) {
+  const auto from_scene = scenes::Experiment(scenes::load_scene(test::shipped_scene(kShippedWalker))).run();
+  scenes::Scene s = scenes::load_scene(test::shipped_scene("salamander_walk.toml"));
+  scenes::apply_genome(s, scenes::GenomeFile::read(test::shipped_scene(kShippedWalkerGenome)));
+  s.salamander_drive.walking = scenes::load_scene(test::shipped_scene(kShippedWalker)).salamander_drive.walking;
+  const auto from_genome = scenes::Experiment(s).run();
+  ASSERT_TRUE(from_scene.locomotion && from_genome.locomotion);
+  EXPECT_EQ(from_genome.locomotion->speed_m_s, from_scene.locomotion->speed_m_s);
+  EXPECT_EQ(from_genome.locomotion->heading_change_rad, from_scene.locomotion->heading_change_rad);
+}
+
+// drive.walking_asymmetry reaches the walking pathway of each side: the left side's walking
+// interneurons and limb MNs get drive.walking + a, the right side's drive.walking − a.
+TEST(SalamanderScene, WalkingAsymmetryIsAddedOnTheLeftSubtractedOnTheRight) {
+  auto s = scenes::parse_scene(kWalk, "walk.toml", {"drive.walking_asymmetry=0.1"});
+  scenes::Experiment e(s);
+  const auto& sal = dynamic_cast<const scenes::SalamanderController&>(e.controller()).cpg();
+  e.step();
+  const auto& drive = dynamic_cast<const scenes::SalamanderController&>(e.controller()).network_state()->drive;
+  for (auto seg : neural::kWalkingSegments) {
+    EXPECT_DOUBLE_EQ(drive[sal.walking_unit(seg, neural::UnitType::CIN, neural::Side::Left)], 0.6);
+    EXPECT_DOUBLE_EQ(drive[sal.walking_unit(seg, neural::UnitType::CIN, neural::Side::Right)], 0.4);
+    EXPECT_DOUBLE_EQ(drive[sal.limb_mn(seg, false, neural::Side::Left)], 0.6);
+    EXPECT_DOUBLE_EQ(drive[sal.limb_mn(seg, true, neural::Side::Right)], 0.4);
+  }
+  // With the lamprey controller there is no walking pathway to make asymmetric.
+  EXPECT_THROW(scenes::parse_scene("drive.walking_asymmetry = 0.1\n", "x.toml"), scenes::SceneError);
+  EXPECT_THROW(scenes::parse_scene(kWalk, "x.toml", {"drive.walking_asymmetry=11"}), scenes::SceneError);
+}
+
+// Turning while walking (the paper, section 4.2: asymmetric drive turns the salamander): the
+// shipped walker, 12 s, drive.walking_asymmetry ±0.2. It turns to the side of the *weaker* drive,
+// the opposite of the swimmer (docs/reproduction.md §7b measured it, and that smaller asymmetries
+// do not steer it monotonically). Heading changes against the symmetric run's (the walker turns
+// left in its first seconds), more than 0.5 rad either way.
+TEST(SalamanderScene, AsymmetricWalkingDriveTurnsTheShippedWalker) {
+  auto heading = [](const char* asymmetry) {
+    scenes::Experiment e(scenes::load_scene(test::shipped_scene(kShippedWalker),
+                                            {"simulation.duration_s=12", std::string("drive.walking_asymmetry=") + asymmetry}));
+    const auto r = e.run();
+    EXPECT_FALSE(r.diverged) << asymmetry;
+    return r.locomotion ? r.locomotion->heading_change_rad : std::nan("");
+  };
+  const double straight = heading("0"), more_left = heading("0.2"), more_right = heading("-0.2");
+  EXPECT_LT(more_left - straight, -0.5) << "heading " << straight << " rad symmetric, " << more_left
+                                        << " with more drive on the left";
+  EXPECT_GT(more_right - straight, 0.5) << "heading " << straight << " rad symmetric, " << more_right
+                                        << " with more drive on the right";
 }

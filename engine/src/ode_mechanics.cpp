@@ -84,8 +84,11 @@ class OdeMechanics final : public Mechanics {
   bool step(const Actuation& act, double dt) override {
     if (!check_actuation(act, dt)) return false;
     ensure_ode_thread();
+    int pinned = 0;
     try {
       update_pins(act);
+      pinned = observer_ ? static_cast<int>(std::count(pinned_.begin(), pinned_.end(), 1)) : 0;
+      if (observer_) observer_->after(StepPart::Pins, pinned);
       compute_applied_forces(act, /*orientation_cached=*/true);
       const bool spring = !act.stiffness_nm_per_rad.empty();
       if (spring) set_springs(act, dt);
@@ -96,7 +99,9 @@ class OdeMechanics final : public Mechanics {
         dBodyAddForce(bodies_[i], f.fx_n, f.fy_n, 0.0);
         dBodyAddTorque(bodies_[i], 0.0, 0.0, f.torque_nm);
       }
+      if (observer_) observer_->after(StepPart::Forces, pinned);
       dWorldStep(world_, dt);
+      if (observer_) observer_->after(StepPart::Solve, pinned);
       time_s_ += dt;
       read_state();
       if (spring) {
@@ -110,7 +115,9 @@ class OdeMechanics final : public Mechanics {
       status_ = {true, std::string(e.what()) + " at t = " + std::to_string(time_s_) + " s", time_s_};
       return false;
     }
-    return check_state();
+    const bool ok = check_state();
+    if (observer_) observer_->after(StepPart::Read, pinned);
+    return ok;
   }
 
  private:

@@ -106,19 +106,23 @@ const std::vector<int>& SalamanderCpg::trunk_mn_segments(WalkingSegment segment)
 
 void SalamanderCpg::apply_drive(const SalamanderDrive& drive, NetworkState& state) const {
   if (!std::isfinite(drive.walking)) throw std::invalid_argument("drive.walking must be finite");
+  if (!std::isfinite(drive.walking_asymmetry)) throw std::invalid_argument("drive.walking_asymmetry must be finite");
   if (!std::isfinite(drive.limb_flexor)) throw std::invalid_argument("drive.limb_flexor must be finite");
   cpg_.apply_drive(drive.swimming, state);
+  // The walking pathway's level on each side: the asymmetry as the swimming pathway's (Drive).
+  const std::array<double, 2> level{drive.walking + drive.walking_asymmetry, drive.walking - drive.walking_asymmetry};
   for (std::size_t s = 0; s < 2; ++s) {
     for (const auto& type : inter_[s])
-      for (int u : type) state.drive[static_cast<std::size_t>(u)] = drive.walking;
+      for (std::size_t side = 0; side < 2; ++side) state.drive[static_cast<std::size_t>(type[side])] = level[side];
     // Limb MNs carry their brainstem weights as drive weights: the walking level is their drive.
     for (std::size_t k = 0; k < 2; ++k)
-      for (int u : limb_[s][k]) state.drive[static_cast<std::size_t>(u)] = drive.walking;
+      for (std::size_t side = 0; side < 2; ++side) state.drive[static_cast<std::size_t>(limb_[s][k][side])] = level[side];
     for (int u : limb_[s][0]) state.external[static_cast<std::size_t>(u)] = drive.limb_flexor;
     const WalkingSegment seg = s == 0 ? WalkingSegment::Anterior : WalkingSegment::Posterior;
     for (int chain_segment : trunk_mn_segments(seg)) {
       for (Side side : {Side::Left, Side::Right}) {
-        state.external[static_cast<std::size_t>(cpg_.mn(chain_segment, side))] = drive.walking * trunk_brainstem_[s];
+        state.external[static_cast<std::size_t>(cpg_.mn(chain_segment, side))] =
+            level[static_cast<std::size_t>(side_index(side))] * trunk_brainstem_[s];
       }
     }
   }

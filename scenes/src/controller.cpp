@@ -70,7 +70,7 @@ std::unique_ptr<Controller> make_salamander_controller(const Scene& scene, const
     }
   }();
   const auto& d = scene.salamander_drive;
-  neural::SalamanderDrive before{scene.drive, d.walking, d.limb_flexor};
+  neural::SalamanderDrive before{scene.drive, d.walking, d.walking_asymmetry, d.limb_flexor};
   neural::SalamanderDrive after = before;
   after.swimming.global = d.after_global;
   after.walking = d.after_walking;

@@ -91,6 +91,7 @@ nlohmann::ordered_json metrics_json(const Experiment& experiment, const Experime
     const auto& d = s.salamander_drive;
     j["controller"] = to_string(s.controller);
     j["drive"]["walking"] = d.walking;
+    j["drive"]["walking_asymmetry"] = d.walking_asymmetry;
     j["drive"]["limb_flexor"] = d.limb_flexor;
     if (d.switch_time_s > 0.0)
       j["drive"]["after_switch"] = {{"time_s", d.switch_time_s}, {"global", d.after_global},

@@ -830,8 +830,65 @@ void apply_genome(Scene& scene, const GenomeFile& file) {
   if (evolved.cpg.segments > 1 && scene.cpg.segments == 1)
     throw SceneError(scene.path.string() + ": neural.segments = 1: the " + file.stage + " genome is a " +
                      std::to_string(evolved.cpg.segments) + "-segment controller (its extents need a chain)");
+  if (file.stage == kWalkingStage) {
+    // A walking genome is its walking connections on the swimming controller it was evolved on:
+    // both replace the scene's, so one controller walks and (on a swimming scene) swims.
+    if (scene.controller != ControllerKind::Salamander)
+      throw SceneError(scene.path.string() + ": controller.kind: a walking genome needs controller.kind = "
+                                             "\"salamander\" (e.g. scenes/salamander_walk.toml)");
+    scene.walking.connections = evolved.walking.connections;
+  }
   apply_network(scene, evolved);
   validate(scene);
+}
+
+
+std::string network_toml(const neural::CpgParams& cpg) {
+  char buf[64];
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  std::string t = "\n[neural.drive_weight]\n";
+  for (std::size_t i = 0; i < kTargets.size(); ++i) t += unit_name(kTargets[i]) + " = " + num(cpg.drive_weight[i]) + "\n";
+  for (const auto& c : cpg.connections) {
+    t += "\n[[neural.connections]]\nfrom = \"" + unit_name(c.from) + "\"\nto = \"" + unit_name(c.to) +
+         "\"\ncontralateral = " + (c.contralateral ? "true" : "false") + "\nweight = " + num(c.weight) +
+         "\nrostral_extent = " + std::to_string(c.rostral_extent) + "\ncaudal_extent = " +
+         std::to_string(c.caudal_extent) + "\n";
+  }
+  if (!cpg.edge_cell_connections.empty()) t += "\n[neural.edge_cells]\ngain_per_m = " + num(cpg.edge_cell_gain_per_m) + "\n";
+  for (const auto& c : cpg.edge_cell_connections) {
+    t += "\n[[neural.edge_cells.connections]]\nto = \"" + unit_name(c.to) + "\"\ncontralateral = " +
+         (c.contralateral ? "true" : "false") + "\nweight = " + num(c.weight) + "\nrostral_extent = " +
+         std::to_string(c.rostral_extent) + "\ncaudal_extent = " + std::to_string(c.caudal_extent) + "\n";
+  }
+  return t;
+}
+
+std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
+  if (file.stage == kWalkingStage)
+    throw SceneError(name + ": stage walking: a walking controller's scene is written by `animat table1` "
+                            "(runNN/walking.toml)");
+  const auto kind = kind_of(file.stage);
+  if (!kind) throw SceneError(name + ": " + stage_error(file.stage, "unknown"));
+  // The network alone fits only the scene it was evolved on; a scene of the user's own is not in
+  // the shipped folder to be named as a base.
+  if (!file.spec.scene_toml.empty() || !file.spec.overrides.empty())
+    throw SceneError(name + ": spec: the genome was evolved on a scene of its own (--scene or --set); only a genome "
+                            "evolved on the stage's built-in scene can be written as a scene based on it");
+  const Scene s = scene_for_genome(file);
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "seed %llu, generation %llu, fitness %.6g",
+                static_cast<unsigned long long>(file.seed), static_cast<unsigned long long>(file.generation),
+                file.fitness);
+  // The file name alone: a scene file is shipped, and the folder it was made in is not its business.
+  std::string t = "# The evolved " + file.stage + " controller of " + std::filesystem::path(name).filename().string() + " (" + buf +
+                  "): its network on the stage's scene.\n# Written by `animat simulate --genome FILE --save-scene OUT` "
+                  "(docs/evolution.md).\n";
+  t += "base = \"" + std::string(default_scene_file(*kind)) + "\"\n";
+  t += "description = \"Evolved " + file.stage + " controller (" + buf + ")\"\n";
+  return t + network_toml(s.cpg);
 }
 
 }  // namespace animat::scenes

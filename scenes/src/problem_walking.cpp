@@ -142,16 +142,11 @@ std::optional<ga::ProblemDescription> WalkingProblem::describe() const {
 }
 
 std::string walking_scene_on_swimmer(const Scene& swimmer, const std::string& why) {
-  std::string t = "# walking stage on " + why + "\nbase = \"salamander_walk.toml\"\n";
-  char buf[64];
-  for (const auto& c : swimmer.cpg.connections) {
-    t += "\n[[neural.connections]]\nfrom = \"" + std::string(neural::name(c.from)) + "\"\nto = \"" +
-         std::string(neural::name(c.to)) + "\"\ncontralateral = " + (c.contralateral ? "true" : "false") + "\n";
-    std::snprintf(buf, sizeof buf, "%.17g", c.weight);
-    t += std::string("weight = ") + buf + "\nrostral_extent = " + std::to_string(c.rostral_extent) +
-         "\ncaudal_extent = " + std::to_string(c.caudal_extent) + "\n";
-  }
-  return t;
+  // The walking oscillators copy the swimming segment: its connections and its brainstem drive
+  // weights (WalkingParams::from_swimming); the edge cells are not part of the segment.
+  neural::CpgParams segment = swimmer.cpg;
+  segment.edge_cell_connections.clear();
+  return "# walking stage on " + why + "\nbase = \"salamander_walk.toml\"\n" + network_toml(segment);
 }
 
 WalkingStageSpec walking_stage_spec(const StageSpec& spec) {

@@ -71,7 +71,8 @@ void validate_closed_loop(const Scene& s) {
 void validate_walking(const Scene& s) {
   const auto& d = s.salamander_drive;
   if (s.controller == ControllerKind::Lamprey) {
-    for (auto [v, key] : {std::pair{d.walking, "drive.walking"}, std::pair{d.limb_flexor, "drive.limb_flexor"},
+    for (auto [v, key] : {std::pair{d.walking, "drive.walking"}, std::pair{d.walking_asymmetry, "drive.walking_asymmetry"},
+                          std::pair{d.limb_flexor, "drive.limb_flexor"},
                           std::pair{d.switch_time_s, "drive.switch_time_s"}}) {
       if (v != 0.0) fail_cross(s, key, fmt(v), "needs controller.kind = \"salamander\" (0 with the lamprey controller)");
     }

@@ -512,6 +512,10 @@ void add_walking_specs(std::vector<KeySpec>& s, const Scene& scene) {
   s.push_back(number("drive.walking", "-", {0, 10}, "[E] paper §4.2",
                      "brainstem drive of the walking pathway (salamander controller)",
                      [](Scene& x) -> double& { return x.salamander_drive.walking; }));
+  s.push_back(number("drive.walking_asymmetry", "-", {-10, 10}, "[I] paper §4.2",
+                     "added to drive.walking on the left side, subtracted on the right (as drive.asymmetry for the "
+                     "swimming pathway): turning while walking",
+                     [](Scene& x) -> double& { return x.salamander_drive.walking_asymmetry; }));
   s.push_back(number("drive.limb_flexor", "-", {0, 10}, "[E] paper §4.2",
                      "ξ+ input to every limb flexor MN: holds the limbs along the trunk for swimming",
                      [](Scene& x) -> double& { return x.salamander_drive.limb_flexor; }));

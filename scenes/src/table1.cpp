@@ -180,9 +180,14 @@ std::vector<Table1Row> read_table1_runs(const fs::path& dir) {
       if (genome.size() != problem.dimension())
         throw SceneError("genome has " + std::to_string(genome.size()) + " genes, the walking stage " +
                          std::to_string(problem.dimension()));
+      r.spec = problem.spec();
+      r.genome = genome;
+      for (const auto& [k, v] : best.at("metrics").items()) r.metrics.emplace_back(k, v.get<double>());
       r.evaluation = problem.measure(genome);
       r.fastest_drive = problem.spec().levels[r.evaluation.fastest_level];
-      r.connections = problem.scene_for(genome, r.fastest_drive).walking.connections;
+      const Scene scene = problem.scene_for(genome, r.fastest_drive);
+      r.connections = scene.walking.connections;
+      if (r.origin != "Ekeberg") r.swimming_network = network_toml(scene.cpg);
       rows.push_back(std::move(r));
     } catch (const nlohmann::json::exception& e) {
       throw SceneError((rd / "best.json").string() + ": " + e.what());
@@ -264,17 +269,36 @@ std::string walking_scene_toml(const Table1Row& r) {
                   std::to_string(r.seed) + ", generation " + std::to_string(r.generation) + ": fitness " +
                   fmt(r.fitness, "%.4f") + ", max speed " + fmt(r.evaluation.fitness.max_speed_m_s, "%.4f") +
                   " m/s.\n# Written by `animat table1` (docs/evolution.md, section 4).\n";
-  if (r.origin != "Ekeberg") t += "# The run's swimming segment is not in this file: give it as neural.connections too.\n";
   t += "base = \"salamander_walk.toml\"\ndescription = \"Salamander walking: evolved walking controller of Table 1 run " +
        std::to_string(r.run) + "\"\n\n[drive]\n";
   std::snprintf(buf, sizeof buf, "%.17g", r.fastest_drive);
   t += std::string("walking = ") + buf + "\n";
+  t += r.swimming_network;
   for (const auto& c : r.connections) {
     std::snprintf(buf, sizeof buf, "%.17g", c.weight);
     t += "\n[[walking.connections]]\nfrom = \"" + neural::to_string(c.from) + "\"\nto = \"" + neural::to_string(c.to) +
          "\"\nside = \"" + (c.contralateral ? "contralateral" : "ipsilateral") + "\"\nweight = " + buf + "\n";
   }
   return t;
+}
+
+GenomeFile walking_genome_file(const Table1Row& r) {
+  if (!(r.spec.ranges == neural::WalkingGeneRanges{}))
+    throw SceneError("run " + std::to_string(r.run) + ": its gene ranges are not the walking stage's defaults, "
+                     "so its genome has no best.json of the stage interface");
+  GenomeFile f;
+  f.stage = kWalkingStage;
+  f.spec.stage = kWalkingStage;
+  f.spec.scene_toml = r.spec.scene_toml;
+  f.spec.scene_name = r.spec.scene_name;
+  f.spec.overrides = r.spec.overrides;
+  f.genes = walking_stage_genes(f.spec);
+  f.genome = r.genome;
+  f.fitness = r.fitness;
+  f.metrics = r.metrics;
+  f.seed = r.seed;
+  f.generation = r.generation;
+  return f;
 }
 
 std::string table1_csv(const std::vector<Table1Row>& rows) {

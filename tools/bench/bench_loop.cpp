@@ -91,6 +91,41 @@ constexpr std::array<const char*, scenes::kStageCount> kStageNames = {"sense_us"
 
 using bench::StageClock;
 
+constexpr std::array<const char*, engine::kStepPartCount> kPartNames = {"mech_pins_us", "mech_forces_us",
+                                                                        "mech_solve_us", "mech_read_us"};
+
+// The mechanics stage split into the parts of an ODE step, and the pins' reaction rows' share of
+// the solve: a line through the mean solve time against the number of pinned feet (weighted by
+// steps), its slope times the mean number pinned (`mech_pin_rows_us`); `solve_us_Nfeet` gives the
+// points, so whether a line fits is visible.
+void set_part_counters(benchmark::State& state, const StageClock& clock, long long steps_total) {
+  const auto steps = static_cast<double>(steps_total);
+  for (std::size_t p = 0; p < kPartNames.size(); ++p) state.counters[kPartNames[p]] = 1e6 * clock.part_s[p] / steps;
+  double n = 0.0, sx = 0.0, sy = 0.0;
+  for (std::size_t k = 0; k < clock.steps_by_feet.size(); ++k) {
+    const auto w = static_cast<double>(clock.steps_by_feet[k]);
+    if (w == 0.0) continue;
+    const double y = 1e6 * clock.solve_s_by_feet[k] / w;
+    state.counters["solve_us_" + std::to_string(k) + "feet"] = y;
+    state.counters["steps_frac_" + std::to_string(k) + "feet"] = w / steps;
+    n += w;
+    sx += w * static_cast<double>(k);
+    sy += w * y;
+  }
+  if (n == 0.0) return;  // the reference backend does not report its parts
+  const double mx = sx / n, my = sy / n;
+  double sxy = 0.0, sxx = 0.0;
+  for (std::size_t k = 0; k < clock.steps_by_feet.size(); ++k) {
+    const auto w = static_cast<double>(clock.steps_by_feet[k]);
+    if (w == 0.0) continue;
+    const double dx = static_cast<double>(k) - mx;
+    sxy += w * dx * (1e6 * clock.solve_s_by_feet[k] / w - my);
+    sxx += w * dx * dx;
+  }
+  state.counters["pinned_feet_mean"] = mx;
+  state.counters["mech_pin_rows_us"] = sxx > 0.0 ? mx * sxy / sxx : 0.0;
+}
+
 void BM_LoopStages(benchmark::State& state, engine::Backend backend, const char* name) {
   const scenes::Scene scene = lamprey_scene(backend, 0.0, name);
   // The reference result to reproduce.
@@ -106,6 +141,7 @@ void BM_LoopStages(benchmark::State& state, engine::Backend backend, const char*
     const auto w0 = Clock::now();
     scenes::Experiment exp(scene);
     exp.start(nullptr);
+    if (engine::Mechanics* m = exp.mechanics()) m->set_step_observer(&clock);
     clock.restart();
     while (exp.advance(nullptr, &clock)) {
     }
@@ -121,6 +157,7 @@ void BM_LoopStages(benchmark::State& state, engine::Backend backend, const char*
   }
   for (std::size_t s = 0; s < kStageNames.size(); ++s)
     state.counters[kStageNames[s]] = 1e6 * clock.stage_s[s] / static_cast<double>(steps_total);
+  set_part_counters(state, clock, steps_total);
   set_rates(state, sim_s, steps_total / static_cast<long long>(state.iterations()), wall_s);
 }
 
@@ -133,7 +170,7 @@ BENCHMARK_CAPTURE(BM_LoopEvaluation, reference_dt_0_5ms, engine::Backend::Refere
 BENCHMARK_CAPTURE(BM_LoopStages, ode, engine::Backend::Ode, "lamprey_swim.toml")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopStages, reference, engine::Backend::Reference, "lamprey_swim.toml")->Unit(benchmark::kMillisecond);
 // One walking-stage run (the evolved walker on ground: pinned feet, 4 limbs, 820 units).
-BENCHMARK_CAPTURE(BM_LoopStages, salamander_walk_ode, engine::Backend::Ode, "genomes/walking_table1_run03.toml")
+BENCHMARK_CAPTURE(BM_LoopStages, salamander_walk_ode, engine::Backend::Ode, "genomes/walking_table1_run08.toml")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopSetup, ode, engine::Backend::Ode)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopSetup, reference, engine::Backend::Reference)->Unit(benchmark::kMillisecond);

@@ -10,6 +10,7 @@
 #include "animat/scenes/interrupt.hpp"
 #include "animat/scenes/metrics.hpp"
 #include "animat/scenes/output.hpp"
+#include "animat/scenes/problem.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/schema.hpp"
 #include "animat/scenes/summary.hpp"
@@ -57,6 +58,7 @@ struct Options {
   bool render = false;
   bool list_keys = false;
   bool list_keys_markdown = false;
+  std::string save_scene;
 };
 
 void print_summary(const scenes::Experiment& exp, const scenes::ExperimentResult& r, const std::string& out) {
@@ -124,6 +126,15 @@ int run(const Options& o) {
     std::cout << scenes::format_keys(scenes::scene_keys(scenes::default_scene()));
     return 0;
   }
+  if (!o.save_scene.empty()) {
+    if (o.scene.genome.empty() || !o.scene.scene.empty() || !o.scene.sets.empty() || !o.out.empty())
+      throw UserError("--save-scene FILE takes --genome FILE alone (no --scene, --set or --out)");
+    const scenes::GenomeFile genome = scenes::GenomeFile::read(o.scene.genome);
+    scenes::write_file_atomically(o.save_scene, scenes::genome_scene_toml(genome, o.scene.genome));
+    std::printf("wrote %s (the %s controller of %s as a scene)\n", o.save_scene.c_str(), genome.stage.c_str(),
+                o.scene.genome.c_str());
+    return 0;
+  }
   if ((o.scene.scene.empty() && o.scene.genome.empty()) || o.out.empty()) {
     std::cerr << "animat simulate: --scene FILE (or --genome FILE) and --out DIR are required (see animat simulate --help)\n";
     return 2;
@@ -177,6 +188,10 @@ const RegisterCommand registration{Command{
                         {.scene_required = false});
       sub.add_option("--out", o->out, "Output directory, created if missing (required)")->type_name("DIR");
       sub.add_flag("--render", o->render, "Also render the run's snapshot strip to DIR/strip.png (closed-loop scenes)");
+      sub.add_option("--save-scene", o->save_scene,
+                     "With --genome alone: write its evolved controller as a scene file (the stage's shipped scene "
+                     "as base, the network as keys) instead of running it")
+          ->type_name("FILE");
       sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and source tag");
       sub.add_flag("--list-keys-markdown", o->list_keys_markdown,
                    "The same as Markdown tables (the key reference of docs/manual.md is this output)");

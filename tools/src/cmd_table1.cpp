@@ -66,10 +66,13 @@ int run(const Options& o) {
   for (const auto& r : rows) {
     char name[16];
     std::snprintf(name, sizeof name, "run%02d", r.run);
-    scenes::write_file_atomically(dir / name / "walking.toml", scenes::walking_scene_toml(r));
+    scenes::PendingFile t(dir / name / "walking.toml", scenes::walking_scene_toml(r)),
+        g(dir / name / "walking.best.json", scenes::walking_genome_file(r).to_json());
+    scenes::commit_together({&t, &g});
   }
   std::printf("%s", md.c_str());
-  std::printf("wrote %s, %s and runNN/walking.toml (each run's best controller as a scene)\n",
+  std::printf("wrote %s, %s, runNN/walking.toml and runNN/walking.best.json (each run's best controller as a "
+              "scene and as a genome)\n",
               (dir / "table1.md").string().c_str(), (dir / "table1.csv").string().c_str());
   return 0;
 }

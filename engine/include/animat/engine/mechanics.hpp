@@ -115,6 +115,20 @@ enum class Backend { Ode, Reference };
 const char* to_string(Backend);
 const char* to_string(MuscleScheme);
 
+// The parts of one ODE step, in order, for a benchmark that times them apart (docs/performance.md,
+// "The walking stage"): foot pins made and removed (Pins), the applied forces computed and handed
+// to ODE (Forces), ODE's constraint solve and integration, the pins' reaction rows included
+// (Solve), the state read back and checked (Read).
+enum class StepPart : std::uint8_t { Pins, Forces, Solve, Read };
+inline constexpr std::size_t kStepPartCount = 4;
+
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  // Called at the end of each part; pinned_feet: feet pinned during this step's solve.
+  virtual void after(StepPart part, int pinned_feet) = 0;
+};
+
 class Mechanics {
  public:
   virtual ~Mechanics() = default;
@@ -139,6 +153,8 @@ class Mechanics {
   const MechanicsOptions& options() const { return options_; }
   double time_s() const { return time_s_; }
   const MechanicsStatus& status() const { return status_; }
+  // Told the end of each part of every step (the ODE backend only; nullptr = none). Not owned.
+  void set_step_observer(StepObserver* observer) { observer_ = observer; }
 
   const std::vector<Pose2>& link_poses() const { return poses_; }
   const std::vector<Twist2>& link_velocities() const { return velocities_; }
@@ -199,6 +215,7 @@ class Mechanics {
   // cos θ, sin θ of every link at the start of the step (set by compute_applied_forces, or by
   // the backend before it).
   std::vector<double> cos_theta_, sin_theta_;
+  StepObserver* observer_ = nullptr;
 };
 
 // Builds a simulation; throws std::invalid_argument on a bad medium, options or initial state

@@ -78,6 +78,7 @@ struct SalamanderDrive {
   Drive swimming;            // the swimming CPG's plan (Cpg::apply_drive)
   double walking = 0.0;      // reaches the walking oscillators and, through the brainstem → MN
                              // connections, the limb and trunk MNs
+  double walking_asymmetry = 0.0;  // added to `walking` on the left side, subtracted on the right
   double limb_flexor = 0.0;  // ξ+ input to every limb flexor MN
 };
 

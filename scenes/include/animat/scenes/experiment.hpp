@@ -53,6 +53,7 @@ class Experiment {
   const Controller& controller() const { return *controller_; }
   bool closed_loop() const { return plant_ != nullptr; }
   const engine::Mechanics* mechanics() const { return plant_ ? plant_->mechanics.get() : nullptr; }
+  engine::Mechanics* mechanics() { return plant_ ? plant_->mechanics.get() : nullptr; }
 
   long long total_steps() const { return total_steps_; }          // round(duration_s / dt_s)
   long long steps_per_sample() const { return steps_per_sample_; } // round(sample_interval_s / dt_s)

@@ -94,8 +94,20 @@ struct GenomeFile {
 Scene scene_for_genome(const GenomeFile& file);
 
 // The evolved controller of a genome applied to a user's scene: its network parameters
-// (connections, drive weights, extents, edge cells) replace the scene's; everything else stays.
+// (connections, drive weights, extents, edge cells; for a walking genome also the walking
+// connections, on a salamander scene only) replace the scene's; everything else stays.
 // Throws SceneError when the scene cannot hold it (e.g. a 1-segment scene for a coupling genome).
 void apply_genome(Scene& scene, const GenomeFile& file);
+
+// A network as scene keys, the text of a scene file's part that holds it: [neural.drive_weight],
+// every [[neural.connections]] with its extents, and the edge cells' gain and connections when it
+// has any. Doubles in the shortest form that reads back exactly.
+std::string network_toml(const neural::CpgParams& cpg);
+
+// The scene file of a genome's controller (`animat simulate --genome FILE --save-scene OUT`): its
+// stage's shipped scene as base and the evolved network (network_toml). `name` stands for the
+// genome file in the comment and in errors. Throws SceneError for a walking genome (its scene is
+// animat table1's walking.toml) and for a genome evolved on a scene of its own (--scene, --set).
+std::string genome_scene_toml(const GenomeFile& file, const std::string& name);
 
 }  // namespace animat::scenes

@@ -41,6 +41,7 @@ struct WalkingSceneParams {
 // switch to a second plan during the run (walk, then swim).
 struct SalamanderDriveParams {
   double walking = 0.0;      // drive.walking, dimensionless
+  double walking_asymmetry = 0.0;  // drive.walking_asymmetry: + left, − right, dimensionless; kept after a switch
   double limb_flexor = 0.0;  // drive.limb_flexor: ξ+ input to every limb flexor MN, dimensionless
   double switch_time_s = 0.0;  // s; > 0: from this time the after_* levels apply; 0: no switch
   double after_global = 0.0;       // drive.after_switch.global (the swimming pathway's drive.global)

@@ -43,6 +43,11 @@ struct Table1Row {
   WalkingEvaluation evaluation;  // of the best genome, re-measured
   std::vector<neural::WalkingConnection> connections;  // the best genome decoded
   double fastest_drive = 0.0;    // drive.walking of the fastest level
+  // network_toml of the swimming segment the run rests on; "" for Ekeberg's (the built-in one).
+  std::string swimming_network;
+  WalkingStageSpec spec;         // the run's (spec.json)
+  std::vector<double> genome;    // the best genome
+  std::vector<std::pair<std::string, double>> metrics;  // best.json's
 };
 
 // The rows of every run directory under `dir` that has a best.json, in run order. Re-measures
@@ -52,8 +57,16 @@ std::vector<Table1Row> read_table1_runs(const std::filesystem::path& dir);
 std::string table1_markdown(const std::vector<Table1Row>& rows);
 std::string table1_csv(const std::vector<Table1Row>& rows);
 
-// A scene file of the run's best controller on Ekeberg's swimming segment: base
-// salamander_walk.toml, drive.walking at the fastest level, the decoded walking.connections.
+// A scene file of the run's best controller: base salamander_walk.toml, drive.walking at the
+// fastest level, the decoded walking.connections and, for a run on an evolved swimming
+// controller, that controller's network.
 std::string walking_scene_toml(const Table1Row& row);
+
+// The run's best genome as a best.json of the stage interface (GenomeFile, stage walking), so
+// `animat simulate --genome` runs it and `--scene scenes/salamander_walk.toml --genome` puts it on
+// a scene: its spec holds the run's scene and overrides; the run's drive levels and fitness
+// settings are in its spec.json (a GenomeFile's walking spec has the stage defaults). SceneError
+// when the run's gene ranges are not the defaults (its genes would decode otherwise).
+GenomeFile walking_genome_file(const Table1Row& row);
 
 }  // namespace animat::scenes
