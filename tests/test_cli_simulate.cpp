@@ -299,3 +299,25 @@ TEST(CliSimulate, ShortRunGivesMetricsWithAWarning) {
   EXPECT_DOUBLE_EQ(m["duration_s"].get<double>(), 1.5);
   EXPECT_TRUE(m.contains("frequency_hz"));
 }
+
+// --save-scene writes a stage genome's controller as a scene file that simulate then runs: the
+// shipped evolved swimmer's scene is what its best.json gives. Given with --out or --scene it is
+// refused and writes nothing.
+TEST(CliSimulate, SaveSceneWritesTheGenomesControllerAsAScene) {
+  auto dir = test::scratch_dir("cli-save-scene");
+  const auto genome = test::shell_quote(test::shipped_scene("genomes/swimming_coupling.best.json"));
+  const fs::path scene = dir / "swimmer.toml";
+  ASSERT_EQ(simulate("--genome " + genome + " --save-scene " + test::shell_quote(scene)), 0);
+  // Only the comment names the file; the rest is the shipped scene.
+  auto body = [](const std::string& t) { return t.substr(t.find("\nbase = ")); };
+  EXPECT_EQ(body(test::read_file(scene)), body(test::read_file(test::shipped_scene("genomes/swimming_coupling.toml"))));
+  std::string out;
+  EXPECT_EQ(simulate("--genome " + genome + " --save-scene " + test::shell_quote(dir / "b.toml") + " --out " +
+                         test::shell_quote(dir / "run"),
+                     &out),
+            1)
+      << out;
+  EXPECT_NE(out.find("--save-scene"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "b.toml"));
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
