@@ -168,3 +168,52 @@ TEST(WalkingStage, RestsOnASwimmingGenomeOnly) {
   spec.from_genome_json = "{}";
   EXPECT_THROW(scenes::make_stage_problem(spec), scenes::SceneError);
 }
+
+// The walking oscillators on an evolved swimmer copy its segment: connections and brainstem drive
+// weights (WalkingParams::from_swimming), through the scene text the batch and --from store.
+TEST(WalkingStage, OnAnEvolvedSwimmerTheOscillatorsCopyItsDriveWeights) {
+  scenes::Scene swimmer = scenes::load_scene(test::shipped_scene("genomes/swimming_coupling.toml"));
+  ASSERT_NE(swimmer.cpg.drive_weight, neural::CpgParams{}.drive_weight);  // not Ekeberg's
+  scenes::WalkingStageSpec spec = short_spec();
+  spec.scene_toml = scenes::walking_scene_on_swimmer(swimmer, "a test swimmer");
+  const scenes::WalkingProblem p(spec);
+  EXPECT_EQ(p.base_scene().cpg.drive_weight, swimmer.cpg.drive_weight);
+  const auto w = neural::WalkingParams::from_swimming(p.base_scene().cpg);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(w.drive_weight[i], swimmer.cpg.drive_weight[i]);
+  ASSERT_EQ(p.base_scene().cpg.connections.size(), swimmer.cpg.connections.size());
+  for (std::size_t i = 0; i < swimmer.cpg.connections.size(); ++i)
+    EXPECT_EQ(p.base_scene().cpg.connections[i].weight, swimmer.cpg.connections[i].weight);
+}
+
+// A Table 1 run's genome as a best.json of the stage interface reads back and gives the run's
+// walking connections on its own scene.
+TEST(Table1, RunGenomeFileGivesTheRunsController) {
+  const auto dir = test::scratch_dir("table1_genome_file");
+  scenes::Table1Batch b;
+  b.dir = dir;
+  b.spec = short_spec();
+  b.ga.population = 2;
+  b.ga.children = 2;
+  b.ga.generations = 1;
+  b.ekeberg_runs = 1;
+  b.evolved_runs = 1;
+  b.evolved_swimming_scene = test::shipped_scene("genomes/swimming_coupling.toml");
+  b.threads = 2;
+  scenes::run_table1_batch(b);
+  const auto rows = scenes::read_table1_runs(dir);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& r : rows) {
+    const auto file = scenes::GenomeFile::from_json(scenes::walking_genome_file(r).to_json(), "walking.best.json");
+    scenes::Scene s = scenes::scene_for_genome(file);
+    ASSERT_EQ(s.walking.connections.size(), r.connections.size()) << r.run;
+    for (std::size_t k = 0; k < s.walking.connections.size(); ++k)
+      EXPECT_DOUBLE_EQ(s.walking.connections[k].weight, r.connections[k].weight) << r.run;
+    // The run on the evolved swimmer carries its network, in the genome and in its scene file.
+    const auto scene_file = scenes::parse_scene(scenes::walking_scene_toml(r),
+                                                (test::source_dir() / "scenes" / "genomes" / "x.toml").string());
+    EXPECT_EQ(scene_file.cpg.drive_weight, s.cpg.drive_weight) << r.run;
+    if (r.origin == "evolved") {
+      EXPECT_NE(s.cpg.drive_weight, neural::CpgParams{}.drive_weight);
+    }
+  }
+}
