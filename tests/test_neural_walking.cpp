@@ -131,6 +131,56 @@ TEST(WalkingCpg, TwoPathways) {
   EXPECT_EQ(st.external[sal.swimming().mn(2, Side::Left)], 0.0);
 }
 
+// Zero walking drive is not rest: Ekeberg's EIN (threshold −0.2) fires without input, and two
+// oscillators whose EINs excite each other latch into a tonic state. Held silent, every walking
+// interneuron goes to 0 from that latched state and stays there whatever its inputs; the swimming
+// chain's interneurons, which the walking CPG never reaches, do not notice.
+TEST(WalkingCpg, SilencedOscillatorsStopFiringFromALatchedState) {
+  const auto sal = build_salamander_cpg(small_chain(), walking({
+      {{A, WalkingCell::EIN}, {P, WalkingCell::EIN}, false, 5.0},
+      {{P, WalkingCell::EIN}, {A, WalkingCell::EIN}, false, 5.0},
+      {{A, WalkingCell::EIN}, {A, WalkingCell::Trunk}, false, 3.0},
+  }));
+  const auto& n = sal.network();
+  auto st = n.initial_state();
+  SalamanderDrive d;
+  d.swimming.global = 0.4;
+  sal.apply_drive(d, st);
+  sal.kick_walking_left(st);
+  constexpr double dt = 0.001;
+  for (int i = 0; i < 1000; ++i) n.step(st, dt);
+  const int ein = sal.walking_unit(A, UnitType::EIN, Side::Left);
+  ASSERT_GT(st.output[ein], 0.3) << "drive.walking = 0: the oscillators are expected to be active";
+
+  auto held = st;
+  d.walking_silent = true;
+  sal.apply_drive(d, held);
+  double free_max = 0.0;  // the anterior EIN left alone
+  for (int i = 0; i < 1000; ++i) {
+    n.step(st, dt);
+    n.step(held, dt);
+    free_max = std::max(free_max, st.output[ein]);
+  }
+  for (auto seg : kWalkingSegments)
+    for (UnitType t : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
+      for (Side side : {Side::Left, Side::Right}) {
+        const int u = sal.walking_unit(seg, t, side);
+        EXPECT_EQ(held.output[u], 0.0) << (seg == A ? "anterior " : "posterior ") << name(t) << "/" << name(side);
+        EXPECT_EQ(held.drive[u], 0.0);
+        EXPECT_LE(held.xi_exc[u], n.params(u).threshold);
+      }
+  EXPECT_GT(free_max, 0.3);
+  for (int seg = 0; seg < 20; ++seg)
+    for (UnitType t : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
+      EXPECT_EQ(held.output[sal.swimming().unit(t, Side::Left, seg)], st.output[sal.swimming().unit(t, Side::Left, seg)]);
+  // Released, the pathway is what it was: drive back, hold gone.
+  d.walking_silent = false;
+  d.walking = 0.6;
+  sal.apply_drive(d, held);
+  EXPECT_EQ(held.drive[ein], 0.6);
+  EXPECT_EQ(held.external[ein], 0.0);
+}
+
 TEST(WalkingCpg, KickExcitesTheLeftAnteriorInterneuronsOnly) {
   const auto sal = build_salamander_cpg(small_chain(), walking({}));
   auto st = sal.network().initial_state();

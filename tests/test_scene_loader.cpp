@@ -183,7 +183,7 @@ INSTANTIATE_TEST_SUITE_P(
     Table, SceneLoaderErrors,
     ::testing::Values(
         BadCase{"unknown_key", "[drive]\nglobl = 0.4\n", {},
-                "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, switch_time_s, after_switch)"},
+                "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
         BadCase{"unknown_section", "[bodies]\nlength_m = 0.3\n", {},
                 "x.toml: bodies: unknown key (the top level has: description, simulation, initial, drive, neural, "
                 "analysis, body, muscle, feet, medium, mechanics, wiring, controller, walking, base)"},
@@ -236,7 +236,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"edge_cell_site_beyond_chain", "neural.edge_cells.segments = [10, 100]\n", {},
                 "x.toml: neural.edge_cells.segments = [.., 100, ..]: each must be in [0, 99] (neural.segments − 1)"},
         BadCase{"set_unknown_key", "", {"drive.globl=1"},
-                "--set: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, switch_time_s, after_switch)"},
+                "--set: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
         BadCase{"set_bad_number", "", {"drive.global=abc"}, "--set: drive.global = abc: must be a number in [0, 10]"},
         BadCase{"set_out_of_range", "", {"drive.global=11"}, "--set: drive.global = 11: must be a number in [0, 10]"},
         BadCase{"set_nan", "", {"drive.global=nan"}, "--set: drive.global = nan: must be a number in [0, 10]"},
@@ -248,7 +248,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "--set: neural.connections[40].weight: unknown key (neural.connections has 9 entries, indices 0-8; "
                 "fields: from, to, contralateral, weight, rostral_extent, caudal_extent)"},
         BadCase{"set_section", "", {"drive=1"},
-                "--set: drive: is a section, not a key (it has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, switch_time_s, after_switch)"},
+                "--set: drive: is a section, not a key (it has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
         BadCase{"set_cross_check", "", {"simulation.dt_s=0.001", "simulation.sample_interval_s=0.0015"},
                 "--set: simulation.sample_interval_s = 0.0015: must be a whole multiple of simulation.dt_s = 0.001"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });

@@ -1,7 +1,9 @@
 // The salamander's walking: gait analysis on synthetic stance sequences, the walking fitness on
 // hand-made speeds, the foot-state rule through the controller, the walking scene keys, and the
 // shipped hand-picked walking controller on the ground.
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -249,6 +251,46 @@ TEST(SalamanderScene, ShippedWalkerGenomeOnTheWalkingSceneIsTheShippedScene) {
   ASSERT_TRUE(from_scene.locomotion && from_genome.locomotion);
   EXPECT_EQ(from_genome.locomotion->speed_m_s, from_scene.locomotion->speed_m_s);
   EXPECT_EQ(from_genome.locomotion->heading_change_rad, from_scene.locomotion->heading_change_rad);
+}
+
+// The shipped walker's own controller in water (docs/reproduction.md §7b, "The walker in
+// water"): at drive.walking = 0 its walking oscillators sit in a tonic state (EINs fire without
+// input) and its evolved projections make it swim backwards; with the walking CPG held silent
+// (drive.walking_silent, as scenes/salamander_swim.toml sets it) the walking interneurons stay at
+// 0 after the settle time and the same controller swims forwards.
+TEST(SalamanderScene, ShippedWalkerSwimsForwardsWithItsWalkingCpgSilent) {
+  struct Swim {
+    double speed_m_s = std::nan("");
+    double max_walking_output = 0.0;
+  };
+  auto swim = [](const char* silent) {
+    scenes::Scene s = scenes::load_scene(test::shipped_scene("salamander_swim.toml"),
+                                         {std::string("drive.walking_silent=") + silent});
+    scenes::apply_genome(s, scenes::GenomeFile::read(test::shipped_scene(kShippedWalkerGenome)));
+    scenes::Experiment e(s);
+    const auto& c = dynamic_cast<const scenes::SalamanderController&>(e.controller());
+    Swim out;
+    e.start();
+    while (e.advance()) {
+      if (e.time_s() < s.analysis.settle_s) continue;
+      for (auto seg : neural::kWalkingSegments)
+        for (auto t : {neural::UnitType::EIN, neural::UnitType::CIN, neural::UnitType::LIN})
+          for (auto side : {neural::Side::Left, neural::Side::Right})
+            out.max_walking_output =
+                std::max(out.max_walking_output, c.network_state()->output[c.cpg().walking_unit(seg, t, side)]);
+    }
+    const auto r = e.result();
+    EXPECT_FALSE(r.diverged) << silent;
+    if (r.locomotion) out.speed_m_s = r.locomotion->speed_m_s;
+    return out;
+  };
+  const Swim tonic = swim("false"), held = swim("true");
+  EXPECT_GT(tonic.max_walking_output, 0.1);
+  EXPECT_LT(tonic.speed_m_s, -0.05);
+  EXPECT_EQ(held.max_walking_output, 0.0);
+  EXPECT_GT(held.speed_m_s, 0.01);
+  // The shipped swimming scene holds the walking CPG silent.
+  EXPECT_TRUE(scenes::load_scene(test::shipped_scene("salamander_swim.toml")).salamander_drive.walking_silent);
 }
 
 // drive.walking_asymmetry reaches the walking pathway of each side: the left side's walking

@@ -111,9 +111,22 @@ void SalamanderCpg::apply_drive(const SalamanderDrive& drive, NetworkState& stat
   cpg_.apply_drive(drive.swimming, state);
   // The walking pathway's level on each side: the asymmetry as the swimming pathway's (Drive).
   const std::array<double, 2> level{drive.walking + drive.walking_asymmetry, drive.walking - drive.walking_asymmetry};
+  // The hold of a silenced interneuron: Θ − Σ w⁺ over its excitatory synapses (every output ≤ 1).
+  std::vector<double> excitation;
+  if (drive.walking_silent) {
+    excitation.assign(state.external.size(), 0.0);
+    for (const auto& syn : network().expanded_synapses())
+      if (syn.weight > 0.0) excitation[static_cast<std::size_t>(syn.target_unit)] += syn.weight;
+  }
   for (std::size_t s = 0; s < 2; ++s) {
-    for (const auto& type : inter_[s])
-      for (std::size_t side = 0; side < 2; ++side) state.drive[static_cast<std::size_t>(type[side])] = level[side];
+    for (const auto& type : inter_[s]) {
+      for (std::size_t side = 0; side < 2; ++side) {
+        const auto u = static_cast<std::size_t>(type[side]);
+        state.drive[u] = drive.walking_silent ? 0.0 : level[side];
+        state.external[u] =
+            drive.walking_silent ? network().params(static_cast<int>(u)).threshold - excitation[u] : 0.0;
+      }
+    }
     // Limb MNs carry their brainstem weights as drive weights: the walking level is their drive.
     for (std::size_t k = 0; k < 2; ++k)
       for (std::size_t side = 0; side < 2; ++side) state.drive[static_cast<std::size_t>(limb_[s][k][side])] = level[side];

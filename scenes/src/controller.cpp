@@ -70,11 +70,12 @@ std::unique_ptr<Controller> make_salamander_controller(const Scene& scene, const
     }
   }();
   const auto& d = scene.salamander_drive;
-  neural::SalamanderDrive before{scene.drive, d.walking, d.walking_asymmetry, d.limb_flexor};
+  neural::SalamanderDrive before{scene.drive, d.walking, d.walking_asymmetry, d.limb_flexor, d.walking_silent};
   neural::SalamanderDrive after = before;
   after.swimming.global = d.after_global;
   after.walking = d.after_walking;
   after.limb_flexor = d.after_limb_flexor;
+  after.walking_silent = d.after_walking_silent;
   auto c = std::make_unique<SalamanderController>(std::move(cpg), before, after, d.switch_time_s,
                                                   scene.initial.kick_left, scene.walking.kick_left);
   try {

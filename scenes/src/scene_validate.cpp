@@ -76,6 +76,8 @@ void validate_walking(const Scene& s) {
                           std::pair{d.switch_time_s, "drive.switch_time_s"}}) {
       if (v != 0.0) fail_cross(s, key, fmt(v), "needs controller.kind = \"salamander\" (0 with the lamprey controller)");
     }
+    if (d.walking_silent)
+      fail_cross(s, "drive.walking_silent", "true", "needs controller.kind = \"salamander\" (false with the lamprey controller)");
     return;
   }
   if (s.body_kind != BodyKind::Salamander)

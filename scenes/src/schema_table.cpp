@@ -519,6 +519,11 @@ void add_walking_specs(std::vector<KeySpec>& s, const Scene& scene) {
   s.push_back(number("drive.limb_flexor", "-", {0, 10}, "[E] paper §4.2",
                      "ξ+ input to every limb flexor MN: holds the limbs along the trunk for swimming",
                      [](Scene& x) -> double& { return x.salamander_drive.limb_flexor; }));
+  s.push_back(boolean("drive.walking_silent", "[I] paper §4.2",
+                      "the walking oscillators held silent (the walking CPG not excited): each walking interneuron's "
+                      "ξ+ held at its threshold minus all its excitatory weights; at drive.walking = 0 they are not "
+                      "silent (EIN threshold −0.2)",
+                      [](Scene& x) -> bool& { return x.salamander_drive.walking_silent; }));
   s.push_back(number("drive.switch_time_s", "s", {0, 1e5}, "[I]",
                      "from this time the drive.after_switch levels apply (0: no switch; < simulation.duration_s)",
                      [](Scene& x) -> double& { return x.salamander_drive.switch_time_s; }));
@@ -528,6 +533,8 @@ void add_walking_specs(std::vector<KeySpec>& s, const Scene& scene) {
                      [](Scene& x) -> double& { return x.salamander_drive.after_walking; }));
   s.push_back(number("drive.after_switch.limb_flexor", "-", {0, 10}, "[I]", "drive.limb_flexor after the switch",
                      [](Scene& x) -> double& { return x.salamander_drive.after_limb_flexor; }));
+  s.push_back(boolean("drive.after_switch.walking_silent", "[I]", "drive.walking_silent after the switch",
+                      [](Scene& x) -> bool& { return x.salamander_drive.after_walking_silent; }));
 }
 
 // The engine's and neural's parameter structs name a bad field relative to the struct

@@ -80,6 +80,14 @@ struct SalamanderDrive {
                              // connections, the limb and trunk MNs
   double walking_asymmetry = 0.0;  // added to `walking` on the left side, subtracted on the right
   double limb_flexor = 0.0;  // ξ+ input to every limb flexor MN
+  // The walking oscillators held silent (the walking CPG "not excited" while swimming). Zero
+  // drive is not rest in Ekeberg's model: an EIN (Θ = −0.2) fires without input, and an
+  // oscillator whose EINs excite themselves strongly latches into a tonic state that its
+  // projections carry to the limb and trunk MNs (docs/reproduction.md §7b). Held, each walking
+  // interneuron's ξ+ is pulled to its threshold minus every excitatory weight onto it (outputs are
+  // ≤ 1), so no input can make it fire, and its drive is ignored. The brainstem → MN part of the
+  // pathway still carries `walking`.
+  bool walking_silent = false;
 };
 
 class SalamanderCpg {
@@ -94,8 +102,9 @@ class SalamanderCpg {
   int limb_mn(WalkingSegment segment, bool flexor, Side side) const;
   const std::vector<int>& trunk_mn_segments(WalkingSegment segment) const;
 
-  // Both pathways (and the limb hold) into state.drive and state.external; callable whenever
-  // the plan changes. std::invalid_argument naming the drive field if a level is not finite.
+  // Both pathways (and the limb hold, and the walking oscillators' silencing) into state.drive
+  // and state.external; callable whenever the plan changes. std::invalid_argument naming the
+  // drive field if a level is not finite.
   void apply_drive(const SalamanderDrive& drive, NetworkState& state) const;
   // Excites the left interneurons of the anterior oscillator (the paper's asymmetric initial
   // state for walking): sets their ξ+ to `xi` and their outputs to match.
