@@ -257,16 +257,22 @@ TEST(SalamanderScene, ShippedWalkerGenomeOnTheWalkingSceneIsTheShippedScene) {
 // water"): at drive.walking = 0 its walking oscillators sit in a tonic state (EINs fire without
 // input) and its evolved projections make it swim backwards; with the walking CPG held silent
 // (drive.walking_silent, as scenes/salamander_swim.toml sets it) the walking interneurons stay at
-// 0 after the settle time and the same controller swims forwards.
+// 0 after the settle time and the same controller swims forwards. Dropping only the projections
+// onto the anterior trunk MNs, with the oscillators left tonic, also gives a forward swim.
 TEST(SalamanderScene, ShippedWalkerSwimsForwardsWithItsWalkingCpgSilent) {
   struct Swim {
     double speed_m_s = std::nan("");
     double max_walking_output = 0.0;
   };
-  auto swim = [](const char* silent) {
+  // without_anterior_trunk: the genome's projections onto the anterior trunk MNs dropped.
+  auto swim = [](const char* silent, bool without_anterior_trunk = false) {
     scenes::Scene s = scenes::load_scene(test::shipped_scene("salamander_swim.toml"),
                                          {std::string("drive.walking_silent=") + silent});
     scenes::apply_genome(s, scenes::GenomeFile::read(test::shipped_scene(kShippedWalkerGenome)));
+    if (without_anterior_trunk)
+      std::erase_if(s.walking.connections, [](const neural::WalkingConnection& c) {
+        return c.to == neural::WalkingEnd{neural::WalkingSegment::Anterior, neural::WalkingCell::Trunk};
+      });
     scenes::Experiment e(s);
     const auto& c = dynamic_cast<const scenes::SalamanderController&>(e.controller());
     Swim out;
@@ -287,6 +293,11 @@ TEST(SalamanderScene, ShippedWalkerSwimsForwardsWithItsWalkingCpgSilent) {
   const Swim tonic = swim("false"), held = swim("true");
   EXPECT_GT(tonic.max_walking_output, 0.1);
   EXPECT_LT(tonic.speed_m_s, -0.05);
+  // The cause: the tonic oscillators' projections onto the anterior trunk MNs. Without those the
+  // same tonic state leaves the swim forwards.
+  const Swim tonic_no_anterior_trunk = swim("false", true);
+  EXPECT_GT(tonic_no_anterior_trunk.max_walking_output, 0.1);
+  EXPECT_GT(tonic_no_anterior_trunk.speed_m_s, 0.01);
   EXPECT_EQ(held.max_walking_output, 0.0);
   EXPECT_GT(held.speed_m_s, 0.01);
   // The shipped swimming scene holds the walking CPG silent.
