@@ -10,24 +10,27 @@
 
 namespace animat::neural {
 
-// Per-channel streaming state: a few scalars plus the burst onsets and peak times (memory grows
-// with the number of bursts, not of samples).
+// Per-channel streaming state, split by how often it is touched: an evaluation of 100 segments
+// feeds 200 channels every step, so the detection state of all of them is reread every step and
+// kept small and contiguous (72 bytes a channel, 14 KB for 200); the calibration range and the
+// onset and peak lists are touched during calibration or at a burst or a peak only. Memory grows
+// with the number of bursts, not of samples.
 struct BurstAnalyzer::Channel {
-  // Calibration window.
   double cal_min = std::numeric_limits<double>::infinity();
   double cal_max = -std::numeric_limits<double>::infinity();
-  // Detection window.
-  bool detecting = false;
+  std::vector<double> onsets;
+  std::vector<double> peaks;
+};
+
+struct BurstAnalyzer::Detector {
   double on = 0.0, off = 0.0, prominence = 0.0;
   double det_min = std::numeric_limits<double>::infinity();
   double det_max = -std::numeric_limits<double>::infinity();
-  bool above = false;
-  double prev_t = 0.0, prev_v = 0.0;
+  double prev_v = 0.0;
   // Prominence peak detector: alternately looks for a maximum and a minimum.
-  bool seeking_max = true;
   double ext_v = 0.0, ext_t = 0.0;
-  std::vector<double> onsets;
-  std::vector<double> peaks;
+  bool above = false;
+  bool seeking_max = true;
 };
 
 namespace {
@@ -80,6 +83,7 @@ BurstAnalyzer::BurstAnalyzer(int segments, AnalysisParams params) : segments_(se
   require(segments >= 1, "segments must be >= 1");
   validate(params_);
   channels_.resize(static_cast<std::size_t>(2 * segments));
+  detectors_.resize(static_cast<std::size_t>(2 * segments));
 }
 
 BurstAnalyzer::~BurstAnalyzer() = default;
@@ -91,62 +95,73 @@ void BurstAnalyzer::add_sample(double t_s, const double* values) {
   any_sample_ = true;
   last_t_ = t_s;
   if (t_s < params_.settle_s) return;
-  const bool calibrating = t_s < params_.settle_s + params_.calibration_s;
-  for (std::size_t k = 0; k < channels_.size(); ++k) {
-    Channel& c = channels_[k];
-    const double v = values[k];
-    if (calibrating) {
-      c.cal_min = std::min(c.cal_min, v);
-      c.cal_max = std::max(c.cal_max, v);
-      continue;
+  if (t_s < params_.settle_s + params_.calibration_s) {
+    for (std::size_t k = 0; k < channels_.size(); ++k) {
+      Channel& c = channels_[k];
+      c.cal_min = std::min(c.cal_min, values[k]);
+      c.cal_max = std::max(c.cal_max, values[k]);
     }
-    if (!c.detecting) {
-      // Thresholds are fixed once, from the calibration range; a channel that started in mid-burst
-      // does not count that burst (its onset was not seen).
-      c.detecting = true;
+    return;
+  }
+  if (!detecting_) {
+    // Thresholds are fixed once, from the calibration range; a channel that started in mid-burst
+    // does not count that burst (its onset was not seen).
+    detecting_ = true;
+    for (std::size_t k = 0; k < channels_.size(); ++k) {
+      const Channel& c = channels_[k];
+      Detector& d = detectors_[k];
+      const double v = values[k];
       const double lo = std::isfinite(c.cal_min) ? c.cal_min : v;
       const double range = std::isfinite(c.cal_max) ? c.cal_max - lo : 0.0;
-      c.on = lo + params_.threshold_fraction * range;
-      c.off = lo + (params_.threshold_fraction - params_.hysteresis_fraction) * range;
-      c.prominence = params_.peak_prominence_fraction * range;
-      c.above = v >= c.on;
-      c.seeking_max = true;
-      c.ext_v = v;
-      c.ext_t = t_s;
-    } else {
-      if (!c.above && v >= c.on) {
-        const double frac = (c.on - c.prev_v) / (v - c.prev_v);
-        c.onsets.push_back(c.prev_t + frac * (t_s - c.prev_t));
-        c.above = true;
-      } else if (c.above && v < c.off) {
-        c.above = false;
+      d.on = lo + params_.threshold_fraction * range;
+      d.off = lo + (params_.threshold_fraction - params_.hysteresis_fraction) * range;
+      d.prominence = params_.peak_prominence_fraction * range;
+      d.above = v >= d.on;
+      d.seeking_max = true;
+      d.ext_v = v;
+      d.ext_t = t_s;
+      d.det_min = std::min(d.det_min, v);
+      d.det_max = std::max(d.det_max, v);
+      d.prev_v = v;
+    }
+    prev_t_ = t_s;
+    return;
+  }
+  for (std::size_t k = 0; k < detectors_.size(); ++k) {
+    Detector& d = detectors_[k];
+    const double v = values[k];
+    if (!d.above && v >= d.on) {
+      const double frac = (d.on - d.prev_v) / (v - d.prev_v);
+      channels_[k].onsets.push_back(prev_t_ + frac * (t_s - prev_t_));
+      d.above = true;
+    } else if (d.above && v < d.off) {
+      d.above = false;
+    }
+    if (d.seeking_max) {
+      if (v > d.ext_v) {
+        d.ext_v = v;
+        d.ext_t = t_s;
+      } else if (v < d.ext_v - d.prominence) {
+        if (d.ext_v >= d.off) channels_[k].peaks.push_back(d.ext_t);
+        d.seeking_max = false;
+        d.ext_v = v;
+        d.ext_t = t_s;
       }
-      if (c.seeking_max) {
-        if (v > c.ext_v) {
-          c.ext_v = v;
-          c.ext_t = t_s;
-        } else if (v < c.ext_v - c.prominence) {
-          if (c.ext_v >= c.off) c.peaks.push_back(c.ext_t);
-          c.seeking_max = false;
-          c.ext_v = v;
-          c.ext_t = t_s;
-        }
-      } else {
-        if (v < c.ext_v) {
-          c.ext_v = v;
-          c.ext_t = t_s;
-        } else if (v > c.ext_v + c.prominence) {
-          c.seeking_max = true;
-          c.ext_v = v;
-          c.ext_t = t_s;
-        }
+    } else {
+      if (v < d.ext_v) {
+        d.ext_v = v;
+        d.ext_t = t_s;
+      } else if (v > d.ext_v + d.prominence) {
+        d.seeking_max = true;
+        d.ext_v = v;
+        d.ext_t = t_s;
       }
     }
-    c.det_min = std::min(c.det_min, v);
-    c.det_max = std::max(c.det_max, v);
-    c.prev_t = t_s;
-    c.prev_v = v;
+    d.det_min = std::min(d.det_min, v);
+    d.det_max = std::max(d.det_max, v);
+    d.prev_v = v;
   }
+  prev_t_ = t_s;
 }
 
 OscillationMetrics BurstAnalyzer::finish() const {
@@ -163,9 +178,10 @@ OscillationMetrics BurstAnalyzer::finish() const {
   int freq_n = 0;
   for (int ch = 0; ch < nch; ++ch) {
     const Channel& c = channels_[ch];
+    const Detector& d = detectors_[ch];
     const int bursts = static_cast<int>(c.onsets.size());
     m.bursts_by_channel.push_back(bursts);
-    const double amplitude = c.det_max - c.det_min;
+    const double amplitude = d.det_max - d.det_min;
     if (!(amplitude >= params_.min_amplitude) || !(c.cal_max - c.cal_min >= params_.min_amplitude)) {
       fail("no bursts: " + channel_name(ch) + " has a range of " + std::to_string(std::isfinite(amplitude) ? amplitude : 0.0) +
            " (< min_amplitude " + std::to_string(params_.min_amplitude) + ")");

@@ -1,6 +1,7 @@
 #pragma once
 // Burst and phase analysis of MN outputs, streamed sample by sample: memory grows with the number
-// of bursts, never with the number of samples.
+// of bursts, never with the number of samples. A sample touches only a compact detection state per
+// channel (docs/performance.md "Memory traffic of an evaluation").
 #include <string>
 #include <vector>
 
@@ -57,12 +58,16 @@ class BurstAnalyzer {
   OscillationMetrics finish() const;
 
  private:
-  struct Channel;
+  struct Channel;   // calibration range and the burst onsets and peaks found
+  struct Detector;  // what every detection sample reads and writes
   int segments_;
   AnalysisParams params_;
   double last_t_ = 0.0;
   bool any_sample_ = false;
+  bool detecting_ = false;  // every channel starts detecting at the same sample
+  double prev_t_ = 0.0;     // the previous detection sample's time
   std::vector<Channel> channels_;
+  std::vector<Detector> detectors_;
 };
 
 }  // namespace animat::neural
