@@ -5,13 +5,22 @@
 // member), and `random`, 8 random genomes of a fixed seed (an early generation, where many
 // evaluations stop early). BM_StageSplit times the loop stages of one run of the stage's scene
 // (scene_for_genome of the Ekeberg genome) with a StageObserver: where an evaluation's time goes.
+// BM_StagePairing measures, independently of other load on the machine, how much a stage's loop
+// step slows down while the other core steps the same scene (docs/performance.md).
 #include <benchmark/benchmark.h>
+#ifdef __linux__
+#include <pthread.h>
+#include <sched.h>
+#endif
 
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "animat/ga/evaluator.hpp"
@@ -129,6 +138,35 @@ void BM_StageEvaluations(benchmark::State& state, const char* stage, bool random
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kBatch));
 }
 
+// The 2-thread speed-up of the Ekeberg batch with the 1-thread baseline measured next to it: each
+// iteration evaluates the batch on 1 and on 2 threads, in alternating order, and the counters are
+// medians of the per-iteration ratios. A drift of the machine's speed over seconds (seen on the
+// shared VM: ±30 % between runs a minute apart) then cancels, where separate 1- and 2-thread
+// benchmarks run seconds apart would include it. It does not remove other processes' load: run it
+// on an otherwise idle machine.
+void BM_StageEfficiency(benchmark::State& state, const char* stage) {
+  const StageSetup& s = setup(stage);
+  ga::ThreadPoolEvaluator one(1), two(2);
+  std::vector<double> speedup;
+  bool two_first = false;
+  for (auto _ : state) {
+    double t[2] = {0.0, 0.0};
+    for (int k = 0; k < 2; ++k) {
+      const bool use_two = (k == 0) == two_first;
+      const auto t0 = Clock::now();
+      const auto results = (use_two ? two : one).evaluate(*s.problem, s.ekeberg);
+      t[use_two ? 1 : 0] = std::chrono::duration<double>(Clock::now() - t0).count();
+      benchmark::DoNotOptimize(results);
+    }
+    speedup.push_back(t[0] / t[1]);
+    two_first = !two_first;
+  }
+  std::nth_element(speedup.begin(), speedup.begin() + static_cast<std::ptrdiff_t>(speedup.size() / 2), speedup.end());
+  const double median = speedup[speedup.size() / 2];
+  state.counters["speedup_2_threads"] = median;
+  state.counters["efficiency_pct"] = 50.0 * median;
+}
+
 using bench::StageClock;
 
 constexpr std::array<const char*, scenes::kStageCount> kStageNames = {"sense_pct", "neural_pct", "actuate_pct",
@@ -156,12 +194,141 @@ void BM_StageSplit(benchmark::State& state, const char* stage) {
   state.counters["ms_per_run"] = 1e3 * wall_s / static_cast<double>(state.iterations());
 }
 
+#ifdef __linux__
+// Cross-core slowdown of a stage's loop step. Thread A (CPU 0, the benchmark thread) steps the
+// stage's reference scene in chunks of about 100 µs. Thread B (CPU 1) alternates 10 ms of
+// stepping its own copy of the scene and 10 ms of spinning on the clock (so that it keeps its CPU:
+// the idle phase is not handed to another process), and records each chunk with its phase. A
+// chunk of A counts as `paired` when B's records cover all of it in the stepping phase, `alone`
+// when they cover it in the spinning phase; chunks during which B was descheduled (a gap in its
+// records) or A's run ended count as neither. Both kinds are measured in the same second under
+// the same outside load, so slowdown = median paired / median alone is what two evaluations cost
+// each other through the resources their cores share (caches, memory, power), whatever else the
+// machine runs. Other processes only thin out the chunks.
+using Tick = std::chrono::steady_clock::time_point;
+struct Chunk {
+  Tick start, end;
+  bool stepping;
+};
+
+bool pin_to_cpu(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+}
+
+// Steps `e` (restarted when its run ends) `steps` times; false if the run ended inside the chunk.
+bool step_chunk(const scenes::Scene& scene, std::unique_ptr<scenes::Experiment>& e, long long steps) {
+  if (!e) {
+    e = std::make_unique<scenes::Experiment>(scene);
+    e->start();
+  }
+  for (long long i = 0; i < steps; ++i)
+    if (!e->advance()) {
+      e.reset();
+      return false;
+    }
+  return true;
+}
+
+void BM_StagePairing(benchmark::State& state, const char* stage) {
+  const scenes::Scene scene = scenes::scene_for_genome(setup(stage).file);
+  cpu_set_t saved;
+  pthread_getaffinity_np(pthread_self(), sizeof saved, &saved);
+  if (std::thread::hardware_concurrency() < 2 || !pin_to_cpu(0)) {
+    state.SkipWithError("needs CPUs 0 and 1");
+    return;
+  }
+  // Steps per chunk: about 100 µs of this scene's steps.
+  std::unique_ptr<scenes::Experiment> ea;
+  const auto c0 = Clock::now();
+  constexpr long long kCalibrationSteps = 500;
+  step_chunk(scene, ea, kCalibrationSteps);
+  const double step_s = std::chrono::duration<double>(Clock::now() - c0).count() / kCalibrationSteps;
+  const long long steps = std::max(1LL, std::llround(100e-6 / step_s));
+  constexpr double kWindowS = 1.0;
+  const auto phase = std::chrono::milliseconds(10);
+  std::vector<double> paired, alone;
+  for (auto _ : state) {
+    std::vector<Chunk> a, b;
+    a.reserve(1 << 16);
+    b.reserve(1 << 16);
+    std::atomic<bool> go{false};
+    const Tick end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kWindowS));
+    std::thread partner([&] {
+      if (!pin_to_cpu(1)) return;
+      std::unique_ptr<scenes::Experiment> eb;
+      while (!go.load()) {
+      }
+      for (bool stepping = true; Clock::now() < end; stepping = !stepping) {
+        const Tick p0 = Clock::now();
+        while (Clock::now() - p0 < phase && Clock::now() < end) {
+          const Tick t0 = Clock::now();
+          bool whole = true;
+          if (stepping) {
+            whole = step_chunk(scene, eb, steps);
+          } else {
+            while (Clock::now() - t0 < std::chrono::microseconds(50)) {
+            }
+          }
+          if (whole) b.push_back({t0, Clock::now(), stepping});
+        }
+      }
+    });
+    go = true;
+    while (Clock::now() < end) {
+      const Tick t0 = Clock::now();
+      if (step_chunk(scene, ea, steps)) a.push_back({t0, Clock::now(), true});
+    }
+    partner.join();
+    // A chunk of A is covered by B's records of one phase with no gap longer than 5 µs.
+    std::size_t j = 0;
+    for (const Chunk& r : a) {
+      while (j < b.size() && b[j].end < r.start) ++j;
+      if (j >= b.size() || b[j].start > r.start) continue;
+      const bool stepping = b[j].stepping;
+      Tick reach = b[j].end;
+      bool covered = true;
+      for (std::size_t q = j + 1; covered && reach < r.end && q < b.size(); ++q) {
+        covered = b[q].stepping == stepping && b[q].start - reach < std::chrono::microseconds(5);
+        reach = b[q].end;
+      }
+      if (!covered || reach < r.end) continue;
+      (stepping ? paired : alone).push_back(std::chrono::duration<double>(r.end - r.start).count());
+    }
+  }
+  pthread_setaffinity_np(pthread_self(), sizeof saved, &saved);
+  const auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double mp = median(paired), ma = median(alone);
+  state.counters["steps_per_chunk"] = static_cast<double>(steps);
+  state.counters["chunks_paired"] = static_cast<double>(paired.size());
+  state.counters["chunks_alone"] = static_cast<double>(alone.size());
+  state.counters["us_per_step_paired"] = 1e6 * mp / static_cast<double>(steps);
+  state.counters["us_per_step_alone"] = 1e6 * ma / static_cast<double>(steps);
+  state.counters["slowdown"] = ma > 0.0 ? mp / ma : 0.0;
+}
+#endif
+
 }  // namespace
+
+#ifdef __linux__
+#define ANIMAT_STAGE_PAIRING(stage) \
+  BENCHMARK_CAPTURE(BM_StagePairing, stage, #stage)->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond)
+#else
+#define ANIMAT_STAGE_PAIRING(stage) static_assert(true)
+#endif
 
 #define ANIMAT_STAGE_BENCH(stage)                                                                          \
   BENCHMARK_CAPTURE(BM_StageEvaluations, stage##_ekeberg, #stage, false)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond); \
   BENCHMARK_CAPTURE(BM_StageEvaluations, stage##_random, #stage, true)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);  \
-  BENCHMARK_CAPTURE(BM_StageSplit, stage, #stage)->Unit(benchmark::kMillisecond)
+  BENCHMARK_CAPTURE(BM_StageSplit, stage, #stage)->Unit(benchmark::kMillisecond);                          \
+  BENCHMARK_CAPTURE(BM_StageEfficiency, stage, #stage)->MinTime(3)->UseRealTime()->Unit(benchmark::kMillisecond); \
+  ANIMAT_STAGE_PAIRING(stage)
 
 ANIMAT_STAGE_BENCH(oscillator);
 ANIMAT_STAGE_BENCH(oscillator_bio);
