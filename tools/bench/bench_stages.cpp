@@ -196,8 +196,9 @@ void BM_StageSplit(benchmark::State& state, const char* stage) {
 
 #ifdef __linux__
 // Cross-core slowdown of a stage's loop step. Thread A (CPU 0, the benchmark thread) steps the
-// stage's reference scene in chunks of about 100 µs. Thread B (CPU 1) alternates 10 ms of
-// stepping its own copy of the scene and 10 ms of spinning on the clock (so that it keeps its CPU:
+// stage's reference scene in chunks of about 100 µs. Thread B (CPU 1) alternates a phase (the
+// argument, ms: 10, and 250 for effects that build up slowly, such as a clock lowered for power)
+// of stepping its own copy of the scene and one of spinning on the clock (so that it keeps its CPU:
 // the idle phase is not handed to another process), and records each chunk with its phase. A
 // chunk of A counts as `paired` when B's records cover all of it in the stepping phase, `alone`
 // when they cover it in the spinning phase; chunks during which B was descheduled (a gap in its
@@ -248,7 +249,7 @@ void BM_StagePairing(benchmark::State& state, const char* stage) {
   const double step_s = std::chrono::duration<double>(Clock::now() - c0).count() / kCalibrationSteps;
   const long long steps = std::max(1LL, std::llround(100e-6 / step_s));
   constexpr double kWindowS = 1.0;
-  const auto phase = std::chrono::milliseconds(10);
+  const auto phase = std::chrono::milliseconds(state.range(0));
   std::vector<double> paired, alone;
   for (auto _ : state) {
     std::vector<Chunk> a, b;
@@ -318,7 +319,7 @@ void BM_StagePairing(benchmark::State& state, const char* stage) {
 
 #ifdef __linux__
 #define ANIMAT_STAGE_PAIRING(stage) \
-  BENCHMARK_CAPTURE(BM_StagePairing, stage, #stage)->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond)
+  BENCHMARK_CAPTURE(BM_StagePairing, stage, #stage)->Arg(10)->Arg(250)->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond)
 #else
 #define ANIMAT_STAGE_PAIRING(stage) static_assert(true)
 #endif
