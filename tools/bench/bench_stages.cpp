@@ -219,9 +219,11 @@ bool pin_to_cpu(int cpu) {
   return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
 }
 
-// Steps `e` (restarted when its run ends) `steps` times; false if the run ended inside the chunk.
+// Steps `e` (restarted when its run ends) `steps` times; false if the chunk is not steps alone:
+// the run ended inside it, or it began by building the next run.
 bool step_chunk(const scenes::Scene& scene, std::unique_ptr<scenes::Experiment>& e, long long steps) {
-  if (!e) {
+  const bool fresh = !e;
+  if (fresh) {
     e = std::make_unique<scenes::Experiment>(scene);
     e->start();
   }
@@ -230,7 +232,7 @@ bool step_chunk(const scenes::Scene& scene, std::unique_ptr<scenes::Experiment>&
       e.reset();
       return false;
     }
-  return true;
+  return !fresh;
 }
 
 void BM_StagePairing(benchmark::State& state, const char* stage) {
