@@ -5,8 +5,10 @@
 // member), and `random`, 8 random genomes of a fixed seed (an early generation, where many
 // evaluations stop early). BM_StageSplit times the loop stages of one run of the stage's scene
 // (scene_for_genome of the Ekeberg genome) with a StageObserver: where an evaluation's time goes.
-// BM_StagePairing measures, independently of other load on the machine, how much a stage's loop
-// step slows down while the other core steps the same scene (docs/performance.md).
+// BM_StageEfficiency alternates 1- and 2-thread batches for a speed-up that a drift of the
+// machine's speed does not bias; BM_StagePairing measures, independently of other load on the
+// machine, how much a stage's loop step slows down while the other core steps the same scene
+// (docs/performance.md).
 #include <benchmark/benchmark.h>
 #ifdef __linux__
 #include <pthread.h>
@@ -140,9 +142,9 @@ void BM_StageEvaluations(benchmark::State& state, const char* stage, bool random
 
 // The 2-thread speed-up of the Ekeberg batch with the 1-thread baseline measured next to it: each
 // iteration evaluates the batch on 1 and on 2 threads, in alternating order, and the counters are
-// medians of the per-iteration ratios. A drift of the machine's speed over seconds (seen on the
-// shared VM: ±30 % between runs a minute apart) then cancels, where separate 1- and 2-thread
-// benchmarks run seconds apart would include it. It does not remove other processes' load: run it
+// medians of the per-iteration ratios. A drift of the machine's speed (seen on the shared VM: 30-50 %
+// within twenty minutes, from outside the guest) then cancels unless it is faster than an
+// iteration, where separate 1- and 2-thread benchmarks run seconds apart would include it. It does not remove other processes' load: run it
 // on an otherwise idle machine.
 void BM_StageEfficiency(benchmark::State& state, const char* stage) {
   const StageSetup& s = setup(stage);
