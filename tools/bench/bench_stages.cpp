@@ -7,8 +7,9 @@
 // (scene_for_genome of the Ekeberg genome) with a StageObserver: where an evaluation's time goes.
 // BM_StageEfficiency alternates 1- and 2-thread batches for a speed-up that a drift of the
 // machine's speed does not bias; BM_StagePairing measures, independently of other load on the
-// machine, how much a stage's loop step slows down while the other core steps the same scene
-// (docs/performance.md).
+// machine, how much a stage's loop step slows down while the other core steps the same scene;
+// BM_StageCapacity sets the 2-thread speed against both cores' 1-thread speeds of the same
+// iteration, for a VM whose two vCPUs are not equally fast (docs/performance.md).
 #include <benchmark/benchmark.h>
 #ifdef __linux__
 #include <pthread.h>
@@ -317,13 +318,60 @@ void BM_StagePairing(benchmark::State& state, const char* stage) {
   state.counters["us_per_step_alone"] = 1e6 * ma / static_cast<double>(steps);
   state.counters["slowdown"] = ma > 0.0 ? mp / ma : 0.0;
 }
+
+// The 2-thread speed-up against what the two cores offer at the moment: each iteration times the
+// Ekeberg batch on 1 thread pinned to CPU 0, on 1 thread pinned to CPU 1, and on 2 threads. On this
+// shared VM one vCPU can run a single thread 40 % slower than the other (both measured alone, minutes
+// apart), so 2 / 1 alone caps below 2 whatever the program does. capacity_pct = the 2-thread
+// throughput ÷ the sum of the two cores' 1-thread throughputs (medians of per-iteration ratios): the
+// share of the cores' combined speed the threaded evaluator turns into evaluations (8 equal ones
+// over 2 cores: a split of 4/4 only if the cores are equally fast).
+void BM_StageCapacity(benchmark::State& state, const char* stage) {
+  const StageSetup& s = setup(stage);
+  cpu_set_t saved;
+  pthread_getaffinity_np(pthread_self(), sizeof saved, &saved);
+  if (std::thread::hardware_concurrency() < 2 || !pin_to_cpu(0)) {
+    state.SkipWithError("needs CPUs 0 and 1");
+    return;
+  }
+  ga::ThreadPoolEvaluator one(1), two(2);
+  const auto batch_s = [&](ga::ThreadPoolEvaluator& ev) {
+    const auto t0 = Clock::now();
+    const auto results = ev.evaluate(*s.problem, s.ekeberg);
+    benchmark::DoNotOptimize(results);
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  std::vector<double> cpu0, cpu1, both, capacity, speedup;
+  for (auto _ : state) {
+    pin_to_cpu(0);
+    const double a = batch_s(one);
+    pin_to_cpu(1);
+    const double b = batch_s(one);
+    pthread_setaffinity_np(pthread_self(), sizeof saved, &saved);  // the pool's threads inherit it
+    const double t = batch_s(two);
+    cpu0.push_back(a), cpu1.push_back(b), both.push_back(t);
+    capacity.push_back((1.0 / t) / (1.0 / a + 1.0 / b));
+    speedup.push_back(std::min(a, b) / t);
+  }
+  pthread_setaffinity_np(pthread_self(), sizeof saved, &saved);
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["ms_cpu0"] = 1e3 * median(cpu0);
+  state.counters["ms_cpu1"] = 1e3 * median(cpu1);
+  state.counters["ms_2_threads"] = 1e3 * median(both);
+  state.counters["efficiency_pct"] = 50.0 * median(speedup);  // against the faster core alone
+  state.counters["capacity_pct"] = 100.0 * median(capacity);
+}
 #endif
 
 }  // namespace
 
 #ifdef __linux__
 #define ANIMAT_STAGE_PAIRING(stage) \
-  BENCHMARK_CAPTURE(BM_StagePairing, stage, #stage)->Arg(10)->Arg(250)->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond)
+  BENCHMARK_CAPTURE(BM_StagePairing, stage, #stage)->Arg(10)->Arg(250)->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond); \
+  BENCHMARK_CAPTURE(BM_StageCapacity, stage, #stage)->MinTime(3)->UseRealTime()->Unit(benchmark::kMillisecond)
 #else
 #define ANIMAT_STAGE_PAIRING(stage) static_assert(true)
 #endif
