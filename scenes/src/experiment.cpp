@@ -129,11 +129,33 @@ bool Experiment::step(StageObserver* observer) {
   ++step_;
   done(Stage::Neural);
   if (!plant_) return true;
-  stages::actuate(*controller_, *plant_);
+  if (motor_override_) {
+    plant_->m_left = override_left_;
+    plant_->m_right = override_right_;
+    stages::muscles(*plant_);
+  } else {
+    stages::actuate(*controller_, *plant_);
+  }
   done(Stage::Actuate);
   const bool ok = stages::mechanics(*plant_, dt);
   done(Stage::Mechanics);
   return ok;
+}
+
+void Experiment::override_motor(std::span<const double> m_left, std::span<const double> m_right) {
+  if (!plant_) throw std::invalid_argument("a motor command needs a body (body.kind = none)");
+  const std::size_t n = plant_->body->joints.size();
+  if (m_left.size() != n || m_right.size() != n)
+    throw std::invalid_argument("a motor command has one value per body joint and side: " + std::to_string(n) +
+                                " left and " + std::to_string(n) + " right, not " + std::to_string(m_left.size()) +
+                                " and " + std::to_string(m_right.size()));
+  for (auto side : {m_left, m_right})
+    for (double v : side)
+      if (!(v >= 0.0 && v <= 1.0))
+        throw std::invalid_argument("a motor command is MN outputs, each in [0, 1], not " + std::to_string(v));
+  override_left_.assign(m_left.begin(), m_left.end());
+  override_right_.assign(m_right.begin(), m_right.end());
+  motor_override_ = true;
 }
 
 void Experiment::record(TraceWriter* trace) {

@@ -12,6 +12,10 @@ namespace stages {
 
 void actuate(const Controller& controller, Plant& plant) {
   controller.motor_output(plant.m_left, plant.m_right);
+  muscles(plant);
+}
+
+void muscles(Plant& plant) {
   engine::muscle_actuation(*plant.body, plant.m_left, plant.m_right, *plant.mechanics, plant.actuation);
 }
 

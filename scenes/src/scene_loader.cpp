@@ -111,16 +111,16 @@ constexpr std::size_t kMaxTableArrayEntries = 1000;
 std::string read_text(const std::filesystem::path& file, const std::string& shown) {
   std::error_code ec;
   const auto st = std::filesystem::status(file, ec);
-  if (!std::filesystem::exists(st)) throw SceneError(shown + ": no such scene file");
-  if (std::filesystem::is_directory(st)) throw SceneError(shown + ": is a directory, not a scene file");
-  if (!std::filesystem::is_regular_file(st)) throw SceneError(shown + ": is not a regular file (a device or pipe?)");
+  if (!std::filesystem::exists(st)) throw SceneError(shown + ": no such scene file", "", shown);
+  if (std::filesystem::is_directory(st)) throw SceneError(shown + ": is a directory, not a scene file", "", shown);
+  if (!std::filesystem::is_regular_file(st)) throw SceneError(shown + ": is not a regular file (a device or pipe?)", "", shown);
   const auto size = std::filesystem::file_size(file, ec);
-  if (ec) throw SceneError(shown + ": cannot be read (" + ec.message() + ")");
+  if (ec) throw SceneError(shown + ": cannot be read (" + ec.message() + ")", "", shown);
   if (size > kMaxSceneBytes)
     throw SceneError(shown + ": is " + std::to_string(size) + " bytes; a scene file may be at most " +
-                     std::to_string(kMaxSceneBytes) + " bytes (16 MiB)");
+                     std::to_string(kMaxSceneBytes) + " bytes (16 MiB)", "", shown);
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(shown + ": cannot be read");
+  if (!in) throw SceneError(shown + ": cannot be read", "", shown);
   std::string text(static_cast<std::size_t>(size), '\0');
   in.read(text.data(), static_cast<std::streamsize>(size));
   text.resize(static_cast<std::size_t>(in.gcount()));
@@ -152,7 +152,7 @@ void check_nesting(std::string_view text, const std::string& name) {
   auto count_entry = [&](const std::string& k, int at) {
     if (++entries[k] > kMaxTableArrayEntries)
       throw SceneError(name + ":" + std::to_string(at) + ": " + k + ": more than " + std::to_string(kMaxTableArrayEntries) +
-                       " entries are not allowed (the model's lists have tens)");
+                       " entries are not allowed (the model's lists have tens)", k, name, at);
   };
   int line = 1;
   std::size_t dots = 0;
@@ -223,7 +223,7 @@ void check_nesting(std::string_view text, const std::string& name) {
     }
     if (open.size() + dots > kMaxTomlDepth)
       throw SceneError(name + ":" + std::to_string(line) + ": tables, arrays or dotted keys nest deeper than " +
-                       std::to_string(kMaxTomlDepth) + " levels; a scene needs a handful");
+                       std::to_string(kMaxTomlDepth) + " levels; a scene needs a handful", "", name, line);
   }
 }
 
@@ -235,7 +235,7 @@ toml::table parse_toml(std::string_view text, const std::string& name) {
     std::ostringstream os;
     os << name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: "
        << e.description();
-    throw SceneError(os.str());
+    throw SceneError(os.str(), "", name, static_cast<int>(e.source().begin.line));
   }
 }
 
@@ -286,57 +286,79 @@ toml::table load_table(std::string_view text, const std::string& name, int depth
   return t;
 }
 
+// An error about a key read from `n` gets n's line, when it names n's file and no line yet (the
+// innermost node that knows it wins: an entry's field before its entry, the entry before its array).
+void locate(SceneError& e, const toml::node& n) {
+  const auto& src = n.source();
+  if (e.line == 0 && src.path && e.file == *src.path) e.line = static_cast<int>(src.begin.line);
+}
+
 void apply_table(Scene& scene, const toml::table& t, const std::string& prefix, const std::string& name) {
   for (const auto& [k, node] : t) {
-    std::string key = prefix + std::string(k.str());
-    std::string where = source_of(node, name);
-    const TableArray* array = nullptr;
-    for (const auto& a : table_arrays())
-      if (a.key == key) array = &a;
-    if (array) {
-      auto arr = node.as_array();
-      if (!arr || !arr->is_array_of_tables())
-        fail_value(where, key, node_text(node), "must be an array of tables ([[" + key + "]] entries)");
-      if (arr->size() > kMaxTableArrayEntries)
-        fail(where, key, std::to_string(arr->size()) + " entries; at most " + std::to_string(kMaxTableArrayEntries) +
-                             " are allowed (the model's lists have tens)");
-      array->resize(scene, arr->size());
-      for (auto it = scene.origin.begin(); it != scene.origin.end();)
-        it = it->first.compare(0, key.size() + 1, key + "[") == 0 ? scene.origin.erase(it) : std::next(it);
-      auto specs = make_specs(scene);
-      // One look-up table for the entries' fields: a linear search per field would make loading
-      // quadratic in the number of entries.
-      std::unordered_map<std::string_view, const KeySpec*> entry_specs;
-      for (const auto& sp : specs)
-        if (sp.key.compare(0, key.size() + 1, key + "[") == 0) entry_specs.emplace(sp.key, &sp);
-      for (size_t i = 0; i < arr->size(); ++i) {
-        const auto& entry = *(*arr)[i].as_table();
-        std::string p = key + "[" + std::to_string(i) + "].";
-        std::string ewhere = source_of(entry, where);
-        for (const auto& [fk, fv] : entry) {
-          std::string fkey = p + std::string(fk.str());
-          const auto found = entry_specs.find(fkey);
-          if (found == entry_specs.end()) fail_unknown(specs, source_of(fv, ewhere), fkey);
-          const KeySpec* spec = found->second;
-          set_from_node(scene, *spec, fv, source_of(fv, ewhere));
+    try {
+      std::string key = prefix + std::string(k.str());
+      std::string where = source_of(node, name);
+      const TableArray* array = nullptr;
+      for (const auto& a : table_arrays())
+        if (a.key == key) array = &a;
+      if (array) {
+        auto arr = node.as_array();
+        if (!arr || !arr->is_array_of_tables())
+          fail_value(where, key, node_text(node), "must be an array of tables ([[" + key + "]] entries)");
+        if (arr->size() > kMaxTableArrayEntries)
+          fail(where, key, std::to_string(arr->size()) + " entries; at most " + std::to_string(kMaxTableArrayEntries) +
+                               " are allowed (the model's lists have tens)");
+        array->resize(scene, arr->size());
+        for (auto it = scene.origin.begin(); it != scene.origin.end();)
+          it = it->first.compare(0, key.size() + 1, key + "[") == 0 ? scene.origin.erase(it) : std::next(it);
+        auto specs = make_specs(scene);
+        // One look-up table for the entries' fields: a linear search per field would make loading
+        // quadratic in the number of entries.
+        std::unordered_map<std::string_view, const KeySpec*> entry_specs;
+        for (const auto& sp : specs)
+          if (sp.key.compare(0, key.size() + 1, key + "[") == 0) entry_specs.emplace(sp.key, &sp);
+        for (size_t i = 0; i < arr->size(); ++i) {
+          const auto& entry = *(*arr)[i].as_table();
+          try {
+            std::string p = key + "[" + std::to_string(i) + "].";
+            std::string ewhere = source_of(entry, where);
+            for (const auto& [fk, fv] : entry) {
+              try {
+                std::string fkey = p + std::string(fk.str());
+                const auto found = entry_specs.find(fkey);
+                if (found == entry_specs.end()) fail_unknown(specs, source_of(fv, ewhere), fkey);
+                const KeySpec* spec = found->second;
+                set_from_node(scene, *spec, fv, source_of(fv, ewhere));
+              } catch (SceneError& e) {
+                locate(e, fv);
+                throw;
+              }
+            }
+            for (const auto& r : array->required)
+              if (!entry.contains(r)) fail(ewhere, p + r, "missing (every " + key + " entry needs " + r + ")");
+          } catch (SceneError& e) {
+            locate(e, entry);
+            throw;
+          }
         }
-        for (const auto& r : array->required)
-          if (!entry.contains(r)) fail(ewhere, p + r, "missing (every " + key + " entry needs " + r + ")");
+        continue;
       }
-      continue;
+      const auto& specs = fixed_specs();
+      if (auto sub = node.as_table()) {
+        if (!is_section(specs, key)) fail_unknown(specs, where, key);
+        apply_table(scene, *sub, key + ".", name);
+        continue;
+      }
+      const KeySpec* spec = find_spec(specs, key);
+      if (!spec) {
+        if (is_section(specs, key)) fail_value(where, key, node_text(node), "must be a table ([" + key + "])");
+        fail_unknown(specs, where, key);
+      }
+      set_from_node(scene, *spec, node, where);
+    } catch (SceneError& e) {
+      locate(e, node);
+      throw;
     }
-    const auto& specs = fixed_specs();
-    if (auto sub = node.as_table()) {
-      if (!is_section(specs, key)) fail_unknown(specs, where, key);
-      apply_table(scene, *sub, key + ".", name);
-      continue;
-    }
-    const KeySpec* spec = find_spec(specs, key);
-    if (!spec) {
-      if (is_section(specs, key)) fail_value(where, key, node_text(node), "must be a table ([" + key + "])");
-      fail_unknown(specs, where, key);
-    }
-    set_from_node(scene, *spec, node, where);
   }
 }
 
@@ -358,6 +380,8 @@ std::optional<Value> array_from_toml_text(const KeySpec& spec, const std::string
 using namespace detail;
 
 Scene default_scene() { return Scene{}; }
+
+std::filesystem::path shipped_scene_dir() { return ANIMAT_SCENES_DIR; }
 
 Scene parse_scene(std::string_view toml_text, const std::string& name, const std::vector<std::string>& overrides) {
   Scene scene = default_scene();

@@ -49,7 +49,7 @@ std::optional<Value> parse_set_value(const KeySpec& spec, const std::string& tex
 void assign(Scene& scene, const std::string& assignment, const std::string& where) {
   auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw SceneError(where + " " + assignment + ": expected KEY=VALUE (e.g. drive.global=0.5)");
+    throw SceneError(where + " " + assignment + ": expected KEY=VALUE (e.g. drive.global=0.5)", "", where);
   std::string key = assignment.substr(0, eq);
   std::string text = assignment.substr(eq + 1);
   // A newline would let an array value smuggle further TOML lines past the key check; no key's

@@ -33,7 +33,7 @@ void origin_or_default(const Scene& s, const std::string& key, std::string& wher
 [[noreturn]] void fail_cross(const Scene& s, const std::string& key, const std::string& value, const std::string& what) {
   std::string where, note;
   origin_or_default(s, key, where, note);
-  throw SceneError(where + ": " + key + " = " + value + note + ": " + what);
+  throw SceneError(where + ": " + key + " = " + value + note + ": " + what, key, where);
 }
 
 // The message of a parameter struct's own check, under the scene key of the field it names.
@@ -42,7 +42,7 @@ template <class Error>
   const std::string key = key_for_field(e.owner, e.field).value_or(e.owner + "." + e.field);
   std::string where, note;
   origin_or_default(s, key, where, note);
-  throw SceneError(where + ": " + key + " " + e.problem);
+  throw SceneError(where + ": " + key + " " + e.problem, key, where);
 }
 
 // The engine validates what the schema's ranges cannot (array lengths against link_count, limb
@@ -58,8 +58,9 @@ void validate_closed_loop(const Scene& s) {
     // wiring is scenes' own: its messages start with the scene key.
     const std::string msg = e.what();
     std::string where, note;
-    origin_or_default(s, msg.substr(0, msg.find_first_of(" :=[")), where, note);
-    throw SceneError(where + ": " + msg);
+    const std::string key = msg.substr(0, msg.find_first_of(" :=["));
+    origin_or_default(s, key, where, note);
+    throw SceneError(where + ": " + msg, key, where);
   }
   if (s.wiring.edge_cells_at_joints && !s.cpg.edge_cell_segments.empty())
     fail_cross(s, "neural.edge_cells.segments", "[...]",

@@ -677,11 +677,11 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
 }
 
 [[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& what) {
-  throw SceneError(where + ": " + key + ": " + what);
+  throw SceneError(where + ": " + key + ": " + what, key, where);
 }
 [[noreturn]] void fail_value(const std::string& where, const std::string& key, const std::string& value,
                              const std::string& what) {
-  throw SceneError(where + ": " + key + " = " + value + ": " + what);
+  throw SceneError(where + ": " + key + " = " + value + ": " + what, key, where);
 }
 
 

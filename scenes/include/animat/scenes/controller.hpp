@@ -37,6 +37,10 @@ class Controller {
   // The neural network and its state, or nullptr for a controller without one.
   virtual const neural::Network* network() const { return nullptr; }
   virtual const neural::NetworkState* network_state() const { return nullptr; }
+  // The same state for writing its inputs between steps (NetworkState::drive, ::external): a
+  // caller's own brainstem (the Python module's Experiment). The controller's step() keeps what is
+  // written, except where its own plan changes (the salamander's drive switch re-applies its plan).
+  virtual neural::NetworkState* mutable_network_state() { return nullptr; }
   int unit_count() const { return network() ? network()->unit_count() : 0; }
 
   // Stage "sense": the body's state at the start of the step into the controller's inputs
@@ -69,6 +73,7 @@ class LampreyController final : public Controller {
   void mn_outputs(std::span<double> out) const override;
   const neural::Network* network() const override { return &cpg_.network(); }
   const neural::NetworkState* network_state() const override { return &state_; }
+  neural::NetworkState* mutable_network_state() override { return &state_; }
   void sense(const engine::Mechanics& mechanics) override;
   void step(double t_s, double dt_s) override;
   void motor_output(std::span<double> m_left, std::span<double> m_right) const override;

@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,9 @@ class Experiment {
 
   const Scene& scene() const { return scene_; }
   const Controller& controller() const { return *controller_; }
+  // The controller's network state for writing its inputs between steps (drive, external), or
+  // null for a controller without a network (Controller::mutable_network_state).
+  neural::NetworkState* network_inputs() { return controller_->mutable_network_state(); }
   bool closed_loop() const { return plant_ != nullptr; }
   const engine::Mechanics* mechanics() const { return plant_ ? plant_->mechanics.get() : nullptr; }
   engine::Mechanics* mechanics() { return plant_ ? plant_->mechanics.get() : nullptr; }
@@ -71,6 +75,17 @@ class Experiment {
   // mechanics diverged in this step (the state is then that of the failing step). `observer`
   // (may be null) is told after each stage.
   bool step(StageObserver* observer = nullptr);
+
+  // A motor command of the caller's (MN output per Body joint, left and right; limb joints:
+  // flexor, extensor) that replaces the controller's in the actuate stage of every step from now
+  // on, until cleared: the body is driven, the network still runs and is recorded. Closed loop
+  // only. Throws std::invalid_argument for a neural-only scene, a wrong size or a value outside
+  // [0, 1] (an MN output).
+  void override_motor(std::span<const double> m_left, std::span<const double> m_right);
+  void clear_motor_override() { motor_override_ = false; }
+  bool motor_overridden() const { return motor_override_; }
+  // The motor command and actuation of the last step (closed loop only).
+  const Plant* plant() const { return plant_.get(); }
 
   // The run loop in pieces, so that two experiments can be stepped in lockstep (animat compare):
   // start() records t = 0; advance() steps once and records; it returns false when the run is
@@ -102,6 +117,8 @@ class Experiment {
   long long samples_ = 0;
   bool started_ = false;
   bool diverged_ = false;
+  bool motor_override_ = false;
+  std::vector<double> override_left_, override_right_;
 };
 
 }  // namespace animat::scenes

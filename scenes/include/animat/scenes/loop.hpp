@@ -44,6 +44,9 @@ inline void sense(Controller& controller, const Plant& plant) { controller.sense
 // t_s: time at the start of the step.
 inline void neural(Controller& controller, double t_s, double dt_s) { controller.step(t_s, dt_s); }
 void actuate(const Controller& controller, Plant& plant);
+// The second half of "actuate" alone: the motor command already in plant.m_left/m_right through the
+// muscle model (a command the caller set instead of the controller's).
+void muscles(Plant& plant);
 // False once the mechanics has diverged (Mechanics::step).
 inline bool mechanics(Plant& plant, double dt_s) { return plant.mechanics->step(plant.actuation, dt_s); }
 

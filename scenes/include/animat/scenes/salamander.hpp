@@ -66,6 +66,7 @@ class SalamanderController final : public Controller {
   void mn_outputs(std::span<double> out) const override;
   const neural::Network* network() const override { return &cpg_.network(); }
   const neural::NetworkState* network_state() const override { return &state_; }
+  neural::NetworkState* mutable_network_state() override { return &state_; }
   void sense(const engine::Mechanics& mechanics) override;
   void step(double t_s, double dt_s) override;
   void motor_output(std::span<double> m_left, std::span<double> m_right) const override;

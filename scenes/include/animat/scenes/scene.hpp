@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "animat/engine/body.hpp"
@@ -20,9 +21,15 @@
 namespace animat::scenes {
 
 // Bad scene input: a syntax error, an unknown key, a wrong type, a value out of range, a missing
-// file. what() is one line: "<file>: <dotted.key> = <value>: <what is allowed>".
+// file. what() is one line: "<file>: <dotted.key> = <value>: <what is allowed>". The same parts
+// apart, where the error knows them, for callers that show them their own way (the Python module).
 struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
+  SceneError(const std::string& message, std::string key_at_fault, std::string in_file, int at_line = 0)
+      : std::runtime_error(message), key(std::move(key_at_fault)), file(std::move(in_file)), line(at_line) {}
+  std::string key;   // the dotted key at fault, e.g. "drive.global"; "" when not about one key
+  std::string file;  // the scene file, or where an override came from ("--set"); "" when unknown
+  int line = 0;      // 1-based line in `file`; 0 when unknown
 };
 
 struct SimulationParams {
@@ -72,6 +79,10 @@ struct Scene {
 
 // A scene with every built-in default (no file): the 100-segment Ekeberg chain.
 Scene default_scene();
+
+// The directory of the shipped scene files (scenes/ of the source tree), where a `base` that is
+// not beside its scene is looked up.
+std::filesystem::path shipped_scene_dir();
 
 // Reads and validates a scene file, then applies `overrides` ("dotted.key=value", in order, each
 // parsed with the key's type) and validates the result. Throws SceneError.
