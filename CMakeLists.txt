@@ -5,6 +5,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The Python module (tools/python) links the static libraries into a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -22,6 +24,9 @@ function(animat_warnings target)
   # Where a fused multiply-add is wanted (the neural kernels) it is written out
   # (neural/src/vec_exp.hpp, fmadd), so every instruction set computes the same bits.
   target_compile_options(${target} PRIVATE -ffp-contract=off)
+  # Position-independent code (above) without its cost: a function of the project is never
+  # replaced at load time, so calls within a library may be inlined as in an executable.
+  target_compile_options(${target} PRIVATE -fno-semantic-interposition)
 endfunction()
 
 # A library per top-level folder; a folder whose sources have not arrived yet is an empty

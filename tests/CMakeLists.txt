@@ -100,6 +100,23 @@ foreach(f ${ANIMAT_LONG_TESTS})
   animat_test(${f} long)
 endforeach()
 
+# The Python module's tests (tests/python/test_*.py, pytest): one CTest per file, in the default
+# suite, run by the interpreter the module was built for with the build tree's package on
+# PYTHONPATH. A file that collects no test makes pytest exit with 5, which fails like any other
+# non-zero status.
+if(TARGET animat_python)
+  get_property(python GLOBAL PROPERTY ANIMAT_PYTHON_EXECUTABLE)
+  file(GLOB ANIMAT_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(f ${ANIMAT_PYTHON_TESTS})
+    get_filename_component(name ${f} NAME_WE)
+    add_test(NAME python.${name}
+             COMMAND ${python} -m pytest -q -p no:cacheprovider ${f}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.${name} PROPERTIES LABELS "unit;python"
+      ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:animat_python>/..;ANIMAT_SOURCE_DIR=${CMAKE_SOURCE_DIR};ANIMAT_BINARY=$<TARGET_FILE:animat>;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
+
 # The layering, checked on what was built: a neural test's link line and executable hold nothing
 # of engine, scenes, render, ODE, OSMesa or cairo; an engine test's nothing of neural, scenes,
 # render, OSMesa or cairo; a ga test's nothing of the simulator (tests/check_layering.cmake). layering.detects_a_slip runs the neural

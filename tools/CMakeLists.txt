@@ -41,3 +41,6 @@ if(TARGET animat_ga_mpi)
   target_compile_definitions(animat_bench_mpi PRIVATE ANIMAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   animat_warnings(animat_bench_mpi)
 endif()
+
+# The Python module (`import animat`), over the same libraries: tools/python.
+add_subdirectory(python)
