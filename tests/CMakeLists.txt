@@ -107,14 +107,19 @@ endforeach()
 if(TARGET animat_python)
   get_property(python GLOBAL PROPERTY ANIMAT_PYTHON_EXECUTABLE)
   file(GLOB ANIMAT_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  # `cmake --install` into a scratch prefix, for test_python_install.py.
+  set(install_prefix ${CMAKE_CURRENT_BINARY_DIR}/python_install)
+  add_test(NAME python.install COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${install_prefix})
+  set_tests_properties(python.install PROPERTIES LABELS "unit;python" FIXTURES_SETUP animat_python_installed)
   foreach(f ${ANIMAT_PYTHON_TESTS})
     get_filename_component(name ${f} NAME_WE)
     add_test(NAME python.${name}
              COMMAND ${python} -m pytest -q -p no:cacheprovider ${f}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(python.${name} PROPERTIES LABELS "unit;python"
-      ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:animat_python>/..;ANIMAT_SOURCE_DIR=${CMAKE_SOURCE_DIR};ANIMAT_BINARY=$<TARGET_FILE:animat>;PYTHONDONTWRITEBYTECODE=1")
+      ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:animat_python>/..;ANIMAT_SOURCE_DIR=${CMAKE_SOURCE_DIR};ANIMAT_BINARY=$<TARGET_FILE:animat>;ANIMAT_PYTHON_INSTALLED=${install_prefix}/${ANIMAT_PYTHON_INSTALL_DIR};PYTHONDONTWRITEBYTECODE=1")
   endforeach()
+  set_tests_properties(python.test_python_install PROPERTIES FIXTURES_REQUIRED animat_python_installed)
 endif()
 
 # The layering, checked on what was built: a neural test's link line and executable hold nothing

@@ -113,6 +113,6 @@ def test_compare_and_sweep():
 
 def test_gil_is_released_while_a_run_steps():
     scene = animat.Scene.load(scene_path("lamprey_swim.toml"), set={"analysis.settle_s": 1.0})
-    exp = animat.Experiment(scene, duration=3.0)
+    exp = animat.Experiment(scene, duration=20.0)  # about 0.2 s of C++
     assert ticks_while(exp.run) > 20
     assert exp.done

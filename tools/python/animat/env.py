@@ -41,20 +41,22 @@ class _LocomotionEnv:
         steps = control_interval_s / self.scene.dt_s
         self.steps_per_action = max(1, int(round(steps)))
         self.control_interval_s = self.steps_per_action * self.scene.dt_s
+        self._bounds = self._key_bounds(self.scene, self.action_keys)
         self.experiment = None
 
     # Action bounds: the scene schema's ranges of the drive keys (animat.keys()).
     @property
     def action_low(self):
-        return self._bounds()[0]
+        return self._bounds[0].copy()
 
     @property
     def action_high(self):
-        return self._bounds()[1]
+        return self._bounds[1].copy()
 
-    def _bounds(self):
-        ranges = {k["key"]: k["range"] for k in keys(self.scene)}
-        lo, hi = zip(*(ranges[k].strip("[]()").split(",") for k in self.action_keys))
+    @staticmethod
+    def _key_bounds(scene, names):
+        ranges = {k["key"]: k["range"] for k in keys(scene)}
+        lo, hi = zip(*(ranges[k].strip("[]()").split(",") for k in names))
         return np.array([float(x) for x in lo]), np.array([float(x) for x in hi])
 
     def reset(self, seed=None, options=None):
@@ -70,7 +72,7 @@ class _LocomotionEnv:
         action = np.asarray(action, dtype=float)
         if action.shape != (len(self.action_names),):
             raise ValueError("the action is %s, shape (%d,)" % (", ".join(self.action_names), len(self.action_names)))
-        action = np.clip(action, self.action_low, self.action_high)
+        action = np.clip(action, *self._bounds)
         e.set_drive(**self._drive(action))
         com = self.centre_of_mass()
         heading = e.link_poses[0, 2]
