@@ -102,3 +102,21 @@ def test_environments_default_to_the_shipped_scenes():
     assert animat.SalamanderEnv().scene.body == "salamander"
     with pytest.raises(ValueError):
         animat.LampreyEnv(animat.Scene())  # no body
+
+
+def test_bad_calls_raise_and_views_keep_their_experiment():
+    neural = animat.Experiment(animat.Scene().with_({"simulation.duration_s": 0.5, "analysis.settle_s": 0.1}))
+    with pytest.raises(ValueError):
+        neural.link_poses  # no body
+    with pytest.raises(ValueError):
+        neural.override_motor([0.0], [0.0])
+    assert neural.neuron_outputs.shape[0] > 0 and neural.segment_drive.shape == (100, 2)
+    with pytest.raises(animat.SceneError):
+        animat.compare(animat.Scene())  # compare needs a body
+    with pytest.raises(animat.SceneError) as e:
+        animat.sweep(short("lamprey_swim.toml"), vary={"drive.nothing": [1, 2]})
+    assert "drive.nothing" in str(e.value)
+    poses = lamprey(duration=0.1).link_poses  # the Experiment lives on in its view
+    import gc
+    gc.collect()
+    assert np.all(np.isfinite(poses)) and poses.shape == (10, 3)
