@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "animat/ga/algorithm.hpp"
+#include "animat/ga/hash.hpp"
 #include "ga_test_problems.hpp"
 
 namespace {
@@ -195,16 +196,9 @@ TEST(GaCheckpoint, EveryCorruptedByteIsRefused) {
   EXPECT_NE(checkpoint_error(text + text).find("vouches for"), std::string::npos);
 }
 
-// The checksum (FNV-1a, 64 bits) recomputed here, to build well-sealed texts whose content is wrong.
+// Seals a body as the writer does (FNV-1a, 64 bits), to build texts whose content is wrong.
 std::string seal(const std::string& body) {
-  std::uint64_t h = 0xcbf29ce484222325u;
-  for (const char c : body) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3u;
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return body + "end " + std::to_string(body.size()) + " " + hex + "\n";
+  return body + "end " + std::to_string(body.size()) + " " + animat::ga::hex64(animat::ga::fnv1a64(body)) + "\n";
 }
 
 std::string body_of(const std::string& text) { return text.substr(0, text.rfind("end ")); }
@@ -232,6 +226,9 @@ TEST(GaCheckpoint, WellSealedButWrongContentIsRefusedByName) {
       {"dimension 4", "dimension 5", "genes: expected 5 genes, found 4"},
       {"genes 0.", "genes 1.", "is outside [0, 1]"},
       {"\nmetrics 1 distance", "\nmetrics 2 distance", "metrics: the count says 2 pairs, the line has 2 tokens"},
+      // 2 + 2 · count wraps to the line's 4 tokens: the count is compared without arithmetic on it.
+      {"\nmetrics 1 distance", "\nmetrics 9223372036854775809 distance",
+       "metrics: the count says 9223372036854775809 pairs, the line has 2 tokens"},
       {"\nfailed 0\n", "\nfailed 2\n", "failed: expected '0' or '1 <reason>'"},
       {"\nindividual ", "\nperson ", "expected 'individual', found 'person'"},
   };

@@ -1,8 +1,7 @@
 #include "animat/ga/algorithm.hpp"
+#include "animat/ga/number_text.hpp"
 
 #include <cmath>
-#include <locale>
-#include <sstream>
 #include <utility>
 
 namespace animat::ga {
@@ -15,14 +14,6 @@ constexpr std::size_t kMaxGenerations = 1000000;
 // the bounds.
 constexpr double kMaxMutationRange = 2.0;
 
-std::string number(double v) {
-  std::ostringstream o;
-  o.imbue(std::locale::classic());  // messages read the same whatever locale the program set
-  o.precision(17);
-  o << v;
-  return o.str();
-}
-
 [[noreturn]] void bad(const char* name, const std::string& value, const char* range) {
   throw GaError(std::string("GA parameter ") + name + " = " + value + ": must be in " + range);
 }
@@ -32,7 +23,7 @@ void check_count(const char* name, std::size_t v, std::size_t lo, std::size_t hi
 }
 
 void check_real(const char* name, double v, double lo, double hi, const char* range) {
-  if (!(v >= lo && v <= hi)) bad(name, number(v), range);
+  if (!(v >= lo && v <= hi)) bad(name, exact_text(v), range);
 }
 
 }  // namespace
@@ -73,7 +64,7 @@ void GeneticAlgorithm::check_problem(const Problem& problem) const {
 std::vector<Individual> GeneticAlgorithm::evaluate(const Problem& problem, Evaluator& evaluator,
                                                    std::vector<Genome> genomes, std::size_t& failures) {
   const double worst = problem.worst_fitness();
-  if (!std::isfinite(worst)) throw GaError("GA: the problem's worst_fitness() is " + number(worst) + ", not finite");
+  if (!std::isfinite(worst)) throw GaError("GA: the problem's worst_fitness() is " + exact_text(worst) + ", not finite");
   std::vector<EvaluationResult> results = evaluator.evaluate(problem, genomes);
   if (results.size() != genomes.size())
     throw GaError("GA: evaluator '" + evaluator.description() + "' returned " + std::to_string(results.size()) +
@@ -86,7 +77,7 @@ std::vector<Individual> GeneticAlgorithm::evaluate(const Problem& problem, Evalu
     // put a NaN into the ranking.
     if (!r.failed && !std::isfinite(r.fitness)) {
       r.failed = true;
-      r.failure_reason = "fitness is not finite (" + number(r.fitness) + ")";
+      r.failure_reason = "fitness is not finite (" + exact_text(r.fitness) + ")";
     }
     if (r.failed) {
       if (r.failure_reason.empty()) r.failure_reason = "failed without a reason";

@@ -10,35 +10,14 @@
 #include <vector>
 
 #include "animat/ga/algorithm.hpp"
+#include "animat/ga/hash.hpp"
+#include "animat/ga/number_text.hpp"
 
 namespace animat::ga {
 namespace {
 
 constexpr std::string_view kMagic = "animat-ga-checkpoint";
 constexpr int kVersion = 1;
-
-std::uint64_t fnv1a64(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325u;
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3u;
-  }
-  return h;
-}
-
-// Shortest decimal that std::from_chars reads back to the same bits; no locale involved.
-std::string real(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-std::string hex64(std::uint64_t v) {
-  char buf[17];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, 16);
-  const std::string digits(buf, r.ptr);
-  return std::string(16 - digits.size(), '0') + digits;
-}
 
 // Metric names and failure reasons are single tokens: bytes that are not printable ASCII, the
 // space and '%' become %XX; the empty string is "-", and a literal "-" is "%2D".
@@ -189,11 +168,11 @@ std::string GeneticAlgorithm::checkpoint() const {
   line(kMagic, std::to_string(kVersion));
   line("population", std::to_string(params_.population));
   line("children", std::to_string(params_.children));
-  line("p_xover", real(params_.p_xover));
-  line("p_mut", real(params_.p_mut));
-  line("mutation_range", real(params_.mutation_range));
+  line("p_xover", exact_text(params_.p_xover));
+  line("p_mut", exact_text(params_.p_mut));
+  line("mutation_range", exact_text(params_.mutation_range));
   line("generations", std::to_string(params_.generations));
-  line("selection_pressure", real(params_.selection_pressure));
+  line("selection_pressure", exact_text(params_.selection_pressure));
   line("seed", std::to_string(params_.seed));
   line("dimension", std::to_string(dimension_));
   line("generation", std::to_string(generation_));
@@ -201,15 +180,15 @@ std::string GeneticAlgorithm::checkpoint() const {
   const auto& s = rng_.state();
   line("random", hex64(s[0]) + ' ' + hex64(s[1]) + ' ' + hex64(s[2]) + ' ' + hex64(s[3]));
   for (const auto& m : population_) {
-    line("individual", std::to_string(m.id) + ' ' + real(m.result.fitness));
+    line("individual", std::to_string(m.id) + ' ' + exact_text(m.result.fitness));
     std::string genes;
     for (std::size_t k = 0; k < m.genome.size(); ++k) {
       if (k > 0) genes += ' ';
-      genes += real(m.genome[k]);
+      genes += exact_text(m.genome[k]);
     }
     line("genes", genes);
     std::string metrics = std::to_string(m.result.metrics.size());
-    for (const auto& [name, value] : m.result.metrics) metrics += ' ' + escape(name) + ' ' + real(value);
+    for (const auto& [name, value] : m.result.metrics) metrics += ' ' + escape(name) + ' ' + exact_text(value);
     line("metrics", metrics);
     std::string failed = m.result.failed ? "1" : "0";
     if (m.result.failed) failed += ' ' + escape(m.result.failure_reason);
@@ -286,7 +265,9 @@ GeneticAlgorithm GeneticAlgorithm::from_checkpoint(std::string_view text) {
     const auto metrics = in.line("metrics");
     if (metrics.size() < 2) in.fail("metrics: expected a count");
     const std::uint64_t nm = in.count("metrics", metrics[1]);
-    if (metrics.size() != 2 + 2 * nm)
+    // Compared without arithmetic on the count, which a crafted file may set near 2^64.
+    const std::size_t pair_tokens = metrics.size() - 2;
+    if (pair_tokens % 2 != 0 || pair_tokens / 2 != nm)
       in.fail("metrics: the count says " + std::to_string(nm) + " pairs, the line has " +
               std::to_string(metrics.size() - 2) + " tokens");
     for (std::uint64_t k = 0; k < nm; ++k)

@@ -45,4 +45,43 @@ std::optional<double> parse_finite_number(std::string_view s) {
 
 std::optional<int> parse_int(std::string_view s) { return parse_whole<int>(s); }
 
+std::vector<GridPoint> parse_grid(std::string_view spec, std::size_t max_values) {
+  // The stop counts as on the grid within this fraction of a step, so 0.2:1.0:0.1 includes 1.0
+  // although 0.8 / 0.1 is not exactly 8 in binary.
+  constexpr double kSlack = 1e-9;
+  constexpr int kRangeDigits = 12;
+  const auto too_many = [&] { return GridError("more than " + std::to_string(max_values) + " values"); };
+  std::vector<GridPoint> points;
+  if (spec.find(':') != std::string_view::npos) {
+    const auto parts = split(spec, ':');
+    const auto number = [&](std::size_t i) { return parts.size() == 3 ? parse_finite_number(trim(parts[i])) : std::nullopt; };
+    const auto start = number(0), stop = number(1), step = number(2);
+    if (!start || !stop || !step) throw GridError("a range is START:STOP:STEP, three finite numbers");
+    if (!(*step > 0)) throw GridError("STEP must be > 0");
+    if (*stop < *start) throw GridError("STOP must be >= START");
+    const double span = (*stop - *start) / *step;
+    if (!(span + 1 <= static_cast<double>(max_values))) throw too_many();
+    const auto count = static_cast<std::size_t>(std::floor(span + kSlack)) + 1;
+    for (std::size_t i = 0; i < count; ++i) {
+      GridPoint p;
+      p.value = *start + static_cast<double>(i) * *step;
+      char buf[40];
+      const auto r = std::to_chars(buf, buf + sizeof buf, p.value, std::chars_format::general, kRangeDigits);
+      p.text.assign(buf, r.ptr);
+      points.push_back(std::move(p));
+    }
+  } else {
+    const auto parts = split(spec, ',');
+    if (parts.size() > max_values) throw too_many();
+    for (const auto part : parts) {
+      const std::string_view v = trim(part);
+      const auto x = parse_finite_number(v);
+      if (!x) throw GridError("'" + std::string(v) + "' is not a finite number");
+      points.push_back({*x, std::string(v)});
+    }
+  }
+  if (points.size() > max_values) throw too_many();
+  return points;
+}
+
 }  // namespace animat::scenes::text

@@ -1,9 +1,11 @@
 #pragma once
 // Each subcommand lives in its own tools/src/cmd_*.cpp and registers itself here, so commands can
 // be added without touching main.cpp.
+#include <cstddef>
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -27,5 +29,36 @@ struct RegisterCommand {
 struct UserError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// The one check of every integer option's text, run before CLI11 converts it: decimal digits
+// with an optional sign ('-' only where the type is signed). Leading zeros are dropped, so "010"
+// is ten: CLI11 alone reads integers with strtoll's base 0, so "010" would be octal 8, "08" an
+// error, "0x10" sixteen and "-1" 2^64 − 1 for an unsigned option. Attach it with
+// ->check(decimal_integer<T>()) before any range check (a check sees the text this one leaves).
+template <class T>
+CLI::Validator decimal_integer() {
+  static_assert(std::is_integral_v<T>, "decimal_integer is for integer options");
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::size_t digits = 0;
+        if (!text.empty() && (text[0] == '+' || (std::is_signed_v<T> && text[0] == '-'))) digits = 1;
+        const std::size_t first = digits;
+        if (first == text.size()) return "'" + text + "' is not a decimal integer";
+        for (std::size_t i = first; i < text.size(); ++i)
+          if (text[i] < '0' || text[i] > '9')
+            return "'" + text + "' is not a " + (std::is_signed_v<T> ? "" : "non-negative ") + "decimal integer";
+        std::size_t zeros = first;
+        while (zeros + 1 < text.size() && text[zeros] == '0') ++zeros;
+        text.erase(first, zeros - first);
+        return {};
+      },
+      "", "decimal_integer");
+}
+
+// add_option for an integer, with decimal_integer<T>() attached.
+template <class T>
+CLI::Option* add_integer_option(CLI::App& app, const std::string& name, T& value, const std::string& help) {
+  return app.add_option(name, value, help)->check(decimal_integer<T>());
+}
 
 }  // namespace animat::tools

@@ -1,7 +1,11 @@
 #pragma once
 // The small text helpers every reader of the project's plain-text inputs needs (trace.csv, speed
-// tables, --vary and --every values): one definition of a blank, a field and a number.
+// tables, --vary, --frequencies and --every values): one definition of a blank, a field, a number
+// and a grid of values.
+#include <cstddef>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -28,5 +32,25 @@ std::optional<double> parse_number(std::string_view s);
 std::optional<double> parse_finite_number(std::string_view s);
 // The whole of `s` as one int, with the same rules (no fraction, no exponent).
 std::optional<int> parse_int(std::string_view s);
+
+// A grid of values typed on the command line (--vary, --frequencies): "START:STOP:STEP" (STOP
+// included when it lies on the grid, to 1e-9 of a step; each value computed from its index, so
+// rounding does not drift) or "V1,V2,...". Blanks around each number are ignored.
+struct GridPoint {
+  double value = 0.0;  // start + i · step, or the number typed
+  // The value as text to apply or print: for a list the number as typed; for a range 12
+  // significant digits, enough for any step a user types, and it turns 0.2 + 3 · 0.1 =
+  // 0.50000000000000011 back into the "0.5" the user meant.
+  std::string text;
+};
+// What is wrong with a grid; what() is the reason alone ("STEP must be > 0"), for the caller to
+// prefix with the option and the text it was given.
+struct GridError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+// The points of `spec`, at most `max_values` of them (a typo such as 0:1:1e-9 fails here rather
+// than running for hours). Throws GridError: "a range is START:STOP:STEP, three finite numbers",
+// "STEP must be > 0", "STOP must be >= START", "more than N values", "'x' is not a finite number".
+std::vector<GridPoint> parse_grid(std::string_view spec, std::size_t max_values);
 
 }  // namespace animat::scenes::text
