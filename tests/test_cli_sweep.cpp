@@ -100,7 +100,7 @@ INSTANTIATE_TEST_SUITE_P(
         SweepBad{"no_equals", "--vary drive.global", {"--vary drive.global", "KEY=START:STOP:STEP"}},
         SweepBad{"two_field_range", "--vary drive.global=0.2:1", {"drive.global: a range is START:STOP:STEP"}},
         SweepBad{"zero_step", "--vary drive.global=0.2:1:0", {"drive.global: STEP must be > 0"}},
-        SweepBad{"reversed", "--vary drive.global=1:0.2:0.1", {"drive.global: STOP must be ≥ START"}},
+        SweepBad{"reversed", "--vary drive.global=1:0.2:0.1", {"drive.global: STOP must be >= START"}},
         SweepBad{"not_a_number", "--vary drive.global=0.2,x", {"drive.global: 'x' is not a finite number"}},
         SweepBad{"out_of_range", "--vary drive.global=0.2,11", {"drive.global = 11: must be a number in [0, 10]"}},
         SweepBad{"string_key", "--vary body.kind=1,2", {"body.kind is a string key"}},

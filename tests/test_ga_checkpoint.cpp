@@ -218,8 +218,8 @@ TEST(GaCheckpoint, WellSealedButWrongContentIsRefusedByName) {
   const std::vector<Case> cases = {
       {"animat-ga-checkpoint 1", "animat-ga-checkpoint 2", "line 1: format version 2 is not supported (this build reads version 1)"},
       {"animat-ga-checkpoint 1", "animat-trace 1", "line 1: expected 'animat-ga-checkpoint', found 'animat-trace'"},
-      {"p_mut 0.3", "p_mut 1.5", "checkpoint: GA parameter p_mut = 1.5: must be in [0, 1]"},
-      {"p_mut 0.3", "p_mut 0.3x", "line 5: p_mut: '0.3x' is not a finite number"},
+      {"p_mut 0.29999999999999999", "p_mut 1.5", "checkpoint: GA parameter p_mut = 1.5: must be in [0, 1]"},
+      {"p_mut 0.29999999999999999", "p_mut 0.3x", "line 5: p_mut: '0.3x' is not a finite number"},
       {"children 9", "children -9", "line 3: children: '-9' is not a non-negative integer"},
       {"generation 2", "generation 9", "generation 9 is beyond generations = 8"},
       {"evaluations 30", "evaluations 31", "evaluations = 31, but population + generation · children = 30"},

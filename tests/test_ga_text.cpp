@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -35,21 +36,33 @@ double read_back(const std::string& s) {
   return v;
 }
 
-TEST(GaText, ExactTextIsShortestAndReadsBackBitForBit) {
-  EXPECT_EQ(exact_text(0.1), "0.1");
-  EXPECT_EQ(exact_text(0.2 + 0.1), "0.30000000000000004");
+TEST(GaText, ExactTextHasSeventeenDigitsAndReadsBackBitForBit) {
+  EXPECT_EQ(exact_text(0.5), "0.5");
+  EXPECT_EQ(exact_text(0.1), "0.10000000000000001");
   EXPECT_EQ(exact_text(250), "250");
-  EXPECT_EQ(exact_text(1e-5), "1e-05");
+  EXPECT_EQ(exact_text(1e-5), "1.0000000000000001e-05");
   EXPECT_EQ(exact_text(-0.0), "-0");
   EXPECT_EQ(exact_text(std::numeric_limits<double>::max()), "1.7976931348623157e+308");
   EXPECT_EQ(exact_text(std::numeric_limits<double>::infinity()), "inf");
   EXPECT_EQ(exact_text(-std::numeric_limits<double>::infinity()), "-inf");
   EXPECT_EQ(exact_text(std::numeric_limits<double>::quiet_NaN()), "nan");
+  char printf_text[40];
   for (const double v : {0.1, 1.0 / 3.0, -2.5e-300, 6.02214076e23, std::numeric_limits<double>::denorm_min(),
-                         -std::numeric_limits<double>::lowest(), -0.0, 123456789.123456789}) {
+                         -std::numeric_limits<double>::lowest(), -0.0, 123456789.123456789, 0.2 + 0.1}) {
     const double back = read_back(exact_text(v));
     EXPECT_EQ(std::memcmp(&back, &v, sizeof v), 0) << exact_text(v);
+    std::snprintf(printf_text, sizeof printf_text, "%.17g", v);
+    EXPECT_EQ(exact_text(v), printf_text);
   }
+}
+
+TEST(GaText, RoundedTextKeepsTheDigitsAsked) {
+  EXPECT_EQ(animat::ga::rounded_text(0.2 + 3 * 0.1, 12), "0.5");
+  EXPECT_EQ(animat::ga::rounded_text(1.0 / 3.0, 9), "0.333333333");
+  EXPECT_EQ(animat::ga::rounded_text(123456789012.6, 12), "123456789013");
+  std::string s = "x=";
+  animat::ga::append_rounded_text(s, 2.5e-7, 3);
+  EXPECT_EQ(s, "x=2.5e-07");
 }
 
 }  // namespace

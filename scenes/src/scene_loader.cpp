@@ -1,6 +1,5 @@
 // The TOML side of a scene: reading the file, following `base`, merging, and setting each key
 // through the schema table. Cross-key checks are in scene_validate.cpp, --set in scene_overrides.cpp.
-#include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -8,6 +7,8 @@
 
 #include <toml++/toml.h>
 
+#include "animat/scenes/io/read_file.hpp"
+#include "animat/scenes/io/shipped_scenes.hpp"
 #include "schema_table.hpp"
 
 namespace animat::scenes {
@@ -97,9 +98,6 @@ void set_from_node(Scene& scene, const KeySpec& spec, const toml::node& n, const
 
 constexpr int kMaxBaseDepth = 8;
 
-// A scene is a small hand-written file; anything bigger is a mistake (or /dev/zero), and is refused
-// before it is read rather than after it has filled the memory.
-constexpr std::uintmax_t kMaxSceneBytes = 16u << 20;  // 16 MiB: the shipped scenes are 1-3 KB
 // toml++ parses nested tables, arrays and dotted keys recursively; a few thousand levels overflow
 // the stack. No scene needs more than a handful, so deeper text is refused before it is parsed.
 constexpr std::size_t kMaxTomlDepth = 64;
@@ -107,25 +105,6 @@ constexpr std::size_t kMaxTomlDepth = 64;
 // one cell type (validate()), so no valid list has more than a few hundred. The cap names the key
 // and keeps the load of a generated scene short.
 constexpr std::size_t kMaxTableArrayEntries = 1000;
-
-std::string read_text(const std::filesystem::path& file, const std::string& shown) {
-  std::error_code ec;
-  const auto st = std::filesystem::status(file, ec);
-  if (!std::filesystem::exists(st)) throw SceneError(shown + ": no such scene file");
-  if (std::filesystem::is_directory(st)) throw SceneError(shown + ": is a directory, not a scene file");
-  if (!std::filesystem::is_regular_file(st)) throw SceneError(shown + ": is not a regular file (a device or pipe?)");
-  const auto size = std::filesystem::file_size(file, ec);
-  if (ec) throw SceneError(shown + ": cannot be read (" + ec.message() + ")");
-  if (size > kMaxSceneBytes)
-    throw SceneError(shown + ": is " + std::to_string(size) + " bytes; a scene file may be at most " +
-                     std::to_string(kMaxSceneBytes) + " bytes (16 MiB)");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(shown + ": cannot be read");
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  return text;
-}
 
 // The key of the header starting at text[i] ("[KEY]" or "[[KEY]]"), blanks removed; "" if the
 // header is malformed (the parser then says so).
@@ -260,21 +239,31 @@ toml::table load_table(std::string_view text, const std::string& name, int depth
     if (depth >= kMaxBaseDepth)
       fail_value(name, "base", node_text(*b), "bases nest deeper than " + std::to_string(kMaxBaseDepth) + " (a cycle?)");
     if (s->get().empty()) fail_value(name, "base", node_text(*b), "must name a scene file (it is empty)");
+    // A relative base is looked for beside the scene that names it, then among the shipped scenes.
     std::filesystem::path bp = s->get();
     if (bp.is_relative()) {
-      auto near = std::filesystem::path(name).parent_path() / bp;
+      const auto near = std::filesystem::path(name).parent_path() / bp;
       std::error_code ec;
-      bp = std::filesystem::exists(near, ec) ? near : std::filesystem::path(ANIMAT_SCENES_DIR) / bp;
+      if (std::filesystem::symlink_status(near, ec).type() != std::filesystem::file_type::not_found) {
+        bp = near;
+      } else {
+        std::filesystem::path shipped;
+        try {
+          shipped = shipped_scenes_dir() / bp;
+        } catch (const SceneError& e) {
+          fail_value(name, "base", node_text(*b), "not beside this file (" + near.string() + "), and " + e.what());
+        }
+        if (std::filesystem::symlink_status(shipped, ec).type() == std::filesystem::file_type::not_found)
+          fail_value(name, "base", node_text(*b),
+                     "no such scene file (looked beside this file, " + near.string() + ", and among the shipped scenes, " +
+                         shipped.string() + ")");
+        bp = shipped;
+      }
     }
-    std::error_code ec;
-    if (!std::filesystem::exists(bp, ec))
-      fail_value(name, "base", node_text(*b), "no such scene file (looked beside this file and in " ANIMAT_SCENES_DIR ")");
-    if (std::filesystem::is_directory(bp, ec))
-      fail_value(name, "base", node_text(*b), "is a directory (" + bp.string() + "), not a scene file");
     std::string bname = bp.string();
     std::string btext;
     try {
-      btext = read_text(bp, bname);
+      btext = read_scene_file(bp);
     } catch (const SceneError& e) {
       fail_value(name, "base", node_text(*b), e.what());
     }
@@ -365,14 +354,20 @@ Scene parse_scene(std::string_view toml_text, const std::string& name, const std
   toml::table t = load_table(toml_text, name, 0);
   apply_table(scene, t, "", name);
   validate(scene);
-  for (const auto& o : overrides) assign(scene, o, "--set");
-  if (!overrides.empty()) validate(scene);
+  if (!overrides.empty()) apply_overrides(scene, overrides, "--set");
   return scene;
 }
 
+std::string read_scene_file(const std::filesystem::path& file) {
+  try {
+    return io::read_file(file, kMaxSceneFileBytes, "scene file");
+  } catch (const io::ReadError& e) {
+    throw SceneError(e.what());
+  }
+}
+
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  std::string name = file.string();
-  return parse_scene(read_text(file, name), name, overrides);
+  return parse_scene(read_scene_file(file), file.string(), overrides);
 }
 
 }  // namespace animat::scenes

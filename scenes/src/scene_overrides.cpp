@@ -92,4 +92,9 @@ void apply_override(Scene& scene, const std::string& assignment, const std::stri
   validate(scene);
 }
 
+void apply_overrides(Scene& scene, const std::vector<std::string>& assignments, const std::string& where) {
+  for (const auto& a : assignments) detail::assign(scene, a, where);
+  validate(scene);
+}
+
 }  // namespace animat::scenes

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "animat/ga/number_text.hpp"
 #include "animat/ga/parallel.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/schema.hpp"
@@ -16,32 +17,14 @@ namespace animat::scenes {
 namespace {
 
 constexpr const char* kOrigin = "--vary";
-// A range's stop value counts as on the grid when it is within this fraction of a step of it, so
-// 0.2:1.0:0.1 includes 1.0 despite 0.8/0.1 not being exactly 8 in binary.
-constexpr double kGridSlack = 1e-9;
-// Grid values are printed with 12 significant digits: enough for any step a user types, and it
-// turns 0.2 + 3·0.1 = 0.50000000000000011 back into the "0.5" the user meant.
-constexpr int kGridDigits = 12;
 constexpr std::size_t kMaxPoints = 100000;  // a typo like 0:1:1e-9 should fail, not hang
 
 [[noreturn]] void fail(const std::string& spec, const std::string& why) {
   throw SceneError(std::string(kOrigin) + " " + spec + ": " + why);
 }
 
-std::string grid_text(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*g", kGridDigits, v);
-  return buf;
-}
-
-std::string full_text(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 std::string opt_text(const std::optional<double>& v) {
-  return v && std::isfinite(*v) ? full_text(*v) : std::string();
+  return v && std::isfinite(*v) ? ga::exact_text(*v) : std::string();
 }
 
 SweepPoint sweep_point(const std::vector<std::string>& values, const Experiment& exp, const ExperimentResult& r) {
@@ -68,28 +51,10 @@ SweepAxis parse_sweep_axis(const std::string& spec, const Scene& base) {
   if (it->type != "number" && it->type != "integer")
     fail(spec, axis.key + " is a " + it->type + " key; --vary takes number or integer keys");
 
-  if (rhs.find(':') != std::string::npos) {
-    const auto parts = text::split(rhs, ':');
-    const auto number = [&](std::size_t i) {
-      return parts.size() == 3 ? text::parse_finite_number(text::trim(parts[i])) : std::nullopt;
-    };
-    const auto start_v = number(0), stop_v = number(1), step_v = number(2);
-    if (!start_v || !stop_v || !step_v) fail(spec, axis.key + ": a range is START:STOP:STEP, three finite numbers");
-    const double start = *start_v, stop = *stop_v, step = *step_v;
-    if (!(step > 0)) fail(spec, axis.key + ": STEP must be > 0");
-    if (stop < start) fail(spec, axis.key + ": STOP must be ≥ START");
-    const double span = (stop - start) / step;
-    if (span + 1 > static_cast<double>(kMaxPoints))
-      fail(spec, axis.key + ": more than " + std::to_string(kMaxPoints) + " values");
-    const auto count = static_cast<std::size_t>(std::floor(span + kGridSlack)) + 1;
-    // Each value from its index, not by accumulating the step, so rounding does not drift.
-    for (std::size_t i = 0; i < count; ++i) axis.values.push_back(grid_text(start + static_cast<double>(i) * step));
-  } else {
-    for (const auto part : text::split(rhs, ',')) {
-      const std::string v(text::trim(part));
-      if (!text::parse_finite_number(v)) fail(spec, axis.key + ": '" + v + "' is not a finite number");
-      axis.values.push_back(v);
-    }
+  try {
+    for (auto& p : text::parse_grid(rhs, kMaxPoints)) axis.values.push_back(std::move(p.text));
+  } catch (const text::GridError& e) {
+    fail(spec, axis.key + ": " + e.what());
   }
   if (axis.values.empty()) fail(spec, axis.key + ": no values");
   // Each value once against the key's own range and the scene's cross-checks, so a bad value is
@@ -108,11 +73,7 @@ void check_sweep_size(const std::vector<SweepAxis>& axes, double max_points, con
     total *= static_cast<double>(a.values.size());
     keys += (keys.empty() ? "" : " x ") + a.key + " (" + std::to_string(a.values.size()) + ")";
   }
-  auto count = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.15g", v);
-    return std::string(buf);
-  };
+  const auto count = [](double v) { return ga::exact_text(v); };
   if (total > max_points)
     throw SceneError(std::string(kOrigin) + " " + keys + ": " + count(total) + " points, more than the " + count(max_points) +
                      " allowed per sweep" + (flag.empty() ? std::string() : " (" + flag + " N raises the bound)"));
@@ -129,8 +90,9 @@ std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>&
   for (std::size_t i = 0; i < axes[0].values.size(); ++i) {
     for (std::size_t j = 0; j < inner; ++j) {
       Scene s = base;
-      apply_override(s, axes[0].key + "=" + axes[0].values[i], kOrigin);
-      if (axes.size() == 2) apply_override(s, axes[1].key + "=" + axes[1].values[j], kOrigin);
+      std::vector<std::string> point{axes[0].key + "=" + axes[0].values[i]};
+      if (axes.size() == 2) point.push_back(axes[1].key + "=" + axes[1].values[j]);
+      apply_overrides(s, point, kOrigin);
       scenes.push_back(std::move(s));
     }
   }
@@ -165,8 +127,8 @@ std::string sweep_csv(const std::vector<SweepAxis>& axes, const std::vector<Swee
         "heading_change_rad,diverged\n";
   for (const auto& p : points) {
     for (const auto& v : p.values) os << v << ',';
-    os << (p.oscillating ? 1 : 0) << ',' << full_text(p.frequency_hz) << ',' << full_text(p.lr_phase) << ','
-       << full_text(p.phase_lag_per_segment) << ',' << opt_text(p.wavelength_body_lengths) << ','
+    os << (p.oscillating ? 1 : 0) << ',' << ga::exact_text(p.frequency_hz) << ',' << ga::exact_text(p.lr_phase) << ','
+       << ga::exact_text(p.phase_lag_per_segment) << ',' << opt_text(p.wavelength_body_lengths) << ','
        << opt_text(p.speed_m_s) << ',' << opt_text(p.heading_change_rad) << ',' << (p.diverged ? 1 : 0) << '\n';
   }
   return os.str();
@@ -184,7 +146,7 @@ std::string speed_table_csv(const std::vector<SweepAxis>& axes, const std::vecto
       continue;
     }
     const std::string series = axes.size() == 2 ? axes[1].key + "=" + p.values[1] : axes[0].key;
-    os << p.values[0] << ',' << full_text(*p.speed_m_s) << ',' << series << '\n';
+    os << p.values[0] << ',' << ga::exact_text(*p.speed_m_s) << ',' << series << '\n';
   }
   if (skipped > 0) os << "# " << skipped << " point(s) without a speed (no body, or diverged) left out\n";
   return os.str();

@@ -1,5 +1,7 @@
 #include "animat/scenes/text.hpp"
 
+#include "animat/ga/number_text.hpp"
+
 #include <charconv>
 #include <cmath>
 
@@ -65,9 +67,7 @@ std::vector<GridPoint> parse_grid(std::string_view spec, std::size_t max_values)
     for (std::size_t i = 0; i < count; ++i) {
       GridPoint p;
       p.value = *start + static_cast<double>(i) * *step;
-      char buf[40];
-      const auto r = std::to_chars(buf, buf + sizeof buf, p.value, std::chars_format::general, kRangeDigits);
-      p.text.assign(buf, r.ptr);
+      p.text = ga::rounded_text(p.value, kRangeDigits);
       points.push_back(std::move(p));
     }
   } else {

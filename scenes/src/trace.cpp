@@ -8,7 +8,9 @@
 #include <cstring>
 #include <initializer_list>
 
+#include "animat/ga/number_text.hpp"
 #include "animat/scenes/interrupt.hpp"
+#include "animat/scenes/io/read_file.hpp"
 #include "animat/scenes/text.hpp"
 
 namespace animat::scenes {
@@ -43,26 +45,18 @@ int TraceHeader::trunk_link_count() const {
 // ---------------------------------------------------------------------------------------------
 // Writing.
 
-namespace {
-std::string number(double v, int digits) {
-  char buf[40];
-  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits);
-  return std::string(buf, r.ptr);
-}
-}  // namespace
-
 TraceWriter::TraceWriter(std::filesystem::path path, const TraceHeader& header, std::vector<std::string> columns)
     : out_(std::move(path)), columns_(std::move(columns)) {
   if (columns_.empty() || columns_.front() != cols::kTime)
     throw std::invalid_argument("TraceWriter: the first column must be " + std::string(cols::kTime));
   std::string h(cols::kMagic);
-  h += "\n# sample_interval_s=" + number(header.sample_interval_s, 12) + "\n";
+  h += "\n# sample_interval_s=" + ga::rounded_text(header.sample_interval_s, 12) + "\n";
   h += "# scene=" + header.scene + "\n";
   if (!header.backend.empty()) h += "# backend=" + header.backend + "\n";
   if (!header.medium.empty()) h += "# medium=" + header.medium + "\n";
   for (const auto& l : header.links)
-    h += "# link=" + std::to_string(l.index) + "," + engine::to_string(l.kind) + "," + number(l.length_m, 9) + "," +
-         number(l.width_m, 9) + "\n";
+    h += "# link=" + std::to_string(l.index) + "," + engine::to_string(l.kind) + "," + ga::rounded_text(l.length_m, 9) + "," +
+         ga::rounded_text(l.width_m, 9) + "\n";
   for (const auto& l : header.limbs)
     h += "# limb=" + std::to_string(l.index) + "," + std::to_string(l.link) + "," + engine::to_string(l.side) + "," +
          engine::to_string(l.girdle) + "\n";
@@ -76,11 +70,9 @@ void TraceWriter::write_row(std::span<const double> values) {
     throw std::invalid_argument("TraceWriter: row has " + std::to_string(values.size()) + " values for " +
                                 std::to_string(columns_.size()) + " columns");
   line_.clear();
-  char buf[40];
   for (size_t i = 0; i < values.size(); ++i) {
     if (i) line_ += ',';
-    auto r = std::to_chars(buf, buf + sizeof buf, values[i], std::chars_format::general, i == 0 ? 12 : 9);
-    line_.append(buf, r.ptr);
+    ga::append_rounded_text(line_, values[i], i == 0 ? 12 : 9);
   }
   line_ += '\n';
   out_.write(line_);
@@ -99,6 +91,10 @@ std::optional<Enum> from_word(std::string_view word, std::initializer_list<Enum>
     if (word == engine::to_string(v)) return v;
   return std::nullopt;
 }
+
+// A trace is streamed, so its size costs time, not memory; this bound only keeps a mistaken input
+// from running for hours. A 100 s run sampled every millisecond with 400 columns is about 400 MB.
+constexpr std::uintmax_t kMaxTraceBytes = 16ull << 30;
 
 bool parse_double(std::string_view field, double& out) {
   const auto v = text::parse_number(text::trim(field));
@@ -123,6 +119,15 @@ TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
       throw TraceError("trace '" + path_.string() + "' is a directory without a trace.csv inside");
     path_ /= "trace.csv";
   }
+  // A FIFO or a device would block the open or never end.
+  try {
+    io::require_regular_file(path_, "trace");
+  } catch (const io::ReadError& e) {
+    throw TraceError(std::string("trace ") + e.what());
+  }
+  if (const auto size = std::filesystem::file_size(path_, ec); !ec && size > kMaxTraceBytes)
+    throw TraceError("trace " + path_.string() + ": is " + std::to_string(size) + " bytes; a trace may be at most " +
+                     io::byte_limit_text(kMaxTraceBytes));
   in_.open(path_);
   if (!in_) throw TraceError("cannot open trace '" + path_.string() + "': " + std::strerror(errno));
 
@@ -249,7 +254,7 @@ void TraceReader::check_time_order() {
   const double t = values_[time_column_];
   if (has_previous_ && !(t > previous_time_))
     fail("column '" + std::string(cols::kTime) + "' (column " + std::to_string(time_column_ + 1) + "): time " +
-         number(t, 12) + " s is not after the previous row's " + number(previous_time_, 12) +
+         ga::rounded_text(t, 12) + " s is not after the previous row's " + ga::rounded_text(previous_time_, 12) +
          " s; rows must be in strictly increasing time");
   previous_time_ = t;
   has_previous_ = true;

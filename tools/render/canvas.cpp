@@ -5,13 +5,17 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 
+#include "animat/scenes/io/read_file.hpp"
 #include "animat/tools/plot.hpp"
 #include "png_output.hpp"
 
 namespace animat::tools::detail {
 namespace {
+
+// A plot's SVG is a few hundred KB; the largest canvas (8000 px a side, every trace point a path
+// node) stays far below this.
+constexpr std::uintmax_t kMaxSvgBytes = 1ull << 30;
 std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -87,11 +91,11 @@ void Canvas::finish() {
   surface_.reset();
   if (status != CAIRO_STATUS_SUCCESS) throw PlotError("cannot write '" + out_.string() + "': " + cairo_status_to_string(status));
   std::string svg;
-  {
-    std::ifstream in(out_file_->temp_path(), std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    svg = s.str();
+  try {
+    // cairo's own output, read back to add the text layer: bounded like any input.
+    svg = scenes::io::read_file(out_file_->temp_path(), kMaxSvgBytes, "SVG written by cairo");
+  } catch (const scenes::io::ReadError& e) {
+    throw PlotError("cannot write '" + out_.string() + "': " + e.what());
   }
   const auto end = svg.rfind("</svg>");
   if (end == std::string::npos) throw PlotError("cannot write '" + out_.string() + "': cairo wrote an incomplete SVG");

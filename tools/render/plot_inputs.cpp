@@ -3,25 +3,27 @@
 // log (JSON lines with generation, best_fitness and mean_fitness).
 #include "plot_inputs.hpp"
 
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "animat/scenes/io/read_file.hpp"
 #include "animat/scenes/text.hpp"
 
 namespace animat::tools::detail {
 namespace {
 namespace text = animat::scenes::text;
 
+// A speed table has a row per drive level and series, an evolution log a line per generation (a
+// few hundred bytes each): 256 MiB is a million generations with room to spare.
+constexpr std::uintmax_t kMaxTableBytes = 256u << 20;
+
 std::string read_text(const std::filesystem::path& p, const char* what) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(p, ec)) throw PlotError(std::string(what) + " '" + p.string() + "' does not exist");
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw PlotError(std::string("cannot open ") + what + " '" + p.string() + "'");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  try {
+    return scenes::io::read_file(p, kMaxTableBytes, what);
+  } catch (const scenes::io::ReadError& e) {
+    throw PlotError(e.what());
+  }
 }
 
 }  // namespace

@@ -2,17 +2,29 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 
+#include "animat/scenes/io/read_file.hpp"
 #include "animat/scenes/text.hpp"
 #include "animat/scenes/trace.hpp"
 
 namespace animat::tools {
 namespace {
+
+// A sweep has at most 100000 points of a few hundred bytes each; a run's metrics.json is a few KB.
+constexpr std::uintmax_t kMaxSweepTableBytes = 256u << 20;
+constexpr std::uintmax_t kMaxMetricsBytes = 16u << 20;
+
+std::string read_input(const std::filesystem::path& file, std::uintmax_t max_bytes, const char* what) {
+  try {
+    return scenes::io::read_file(file, max_bytes, what);
+  } catch (const scenes::io::ReadError& e) {
+    throw StudyError(e.what());
+  }
+}
 
 // An empty field is an absent quantity (sweep.csv); anything else must be a number.
 std::optional<double> field(std::string_view text, const std::string& where) {
@@ -27,8 +39,7 @@ std::optional<double> field(std::string_view text, const std::string& where) {
 
 std::vector<WavePoint> speed_along_wave(const std::filesystem::path& sweep_csv, double wave_bl) {
   if (!(std::isfinite(wave_bl) && wave_bl > 0.0)) throw StudyError("wave length must be > 0 body lengths");
-  std::ifstream in(sweep_csv);
-  if (!in) throw StudyError("cannot open sweep table '" + sweep_csv.string() + "'");
+  std::istringstream in(read_input(sweep_csv, kMaxSweepTableBytes, "sweep table"));
   const char* names[] = {"drive.global", "drive.extra", "frequency_hz", "wavelength_body_lengths", "speed_m_s", "diverged"};
   std::vector<std::size_t> col;
   std::size_t ncols = 0;
@@ -88,11 +99,10 @@ int longest_rising_run(const std::vector<WavePoint>& p) {
 MnShape mn_shape(const std::filesystem::path& run_dir) {
   namespace tc = scenes::trace_columns;
   const auto metrics_path = run_dir / "metrics.json";
-  std::ifstream min(metrics_path);
-  if (!min) throw StudyError("cannot open '" + metrics_path.string() + "' (a run directory of animat simulate)");
+  const std::string metrics_text = read_input(metrics_path, kMaxMetricsBytes, "metrics.json of animat simulate");
   nlohmann::json m;
   try {
-    m = nlohmann::json::parse(min);
+    m = nlohmann::json::parse(metrics_text);
   } catch (const nlohmann::json::exception& e) {
     throw StudyError(metrics_path.string() + ": malformed JSON: " + e.what());
   }

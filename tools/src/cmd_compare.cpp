@@ -49,7 +49,7 @@ const RegisterCommand registration{Command{
                         "Override a scene key (repeatable), as for simulate", {.backend = false});
       sub.add_option("--out", o->out, "Output directory for compare.json (created if missing)")
           ->required()
-          ->type_name("DIR");
+          ->type_name("DIR")->check(non_empty_path());
       sub.footer(
           "Both backends run the same scene in lockstep; compare.json holds each backend's speed_m_s,\n"
           "heading, frequency and lag, their relative speed difference speed_rel_diff, the largest\n"

@@ -35,13 +35,17 @@ const RegisterCommand kPlot{{
           ->delimiter(',');
       sub.add_option("--kind", a->kind, "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints, gait (stance phases)")
           ->check(CLI::IsMember({"activity", "heatmap", "joints", "gait"}));
-      sub.add_option("--out", a->out, "output file; .png or .svg")->required();
-      sub.add_option("--segments", a->options.segments, "activity: segments to draw, e.g. 10,50,90 (0 = head)")->delimiter(',');
-      sub.add_option("--joints", a->options.joints, "joints: joint numbers to draw, e.g. 0,4,8 (default all)")->delimiter(',');
+      sub.add_option("--out", a->out, "output file; .png or .svg")->required()->check(non_empty_path());
+      sub.add_option("--segments", a->options.segments, "activity: segments to draw, e.g. 10,50,90 (0 = head)")
+          ->delimiter(',')
+          ->transform(decimal_integer<int>());
+      sub.add_option("--joints", a->options.joints, "joints: joint numbers to draw, e.g. 0,4,8 (default all)")
+          ->delimiter(',')
+          ->transform(decimal_integer<int>());
       sub.add_option("--start", a->options.start_s, "first time plotted, s (default 0)");
       sub.add_option("--end", a->end_s, "last time plotted, s (default: end of the trace)");
-      sub.add_option("--width", a->options.width_px, "width, px (default 900)");
-      sub.add_option("--height", a->options.height_px, "height, px (default: by kind)");
+      add_integer_option(sub, "--width", a->options.width_px, "width, px (default 900)");
+      add_integer_option(sub, "--height", a->options.height_px, "height, px (default: by kind)");
       sub.add_option("--title", a->options.title, "title (default: from the input)");
       return [a, &sub]() {
         if (sub.count("--end") > 0) a->options.end_s = a->end_s;

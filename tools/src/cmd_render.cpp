@@ -54,20 +54,20 @@ const RegisterCommand kRender{{
                         "with --genome: the scene to run the evolved controller on (default: the one it was evolved on)",
                         "with --genome: override a scene key, e.g. --set drive.global=0.6 (repeatable)",
                         {.scene_required = false});
-      sub.add_option("--out", args->out, "PNG file to write (written to a temporary file, then renamed)");
-      sub.add_option("--video", args->video, "MP4 file to write by piping frames to ffmpeg (must be on PATH)");
+      sub.add_option("--out", args->out, "PNG file to write (written to a temporary file, then renamed)")->check(non_empty_path());
+      sub.add_option("--video", args->video, "MP4 file to write by piping frames to ffmpeg (must be on PATH)")->check(non_empty_path());
       sub.add_option("--every", args->every,
                      "simulated time between snapshots: seconds (0.2) or with a unit (200ms, 0.2s); "
                      "default: spread --frames evenly")
           ->type_name("TIME");
-      sub.add_option("--frames", args->strip.frames, "number of snapshots (default: as many as --every gives, else 8 or more at a round interval)");
+      add_integer_option(sub, "--frames", args->strip.frames, "number of snapshots (default: as many as --every gives, else 8 or more at a round interval)");
       sub.add_option("--start", args->strip.start_s, "time of the first snapshot or video frame, s (default 0)");
       sub.add_option("--end", args->end_s, "last time considered, s (default: end of the trace)");
       sub.add_option("--layout", args->layout, "stack: snapshots one above the other on a shared world x axis; row: side by side")
           ->check(CLI::IsMember({"stack", "row"}));
-      sub.add_option("--width", args->strip.width_px, "image width, px (default 1200; video 960)");
-      sub.add_option("--height", args->strip.height_px, "image height, px (default: as the layout needs; video 540)");
-      sub.add_option("--supersample", args->strip.supersample, "anti-aliasing factor 1-4 (default 3)");
+      add_integer_option(sub, "--width", args->strip.width_px, "image width, px (default 1200; video 960)");
+      add_integer_option(sub, "--height", args->strip.height_px, "image height, px (default: as the layout needs; video 540)");
+      add_integer_option(sub, "--supersample", args->strip.supersample, "anti-aliasing factor 1-4 (default 3)");
       sub.add_option("--fps", args->movie.fps, "video frames per second (default 25)");
       sub.add_option("--speed", args->movie.speed, "video: simulated seconds per second of playback (default 1)");
       sub.add_option("--max-video-frames", args->movie.max_frames,

@@ -129,7 +129,7 @@ int run(const Options& o) {
   if (!o.save_scene.empty()) {
     if (o.scene.genome.empty() || !o.scene.scene.empty() || !o.scene.sets.empty() || !o.out.empty())
       throw UserError("--save-scene FILE takes --genome FILE alone (no --scene, --set or --out)");
-    const scenes::GenomeFile genome = scenes::GenomeFile::read(o.scene.genome);
+    const scenes::GenomeFile genome = read_genome_file(o.scene.genome);
     scenes::write_file_atomically(o.save_scene, scenes::genome_scene_toml(genome, o.scene.genome));
     std::printf("wrote %s (the %s controller of %s as a scene)\n", o.save_scene.c_str(), genome.stage.c_str(),
                 o.scene.genome.c_str());
@@ -186,12 +186,12 @@ const RegisterCommand registration{Command{
       add_scene_options(sub, o->scene, "Scene file (TOML), e.g. scenes/ekeberg_chain.toml (required)",
                         "Override a scene key, e.g. --set drive.global=0.6 (repeatable; validated together)",
                         {.scene_required = false});
-      sub.add_option("--out", o->out, "Output directory, created if missing (required)")->type_name("DIR");
+      sub.add_option("--out", o->out, "Output directory, created if missing (required)")->type_name("DIR")->check(non_empty_path());
       sub.add_flag("--render", o->render, "Also render the run's snapshot strip to DIR/strip.png (closed-loop scenes)");
       sub.add_option("--save-scene", o->save_scene,
                      "With --genome alone: write its evolved controller as a scene file (the stage's shipped scene "
                      "as base, the network as keys) instead of running it")
-          ->type_name("FILE");
+          ->type_name("FILE")->check(non_empty_path());
       sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and source tag");
       sub.add_flag("--list-keys-markdown", o->list_keys_markdown,
                    "The same as Markdown tables (the key reference of docs/manual.md is this output)");

@@ -97,12 +97,12 @@ const RegisterCommand registration{Command{
                      "Refuse a grid of more points than this (the product over the --vary axes; default 10000)")
           ->type_name("N")
           ->check(CLI::PositiveNumber);
-      sub.add_option("--threads", o->threads, "Worker threads, one point each at a time (default 1)")
+      add_integer_option(sub, "--threads", o->threads, "Worker threads, one point each at a time (default 1)")
           ->check(CLI::Range(1, 256))
           ->type_name("N");
       sub.add_flag("--speed-table", o->speed_table,
                    "Also write DIR/speed.csv (drive,speed_m_s,series) for animat plot --speed-vs-drive");
-      sub.add_option("--out", o->out, "Output directory, created if missing")->required()->type_name("DIR");
+      sub.add_option("--out", o->out, "Output directory, created if missing")->required()->type_name("DIR")->check(non_empty_path());
       sub.footer(
           "sweep.csv has one row per point: the varied keys, then oscillating, frequency_hz, lr_phase,\n"
           "phase_lag_per_segment, wavelength_body_lengths, speed_m_s, heading_change_rad, diverged\n"

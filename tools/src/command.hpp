@@ -34,7 +34,8 @@ struct UserError : std::runtime_error {
 // with an optional sign ('-' only where the type is signed). Leading zeros are dropped, so "010"
 // is ten: CLI11 alone reads integers with strtoll's base 0, so "010" would be octal 8, "08" an
 // error, "0x10" sixteen and "-1" 2^64 − 1 for an unsigned option. Attach it with
-// ->check(decimal_integer<T>()) before any range check (a check sees the text this one leaves).
+// ->transform(decimal_integer<T>()) (a transform may rewrite the text, and runs before every
+// ->check, so a range check sees the decimal text).
 template <class T>
 CLI::Validator decimal_integer() {
   static_assert(std::is_integral_v<T>, "decimal_integer is for integer options");
@@ -55,10 +56,22 @@ CLI::Validator decimal_integer() {
       "", "decimal_integer");
 }
 
+// For every path option: an empty text ("--out ''") names no file, and is refused naming the
+// option (CLI11 prefixes its name) instead of failing later on an empty path.
+inline CLI::Validator non_empty_path() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string { return text.empty() ? "an empty path names no file or directory" : ""; }, "",
+      "non_empty_path");
+}
+
+// A number option's range, printed exactly (ga::exact_text's digits): CLI::Range prints its
+// bounds with std::to_string, so [0, DBL_MAX] would show as a 309-digit number.
+CLI::Validator number_in_range(double lo, double hi);
+
 // add_option for an integer, with decimal_integer<T>() attached.
 template <class T>
 CLI::Option* add_integer_option(CLI::App& app, const std::string& name, T& value, const std::string& help) {
-  return app.add_option(name, value, help)->check(decimal_integer<T>());
+  return app.add_option(name, value, help)->transform(decimal_integer<T>());
 }
 
 }  // namespace animat::tools

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "animat/ga/number_text.hpp"
+#include "animat/scenes/io/read_file.hpp"
 #include "animat/scenes/problem.hpp"
 
 namespace animat::tools {
@@ -36,26 +38,32 @@ void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_
   }
 }
 
+scenes::GenomeFile read_genome_file(const std::string& file) {
+  std::string text;
+  try {
+    text = scenes::io::read_file(file, kMaxGenomeFileBytes, "genome file");
+  } catch (const scenes::io::ReadError& e) {
+    throw scenes::SceneError(e.what());
+  }
+  return scenes::GenomeFile::from_json(text, file);
+}
+
 scenes::Scene load_scene(const SceneOptions& o) {
   scenes::Scene scene;
   if (o.genome.empty()) {
     scene = scenes::load_scene(o.scene, o.sets);
   } else {
-    const scenes::GenomeFile genome = scenes::GenomeFile::read(o.genome);
+    const scenes::GenomeFile genome = read_genome_file(o.genome);
     if (o.scene.empty()) {
       scene = scenes::scene_for_genome(genome);
-      for (const auto& s : o.sets) scenes::apply_override(scene, s, "--set");
+      scenes::apply_overrides(scene, o.sets, "--set");
     } else {
       scene = scenes::load_scene(o.scene, o.sets);
       scenes::apply_genome(scene, genome);
     }
   }
   if (!o.backend.empty()) scenes::apply_override(scene, "mechanics.backend=" + o.backend, "--backend");
-  if (o.duration_s) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", *o.duration_s);
-    scenes::apply_override(scene, std::string("simulation.duration_s=") + buf, "--duration");
-  }
+  if (o.duration_s) scenes::apply_override(scene, "simulation.duration_s=" + ga::exact_text(*o.duration_s), "--duration");
   scenes::check_step_budget(scene, o.max_steps, "--max-steps");
   if (auto warning = scenes::fit_analysis_window(scene)) std::fprintf(stderr, "animat: warning: %s\n", warning->c_str());
   return scene;

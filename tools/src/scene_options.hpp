@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "animat/scenes/problem.hpp"
 #include "animat/scenes/scene.hpp"
 
 namespace animat::tools {
@@ -36,5 +37,11 @@ void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_
 // --scene, the genome's own scene (scenes::scene_for_genome) with the --set overrides. Throws
 // scenes::SceneError.
 scenes::Scene load_scene(const SceneOptions& o);
+
+// A genome file holds a controller and the scene it was evolved on: a few scene files' worth.
+inline constexpr std::uintmax_t kMaxGenomeFileBytes = 4 * scenes::kMaxSceneFileBytes;
+// The genome file of --genome (scenes::GenomeFile::from_json), read with io::read_file: not a
+// regular file, or more than kMaxGenomeFileBytes, is refused naming the file. Throws SceneError.
+scenes::GenomeFile read_genome_file(const std::string& file);
 
 }  // namespace animat::tools

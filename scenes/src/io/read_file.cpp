@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <new>
 
 namespace animat::scenes::io {
 namespace {
@@ -66,7 +67,20 @@ std::string byte_limit_text(std::uintmax_t bytes) {
 
 void require_regular_file(const std::filesystem::path& file, std::string_view what) { stat_regular(file, what); }
 
+namespace {
+std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what);
+}  // namespace
+
 std::string read_file(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what) {
+  try {
+    return read_bounded(file, max_bytes, what);
+  } catch (const std::bad_alloc&) {
+    fail(file, "not enough memory to read it (a " + std::string(what) + " may be at most " + byte_limit_text(max_bytes) + ")");
+  }
+}
+
+namespace {
+std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what) {
   const std::string limit = "a " + std::string(what) + " may be at most " + byte_limit_text(max_bytes);
   // Refused before it is opened: opening some devices has effects of its own.
   stat_regular(file, what);
@@ -103,5 +117,6 @@ std::string read_file(const std::filesystem::path& file, std::uintmax_t max_byte
   text.resize(have);
   return text;
 }
+}  // namespace
 
 }  // namespace animat::scenes::io

@@ -2,6 +2,7 @@
 // A scene: everything one evaluation needs, resolved from built-in defaults (docs/model-neural.md, docs/model-mechanics.md), a TOML
 // scene file (optionally inheriting a `base` file) and command-line overrides, then validated.
 // The schema (every key, its type, unit, default, range and source tag) lives in schema.hpp.
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -77,6 +78,13 @@ Scene default_scene();
 // parsed with the key's type) and validates the result. Throws SceneError.
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
+// A scene file is a small hand-written text; a bigger one is a mistake (or /dev/zero) and is
+// refused before it is read. Every reader of a scene file applies this bound.
+inline constexpr std::uintmax_t kMaxSceneFileBytes = 16u << 20;  // 16 MiB: the shipped scenes are 1-3 KB
+// The text of a scene file, refused unless it is a regular file of at most kMaxSceneFileBytes
+// (io::read_file). Throws SceneError naming the file.
+std::string read_scene_file(const std::filesystem::path& file);
+
 // The same from TOML text; `name` stands for the file in messages and for resolving `base`.
 Scene parse_scene(std::string_view toml_text, const std::string& name,
                   const std::vector<std::string>& overrides = {});
@@ -84,6 +92,11 @@ Scene parse_scene(std::string_view toml_text, const std::string& name,
 // Applies one "dotted.key=value" override to a scene and re-validates it. Throws SceneError;
 // `origin` names where the assignment came from in messages and in Scene::origin.
 void apply_override(Scene& scene, const std::string& assignment, const std::string& origin = "--set");
+
+// Applies overrides in order, each checked on its own (key, type, range), then validates the
+// scene once: the cross-key checks see every override, so their order does not matter (one
+// apply_override per assignment would check a half-applied list). Throws SceneError.
+void apply_overrides(Scene& scene, const std::vector<std::string>& assignments, const std::string& origin = "--set");
 
 // Cross-key checks (sample interval vs dt, extents vs chain length, ...). Throws SceneError.
 // A run of fewer than two trace samples is refused: nothing could be measured.

@@ -52,8 +52,8 @@ std::vector<SweepPoint> run_sweep(const Scene& base, const std::vector<SweepAxis
 
 // sweep.csv: a header naming the axes' keys, then oscillating, frequency_hz, lr_phase,
 // phase_lag_per_segment, wavelength_body_lengths, speed_m_s, heading_change_rad, diverged; one
-// row per point. Numbers with 17 significant digits; absent quantities are empty fields;
-// booleans are 0/1.
+// row per point. Numbers as the shortest text that reads back exactly (ga::exact_text); absent
+// quantities are empty fields; booleans are 0/1.
 std::string sweep_csv(const std::vector<SweepAxis>& axes, const std::vector<SweepPoint>& points);
 
 // The table `animat plot --speed-vs-drive` reads: drive,speed_m_s,series with drive = the first

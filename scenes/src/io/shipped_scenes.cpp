@@ -1,0 +1,70 @@
+#include "animat/scenes/io/shipped_scenes.hpp"
+
+#include <cstdlib>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "animat/scenes/scene.hpp"
+
+namespace animat::scenes {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kMarker = "lamprey_swim.toml";  // a scene every release ships
+constexpr int kExecutableAncestors = 3;
+
+bool holds_scenes(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_regular_file(dir / kMarker, ec);
+}
+
+fs::path find_scenes_dir() {
+  if (const char* env = std::getenv(kScenesDirVariable); env && *env) {
+    const fs::path dir = env;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+      throw SceneError(std::string(kScenesDirVariable) + "=" + dir.string() + ": not a directory (it names where the shipped scene files are)");
+    return dir;
+  }
+  std::vector<fs::path> looked;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    fs::path at = exe.parent_path();
+    for (int i = 0; i <= kExecutableAncestors && !at.empty(); ++i) {
+      const fs::path candidate = at / "share" / "animat" / "scenes";
+      if (holds_scenes(candidate)) return candidate;
+      looked.push_back(candidate);
+      if (at == at.parent_path()) break;
+      at = at.parent_path();
+    }
+  }
+  const fs::path cwd = fs::current_path(ec);
+  if (!ec) {
+    const fs::path candidate = cwd / "scenes";
+    if (holds_scenes(candidate)) return candidate;
+    looked.push_back(candidate);
+  }
+  std::string where;
+  for (const auto& p : looked) where += (where.empty() ? "" : ", ") + p.string();
+  throw SceneError("the shipped scene files were not found (no " + std::string(kMarker) + " in " + where +
+                   "); set " + kScenesDirVariable + " to the scenes/ folder of animat");
+}
+
+}  // namespace
+
+fs::path shipped_scenes_dir() {
+  // Found once per process: the search reads the file system, and the answer does not change.
+  static std::mutex mutex;
+  static std::optional<fs::path> found;
+  const std::lock_guard lock(mutex);
+  if (!found) found = find_scenes_dir();
+  return *found;
+}
+
+fs::path shipped_scene_file(std::string_view name) { return shipped_scenes_dir() / name; }
+
+}  // namespace animat::scenes
