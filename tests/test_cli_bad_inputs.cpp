@@ -22,15 +22,7 @@ namespace {
 // Every case runs under this bound; a hang is killed and fails the exit-status check.
 constexpr const char* kTimeout = "timeout -s KILL 60 ";
 
-// Each file's name with a digest of its bytes (printable when a comparison fails).
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string bytes = test::read_file(e.path());
-    files[e.path().filename().string()] = std::to_string(bytes.size()) + " bytes, hash " + std::to_string(std::hash<std::string>{}(bytes));
-  }
-  return files;
-}
+std::map<std::string, std::string> snapshot(const fs::path& dir) { return test::directory_snapshot(dir); }
 
 // A short run's trace to corrupt: neural only (the segment) and closed loop (the swimmer).
 const fs::path& trace_of(const std::string& scene) {

@@ -23,11 +23,7 @@ namespace {
 
 constexpr const char* kTimeout = "timeout -s KILL 60 ";
 
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename().string()] = test::read_file(e.path());
-  return files;
-}
+std::map<std::string, std::string> snapshot(const fs::path& dir) { return test::directory_snapshot(dir); }
 
 std::string q(const fs::path& p) { return test::shell_quote(p); }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <functional>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -40,6 +41,16 @@ std::string shell_quote(const std::filesystem::path& p) {
 }
 
 std::filesystem::path shipped_scene(const std::string& name) { return source_dir() / "scenes" / name; }
+
+std::map<std::string, std::string> directory_snapshot(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string bytes = read_file(e.path());
+    files[e.path().filename().string()] =
+        std::to_string(bytes.size()) + " bytes, hash " + std::to_string(std::hash<std::string>{}(bytes));
+  }
+  return files;
+}
 
 std::string read_file(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
