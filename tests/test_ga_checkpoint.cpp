@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "animat/ga/algorithm.hpp"
+#include "animat/ga/hash.hpp"
 #include "ga_test_problems.hpp"
 
 namespace {
@@ -195,16 +196,9 @@ TEST(GaCheckpoint, EveryCorruptedByteIsRefused) {
   EXPECT_NE(checkpoint_error(text + text).find("vouches for"), std::string::npos);
 }
 
-// The checksum (FNV-1a, 64 bits) recomputed here, to build well-sealed texts whose content is wrong.
+// Seals a body as the writer does (FNV-1a, 64 bits), to build texts whose content is wrong.
 std::string seal(const std::string& body) {
-  std::uint64_t h = 0xcbf29ce484222325u;
-  for (const char c : body) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3u;
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return body + "end " + std::to_string(body.size()) + " " + hex + "\n";
+  return body + "end " + std::to_string(body.size()) + " " + animat::ga::hex64(animat::ga::fnv1a64(body)) + "\n";
 }
 
 std::string body_of(const std::string& text) { return text.substr(0, text.rfind("end ")); }
@@ -224,14 +218,17 @@ TEST(GaCheckpoint, WellSealedButWrongContentIsRefusedByName) {
   const std::vector<Case> cases = {
       {"animat-ga-checkpoint 1", "animat-ga-checkpoint 2", "line 1: format version 2 is not supported (this build reads version 1)"},
       {"animat-ga-checkpoint 1", "animat-trace 1", "line 1: expected 'animat-ga-checkpoint', found 'animat-trace'"},
-      {"p_mut 0.3", "p_mut 1.5", "checkpoint: GA parameter p_mut = 1.5: must be in [0, 1]"},
-      {"p_mut 0.3", "p_mut 0.3x", "line 5: p_mut: '0.3x' is not a finite number"},
+      {"p_mut 0.29999999999999999", "p_mut 1.5", "checkpoint: GA parameter p_mut = 1.5: must be in [0, 1]"},
+      {"p_mut 0.29999999999999999", "p_mut 0.3x", "line 5: p_mut: '0.3x' is not a finite number"},
       {"children 9", "children -9", "line 3: children: '-9' is not a non-negative integer"},
       {"generation 2", "generation 9", "generation 9 is beyond generations = 8"},
       {"evaluations 30", "evaluations 31", "evaluations = 31, but population + generation · children = 30"},
       {"dimension 4", "dimension 5", "genes: expected 5 genes, found 4"},
       {"genes 0.", "genes 1.", "is outside [0, 1]"},
       {"\nmetrics 1 distance", "\nmetrics 2 distance", "metrics: the count says 2 pairs, the line has 2 tokens"},
+      // 2 + 2 · count wraps to the line's 4 tokens: the count is compared without arithmetic on it.
+      {"\nmetrics 1 distance", "\nmetrics 9223372036854775809 distance",
+       "metrics: the count says 9223372036854775809 pairs, the line has 2 tokens"},
       {"\nfailed 0\n", "\nfailed 2\n", "failed: expected '0' or '1 <reason>'"},
       {"\nindividual ", "\nperson ", "expected 'individual', found 'person'"},
   };

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include "animat/scenes/io/shipped_scenes.hpp"
 #include "animat/scenes/schema.hpp"
 
 namespace animat::python {
@@ -85,7 +86,7 @@ void bind_scene(py::module_& m) {
         return "<animat.Scene " + (s.path.empty() ? std::string("(built-in)") : s.path.string()) + ": " +
                std::to_string(s.cpg.segments) + " segments, body " + scenes::to_string(s.body_kind) + ">";
       });
-  m.def("scenes_dir", [] { return scenes::shipped_scene_dir().string(); },
+  m.def("scenes_dir", [] { return scenes::shipped_scenes_dir().string(); },
         "The directory of the shipped scene files (lamprey_swim.toml, salamander_walk.toml, ...).");
   m.def(
       "keys",
