@@ -1,6 +1,8 @@
 // `animat evolve`: the run directory, determinism over thread counts, SIGKILL at random moments
 // then --resume ending with the uninterrupted run's best.json, refused checkpoints (truncated,
-// corrupted, other settings), a finished run resumed as a no-op, SIGTERM keeping the checkpoint.
+// corrupted, other settings, counts near 2^64), a finished run resumed as a no-op, the lock, no
+// earlier result overwritten, stale temporaries removed, the envelope's log length. Signals:
+// test_cli_signals.cpp.
 // All on the oscillator_bio stage (one segment, neural only: about 20 ms an evaluation) with small
 // populations, so the file takes seconds; best_strip.png on a shortened coupling_bio run.
 #include <fcntl.h>
@@ -12,6 +14,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
+#include <map>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -130,13 +134,12 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
 // SIGKILL at random moments (inside the first generation, inside random later ones, inside the
 // last), each followed by a --resume that is killed in turn, then a last --resume to the end:
 // best.json and the fitness columns are those of the uninterrupted run. The kill moments come
-// from a seed printed on failure; they are placed by generation (the log's length) plus a random
+// from a fixed seed printed on failure (ANIMAT_KILL_SEED gives another); they are placed by generation (the log's length) plus a random
 // part of a generation's time, so they land mid-run on a loaded machine too.
 TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
-  const std::uint64_t seed = std::random_device{}();
-  SCOPED_TRACE("kill-time seed " + std::to_string(seed) + " (set ANIMAT_KILL_SEED to repeat)");
-  std::uint64_t used = seed;
+  std::uint64_t used = 20260117;
   if (const char* s = std::getenv("ANIMAT_KILL_SEED")) used = std::stoull(s);
+  SCOPED_TRACE("kill-time seed " + std::to_string(used) + " (set ANIMAT_KILL_SEED to try another)");
   std::mt19937_64 rng(used);
 
   const fs::path ref = test::scratch_dir("evolve_kill_ref");
@@ -249,32 +252,6 @@ TEST(CliEvolve, ValidatesEveryNumber) {
   EXPECT_NE(out.find("--stage"), std::string::npos) << out;
 }
 
-// `animat evolve ARGS` in the background, sent `sig` once its log.jsonl has `lines` lines (so the
-// signal lands inside a generation, after the handlers are in place, however loaded the machine).
-std::string signal_after(const std::string& args, const fs::path& log, int lines, const char* sig) {
-  return test::shell_quote(test::animat_binary()) + " evolve " + args + " 2>&1 & pid=$!; i=0; while [ \"$(cat " +
-         test::shell_quote(log) + " 2>/dev/null | wc -l)\" -lt " + std::to_string(lines) +
-         " ] && [ $i -lt 3000 ]; do sleep 0.02; i=$((i+1)); done; kill -" + sig + " $pid; wait $pid";
-}
-
-TEST(CliEvolve, SigtermAndSighupKeepTheLastCheckpointAndNoTemporaries) {
-  const fs::path dir = test::scratch_dir("evolve_term");
-  const fs::path log = dir / "run_2/log.jsonl";
-  const std::string job = kJob + " --generations 400 --seed 2" + out_arg(dir);
-  std::string out;
-  EXPECT_EQ(test::run_command(signal_after(job, log, 3, "TERM"), &out), 143) << out;
-  EXPECT_NE(out.find("interrupted by SIGTERM"), std::string::npos) << out;
-  EXPECT_TRUE(test::temporaries_in(dir / "run_2").empty());
-  ASSERT_TRUE(fs::exists(dir / "run_2/checkpoint")) << out;
-  const std::string kept_log = test::read_file(log);
-  const auto kept = static_cast<std::size_t>(std::count(kept_log.begin(), kept_log.end(), '\n'));
-  // The checkpoint it kept resumes, and the resumed job stops the same way on SIGHUP.
-  EXPECT_EQ(test::run_command(signal_after(job + " --resume", log, static_cast<int>(kept) + 2, "HUP"), &out), 129) << out;
-  EXPECT_NE(out.find("resumed after generation " + std::to_string(kept - 1)), std::string::npos) << out;
-  EXPECT_NE(out.find("interrupted by SIGHUP"), std::string::npos) << out;
-  EXPECT_TRUE(test::temporaries_in(dir / "run_2").empty());
-}
-
 // A stage with a body ends with the best controller's strip; the trace drawn is not left behind.
 TEST(CliEvolve, BodyStageEndsWithFitnessPlotAndBestStrip) {
   const fs::path dir = test::scratch_dir("evolve_strip");
@@ -345,4 +322,194 @@ TEST(CliEvolve, ProgressLineOnATerminalPlainLinesOtherwise) {
   ASSERT_EQ(test::run_command("script -qec \"" + inner + "\" /dev/null", &out), 0) << out;
   EXPECT_NE(out.find("\r\033[Krun 1/1 (seed 1)  generation 2/2  best"), std::string::npos) << out;
   EXPECT_EQ(out.find("run_1 generation 2/2 best"), std::string::npos) << out;
+}
+
+// Files of a directory tree with their bytes, to show that a refused command changed nothing.
+std::map<std::string, std::string> tree(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = test::read_file(e.path());
+  return files;
+}
+
+// Every earlier result is kept unless the job resumes it: a run directory with best.json or
+// log.jsonl but no checkpoint is refused with and without --resume, naming the file.
+TEST(CliEvolve, NeverOverwritesAnEarlierResult) {
+  const fs::path dir = test::scratch_dir("evolve_overwrite");
+  const std::string job = "--stage oscillator_bio --population 4 --children 2 --generations 1 --seed 5 --no-render" +
+                          out_arg(dir);
+  std::string out;
+  ASSERT_EQ(evolve(job, &out), 0) << out;
+  fs::remove(dir / "run_5/checkpoint");
+  for (const char* keep : {"log.jsonl", "best.json"}) {
+    if (std::string(keep) == "best.json") fs::remove(dir / "run_5/log.jsonl");
+    const auto before = tree(dir);
+    for (const std::string extra : {"", " --resume"}) {
+      const auto t0 = std::chrono::steady_clock::now();
+      EXPECT_EQ(evolve(job + extra, &out), 1) << extra << ": " << out;
+      EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+      EXPECT_NE(out.find((dir / "run_5" / keep).string() + ": an earlier result without a checkpoint"),
+                std::string::npos) << out;
+      EXPECT_EQ(tree(dir), before) << "a refused job touches nothing";
+    }
+  }
+}
+
+// A refused job leaves no directory behind: neither --out nor its parents that it made.
+TEST(CliEvolve, ARefusedJobLeavesNoEmptyDirectory) {
+  const fs::path dir = test::scratch_dir("evolve_refused");
+  std::string out;
+  for (const std::string& bad : std::vector<std::string>{"--set nokey=1", "--set simulation.duration_s=100000",
+                                                          "--from " + test::shell_quote(dir)}) {
+    EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 " + bad + out_arg(dir / "new/job"), &out), 1) << bad << out;
+    EXPECT_FALSE(fs::exists(dir / "new")) << bad;
+  }
+  // The steps bound of animat simulate: 10^5 s at the stage's time step is far beyond it.
+  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --set simulation.duration_s=100000" + out_arg(dir / "j"), &out), 1);
+  EXPECT_NE(out.find("--max-steps"), std::string::npos) << out;
+  EXPECT_NE(out.find("simulation.duration_s"), std::string::npos) << out;
+  // A directory as --from or --scene is not a file.
+  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --scene " + test::shell_quote(dir) + out_arg(dir / "j"), &out), 1);
+  EXPECT_NE(out.find("--scene " + dir.string() + ": not a regular file"), std::string::npos) << out;
+}
+
+// Seeds are decimal, and the last run's seed must not wrap past 2^64 - 1.
+TEST(CliEvolve, SeedsAreDecimalAndNeverWrap) {
+  const fs::path dir = test::scratch_dir("evolve_seeds");
+  std::string out;
+  EXPECT_EQ(evolve("--stage oscillator_bio --seed 18446744073709551615 --runs 2" + out_arg(dir / "j"), &out), 1) << out;
+  EXPECT_NE(out.find("--seed 18446744073709551615"), std::string::npos) << out;
+  EXPECT_NE(out.find("at most 2^64 - 2 (18446744073709551614)"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "j"));
+  EXPECT_NE(evolve("--stage oscillator_bio --seed 010" + out_arg(dir / "j"), &out), 0) << out;
+  EXPECT_NE(out.find("--seed"), std::string::npos) << out;
+  EXPECT_NE(evolve("--stage oscillator_bio --seed 1 --population 010" + out_arg(dir / "j"), &out), 0) << out;
+  EXPECT_NE(out.find("--population"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "j"));
+}
+
+// A second job on a directory in use fails at once, naming the directory and the holder's pid;
+// the holder goes on.
+TEST(CliEvolve, ASecondJobOnTheSameDirectoryIsRefused) {
+  const fs::path dir = test::scratch_dir("evolve_lock");
+  const fs::path log = dir / "job/run_2/log.jsonl";
+  std::vector<std::string> args{"evolve"};
+  for (const auto& a : split(kJob + " --generations 400 --seed 2 --out " + (dir / "job").string())) args.push_back(a);
+  const pid_t pid = test::spawn_animat(args, dir / "job.txt");
+  ASSERT_TRUE(test::wait_until(pid, [&] { return test::line_count(log) >= 1; })) << test::read_file(dir / "job.txt");
+  std::string out;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const std::string other : {"--stage oscillator_bio --seed 2", "--stage oscillator --seed 9", "--resume"}) {
+    EXPECT_EQ(evolve(other + " --no-render --out " + test::shell_quote(dir / "job"), &out), 1) << other << out;
+    EXPECT_NE(out.find("output directory '" + (dir / "job").string() + "' is in use by another animat run (process " +
+                       std::to_string(pid) + ","), std::string::npos) << out;
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60)) << "refused at once";
+  EXPECT_FALSE(fs::exists(dir / "job/run_9"));
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  EXPECT_EQ(test::wait_exit(pid), 143) << test::read_file(dir / "job.txt");
+}
+
+// Temporaries of a SIGKILLed job (a dead process's pid in their name) go at the next run or
+// resume; those of live processes stay.
+TEST(CliEvolve, StaleTemporariesOfDeadProcessesAreRemoved) {
+  const fs::path dir = test::scratch_dir("evolve_stale");
+  std::string out;
+  const std::string job = "--stage oscillator_bio --population 4 --children 2 --seed 5 --no-render" + out_arg(dir);
+  ASSERT_EQ(evolve(job + " --generations 1", &out), 0) << out;
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ASSERT_EQ(test::wait_exit(dead), 0);
+  const std::string d = std::to_string(dead), live = std::to_string(::getpid());
+  for (const fs::path& p : {dir / ("checkpoint.tmp." + d + ".0"), dir / "run_5" / ("best.json.tmp." + d + ".3"),
+                            dir / "run_5" / ("log.jsonl.tmp." + live + ".1")})
+    test::write_file(p, "left by a killed run");
+  ASSERT_EQ(evolve(job + " --generations 2 --resume", &out), 0) << out;
+  EXPECT_EQ(test::temporaries_in(dir), std::vector<std::string>{}) << out;
+  EXPECT_EQ(test::temporaries_in(dir / "run_5"), std::vector<std::string>{"log.jsonl.tmp." + live + ".1"});
+}
+
+// The checkpoint holds the GA state and the spec, not the log: its size does not grow with the
+// generations; a log cut short or changed is refused, one ahead of its checkpoint (a kill between
+// the renames of a commit) is cut back.
+TEST(CliEvolve, TheCheckpointHoldsTheLogsLengthNotTheLog) {
+  const fs::path dir = test::scratch_dir("evolve_envelope");
+  const std::string job = "--stage oscillator_bio --population 4 --children 2 --seed 5 --no-render" + out_arg(dir);
+  std::string out;
+  ASSERT_EQ(evolve(job + " --generations 2", &out), 0) << out;
+  const auto small = fs::file_size(dir / "run_5/checkpoint");
+  const std::string log2 = test::read_file(dir / "run_5/log.jsonl");
+  ASSERT_EQ(evolve(job + " --generations 40 --resume", &out), 0) << out;
+  EXPECT_LT(fs::file_size(dir / "run_5/checkpoint"), small + 64) << "40 generations, the size of 2";
+  const std::string ck = test::read_file(dir / "run_5/checkpoint");
+  EXPECT_EQ(ck.rfind("animat-run-checkpoint 2\nstage oscillator_bio\nspec ", 0), 0u) << ck.substr(0, 200);
+  EXPECT_NE(ck.find("\nlog " + std::to_string(fs::file_size(dir / "run_5/log.jsonl")) + " "), std::string::npos);
+
+  const std::string log = test::read_file(dir / "run_5/log.jsonl");
+  const std::string best = test::read_file(dir / "run_5/best.json");
+  test::write_file(dir / "run_5/log.jsonl", log + "{\"generation\":41}\n");
+  ASSERT_EQ(evolve(job + " --generations 40 --resume", &out), 0) << out;
+  EXPECT_NE(out.find("run_5: log.jsonl cut back to the checkpoint's generation 40"), std::string::npos) << out;
+  EXPECT_EQ(test::read_file(dir / "run_5/log.jsonl"), log);
+  EXPECT_EQ(test::read_file(dir / "run_5/best.json"), best);
+
+  test::write_file(dir / "run_5/log.jsonl", log.substr(0, log.size() - 10));
+  EXPECT_EQ(evolve(job + " --resume", &out), 1) << out;
+  EXPECT_NE(out.find((dir / "run_5/log.jsonl").string() + ": " + std::to_string(log.size() - 10) + " bytes"),
+            std::string::npos) << out;
+  std::string changed = log;
+  changed[5] = 'X';
+  test::write_file(dir / "run_5/log.jsonl", changed);
+  EXPECT_EQ(evolve(job + " --resume", &out), 1) << out;
+  EXPECT_NE(out.find("are not the log the checkpoint was committed with"), std::string::npos) << out;
+  EXPECT_EQ(test::read_file(dir / "run_5/log.jsonl"), changed) << "a refused log is left as it is";
+  (void)log2;
+}
+
+// A byte count near 2^64 in the envelope is refused, never used.
+TEST(CliEvolve, EnvelopeCountsAreCheckedWithoutOverflow) {
+  const fs::path dir = test::scratch_dir("evolve_counts");
+  const std::string job = "--stage oscillator_bio --population 4 --children 2 --seed 5 --no-render" + out_arg(dir);
+  std::string out;
+  ASSERT_EQ(evolve(job + " --generations 1", &out), 0) << out;
+  const fs::path ck = dir / "run_5/checkpoint";
+  const std::string good = test::read_file(ck);
+  // Rewrite the spec count and the end line so the checksum holds: only the count is wrong.
+  for (const std::string count : {"18446744073709551615", "18446744073709551614", "99999999999999999999"}) {
+    const auto at = good.find("\nspec ") + 6;
+    std::string body = good.substr(0, at) + count + good.substr(good.find('\n', at), good.rfind("end ") - good.find('\n', at));
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    for (unsigned char c : body) h = (h ^ c) * 0x100000001b3ULL;
+    char sum[17];
+    std::snprintf(sum, sizeof sum, "%016llx", static_cast<unsigned long long>(h));
+    test::write_file(ck, body + "end " + std::to_string(body.size()) + " " + sum + "\n");
+    EXPECT_EQ(evolve(job + " --resume", &out), 1) << count << out;
+    EXPECT_NE(out.find(ck.string() + ": not a checkpoint that can be resumed"), std::string::npos) << out;
+  }
+}
+
+// The documented pipeline: an oscillator winner into the coupling stage, whose runs cannot
+// measure every metric (NaN, kept as such in the checkpoint), Ctrl-C, then --resume: the run
+// resumes to the uninterrupted result.
+TEST(CliEvolve, ANaNMetricResumes) {
+  const fs::path dir = test::scratch_dir("evolve_nan");
+  std::string out;
+  ASSERT_EQ(evolve("--stage oscillator_bio --population 2 --children 1 --generations 1 --seed 1 --no-render" +
+                   out_arg(dir / "osc"), &out), 0) << out;
+  const std::string coupling = "--stage coupling --from " + (dir / "osc/run_1/best.json").string() +
+                               " --population 4 --children 2 --generations 60 --seed 1 --no-render "
+                               "--set simulation.duration_s=2 --set analysis.settle_s=1";
+  ASSERT_EQ(evolve(coupling + out_arg(dir / "ref"), &out), 0) << out;
+  std::vector<std::string> args{"evolve"};
+  for (const auto& a : split(coupling + " --out " + (dir / "job").string())) args.push_back(a);
+  const pid_t pid = test::spawn_animat(args, dir / "job.txt");
+  ASSERT_TRUE(test::wait_until(pid, [&] { return test::line_count(dir / "job/run_1/log.jsonl") >= 1; }));
+  ::kill(pid, SIGINT);
+  ASSERT_EQ(test::wait_exit(pid), 130) << test::read_file(dir / "job.txt");
+  EXPECT_NE(test::read_file(dir / "job/run_1/checkpoint").find(" nan "), std::string::npos)
+      << "the case needs a metric the run could not measure";
+  args.push_back("--resume");
+  ASSERT_EQ(test::wait_exit(test::spawn_animat(args, dir / "resume.txt")), 0) << test::read_file(dir / "resume.txt");
+  EXPECT_EQ(test::read_file(dir / "job/run_1/best.json"), test::read_file(dir / "ref/run_1/best.json"));
+  EXPECT_EQ(test::evolve_fitness_columns(dir / "job/run_1/log.jsonl"), test::evolve_fitness_columns(dir / "ref/run_1/log.jsonl"));
 }

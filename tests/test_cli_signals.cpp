@@ -247,3 +247,109 @@ TEST(CliConcurrency, LockLeftByAKilledRunDoesNotBlock) {
       << msg;
   EXPECT_FALSE(fs::exists(dir / "out" / ".animat.lock"));
 }
+
+// ---- batch jobs: animat evolve and animat table1 --------------------------------------------------
+
+namespace {
+
+struct BatchCase {
+  const char* command;  // "evolve" or "table1"
+  int signal;
+  int exit_status;
+  const char* name;
+};
+
+void PrintTo(const BatchCase& c, std::ostream* os) { *os << c.command << '_' << c.name; }
+
+// A small job of each batch command, with fixed seeds; its run directory's log.jsonl.
+std::vector<std::string> batch_job(const std::string& command, const fs::path& out) {
+  if (command == "evolve")
+    return {"evolve", "--stage", "oscillator_bio", "--population", "8", "--children", "8", "--generations", "6",
+            "--seed", "3", "--no-render", "--out", out.string()};
+  return {"table1", "--runs", out.string(), "--evolve", "--population", "3", "--generations", "3", "--seed", "4",
+          "--ekeberg-runs", "1", "--evolved-runs", "0", "--threads", "2", "--set", "simulation.duration_s=1",
+          "--set", "analysis.settle_s=0.5"};
+}
+fs::path batch_log(const std::string& command, const fs::path& out) {
+  return out / (command == "evolve" ? "run_3" : "run_4") / "log.jsonl";
+}
+
+class BatchSignals : public ::testing::TestWithParam<BatchCase> {};
+
+}  // namespace
+
+// Stopped by the signal inside a generation once one is committed: exit 128 + signal with one
+// line that says the checkpoints are kept, no temporaries, no abandoned generation committed
+// (the log is a prefix of the uninterrupted one: the evaluations in flight did not become failed
+// members); then the same command resumes to the uninterrupted result byte for byte.
+TEST_P(BatchSignals, StopKeepTheCheckpointAndResumeToTheUninterruptedResult) {
+  const auto& c = GetParam();
+  const fs::path dir = test::scratch_dir(std::string("batch-signal-") + c.command + "-" + c.name);
+  const fs::path ref = dir / "ref", out = dir / "out";
+  ASSERT_EQ(test::wait_exit(test::spawn_animat(batch_job(c.command, ref), dir / "ref.log")), 0)
+      << test::read_file(dir / "ref.log");
+  const std::string ref_columns = test::evolve_fitness_columns(batch_log(c.command, ref));
+  const std::string ref_best = test::read_file(batch_log(c.command, ref).parent_path() / "best.json");
+
+  const pid_t pid = test::spawn_animat(batch_job(c.command, out), dir / "log");
+  ASSERT_TRUE(test::wait_until(pid, [&] { return test::line_count(batch_log(c.command, out)) >= 2; }))
+      << test::read_file(dir / "log");
+  ASSERT_EQ(::kill(pid, c.signal), 0);
+  EXPECT_EQ(test::wait_exit(pid), c.exit_status) << test::read_file(dir / "log");
+  const std::string said = test::read_file(dir / "log");
+  EXPECT_NE(said.find(std::string("animat ") + c.command + ": interrupted by " + c.name +
+                      "; every run keeps its last committed generation"), std::string::npos) << said;
+  EXPECT_EQ(said.find("no output written"), std::string::npos) << said;
+  const fs::path run = batch_log(c.command, out).parent_path();
+  EXPECT_TRUE(test::temporaries_in(run).empty());
+  EXPECT_TRUE(fs::exists(run / "checkpoint"));
+  const std::string kept = test::evolve_fitness_columns(run / "log.jsonl");
+  EXPECT_EQ(ref_columns.rfind(kept, 0), 0u) << "committed:\n" << kept << "uninterrupted:\n" << ref_columns;
+
+  std::vector<std::string> again = batch_job(c.command, out);
+  if (std::string(c.command) == "evolve") again.push_back("--resume");
+  ASSERT_EQ(test::wait_exit(test::spawn_animat(again, dir / "resume.log")), 0) << test::read_file(dir / "resume.log");
+  EXPECT_EQ(test::evolve_fitness_columns(run / "log.jsonl"), ref_columns);
+  EXPECT_EQ(test::read_file(run / "best.json"), ref_best);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Each, BatchSignals,
+    ::testing::Values(BatchCase{"evolve", SIGINT, 130, "SIGINT"}, BatchCase{"evolve", SIGTERM, 143, "SIGTERM"},
+                      BatchCase{"evolve", SIGHUP, 129, "SIGHUP"}, BatchCase{"table1", SIGINT, 130, "SIGINT"},
+                      BatchCase{"table1", SIGTERM, 143, "SIGTERM"}, BatchCase{"table1", SIGHUP, 129, "SIGHUP"}),
+    [](const auto& param_info) { return std::string(param_info.param.command) + "_" + param_info.param.name; });
+
+// Under nohup (SIGHUP ignored when the program starts) a hang-up does not stop the job; SIGTERM,
+// sent after it, does, and is what the job reports.
+TEST(CliSignals, ASignalIgnoredAtStartStaysIgnored) {
+  const fs::path dir = test::scratch_dir("cli-signal-nohup");
+  std::vector<std::string> job = batch_job("evolve", dir / "out");
+  job[8] = "400";  // --generations: longer than the test
+  const pid_t pid = test::spawn_animat(job, dir / "log", {SIGHUP});
+  ASSERT_TRUE(test::wait_until(pid, [&] { return test::line_count(batch_log("evolve", dir / "out")) >= 1; }))
+      << test::read_file(dir / "log");
+  ASSERT_EQ(::kill(pid, SIGHUP), 0);
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  EXPECT_EQ(test::wait_exit(pid), 143) << test::read_file(dir / "log");
+  const std::string said = test::read_file(dir / "log");
+  EXPECT_NE(said.find("interrupted by SIGTERM"), std::string::npos) << said;
+  EXPECT_EQ(said.find("SIGHUP"), std::string::npos) << said;
+}
+
+// An evaluation far longer than the test (1000 s of model time each) stops at its next step: the
+// job ends within seconds of the signal, not after the evaluation.
+TEST(CliSignals, ALongEvaluationStopsWithinAStep) {
+  const fs::path dir = test::scratch_dir("cli-signal-long-evaluation");
+  const pid_t pid = test::spawn_animat({"evolve", "--stage", "oscillator_bio", "--population", "2", "--children", "1",
+                                        "--generations", "1", "--seed", "1", "--threads", "2", "--set",
+                                        "simulation.duration_s=1000", "--no-render", "--out", (dir / "out").string()},
+                                       dir / "log");
+  // The runner says what it runs once the job is prepared and locked, just before generation 0.
+  ASSERT_TRUE(test::wait_until(pid, [&] { return test::read_file(dir / "log").find("evaluated on") != std::string::npos; }))
+      << test::read_file(dir / "log");
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  EXPECT_EQ(test::wait_exit(pid, std::chrono::seconds(20)), 143) << test::read_file(dir / "log");
+  EXPECT_FALSE(fs::exists(dir / "out/run_1/checkpoint")) << "generation 0 was abandoned";
+  EXPECT_TRUE(test::temporaries_in(dir / "out/run_1").empty());
+}

@@ -3,7 +3,9 @@
 // error saying what is wrong.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <functional>
 #include <string>
 #include <vector>
@@ -124,6 +126,36 @@ TEST(GaCheckpoint, TheTextKeepsEveryFieldExactly) {
   EXPECT_EQ(back.parameters(), ga.parameters());
   EXPECT_EQ(back.evaluations(), 21u);
   EXPECT_EQ(back.generation(), 1u);
+}
+
+// A metric a run could not measure (NaN) or that overflowed (±inf) reads back as such: every
+// value a checkpoint writes is one it reads.
+TEST(GaCheckpoint, UnmeasuredMetricsReadBack) {
+  class Unmeasured final : public SphereProblem {
+   public:
+    Unmeasured() : SphereProblem(2) {}
+    EvaluationResult evaluate(std::span<const double> x) const override {
+      EvaluationResult r = SphereProblem::evaluate(x);
+      r.metrics = {{"lag", std::numeric_limits<double>::quiet_NaN()},
+                   {"up", std::numeric_limits<double>::infinity()},
+                   {"down", -std::numeric_limits<double>::infinity()}};
+      return r;
+    }
+  } problem;
+  ThreadPoolEvaluator ev(1);
+  GeneticAlgorithm ga(params());
+  ga.init(problem, ev);
+  const std::string text = ga.checkpoint();
+  EXPECT_NE(text.find("metrics 3 lag nan up inf down -inf\n"), std::string::npos) << text;
+  const GeneticAlgorithm back = GeneticAlgorithm::from_checkpoint(text);
+  for (const auto& m : back.population()) {
+    ASSERT_EQ(m.result.metrics.size(), 3u);
+    EXPECT_TRUE(std::isnan(m.result.metrics[0].second));
+    EXPECT_EQ(m.result.metrics[1].second, std::numeric_limits<double>::infinity());
+    EXPECT_EQ(m.result.metrics[2].second, -std::numeric_limits<double>::infinity());
+  }
+  EXPECT_EQ(back.checkpoint(), text);
+  EXPECT_NE(checkpoint_error(std::string(text).replace(text.find("lag nan"), 7, "lag nanx")), "");
 }
 
 // A finished run resumed from its checkpoint with more generations is the longer run.

@@ -113,6 +113,16 @@ class Reader {
     return v;
   }
 
+  // A metric: any value the checkpoint writes, NaN (a quantity a run could not measure) and
+  // infinities included.
+  double measured(std::string_view key, std::string_view token) {
+    double v = 0.0;
+    const auto r = std::from_chars(token.data(), token.data() + token.size(), v);
+    if (token.empty() || r.ec != std::errc() || r.ptr != token.data() + token.size())
+      fail(std::string(key) + ": '" + std::string(token) + "' is not a number");
+    return v;
+  }
+
   std::string unescape(std::string_view key, std::string_view token) {
     if (token == "-") return "";
     if (token.empty()) fail(std::string(key) + ": empty token");
@@ -290,7 +300,7 @@ GeneticAlgorithm GeneticAlgorithm::from_checkpoint(std::string_view text) {
       in.fail("metrics: the count says " + std::to_string(nm) + " pairs, the line has " +
               std::to_string(metrics.size() - 2) + " tokens");
     for (std::uint64_t k = 0; k < nm; ++k)
-      m.result.metrics.emplace_back(in.unescape("metrics", metrics[2 + 2 * k]), in.real("metrics", metrics[3 + 2 * k]));
+      m.result.metrics.emplace_back(in.unescape("metrics", metrics[2 + 2 * k]), in.measured("metrics", metrics[3 + 2 * k]));
     const auto failed = in.line("failed");
     if (failed.size() == 2 && failed[1] == "0") {
       m.result.failed = false;

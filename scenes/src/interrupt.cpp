@@ -1,6 +1,7 @@
 #include "animat/scenes/interrupt.hpp"
 
 #include <csignal>
+#include <iterator>
 
 namespace animat::scenes {
 namespace {
@@ -14,6 +15,10 @@ extern "C" void record_signal(int sig) {
 
 constexpr int kHandled[] = {SIGINT, SIGTERM, SIGHUP, SIGXFSZ};
 
+// Which of kHandled the process was started ignoring, recorded by the first installation.
+bool g_recorded = false;
+bool g_ignored_at_start[std::size(kHandled)] = {};
+
 }  // namespace
 
 Interrupted::Interrupted(int sig) : std::runtime_error("interrupted by " + signal_name(sig)), signal(sig) {}
@@ -24,7 +29,17 @@ void install_interrupt_handlers() {
   sigemptyset(&sa.sa_mask);
   // No SA_RESTART: a blocking read or write returns EINTR, so a run waiting on I/O stops too.
   sa.sa_flags = 0;
-  for (const int sig : kHandled) sigaction(sig, &sa, nullptr);
+  // A signal ignored when the program started stays ignored, as is the convention for programs
+  // that catch signals: SIGHUP under nohup, SIGINT of a background job of a non-interactive shell.
+  for (std::size_t k = 0; k < std::size(kHandled); ++k) {
+    if (!g_recorded) {
+      struct sigaction old {};
+      sigaction(kHandled[k], nullptr, &old);
+      g_ignored_at_start[k] = old.sa_handler == SIG_IGN;
+    }
+    if (!g_ignored_at_start[k]) sigaction(kHandled[k], &sa, nullptr);
+  }
+  g_recorded = true;
   // A write to a pipe whose reader is gone (ffmpeg stopped by the same Ctrl-C) fails with EPIPE
   // and surfaces as an error that unwinds, instead of SIGPIPE killing the run with its temporaries.
   struct sigaction ignore {};

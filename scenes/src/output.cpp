@@ -5,8 +5,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <signal.h>
+
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <vector>
 
@@ -246,6 +249,29 @@ DirectoryLock lock_output_directory(const std::filesystem::path& dir) {
 void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
   PendingFile f(path, content);
   f.commit();
+}
+
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    // <name>.tmp.<pid>.<n>: the pid is the second number from the end.
+    const auto last = name.rfind('.');
+    if (last == std::string::npos || last == 0) continue;
+    const auto before = name.rfind('.', last - 1);
+    if (before == std::string::npos || before < 4 || name.compare(before - 4, 4, ".tmp") != 0) continue;
+    auto number = [&](std::size_t from, std::size_t to, long long& v) {
+      const auto r = std::from_chars(name.data() + from, name.data() + to, v);
+      return from < to && r.ec == std::errc() && r.ptr == name.data() + to && v >= 0;
+    };
+    long long pid = 0, n = 0;
+    if (!number(before + 1, last, pid) || !number(last + 1, name.size(), n) || pid <= 0 || pid > 0x7fffffff) continue;
+    if (pid == ::getpid() || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code rm;
+    if (e.is_regular_file(rm) && std::filesystem::remove(e.path(), rm)) ++removed;
+  }
+  return removed;
 }
 
 }  // namespace animat::scenes

@@ -1,7 +1,8 @@
 // animat evolve: batch runs of the paper's GA on one stage, resumable after a kill. The runner is
-// evolve_run.hpp; this file parses and validates the command line.
+// scenes/jobs.hpp; this file parses the command line into a job.
 #include <limits>
 
+#include "animat/scenes/jobs.hpp"
 #include "animat/scenes/problem.hpp"
 #include "command.hpp"
 #include "evolve_run.hpp"
@@ -9,15 +10,83 @@
 namespace animat::tools {
 namespace {
 
+struct Options {
+  std::optional<std::string> stage;
+  std::string from, scene;
+  std::vector<std::string> sets;
+  std::optional<std::uint64_t> seed;
+  std::size_t runs = 1;
+  bool runs_given = false;
+  scenes::jobs::GivenSettings given;
+  std::size_t threads = 1;
+  double max_steps = scenes::kDefaultMaxSteps;
+  std::string out;
+  bool resume = false;
+  bool render = true;  // fitness.png and best_strip.png at the end of each run
+};
+
+// Integers in decimal only: CLI11 would read a leading 0 as octal (010 = 8) and 0x as hexadecimal.
+const CLI::Validator kDecimal(
+    [](const std::string& v) {
+      const bool digits = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos;
+      if (!digits) return std::string("not a non-negative decimal integer: ") + v;
+      if (v.size() > 1 && v[0] == '0') return std::string("a leading 0 is not allowed: ") + v;
+      return std::string();
+    },
+    "DECIMAL");
+
 template <class T>
 void optional_option(CLI::App& sub, const std::string& name, std::optional<T>& target, const std::string& help,
                      T lo, T hi) {
-  sub.add_option_function<T>(name, [&target](const T& v) { target = v; }, help)->check(CLI::Range(lo, hi));
+  auto* opt = sub.add_option_function<T>(name, [&target](const T& v) { target = v; }, help);
+  if constexpr (std::is_integral_v<T>) opt->check(kDecimal);
+  opt->check(CLI::Range(lo, hi));
+}
+
+int run(const Options& o) {
+  scenes::jobs::Job job;
+  job.command = "evolve";
+  job.out = o.out;
+  job.resume = o.resume;
+  job.given = o.given;
+  job.max_steps = o.max_steps;
+  if (!o.seed && !o.resume) throw UserError("--seed N is required (it may be left out with --resume)");
+  if (!o.seed && o.runs_given) throw UserError("--runs needs --seed (without both, --resume continues every run)");
+  if (o.seed) {
+    std::optional<scenes::StageSpec> spec;
+    if (o.stage) spec = scenes::jobs::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from);
+    for (const std::uint64_t seed : scenes::jobs::run_seeds(*o.seed, o.runs)) {
+      scenes::jobs::RunPlan p{seed, std::nullopt};
+      if (spec) {
+        // The settings of a fresh run: the stage's defaults, then every flag given.
+        ga::GaParameters params = scenes::stage_ga_defaults(*o.stage);
+        const auto& g = o.given;
+        if (g.generations) params.generations = *g.generations;
+        if (g.population) params.population = *g.population;
+        if (g.children) params.children = *g.children;
+        if (g.p_xover) params.p_xover = *g.p_xover;
+        if (g.p_mut) params.p_mut = *g.p_mut;
+        if (g.mutation_range) params.mutation_range = *g.mutation_range;
+        params.seed = seed;
+        try {
+          ga::validate(params);
+        } catch (const ga::GaError& e) {
+          throw UserError(e.what());
+        }
+        p.fresh = scenes::jobs::RunPlan::Fresh{*spec, params};
+      }
+      job.runs.push_back(std::move(p));
+    }
+  } else if (o.stage || !o.scene.empty() || !o.from.empty() || !o.sets.empty()) {
+    throw UserError("--stage, --scene, --from and --set need --seed (without it, --resume continues every run "
+                    "from its own checkpoint)");
+  }
+  return evolve::run_job(job, o.threads, o.render);
 }
 
 const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: batch runs, checkpoints, --resume",
                            [](CLI::App& sub) -> std::function<int()> {
-  auto o = std::make_shared<evolve::JobOptions>();
+  auto o = std::make_shared<Options>();
   std::string stages;
   for (const auto& n : scenes::stage_names()) stages += (stages.empty() ? "" : ", ") + n;
   sub.add_option_function<std::string>("--stage", [o](const std::string& v) { o->stage = v; },
@@ -32,30 +101,39 @@ const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: ba
       ->type_name("KEY=VALUE")
       ->take_all();
   sub.add_option_function<std::uint64_t>("--seed", [o](const std::uint64_t& v) { o->seed = v; },
-                                         "seed of the first run; run k has seed N+k")
-      ->required()
-      ->check(CLI::Range(std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max() - 1000000));
-  sub.add_option("--runs", o->runs, "number of runs R (seeds N..N+R-1), 1-1000")->check(CLI::Range(1, 1000));
-  optional_option<std::size_t>(sub, "--generations", o->generations,
+                                         "seed of the first run, 0 to 2^64 - R; run k has seed N+k (with --resume "
+                                         "and no --seed: every run_<seed>/ of --out with a checkpoint)")
+      ->check(kDecimal);
+  sub.add_option_function<std::size_t>("--runs", [o](const std::size_t& v) { o->runs = v, o->runs_given = true; },
+                                       "number of runs R (seeds N..N+R-1), 1-1000")
+      ->check(kDecimal)
+      ->check(CLI::Range(1, 1000));
+  optional_option<std::size_t>(sub, "--generations", o->given.generations,
                                "generations after the initial population, 1-10^6 (on --resume: extends the run)",
                                1, 1000000);
-  optional_option<std::size_t>(sub, "--population", o->population, "population size mu, 2-10^6", 2, 1000000);
-  optional_option<std::size_t>(sub, "--children", o->children, "children per generation lambda, 1-10^6", 1, 1000000);
-  optional_option<double>(sub, "--p-xover", o->p_xover, "probability of two-point crossover, 0-1", 0.0, 1.0);
-  optional_option<double>(sub, "--p-mut", o->p_mut, "probability that a gene mutates, 0-1", 0.0, 1.0);
-  optional_option<double>(sub, "--mutation-range", o->mutation_range,
+  optional_option<std::size_t>(sub, "--population", o->given.population, "population size mu, 2-10^6", 2, 1000000);
+  optional_option<std::size_t>(sub, "--children", o->given.children, "children per generation lambda, 1-10^6", 1, 1000000);
+  optional_option<double>(sub, "--p-xover", o->given.p_xover, "probability of two-point crossover, 0-1", 0.0, 1.0);
+  optional_option<double>(sub, "--p-mut", o->given.p_mut, "probability that a gene mutates, 0-1", 0.0, 1.0);
+  optional_option<double>(sub, "--mutation-range", o->given.mutation_range,
                           "Mut_Range: a mutation adds range * U[-0.5, 0.5), 0-2", 0.0, 2.0);
   sub.add_option("--threads", o->threads, "threads evaluating (shared by all runs), 1-1024; the result does not depend on it")
+      ->check(kDecimal)
       ->check(CLI::Range(1, 1024));
+  sub.add_option("--max-steps", o->max_steps,
+                 "bound on the steps of one evaluation's runs (duration / dt), as for animat simulate")
+      ->check(CLI::Range(1.0, scenes::kMaxRepresentableSteps));
   sub.add_option("--out", o->out, "job directory; run k in DIR/run_<seed>/")->required();
   sub.add_flag("--resume", o->resume, "continue every run from its checkpoint (a finished run is left as it is)");
   sub.add_flag("!--no-render", o->render, "skip fitness.png and best_strip.png at the end of each run");
   sub.footer(
       "Each run directory holds log.jsonl, best.json and checkpoint, committed together after every generation, "
-      "and at the end fitness.png (and best_strip.png for a stage with a body). SIGINT, SIGTERM and SIGHUP abandon "
-      "the current generation, keep the last checkpoint and exit 130, 143 and 129. Under mpirun (or srun) rank 0 "
-      "runs the job and every rank evaluates on --threads threads (docs/cluster.md). docs/evolution.md, \"Batch jobs\".");
-  return [o] { return evolve::run_job(*o); };
+      "and at the end fitness.png (and best_strip.png for a stage with a body). The job directory is locked while "
+      "the job runs, and no earlier result is overwritten without --resume. SIGINT, SIGTERM and SIGHUP stop the "
+      "evaluations at their next step, keep the last checkpoint and exit 130, 143 and 129. Under mpirun (or srun) "
+      "rank 0 runs the job and every rank evaluates on --threads threads (docs/cluster.md). docs/evolution.md, "
+      "\"Batch jobs\".");
+  return [o] { return run(*o); };
 }}};
 
 }  // namespace

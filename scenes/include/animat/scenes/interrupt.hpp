@@ -18,7 +18,8 @@ struct Interrupted : std::runtime_error {
 // Installs the recording handler for SIGINT, SIGTERM, SIGHUP and SIGXFSZ (the latter so that a
 // write beyond the file size limit fails with EFBIG instead of killing the process before its
 // temporaries are removed), and ignores SIGPIPE (a broken pipe to ffmpeg is then an error that
-// unwinds like any other). Idempotent.
+// unwinds like any other). A signal the process was started ignoring (SIGHUP under nohup) stays
+// ignored. Idempotent: a later call reinstalls the handlers (after a library replaced them).
 void install_interrupt_handlers();
 
 // The first handled signal received since the handlers were installed, or 0.

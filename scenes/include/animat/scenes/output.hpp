@@ -89,6 +89,10 @@ class DirectoryLock {
 // ensure_directory(dir), then the directory's lock.
 DirectoryLock lock_output_directory(const std::filesystem::path& dir);
 
+// Removes the temporaries ("<name>.tmp.<pid>.<n>") in `dir` left by processes that are gone (a
+// SIGKILLed run); those of live processes, this one included, are kept. Returns how many went.
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir);
+
 // PendingFile + commit in one call.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 

@@ -1,0 +1,503 @@
+// The batch runner (jobs.hpp): plan and check every run, lock the job directory, then the
+// generations of all runs in turn, each committed with its log line, best.json and checkpoint.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "animat/scenes/interrupt.hpp"
+#include "animat/scenes/jobs.hpp"
+#include "animat/scenes/output.hpp"
+#include "jobs_internal.hpp"
+
+namespace animat::scenes::jobs {
+namespace fs = std::filesystem;
+
+std::uint64_t fnv1a64(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+std::string hex64(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string read_regular_file(const fs::path& file, const std::string& what, std::uintmax_t max_bytes) {
+  const std::string name = what + " " + file.string();
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) throw JobError(name + ": cannot be read (no such file)");
+  if (!S_ISREG(st.st_mode)) throw JobError(name + ": not a regular file");
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
+    throw JobError(name + ": " + std::to_string(st.st_size) + " bytes, more than the " + std::to_string(max_bytes) +
+                   " allowed");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw JobError(name + ": cannot be read");
+  std::string text(static_cast<std::size_t>(st.st_size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return text;
+}
+
+std::vector<std::uint64_t> run_seeds(std::uint64_t first, std::size_t runs) {
+  constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
+  if (runs == 0) throw JobError("--runs must be at least 1");
+  if (first > kMax - (runs - 1))
+    throw JobError("--seed " + std::to_string(first) + " with " + std::to_string(runs) + " runs: run seeds " +
+                   "--seed .. --seed + " + std::to_string(runs - 1) + " must stay within 0 .. 2^64 - 1, so --seed " +
+                   "must be at most 2^64 - " + std::to_string(runs) + " (" + std::to_string(kMax - (runs - 1)) + ")");
+  std::vector<std::uint64_t> seeds(runs);
+  for (std::size_t k = 0; k < runs; ++k) seeds[k] = first + k;
+  return seeds;
+}
+
+namespace {
+// The scene loader's bound (16 MiB; the shipped scenes are 1-3 KB), for --from too: a genome file
+// is its spec, a scene's text and the genes.
+constexpr std::uintmax_t kMaxInputBytes = std::uintmax_t{16} << 20;
+}  // namespace
+
+StageSpec stage_spec_from_files(const std::string& stage, const fs::path& scene,
+                                const std::vector<std::string>& overrides, const fs::path& from) {
+  StageSpec spec;
+  spec.stage = stage;
+  if (!scene.empty()) {
+    spec.scene_toml = read_regular_file(scene, "--scene", kMaxInputBytes);
+    spec.scene_name = scene.string();
+  }
+  spec.overrides = overrides;
+  if (!from.empty()) {
+    spec.from_genome_json = read_regular_file(from, "--from", kMaxInputBytes);
+    GenomeFile::from_json(spec.from_genome_json, from.string());  // its own errors name the file
+  }
+  return spec;
+}
+
+namespace {
+
+// A checkpoint holds the spec (a scene of at most 16 MiB, an input genome) and the population.
+constexpr std::uintmax_t kMaxCheckpointBytes = std::uintmax_t{1} << 30;
+// One line of log.jsonl is a few hundred bytes; a checkpoint vouching for more per generation is
+// not one this runner wrote.
+constexpr std::uint64_t kMaxLogLineBytes = 4096;
+
+// The files a run directory gets; any of them is an earlier result.
+constexpr const char* kRunFiles[] = {"log.jsonl", "best.json", "checkpoint", "fitness.png", "best_strip.png"};
+
+struct Run {
+  std::uint64_t seed = 0;
+  std::string name;
+  fs::path dir;
+  StageSpec spec;
+  std::string spec_bytes;
+  std::vector<GeneSpec> genes;
+  std::shared_ptr<const ga::Problem> problem;
+  std::optional<ga::GeneticAlgorithm> ga;
+  std::string log;
+  bool was_finished = false;
+  bool resumed = false;
+  bool log_cut = false;      // log.jsonl on disk is ahead of the checkpoint: rewritten at once
+  bool create_dir = false;
+};
+
+std::string run_name(std::uint64_t seed) { return "run_" + std::to_string(seed); }
+
+std::string log_line(const ga::GenerationStats& s, double wall_s, const std::string& evaluator) {
+  nlohmann::ordered_json j;
+  j["generation"] = s.generation;
+  j["best_fitness"] = s.best_fitness;
+  j["mean_fitness"] = s.mean_fitness;
+  j["worst_fitness"] = s.worst_fitness;
+  j["evaluations"] = s.evaluations;
+  j["total_evaluations"] = s.total_evaluations;
+  j["failures"] = s.failures;
+  j["wall_time_s"] = wall_s;
+  j["evaluator"] = evaluator;
+  return j.dump() + "\n";
+}
+
+GenomeFile genome_file(const Run& r) {
+  const ga::Individual& b = r.ga->best();
+  GenomeFile f;
+  f.stage = r.spec.stage;
+  f.genes = r.genes;
+  f.genome = b.genome;
+  f.fitness = b.result.fitness;
+  f.metrics = b.result.metrics;
+  f.failed = b.result.failed;
+  f.failure = b.result.failure_reason;
+  f.spec = r.spec;
+  f.seed = r.seed;
+  f.generation = r.ga->generation();
+  return f;
+}
+
+// log.jsonl, best.json and the checkpoint together (commit_together), in that order: a kill
+// between the renames leaves the log at most one generation ahead of the checkpoint, which the
+// resume cuts back.
+void commit_run(const Run& r) {
+  PendingFile log(r.dir / "log.jsonl", r.log);
+  PendingFile best(r.dir / "best.json", genome_file(r).to_json());
+  PendingFile ck(r.dir / "checkpoint",
+                 checkpoint_text({r.spec.stage, r.spec_bytes, r.log.size(), fnv1a64(r.log), r.ga->checkpoint()}));
+  commit_together({&log, &best, &ck});
+}
+
+template <class T>
+void check_same(const std::optional<T>& given, const T& stored, const char* flag, const fs::path& file) {
+  if (given && !(*given == stored)) {
+    std::ostringstream os;
+    os << file.string() << ": resumed with " << flag << ' ' << *given << " but the run was made with " << stored
+       << "; resume with the run's own settings (or drop " << flag << ")";
+    throw JobError(os.str());
+  }
+}
+
+// The earlier results in a run directory, "" when there are none.
+std::string earlier_result(const fs::path& dir) {
+  std::error_code ec;
+  for (const char* f : kRunFiles)
+    if (fs::exists(fs::symlink_status(dir / f, ec))) return f;
+  return "";
+}
+
+// The run directories of `out` that hold a checkpoint, by seed.
+std::vector<std::uint64_t> checkpointed_seeds(const fs::path& out) {
+  std::vector<std::uint64_t> seeds;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("run_", 0) != 0 || n.size() == 4 || (n.size() > 5 && n[4] == '0')) continue;
+    std::uint64_t seed = 0;
+    const auto r = std::from_chars(n.data() + 4, n.data() + n.size(), seed);
+    if (r.ec != std::errc() || r.ptr != n.data() + n.size()) continue;
+    if (fs::is_regular_file(e.path() / "checkpoint", ec)) seeds.push_back(seed);
+  }
+  std::sort(seeds.begin(), seeds.end());
+  return seeds;
+}
+
+// The genes' midpoints: a genome whose scene has the evaluation's duration and time step.
+void check_steps(const Run& r, double max_steps) {
+  GenomeFile f;
+  f.stage = r.spec.stage;
+  f.genes = r.genes;
+  f.genome.assign(r.problem->dimension(), 0.5);
+  f.spec = r.spec;
+  check_step_budget(scene_for_genome(f), max_steps, "--max-steps");
+}
+
+class Planner {
+ public:
+  explicit Planner(const Job& job) : job_(job) {}
+
+  std::vector<Run> plan() {
+    std::vector<RunPlan> plans = job_.runs;
+    if (plans.empty()) {
+      if (!job_.resume) throw JobError("a job needs at least one run");
+      for (std::uint64_t seed : checkpointed_seeds(job_.out)) plans.push_back({seed, std::nullopt});
+      if (plans.empty())
+        throw JobError(job_.out.string() + ": no run directory (run_<seed>/) with a checkpoint to resume");
+    }
+    std::vector<Run> runs;
+    for (const RunPlan& p : plans) runs.push_back(prepare(p));
+    return runs;
+  }
+
+ private:
+  Run prepare(const RunPlan& p) {
+    Run r;
+    r.seed = p.seed;
+    r.name = run_name(p.seed);
+    r.dir = job_.out / r.name;
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(r.dir, ec)) && !fs::is_directory(r.dir, ec))
+      throw JobError(r.dir.string() + ": exists and is not a directory");
+    if (fs::is_directory(r.dir, ec)) remove_stale_temporaries(r.dir);
+    const fs::path ck = r.dir / "checkpoint";
+    const std::string earlier = earlier_result(r.dir);
+    if (fs::exists(fs::symlink_status(ck, ec))) {
+      if (!job_.resume)
+        throw JobError(ck.string() + " exists: add --resume to continue that run, or choose another " + job_.out_flag);
+      resume(r, p, ck);
+    } else if (!earlier.empty()) {
+      throw JobError((r.dir / earlier).string() + ": an earlier result without a checkpoint to resume it from; " +
+                     "it is not overwritten: move " + r.dir.string() + " away or choose another " + job_.out_flag);
+    } else {
+      if (!p.fresh)
+        throw JobError("--stage is required to start " + r.dir.string() + " (it has no checkpoint)");
+      r.spec = p.fresh->spec;
+      r.spec_bytes = r.spec.to_bytes();
+      problem_of(r);
+      ga::GaParameters params = p.fresh->parameters;
+      params.seed = r.seed;
+      try {
+        r.ga.emplace(params);
+      } catch (const ga::GaError& e) {
+        throw JobError(e.what());
+      }
+      r.create_dir = !fs::is_directory(r.dir, ec);
+    }
+    check_steps(r, job_.max_steps);
+    return r;
+  }
+
+  void resume(Run& r, const RunPlan& p, const fs::path& ck) {
+    const RunCheckpoint c = parse_checkpoint(read_regular_file(ck, "checkpoint", kMaxCheckpointBytes), ck);
+    if (p.fresh && p.fresh->spec.stage != c.stage)
+      throw JobError(ck.string() + ": resumed with --stage " + p.fresh->spec.stage + " but the run is stage " + c.stage);
+    if (p.fresh && p.fresh->spec.to_bytes() != c.spec)
+      throw JobError(ck.string() + ": resumed with --from/--scene/--set (or files they name) other than the run's own; " +
+                     "resume with the same ones (or give --resume without --stage and them)");
+    try {
+      r.spec = StageSpec::from_bytes(c.spec);
+    } catch (const std::exception& e) {
+      throw JobError(ck.string() + ": its stage spec: " + e.what());
+    }
+    if (r.spec.stage != c.stage) throw JobError(ck.string() + ": the stage line and the spec disagree");
+    r.spec_bytes = c.spec;
+    try {
+      r.ga.emplace(ga::GeneticAlgorithm::from_checkpoint(c.ga));
+    } catch (const ga::CheckpointError& e) {
+      throw JobError(ck.string() + ": " + e.what());
+    }
+    const ga::GaParameters& params = r.ga->parameters();
+    const GivenSettings& g = job_.given;
+    check_same(g.population, params.population, "--population", ck);
+    check_same(g.children, params.children, "--children", ck);
+    check_same(g.p_xover, params.p_xover, "--p-xover", ck);
+    check_same(g.p_mut, params.p_mut, "--p-mut", ck);
+    check_same(g.mutation_range, params.mutation_range, "--mutation-range", ck);
+    if (params.seed != r.seed)
+      throw JobError(ck.string() + ": the checkpoint is of seed " + std::to_string(params.seed) + ", not " +
+                     std::to_string(r.seed));
+    // --generations alone may change: a run extended from G to G' generations is the run made
+    // with G' from the start (ga::GeneticAlgorithm::set_generations).
+    if (g.generations && *g.generations != params.generations &&
+        !(g.generations_never_shorten && *g.generations < params.generations)) {
+      try {
+        r.ga->set_generations(std::max(*g.generations, g.generations_never_shorten ? r.ga->generation() : 0));
+      } catch (const ga::GaError& e) {
+        throw JobError(ck.string() + ": --generations: " + e.what());
+      }
+    }
+    problem_of(r);
+    if (r.ga->dimension() != r.problem->dimension())
+      throw JobError(ck.string() + ": genomes of " + std::to_string(r.ga->dimension()) + " genes, the stage has " +
+                     std::to_string(r.problem->dimension()));
+    // The log as committed with the checkpoint: its first log_bytes bytes, checked, and no more
+    // (a kill between the renames of a commit leaves it one generation ahead).
+    const fs::path log = r.dir / "log.jsonl";
+    if (c.log_bytes > (static_cast<std::uint64_t>(r.ga->generation()) + 1) * kMaxLogLineBytes)
+      throw JobError(ck.string() + ": not a checkpoint that can be resumed (its log length " +
+                     std::to_string(c.log_bytes) + " is beyond " + std::to_string(kMaxLogLineBytes) +
+                     " bytes a generation)");
+    std::error_code ec;
+    const bool log_is_file = fs::is_regular_file(log, ec);
+    const std::uintmax_t on_disk = log_is_file ? fs::file_size(log, ec) : 0;
+    if (!log_is_file || ec || on_disk < c.log_bytes)
+      throw JobError(log.string() + ": " + (log_is_file ? std::to_string(on_disk) + " bytes" : std::string("missing")) +
+                     ", the checkpoint was committed with " + std::to_string(c.log_bytes) +
+                     "; the run's log is lost, so the run cannot be resumed: move " + r.dir.string() + " away");
+    r.log = read_regular_file(log, "log", c.log_bytes + kMaxLogLineBytes * 2).substr(0, c.log_bytes);
+    if (fnv1a64(r.log) != c.log_checksum)
+      throw JobError(log.string() + ": its first " + std::to_string(c.log_bytes) +
+                     " bytes are not the log the checkpoint was committed with (checksum " + hex64(fnv1a64(r.log)) +
+                     ", the checkpoint says " + hex64(c.log_checksum) + "); move " + r.dir.string() + " away");
+    r.log_cut = on_disk != c.log_bytes;
+    r.resumed = true;
+    r.was_finished = r.ga->finished();
+  }
+
+  // One problem per distinct spec: building one may run simulations (the feedback stage measures
+  // the controller without feedback first).
+  void problem_of(Run& r) {
+    auto it = problems_.find(r.spec_bytes);
+    if (it == problems_.end())
+      it = problems_.emplace(r.spec_bytes, std::pair{std::shared_ptr<const ga::Problem>(make_stage_problem(r.spec)),
+                                                     stage_genes(r.spec)})
+               .first;
+    r.problem = it->second.first;
+    r.genes = it->second.second;
+  }
+
+  const Job& job_;
+  std::map<std::string, std::pair<std::shared_ptr<const ga::Problem>, std::vector<GeneSpec>>> problems_;
+};
+
+// A job directory made for a job that was then refused is removed again, as are the run
+// directories it made, when they are still empty.
+class CreatedDirectories {
+ public:
+  void add(const fs::path& dir) { dirs_.push_back(dir); }
+  void keep() { dirs_.clear(); }
+  // Deepest first, so a parent is empty once its children are gone.
+  ~CreatedDirectories() {
+    std::sort(dirs_.begin(), dirs_.end(),
+              [](const fs::path& a, const fs::path& b) { return a.native().size() > b.native().size(); });
+    for (const fs::path& d : dirs_) {
+      std::error_code ec;
+      if (fs::is_empty(d, ec)) fs::remove(d, ec);
+    }
+  }
+
+ private:
+  std::vector<fs::path> dirs_;
+};
+
+// Gives the evaluator's results only when no signal arrived during the batch: the evaluations a
+// signal stopped at their next step are failed results that must not enter the population.
+class StopOnSignal final : public ga::Evaluator {
+ public:
+  explicit StopOnSignal(ga::Evaluator& inner) : inner_(inner) {}
+  std::vector<ga::EvaluationResult> evaluate(const ga::Problem& problem, std::span<const ga::Genome> genomes) override {
+    check_interrupt();
+    std::vector<ga::EvaluationResult> results;
+    try {
+      results = inner_.evaluate(problem, genomes);
+    } catch (const std::exception&) {
+      check_interrupt();  // an evaluator stopped by the signal (the MPI one) throws its own error
+      throw;
+    }
+    check_interrupt();
+    return results;
+  }
+  std::string description() const override { return inner_.description(); }
+
+ private:
+  ga::Evaluator& inner_;
+};
+
+void say(const JobHooks& h, const std::string& line) {
+  if (h.say) h.say(line);
+}
+
+// The generations of every run until all are finished.
+void evolve_runs(const Job& job, std::vector<Run>& runs, ga::Evaluator& evaluator, const JobHooks& hooks) {
+  StopOnSignal stoppable(evaluator);
+  const std::string who = evaluator.description();
+  say(hooks, job.command + ": " + std::to_string(runs.size()) + " run" + (runs.size() == 1 ? "" : "s") + " of stage " +
+                 runs.front().spec.stage + ", evaluated on " + who + ", output " + job.out.string());
+  for (const Run& r : runs) {
+    if (r.log_cut) say(hooks, r.name + ": log.jsonl cut back to the checkpoint's generation " + std::to_string(r.ga->generation()));
+    if (r.was_finished) {
+      say(hooks, r.name + ": finished at generation " + std::to_string(r.ga->generation()) + ", nothing to do");
+      if (hooks.finished) {
+        hooks.finished({r.name, r.dir, genome_file(r), true});
+        check_interrupt();
+      }
+    } else if (r.resumed) {
+      say(hooks, r.name + ": resumed after generation " + std::to_string(r.ga->generation()) + " of " +
+                     std::to_string(r.ga->parameters().generations));
+    }
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t evals_total = 0;
+  std::size_t steps_left = 0;
+  for (const Run& r : runs)
+    steps_left += r.ga->parameters().generations + (r.ga->initialised() ? 0 : 1) - r.ga->generation();
+  // Generations of the R runs in turn, each evaluated as one batch on every thread (or rank):
+  // the cores stay busy for any R, and each run's result is that of the run made alone.
+  for (bool any = true; any;) {
+    any = false;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      Run& r = runs[k];
+      if (r.ga->finished()) continue;
+      any = true;
+      check_interrupt();
+      const auto g0 = std::chrono::steady_clock::now();
+      const ga::GenerationStats s =
+          r.ga->initialised() ? r.ga->step_generation(*r.problem, stoppable) : r.ga->init(*r.problem, stoppable);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
+      r.log += log_line(s, wall, who);
+      commit_run(r);
+      evals_total += s.evaluations;
+      --steps_left;
+      if (hooks.generation) {
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        GenerationReport g;
+        g.run = r.name;
+        g.index = k;
+        g.runs = runs.size();
+        g.seed = r.seed;
+        g.stats = s;
+        g.generations = r.ga->parameters().generations;
+        g.evaluations_per_s = elapsed > 0 ? static_cast<double>(evals_total) / elapsed : 0.0;
+        g.seconds_left = evals_total > 0 ? elapsed / static_cast<double>(evals_total) *
+                                               static_cast<double>(s.evaluations) * static_cast<double>(steps_left)
+                                         : std::nan("");
+        hooks.generation(g);
+      }
+      if (r.ga->finished()) {
+        char best[64];
+        std::snprintf(best, sizeof best, "%.9g", r.ga->best().result.fitness);
+        say(hooks, r.name + ": finished, best fitness " + best + " (" + (r.dir / "best.json").string() + ")");
+        check_interrupt();
+        if (hooks.finished) hooks.finished({r.name, r.dir, genome_file(r), false});
+        check_interrupt();
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int run_job(const Job& job, ga::Evaluator& evaluator, const JobHooks& hooks) {
+  if (job.out.empty()) throw JobError(job.out_flag + " is empty: give the job directory");
+  CreatedDirectories created;
+  std::error_code ec;
+  for (fs::path p = fs::absolute(job.out).lexically_normal(); !p.empty() && !fs::exists(fs::symlink_status(p, ec));
+       p = p.parent_path()) {
+    created.add(p);
+    if (p == p.parent_path()) break;
+  }
+  ensure_directory(job.out);
+  const DirectoryLock lock(job.out);
+  remove_stale_temporaries(job.out);
+  std::vector<Run> runs = Planner(job).plan();
+  for (Run& r : runs) {
+    if (!r.create_dir) continue;
+    ensure_directory(r.dir);
+    created.add(fs::absolute(r.dir).lexically_normal());
+  }
+  // A log ahead of its checkpoint is cut back now, with the checkpoint's best.json, so the
+  // directory is one generation's set again even if this job stops before its next commit.
+  for (Run& r : runs) {
+    if (!r.log_cut) continue;
+    PendingFile log(r.dir / "log.jsonl", r.log), best(r.dir / "best.json", genome_file(r).to_json());
+    commit_together({&log, &best});
+  }
+  created.keep();
+  auto interrupted = [&](int sig) {
+    say(hooks, "animat " + job.command + ": interrupted by " + signal_name(sig) +
+                   "; every run keeps its last committed generation (continue with " + job.resume_hint + ")");
+    return interrupt_exit_status(sig);
+  };
+  try {
+    evolve_runs(job, runs, evaluator, hooks);
+  } catch (const Interrupted& e) {
+    return interrupted(e.signal);
+  } catch (const std::exception&) {
+    if (const int sig = interrupt_signal()) return interrupted(sig);
+    throw;
+  }
+  return 0;
+}
+
+}  // namespace animat::scenes::jobs
