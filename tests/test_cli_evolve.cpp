@@ -370,10 +370,10 @@ TEST(CliEvolve, ARefusedJobLeavesNoEmptyDirectory) {
   EXPECT_NE(out.find("simulation.duration_s"), std::string::npos) << out;
   // A directory as --from or --scene is not a file.
   EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --scene " + test::shell_quote(dir) + out_arg(dir / "j"), &out), 1);
-  EXPECT_NE(out.find("--scene " + dir.string() + ": not a regular file"), std::string::npos) << out;
+  EXPECT_NE(out.find("--scene: " + dir.string() + ": not a regular file (a directory)"), std::string::npos) << out;
 }
 
-// Seeds are decimal, and the last run's seed must not wrap past 2^64 - 1.
+// Seeds are decimal (a leading 0 is not octal), and the last run's seed must not wrap past 2^64 - 1.
 TEST(CliEvolve, SeedsAreDecimalAndNeverWrap) {
   const fs::path dir = test::scratch_dir("evolve_seeds");
   std::string out;
@@ -381,10 +381,10 @@ TEST(CliEvolve, SeedsAreDecimalAndNeverWrap) {
   EXPECT_NE(out.find("--seed 18446744073709551615"), std::string::npos) << out;
   EXPECT_NE(out.find("at most 2^64 - 2 (18446744073709551614)"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "j"));
-  EXPECT_NE(evolve("--stage oscillator_bio --seed 010" + out_arg(dir / "j"), &out), 0) << out;
-  EXPECT_NE(out.find("--seed"), std::string::npos) << out;
-  EXPECT_NE(evolve("--stage oscillator_bio --seed 1 --population 010" + out_arg(dir / "j"), &out), 0) << out;
-  EXPECT_NE(out.find("--population"), std::string::npos) << out;
+  // 010 is ten, never octal eight.
+  ASSERT_EQ(evolve("--stage oscillator_bio --seed 010 --population 2 --children 1 --generations 1 --no-render" +
+                   out_arg(dir / "d"), &out), 0) << out;
+  EXPECT_TRUE(fs::exists(dir / "d/run_10/best.json")) << out;
   EXPECT_FALSE(fs::exists(dir / "j"));
 }
 

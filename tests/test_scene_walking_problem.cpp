@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include "animat/ga/evaluator.hpp"
 #include "animat/neural/walking.hpp"
+#include "animat/scenes/jobs.hpp"
 #include "animat/scenes/table1.hpp"
 #include "animat/scenes/walking_problem.hpp"
 #include "paths.hpp"
@@ -86,41 +88,60 @@ TEST(WalkingProblem, BadSpecsAreRefused) {
   EXPECT_THROW(scenes::WalkingProblem{s}, scenes::SceneError);
 }
 
-TEST(Table1, TinyBatchResumesToTheSameTable) {
-  const auto dir = test::scratch_dir("table1_batch");
+// The Table 1 batch as a job of the runner, on two threads.
+int run_batch(const scenes::Table1Batch& b) {
+  ga::ThreadPoolEvaluator evaluator(2);
+  return scenes::jobs::run_job(scenes::table1_job(b), evaluator, {});
+}
+
+scenes::Table1Batch tiny_batch(const std::filesystem::path& dir) {
   scenes::Table1Batch b;
   b.dir = dir;
-  b.spec = short_spec();
+  b.spec.overrides = short_spec().overrides;
   b.spec.levels = {0.5};
   b.ga.population = 2;
   b.ga.children = 2;
   b.ga.generations = 1;
   b.ekeberg_runs = 2;
   b.evolved_runs = 0;
-  b.threads = 2;
-  scenes::run_table1_batch(b);
+  return b;
+}
+
+TEST(Table1, TinyBatchResumesToTheSameTable) {
+  const auto dir = test::scratch_dir("table1_batch");
+  scenes::Table1Batch b = tiny_batch(dir);
+  ASSERT_EQ(run_batch(b), 0);
   const auto rows = scenes::read_table1_runs(dir);
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].origin, "Ekeberg");
   EXPECT_EQ(rows[1].seed, rows[0].seed + 1);
+  EXPECT_EQ(rows[0].spec.levels, std::vector<double>{0.5}) << "the run's levels, from its best.json";
   // The re-measured best genome scores what the run logged.
   EXPECT_DOUBLE_EQ(rows[0].evaluation.fitness.fitness, rows[0].fitness);
   // Asked for one more generation, each run goes on from its checkpoint and ends where a run made
-  // with two generations from the start ends.
+  // with two generations from the start ends; asked for fewer, a run keeps its own.
   b.ga.generations = 2;
-  scenes::run_table1_batch(b);
+  ASSERT_EQ(run_batch(b), 0);
+  b.ga.generations = 1;
+  ASSERT_EQ(run_batch(b), 0);
   const auto fresh = test::scratch_dir("table1_batch_fresh");
   b.dir = fresh;
-  scenes::run_table1_batch(b);
-  for (const char* run : {"run01", "run02"}) {
-    EXPECT_EQ(read(dir / run / "checkpoint"), read(fresh / run / "checkpoint")) << run;
+  b.ga.generations = 2;
+  ASSERT_EQ(run_batch(b), 0);
+  for (const char* run : {"run_1", "run_2"}) {
+    // The GA's state (the envelope's log line differs: the log holds wall times).
+    auto ga_state = [](const std::string& ck) { return ck.substr(ck.find("\nga "), ck.rfind("\nend ") - ck.find("\nga ")); };
+    EXPECT_EQ(ga_state(read(dir / run / "checkpoint")), ga_state(read(fresh / run / "checkpoint"))) << run;
     EXPECT_EQ(read(dir / run / "best.json"), read(fresh / run / "best.json")) << run;
+    EXPECT_EQ(scenes::GenomeFile::read(dir / run / "best.json").generation, 2u);
   }
-  EXPECT_NE(read(dir / "run01" / "log.csv").find("run01,2,"), std::string::npos);
-  // Another spec in the same directory is refused.
+  // Another spec, or another population, in the same directory is refused.
   b.dir = dir;
   b.spec.levels = {0.6};
-  EXPECT_THROW(scenes::run_table1_batch(b), scenes::SceneError);
+  EXPECT_THROW(run_batch(b), scenes::jobs::JobError);
+  b.spec.levels = {0.5};
+  b.ga.population = b.ga.children = 3;
+  EXPECT_THROW(run_batch(b), scenes::jobs::JobError);
 }
 
 // The walking stage through the stage interface of problem.hpp (what `animat evolve --stage
@@ -185,25 +206,21 @@ TEST(WalkingStage, OnAnEvolvedSwimmerTheOscillatorsCopyItsDriveWeights) {
     EXPECT_EQ(p.base_scene().cpg.connections[i].weight, swimmer.cpg.connections[i].weight);
 }
 
-// A Table 1 run's genome as a best.json of the stage interface reads back and gives the run's
-// walking connections on its own scene.
+// A Table 1 run's best.json is a genome file of the stage interface: it reads back and gives the
+// run's walking connections on its own scene, the evolved swimmer's network included.
 TEST(Table1, RunGenomeFileGivesTheRunsController) {
   const auto dir = test::scratch_dir("table1_genome_file");
-  scenes::Table1Batch b;
-  b.dir = dir;
-  b.spec = short_spec();
-  b.ga.population = 2;
-  b.ga.children = 2;
-  b.ga.generations = 1;
+  scenes::Table1Batch b = tiny_batch(dir);
+  b.spec.levels = {};
   b.ekeberg_runs = 1;
   b.evolved_runs = 1;
   b.evolved_swimming_scene = test::shipped_scene("genomes/swimming_coupling.toml");
-  b.threads = 2;
-  scenes::run_table1_batch(b);
+  ASSERT_EQ(run_batch(b), 0);
   const auto rows = scenes::read_table1_runs(dir);
   ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1].origin, "evolved");
   for (const auto& r : rows) {
-    const auto file = scenes::GenomeFile::from_json(scenes::walking_genome_file(r).to_json(), "walking.best.json");
+    const auto file = scenes::GenomeFile::read(dir / ("run_" + std::to_string(r.seed)) / "best.json");
     scenes::Scene s = scenes::scene_for_genome(file);
     ASSERT_EQ(s.walking.connections.size(), r.connections.size()) << r.run;
     for (std::size_t k = 0; k < s.walking.connections.size(); ++k)

@@ -4,6 +4,7 @@
 #include "animat/scenes/walking_problem.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <cmath>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "animat/ga/number_text.hpp"
 #include "animat/neural/neuron.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/fitness.hpp"
@@ -610,6 +612,11 @@ std::string StageSpec::to_bytes() const {
   put(out, std::to_string(overrides.size()));
   for (const auto& o : overrides) put(out, o);
   put(out, from_genome_json);
+  // Written only when set, so a spec of the stage's own levels keeps its bytes.
+  if (!levels.empty()) {
+    put(out, "levels " + std::to_string(levels.size()));
+    for (const double v : levels) put(out, ga::exact_text(v));
+  }
   return out;
 }
 
@@ -626,7 +633,23 @@ StageSpec StageSpec::from_bytes(const std::string& bytes) {
   const size_t n = std::stoul(count);
   for (size_t i = 0; i < n; ++i) s.overrides.push_back(take(bytes, pos, "overrides"));
   s.from_genome_json = take(bytes, pos, "from_genome_json");
-  if (pos != bytes.size()) throw SceneError("stage spec: trailing bytes after from_genome_json");
+  if (pos != bytes.size()) {
+    const std::string head = take(bytes, pos, "levels");
+    const auto sp = head.find(' ');
+    const std::string levels = sp == std::string::npos ? "" : head.substr(sp + 1);
+    if (head.substr(0, sp) != "levels" || levels.empty() || levels.size() > 6 ||
+        levels.find_first_not_of("0123456789") != std::string::npos)
+      throw SceneError("stage spec: trailing bytes after from_genome_json");
+    for (size_t i = 0, nl = std::stoul(levels); i < nl; ++i) {
+      const std::string t = take(bytes, pos, "levels");
+      double v = 0.0;
+      const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v))
+        throw SceneError("stage spec: levels: '" + t + "' is not a finite number");
+      s.levels.push_back(v);
+    }
+  }
+  if (pos != bytes.size()) throw SceneError("stage spec: trailing bytes after levels");
   return s;
 }
 
@@ -727,6 +750,7 @@ std::string GenomeFile::to_json() const {
   j["failure"] = failure;
   j["spec"] = {{"stage", spec.stage}, {"scene_toml", spec.scene_toml}, {"scene_name", spec.scene_name},
                {"overrides", spec.overrides}, {"from_genome_json", spec.from_genome_json}};
+  if (!spec.levels.empty()) j["spec"]["levels"] = spec.levels;
   j["seed"] = seed;
   j["generation"] = generation;
   return j.dump(2) + "\n";
@@ -790,6 +814,14 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
     f.spec.overrides.push_back(ov[i].get<std::string>());
   }
   f.spec.from_genome_json = text(spec, "from_genome_json", name, "spec");
+  if (spec.contains("levels")) {
+    const json& lv = field(spec, "levels", name, "spec", json::value_t::array);
+    for (size_t i = 0; i < lv.size(); ++i) {
+      if (!lv[i].is_number() || !std::isfinite(lv[i].get<double>()))
+        bad(name, "spec.levels[" + std::to_string(i) + "]", "not a finite number");
+      f.spec.levels.push_back(lv[i].get<double>());
+    }
+  }
   f.seed = field(j, "seed", name, "", json::value_t::number_unsigned).get<std::uint64_t>();
   f.generation = field(j, "generation", name, "", json::value_t::number_unsigned).get<std::uint64_t>();
   if (f.spec.stage != f.stage) bad(name, "spec.stage", "\"" + f.spec.stage + "\" differs from stage \"" + f.stage + "\"");

@@ -155,6 +155,7 @@ WalkingStageSpec walking_stage_spec(const StageSpec& spec) {
   w.scene_toml = spec.scene_toml;
   w.scene_name = spec.scene_name;
   w.overrides = spec.overrides;
+  if (!spec.levels.empty()) w.levels = spec.levels;
   if (!spec.from_genome_json.empty()) {
     if (!spec.scene_toml.empty())
       throw SceneError("stage walking: --from (a swimming genome) needs the built-in walking scene (no --scene)");

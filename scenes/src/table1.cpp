@@ -1,129 +1,16 @@
 #include "animat/scenes/table1.hpp"
 
-#include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <mutex>
-#include <sstream>
+#include <functional>
 
-#include <nlohmann/json.hpp>
-
-#include "animat/ga/evaluator.hpp"
-#include "animat/ga/parallel.hpp"
 #include "animat/scenes/output.hpp"
 
 namespace animat::scenes {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(file.string() + ": cannot read");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-std::string run_name(int run) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "run%02d", run);
-  return buf;
-}
-
-// The walking scene on the evolved swimming controller: the built-in walking scene as base, the
-// evolved segment's connections replacing Ekeberg's.
-std::string evolved_scene_toml(const fs::path& swimming_scene) {
-  return walking_scene_on_swimmer(load_scene(swimming_scene),
-                                  "the swimming controller of " + swimming_scene.filename().string());
-}
-
-std::string run_spec_json(const WalkingStageSpec& spec, const ga::GaParameters& ga, int run, const std::string& origin) {
-  nlohmann::ordered_json j;
-  j["run"] = run;
-  j["origin"] = origin;
-  j["stage"] = "walking";
-  j["spec"] = nlohmann::json::parse(spec.to_bytes());
-  j["ga"] = {{"population", ga.population}, {"children", ga.children},       {"p_xover", ga.p_xover},
-             {"p_mut", ga.p_mut},           {"mutation_range", ga.mutation_range},
-             {"selection_pressure", ga.selection_pressure}, {"seed", ga.seed}};  // not generations: a run may be extended
-  return j.dump(2) + "\n";
-}
-
-std::string best_json(const ga::GeneticAlgorithm& g, int run, const std::string& origin) {
-  const auto& b = g.best();
-  nlohmann::ordered_json j;
-  j["run"] = run;
-  j["origin"] = origin;
-  j["stage"] = "walking";
-  j["seed"] = g.parameters().seed;
-  j["generation"] = g.generation();
-  j["fitness"] = b.result.fitness;
-  j["failed"] = b.result.failed;
-  j["failure"] = b.result.failure_reason;
-  nlohmann::ordered_json m;
-  for (const auto& [k, v] : b.result.metrics) m[k] = v;
-  j["metrics"] = m;
-  j["genome"] = b.genome;
-  return j.dump(2) + "\n";
-}
-
-std::string log_line(const std::string& run, const ga::GenerationStats& s, double seconds) {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "%s,%zu,%.6g,%.6g,%.6g,%zu,%llu,%zu,%.1f\n", run.c_str(), s.generation, s.best_fitness,
-                s.mean_fitness, s.worst_fitness, s.evaluations, static_cast<unsigned long long>(s.total_evaluations),
-                s.failures, seconds);
-  return buf;
-}
-
-constexpr const char* kLogHeader = "run,generation,best,mean,worst,evaluations,total_evaluations,failures,wall_s\n";
-
-struct RunPlan {
-  int run = 0;
-  std::string origin;
-  WalkingStageSpec spec;
-  ga::GaParameters ga;
-};
-
-void run_one(const fs::path& dir, const RunPlan& p, const std::function<void(const std::string&)>& log, std::mutex& mu) {
-  const fs::path rd = dir / run_name(p.run);
-  ensure_directory(rd);
-  const std::string spec = run_spec_json(p.spec, p.ga, p.run, p.origin);
-  const fs::path spec_path = rd / "spec.json", log_path = rd / "log.csv", best_path = rd / "best.json",
-                 ck_path = rd / "checkpoint";
-  if (fs::exists(spec_path)) {
-    if (read_text(spec_path) != spec)
-      throw SceneError(spec_path.string() + ": this run was started with another spec (stage, scene, levels or GA "
-                       "parameters other than generations); use another --runs directory or remove this run");
-  } else {
-    write_file_atomically(spec_path, spec);
-  }
-  const WalkingProblem problem(p.spec);
-  ga::ThreadPoolEvaluator evaluator(1);
-  ga::GeneticAlgorithm g(p.ga);
-  std::string text_log = kLogHeader;
-  if (fs::exists(ck_path)) {
-    g = ga::GeneticAlgorithm::from_checkpoint(read_text(ck_path));
-    g.set_generations(std::max(g.generation(), p.ga.generations));
-    // A log line ahead of the checkpoint cannot exist (they are committed together); keep what is there.
-    if (fs::exists(log_path)) text_log = read_text(log_path);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  auto after = [&](const ga::GeneticAlgorithm& ga, const ga::GenerationStats& s) {
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const std::string line = log_line(run_name(p.run), s, t);
-    text_log += line;
-    PendingFile l(log_path, text_log), b(best_path, best_json(ga, p.run, p.origin)), c(ck_path, ga.checkpoint());
-    commit_together({&l, &b, &c});
-    if (log) {
-      std::lock_guard<std::mutex> lock(mu);
-      log(line.substr(0, line.size() - 1));
-    }
-  };
-  if (!g.initialised()) after(g, g.init(problem, evaluator));
-  while (!g.finished()) after(g, g.step_generation(problem, evaluator));
-}
 
 std::string fmt_opt(const std::optional<double>& v, const char* f) {
   if (!v || !std::isfinite(*v)) return "-";
@@ -136,66 +23,73 @@ std::string fmt(double v, const char* f) { return fmt_opt(v, f); }
 
 }  // namespace
 
-void run_table1_batch(const Table1Batch& batch, const std::function<void(const std::string&)>& log) {
-  ensure_directory(batch.dir);
-  std::vector<RunPlan> plans;
-  for (int i = 0; i < batch.ekeberg_runs; ++i) {
-    RunPlan p{static_cast<int>(plans.size()) + 1, "Ekeberg", batch.spec, batch.ga};
-    plans.push_back(p);
+jobs::Job table1_job(const Table1Batch& b) {
+  StageSpec ekeberg = b.spec;
+  ekeberg.stage = kWalkingStage;
+  std::optional<StageSpec> evolved;
+  if (!b.evolved_swimming_scene.empty()) {
+    // The walking scene on the evolved swimming controller: the built-in walking scene as base, the
+    // evolved segment's connections replacing Ekeberg's.
+    evolved = ekeberg;
+    evolved->scene_toml = walking_scene_on_swimmer(load_scene(b.evolved_swimming_scene),
+                                                   "the swimming controller of " +
+                                                       b.evolved_swimming_scene.filename().string());
+    evolved->scene_name = "walking on " + b.evolved_swimming_scene.filename().string();
   }
-  if (!batch.evolved_swimming_scene.empty()) {
-    WalkingStageSpec evolved = batch.spec;
-    evolved.scene_toml = evolved_scene_toml(batch.evolved_swimming_scene);
-    evolved.scene_name = "walking on " + batch.evolved_swimming_scene.filename().string();
-    for (int i = 0; i < batch.evolved_runs; ++i) {
-      RunPlan p{static_cast<int>(plans.size()) + 1, "evolved", evolved, batch.ga};
-      plans.push_back(p);
-    }
+  const std::size_t runs = static_cast<std::size_t>(b.ekeberg_runs) + (evolved ? static_cast<std::size_t>(b.evolved_runs) : 0);
+  jobs::Job job;
+  job.command = "table1";
+  job.out_flag = "--runs";
+  job.resume_hint = "the same table1 --evolve command";
+  job.spec_flags = "--swimming-scene, --set, --levels";
+  job.out = b.dir;
+  job.resume = true;
+  job.given.population = b.ga.population;
+  job.given.children = b.ga.children;
+  job.given.generations = b.ga.generations;
+  job.given.generations_never_shorten = true;
+  job.max_steps = b.max_steps;
+  const std::vector<std::uint64_t> seeds = jobs::run_seeds(b.ga.seed, runs);
+  for (std::size_t k = 0; k < runs; ++k) {
+    ga::GaParameters p = b.ga;
+    p.seed = seeds[k];
+    job.runs.push_back({seeds[k], jobs::RunPlan::Fresh{k < static_cast<std::size_t>(b.ekeberg_runs) ? ekeberg : *evolved, p}});
   }
-  for (auto& p : plans) p.ga.seed = batch.ga.seed + static_cast<std::uint64_t>(p.run) - 1;
-  // Every problem is built once before any work, so a bad scene fails before the first run starts.
-  for (const auto& p : plans) (void)WalkingProblem(p.spec);
-  std::mutex mu;
-  ga::parallel_for(plans.size(), std::max<std::size_t>(1, batch.threads),
-                   [&](std::size_t i) { run_one(batch.dir, plans[i], log, mu); });
+  return job;
 }
 
 std::vector<Table1Row> read_table1_runs(const fs::path& dir) {
   std::vector<Table1Row> rows;
   if (!fs::is_directory(dir)) throw SceneError(dir.string() + ": no such directory (--runs)");
-  for (int run = 1; run <= 99; ++run) {
-    const fs::path rd = dir / run_name(run);
-    if (!fs::exists(rd / "best.json")) continue;
+  for (const std::uint64_t seed : jobs::run_directories(dir, "best.json")) {
+    const fs::path rd = dir / ("run_" + std::to_string(seed));
     try {
-      const auto spec = nlohmann::json::parse(read_text(rd / "spec.json"));
-      const auto best = nlohmann::json::parse(read_text(rd / "best.json"));
+      const GenomeFile best = GenomeFile::read(rd / "best.json");
+      if (best.stage != kWalkingStage)
+        throw SceneError((rd / "best.json").string() + ": stage " + best.stage + ", not the walking stage of Table 1");
       Table1Row r;
-      r.run = run;
-      r.origin = best.at("origin").get<std::string>();
-      r.seed = best.at("seed").get<std::uint64_t>();
-      r.generation = best.at("generation").get<std::size_t>();
-      r.fitness = best.at("fitness").get<double>();
-      const WalkingProblem problem(WalkingStageSpec::from_bytes(spec.at("spec").dump()));
-      const auto genome = best.at("genome").get<std::vector<double>>();
-      if (genome.size() != problem.dimension())
-        throw SceneError("genome has " + std::to_string(genome.size()) + " genes, the walking stage " +
-                         std::to_string(problem.dimension()));
+      r.run = static_cast<int>(rows.size()) + 1;
+      r.origin = best.spec.scene_toml.empty() && best.spec.from_genome_json.empty() ? "Ekeberg" : "evolved";
+      r.seed = best.seed;
+      r.generation = best.generation;
+      r.fitness = best.fitness;
+      const WalkingProblem problem(walking_stage_spec(best.spec));
       r.spec = problem.spec();
-      r.genome = genome;
-      for (const auto& [k, v] : best.at("metrics").items()) r.metrics.emplace_back(k, v.get<double>());
-      r.evaluation = problem.measure(genome);
+      r.genome = best.genome;
+      r.metrics = best.metrics;
+      r.evaluation = problem.measure(best.genome);
       r.fastest_drive = problem.spec().levels[r.evaluation.fastest_level];
-      const Scene scene = problem.scene_for(genome, r.fastest_drive);
+      const Scene scene = problem.scene_for(best.genome, r.fastest_drive);
       r.connections = scene.walking.connections;
       if (r.origin != "Ekeberg") r.swimming_network = network_toml(scene.cpg);
       rows.push_back(std::move(r));
-    } catch (const nlohmann::json::exception& e) {
-      throw SceneError((rd / "best.json").string() + ": " + e.what());
     } catch (const std::exception& e) {
-      throw SceneError(rd.string() + ": " + e.what());
+      const std::string what = e.what();
+      if (what.rfind(rd.string(), 0) == 0) throw SceneError(what);
+      throw SceneError(rd.string() + ": " + what);
     }
   }
-  if (rows.empty()) throw SceneError(dir.string() + ": no run directory (run01 ..) with a best.json");
+  if (rows.empty()) throw SceneError(dir.string() + ": no run directory (run_<seed>/) with a best.json");
   return rows;
 }
 
@@ -280,25 +174,6 @@ std::string walking_scene_toml(const Table1Row& r) {
          "\"\nside = \"" + (c.contralateral ? "contralateral" : "ipsilateral") + "\"\nweight = " + buf + "\n";
   }
   return t;
-}
-
-GenomeFile walking_genome_file(const Table1Row& r) {
-  if (!(r.spec.ranges == neural::WalkingGeneRanges{}))
-    throw SceneError("run " + std::to_string(r.run) + ": its gene ranges are not the walking stage's defaults, "
-                     "so its genome has no best.json of the stage interface");
-  GenomeFile f;
-  f.stage = kWalkingStage;
-  f.spec.stage = kWalkingStage;
-  f.spec.scene_toml = r.spec.scene_toml;
-  f.spec.scene_name = r.spec.scene_name;
-  f.spec.overrides = r.spec.overrides;
-  f.genes = walking_stage_genes(f.spec);
-  f.genome = r.genome;
-  f.fitness = r.fitness;
-  f.metrics = r.metrics;
-  f.seed = r.seed;
-  f.generation = r.generation;
-  return f;
 }
 
 std::string table1_csv(const std::vector<Table1Row>& rows) {

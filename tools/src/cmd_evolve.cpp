@@ -25,21 +25,11 @@ struct Options {
   bool render = true;  // fitness.png and best_strip.png at the end of each run
 };
 
-// Integers in decimal only: CLI11 would read a leading 0 as octal (010 = 8) and 0x as hexadecimal.
-const CLI::Validator kDecimal(
-    [](const std::string& v) {
-      const bool digits = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos;
-      if (!digits) return std::string("not a non-negative decimal integer: ") + v;
-      if (v.size() > 1 && v[0] == '0') return std::string("a leading 0 is not allowed: ") + v;
-      return std::string();
-    },
-    "DECIMAL");
-
 template <class T>
 void optional_option(CLI::App& sub, const std::string& name, std::optional<T>& target, const std::string& help,
                      T lo, T hi) {
   auto* opt = sub.add_option_function<T>(name, [&target](const T& v) { target = v; }, help);
-  if constexpr (std::is_integral_v<T>) opt->check(kDecimal);
+  if constexpr (std::is_integral_v<T>) opt->transform(decimal_integer<T>());
   opt->check(CLI::Range(lo, hi));
 }
 
@@ -103,10 +93,10 @@ const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: ba
   sub.add_option_function<std::uint64_t>("--seed", [o](const std::uint64_t& v) { o->seed = v; },
                                          "seed of the first run, 0 to 2^64 - R; run k has seed N+k (with --resume "
                                          "and no --seed: every run_<seed>/ of --out with a checkpoint)")
-      ->check(kDecimal);
+      ->transform(decimal_integer<std::uint64_t>());
   sub.add_option_function<std::size_t>("--runs", [o](const std::size_t& v) { o->runs = v, o->runs_given = true; },
                                        "number of runs R (seeds N..N+R-1), 1-1000")
-      ->check(kDecimal)
+      ->transform(decimal_integer<std::size_t>())
       ->check(CLI::Range(1, 1000));
   optional_option<std::size_t>(sub, "--generations", o->given.generations,
                                "generations after the initial population, 1-10^6 (on --resume: extends the run)",
@@ -118,7 +108,7 @@ const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: ba
   optional_option<double>(sub, "--mutation-range", o->given.mutation_range,
                           "Mut_Range: a mutation adds range * U[-0.5, 0.5), 0-2", 0.0, 2.0);
   sub.add_option("--threads", o->threads, "threads evaluating (shared by all runs), 1-1024; the result does not depend on it")
-      ->check(kDecimal)
+      ->transform(decimal_integer<std::size_t>())
       ->check(CLI::Range(1, 1024));
   sub.add_option("--max-steps", o->max_steps,
                  "bound on the steps of one evaluation's runs (duration / dt), as for animat simulate")

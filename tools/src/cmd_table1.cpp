@@ -1,14 +1,15 @@
 // animat table1: the paper's Table 1 experiment (section 4.2). With --evolve, runs (or resumes)
-// the ten walking-stage runs into DIR/run01 .. run10; then writes DIR/table1.md and
-// DIR/table1.csv from every run's best controller. The work is in scenes/table1.hpp.
+// the walking-stage runs as a job of the batch runner into DIR/run_<seed>/; then writes
+// DIR/table1.md and DIR/table1.csv from every run's best controller. The work is in
+// scenes/table1.hpp.
 #include <chrono>
 #include <cstdio>
-#include <iostream>
 
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/table1.hpp"
 #include "animat/scenes/text.hpp"
 #include "command.hpp"
+#include "evolve_run.hpp"
 
 namespace animat::tools {
 namespace {
@@ -25,6 +26,7 @@ struct Options {
   std::string swimming_scene;
   std::string levels;
   std::vector<std::string> sets;
+  double max_steps = scenes::kDefaultMaxSteps;
 };
 
 std::vector<double> parse_levels(const std::string& text) {
@@ -51,28 +53,27 @@ int run(const Options& o) {
     b.ekeberg_runs = o.ekeberg_runs;
     b.evolved_runs = o.evolved_runs;
     b.evolved_swimming_scene = o.swimming_scene;
-    b.threads = o.threads;
+    b.max_steps = o.max_steps;
     if (o.swimming_scene.empty())
-      std::printf("table1: no --swimming-scene: only the %d runs from Ekeberg's controller are made\n", o.ekeberg_runs);
+      std::fprintf(stderr, "table1: no --swimming-scene: only the %d runs from Ekeberg's controller are made\n",
+                   o.ekeberg_runs);
     const auto start = std::chrono::steady_clock::now();
-    scenes::run_table1_batch(b, [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); });
-    std::printf("table1: batch done in %.1f s wall\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    bool worker = false;
+    const int status = evolve::run_job(scenes::table1_job(b), o.threads, false, &worker);
+    if (status != 0 || worker) return status;
+    std::fprintf(stderr, "table1: batch done in %.1f s wall\n",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
+  const scenes::DirectoryLock lock(dir);
   const auto rows = scenes::read_table1_runs(dir);
   const std::string md = scenes::table1_markdown(rows), csv = scenes::table1_csv(rows);
   scenes::PendingFile m(dir / "table1.md", md), c(dir / "table1.csv", csv);
   scenes::commit_together({&m, &c});
-  for (const auto& r : rows) {
-    char name[16];
-    std::snprintf(name, sizeof name, "run%02d", r.run);
-    scenes::PendingFile t(dir / name / "walking.toml", scenes::walking_scene_toml(r)),
-        g(dir / name / "walking.best.json", scenes::walking_genome_file(r).to_json());
-    scenes::commit_together({&t, &g});
-  }
+  for (const auto& r : rows)
+    scenes::write_file_atomically(dir / ("run_" + std::to_string(r.seed)) / "walking.toml", scenes::walking_scene_toml(r));
   std::printf("%s", md.c_str());
-  std::printf("wrote %s, %s, runNN/walking.toml and runNN/walking.best.json (each run's best controller as a "
-              "scene and as a genome)\n",
+  std::printf("wrote %s, %s and run_<seed>/walking.toml (each run's best controller as a scene; its genome is "
+              "run_<seed>/best.json)\n",
               (dir / "table1.md").string().c_str(), (dir / "table1.csv").string().c_str());
   return 0;
 }
@@ -80,23 +81,36 @@ int run(const Options& o) {
 const RegisterCommand reg{{"table1", "The paper's Table 1: walking-stage runs (--evolve) and their table (DIR/table1.md, .csv)",
                            [](CLI::App& sub) -> std::function<int()> {
                              auto o = std::make_shared<Options>();
-                             sub.add_option("--runs", o->runs, "Batch directory: run01 .. run10 (required)")->required();
+                             sub.add_option("--runs", o->runs, "Batch directory: run_<seed>/ for each run (required)")
+                                 ->required();
                              sub.add_flag("--evolve", o->evolve, "Run or resume the runs before writing the table");
-                             sub.add_option("--population", o->population, "GA population (= children per generation)")
+                             sub.add_option("--population", o->population,
+                                                "GA population (= children per generation), 2-10^6")->transform(decimal_integer<std::size_t>())
                                  ->check(CLI::Range(2, 1000000));
-                             sub.add_option("--generations", o->generations, "GA generations per run")
+                             sub.add_option("--generations", o->generations, "GA generations per run, 1-10^6")->transform(decimal_integer<std::size_t>())
                                  ->check(CLI::Range(1, 1000000));
-                             sub.add_option("--seed", o->seed, "Seed of run 1 (run k: seed + k - 1)");
-                             sub.add_option("--threads", o->threads, "Runs evaluated at once")->check(CLI::Range(1, 1024));
-                             sub.add_option("--ekeberg-runs", o->ekeberg_runs, "Runs from Ekeberg's controller")
+                             sub.add_option("--seed", o->seed, "Seed of run 1 (run k: seed + k - 1)")->transform(decimal_integer<std::uint64_t>());
+                             sub.add_option("--threads", o->threads,
+                                                "threads evaluating (shared by all runs), 1-1024; the result does not "
+                                                "depend on it")->transform(decimal_integer<std::size_t>())
+                                 ->check(CLI::Range(1, 1024));
+                             sub.add_option("--ekeberg-runs", o->ekeberg_runs, "Runs from Ekeberg's controller")->transform(decimal_integer<int>())
                                  ->check(CLI::Range(0, 50));
-                             sub.add_option("--evolved-runs", o->evolved_runs, "Runs from the evolved swimming controller")
+                             sub.add_option("--evolved-runs", o->evolved_runs,
+                                                "Runs from the evolved swimming controller")->transform(decimal_integer<int>())
                                  ->check(CLI::Range(0, 49));
                              sub.add_option("--swimming-scene", o->swimming_scene,
                                             "Scene whose neural.connections are the evolved swimming controller")
                                  ->check(CLI::ExistingFile);
-                             sub.add_option("--levels", o->levels, "drive.walking levels, increasing, e.g. 0.3,0.5,0.7,0.9");
+                             sub.add_option("--levels", o->levels, "drive.walking levels, increasing, e.g. 0.3,0.6,0.9");
                              sub.add_option("--set", o->sets, "Override a key of the walking scene (repeatable)");
+                             sub.add_option("--max-steps", o->max_steps,
+                                            "bound on the steps of one evaluation run (duration / dt), as for "
+                                            "animat simulate")
+                                 ->check(CLI::Range(1.0, scenes::kMaxRepresentableSteps));
+                             sub.footer("The runs are a job of the batch runner (docs/evolution.md, sections 3 and "
+                                        "4.3): the same command resumes an interrupted batch and extends a finished "
+                                        "one; `animat evolve --resume --out DIR` continues it as well.");
                              return [o] { return run(*o); };
                            }}};
 

@@ -96,11 +96,12 @@ scenes::jobs::JobHooks hooks_of(Display& d, bool render) {
 #ifdef ANIMAT_HAVE_MPI
 // Under mpirun/srun: rank 0 runs the job on an MpiEvaluator; every other rank evaluates until
 // rank 0 says stop. A rank that cannot go on ends the whole job (MPI jobs are not fault tolerant).
-int run_job_mpi(const scenes::jobs::Job& job, std::size_t threads, bool render) {
+int run_job_mpi(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker) {
   ga::mpi::Session session;
   // MPI's start-up may have put handlers of its own in place; the interrupt module's rules apply.
   scenes::install_interrupt_handlers();
   if (session.rank() != 0) {
+    if (worker) *worker = true;
     ga::mpi::serve(session, {{scenes::kStageProblemKind, scenes::stage_problem_factory()}}, threads);
     return 0;
   }
@@ -125,9 +126,10 @@ int run_job_mpi(const scenes::jobs::Job& job, std::size_t threads, bool render) 
 
 }  // namespace
 
-int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render) {
+int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker) {
+  if (worker) *worker = false;
 #ifdef ANIMAT_HAVE_MPI
-  if (ga::mpi::launched_by_mpi_launcher()) return run_job_mpi(job, threads, render);
+  if (ga::mpi::launched_by_mpi_launcher()) return run_job_mpi(job, threads, render, worker);
 #endif
   Display display;
   ga::ThreadPoolEvaluator evaluator(threads);

@@ -5,9 +5,11 @@
 #include <system_error>
 
 #include "animat/scenes/jobs.hpp"
-#include "jobs_internal.hpp"
+#include "animat/ga/hash.hpp"
 
 namespace animat::scenes::jobs {
+using ga::fnv1a64;
+using ga::hex64;
 namespace {
 
 constexpr std::string_view kMagic = "animat-run-checkpoint 2";

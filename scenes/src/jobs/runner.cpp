@@ -1,7 +1,5 @@
 // The batch runner (jobs.hpp): plan and check every run, lock the job directory, then the
 // generations of all runs in turn, each committed with its log line, best.json and checkpoint.
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -18,41 +16,24 @@
 #include "animat/scenes/interrupt.hpp"
 #include "animat/scenes/jobs.hpp"
 #include "animat/scenes/output.hpp"
-#include "jobs_internal.hpp"
+#include "animat/ga/hash.hpp"
+#include "animat/scenes/io/read_file.hpp"
 
 namespace animat::scenes::jobs {
 namespace fs = std::filesystem;
+using ga::fnv1a64;
+using ga::hex64;
 
-std::uint64_t fnv1a64(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
+namespace {
+// A file named by a flag, read whole within `max_bytes`; its errors name the flag and the file.
+std::string read_input(const fs::path& file, const std::string& flag, std::uintmax_t max_bytes, std::string_view what) {
+  try {
+    return io::read_file(file, max_bytes, what);
+  } catch (const io::ReadError& e) {
+    throw JobError(flag.empty() ? std::string(e.what()) : flag + ": " + e.what());
   }
-  return h;
 }
-
-std::string hex64(std::uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
-std::string read_regular_file(const fs::path& file, const std::string& what, std::uintmax_t max_bytes) {
-  const std::string name = what + " " + file.string();
-  struct stat st {};
-  if (::stat(file.c_str(), &st) != 0) throw JobError(name + ": cannot be read (no such file)");
-  if (!S_ISREG(st.st_mode)) throw JobError(name + ": not a regular file");
-  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
-    throw JobError(name + ": " + std::to_string(st.st_size) + " bytes, more than the " + std::to_string(max_bytes) +
-                   " allowed");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw JobError(name + ": cannot be read");
-  std::string text(static_cast<std::size_t>(st.st_size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  return text;
-}
+}  // namespace
 
 std::vector<std::uint64_t> run_seeds(std::uint64_t first, std::size_t runs) {
   constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
@@ -72,17 +53,32 @@ namespace {
 constexpr std::uintmax_t kMaxInputBytes = std::uintmax_t{16} << 20;
 }  // namespace
 
+std::vector<std::uint64_t> run_directories(const fs::path& out, const std::string& file) {
+  std::vector<std::uint64_t> seeds;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("run_", 0) != 0 || n.size() == 4 || (n.size() > 5 && n[4] == '0')) continue;
+    std::uint64_t seed = 0;
+    const auto r = std::from_chars(n.data() + 4, n.data() + n.size(), seed);
+    if (r.ec == std::errc() && r.ptr == n.data() + n.size() && fs::is_regular_file(e.path() / file, ec))
+      seeds.push_back(seed);
+  }
+  std::sort(seeds.begin(), seeds.end());
+  return seeds;
+}
+
 StageSpec stage_spec_from_files(const std::string& stage, const fs::path& scene,
                                 const std::vector<std::string>& overrides, const fs::path& from) {
   StageSpec spec;
   spec.stage = stage;
   if (!scene.empty()) {
-    spec.scene_toml = read_regular_file(scene, "--scene", kMaxInputBytes);
+    spec.scene_toml = read_input(scene, "--scene", kMaxInputBytes, "scene file");
     spec.scene_name = scene.string();
   }
   spec.overrides = overrides;
   if (!from.empty()) {
-    spec.from_genome_json = read_regular_file(from, "--from", kMaxInputBytes);
+    spec.from_genome_json = read_input(from, "--from", kMaxInputBytes, "genome file");
     GenomeFile::from_json(spec.from_genome_json, from.string());  // its own errors name the file
   }
   return spec;
@@ -176,22 +172,6 @@ std::string earlier_result(const fs::path& dir) {
   return "";
 }
 
-// The run directories of `out` that hold a checkpoint, by seed.
-std::vector<std::uint64_t> checkpointed_seeds(const fs::path& out) {
-  std::vector<std::uint64_t> seeds;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(out, ec)) {
-    const std::string n = e.path().filename().string();
-    if (n.rfind("run_", 0) != 0 || n.size() == 4 || (n.size() > 5 && n[4] == '0')) continue;
-    std::uint64_t seed = 0;
-    const auto r = std::from_chars(n.data() + 4, n.data() + n.size(), seed);
-    if (r.ec != std::errc() || r.ptr != n.data() + n.size()) continue;
-    if (fs::is_regular_file(e.path() / "checkpoint", ec)) seeds.push_back(seed);
-  }
-  std::sort(seeds.begin(), seeds.end());
-  return seeds;
-}
-
 // The genes' midpoints: a genome whose scene has the evaluation's duration and time step.
 void check_steps(const Run& r, double max_steps) {
   GenomeFile f;
@@ -210,7 +190,7 @@ class Planner {
     std::vector<RunPlan> plans = job_.runs;
     if (plans.empty()) {
       if (!job_.resume) throw JobError("a job needs at least one run");
-      for (std::uint64_t seed : checkpointed_seeds(job_.out)) plans.push_back({seed, std::nullopt});
+      for (std::uint64_t seed : run_directories(job_.out, "checkpoint")) plans.push_back({seed, std::nullopt});
       if (plans.empty())
         throw JobError(job_.out.string() + ": no run directory (run_<seed>/) with a checkpoint to resume");
     }
@@ -258,12 +238,13 @@ class Planner {
   }
 
   void resume(Run& r, const RunPlan& p, const fs::path& ck) {
-    const RunCheckpoint c = parse_checkpoint(read_regular_file(ck, "checkpoint", kMaxCheckpointBytes), ck);
+    const RunCheckpoint c = parse_checkpoint(read_input(ck, "", kMaxCheckpointBytes, "checkpoint"), ck);
     if (p.fresh && p.fresh->spec.stage != c.stage)
       throw JobError(ck.string() + ": resumed with --stage " + p.fresh->spec.stage + " but the run is stage " + c.stage);
     if (p.fresh && p.fresh->spec.to_bytes() != c.spec)
-      throw JobError(ck.string() + ": resumed with --from/--scene/--set (or files they name) other than the run's own; " +
-                     "resume with the same ones (or give --resume without --stage and them)");
+      throw JobError(ck.string() + ": resumed with a stage spec (" + job_.spec_flags +
+                     ", or the files they name) other than the run's own; resume with the run's own" +
+                     (job_.command == "evolve" ? " (or give --resume without --stage and them)" : ""));
     try {
       r.spec = StageSpec::from_bytes(c.spec);
     } catch (const std::exception& e) {
@@ -314,7 +295,7 @@ class Planner {
       throw JobError(log.string() + ": " + (log_is_file ? std::to_string(on_disk) + " bytes" : std::string("missing")) +
                      ", the checkpoint was committed with " + std::to_string(c.log_bytes) +
                      "; the run's log is lost, so the run cannot be resumed: move " + r.dir.string() + " away");
-    r.log = read_regular_file(log, "log", c.log_bytes + kMaxLogLineBytes * 2).substr(0, c.log_bytes);
+    r.log = read_input(log, "", c.log_bytes + kMaxLogLineBytes * 2, "log").substr(0, c.log_bytes);
     if (fnv1a64(r.log) != c.log_checksum)
       throw JobError(log.string() + ": its first " + std::to_string(c.log_bytes) +
                      " bytes are not the log the checkpoint was committed with (checksum " + hex64(fnv1a64(r.log)) +

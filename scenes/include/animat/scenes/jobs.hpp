@@ -41,6 +41,10 @@ std::vector<std::uint64_t> run_seeds(std::uint64_t first, std::size_t runs);
 StageSpec stage_spec_from_files(const std::string& stage, const std::filesystem::path& scene,
                                 const std::vector<std::string>& overrides, const std::filesystem::path& from);
 
+// The seeds of the run directories of `out` (run_<seed>/, the seed in decimal without leading
+// zeros) that hold a regular file `file`, ascending.
+std::vector<std::uint64_t> run_directories(const std::filesystem::path& out, const std::string& file);
+
 // A run of the job: its seed names its directory, run_<seed>/.
 struct RunPlan {
   std::uint64_t seed = 0;
@@ -66,6 +70,7 @@ struct Job {
   std::string command = "evolve";    // names the command in messages
   std::string out_flag = "--out";    // the flag that gave `out`, for messages
   std::string resume_hint = "--resume";  // how the user continues an interrupted job, for messages
+  std::string spec_flags = "--stage, --from, --scene, --set";  // the flags that make the spec, for messages
   std::filesystem::path out;
   std::vector<RunPlan> runs;         // empty with `resume`: every run_<seed>/ of `out` with a checkpoint
   bool resume = false;               // continue runs from their checkpoints
