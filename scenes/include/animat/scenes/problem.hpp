@@ -24,7 +24,7 @@ struct StageSpec {
   std::string scene_name;            // stands for the scene file in messages ("" = "<stage>")
   std::vector<std::string> overrides;  // "dotted.key=value", applied after scene_toml, in order
   std::string from_genome_json;      // best.json text of the previous stage ("" = Ekeberg's controller)
-  std::vector<double> levels;        // drive levels of the runs, increasing; empty = the stage's own (walking only)
+  std::vector<double> levels{};      // drive levels of the runs, increasing; empty = the stage's own (walking only)
 
   // Exact round trip: from_bytes(to_bytes()) == *this. from_bytes throws SceneError.
   std::string to_bytes() const;
