@@ -63,7 +63,8 @@ double metric(const std::vector<std::pair<std::string, double>>& m, const std::s
 // GenomeFile written to <out>/<stage>_seed<N>.json.
 GenomeFile evolve(const std::string& stage, std::uint64_t seed, const std::string& from_json = "") {
   const Scale& sc = kScale.at(stage);
-  StageSpec spec{stage, "", "", {}, from_json};
+  StageSpec spec = stage_spec(stage, {}, from_json);
+  spec.backend = engine::Backend::Reference;  // the mechanics docs/reproduction.md §10's figures were measured on
   auto problem = make_stage_problem(spec);
   ga::GaParameters p = stage_ga_defaults(stage);
   p.population = sc.population;
@@ -81,7 +82,7 @@ GenomeFile evolve(const std::string& stage, std::uint64_t seed, const std::strin
   const auto& best = ga.best();
   GenomeFile f;
   f.stage = stage;
-  f.spec = spec;
+  f.spec = resolve_stage_spec(spec);
   f.genes = stage_genes(spec);
   f.genome = best.genome;
   f.fitness = best.result.fitness;

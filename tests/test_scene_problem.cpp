@@ -36,7 +36,7 @@ ga::Genome ekeberg_bio_genome(const std::vector<GeneSpec>& genes) {
 GenomeFile file_of(const StageSpec& spec, const ga::Genome& genome) {
   GenomeFile f;
   f.stage = spec.stage;
-  f.spec = spec;
+  f.spec = resolve_stage_spec(spec);
   f.genes = stage_genes(spec);
   f.genome = genome;
   f.fitness = 0.25;
@@ -52,19 +52,19 @@ TEST(SceneProblem, GenesMapLinearlyOntoTheirRange) {
   EXPECT_EQ(g.value(1.0), 5.0);
   EXPECT_EQ(g.value(0.5), 1.0);
   for (const auto& stage : stage_names()) {
-    const auto genes = stage_genes(StageSpec{stage, "", "", {}, ""});
+    const auto genes = stage_genes(stage_spec(stage));
     EXPECT_FALSE(genes.empty()) << stage;
     for (const auto& x : genes) EXPECT_LT(x.min, x.max) << stage << " " << x.name;
   }
-  EXPECT_EQ(stage_genes(StageSpec{"oscillator", "", "", {}, ""}).size(), 24u + 3u + 4u);
-  EXPECT_EQ(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""}).size(), 9u + 4u);
-  EXPECT_EQ(stage_genes(StageSpec{"coupling", "", "", {}, ""}).size(), 18u);
-  EXPECT_EQ(stage_genes(StageSpec{"coupling_bio", "", "", {}, ""}).size(), 6u);
-  EXPECT_EQ(stage_genes(StageSpec{"feedback", "", "", {}, ""}).size(), 8u);  // EC → 4 types × ipsi/contra
+  EXPECT_EQ(stage_genes(stage_spec("oscillator")).size(), 24u + 3u + 4u);
+  EXPECT_EQ(stage_genes(stage_spec("oscillator_bio")).size(), 9u + 4u);
+  EXPECT_EQ(stage_genes(stage_spec("coupling")).size(), 18u);
+  EXPECT_EQ(stage_genes(stage_spec("coupling_bio")).size(), 6u);
+  EXPECT_EQ(stage_genes(stage_spec("feedback")).size(), 8u);  // EC → 4 types × ipsi/contra
 }
 
 TEST(SceneProblem, BoundsGiveTheRangeEndsInTheScene) {
-  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  StageSpec spec = stage_spec("oscillator_bio");
   const auto genes = stage_genes(spec);
   ga::Genome ones(genes.size(), 1.0), zeros(genes.size(), 0.0);
   Scene hi = scene_for_genome(file_of(spec, ones));
@@ -73,15 +73,33 @@ TEST(SceneProblem, BoundsGiveTheRangeEndsInTheScene) {
   for (const auto& c : lo.cpg.connections) EXPECT_EQ(c.weight, 0.0);
   EXPECT_EQ(hi.cpg.drive_weight[0], genes[9].max);
   EXPECT_EQ(lo.cpg.drive_weight[0], 0.0);
-  StageSpec cs{"coupling", "", "", {}, ""};
+  StageSpec cs = stage_spec("coupling");
   const auto cg = stage_genes(cs);
   Scene far = scene_for_genome(file_of(cs, ga::Genome(cg.size(), 1.0)));
   for (const auto& c : far.cpg.connections) EXPECT_EQ(c.caudal_extent, 10);
 }
 
 TEST(SceneProblem, StageSpecRoundTripsExactly) {
-  StageSpec s{"coupling", "a = 1\n[x]\n\n", "odd:name\n", {"drive.global=0.5", "", "x:y\nz"}, "{\"j\": 1}"};
+  StageSpec s{.stage = "coupling",
+              .scene_toml = "a = 1\n[x]\n\n",
+              .scene_name = "odd:name\n",
+              .scene_file = "lamprey_swim.toml",
+              .overrides = {"drive.global=0.5", "", "x:y\nz"},
+              .from_genome_json = "{\"j\": 1}",
+              .backend = engine::Backend::Reference,
+              .levels = {0.1, 1.0 / 3.0, 0.7},
+              .ranges = {std::nextafter(5.0, 6.0), 0.1 + 0.2},
+              .fitness = {0.05, 1e-300, 0.3, 0.4}};
   EXPECT_EQ(StageSpec::from_bytes(s.to_bytes()), s);
+  s.backend.reset();
+  EXPECT_EQ(StageSpec::from_bytes(s.to_bytes()), s);
+  // The spec of a problem is self-contained: the stage's scene text is in it, its bases merged.
+  const StageSpec resolved = resolve_stage_spec(stage_spec("coupling"));
+  EXPECT_EQ(resolved.scene_file, "lamprey_swim.toml");
+  EXPECT_EQ(resolved.scene_toml.find("base"), std::string::npos);
+  EXPECT_EQ(resolved.backend, engine::Backend::Ode);
+  EXPECT_EQ(StageSpec::from_bytes(resolved.to_bytes()), resolved);
+  EXPECT_EQ(resolve_stage_spec(resolved), resolved);
   StageSpec empty;
   EXPECT_EQ(StageSpec::from_bytes(empty.to_bytes()), empty);
   const std::string bytes = s.to_bytes();
@@ -90,7 +108,7 @@ TEST(SceneProblem, StageSpecRoundTripsExactly) {
 }
 
 TEST(SceneProblem, DescribeAndFactoryRebuildTheSameProblem) {
-  auto p = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""});
+  auto p = make_stage_problem(stage_spec("oscillator_bio"));
   auto d = p->describe();
   ASSERT_TRUE(d);
   EXPECT_EQ(d->kind, kStageProblemKind);
@@ -102,38 +120,23 @@ TEST(SceneProblem, DescribeAndFactoryRebuildTheSameProblem) {
 
 TEST(SceneProblem, BadSpecsAreRefusedNamingTheProblem) {
   try {
-    make_stage_problem(StageSpec{"running", "", "", {}, ""});
+    make_stage_problem(stage_spec("running"));
     FAIL();
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("running"), std::string::npos);
   }
-  EXPECT_THROW(make_stage_problem(StageSpec{"oscillator", "", "", {"neural.segments=3"}, ""}), SceneError);
+  EXPECT_THROW(make_stage_problem(stage_spec("oscillator", {"neural.segments=3"})), SceneError);
   EXPECT_THROW(stage_ga_defaults("nope"), SceneError);
   for (const auto& s : stage_names()) EXPECT_NO_THROW(ga::validate(stage_ga_defaults(s)));
 }
 
 TEST(SceneProblem, GenomeFileRoundTripsExactly) {
-  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  StageSpec spec = stage_spec("oscillator_bio");
   const auto genes = stage_genes(spec);
   ga::Genome g(genes.size());
   for (size_t i = 0; i < g.size(); ++i) g[i] = 1.0 / static_cast<double>(i + 3);
   GenomeFile f = file_of(spec, g);
   EXPECT_EQ(GenomeFile::from_json(f.to_json(), "best.json"), f);
-}
-
-// A coupling run whose segment does not oscillate has no lag: that metric is NaN, written as
-// null, and the file must still read back (simulate --genome, evolve --from take it).
-TEST(SceneProblem, AnUnmeasuredMetricRoundTripsAsNull) {
-  StageSpec spec{"oscillator_bio", "", "", {}, ""};
-  GenomeFile f = file_of(spec, ga::Genome(stage_genes(spec).size(), 0.5));
-  f.metrics = {{"g0.lag", std::numeric_limits<double>::quiet_NaN()}, {"g0.frequency_hz", 3.5}};
-  const std::string text = f.to_json();
-  EXPECT_NE(text.find("\"value\": null"), std::string::npos) << text;
-  const GenomeFile back = GenomeFile::from_json(text, "best.json");
-  ASSERT_EQ(back.metrics.size(), 2u);
-  EXPECT_EQ(back.metrics[0].first, "g0.lag");
-  EXPECT_TRUE(std::isnan(back.metrics[0].second));
-  EXPECT_EQ(back.metrics[1].second, 3.5);
 }
 
 std::string error_of(const std::string& text) {
@@ -151,8 +154,30 @@ std::string replace(std::string s, const std::string& from, const std::string& t
   return at == std::string::npos ? s : s.replace(at, from.size(), to);
 }
 
+// A coupling run whose segment does not oscillate has no lag: that metric is NaN, written as
+// "nan" (infinities as "inf", "-inf"), and the file must still read back (simulate --genome,
+// evolve --from, --resume take it).
+TEST(SceneProblem, AnUnmeasuredMetricRoundTripsExactly) {
+  StageSpec spec = stage_spec("oscillator_bio");
+  GenomeFile f = file_of(spec, ga::Genome(stage_genes(spec).size(), 0.5));
+  const double inf = std::numeric_limits<double>::infinity();
+  f.metrics = {{"g0.lag", std::numeric_limits<double>::quiet_NaN()}, {"g0.frequency_hz", 3.5}, {"a", inf}, {"b", -inf}};
+  const std::string text = f.to_json();
+  EXPECT_NE(text.find("\"value\": \"nan\""), std::string::npos) << text;
+  const GenomeFile back = GenomeFile::from_json(text, "best.json");
+  ASSERT_EQ(back.metrics.size(), 4u);
+  EXPECT_EQ(back.metrics[0].first, "g0.lag");
+  EXPECT_TRUE(std::isnan(back.metrics[0].second));
+  EXPECT_EQ(back.metrics[1].second, 3.5);
+  EXPECT_EQ(back.metrics[2].second, inf);
+  EXPECT_EQ(back.metrics[3].second, -inf);
+  EXPECT_EQ(back.to_json(), text);
+  EXPECT_NE(error_of(replace(text, "\"value\": \"nan\"", "\"value\": \"nonsense\"")).find("metrics[0].value"),
+            std::string::npos);
+}
+
 TEST(SceneProblem, GenomeFileErrorsNameTheFileAndField) {
-  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  StageSpec spec = stage_spec("oscillator_bio");
   const auto genes = stage_genes(spec);
   const std::string ok = file_of(spec, ga::Genome(genes.size(), 0.5)).to_json();
   ASSERT_EQ(error_of(ok), "");
@@ -165,13 +190,15 @@ TEST(SceneProblem, GenomeFileErrorsNameTheFileAndField) {
   expect(error_of(replace(ok, "\"genome\": [\n    0.5,", "\"genome\": [\n    1.5,")), "genome[0]");
   expect(error_of(replace(ok, "\"genome\": [\n    0.5,", "\"genome\": [")), "genome");  // wrong dimension
   expect(error_of(replace(ok, "\"seed\": 7", "\"seeds\": 7")), "seed");                // missing field
-  expect(error_of(replace(ok, "\"stage\": \"oscillator_bio\",\n  \"version\"", "\"stage\": \"x\",\n  \"version\"")),
+  expect(error_of(replace(ok, "\"version\": 2,\n  \"stage\": \"oscillator_bio\"", "\"version\": 2,\n  \"stage\": \"x\"")),
          "stage");
+  expect(error_of(replace(ok, "\"version\": 2,", "\"version\": 1,")), "version");
+  expect(error_of(replace(ok, "\"backend\": \"ode\"", "\"backend\": \"odd\"")), "spec.backend");
 }
 
 TEST(SceneProblem, EkebergSegmentScoresAsAnOscillator) {
-  auto p = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""});
-  const auto g = ekeberg_bio_genome(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""}));
+  auto p = make_stage_problem(stage_spec("oscillator_bio"));
+  const auto g = ekeberg_bio_genome(stage_genes(stage_spec("oscillator_bio")));
   const auto r = p->evaluate(g);
   ASSERT_FALSE(r.failed) << r.failure_reason;
   // Ekeberg's segment oscillates at every drive level, in antiphase, its frequency rising with
@@ -188,7 +215,7 @@ TEST(SceneProblem, EkebergSegmentScoresAsAnOscillator) {
 }
 
 TEST(SceneProblem, SilentOscillatorScoresTheFloorAndStopsEarly) {
-  StageSpec spec{"oscillator", "", "", {}, ""};
+  StageSpec spec = stage_spec("oscillator");
   auto p = make_stage_problem(spec);
   const ga::Genome zeros(p->dimension(), 0.0);  // no connections, no drive: nothing moves
   const auto r = p->evaluate(zeros);
@@ -201,7 +228,7 @@ TEST(SceneProblem, SilentOscillatorScoresTheFloorAndStopsEarly) {
 }
 
 TEST(SceneProblem, EvaluateIsDeterministicOnAnyThread) {
-  auto p = make_stage_problem(StageSpec{"oscillator", "", "", {}, ""});
+  auto p = make_stage_problem(stage_spec("oscillator"));
   std::vector<ga::Genome> batch;
   for (int k = 0; k < 4; ++k) {
     ga::Genome g(p->dimension());
@@ -217,7 +244,7 @@ TEST(SceneProblem, EvaluateIsDeterministicOnAnyThread) {
 }
 
 TEST(SceneProblem, ABrokenGenomeSceneIsAFlaggedFailure) {
-  auto p = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""});
+  auto p = make_stage_problem(stage_spec("oscillator_bio"));
   const auto r = ga::evaluate_guarded(*p, ga::Genome(p->dimension() + 1, 0.5));
   EXPECT_TRUE(r.failed);
   EXPECT_EQ(r.fitness, 0.0);
@@ -226,7 +253,7 @@ TEST(SceneProblem, ABrokenGenomeSceneIsAFlaggedFailure) {
 
 TEST(SceneProblem, ADivergedRunIsAFlaggedFailure) {
   // Mechanics at a step far too long for its stiffness blows up: the evaluation says so.
-  auto p = make_stage_problem(StageSpec{"coupling_bio", "", "", {"simulation.sample_interval_s=0.01", "simulation.dt_s=0.01"}, ""});
+  auto p = make_stage_problem(stage_spec("coupling_bio", {"simulation.sample_interval_s=0.01", "simulation.dt_s=0.01"}));
   const auto r = p->evaluate(ga::Genome(p->dimension(), 0.5));
   if (!r.failed) GTEST_SKIP() << "this mechanics backend did not diverge at dt = 20 ms";
   EXPECT_EQ(r.fitness, 0.0);
@@ -234,7 +261,7 @@ TEST(SceneProblem, ADivergedRunIsAFlaggedFailure) {
 }
 
 TEST(SceneProblem, GenomeSceneReproducesTheEvaluation) {
-  StageSpec spec{"oscillator_bio", "", "", {}, ""};
+  StageSpec spec = stage_spec("oscillator_bio");
   const auto g = ekeberg_bio_genome(stage_genes(spec));
   auto p = make_stage_problem(spec);
   const auto r = p->evaluate(g);
@@ -264,7 +291,7 @@ ga::Genome ekeberg_coupling_bio_genome() {
 }
 
 TEST(SceneProblem, EkebergChainSwimsAtEveryCouplingGridPoint) {
-  auto p = make_stage_problem(StageSpec{"coupling_bio", "", "", {}, ""});
+  auto p = make_stage_problem(stage_spec("coupling_bio"));
   const auto r = p->evaluate(ekeberg_coupling_bio_genome());
   ASSERT_FALSE(r.failed) << r.failure_reason;
   for (const auto& [k, v] : r.metrics) std::cout << k << "=" << v << " ";
@@ -286,7 +313,7 @@ namespace animat::scenes {
 namespace {
 
 TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
-  auto p = make_stage_problem(StageSpec{"feedback", "", "", {}, ""});
+  auto p = make_stage_problem(stage_spec("feedback"));
   ASSERT_EQ(p->dimension(), 8u);
   // Gene 0.5 is weight 0: the controller without feedback, the same as the one whose open-water
   // speed sets the flow.
@@ -349,15 +376,15 @@ ga::Genome ekeberg_oscillator_genome(const std::vector<GeneSpec>& genes) {
 }
 
 TEST(SceneProblem, EkebergSegmentAsAnOscillatorGenomeFeedsTheCouplingStage) {
-  const StageSpec osc{"oscillator", "", "", {}, ""};
+  const StageSpec osc = stage_spec("oscillator");
   const auto genes = stage_genes(osc);
   const ga::Genome g = ekeberg_oscillator_genome(genes);
   const GenomeFile file = file_of(osc, g);
   const Scene seg = scene_for_genome(file);
   EXPECT_EQ(seg.cpg.connections.size(), neural::CpgParams::ekeberg_connections().size());
   const auto r = make_stage_problem(osc)->evaluate(g);
-  const auto bio = make_stage_problem(StageSpec{"oscillator_bio", "", "", {}, ""})
-                       ->evaluate(ekeberg_bio_genome(stage_genes(StageSpec{"oscillator_bio", "", "", {}, ""})));
+  const auto bio = make_stage_problem(stage_spec("oscillator_bio"))
+                       ->evaluate(ekeberg_bio_genome(stage_genes(stage_spec("oscillator_bio"))));
   // The same network, so the same frequencies (the weights pass through different gene maps, so
   // equal to round-off, not bit for bit).
   EXPECT_NEAR(metric(r, "f_hz@0.4"), metric(bio, "f_hz@0.4"), 1e-6);
@@ -367,12 +394,12 @@ TEST(SceneProblem, EkebergSegmentAsAnOscillatorGenomeFeedsTheCouplingStage) {
   EXPECT_LT(metric(r, "fit_few"), 1.0);
   // Its best.json as the coupling stage's input: 9 connections × (rostral, caudal) extents, on
   // the 100-segment swimming chain.
-  const StageSpec cpl{"coupling", "", "", {}, file.to_json()};
+  const StageSpec cpl = stage_spec("coupling", {}, file.to_json());
   EXPECT_EQ(stage_genes(cpl).size(), 18u);
   const auto p = make_stage_problem(cpl);
   EXPECT_EQ(p->dimension(), 18u);
   // An input that is not a best.json is refused.
-  EXPECT_THROW(make_stage_problem(StageSpec{"coupling", "", "", {}, "{not json"}), SceneError);
+  EXPECT_THROW(make_stage_problem(stage_spec("coupling", {}, "{not json")), SceneError);
 }
 
 }  // namespace
@@ -382,7 +409,7 @@ namespace animat::scenes {
 namespace {
 
 TEST(SceneProblem, ApplyGenomeReplacesTheNetworkAndKeepsTheRest) {
-  const StageSpec spec{"coupling_bio", "", "", {}, ""};
+  const StageSpec spec = stage_spec("coupling_bio");
   ga::Genome g(stage_genes(spec).size(), 0.3);  // every extent 3 segments
   const GenomeFile f = file_of(spec, g);
   Scene user = load_scene((test::source_dir() / "scenes") / "lamprey_swim.toml",
@@ -399,7 +426,7 @@ TEST(SceneProblem, ApplyGenomeReplacesTheNetworkAndKeepsTheRest) {
   // a feedback genome.
   Scene segment = load_scene((test::source_dir() / "scenes") / "ekeberg_segment.toml", {});
   EXPECT_THROW(apply_genome(segment, f), SceneError);
-  const StageSpec fb{"feedback", "", "", {}, ""};
+  const StageSpec fb = stage_spec("feedback");
   Scene swim = load_scene((test::source_dir() / "scenes") / "lamprey_swim.toml", {});
   EXPECT_THROW(apply_genome(swim, file_of(fb, ga::Genome(stage_genes(fb).size(), 0.7))), SceneError);
 }
@@ -434,11 +461,11 @@ TEST(SceneProblem, GenomeSceneFileReadsBackAsTheGenomesNetwork) {
       EXPECT_EQ(back.cpg.edge_cell_connections[i].weight, evolved.cpg.edge_cell_connections[i].weight);
     EXPECT_EQ(back.cpg.segments, evolved.cpg.segments) << "the stage's own scene is the base";
   };
-  check(StageSpec{"oscillator_bio", "", "", {}, ""}, 0.37);
-  check(StageSpec{"coupling_bio", "", "", {}, ""}, 0.3);
-  check(StageSpec{"feedback", "", "", {}, ""}, 0.7);
+  check(stage_spec("oscillator_bio"), 0.37);
+  check(stage_spec("coupling_bio"), 0.3);
+  check(stage_spec("feedback"), 0.7);
   // Evolved on a scene of its own, its network would be written over another base: refused.
-  EXPECT_THROW(genome_scene_toml(file_of(StageSpec{"oscillator_bio", "", "", {"drive.global=0.5"}, ""},
+  EXPECT_THROW(genome_scene_toml(file_of(stage_spec("oscillator_bio", {"drive.global=0.5"}),
                                          ga::Genome(13, 0.5)),
                                  "best.json"),
                SceneError);

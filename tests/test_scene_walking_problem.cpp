@@ -82,8 +82,12 @@ TEST(WalkingProblem, BadSpecsAreRefused) {
   s.overrides.push_back("drive.walking=0");
   EXPECT_THROW(scenes::WalkingProblem{s}, scenes::SceneError);
   s = short_spec();
-  s.levels = {};
+  s.levels = {0.4, 11.0};  // beyond drive.walking's range
   EXPECT_THROW(scenes::WalkingProblem{s}, scenes::SceneError);
+  // No levels: the stage's own.
+  s = short_spec();
+  s.levels = {};
+  EXPECT_EQ(scenes::WalkingProblem{s}.spec().levels, (std::vector<double>{0.3, 0.5, 0.7, 0.9}));
 }
 
 TEST(Table1, TinyBatchResumesToTheSameTable) {
@@ -137,12 +141,12 @@ TEST(WalkingStage, IsAStageProblemWithGeneSpecsThatDecode) {
   const auto d = problem->describe();
   ASSERT_TRUE(d);
   EXPECT_EQ(d->kind, scenes::kStageProblemKind);
-  EXPECT_EQ(scenes::StageSpec::from_bytes(d->data), spec);
+  EXPECT_EQ(scenes::StageSpec::from_bytes(d->data), scenes::resolve_stage_spec(spec));
   const auto genes = scenes::stage_genes(spec);
   ASSERT_EQ(genes.size(), problem->dimension());
   std::vector<double> g(genes.size());
   for (std::size_t k = 0; k < g.size(); ++k) g[k] = static_cast<double>(k % 7 + 1) / 8.0;
-  const scenes::WalkingProblem wp(scenes::walking_stage_spec(spec));
+  const scenes::WalkingProblem wp(spec);
   const auto decoded = wp.scene_for(g, 0.5).walking.connections;
   ASSERT_EQ(decoded.size(), genes.size());  // no gene is 0, so none is dropped
   for (std::size_t k = 0; k < genes.size(); ++k) EXPECT_DOUBLE_EQ(decoded[k].weight, genes[k].value(g[k])) << genes[k].name;
@@ -151,7 +155,7 @@ TEST(WalkingStage, IsAStageProblemWithGeneSpecsThatDecode) {
   f.stage = "walking";
   f.genes = genes;
   f.genome = g;
-  f.spec = spec;
+  f.spec = wp.spec();
   f.seed = 7;
   const auto back = scenes::GenomeFile::from_json(f.to_json(), "best.json");
   EXPECT_EQ(back, f);

@@ -115,10 +115,6 @@ void stage_timing(Kind kind, Scene& s) {
       break;
     case Kind::Feedback: break;  // the barrier scene's own 20 s
   }
-  // The swimming stages run on the reference mechanics: it solves the same equations as ODE to
-  // round-off (speeds within 6e-15, docs/reproduction.md §4) at 2.6× the speed
-  // (docs/performance.md "Closed loop"). A user's override (mechanics.backend) still wins.
-  if (kind != Kind::Oscillator && kind != Kind::OscillatorBio) s.backend = engine::Backend::Reference;
 }
 
 GeneSpec gene(std::string name, std::string target, double min, double max, std::string unit) {
@@ -244,22 +240,11 @@ void all_edge_cell_connections(neural::CpgParams& cpg) {
 
 StageDef make_def(const StageSpec& spec_in) {
   StageDef d;
-  d.spec = spec_in;
-  auto kind = kind_of(spec_in.stage);
-  if (!kind) {
-    std::string all;
-    for (const auto& n : stage_names()) all += (all.empty() ? "" : ", ") + n;
-    throw SceneError(stage_error(spec_in.stage, "unknown stage; allowed: " + all));
-  }
-  d.kind = *kind;
-  if (d.spec.scene_toml.empty()) {
-    auto file = shipped_scene(default_scene_file(d.kind));
-    d.spec.scene_toml = read_text(file);
-    if (d.spec.scene_name.empty()) d.spec.scene_name = file.string();
-  }
-  if (d.spec.scene_name.empty()) d.spec.scene_name = "<" + d.spec.stage + ">";
+  d.spec = resolve_stage_spec(spec_in);
+  d.kind = *kind_of(d.spec.stage);
   d.base = parse_scene(d.spec.scene_toml, d.spec.scene_name);
   stage_timing(d.kind, d.base);
+  d.base.backend = *d.spec.backend;
   for (const auto& o : d.spec.overrides) apply_override(d.base, o);
   if (!d.spec.from_genome_json.empty()) {
     GenomeFile prev = GenomeFile::from_json(d.spec.from_genome_json, "--from genome");
@@ -575,64 +560,71 @@ class StageProblem final : public ga::Problem {
   double v_no_feedback_ = 0.0;
 };
 
-// --- plain text of a StageSpec: "animat.stage-spec 1\n" then length-prefixed fields. ---
-void put(std::string& out, const std::string& field) {
-  out += std::to_string(field.size());
-  out += ':';
-  out += field;
-  out += '\n';
-}
-
-std::string take(const std::string& in, size_t& pos, const char* what) {
-  const size_t colon = in.find(':', pos);
-  if (colon == std::string::npos || colon == pos || colon - pos > 12)
-    throw SceneError("stage spec: " + std::string(what) + ": truncated or corrupted");
-  size_t n = 0;
-  for (size_t i = pos; i < colon; ++i) {
-    if (in[i] < '0' || in[i] > '9') throw SceneError("stage spec: " + std::string(what) + ": bad length");
-    n = n * 10 + static_cast<size_t>(in[i] - '0');
-  }
-  if (colon + 1 + n + 1 > in.size() || in[colon + 1 + n] != '\n')
-    throw SceneError("stage spec: " + std::string(what) + ": truncated or corrupted");
-  pos = colon + 1 + n + 1;
-  return in.substr(colon + 1, n);
-}
-
-constexpr const char* kSpecMagic = "animat.stage-spec 1\n";
-
 }  // namespace
 
-std::string StageSpec::to_bytes() const {
-  std::string out = kSpecMagic;
-  put(out, stage);
-  put(out, scene_toml);
-  put(out, scene_name);
-  put(out, std::to_string(overrides.size()));
-  for (const auto& o : overrides) put(out, o);
-  put(out, from_genome_json);
-  return out;
+StageSpec stage_spec(std::string stage, std::vector<std::string> overrides, std::string from_genome_json) {
+  StageSpec s;
+  s.stage = std::move(stage);
+  s.overrides = std::move(overrides);
+  s.from_genome_json = std::move(from_genome_json);
+  return s;
 }
 
-StageSpec StageSpec::from_bytes(const std::string& bytes) {
-  if (bytes.rfind(kSpecMagic, 0) != 0) throw SceneError("stage spec: not an animat.stage-spec 1 text");
-  size_t pos = std::char_traits<char>::length(kSpecMagic);
-  StageSpec s;
-  s.stage = take(bytes, pos, "stage");
-  s.scene_toml = take(bytes, pos, "scene_toml");
-  s.scene_name = take(bytes, pos, "scene_name");
-  const std::string count = take(bytes, pos, "overrides");
-  if (count.empty() || count.size() > 6 || count.find_first_not_of("0123456789") != std::string::npos)
-    throw SceneError("stage spec: overrides: bad count");
-  const size_t n = std::stoul(count);
-  for (size_t i = 0; i < n; ++i) s.overrides.push_back(take(bytes, pos, "overrides"));
-  s.from_genome_json = take(bytes, pos, "from_genome_json");
-  if (pos != bytes.size()) throw SceneError("stage spec: trailing bytes after from_genome_json");
-  return s;
+StageSpec resolve_stage_spec(StageSpec spec) {
+  const bool walking = spec.stage == kWalkingStage;
+  const auto kind = kind_of(spec.stage);
+  if (!kind && !walking) {
+    std::string all;
+    for (const auto& n : stage_names()) all += (all.empty() ? "" : ", ") + n;
+    throw SceneError(stage_error(spec.stage, "unknown stage; allowed: " + all));
+  }
+  if (spec.scene_toml.empty()) {
+    const std::string file = walking ? "salamander_walk.toml" : default_scene_file(*kind);
+    spec.scene_toml = resolved_scene_file(shipped_scene(file.c_str()));
+    spec.scene_file = file;
+    if (spec.scene_name.empty()) spec.scene_name = file;
+  } else {
+    if (spec.scene_name.empty()) spec.scene_name = "<" + spec.stage + ">";
+    spec.scene_toml = resolved_scene_toml(spec.scene_toml, spec.scene_name);
+  }
+  if (!spec.backend) spec.backend = engine::Backend::Ode;
+  if (walking && spec.levels.empty()) spec.levels = {0.3, 0.5, 0.7, 0.9};
+  if (spec.from_genome_json.size() > kMaxFromGenomeBytes)
+    throw SceneError(stage_error(spec.stage, "the --from genome is " + std::to_string(spec.from_genome_json.size()) +
+                                                 " bytes; at most " + std::to_string(kMaxFromGenomeBytes) + " (4 MiB)"));
+  return spec;
+}
+
+StageSpec stage_spec_from_files(const std::string& stage, const std::filesystem::path& scene,
+                                const std::vector<std::string>& overrides, const std::filesystem::path& from,
+                                std::optional<engine::Backend> backend) {
+  StageSpec spec;
+  spec.stage = stage;
+  if (!scene.empty()) {
+    spec.scene_toml = resolved_scene_file(scene);
+    spec.scene_name = scene.string();
+  }
+  spec.overrides = overrides;
+  spec.backend = backend;
+  if (!from.empty()) {
+    std::error_code ec;
+    const auto st = std::filesystem::status(from, ec);
+    if (!std::filesystem::is_regular_file(st)) throw SceneError(from.string() + ": --from: not a regular file");
+    const auto size = std::filesystem::file_size(from, ec);
+    if (ec || size > kMaxFromGenomeBytes)
+      throw SceneError(from.string() + ": --from: " + (ec ? ec.message() : std::to_string(size) + " bytes") +
+                       "; a genome file may be at most " + std::to_string(kMaxFromGenomeBytes) + " bytes (4 MiB)");
+    spec.from_genome_json = read_text(from);
+    GenomeFile::from_json(spec.from_genome_json, from.string());  // its own errors name the file
+  }
+  return resolve_stage_spec(std::move(spec));
 }
 
 std::vector<std::string> stage_names() {
   return {"oscillator", "coupling", "feedback", "oscillator_bio", "coupling_bio", kWalkingStage};
 }
+
+std::string stage_backends_text() { return "ode for every stage"; }
 
 // The walking stage lives in problem_walking.cpp; these entry points hand it over.
 std::vector<GeneSpec> stage_genes(const StageSpec& spec) {
@@ -672,18 +664,26 @@ ga::GaParameters stage_ga_defaults(const std::string& stage) {
   return p;
 }
 
-// --- best.json ---
+// --- The stage spec and best.json as JSON ---
 namespace {
 using nlohmann::json;
+using ojson = nlohmann::ordered_json;
+
+constexpr const char* kSpecFormat = "animat.stage-spec";
+constexpr std::uint64_t kSpecVersion = 2;  // version 1 was a length-prefixed text
+constexpr const char* kGenomeFormat = "animat.genome";
+constexpr std::uint64_t kGenomeVersion = 2;  // version 2: the spec self-contained
 
 [[noreturn]] void bad(const std::string& name, const std::string& field, const std::string& what) {
   throw SceneError(name + ": " + field + ": " + what);
 }
 
+std::string at(const std::string& where, const char* key) { return where.empty() ? key : where + "." + key; }
+
 const json& field(const json& j, const char* key, const std::string& name, const std::string& where,
                   json::value_t type) {
   auto it = j.find(key);
-  const std::string f = where.empty() ? key : where + "." + key;
+  const std::string f = at(where, key);
   if (it == j.end()) bad(name, f, "missing");
   const bool number = type == json::value_t::number_float;
   const bool ok = number ? it->is_number() : type == json::value_t::number_unsigned ? it->is_number_unsigned()
@@ -693,26 +693,134 @@ const json& field(const json& j, const char* key, const std::string& name, const
 }
 
 double finite(const json& j, const char* key, const std::string& name, const std::string& where) {
-  // NaN and infinities are written as null by the JSON library, so they arrive here as "wrong type".
   auto it = j.find(key);
-  const std::string f = where.empty() ? key : where + "." + key;
-  if (it != j.end() && it->is_null()) bad(name, f, "not a finite number (NaN or infinite)");
+  if (it != j.end() && (it->is_null() || it->is_string())) bad(name, at(where, key), "not a finite number");
   const double v = field(j, key, name, where, json::value_t::number_float).get<double>();
-  if (!std::isfinite(v)) bad(name, f, "not a finite number");
+  if (!std::isfinite(v)) bad(name, at(where, key), "not a finite number");
   return v;
+}
+
+// Any double, the non-finite ones as the strings "nan", "inf", "-inf" (JSON has no such numbers).
+json any_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+double any_number(const json& j, const char* key, const std::string& name, const std::string& where) {
+  auto it = j.find(key);
+  if (it != j.end() && it->is_string()) {
+    const auto& t = it->get_ref<const std::string&>();
+    if (t == "nan") return std::numeric_limits<double>::quiet_NaN();
+    if (t == "inf") return std::numeric_limits<double>::infinity();
+    if (t == "-inf") return -std::numeric_limits<double>::infinity();
+    bad(name, at(where, key), "\"" + t.substr(0, 40) + "\" is neither a number nor \"nan\", \"inf\", \"-inf\"");
+  }
+  return field(j, key, name, where, json::value_t::number_float).get<double>();
 }
 
 std::string text(const json& j, const char* key, const std::string& name, const std::string& where) {
   return field(j, key, name, where, json::value_t::string).get<std::string>();
 }
+
+json parse_json(const std::string& text_in, const std::string& name) {
+  try {
+    return json::parse(text_in);
+  } catch (const json::parse_error& e) {
+    bad(name, "(file)", std::string("not valid JSON (truncated?): ") + e.what());
+  } catch (const json::out_of_range& e) {
+    // A number too large for a double (1e999) is refused by the parser as out_of_range, not parse_error.
+    bad(name, "(file)", std::string("a number out of range: ") + e.what());
+  }
+}
+
+void check_format(const json& j, const char* format, std::uint64_t version, const std::string& name,
+                  const std::string& where) {
+  if (!j.is_object()) bad(name, where.empty() ? "(file)" : where, "not a JSON object");
+  if (text(j, "format", name, where) != format) bad(name, at(where, "format"), std::string("not \"") + format + "\"");
+  const auto v = field(j, "version", name, where, json::value_t::number_unsigned).get<std::uint64_t>();
+  if (v != version)
+    bad(name, at(where, "version"), "version " + std::to_string(v) + "; this animat reads version " +
+                                        std::to_string(version) + " (rewrite the file with the command that made it)");
+}
+
+ojson spec_json(const StageSpec& s) {
+  ojson j;
+  j["format"] = kSpecFormat;
+  j["version"] = kSpecVersion;
+  j["stage"] = s.stage;
+  j["scene"] = {{"name", s.scene_name}, {"file", s.scene_file}, {"toml", s.scene_toml}};
+  j["overrides"] = s.overrides;
+  j["backend"] = s.backend ? ojson(engine::to_string(*s.backend)) : ojson(nullptr);
+  j["from_genome"] = s.from_genome_json;
+  j["settings"] = {{"levels", s.levels},
+                   {"gene_ranges", {{"inhibitory_max", s.ranges.inhibitory_max}, {"excitatory_max", s.ranges.excitatory_max}}},
+                   {"fitness", {{"floor", s.fitness.floor},
+                                {"speed_full_m_s", s.fitness.speed_full_m_s},
+                                {"range_full_m_s", s.fitness.range_full_m_s},
+                                {"ground_full_fraction", s.fitness.ground_full_fraction}}}};
+  return j;
+}
+
+StageSpec spec_of_json(const json& j, const std::string& name, const std::string& where) {
+  check_format(j, kSpecFormat, kSpecVersion, name, where);
+  StageSpec s;
+  s.stage = text(j, "stage", name, where);
+  const std::string sw = at(where, "scene");
+  const json& scene = field(j, "scene", name, where, json::value_t::object);
+  s.scene_name = text(scene, "name", name, sw);
+  s.scene_file = text(scene, "file", name, sw);
+  s.scene_toml = text(scene, "toml", name, sw);
+  const json& ov = field(j, "overrides", name, where, json::value_t::array);
+  for (size_t i = 0; i < ov.size(); ++i) {
+    if (!ov[i].is_string()) bad(name, at(where, "overrides") + "[" + std::to_string(i) + "]", "not a string");
+    s.overrides.push_back(ov[i].get<std::string>());
+  }
+  auto be = j.find("backend");
+  if (be == j.end()) bad(name, at(where, "backend"), "missing");
+  if (!be->is_null()) {
+    if (!be->is_string()) bad(name, at(where, "backend"), "not a string or null");
+    const auto& v = be->get_ref<const std::string&>();
+    if (v == "ode") s.backend = engine::Backend::Ode;
+    else if (v == "reference") s.backend = engine::Backend::Reference;
+    else bad(name, at(where, "backend"), "\"" + v.substr(0, 40) + "\"; allowed: \"ode\", \"reference\", null");
+  }
+  s.from_genome_json = text(j, "from_genome", name, where);
+  if (s.from_genome_json.size() > kMaxFromGenomeBytes)
+    bad(name, at(where, "from_genome"), std::to_string(s.from_genome_json.size()) + " bytes; at most " +
+                                           std::to_string(kMaxFromGenomeBytes) + " (4 MiB)");
+  const std::string tw = at(where, "settings");
+  const json& st = field(j, "settings", name, where, json::value_t::object);
+  const json& lv = field(st, "levels", name, tw, json::value_t::array);
+  for (size_t i = 0; i < lv.size(); ++i) {
+    if (!lv[i].is_number() || !std::isfinite(lv[i].get<double>()))
+      bad(name, tw + ".levels[" + std::to_string(i) + "]", "not a finite number");
+    s.levels.push_back(lv[i].get<double>());
+  }
+  const json& r = field(st, "gene_ranges", name, tw, json::value_t::object);
+  s.ranges.inhibitory_max = finite(r, "inhibitory_max", name, tw + ".gene_ranges");
+  s.ranges.excitatory_max = finite(r, "excitatory_max", name, tw + ".gene_ranges");
+  const std::string fw = tw + ".fitness";
+  const json& f = field(st, "fitness", name, tw, json::value_t::object);
+  s.fitness.floor = finite(f, "floor", name, fw);
+  s.fitness.speed_full_m_s = finite(f, "speed_full_m_s", name, fw);
+  s.fitness.range_full_m_s = finite(f, "range_full_m_s", name, fw);
+  s.fitness.ground_full_fraction = finite(f, "ground_full_fraction", name, fw);
+  return s;
+}
 }  // namespace
 
+std::string StageSpec::to_bytes() const { return spec_json(*this).dump() + "\n"; }
+
+StageSpec StageSpec::from_bytes(const std::string& bytes) {
+  return spec_of_json(parse_json(bytes, "stage spec"), "stage spec", "");
+}
+
 std::string GenomeFile::to_json() const {
-  json j;
-  j["format"] = "animat.genome";
-  j["version"] = 1;
+  ojson j;
+  j["format"] = kGenomeFormat;
+  j["version"] = kGenomeVersion;
   j["stage"] = stage;
-  json g = json::array();
+  ojson g = ojson::array();
   for (size_t i = 0; i < genes.size(); ++i)
     g.push_back({{"name", genes[i].name}, {"target", genes[i].target}, {"min", genes[i].min},
                  {"max", genes[i].max}, {"unit", genes[i].unit},
@@ -720,35 +828,24 @@ std::string GenomeFile::to_json() const {
   j["genes"] = g;
   j["genome"] = genome;
   j["fitness"] = fitness;
-  json m = json::array();
-  for (const auto& [k, v] : metrics) m.push_back({{"name", k}, {"value", v}});
+  ojson m = ojson::array();
+  for (const auto& [k, v] : metrics) m.push_back({{"name", k}, {"value", any_number(v)}});
   j["metrics"] = m;
   j["failed"] = failed;
   j["failure"] = failure;
-  j["spec"] = {{"stage", spec.stage}, {"scene_toml", spec.scene_toml}, {"scene_name", spec.scene_name},
-               {"overrides", spec.overrides}, {"from_genome_json", spec.from_genome_json}};
+  j["spec"] = spec_json(spec);
   j["seed"] = seed;
   j["generation"] = generation;
   return j.dump(2) + "\n";
 }
 
 GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& name) {
-  json j;
-  try {
-    j = json::parse(text_in);
-  } catch (const json::parse_error& e) {
-    bad(name, "(file)", std::string("not valid JSON (truncated?): ") + e.what());
-  } catch (const json::out_of_range& e) {
-    // A number too large for a double (1e999) is refused by the parser as out_of_range, not parse_error.
-    bad(name, "(file)", std::string("a number out of range: ") + e.what());
-  }
-  if (!j.is_object()) bad(name, "(file)", "not a JSON object");
-  if (text(j, "format", name, "") != "animat.genome") bad(name, "format", "not \"animat.genome\"");
-  if (field(j, "version", name, "", json::value_t::number_unsigned).get<std::uint64_t>() != 1)
-    bad(name, "version", "only version 1 is known");
+  const json j = parse_json(text_in, name);
+  check_format(j, kGenomeFormat, kGenomeVersion, name, "");
   GenomeFile f;
   f.stage = text(j, "stage", name, "");
-  if (!kind_of(f.stage) && f.stage != kWalkingStage) bad(name, "stage", "unknown stage \"" + f.stage + "\"");
+  const auto known = stage_names();
+  if (std::find(known.begin(), known.end(), f.stage) == known.end()) bad(name, "stage", "unknown stage \"" + f.stage + "\"");
   const json& genes = field(j, "genes", name, "", json::value_t::array);
   for (size_t i = 0; i < genes.size(); ++i) {
     const std::string w = "genes[" + std::to_string(i) + "]";
@@ -761,7 +858,6 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
   const json& genome = field(j, "genome", name, "", json::value_t::array);
   for (size_t i = 0; i < genome.size(); ++i) {
     const std::string w = "genome[" + std::to_string(i) + "]";
-    if (genome[i].is_null()) bad(name, w, "not a finite number (NaN or infinite)");
     if (!genome[i].is_number()) bad(name, w, "not a number");
     const double v = genome[i].get<double>();
     if (!(v >= ga::kGeneMin && v <= ga::kGeneMax)) bad(name, w, std::to_string(v) + " is outside [0, 1]");
@@ -773,26 +869,17 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
     const std::string w = "metrics[" + std::to_string(i) + "]";
     if (!metrics[i].is_object()) bad(name, w, "not an object");
     // A metric the run could not measure (the lag of a segment that does not oscillate) is NaN,
-    // which JSON writes as null; it reads back as NaN. Every other value must be finite.
+    // written "nan"; it reads back as NaN.
     const std::string metric = text(metrics[i], "name", name, w);
-    const bool unmeasured = metrics[i].contains("value") && metrics[i]["value"].is_null();
-    f.metrics.emplace_back(metric, unmeasured ? std::numeric_limits<double>::quiet_NaN() : finite(metrics[i], "value", name, w));
+    f.metrics.emplace_back(metric, any_number(metrics[i], "value", name, w));
   }
   f.failed = field(j, "failed", name, "", json::value_t::boolean).get<bool>();
   f.failure = text(j, "failure", name, "");
-  const json& spec = field(j, "spec", name, "", json::value_t::object);
-  f.spec.stage = text(spec, "stage", name, "spec");
-  f.spec.scene_toml = text(spec, "scene_toml", name, "spec");
-  f.spec.scene_name = text(spec, "scene_name", name, "spec");
-  const json& ov = field(spec, "overrides", name, "spec", json::value_t::array);
-  for (size_t i = 0; i < ov.size(); ++i) {
-    if (!ov[i].is_string()) bad(name, "spec.overrides[" + std::to_string(i) + "]", "not a string");
-    f.spec.overrides.push_back(ov[i].get<std::string>());
-  }
-  f.spec.from_genome_json = text(spec, "from_genome_json", name, "spec");
+  f.spec = spec_of_json(field(j, "spec", name, "", json::value_t::object), name, "spec");
   f.seed = field(j, "seed", name, "", json::value_t::number_unsigned).get<std::uint64_t>();
   f.generation = field(j, "generation", name, "", json::value_t::number_unsigned).get<std::uint64_t>();
   if (f.spec.stage != f.stage) bad(name, "spec.stage", "\"" + f.spec.stage + "\" differs from stage \"" + f.stage + "\"");
+  if (f.spec.scene_toml.empty()) bad(name, "spec.scene.toml", "empty: a genome file holds its scene's text");
   std::vector<GeneSpec> expected;
   try {
     expected = stage_genes(f.spec);
@@ -874,7 +961,7 @@ std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
   if (!kind) throw SceneError(name + ": " + stage_error(file.stage, "unknown"));
   // The network alone fits only the scene it was evolved on; a scene of the user's own is not in
   // the shipped folder to be named as a base.
-  if (!file.spec.scene_toml.empty() || !file.spec.overrides.empty())
+  if (file.spec.scene_file.empty() || !file.spec.overrides.empty())
     throw SceneError(name + ": spec: the genome was evolved on a scene of its own (--scene or --set); only a genome "
                             "evolved on the stage's built-in scene can be written as a scene based on it");
   const Scene s = scene_for_genome(file);
@@ -886,7 +973,7 @@ std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
   std::string t = "# The evolved " + file.stage + " controller of " + std::filesystem::path(name).filename().string() + " (" + buf +
                   "): its network on the stage's scene.\n# Written by `animat simulate --genome FILE --save-scene OUT` "
                   "(docs/evolution.md).\n";
-  t += "base = \"" + std::string(default_scene_file(*kind)) + "\"\n";
+  t += "base = \"" + file.spec.scene_file + "\"\n";
   t += "description = \"Evolved " + file.stage + " controller (" + buf + ")\"\n";
   return t + network_toml(s.cpg);
 }

@@ -15,66 +15,34 @@
 namespace animat::scenes {
 namespace {
 
-const char* kBuiltInScene = "salamander_walk.toml";
-
-std::string built_in_scene_text() {
-  const auto file = std::filesystem::path(ANIMAT_SCENES_DIR) / kBuiltInScene;
-  std::ifstream in(file);
-  if (!in) throw SceneError(file.string() + ": cannot read the walking stage's built-in scene");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+// The walking oscillators copy the swimming segment: its connections and its brainstem drive
+// weights (WalkingParams::from_swimming); the edge cells are not part of the segment.
+void copy_swimming_segment(Scene& walker, const Scene& swimmer) {
+  walker.cpg.connections = swimmer.cpg.connections;
+  walker.cpg.drive_weight = swimmer.cpg.drive_weight;
 }
 
-std::string scene_label(const WalkingStageSpec& spec) {
-  if (!spec.scene_name.empty()) return spec.scene_name;
-  return spec.scene_toml.empty() ? (std::filesystem::path(ANIMAT_SCENES_DIR) / kBuiltInScene).string() : "walking";
+StageSpec walking_spec(StageSpec spec) {
+  if (spec.stage.empty()) spec.stage = kWalkingStage;
+  if (spec.stage != kWalkingStage) throw SceneError("stage " + spec.stage + ": not the walking stage");
+  if (!spec.from_genome_json.empty() && !spec.scene_toml.empty() && spec.scene_file.empty())
+    throw SceneError("stage walking: --from (a swimming genome) needs the built-in walking scene (no --scene)");
+  return resolve_stage_spec(std::move(spec));
 }
 
 }  // namespace
 
-std::string WalkingStageSpec::to_bytes() const {
-  nlohmann::ordered_json j;
-  j["scene_toml"] = scene_toml;
-  j["scene_name"] = scene_name;
-  j["overrides"] = overrides;
-  j["levels"] = levels;
-  j["ranges"] = {{"inhibitory_max", ranges.inhibitory_max}, {"excitatory_max", ranges.excitatory_max}};
-  j["fitness"] = {{"floor", fitness.floor},
-                  {"speed_full_m_s", fitness.speed_full_m_s},
-                  {"range_full_m_s", fitness.range_full_m_s},
-                  {"ground_full_fraction", fitness.ground_full_fraction}};
-  return j.dump();
-}
-
-WalkingStageSpec WalkingStageSpec::from_bytes(const std::string& bytes) {
-  try {
-    const auto j = nlohmann::json::parse(bytes);
-    WalkingStageSpec s;
-    s.scene_toml = j.at("scene_toml").get<std::string>();
-    s.scene_name = j.at("scene_name").get<std::string>();
-    s.overrides = j.at("overrides").get<std::vector<std::string>>();
-    s.levels = j.at("levels").get<std::vector<double>>();
-    s.ranges.inhibitory_max = j.at("ranges").at("inhibitory_max").get<double>();
-    s.ranges.excitatory_max = j.at("ranges").at("excitatory_max").get<double>();
-    const auto& f = j.at("fitness");
-    s.fitness.floor = f.at("floor").get<double>();
-    s.fitness.speed_full_m_s = f.at("speed_full_m_s").get<double>();
-    s.fitness.range_full_m_s = f.at("range_full_m_s").get<double>();
-    s.fitness.ground_full_fraction = f.at("ground_full_fraction").get<double>();
-    return s;
-  } catch (const nlohmann::json::exception& e) {
-    throw SceneError(std::string("walking stage spec: ") + e.what());
+WalkingProblem::WalkingProblem(StageSpec spec) : spec_(walking_spec(std::move(spec))) {
+  const std::string& name = spec_.scene_name;
+  base_ = parse_scene(spec_.scene_toml, name);
+  if (!spec_.from_genome_json.empty()) {
+    const GenomeFile prev = GenomeFile::from_json(spec_.from_genome_json, "--from genome");
+    if (prev.stage == kWalkingStage) throw SceneError("--from genome: stage walking rests on a swimming genome, not a walking one");
+    copy_swimming_segment(base_, scene_for_genome(prev));
   }
-}
-
-WalkingProblem::WalkingProblem(WalkingStageSpec spec, std::optional<ga::ProblemDescription> describe_as)
-    : spec_(std::move(spec)), description_(std::move(describe_as)) {
-  const std::string name = scene_label(spec_);
-  const std::string text = spec_.scene_toml.empty() ? built_in_scene_text() : spec_.scene_toml;
-  const std::string resolve_as =
-      spec_.scene_toml.empty() ? (std::filesystem::path(ANIMAT_SCENES_DIR) / kBuiltInScene).string() : name;
-  base_ = parse_scene(text, resolve_as, spec_.overrides);
+  base_.backend = *spec_.backend;
+  for (const auto& o : spec_.overrides) apply_override(base_, o);
+  if (!spec_.overrides.empty()) validate(base_);
   if (base_.controller != ControllerKind::Salamander)
     throw SceneError(name + ": controller.kind must be \"salamander\" for the walking stage");
   if (spec_.levels.empty()) throw SceneError(name + ": the walking stage needs at least one drive.walking level");
@@ -137,8 +105,7 @@ ga::EvaluationResult WalkingProblem::evaluate(std::span<const double> genome) co
 }
 
 std::optional<ga::ProblemDescription> WalkingProblem::describe() const {
-  if (description_) return description_;
-  return ga::ProblemDescription{kWalkingProblemKind, spec_.to_bytes()};
+  return ga::ProblemDescription{kStageProblemKind, spec_.to_bytes()};
 }
 
 std::string walking_scene_on_swimmer(const Scene& swimmer, const std::string& why) {
@@ -149,30 +116,12 @@ std::string walking_scene_on_swimmer(const Scene& swimmer, const std::string& wh
   return "# walking stage on " + why + "\nbase = \"salamander_walk.toml\"\n" + network_toml(segment);
 }
 
-WalkingStageSpec walking_stage_spec(const StageSpec& spec) {
-  if (spec.stage != kWalkingStage) throw SceneError("stage " + spec.stage + ": not the walking stage");
-  WalkingStageSpec w;
-  w.scene_toml = spec.scene_toml;
-  w.scene_name = spec.scene_name;
-  w.overrides = spec.overrides;
-  if (!spec.from_genome_json.empty()) {
-    if (!spec.scene_toml.empty())
-      throw SceneError("stage walking: --from (a swimming genome) needs the built-in walking scene (no --scene)");
-    const GenomeFile prev = GenomeFile::from_json(spec.from_genome_json, "--from genome");
-    if (prev.stage == kWalkingStage) throw SceneError("--from genome: stage walking rests on a swimming genome, not a walking one");
-    w.scene_toml = walking_scene_on_swimmer(scene_for_genome(prev), "the swimming controller of a " + prev.stage + " genome");
-    if (w.scene_name.empty()) w.scene_name = "walking on a " + prev.stage + " genome";
-  }
-  return w;
-}
-
 std::unique_ptr<ga::Problem> make_walking_stage_problem(const StageSpec& spec) {
-  return std::make_unique<WalkingProblem>(walking_stage_spec(spec),
-                                          ga::ProblemDescription{kStageProblemKind, spec.to_bytes()});
+  return std::make_unique<WalkingProblem>(spec);
 }
 
 std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec) {
-  const WalkingProblem p(walking_stage_spec(spec));
+  const WalkingProblem p(spec);
   const auto segment = neural::WalkingParams::from_swimming(p.base_scene().cpg).segment;
   const auto& r = p.spec().ranges;
   std::vector<GeneSpec> out;
@@ -189,19 +138,13 @@ std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec) {
 }
 
 Scene walking_scene_for_genome(const GenomeFile& file) {
-  const WalkingProblem p(walking_stage_spec(file.spec));
+  const WalkingProblem p(file.spec);
   if (file.genome.size() != p.dimension())
     throw SceneError("walking genome: " + std::to_string(file.genome.size()) + " genes, the stage has " +
                      std::to_string(p.dimension()));
   Scene s = p.scene_for(file.genome, p.spec().levels.back());
   validate(s);
   return s;
-}
-
-ga::ProblemFactory walking_problem_factory() {
-  return [](const std::string& data) -> std::unique_ptr<ga::Problem> {
-    return std::make_unique<WalkingProblem>(WalkingStageSpec::from_bytes(data));
-  };
 }
 
 }  // namespace animat::scenes

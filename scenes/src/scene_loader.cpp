@@ -370,6 +370,19 @@ Scene parse_scene(std::string_view toml_text, const std::string& name, const std
   return scene;
 }
 
+std::string resolved_scene_toml(std::string_view toml_text, const std::string& name) {
+  if (!parse_toml(toml_text, name).contains("base")) return std::string(toml_text);  // already whole
+  const toml::table t = load_table(toml_text, name, 0);
+  std::ostringstream os;
+  os << toml::toml_formatter(t);  // doubles in 17 significant digits: they read back exactly
+  return os.str() + "\n";
+}
+
+std::string resolved_scene_file(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  return resolved_scene_toml(read_text(file, name), name);
+}
+
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
   std::string name = file.string();
   return parse_scene(read_text(file, name), name, overrides);

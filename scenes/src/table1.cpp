@@ -283,15 +283,9 @@ std::string walking_scene_toml(const Table1Row& r) {
 }
 
 GenomeFile walking_genome_file(const Table1Row& r) {
-  if (!(r.spec.ranges == neural::WalkingGeneRanges{}))
-    throw SceneError("run " + std::to_string(r.run) + ": its gene ranges are not the walking stage's defaults, "
-                     "so its genome has no best.json of the stage interface");
   GenomeFile f;
   f.stage = kWalkingStage;
-  f.spec.stage = kWalkingStage;
-  f.spec.scene_toml = r.spec.scene_toml;
-  f.spec.scene_name = r.spec.scene_name;
-  f.spec.overrides = r.spec.overrides;
+  f.spec = r.spec;
   f.genes = walking_stage_genes(f.spec);
   f.genome = r.genome;
   f.fitness = r.fitness;

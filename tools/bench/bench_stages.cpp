@@ -99,7 +99,9 @@ const StageSetup& setup(const std::string& stage) {
   while (names[i] != stage) ++i;
   if (!cache[i]) {
     auto s = std::make_unique<StageSetup>();
-    const scenes::StageSpec spec{stage, "", "", {}, ""};
+    scenes::StageSpec spec = scenes::stage_spec(stage);
+    spec.backend = engine::Backend::Reference;  // docs/performance.md's stage figures are of the reference mechanics
+    spec = scenes::resolve_stage_spec(spec);
     s->problem = scenes::make_stage_problem(spec);
     s->file.stage = stage;
     s->file.spec = spec;

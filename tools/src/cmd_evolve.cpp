@@ -31,6 +31,11 @@ const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: ba
   sub.add_option("--set", o->sets, "override a key of the stage's scene, e.g. --set simulation.duration_s=2 (repeatable)")
       ->type_name("KEY=VALUE")
       ->take_all();
+  sub.add_option_function<std::string>("--backend", [o](const std::string& v) { o->backend = v; },
+                                       "mechanics of the evaluations: ode or reference (the hand-written mechanics, the "
+                                       "same equations at about 2.6x the speed); default: the stage's (" +
+                                           scenes::stage_backends_text() + ")")
+      ->check(CLI::IsMember({"ode", "reference"}));
   sub.add_option_function<std::uint64_t>("--seed", [o](const std::uint64_t& v) { o->seed = v; },
                                          "seed of the first run; run k has seed N+k")
       ->required()

@@ -230,18 +230,13 @@ void render_run(const Run& r) {
 // The stage spec of the command line: the files it names read now, so the spec (and with it every
 // checkpoint) holds their text and a resumed run rebuilds exactly the problem it started with.
 scenes::StageSpec spec_of(const JobOptions& o) {
-  scenes::StageSpec spec;
-  spec.stage = *o.stage;
-  if (!o.scene.empty()) {
-    spec.scene_toml = read_whole(o.scene, "--scene");
-    spec.scene_name = o.scene;
+  std::optional<engine::Backend> backend;
+  if (o.backend) backend = *o.backend == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
+  try {
+    return scenes::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from, backend);
+  } catch (const scenes::SceneError& e) {
+    throw UserError(e.what());
   }
-  spec.overrides = o.sets;
-  if (!o.from.empty()) {
-    spec.from_genome_json = read_whole(o.from, "--from");
-    scenes::GenomeFile::from_json(spec.from_genome_json, o.from);  // its own errors name the file
-  }
-  return spec;
 }
 
 // Every run of the job, fresh or read back from its checkpoint, checked before any evaluation.

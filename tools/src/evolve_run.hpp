@@ -19,6 +19,7 @@ struct JobOptions {
   std::optional<std::string> stage;
   std::string from, scene;
   std::vector<std::string> sets;
+  std::optional<std::string> backend;  // "ode" or "reference"; unset: the stage's default
   std::optional<std::uint64_t> seed;
   std::size_t runs = 1;
   std::optional<std::size_t> generations, population, children;

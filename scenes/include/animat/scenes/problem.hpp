@@ -7,30 +7,64 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "animat/ga/algorithm.hpp"
 #include "animat/ga/problem.hpp"
+#include "animat/neural/walking.hpp"
+#include "animat/scenes/gait.hpp"
 #include "animat/scenes/scene.hpp"
 
 namespace animat::scenes {
 
-// What a stage evolves on: plain data, so a remote worker rebuilds the same problem from bytes.
+// What a stage evolves on: plain data, self-contained, so a remote worker, a resume or a replay
+// rebuilds the same problem from it anywhere, whatever the scene files on disk hold by then.
 struct StageSpec {
-  std::string stage;                 // one of stage_names()
-  std::string scene_toml;            // base scene text; "" = the stage's built-in scene
-  std::string scene_name;            // stands for the scene file in messages ("" = "<stage>")
-  std::vector<std::string> overrides;  // "dotted.key=value", applied after scene_toml, in order
+  std::string stage;                 // a registered stage (stage_names())
+  // The scene's text with every `base` merged in (resolved_scene_toml). "" = the stage's shipped
+  // scene, read and merged when the spec is resolved (resolve_stage_spec, make_stage_problem).
+  std::string scene_toml;
+  std::string scene_name;            // stands for the scene file in messages
+  // The shipped scene file (a name in the scenes directory) the scene is, "" for a user's scene:
+  // `simulate --save-scene` names it as the base of an evolved controller's scene.
+  std::string scene_file;
+  std::vector<std::string> overrides;  // "dotted.key=value", applied after the stage's run lengths, in order
   std::string from_genome_json;      // best.json text of the previous stage ("" = Ekeberg's controller)
+  std::optional<engine::Backend> backend;  // the mechanics of the evaluations; unset = the stage's default
+  // The settings a study varies (the walking stage reads them; the lamprey stages take none):
+  std::vector<double> levels;        // drive levels of the runs, increasing; empty = the stage's own
+  neural::WalkingGeneRanges ranges;  // the walking genes' weight ranges
+  WalkingFitnessParams fitness;      // the walking fitness' ramps
 
-  // Exact round trip: from_bytes(to_bytes()) == *this. from_bytes throws SceneError.
+  // JSON (docs/evolution.md, "Stage spec"); exact round trip: from_bytes(to_bytes()) == *this.
+  // from_bytes throws SceneError naming the field.
   std::string to_bytes() const;
   static StageSpec from_bytes(const std::string& bytes);
 
   friend bool operator==(const StageSpec&, const StageSpec&) = default;
 };
+
+// A spec of the stage's own scene with these overrides and input genome, the rest unset.
+StageSpec stage_spec(std::string stage, std::vector<std::string> overrides = {}, std::string from_genome_json = {});
+
+// The largest previous-stage genome (--from) a spec embeds, bytes: a best.json is a few hundred
+// kB at most (the walking stage's, with its scene and its own input genome, about 150 kB).
+inline constexpr std::size_t kMaxFromGenomeBytes = 4u << 20;  // 4 MiB
+
+// The spec with everything filled that a problem is built from: the stage's shipped scene read and
+// merged when scene_toml is empty (else the text's bases merged), the backend and the levels the
+// stage's defaults when unset. make_stage_problem's describe() holds this form. Throws SceneError.
+StageSpec resolve_stage_spec(StageSpec spec);
+
+// The spec of a command line: the stage, its scene file (empty: the shipped one), --set overrides,
+// the --from best.json (empty: Ekeberg's controller; larger than kMaxFromGenomeBytes refused,
+// naming the file) and the backend, resolved. Files are read now, once.
+StageSpec stage_spec_from_files(const std::string& stage, const std::filesystem::path& scene,
+                                const std::vector<std::string>& overrides, const std::filesystem::path& from,
+                                std::optional<engine::Backend> backend);
 
 // One gene: its name, what it sets (a scene key or a named model parameter), its range and unit.
 // gene g ∈ [0, 1] gives value = min + g · (max − min).
@@ -45,8 +79,10 @@ struct GeneSpec {
   friend bool operator==(const GeneSpec&, const GeneSpec&) = default;
 };
 
-// The stages, in evolution order: oscillator, coupling, feedback, oscillator_bio, coupling_bio.
+// The registered stages' names, in evolution order (scenes/stage.hpp holds the registry).
 std::vector<std::string> stage_names();
+// Which backend each stage evaluates on by default, for --help: "ode for every stage", or a list.
+std::string stage_backends_text();
 
 // The genes of a stage given its spec (the coupling stages' genes depend on the input segment).
 // Throws SceneError for an unknown stage or a bad spec.

@@ -81,6 +81,13 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
 Scene parse_scene(std::string_view toml_text, const std::string& name,
                   const std::vector<std::string>& overrides = {});
 
+// The scene text with every `base` merged in and no `base` key left (a text without one is
+// returned as it is): the same scene whatever directory it is read from and whatever the base
+// files hold later. Throws SceneError as
+// parse_scene; the file form reads with load_scene's checks (size bound, regular file).
+std::string resolved_scene_toml(std::string_view toml_text, const std::string& name);
+std::string resolved_scene_file(const std::filesystem::path& file);
+
 // Applies one "dotted.key=value" override to a scene and re-validates it. Throws SceneError;
 // `origin` names where the assignment came from in messages and in Scene::origin.
 void apply_override(Scene& scene, const std::string& assignment, const std::string& origin = "--set");

@@ -64,9 +64,7 @@ std::string walking_scene_toml(const Table1Row& row);
 
 // The run's best genome as a best.json of the stage interface (GenomeFile, stage walking), so
 // `animat simulate --genome` runs it and `--scene scenes/salamander_walk.toml --genome` puts it on
-// a scene: its spec holds the run's scene and overrides; the run's drive levels and fitness
-// settings are in its spec.json (a GenomeFile's walking spec has the stage defaults). SceneError
-// when the run's gene ranges are not the defaults (its genes would decode otherwise).
+// a scene: its spec is the run's (scene, overrides, drive levels, gene ranges, fitness settings).
 GenomeFile walking_genome_file(const Table1Row& row);
 
 }  // namespace animat::scenes

@@ -19,23 +19,11 @@
 
 namespace animat::scenes {
 
-inline constexpr const char* kWalkingProblemKind = "animat.walking";
-
-// What the walking stage evolves on: plain data, so a remote worker rebuilds the same problem.
-struct WalkingStageSpec {
-  std::string scene_toml;               // base scene text; "" = scenes/salamander_walk.toml
-  std::string scene_name;               // stands for the scene in messages ("" = "walking")
-  std::vector<std::string> overrides;   // "dotted.key=value", applied after scene_toml
-  // drive.walking at each evaluation run, increasing (dimensionless) [I].
-  std::vector<double> levels{0.3, 0.5, 0.7, 0.9};
-  neural::WalkingGeneRanges ranges;      // [P] digit counts only; values [I]
-  WalkingFitnessParams fitness;          // [P] digit counts only; values [I]
-
-  // Exact round trip: from_bytes(to_bytes()) == *this. from_bytes throws SceneError.
-  std::string to_bytes() const;
-  static WalkingStageSpec from_bytes(const std::string& bytes);
-  friend bool operator==(const WalkingStageSpec&, const WalkingStageSpec&) = default;
-};
+// The walking stage's spec is the one stage spec (problem.hpp): stage "walking", its scene (empty:
+// scenes/salamander_walk.toml), overrides, the swimming controller's best.json (from_genome_json,
+// empty: Ekeberg's), and the settings a study varies: levels (drive.walking at each evaluation run,
+// increasing, dimensionless [I]; default 0.3, 0.5, 0.7, 0.9), gene ranges and fitness settings.
+using WalkingStageSpec = StageSpec;
 
 // One evaluation's measurements, per level and of the level the fitness takes the ground times
 // from (the fastest).
@@ -49,10 +37,9 @@ struct WalkingEvaluation {
 class WalkingProblem final : public ga::Problem {
  public:
   // Throws SceneError naming the scene and key when the spec's scene is bad or is not a salamander
-  // scene with the salamander controller, or a level is out of drive.walking's range.
-  // describe_as: what describe() gives (default {kWalkingProblemKind, spec.to_bytes()}); the
-  // walking stage of make_stage_problem describes itself as a stage problem.
-  explicit WalkingProblem(WalkingStageSpec spec, std::optional<ga::ProblemDescription> describe_as = {});
+  // scene with the salamander controller, or a level is out of drive.walking's range. The spec's
+  // stage is "walking" (an empty one is taken as it); spec() is the resolved spec.
+  explicit WalkingProblem(StageSpec spec);
 
   std::size_t dimension() const override;
   ga::EvaluationResult evaluate(std::span<const double> genome) const override;
@@ -70,14 +57,9 @@ class WalkingProblem final : public ga::Problem {
  private:
   WalkingStageSpec spec_;
   Scene base_;
-  std::optional<ga::ProblemDescription> description_;
 };
 
-// The walking stage of the stage interface (problem.hpp; stage name "walking"): a StageSpec gives
-// the scene (empty: scenes/salamander_walk.toml), the overrides and, in from_genome_json, the
-// swimming controller's best.json whose network the walking CPG copies (empty: Ekeberg's);
-// levels, gene ranges and fitness settings are WalkingStageSpec's defaults. Throws SceneError.
-WalkingStageSpec walking_stage_spec(const StageSpec& spec);
+// The walking stage of the stage interface (problem.hpp; stage name "walking").
 std::unique_ptr<ga::Problem> make_walking_stage_problem(const StageSpec& spec);
 // One GeneSpec per gene of neural::walking_gene_slots(): [−X, 0] for an inhibitory presynaptic
 // cell, [0, XY] otherwise, so GeneSpec::value is the decoded weight.
@@ -85,9 +67,6 @@ std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec);
 // The genome's walking scene at the highest level (the `animat simulate --genome` scene).
 Scene walking_scene_for_genome(const GenomeFile& file);
 inline constexpr const char* kWalkingStage = "walking";
-
-// The factory of kWalkingProblemKind (ga::ProblemDescription::data is WalkingStageSpec bytes).
-ga::ProblemFactory walking_problem_factory();
 
 // The walking stage's scene text on a swimming controller: salamander_walk.toml with the
 // swimmer's segmental connections replacing Ekeberg's. `why` names the swimmer in a comment line.
