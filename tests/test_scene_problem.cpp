@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "animat/ga/evaluator.hpp"
+#include "animat/ga/random.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/fitness.hpp"
 #include "animat/scenes/problem.hpp"
@@ -252,12 +253,17 @@ TEST(SceneProblem, ABrokenGenomeSceneIsAFlaggedFailure) {
 }
 
 TEST(SceneProblem, ADivergedRunIsAFlaggedFailure) {
-  // Mechanics at a step far too long for its stiffness blows up: the evaluation says so.
-  auto p = make_stage_problem(stage_spec("coupling_bio", {"simulation.sample_interval_s=0.01", "simulation.dt_s=0.01"}));
-  const auto r = p->evaluate(ga::Genome(p->dimension(), 0.5));
-  if (!r.failed) GTEST_SKIP() << "this mechanics backend did not diverge at dt = 20 ms";
-  EXPECT_EQ(r.fitness, 0.0);
-  EXPECT_NE(r.failure_reason.find("diverged"), std::string::npos) << r.failure_reason;
+  // The mechanics call a run diverged when a link moves faster than mechanics.max_speed_m_s: at
+  // 1 µm/s the swimming body's first strokes cross it, on either backend, every time.
+  for (const auto backend : {engine::Backend::Ode, engine::Backend::Reference}) {
+    StageSpec spec = stage_spec("coupling_bio", {"mechanics.max_speed_m_s=1e-6"});
+    spec.backend = backend;
+    auto p = make_stage_problem(spec);
+    const auto r = p->evaluate(ga::Genome(p->dimension(), 0.5));
+    EXPECT_TRUE(r.failed) << engine::to_string(backend);
+    EXPECT_EQ(r.fitness, 0.0);
+    EXPECT_NE(r.failure_reason.find("diverged"), std::string::npos) << r.failure_reason;
+  }
 }
 
 TEST(SceneProblem, GenomeSceneReproducesTheEvaluation) {
@@ -469,6 +475,43 @@ TEST(SceneProblem, GenomeSceneFileReadsBackAsTheGenomesNetwork) {
                                          ga::Genome(13, 0.5)),
                                  "best.json"),
                SceneError);
+}
+
+}  // namespace
+}  // namespace animat::scenes
+
+namespace animat::scenes {
+namespace {
+
+// The GA's default mechanics (ODE) and the reference mechanics score a batch of genomes alike:
+// every fitness and metric within 1e-9 relative (measured: 6e-15 for the swimming stages, 1.3e-10
+// for a walking speed), on short runs of each stage with a body.
+TEST(SceneProblem, OdeAndReferenceMechanicsScoreABatchAlike) {
+  const std::string swimmer = test::read_file(test::source_dir() / "scenes" / "genomes" / "swimming_coupling.best.json");
+  const std::vector<std::string> shorter{"simulation.duration_s=5", "analysis.settle_s=1.5"};
+  const std::vector<StageSpec> specs{stage_spec("coupling", shorter), stage_spec("coupling_bio", shorter),
+                                     stage_spec("feedback", {"simulation.duration_s=8"}, swimmer),
+                                     stage_spec("walking", {"simulation.duration_s=2.5", "analysis.settle_s=0.5"})};
+  const auto rel = [](double a, double b) { return a == b ? 0.0 : std::abs(a - b) / std::max(std::abs(a), std::abs(b)); };
+  for (StageSpec spec : specs) {
+    spec.backend = engine::Backend::Ode;
+    const auto ode = make_stage_problem(spec);
+    spec.backend = engine::Backend::Reference;
+    const auto ref = make_stage_problem(spec);
+    ga::Random rng(99);
+    for (int k = 0; k < 3; ++k) {
+      ga::Genome g(ode->dimension());
+      for (double& x : g) x = rng.uniform();
+      const auto a = ode->evaluate(g), b = ref->evaluate(g);
+      ASSERT_EQ(a.failed, b.failed) << spec.stage;
+      EXPECT_LE(rel(a.fitness, b.fitness), 1e-9) << spec.stage << " " << a.fitness << " " << b.fitness;
+      ASSERT_EQ(a.metrics.size(), b.metrics.size()) << spec.stage;
+      for (std::size_t i = 0; i < a.metrics.size(); ++i)
+        if (std::isfinite(a.metrics[i].second) || std::isfinite(b.metrics[i].second)) {
+          EXPECT_LE(rel(a.metrics[i].second, b.metrics[i].second), 1e-9) << spec.stage << " " << a.metrics[i].first;
+        }
+    }
+  }
 }
 
 }  // namespace
