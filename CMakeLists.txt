@@ -27,7 +27,7 @@ endfunction()
 # A library per top-level folder; a folder whose sources have not arrived yet is an empty
 # interface library so the rest of the tree still configures.
 function(animat_library name dir)
-  file(GLOB sources CONFIGURE_DEPENDS ${dir}/src/*.cpp)
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/src/*.cpp ${dir}/src/*/*.cpp)
   if(sources)
     add_library(${name} STATIC ${sources})
     target_include_directories(${name} PUBLIC ${dir}/include)

@@ -10,6 +10,7 @@
 #include "animat/ga/random.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/fitness.hpp"
+#include "animat/scenes/evolution_stage.hpp"
 #include "animat/scenes/problem.hpp"
 #include "animat/scenes/summary.hpp"
 #include "paths.hpp"
@@ -22,16 +23,6 @@ double metric(const ga::EvaluationResult& r, const std::string& name) {
     if (k == name) return v;
   ADD_FAILURE() << "no metric " << name;
   return std::nan("");
-}
-
-// The oscillator_bio genome that is Ekeberg's segment: each gene at its weight's magnitude.
-ga::Genome ekeberg_bio_genome(const std::vector<GeneSpec>& genes) {
-  const auto conns = neural::CpgParams::ekeberg_connections();
-  const neural::CpgParams defaults;
-  ga::Genome g;
-  for (size_t i = 0; i < conns.size(); ++i) g.push_back(std::abs(conns[i].weight) / (genes[i].max - genes[i].min));
-  for (size_t t = 0; t < 4; ++t) g.push_back(defaults.drive_weight[t] / genes[conns.size() + t].max);
-  return g;
 }
 
 GenomeFile file_of(const StageSpec& spec, const ga::Genome& genome) {
@@ -199,7 +190,7 @@ TEST(SceneProblem, GenomeFileErrorsNameTheFileAndField) {
 
 TEST(SceneProblem, EkebergSegmentScoresAsAnOscillator) {
   auto p = make_stage_problem(stage_spec("oscillator_bio"));
-  const auto g = ekeberg_bio_genome(stage_genes(stage_spec("oscillator_bio")));
+  const auto g = ekeberg_genome(stage_spec("oscillator_bio"));
   const auto r = p->evaluate(g);
   ASSERT_FALSE(r.failed) << r.failure_reason;
   // Ekeberg's segment oscillates at every drive level, in antiphase, its frequency rising with
@@ -268,7 +259,7 @@ TEST(SceneProblem, ADivergedRunIsAFlaggedFailure) {
 
 TEST(SceneProblem, GenomeSceneReproducesTheEvaluation) {
   StageSpec spec = stage_spec("oscillator_bio");
-  const auto g = ekeberg_bio_genome(stage_genes(spec));
+  const auto g = ekeberg_genome(spec);
   auto p = make_stage_problem(spec);
   const auto r = p->evaluate(g);
   Experiment e(scene_for_genome(file_of(spec, g)));  // the reference drive, level 0.4
@@ -282,23 +273,9 @@ TEST(SceneProblem, GenomeSceneReproducesTheEvaluation) {
 namespace animat::scenes {
 namespace {
 
-// Ekeberg's coupling as a coupling_bio genome: extents per interneuron type (rostral, caudal),
-// genes = extent / 10 segments.
-ga::Genome ekeberg_coupling_bio_genome() {
-  ga::Genome g;
-  for (neural::UnitType from : {neural::UnitType::EIN, neural::UnitType::CIN, neural::UnitType::LIN})
-    for (const auto& c : neural::CpgParams::ekeberg_connections())
-      if (c.from == from) {
-        g.push_back(c.rostral_extent / 10.0);
-        g.push_back(c.caudal_extent / 10.0);
-        break;
-      }
-  return g;
-}
-
 TEST(SceneProblem, EkebergChainSwimsAtEveryCouplingGridPoint) {
   auto p = make_stage_problem(stage_spec("coupling_bio"));
-  const auto r = p->evaluate(ekeberg_coupling_bio_genome());
+  const auto r = p->evaluate(ekeberg_genome(stage_spec("coupling_bio")));
   ASSERT_FALSE(r.failed) << r.failure_reason;
   for (const auto& [k, v] : r.metrics) std::cout << k << "=" << v << " ";
   std::cout << "\n";
@@ -340,6 +317,7 @@ TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
   ga::Genome w(8, 0.5);
   w[0] = w[6] = 4.0 / 6.0;  // EIN ipsi, MN ipsi: +1
   w[3] = 2.0 / 6.0;         // CIN contra: −1
+  EXPECT_EQ(ekeberg_genome(stage_spec("feedback")), w);  // the stage's encode of its own scene
   const auto shipped = p->evaluate(w);
   ASSERT_FALSE(shipped.failed) << shipped.failure_reason;
   for (const auto& [k, v] : shipped.metrics) std::cout << k << "=" << v << " ";
@@ -358,39 +336,15 @@ TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
 namespace animat::scenes {
 namespace {
 
-// Ekeberg's segment as an oscillator genome: 24 weight genes (from EIN, CIN, LIN × to EIN, CIN,
-// LIN, MN × ipsi, contra), 3 sign genes, 4 drive genes.
-ga::Genome ekeberg_oscillator_genome(const std::vector<GeneSpec>& genes) {
-  using neural::UnitType;
-  ga::Genome g(genes.size(), 0.0);  // 0 is weight −5: absent
-  const auto conns = neural::CpgParams::ekeberg_connections();
-  size_t k = 0;
-  for (UnitType from : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
-    for (UnitType to : {UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN})
-      for (bool contra : {false, true}) {
-        for (const auto& c : conns)
-          if (c.from == from && c.to == to && c.contralateral == contra)
-            g[k] = (std::abs(c.weight) - genes[k].min) / (genes[k].max - genes[k].min);
-        ++k;
-      }
-  g[k++] = 1.0;  // EIN excitatory
-  g[k++] = 0.0;  // CIN inhibitory
-  g[k++] = 0.0;  // LIN inhibitory
-  const neural::CpgParams defaults;
-  for (size_t t = 0; t < 4; ++t, ++k) g[k] = defaults.drive_weight[t] / genes[k].max;
-  return g;
-}
-
 TEST(SceneProblem, EkebergSegmentAsAnOscillatorGenomeFeedsTheCouplingStage) {
   const StageSpec osc = stage_spec("oscillator");
-  const auto genes = stage_genes(osc);
-  const ga::Genome g = ekeberg_oscillator_genome(genes);
+  const ga::Genome g = ekeberg_genome(osc);
   const GenomeFile file = file_of(osc, g);
   const Scene seg = scene_for_genome(file);
   EXPECT_EQ(seg.cpg.connections.size(), neural::CpgParams::ekeberg_connections().size());
   const auto r = make_stage_problem(osc)->evaluate(g);
   const auto bio = make_stage_problem(stage_spec("oscillator_bio"))
-                       ->evaluate(ekeberg_bio_genome(stage_genes(stage_spec("oscillator_bio"))));
+                       ->evaluate(ekeberg_genome(stage_spec("oscillator_bio")));
   // The same network, so the same frequencies (the weights pass through different gene maps, so
   // equal to round-off, not bit for bit).
   EXPECT_NEAR(metric(r, "f_hz@0.4"), metric(bio, "f_hz@0.4"), 1e-6);

@@ -1,8 +1,11 @@
-// The stage fitness functions on measured inputs (docs/evolution.md section 2).
+// The fitness functions of every stage on measured inputs (docs/evolution.md sections 2 and 4).
 #include "animat/scenes/fitness.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "animat/scenes/gait.hpp"
 
 namespace animat::scenes::fitness {
 namespace {
@@ -73,3 +76,28 @@ FeedbackScore score_feedback(double progress, double heading_change_rad, double 
 }
 
 }  // namespace animat::scenes::fitness
+
+namespace animat::scenes {
+namespace {
+// The walking fitness' ramp: v / full clipped to [floor, 1] (full ≤ 0: 1 for any v > 0).
+double walking_ramp(double v, double full, double floor) {
+  const double f = full > 0.0 ? v / full : (v > 0.0 ? 1.0 : 0.0);
+  return std::clamp(f, floor, 1.0);
+}
+}  // namespace
+
+WalkingFitness walking_fitness(const std::vector<double>& speeds, const std::array<double, kGaitLimbs>& ground,
+                               const WalkingFitnessParams& p) {
+  if (speeds.empty()) throw std::invalid_argument("walking_fitness: no excitation levels");
+  WalkingFitness f;
+  f.max_speed_m_s = *std::max_element(speeds.begin(), speeds.end());
+  f.speed_range_m_s = monotonic_speed_range(speeds);
+  f.fit_max_speed = walking_ramp(f.max_speed_m_s, p.speed_full_m_s, p.floor);
+  f.fit_speed_range = walking_ramp(f.speed_range_m_s, p.range_full_m_s, p.floor);
+  f.fit_limbs = 1.0;
+  for (double g : ground) f.fit_limbs *= walking_ramp(g, p.ground_full_fraction, p.floor);
+  f.fitness = f.fit_max_speed * f.fit_speed_range * f.fit_limbs;
+  return f;
+}
+
+}  // namespace animat::scenes

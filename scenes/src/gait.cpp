@@ -56,11 +56,6 @@ std::optional<double> pearson(const std::vector<double>& x, const std::vector<do
   return sxy / std::sqrt(sxx * syy);
 }
 
-double ramp(double v, double full, double floor) {
-  const double f = full > 0.0 ? v / full : (v > 0.0 ? 1.0 : 0.0);
-  return std::clamp(f, floor, 1.0);
-}
-
 }  // namespace
 
 std::string classify_phase(double phase, double tolerance) {
@@ -118,20 +113,6 @@ double monotonic_speed_range(const std::vector<double>& v) {
     }
   }
   return best;
-}
-
-WalkingFitness walking_fitness(const std::vector<double>& speeds, const std::array<double, kGaitLimbs>& ground,
-                               const WalkingFitnessParams& p) {
-  if (speeds.empty()) throw std::invalid_argument("walking_fitness: no excitation levels");
-  WalkingFitness f;
-  f.max_speed_m_s = *std::max_element(speeds.begin(), speeds.end());
-  f.speed_range_m_s = monotonic_speed_range(speeds);
-  f.fit_max_speed = ramp(f.max_speed_m_s, p.speed_full_m_s, p.floor);
-  f.fit_speed_range = ramp(f.speed_range_m_s, p.range_full_m_s, p.floor);
-  f.fit_limbs = 1.0;
-  for (double g : ground) f.fit_limbs *= ramp(g, p.ground_full_fraction, p.floor);
-  f.fitness = f.fit_max_speed * f.fit_speed_range * f.fit_limbs;
-  return f;
 }
 
 }  // namespace animat::scenes

@@ -1,7 +1,7 @@
 // The lamprey stages' evaluations (scenes/problem.hpp) as an evolution pays for them: a batch of
 // 8 genomes through ga::ThreadPoolEvaluator on 1 and 2 threads (evals_per_s; the 2/1 ratio of the
 // same run is the parallel efficiency × 2). Two batches per stage: `ekeberg`, 8 copies of the
-// stage's genome nearest Ekeberg's controller (every run goes to the end: the cost of a good
+// stage's genome nearest Ekeberg's controller (scenes::ekeberg_genome) (every run goes to the end: the cost of a good
 // member), and `random`, 8 random genomes of a fixed seed (an early generation, where many
 // evaluations stop early). BM_StageSplit times the loop stages of one run of the stage's scene
 // (scene_for_genome of the Ekeberg genome) with a StageObserver: where an evaluation's time goes.
@@ -28,63 +28,17 @@
 
 #include "animat/ga/evaluator.hpp"
 #include "animat/ga/random.hpp"
-#include "animat/neural/cpg.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/loop.hpp"
 #include "stage_clock.hpp"
+#include "animat/scenes/evolution_stage.hpp"
 #include "animat/scenes/problem.hpp"
 
 namespace {
 using namespace animat;
 using Clock = std::chrono::steady_clock;
-using neural::UnitType;
 
 constexpr std::size_t kBatch = 8;
-
-// The genome of `stage` nearest Ekeberg's controller (gene = (value − min) / (max − min)).
-ga::Genome ekeberg_genome(const std::string& stage, const std::vector<scenes::GeneSpec>& genes) {
-  const auto conns = neural::CpgParams::ekeberg_connections();
-  const neural::CpgParams defaults;
-  const auto unit = [&](std::size_t k, double v) { return (v - genes[k].min) / (genes[k].max - genes[k].min); };
-  ga::Genome g(genes.size(), 0.0);
-  std::size_t k = 0;
-  if (stage == "oscillator") {
-    for (UnitType from : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
-      for (UnitType to : {UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN})
-        for (bool contra : {false, true}) {
-          for (const auto& c : conns)
-            if (c.from == from && c.to == to && c.contralateral == contra) g[k] = unit(k, std::abs(c.weight));
-          ++k;
-        }
-    g[k++] = 1.0;  // EIN excitatory, CIN and LIN inhibitory
-    g[k++] = 0.0;
-    g[k++] = 0.0;
-    for (std::size_t t = 0; t < 4; ++t, ++k) g[k] = unit(k, defaults.drive_weight[t]);
-  } else if (stage == "oscillator_bio") {
-    for (const auto& c : conns) g[k] = unit(k, std::abs(c.weight)), ++k;
-    for (std::size_t t = 0; t < 4; ++t, ++k) g[k] = unit(k, defaults.drive_weight[t]);
-  } else if (stage == "coupling") {
-    for (const auto& c : conns) {
-      g[k] = unit(k, c.rostral_extent), ++k;
-      g[k] = unit(k, c.caudal_extent), ++k;
-    }
-  } else if (stage == "coupling_bio") {
-    for (UnitType from : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
-      for (const auto& c : conns)
-        if (c.from == from) {
-          g[k] = unit(k, c.rostral_extent), ++k;
-          g[k] = unit(k, c.caudal_extent), ++k;
-          break;
-        }
-  } else if (stage == "feedback") {
-    // The scene's hand-picked weights: EC → EIN ipsi +1, CIN contra −1, MN ipsi +1; others 0.
-    for (std::size_t i = 0; i < g.size(); ++i) g[i] = unit(i, 0.0);
-    g[0] = unit(0, 1.0);
-    g[3] = unit(3, -1.0);
-    g[6] = unit(6, 1.0);
-  }
-  return g;
-}
 
 struct StageSetup {
   std::unique_ptr<ga::Problem> problem;
@@ -106,7 +60,7 @@ const StageSetup& setup(const std::string& stage) {
     s->file.stage = stage;
     s->file.spec = spec;
     s->file.genes = scenes::stage_genes(spec);
-    s->file.genome = ekeberg_genome(stage, s->file.genes);
+    s->file.genome = scenes::ekeberg_genome(spec);
     s->ekeberg.assign(kBatch, s->file.genome);
     ga::Random rng(12345);
     for (std::size_t b = 0; b < kBatch; ++b) {

@@ -1,8 +1,9 @@
 #pragma once
 // The walking stage of the paper's evolution (section 4.2, "Encoding" and "Evaluation") as a
-// ga::Problem: the genome is the walking CPG's connections (neural::walking_gene_slots, mapped by
+// ga::Problem, for the code that measures it directly (Table 1); the stage itself is
+// scenes/src/stages/walking.cpp in the registry (evolution_stage.hpp). The genome is the walking CPG's connections (neural::walking_gene_slots, mapped by
 // neural::decode_walking_genome), the fitness the product of the max-speed, speed-range and
-// four-limb factors (scenes/gait.hpp, walking_fitness) over runs at several levels of the walking
+// four-limb factors (walking_fitness, scenes/src/fitness.cpp) over runs at several levels of the walking
 // drive. The swimming controller the walking CPG copies its segment from is the base scene's
 // (Ekeberg's by default, an evolved one through the scene's neural.connections). Formulas, gene
 // list and where every number comes from: docs/evolution.md, section 4.
@@ -34,11 +35,13 @@ struct WalkingEvaluation {
   WalkingFitness fitness;
 };
 
+class WalkingModel;  // the walking stage's model (scenes/src/stages/walking.cpp)
+
 class WalkingProblem final : public ga::Problem {
  public:
   // Throws SceneError naming the scene and key when the spec's scene is bad or is not a salamander
   // scene with the salamander controller, or a level is out of drive.walking's range. The spec's
-  // stage is "walking" (an empty one is taken as it); spec() is the resolved spec.
+  // stage is the walking stage (an empty one is taken as it); spec() is the resolved spec.
   explicit WalkingProblem(StageSpec spec);
 
   std::size_t dimension() const override;
@@ -46,8 +49,8 @@ class WalkingProblem final : public ga::Problem {
   double worst_fitness() const override { return 0.0; }  // a product of factors in [0, 1]
   std::optional<ga::ProblemDescription> describe() const override;
 
-  const WalkingStageSpec& spec() const { return spec_; }
-  const Scene& base_scene() const { return base_; }
+  const StageSpec& spec() const;
+  const Scene& base_scene() const;
   // The scene of one evaluation run: the genome's connections at drive.walking = level.
   Scene scene_for(std::span<const double> genome, double level) const;
   // Every measurement behind evaluate(); throws (SceneError, std::invalid_argument) when a run
@@ -55,17 +58,15 @@ class WalkingProblem final : public ga::Problem {
   WalkingEvaluation measure(std::span<const double> genome) const;
 
  private:
-  WalkingStageSpec spec_;
-  Scene base_;
+  std::shared_ptr<const WalkingModel> model_;
 };
 
-// The walking stage of the stage interface (problem.hpp; stage name "walking").
+// The walking stage's problem, genes and `simulate --genome` scene: make_stage_problem,
+// stage_genes and scene_for_genome of a walking spec or genome.
 std::unique_ptr<ga::Problem> make_walking_stage_problem(const StageSpec& spec);
-// One GeneSpec per gene of neural::walking_gene_slots(): [−X, 0] for an inhibitory presynaptic
-// cell, [0, XY] otherwise, so GeneSpec::value is the decoded weight.
 std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec);
-// The genome's walking scene at the highest level (the `animat simulate --genome` scene).
-Scene walking_scene_for_genome(const GenomeFile& file);
+Scene walking_scene_for_genome(const GenomeFile& file);  // at the highest level
+// The walking stage's name, for the code that makes its genome files (animat table1).
 inline constexpr const char* kWalkingStage = "walking";
 
 // The walking stage's scene text on a swimming controller: salamander_walk.toml with the

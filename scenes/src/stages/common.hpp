@@ -1,0 +1,88 @@
+#pragma once
+// What the stage files share (scenes/src/stages/): gene naming, the swimming stages' base scene
+// and controller transfer, and a run that stops as soon as it can no longer score. Not a public
+// header: a stage reaches the rest of animat through animat/scenes/evolution_stage.hpp.
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "animat/ga/problem.hpp"
+#include "animat/neural/neuron.hpp"
+#include "animat/scenes/evolution_stage.hpp"
+#include "animat/scenes/summary.hpp"
+
+namespace animat::scenes::evolution {
+
+using neural::UnitType;
+using Metrics = std::vector<std::pair<std::string, double>>;
+
+inline constexpr std::array<UnitType, 3> kInterneurons{UnitType::EIN, UnitType::CIN, UnitType::LIN};
+inline constexpr std::array<UnitType, 4> kTargets{UnitType::EIN, UnitType::CIN, UnitType::LIN, UnitType::MN};
+
+// The oscillator stages' ranges: a weight's magnitude up to kMaxWeight (Ekeberg's largest is 13,
+// EIN → LIN) and a drive weight up to kMaxDriveWeight (Ekeberg's largest is 7, CIN) [I].
+inline constexpr double kMaxWeight = 15.0;
+inline constexpr double kMaxDriveWeight = 10.0;
+// The coupling stages' extents: up to 10 segments, Ekeberg's longest (the CIN's caudal) [I].
+inline constexpr int kMaxExtent = 10;
+
+std::string stage_error(const std::string& stage, const std::string& what);
+std::string unit_name(UnitType t);
+// "EIN>CIN.ipsi": a segment connection's name in gene names.
+std::string conn_name(const neural::SegmentConnection& c);
+GeneSpec gene(std::string name, std::string target, double min, double max, std::string unit);
+int extent_of(double v);  // an extent gene's value rounded to whole segments
+// (value − min) / (max − min) clipped to [0, 1]: the gene nearest a value (encode).
+double gene_of(const GeneSpec& g, double value);
+
+// The run lengths a swimming stage sets before the overrides [I]: docs/evolution.md section 2,
+// "Evaluation cost".
+struct RunLengths {
+  double duration_s = 0.0;
+  double settle_s = 0.0;
+  double calibration_s = 0.0;
+};
+
+RunLengths oscillator_run_lengths();  // 4 s, settled at 1 s, calibrated over 0.7 s
+RunLengths coupling_run_lengths();    // 7 s, settled at 2.5 s, calibrated over 1 s
+
+// A lamprey stage's base scene: the spec's scene, the run lengths (none: the scene's own), the
+// backend, the overrides, then the input controller (apply_network). Not yet validated.
+Scene lamprey_base(const StageSpec& spec, const Scene* from, const std::optional<RunLengths>& lengths);
+
+// The previous stage's controller into a scene: connections (Ekeberg's extents when a segment
+// goes into a chain, none on one segment), drive weights and edge cells.
+void apply_network(Scene& scene, const Scene& from);
+
+// One run, stopped as soon as it can no longer score (docs/evolution.md section 2.5): at
+// check time, a run in which some MN has not burst once is silent, and a swimming body whose
+// centre of mass has not moved forward by fitness::kStoppedSpeedMS has stopped.
+struct Run {
+  Summary summary;
+  bool stopped_early = false;
+  double simulated_s = 0.0;
+};
+Run run_scene(const Scene& scene);
+
+// The failed result of a run that diverged at `where`, with the metrics measured so far.
+ga::EvaluationResult diverged(const Run& r, Metrics m, const std::string& where);
+std::string drive_label(double v);  // "0.4"
+
+// The model's decode of a genome, validated, or the failed result saying why it cannot be built.
+std::optional<ga::EvaluationResult> unbuildable(const StageModel& model, std::span<const double> genome, Scene& out);
+
+// The runs and fitness shared by two stages each: the oscillator stages' drive levels (the
+// connections counted in the fitness or not) and the coupling stages' drive grid.
+ga::EvaluationResult evaluate_oscillator(const Scene& scene, bool count_connections);
+ga::EvaluationResult evaluate_coupling(const Scene& scene);
+// The oscillator and coupling stages' reference drive (the scene of `simulate --genome`) and
+// the check of their scenes.
+Scene oscillator_reference_scene(Scene s);
+Scene coupling_reference_scene(Scene s);
+void check_one_segment(const Scene& base, const StageSpec& spec);
+void check_swimming_body(const Scene& base, const StageSpec& spec);
+
+}  // namespace animat::scenes::evolution

@@ -1,0 +1,193 @@
+// Stage (a), the segmental oscillator (paper section 3.1): every connection between the segment's
+// interneuron types and onto the MNs, each source type's sign, and the drive weights evolved on
+// one segment at four drive levels. docs/evolution.md section 2.1.
+#include <algorithm>
+#include <cmath>
+
+#include "animat/scenes/fitness.hpp"
+#include "common.hpp"
+
+namespace animat::scenes::evolution {
+namespace {
+
+// A connection's gene maps onto [kAbsentWeight, kMaxWeight]; at or below 0 the connection is
+// absent, above it the value is the weight's magnitude (Ekeberg's smallest, 0.4, EIN → EIN, is
+// representable). A random genome so lacks a quarter of its 24 connections, and the GA removes
+// one by a gene below 0.25 [I].
+constexpr double kAbsentWeight = -5.0;
+constexpr std::size_t kWeightGenes = kInterneurons.size() * kTargets.size() * 2;
+
+// The interneurons a segment uses, both sides counted (the paper's "4 interneurons" of section
+// 3.1 are two types on each side): a type is used when it receives input (drive or a connection)
+// and projects to the MNs or to another used interneuron. A fixed point from the MNs backwards.
+int active_interneurons(const Scene& s) {
+  std::array<bool, 4> used{false, false, false, true};  // EIN, CIN, LIN, MN
+  const auto idx = [](UnitType t) { return static_cast<size_t>(t); };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (UnitType t : kInterneurons) {
+      if (used[idx(t)]) continue;
+      bool input = s.cpg.drive_weight[idx(t)] != 0.0, output = false;
+      for (const auto& c : s.cpg.connections) {
+        if (c.weight == 0.0) continue;
+        if (c.to == t && c.from != t) input = true;
+        if (c.from == t && c.to != t && used[idx(c.to)]) output = true;
+      }
+      if (input && output) used[idx(t)] = changed = true;
+    }
+  }
+  return 2 * static_cast<int>(used[0] + used[1] + used[2]);
+}
+
+const neural::SegmentConnection* find_connection(const Scene& s, UnitType from, UnitType to, bool contra) {
+  for (const auto& c : s.cpg.connections)
+    if (c.from == from && c.to == to && c.contralateral == contra) return &c;
+  return nullptr;
+}
+
+std::vector<GeneSpec> oscillator_genes() {
+  std::vector<GeneSpec> g;
+  for (UnitType from : kInterneurons)
+    for (UnitType to : kTargets)
+      for (bool contra : {false, true}) {
+        neural::SegmentConnection c{from, to, contra, 0.0, 0, 0};
+        g.push_back(gene("w." + conn_name(c), "|weight| of neural.connections " + conn_name(c) +
+                                                  " (absent at or below 0)",
+                         kAbsentWeight, kMaxWeight, "1"));
+      }
+  for (UnitType from : kInterneurons)
+    g.push_back(gene("sign." + unit_name(from), "sign of every " + unit_name(from) +
+                                                    " output: inhibitory below 0.5, excitatory from 0.5",
+                     0.0, 1.0, "1"));
+  for (UnitType t : kTargets)
+    g.push_back(gene("drive." + unit_name(t), "neural.drive_weight." + unit_name(t), 0.0, kMaxDriveWeight, "1"));
+  return g;
+}
+
+class OscillatorModel final : public StageModel {
+ public:
+  using StageModel::StageModel;
+
+  Scene decode(std::span<const double> genome) const override {
+    check_size(genome);
+    Scene s = base();
+    auto v = [&](size_t i) { return genes()[i].value(genome[i]); };
+    std::vector<neural::SegmentConnection> conns;
+    size_t k = 0;
+    for (size_t fi = 0; fi < kInterneurons.size(); ++fi)
+      for (UnitType to : kTargets)
+        for (bool contra : {false, true}) {
+          const double w = v(k++);
+          const double sign = genome[kWeightGenes + fi] < 0.5 ? -1.0 : 1.0;
+          if (w > 0.0) conns.push_back({kInterneurons[fi], to, contra, sign * w, 0, 0});
+        }
+    k = kWeightGenes + kInterneurons.size();
+    for (size_t t = 0; t < kTargets.size(); ++t) s.cpg.drive_weight[t] = v(k++);
+    s.cpg.connections = std::move(conns);
+    return s;
+  }
+
+  // An absent connection is gene 0 (weight −5); a type's sign is its first connection's
+  // (excitatory for a type without any).
+  ga::Genome encode(const Scene& scene) const override {
+    ga::Genome g(genes().size(), 0.0);
+    size_t k = 0;
+    for (UnitType from : kInterneurons)
+      for (UnitType to : kTargets)
+        for (bool contra : {false, true}) {
+          if (const auto* c = find_connection(scene, from, to, contra)) g[k] = gene_of(genes()[k], std::abs(c->weight));
+          ++k;
+        }
+    for (UnitType from : kInterneurons) {
+      const auto c = std::find_if(scene.cpg.connections.begin(), scene.cpg.connections.end(),
+                                  [&](const auto& x) { return x.from == from && x.weight != 0.0; });
+      g[k++] = c != scene.cpg.connections.end() && c->weight < 0.0 ? 0.0 : 1.0;
+    }
+    for (size_t t = 0; t < kTargets.size(); ++t, ++k) g[k] = gene_of(genes()[k], scene.cpg.drive_weight[t]);
+    return g;
+  }
+
+  Scene reference_scene(std::span<const double> genome) const override {
+    return oscillator_reference_scene(decode(genome));
+  }
+
+  ga::EvaluationResult evaluate(std::span<const double> genome) const override {
+    Scene s;
+    if (auto failed = unbuildable(*this, genome, s)) return *failed;
+    return evaluate_oscillator(s, true);
+  }
+};
+
+class OscillatorStage final : public EvolutionStage {
+ public:
+  std::string name() const override { return "oscillator"; }
+  std::string scene_file() const override { return "ekeberg_segment.toml"; }
+  StageSceneKind scene_kind() const override { return StageSceneKind::Segment; }
+  ga::GaParameters ga_defaults() const override {
+    ga::GaParameters p;
+    p.population = 100;
+    p.children = 100;
+    p.generations = 100;
+    return p;
+  }
+  std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
+    Scene base = lamprey_base(spec, from, oscillator_run_lengths());
+    check_one_segment(base, spec);
+    validate(base);
+    return std::make_unique<OscillatorModel>(spec, std::move(base), oscillator_genes());
+  }
+};
+
+}  // namespace
+
+RunLengths oscillator_run_lengths() { return {4.0, 1.0, 0.7}; }  // calibration covers one cycle at 1.5 Hz
+
+Scene oscillator_reference_scene(Scene s) {
+  s.drive.global = fitness::kOscillatorReferenceDrive;
+  return s;
+}
+
+void check_one_segment(const Scene& base, const StageSpec& spec) {
+  if (base.cpg.segments != 1)
+    throw SceneError(spec.scene_name + ": neural.segments = " + std::to_string(base.cpg.segments) + ": stage " +
+                     spec.stage + " evolves one segment (neural.segments = 1)");
+}
+
+ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections) {
+  Metrics m;
+  m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
+  std::size_t connections = 0;
+  for (const auto& c : s0.cpg.connections) connections += c.weight != 0.0 ? 1 : 0;
+  std::array<fitness::OscillatorLevel, fitness::kOscillatorDrives.size()> levels{};
+  int oscillating = 0;
+  size_t run_count = 0, early = 0;
+  for (size_t k = 0; k < levels.size(); ++k) {
+    // Fewer than two oscillating levels score 0 whatever the rest do: stop.
+    if (oscillating + static_cast<int>(levels.size() - k) < 2) break;
+    Scene s = s0;
+    s.drive.global = fitness::kOscillatorDrives[k];
+    Run r = run_scene(s);
+    ++run_count;
+    early += r.stopped_early ? 1 : 0;
+    if (r.summary.diverged) return diverged(r, m, "drive " + drive_label(s.drive.global));
+    levels[k] = {r.summary.oscillating, r.summary.frequency_hz, r.summary.lr_phase};
+    oscillating += r.summary.oscillating ? 1 : 0;
+  }
+  const auto sc = fitness::score_oscillator(levels, connections, count_connections);
+  for (size_t k = 0; k < levels.size(); ++k)
+    m.emplace_back("f_hz@" + drive_label(fitness::kOscillatorDrives[k]), levels[k].oscillating ? levels[k].frequency_hz : 0.0);
+  m.emplace_back("oscillating_levels", sc.oscillating_levels);
+  m.emplace_back("range_hz", sc.range_hz);
+  m.emplace_back("connections", static_cast<double>(connections));
+  m.emplace_back("interneurons", static_cast<double>(active_interneurons(s0)));
+  m.emplace_back("fit_antiphase", sc.fit_antiphase);
+  m.emplace_back("fit_range", sc.fit_range);
+  m.emplace_back("fit_few", sc.fit_few);
+  m.emplace_back("runs", static_cast<double>(run_count));
+  m.emplace_back("stopped_early", static_cast<double>(early));
+  return {sc.fitness, std::move(m), false, ""};
+}
+
+std::unique_ptr<EvolutionStage> make_oscillator_stage() { return std::make_unique<OscillatorStage>(); }
+
+}  // namespace animat::scenes::evolution
