@@ -10,8 +10,3 @@ file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/share/animat/sc
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION share/animat/scenes
   FILES_MATCHING PATTERN "*.toml" PATTERN "*.json" PATTERN "README.md"
   PATTERN "include" EXCLUDE PATTERN "src" EXCLUDE)
-# The stages' sources name the shipped scenes' directory through this macro until they call
-# scenes::shipped_scenes_dir() themselves: it expands to that call, so no path is compiled in.
-set_source_files_properties(src/problem.cpp src/problem_walking.cpp PROPERTIES
-  COMPILE_DEFINITIONS "ANIMAT_SCENES_DIR=::animat::scenes::shipped_scenes_dir()"
-  COMPILE_OPTIONS "-include;${CMAKE_CURRENT_SOURCE_DIR}/include/animat/scenes/io/shipped_scenes.hpp")

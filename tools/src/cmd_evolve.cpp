@@ -14,6 +14,7 @@ struct Options {
   std::optional<std::string> stage;
   std::string from, scene;
   std::vector<std::string> sets;
+  std::optional<std::string> backend;  // "ode" or "reference"; unset: the stage's default
   std::optional<std::uint64_t> seed;
   std::size_t runs = 1;
   bool runs_given = false;
@@ -44,7 +45,11 @@ int run(const Options& o) {
   if (!o.seed && o.runs_given) throw UserError("--runs needs --seed (without both, --resume continues every run)");
   if (o.seed) {
     std::optional<scenes::StageSpec> spec;
-    if (o.stage) spec = scenes::jobs::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from);
+    if (o.stage) {
+      std::optional<engine::Backend> backend;
+      if (o.backend) backend = *o.backend == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
+      spec = scenes::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from, backend);
+    }
     for (const std::uint64_t seed : scenes::jobs::run_seeds(*o.seed, o.runs)) {
       scenes::jobs::RunPlan p{seed, std::nullopt};
       if (spec) {
@@ -90,6 +95,11 @@ const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: ba
   sub.add_option("--set", o->sets, "override a key of the stage's scene, e.g. --set simulation.duration_s=2 (repeatable)")
       ->type_name("KEY=VALUE")
       ->take_all();
+  sub.add_option_function<std::string>("--backend", [o](const std::string& v) { o->backend = v; },
+                                       "mechanics of the evaluations: ode or reference (the hand-written mechanics, the "
+                                       "same equations at about 2.6x the speed); default: the stage's (" +
+                                           scenes::stage_backends_text() + ")")
+      ->check(CLI::IsMember({"ode", "reference"}));
   sub.add_option_function<std::uint64_t>("--seed", [o](const std::uint64_t& v) { o->seed = v; },
                                          "seed of the first run, 0 to 2^64 - R; run k has seed N+k (with --resume "
                                          "and no --seed: every run_<seed>/ of --out with a checkpoint)")

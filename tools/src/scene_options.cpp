@@ -38,15 +38,7 @@ void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_
   }
 }
 
-scenes::GenomeFile read_genome_file(const std::string& file) {
-  std::string text;
-  try {
-    text = scenes::io::read_file(file, kMaxGenomeFileBytes, "genome file");
-  } catch (const scenes::io::ReadError& e) {
-    throw scenes::SceneError(e.what());
-  }
-  return scenes::GenomeFile::from_json(text, file);
-}
+scenes::GenomeFile read_genome_file(const std::string& file) { return scenes::GenomeFile::read(file); }
 
 scenes::Scene load_scene(const SceneOptions& o) {
   scenes::Scene scene;

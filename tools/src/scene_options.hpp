@@ -38,10 +38,8 @@ void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_
 // scenes::SceneError.
 scenes::Scene load_scene(const SceneOptions& o);
 
-// A genome file holds a controller and the scene it was evolved on: a few scene files' worth.
-inline constexpr std::uintmax_t kMaxGenomeFileBytes = 4 * scenes::kMaxSceneFileBytes;
-// The genome file of --genome (scenes::GenomeFile::from_json), read with io::read_file: not a
-// regular file, or more than kMaxGenomeFileBytes, is refused naming the file. Throws SceneError.
+// The genome file of --genome (scenes::GenomeFile::read): not a regular file, or more than
+// scenes::kMaxGenomeFileBytes, is refused naming the file. Throws SceneError.
 scenes::GenomeFile read_genome_file(const std::string& file);
 
 }  // namespace animat::tools

@@ -68,22 +68,6 @@ std::vector<std::uint64_t> run_directories(const fs::path& out, const std::strin
   return seeds;
 }
 
-StageSpec stage_spec_from_files(const std::string& stage, const fs::path& scene,
-                                const std::vector<std::string>& overrides, const fs::path& from) {
-  StageSpec spec;
-  spec.stage = stage;
-  if (!scene.empty()) {
-    spec.scene_toml = read_input(scene, "--scene", kMaxInputBytes, "scene file");
-    spec.scene_name = scene.string();
-  }
-  spec.overrides = overrides;
-  if (!from.empty()) {
-    spec.from_genome_json = read_input(from, "--from", kMaxInputBytes, "genome file");
-    GenomeFile::from_json(spec.from_genome_json, from.string());  // its own errors name the file
-  }
-  return spec;
-}
-
 namespace {
 
 // A checkpoint holds the spec (a scene of at most 16 MiB, an input genome) and the population.

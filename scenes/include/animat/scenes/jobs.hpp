@@ -34,13 +34,6 @@ struct JobError : std::runtime_error {
 // allowed range when the last would pass 2^64 − 1.
 std::vector<std::uint64_t> run_seeds(std::uint64_t first, std::size_t runs);
 
-// The spec of a fresh run of `stage`: the files given (--scene, --from; empty: none) read now, so
-// the spec, and every checkpoint and best.json after it, holds their text and a resumed run
-// rebuilds exactly the problem it started with. Only regular files are read, within the scene
-// size bound; JobError (or SceneError for a bad genome file) naming the flag and the file.
-StageSpec stage_spec_from_files(const std::string& stage, const std::filesystem::path& scene,
-                                const std::vector<std::string>& overrides, const std::filesystem::path& from);
-
 // The seeds of the run directories of `out` (run_<seed>/, the seed in decimal without leading
 // zeros) that hold a regular file `file`, ascending.
 std::vector<std::uint64_t> run_directories(const std::filesystem::path& out, const std::string& file);

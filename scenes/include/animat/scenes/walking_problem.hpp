@@ -1,8 +1,9 @@
 #pragma once
 // The walking stage of the paper's evolution (section 4.2, "Encoding" and "Evaluation") as a
-// ga::Problem: the genome is the walking CPG's connections (neural::walking_gene_slots, mapped by
+// ga::Problem, for the code that measures it directly (Table 1); the stage itself is
+// scenes/src/stages/walking.cpp in the registry (evolution_stage.hpp). The genome is the walking CPG's connections (neural::walking_gene_slots, mapped by
 // neural::decode_walking_genome), the fitness the product of the max-speed, speed-range and
-// four-limb factors (scenes/gait.hpp, walking_fitness) over runs at several levels of the walking
+// four-limb factors (walking_fitness, scenes/src/fitness.cpp) over runs at several levels of the walking
 // drive. The swimming controller the walking CPG copies its segment from is the base scene's
 // (Ekeberg's by default, an evolved one through the scene's neural.connections). Formulas, gene
 // list and where every number comes from: docs/evolution.md, section 4.
@@ -19,23 +20,11 @@
 
 namespace animat::scenes {
 
-inline constexpr const char* kWalkingProblemKind = "animat.walking";
-
-// What the walking stage evolves on: plain data, so a remote worker rebuilds the same problem.
-struct WalkingStageSpec {
-  std::string scene_toml;               // base scene text; "" = scenes/salamander_walk.toml
-  std::string scene_name;               // stands for the scene in messages ("" = "walking")
-  std::vector<std::string> overrides;   // "dotted.key=value", applied after scene_toml
-  // drive.walking at each evaluation run, increasing (dimensionless) [I].
-  std::vector<double> levels{0.3, 0.5, 0.7, 0.9};
-  neural::WalkingGeneRanges ranges;      // [P] digit counts only; values [I]
-  WalkingFitnessParams fitness;          // [P] digit counts only; values [I]
-
-  // Exact round trip: from_bytes(to_bytes()) == *this. from_bytes throws SceneError.
-  std::string to_bytes() const;
-  static WalkingStageSpec from_bytes(const std::string& bytes);
-  friend bool operator==(const WalkingStageSpec&, const WalkingStageSpec&) = default;
-};
+// The walking stage's spec is the one stage spec (problem.hpp): stage "walking", its scene (empty:
+// scenes/salamander_walk.toml), overrides, the swimming controller's best.json (from_genome_json,
+// empty: Ekeberg's), and the settings a study varies: levels (drive.walking at each evaluation run,
+// increasing, dimensionless [I]; default 0.3, 0.5, 0.7, 0.9), gene ranges and fitness settings.
+using WalkingStageSpec = StageSpec;
 
 // One evaluation's measurements, per level and of the level the fitness takes the ground times
 // from (the fastest).
@@ -46,21 +35,22 @@ struct WalkingEvaluation {
   WalkingFitness fitness;
 };
 
+class WalkingModel;  // the walking stage's model (scenes/src/stages/walking.cpp)
+
 class WalkingProblem final : public ga::Problem {
  public:
   // Throws SceneError naming the scene and key when the spec's scene is bad or is not a salamander
-  // scene with the salamander controller, or a level is out of drive.walking's range.
-  // describe_as: what describe() gives (default {kWalkingProblemKind, spec.to_bytes()}); the
-  // walking stage of make_stage_problem describes itself as a stage problem.
-  explicit WalkingProblem(WalkingStageSpec spec, std::optional<ga::ProblemDescription> describe_as = {});
+  // scene with the salamander controller, or a level is out of drive.walking's range. The spec's
+  // stage is the walking stage (an empty one is taken as it); spec() is the resolved spec.
+  explicit WalkingProblem(StageSpec spec);
 
   std::size_t dimension() const override;
   ga::EvaluationResult evaluate(std::span<const double> genome) const override;
   double worst_fitness() const override { return 0.0; }  // a product of factors in [0, 1]
   std::optional<ga::ProblemDescription> describe() const override;
 
-  const WalkingStageSpec& spec() const { return spec_; }
-  const Scene& base_scene() const { return base_; }
+  const StageSpec& spec() const;
+  const Scene& base_scene() const;
   // The scene of one evaluation run: the genome's connections at drive.walking = level.
   Scene scene_for(std::span<const double> genome, double level) const;
   // Every measurement behind evaluate(); throws (SceneError, std::invalid_argument) when a run
@@ -68,26 +58,16 @@ class WalkingProblem final : public ga::Problem {
   WalkingEvaluation measure(std::span<const double> genome) const;
 
  private:
-  WalkingStageSpec spec_;
-  Scene base_;
-  std::optional<ga::ProblemDescription> description_;
+  std::shared_ptr<const WalkingModel> model_;
 };
 
-// The walking stage of the stage interface (problem.hpp; stage name "walking"): a StageSpec gives
-// the scene (empty: scenes/salamander_walk.toml), the overrides and, in from_genome_json, the
-// swimming controller's best.json whose network the walking CPG copies (empty: Ekeberg's);
-// levels, gene ranges and fitness settings are WalkingStageSpec's defaults. Throws SceneError.
-WalkingStageSpec walking_stage_spec(const StageSpec& spec);
+// The walking stage's problem, genes and `simulate --genome` scene: make_stage_problem,
+// stage_genes and scene_for_genome of a walking spec or genome.
 std::unique_ptr<ga::Problem> make_walking_stage_problem(const StageSpec& spec);
-// One GeneSpec per gene of neural::walking_gene_slots(): [−X, 0] for an inhibitory presynaptic
-// cell, [0, XY] otherwise, so GeneSpec::value is the decoded weight.
 std::vector<GeneSpec> walking_stage_genes(const StageSpec& spec);
-// The genome's walking scene at the highest level (the `animat simulate --genome` scene).
-Scene walking_scene_for_genome(const GenomeFile& file);
+Scene walking_scene_for_genome(const GenomeFile& file);  // at the highest level
+// The walking stage's name, for the code that makes its genome files (animat table1).
 inline constexpr const char* kWalkingStage = "walking";
-
-// The factory of kWalkingProblemKind (ga::ProblemDescription::data is WalkingStageSpec bytes).
-ga::ProblemFactory walking_problem_factory();
 
 // The walking stage's scene text on a swimming controller: salamander_walk.toml with the
 // swimmer's segmental connections replacing Ekeberg's. `why` names the swimmer in a comment line.
