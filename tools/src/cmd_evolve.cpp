@@ -10,22 +10,6 @@
 namespace animat::tools {
 namespace {
 
-struct Options {
-  std::optional<std::string> stage;
-  std::string from, scene;
-  std::vector<std::string> sets;
-  std::optional<std::string> backend;  // "ode" or "reference"; unset: the stage's default
-  std::optional<std::uint64_t> seed;
-  std::size_t runs = 1;
-  bool runs_given = false;
-  scenes::jobs::GivenSettings given;
-  std::size_t threads = 1;
-  double max_steps = scenes::kDefaultMaxSteps;
-  std::string out;
-  bool resume = false;
-  bool render = true;  // fitness.png and best_strip.png at the end of each run
-};
-
 template <class T>
 void optional_option(CLI::App& sub, const std::string& name, std::optional<T>& target, const std::string& help,
                      T lo, T hi) {
@@ -34,54 +18,9 @@ void optional_option(CLI::App& sub, const std::string& name, std::optional<T>& t
   opt->check(CLI::Range(lo, hi));
 }
 
-int run(const Options& o) {
-  scenes::jobs::Job job;
-  job.command = "evolve";
-  job.out = o.out;
-  job.resume = o.resume;
-  job.given = o.given;
-  job.max_steps = o.max_steps;
-  if (!o.seed && !o.resume) throw UserError("--seed N is required (it may be left out with --resume)");
-  if (!o.seed && o.runs_given) throw UserError("--runs needs --seed (without both, --resume continues every run)");
-  if (o.seed) {
-    std::optional<scenes::StageSpec> spec;
-    if (o.stage) {
-      std::optional<engine::Backend> backend;
-      if (o.backend) backend = *o.backend == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
-      spec = scenes::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from, backend);
-    }
-    for (const std::uint64_t seed : scenes::jobs::run_seeds(*o.seed, o.runs)) {
-      scenes::jobs::RunPlan p{seed, std::nullopt};
-      if (spec) {
-        // The settings of a fresh run: the stage's defaults, then every flag given.
-        ga::GaParameters params = scenes::stage_ga_defaults(*o.stage);
-        const auto& g = o.given;
-        if (g.generations) params.generations = *g.generations;
-        if (g.population) params.population = *g.population;
-        if (g.children) params.children = *g.children;
-        if (g.p_xover) params.p_xover = *g.p_xover;
-        if (g.p_mut) params.p_mut = *g.p_mut;
-        if (g.mutation_range) params.mutation_range = *g.mutation_range;
-        params.seed = seed;
-        try {
-          ga::validate(params);
-        } catch (const ga::GaError& e) {
-          throw UserError(e.what());
-        }
-        p.fresh = scenes::jobs::RunPlan::Fresh{*spec, params};
-      }
-      job.runs.push_back(std::move(p));
-    }
-  } else if (o.stage || !o.scene.empty() || !o.from.empty() || !o.sets.empty()) {
-    throw UserError("--stage, --scene, --from and --set need --seed (without it, --resume continues every run "
-                    "from its own checkpoint)");
-  }
-  return evolve::run_job(job, o.threads, o.render);
-}
-
 const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: batch runs, checkpoints, --resume",
                            [](CLI::App& sub) -> std::function<int()> {
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<evolve::EvolveOptions>();
   std::string stages;
   for (const auto& n : scenes::stage_names()) stages += (stages.empty() ? "" : ", ") + n;
   sub.add_option_function<std::string>("--stage", [o](const std::string& v) { o->stage = v; },
@@ -133,7 +72,7 @@ const RegisterCommand reg{{"evolve", "evolve controllers with the paper's GA: ba
       "evaluations at their next step, keep the last checkpoint and exit 130, 143 and 129. Under mpirun (or srun) "
       "rank 0 runs the job and every rank evaluates on --threads threads (docs/cluster.md). docs/evolution.md, "
       "\"Batch jobs\".");
-  return [o] { return run(*o); };
+  return [o] { return evolve::run_evolve(*o); };
 }}};
 
 }  // namespace

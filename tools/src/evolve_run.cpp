@@ -9,6 +9,8 @@
 
 #include "animat/ga/evaluator.hpp"
 #include "animat/scenes/interrupt.hpp"
+#include "animat/scenes/problem.hpp"
+#include "command.hpp"
 #include "animat/tools/plot.hpp"
 #include "swim_strip.hpp"
 #ifdef ANIMAT_HAVE_MPI
@@ -134,6 +136,51 @@ int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render, bool
   Display display;
   ga::ThreadPoolEvaluator evaluator(threads);
   return scenes::jobs::run_job(job, evaluator, hooks_of(display, render));
+}
+
+int run_evolve(const EvolveOptions& o) {
+  scenes::jobs::Job job;
+  job.command = "evolve";
+  job.out = o.out;
+  job.resume = o.resume;
+  job.given = o.given;
+  job.max_steps = o.max_steps;
+  if (!o.seed && !o.resume) throw UserError("--seed N is required (it may be left out with --resume)");
+  if (!o.seed && o.runs_given) throw UserError("--runs needs --seed (without both, --resume continues every run)");
+  if (o.seed) {
+    std::optional<scenes::StageSpec> spec;
+    if (o.stage) {
+      std::optional<engine::Backend> backend;
+      if (o.backend) backend = *o.backend == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
+      spec = scenes::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from, backend);
+    }
+    for (const std::uint64_t seed : scenes::jobs::run_seeds(*o.seed, o.runs)) {
+      scenes::jobs::RunPlan p{seed, std::nullopt};
+      if (spec) {
+        // The settings of a fresh run: the stage's defaults, then every flag given.
+        ga::GaParameters params = scenes::stage_ga_defaults(*o.stage);
+        const auto& g = o.given;
+        if (g.generations) params.generations = *g.generations;
+        if (g.population) params.population = *g.population;
+        if (g.children) params.children = *g.children;
+        if (g.p_xover) params.p_xover = *g.p_xover;
+        if (g.p_mut) params.p_mut = *g.p_mut;
+        if (g.mutation_range) params.mutation_range = *g.mutation_range;
+        params.seed = seed;
+        try {
+          ga::validate(params);
+        } catch (const ga::GaError& e) {
+          throw UserError(e.what());
+        }
+        p.fresh = scenes::jobs::RunPlan::Fresh{*spec, params};
+      }
+      job.runs.push_back(std::move(p));
+    }
+  } else if (o.stage || !o.scene.empty() || !o.from.empty() || !o.sets.empty()) {
+    throw UserError("--stage, --scene, --from and --set need --seed (without it, --resume continues every run "
+                    "from its own checkpoint)");
+  }
+  return run_job(job, o.threads, o.render);
 }
 
 }  // namespace animat::tools::evolve

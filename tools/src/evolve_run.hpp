@@ -3,6 +3,10 @@
 // command-line layer: the evaluator (threads, or under an MPI launcher every rank), the progress
 // display and the end-of-run pictures. docs/evolution.md, section 3; MPI: docs/cluster.md.
 #include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "animat/scenes/jobs.hpp"
 
@@ -13,5 +17,25 @@ namespace animat::tools::evolve {
 // end of each run fitness.png, and best_strip.png for a stage with a body. Returns the runner's
 // status (0, or 128 + signal); `worker` (if given) is set on the MPI ranks that only evaluated.
 int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker = nullptr);
+
+// The options of `animat evolve` (and of the Python module's animat.evolve), as given.
+struct EvolveOptions {
+  std::optional<std::string> stage;
+  std::string from, scene;
+  std::vector<std::string> sets;
+  std::optional<std::string> backend;  // "ode" or "reference"; unset: the stage's default
+  std::optional<std::uint64_t> seed;
+  std::size_t runs = 1;
+  bool runs_given = false;
+  scenes::jobs::GivenSettings given;
+  std::size_t threads = 1;
+  double max_steps = scenes::kDefaultMaxSteps;
+  std::string out;
+  bool resume = false;
+  bool render = true;  // fitness.png and best_strip.png at the end of each run
+};
+
+// The job of those options run by run_job. Throws UserError for options that make no job.
+int run_evolve(const EvolveOptions& o);
 
 }  // namespace animat::tools::evolve

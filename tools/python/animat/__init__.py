@@ -146,16 +146,18 @@ def read_png(path):
     return _animat.read_png(_os.fspath(path))
 
 
-def evolve(stage=None, *, seed, out, from_=None, scene=None, set=None, runs=1, generations=None,
+def evolve(stage=None, *, seed, out, from_=None, scene=None, set=None, backend=None, runs=1, generations=None,
            population=None, children=None, p_xover=None, p_mut=None, mutation_range=None, threads=1,
            resume=False, render=True):
     """``animat evolve`` with the same options (docs/evolution.md, "Batch jobs"): runs seeds
     seed .. seed + runs - 1 of the GA on a stage into OUT/run_<seed>/ (log.jsonl, best.json, the
-    checkpoint, fitness.png and best_strip.png), resumable with resume=True. Options left None
+    checkpoint, fitness.png and best_strip.png), resumable with resume=True. backend: "ode" or "reference" (None: the
+    stage's default). Options left None
     take the stage's defaults (Stage.ga_defaults). Returns {seed: best.json as read_genome gives
     it}. Ctrl-C stops it between evaluations with the checkpoints intact (KeyboardInterrupt)."""
     status = _animat._evolve(stage=stage, from_=None if from_ is None else _os.fspath(from_),
-                             scene=None if scene is None else _os.fspath(scene), set=set, seed=seed, runs=runs,
+                             scene=None if scene is None else _os.fspath(scene), set=set, backend=backend, seed=seed,
+                             runs=runs,
                              generations=generations, population=population, children=children, p_xover=p_xover,
                              p_mut=p_mut, mutation_range=mutation_range, threads=threads, out=_os.fspath(out),
                              resume=resume, render=render)

@@ -16,32 +16,34 @@ void bind_evolve(py::module_& m) {
   m.def(
       "_evolve",
       [](std::optional<std::string> stage, std::optional<std::string> from_, std::optional<std::string> scene,
-         const py::object& set, std::optional<std::uint64_t> seed, std::size_t runs,
+         const py::object& set, std::optional<std::string> backend, std::optional<std::uint64_t> seed, std::size_t runs,
          std::optional<std::size_t> generations, std::optional<std::size_t> population,
          std::optional<std::size_t> children, std::optional<double> p_xover, std::optional<double> p_mut,
          std::optional<double> mutation_range, std::size_t threads, const std::filesystem::path& out, bool resume,
          bool render) {
-        tools::evolve::JobOptions o;
+        tools::evolve::EvolveOptions o;
         o.stage = stage;
         o.from = from_.value_or("");
         o.scene = scene.value_or("");
         o.sets = override_list(set);
+        o.backend = backend;
         o.seed = seed;
         o.runs = runs;
-        o.generations = generations;
-        o.population = population;
-        o.children = children;
-        o.p_xover = p_xover;
-        o.p_mut = p_mut;
-        o.mutation_range = mutation_range;
+        o.runs_given = true;
+        o.given.generations = generations;
+        o.given.population = population;
+        o.given.children = children;
+        o.given.p_xover = p_xover;
+        o.given.p_mut = p_mut;
+        o.given.mutation_range = mutation_range;
         o.threads = threads;
-        o.out = out;
+        o.out = out.string();
         o.resume = resume;
         o.render = render;
         int status = 0;
         try {
           py::gil_scoped_release release;
-          status = tools::evolve::run_job(o);
+          status = tools::evolve::run_evolve(o);
         } catch (const tools::UserError& e) {
           throw py::value_error(e.what());
         }
@@ -54,7 +56,7 @@ void bind_evolve(py::module_& m) {
         return status;
       },
       py::kw_only(), py::arg("stage") = py::none(), py::arg("from_") = py::none(), py::arg("scene") = py::none(),
-      py::arg("set") = py::none(), py::arg("seed") = py::none(), py::arg("runs") = 1,
+      py::arg("set") = py::none(), py::arg("backend") = py::none(), py::arg("seed") = py::none(), py::arg("runs") = 1,
       py::arg("generations") = py::none(), py::arg("population") = py::none(), py::arg("children") = py::none(),
       py::arg("p_xover") = py::none(), py::arg("p_mut") = py::none(), py::arg("mutation_range") = py::none(),
       py::arg("threads") = 1, py::arg("out"), py::arg("resume") = false, py::arg("render") = true);
