@@ -42,13 +42,7 @@ class TestDriveStage final : public EvolutionStage {
   std::string scene_file() const override { return "ekeberg_segment.toml"; }
   StageSceneKind scene_kind() const override { return StageSceneKind::Segment; }
   engine::Backend default_backend() const override { return engine::Backend::Reference; }
-  ga::GaParameters ga_defaults() const override {
-    ga::GaParameters p;
-    p.population = 4;
-    p.children = 4;
-    p.generations = 2;
-    return p;
-  }
+  ga::GaParameters ga_defaults() const override { return {.population = 4, .children = 4, .generations = 2}; }
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = parse_scene(spec.scene_toml, spec.scene_name);
     base.backend = *spec.backend;

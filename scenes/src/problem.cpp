@@ -1,4 +1,4 @@
-// The stage spec, best.json and the stage problem over the registry's stages (stage.hpp): what
+// The stage spec, best.json and the stage problem over the registry's stages (evolution_stage.hpp): what
 // every stage shares. A stage's genes, scenes, runs and fitness are in its file in stages/.
 #include "animat/scenes/problem.hpp"
 

@@ -74,14 +74,74 @@ std::string drive_label(double v);  // "0.4"
 // The model's decode of a genome, validated, or the failed result saying why it cannot be built.
 std::optional<ga::EvaluationResult> unbuildable(const StageModel& model, std::span<const double> genome, Scene& out);
 
-// The runs and fitness shared by two stages each: the oscillator stages' drive levels (the
-// connections counted in the fitness or not) and the coupling stages' drive grid.
-ga::EvaluationResult evaluate_oscillator(const Scene& scene, bool count_connections);
-ga::EvaluationResult evaluate_coupling(const Scene& scene);
-// The oscillator and coupling stages' reference drive (the scene of `simulate --genome`) and
-// the check of their scenes.
-Scene oscillator_reference_scene(Scene s);
-Scene coupling_reference_scene(Scene s);
+// A lamprey stage's fixed properties as data: its name, shipped scene, scene kind and GA scale
+// (population = children, generations).
+class LampreyStage : public EvolutionStage {
+ public:
+  LampreyStage(std::string name, std::string scene_file, StageSceneKind kind, std::size_t population,
+               std::size_t generations)
+      : name_(std::move(name)), scene_file_(std::move(scene_file)), kind_(kind), population_(population),
+        generations_(generations) {}
+  std::string name() const final { return name_; }
+  std::string scene_file() const final { return scene_file_; }
+  StageSceneKind scene_kind() const final { return kind_; }
+  ga::GaParameters ga_defaults() const final {
+    return {.population = population_, .children = population_, .generations = generations_};
+  }
+
+ private:
+  std::string name_, scene_file_;
+  StageSceneKind kind_;
+  std::size_t population_, generations_;
+};
+
+// The oscillator stages' drive-weight genes (one per target type, [0, kMaxDriveWeight]): added to
+// a gene list, decoded from genes first.. into a scene, encoded from a scene.
+void add_drive_genes(std::vector<GeneSpec>& genes);
+void decode_drive(const StageModel& m, std::span<const double> genome, std::size_t first, Scene& s);
+void encode_drive(const StageModel& m, const Scene& s, std::size_t first, ga::Genome& g);
+
+// A lamprey stage's model: evaluate builds the genome's scene (a failed result when it cannot
+// be built) and hands it to the stage's runs.
+class LampreyModel : public StageModel {
+ public:
+  using StageModel::StageModel;
+  ga::EvaluationResult evaluate(std::span<const double> genome) const final {
+    Scene s;
+    if (auto failed = unbuildable(*this, genome, s)) return *failed;
+    return run(s);
+  }
+
+ protected:
+  virtual ga::EvaluationResult run(const Scene& scene) const = 0;  // the runs and the fitness
+};
+
+// The oscillator stages' runs (oscillator.cpp): the drive levels, the connections counted in the
+// fitness or not; the reference drive 0.4.
+class OscillatorRunsModel : public LampreyModel {
+ public:
+  OscillatorRunsModel(StageSpec spec, Scene base, std::vector<GeneSpec> genes, bool count_connections)
+      : LampreyModel(std::move(spec), std::move(base), std::move(genes)), count_connections_(count_connections) {}
+  Scene reference_scene(std::span<const double> genome) const final;
+
+ protected:
+  ga::EvaluationResult run(const Scene& scene) const final;
+
+ private:
+  bool count_connections_;
+};
+
+// The coupling stages' runs (coupling.cpp): the drive grid; the reference drive its first point.
+class CouplingRunsModel : public LampreyModel {
+ public:
+  using LampreyModel::LampreyModel;
+  Scene reference_scene(std::span<const double> genome) const final;
+
+ protected:
+  ga::EvaluationResult run(const Scene& scene) const final;
+};
+
+// The checks of the oscillator stages' scene (one segment) and the others' (a swimming body).
 void check_one_segment(const Scene& base, const StageSpec& spec);
 void check_swimming_body(const Scene& base, const StageSpec& spec);
 

@@ -35,9 +35,9 @@ double wave_fraction(const Scene& s, const Summary& q) {
   return static_cast<double>(good) / static_cast<double>(last - first + 1);
 }
 
-class CouplingModel final : public StageModel {
+class CouplingModel final : public CouplingRunsModel {
  public:
-  using StageModel::StageModel;
+  using CouplingRunsModel::CouplingRunsModel;
 
   Scene decode(std::span<const double> genome) const override {
     check_size(genome);
@@ -66,30 +66,11 @@ class CouplingModel final : public StageModel {
     }
     return g;
   }
-
-  Scene reference_scene(std::span<const double> genome) const override {
-    return coupling_reference_scene(decode(genome));
-  }
-
-  ga::EvaluationResult evaluate(std::span<const double> genome) const override {
-    Scene s;
-    if (auto failed = unbuildable(*this, genome, s)) return *failed;
-    return evaluate_coupling(s);
-  }
 };
 
-class CouplingStage final : public EvolutionStage {
+class CouplingStage final : public LampreyStage {
  public:
-  std::string name() const override { return "coupling"; }
-  std::string scene_file() const override { return "lamprey_swim.toml"; }
-  StageSceneKind scene_kind() const override { return StageSceneKind::Swimming; }
-  ga::GaParameters ga_defaults() const override {
-    ga::GaParameters p;
-    p.population = 30;
-    p.children = 30;
-    p.generations = 30;
-    return p;
-  }
+  CouplingStage() : LampreyStage("coupling", "lamprey_swim.toml", StageSceneKind::Swimming, 30, 30) {}
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, coupling_run_lengths());
     check_swimming_body(base, spec);
@@ -103,7 +84,8 @@ class CouplingStage final : public EvolutionStage {
 
 RunLengths coupling_run_lengths() { return {7.0, 2.5, 1.0}; }
 
-Scene coupling_reference_scene(Scene s) {
+Scene CouplingRunsModel::reference_scene(std::span<const double> genome) const {
+  Scene s = decode(genome);
   s.drive.global = fitness::kCouplingGrid[0].global;
   s.drive.extra = fitness::kCouplingGrid[0].extra;
   return s;
@@ -115,7 +97,8 @@ void check_swimming_body(const Scene& base, const StageSpec& spec) {
                      " needs a swimming body (body.kind = \"lamprey\")");
 }
 
-ga::EvaluationResult evaluate_coupling(const Scene& s0) {
+// The three grid points, stopped at the first without a swimming wave.
+ga::EvaluationResult CouplingRunsModel::run(const Scene& s0) const {
   Metrics m;
   m.reserve(32);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
   std::array<fitness::CouplingPoint, fitness::kCouplingGrid.size()> p{};

@@ -15,9 +15,9 @@ std::vector<GeneSpec> coupling_bio_genes() {
   return g;
 }
 
-class CouplingBioModel final : public StageModel {
+class CouplingBioModel final : public CouplingRunsModel {
  public:
-  using StageModel::StageModel;
+  using CouplingRunsModel::CouplingRunsModel;
 
   Scene decode(std::span<const double> genome) const override {
     check_size(genome);
@@ -46,30 +46,11 @@ class CouplingBioModel final : public StageModel {
         }
     return g;
   }
-
-  Scene reference_scene(std::span<const double> genome) const override {
-    return coupling_reference_scene(decode(genome));
-  }
-
-  ga::EvaluationResult evaluate(std::span<const double> genome) const override {
-    Scene s;
-    if (auto failed = unbuildable(*this, genome, s)) return *failed;
-    return evaluate_coupling(s);
-  }
 };
 
-class CouplingBioStage final : public EvolutionStage {
+class CouplingBioStage final : public LampreyStage {
  public:
-  std::string name() const override { return "coupling_bio"; }
-  std::string scene_file() const override { return "lamprey_swim.toml"; }
-  StageSceneKind scene_kind() const override { return StageSceneKind::Swimming; }
-  ga::GaParameters ga_defaults() const override {
-    ga::GaParameters p;
-    p.population = 30;
-    p.children = 30;
-    p.generations = 30;
-    return p;
-  }
+  CouplingBioStage() : LampreyStage("coupling_bio", "lamprey_swim.toml", StageSceneKind::Swimming, 30, 30) {}
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, coupling_run_lengths());
     check_swimming_body(base, spec);

@@ -93,9 +93,9 @@ ga::EvaluationResult evaluate_feedback(const Scene& s0, double v_no_feedback) {
   return {sc.fitness, std::move(m), false, ""};
 }
 
-class FeedbackModel final : public StageModel {
+class FeedbackModel final : public LampreyModel {
  public:
-  using StageModel::StageModel;
+  using LampreyModel::LampreyModel;
 
   // The barrier's flow is set from the open-water speed of the base controller without feedback.
   void prepare() override {
@@ -129,28 +129,17 @@ class FeedbackModel final : public StageModel {
     return g;
   }
 
-  ga::EvaluationResult evaluate(std::span<const double> genome) const override {
-    Scene s;
-    if (auto failed = unbuildable(*this, genome, s)) return *failed;
-    return evaluate_feedback(s, v_no_feedback_);
-  }
+
+ protected:
+  ga::EvaluationResult run(const Scene& scene) const override { return evaluate_feedback(scene, v_no_feedback_); }
 
  private:
   double v_no_feedback_ = 0.0;
 };
 
-class FeedbackStage final : public EvolutionStage {
+class FeedbackStage final : public LampreyStage {
  public:
-  std::string name() const override { return "feedback"; }
-  std::string scene_file() const override { return "speed_barrier_feedback.toml"; }
-  StageSceneKind scene_kind() const override { return StageSceneKind::Swimming; }
-  ga::GaParameters ga_defaults() const override {
-    ga::GaParameters p;
-    p.population = 20;
-    p.children = 20;
-    p.generations = 20;
-    return p;
-  }
+  FeedbackStage() : LampreyStage("feedback", "speed_barrier_feedback.toml", StageSceneKind::Swimming, 20, 20) {}
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, std::nullopt);  // the barrier scene's own 20 s
     check_swimming_body(base, spec);

@@ -17,6 +17,8 @@ namespace {
 constexpr double kAbsentWeight = -5.0;
 constexpr std::size_t kWeightGenes = kInterneurons.size() * kTargets.size() * 2;
 
+ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections);
+
 // The interneurons a segment uses, both sides counted (the paper's "4 interneurons" of section
 // 3.1 are two types on each side): a type is used when it receives input (drive or a connection)
 // and projects to the MNs or to another used interneuron. A fixed point from the MNs backwards.
@@ -59,14 +61,14 @@ std::vector<GeneSpec> oscillator_genes() {
     g.push_back(gene("sign." + unit_name(from), "sign of every " + unit_name(from) +
                                                     " output: inhibitory below 0.5, excitatory from 0.5",
                      0.0, 1.0, "1"));
-  for (UnitType t : kTargets)
-    g.push_back(gene("drive." + unit_name(t), "neural.drive_weight." + unit_name(t), 0.0, kMaxDriveWeight, "1"));
+  add_drive_genes(g);
   return g;
 }
 
-class OscillatorModel final : public StageModel {
+class OscillatorModel final : public OscillatorRunsModel {
  public:
-  using StageModel::StageModel;
+  OscillatorModel(StageSpec spec, Scene base, std::vector<GeneSpec> genes)
+      : OscillatorRunsModel(std::move(spec), std::move(base), std::move(genes), true) {}
 
   Scene decode(std::span<const double> genome) const override {
     check_size(genome);
@@ -81,8 +83,7 @@ class OscillatorModel final : public StageModel {
           const double sign = genome[kWeightGenes + fi] < 0.5 ? -1.0 : 1.0;
           if (w > 0.0) conns.push_back({kInterneurons[fi], to, contra, sign * w, 0, 0});
         }
-    k = kWeightGenes + kInterneurons.size();
-    for (size_t t = 0; t < kTargets.size(); ++t) s.cpg.drive_weight[t] = v(k++);
+    decode_drive(*this, genome, kWeightGenes + kInterneurons.size(), s);
     s.cpg.connections = std::move(conns);
     return s;
   }
@@ -103,33 +104,14 @@ class OscillatorModel final : public StageModel {
                                   [&](const auto& x) { return x.from == from && x.weight != 0.0; });
       g[k++] = c != scene.cpg.connections.end() && c->weight < 0.0 ? 0.0 : 1.0;
     }
-    for (size_t t = 0; t < kTargets.size(); ++t, ++k) g[k] = gene_of(genes()[k], scene.cpg.drive_weight[t]);
+    encode_drive(*this, scene, k, g);
     return g;
-  }
-
-  Scene reference_scene(std::span<const double> genome) const override {
-    return oscillator_reference_scene(decode(genome));
-  }
-
-  ga::EvaluationResult evaluate(std::span<const double> genome) const override {
-    Scene s;
-    if (auto failed = unbuildable(*this, genome, s)) return *failed;
-    return evaluate_oscillator(s, true);
   }
 };
 
-class OscillatorStage final : public EvolutionStage {
+class OscillatorStage final : public LampreyStage {
  public:
-  std::string name() const override { return "oscillator"; }
-  std::string scene_file() const override { return "ekeberg_segment.toml"; }
-  StageSceneKind scene_kind() const override { return StageSceneKind::Segment; }
-  ga::GaParameters ga_defaults() const override {
-    ga::GaParameters p;
-    p.population = 100;
-    p.children = 100;
-    p.generations = 100;
-    return p;
-  }
+  OscillatorStage() : LampreyStage("oscillator", "ekeberg_segment.toml", StageSceneKind::Segment, 100, 100) {}
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, oscillator_run_lengths());
     check_one_segment(base, spec);
@@ -142,9 +124,27 @@ class OscillatorStage final : public EvolutionStage {
 
 RunLengths oscillator_run_lengths() { return {4.0, 1.0, 0.7}; }  // calibration covers one cycle at 1.5 Hz
 
-Scene oscillator_reference_scene(Scene s) {
+void add_drive_genes(std::vector<GeneSpec>& g) {
+  for (UnitType t : kTargets)
+    g.push_back(gene("drive." + unit_name(t), "neural.drive_weight." + unit_name(t), 0.0, kMaxDriveWeight, "1"));
+}
+
+void decode_drive(const StageModel& m, std::span<const double> genome, std::size_t first, Scene& s) {
+  for (size_t t = 0; t < kTargets.size(); ++t) s.cpg.drive_weight[t] = m.genes()[first + t].value(genome[first + t]);
+}
+
+void encode_drive(const StageModel& m, const Scene& s, std::size_t first, ga::Genome& g) {
+  for (size_t t = 0; t < kTargets.size(); ++t) g[first + t] = gene_of(m.genes()[first + t], s.cpg.drive_weight[t]);
+}
+
+Scene OscillatorRunsModel::reference_scene(std::span<const double> genome) const {
+  Scene s = decode(genome);
   s.drive.global = fitness::kOscillatorReferenceDrive;
   return s;
+}
+
+ga::EvaluationResult OscillatorRunsModel::run(const Scene& scene) const {
+  return evaluate_oscillator(scene, count_connections_);
 }
 
 void check_one_segment(const Scene& base, const StageSpec& spec) {
@@ -153,6 +153,8 @@ void check_one_segment(const Scene& base, const StageSpec& spec) {
                      spec.stage + " evolves one segment (neural.segments = 1)");
 }
 
+namespace {
+// The four drive levels, stopped once two oscillating levels are out of reach.
 ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections) {
   Metrics m;
   m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
@@ -187,6 +189,7 @@ ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections
   m.emplace_back("stopped_early", static_cast<double>(early));
   return {sc.fitness, std::move(m), false, ""};
 }
+}  // namespace
 
 std::unique_ptr<EvolutionStage> make_oscillator_stage() { return std::make_unique<OscillatorStage>(); }
 

@@ -13,14 +13,14 @@ std::vector<GeneSpec> oscillator_bio_genes(const Scene& base) {
     g.push_back(gene("w." + conn_name(base.cpg.connections[i]),
                      "|neural.connections[" + std::to_string(i) + "].weight| (Ekeberg's sign)", 0.0, kMaxWeight,
                      "1"));
-  for (UnitType t : kTargets)
-    g.push_back(gene("drive." + unit_name(t), "neural.drive_weight." + unit_name(t), 0.0, kMaxDriveWeight, "1"));
+  add_drive_genes(g);
   return g;
 }
 
-class OscillatorBioModel final : public StageModel {
+class OscillatorBioModel final : public OscillatorRunsModel {
  public:
-  using StageModel::StageModel;
+  OscillatorBioModel(StageSpec spec, Scene base, std::vector<GeneSpec> genes)
+      : OscillatorRunsModel(std::move(spec), std::move(base), std::move(genes), false) {}
 
   Scene decode(std::span<const double> genome) const override {
     check_size(genome);
@@ -28,7 +28,7 @@ class OscillatorBioModel final : public StageModel {
     auto v = [&](size_t i) { return genes()[i].value(genome[i]); };
     size_t k = 0;
     for (auto& c : s.cpg.connections) c.weight = std::copysign(v(k++), c.weight);
-    for (size_t t = 0; t < kTargets.size(); ++t) s.cpg.drive_weight[t] = v(k++);
+    decode_drive(*this, genome, k, s);
     return s;
   }
 
@@ -38,33 +38,14 @@ class OscillatorBioModel final : public StageModel {
     const size_t n = base().cpg.connections.size();
     for (size_t i = 0; i < n && i < scene.cpg.connections.size(); ++i)
       g[i] = gene_of(genes()[i], std::abs(scene.cpg.connections[i].weight));
-    for (size_t t = 0; t < kTargets.size(); ++t) g[n + t] = gene_of(genes()[n + t], scene.cpg.drive_weight[t]);
+    encode_drive(*this, scene, n, g);
     return g;
-  }
-
-  Scene reference_scene(std::span<const double> genome) const override {
-    return oscillator_reference_scene(decode(genome));
-  }
-
-  ga::EvaluationResult evaluate(std::span<const double> genome) const override {
-    Scene s;
-    if (auto failed = unbuildable(*this, genome, s)) return *failed;
-    return evaluate_oscillator(s, false);
   }
 };
 
-class OscillatorBioStage final : public EvolutionStage {
+class OscillatorBioStage final : public LampreyStage {
  public:
-  std::string name() const override { return "oscillator_bio"; }
-  std::string scene_file() const override { return "ekeberg_segment.toml"; }
-  StageSceneKind scene_kind() const override { return StageSceneKind::Segment; }
-  ga::GaParameters ga_defaults() const override {
-    ga::GaParameters p;
-    p.population = 100;
-    p.children = 100;
-    p.generations = 100;
-    return p;
-  }
+  OscillatorBioStage() : LampreyStage("oscillator_bio", "ekeberg_segment.toml", StageSceneKind::Segment, 100, 100) {}
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, oscillator_run_lengths());
     check_one_segment(base, spec);

@@ -116,13 +116,7 @@ class WalkingStage final : public EvolutionStage {
   StageSceneKind scene_kind() const override { return StageSceneKind::Walking; }
   // [P] "small populations", two-digit numbers not recovered; the scale of the Table 1 batch
   // (docs/evolution.md section 4.3) [I].
-  ga::GaParameters ga_defaults() const override {
-    ga::GaParameters p;
-    p.population = 30;
-    p.children = 30;
-    p.generations = 12;
-    return p;
-  }
+  ga::GaParameters ga_defaults() const override { return {.population = 30, .children = 30, .generations = 12}; }
   // drive.walking at each evaluation run, increasing, dimensionless [I].
   std::vector<double> default_levels() const override { return {0.3, 0.5, 0.7, 0.9}; }
   // The walking CPG rests on a swimming controller.

@@ -1,8 +1,9 @@
 #pragma once
-// The lamprey stages of the paper's staged evolution (Ijspeert, Hallam & Willshaw 1998, section 4)
-// as ga::Problems: the fitness functions live here, never in ga/. A stage problem is built from
-// plain data (StageSpec), maps each gene linearly onto one model parameter (GeneSpec), and scores
-// a genome by running the scenes of its evaluation. Formulas and where every number comes from:
+// The stages of the paper's staged evolution (Ijspeert, Hallam & Willshaw 1998, sections 3 and 4)
+// as ga::Problems: the fitness functions live in scenes/, never in ga/. A stage problem is built
+// from plain data (StageSpec), maps each gene linearly onto one model parameter (GeneSpec), and
+// scores a genome by running the scenes of its evaluation. The stages themselves are the
+// registry's (evolution_stage.hpp); these functions reach them by the spec's stage name. Formulas and where every number comes from:
 // docs/evolution.md, section 2.
 #include <cstdint>
 #include <filesystem>
@@ -79,7 +80,7 @@ struct GeneSpec {
   friend bool operator==(const GeneSpec&, const GeneSpec&) = default;
 };
 
-// The registered stages' names, in evolution order (scenes/stage.hpp holds the registry).
+// The registered stages' names, in evolution order (the registry: evolution_stage.hpp).
 std::vector<std::string> stage_names();
 // Which backend each stage evaluates on by default, for --help: "ode for every stage", or a list.
 std::string stage_backends_text();
