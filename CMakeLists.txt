@@ -12,7 +12,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ANIMAT_WERROR "Treat warnings in animat's own code as errors" ON)
-option(ANIMAT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/animat fuzz)" OFF)
+option(ANIMAT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; tools/scripts/animat fuzz)" OFF)
 
 # Warnings apply to the project's own targets only, never to third-party headers (found as SYSTEM).
 function(animat_warnings target)

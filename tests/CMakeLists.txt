@@ -1,6 +1,6 @@
 include(GoogleTest)
 # One executable per tests/test_*.cpp (default suite) and tests/long_*.cpp (label "long", run
-# separately with `scripts/animat test-long`). Each test belongs to one module, named by its file
+# separately with `tools/scripts/animat test-long`). Each test belongs to one module, named by its file
 # name, and links that module's library and nothing above it, so a layering slip (a neural test
 # including an engine header, say) fails the build:
 #   test_neural_* test_neuron*   animat_neural  + support/neural (header-only, neural only)
@@ -178,3 +178,11 @@ if(TARGET animat_ga_mpi AND MPIEXEC_EXECUTABLE)
     animat_layering_check(layering.${name} ${name} "${ANIMAT_GA_FORBIDDEN}")
   endforeach()
 endif()
+
+# The C++ style: every source of the project as clang-format makes it with .clang-format
+# (tests/check_format.cmake). clang-format comes from packages.txt.
+find_program(ANIMAT_CLANG_FORMAT NAMES clang-format clang-format-14)
+add_test(NAME format.clang_format
+         COMMAND ${CMAKE_COMMAND} "-DCLANG_FORMAT=${ANIMAT_CLANG_FORMAT}" "-DSOURCE_DIR=${CMAKE_SOURCE_DIR}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+set_tests_properties(format.clang_format PROPERTIES LABELS "unit;format")

@@ -1,5 +1,5 @@
 // The reproduced behaviours of docs/reproduction.md on the full-length runs of the shipped scenes
-// (CTest label "long": `scripts/animat test-long`, or ctest -L long). Each expectation is the
+// (CTest label "long": `tools/scripts/animat test-long`, or ctest -L long). Each expectation is the
 // paper's or the reconstruction's (docs/reproduction.md); each tolerance says where it comes from. None was widened to pass: where
 // our figures differ from the reference, docs/reproduction.md reports the difference.
 #include <algorithm>

@@ -440,7 +440,11 @@ TEST(CliEvolve, TheCheckpointHoldsTheLogsLengthNotTheLog) {
   const auto small = fs::file_size(dir / "run_5/checkpoint");
   const std::string log2 = test::read_file(dir / "run_5/log.jsonl");
   ASSERT_EQ(evolve(job + " --generations 40 --resume", &out), 0) << out;
-  EXPECT_LT(fs::file_size(dir / "run_5/checkpoint"), small + 64) << "40 generations, the size of 2";
+  // The population's numbers differ in their digits from one generation to the next, so the size
+  // varies by some bytes; a checkpoint that held the log would grow by the whole log's growth.
+  const auto log_growth = fs::file_size(dir / "run_5/log.jsonl") - log2.size();
+  ASSERT_GT(log_growth, 4000u);
+  EXPECT_LT(fs::file_size(dir / "run_5/checkpoint"), small + log_growth / 8) << "40 generations, about the size of 2";
   const std::string ck = test::read_file(dir / "run_5/checkpoint");
   EXPECT_EQ(ck.rfind("animat-run-checkpoint 2\nstage oscillator_bio\nspec ", 0), 0u) << ck.substr(0, 200);
   EXPECT_NE(ck.find("\nlog " + std::to_string(fs::file_size(dir / "run_5/log.jsonl")) + " "), std::string::npos);

@@ -61,6 +61,7 @@ jobs::Job table1_job(const Table1Batch& b) {
 std::vector<Table1Row> read_table1_runs(const fs::path& dir) {
   std::vector<Table1Row> rows;
   if (!fs::is_directory(dir)) throw SceneError(dir.string() + ": no such directory (--runs)");
+  const std::string ekeberg_network = network_toml(WalkingProblem(stage_spec(kWalkingStage, {}, "")).base_scene().cpg);
   for (const std::uint64_t seed : jobs::run_directories(dir, "best.json")) {
     const fs::path rd = dir / ("run_" + std::to_string(seed));
     try {
@@ -69,11 +70,13 @@ std::vector<Table1Row> read_table1_runs(const fs::path& dir) {
         throw SceneError((rd / "best.json").string() + ": stage " + best.stage + ", not the walking stage of Table 1");
       Table1Row r;
       r.run = static_cast<int>(rows.size()) + 1;
-      r.origin = best.spec.scene_toml.empty() && best.spec.from_genome_json.empty() ? "Ekeberg" : "evolved";
       r.seed = best.seed;
       r.generation = best.generation;
       r.fitness = best.fitness;
-      const WalkingProblem problem(walking_stage_spec(best.spec));
+      const WalkingProblem problem(best.spec);
+      // Runs 1-5 walk on Ekeberg's swimming segment, the built-in network: the run's network is the
+      // one of the shipped walking scene.
+      r.origin = network_toml(problem.base_scene().cpg) == ekeberg_network ? "Ekeberg" : "evolved";
       r.spec = problem.spec();
       r.genome = best.genome;
       r.metrics = best.metrics;

@@ -1,4 +1,4 @@
-# libFuzzer targets (clang only), configured with -DANIMAT_FUZZ=ON by `scripts/animat fuzz`,
+# libFuzzer targets (clang only), configured with -DANIMAT_FUZZ=ON by `tools/scripts/animat fuzz`,
 # which also compiles every library with -fsanitize=fuzzer-no-link,address,undefined.
 foreach(t scene trace checkpoint genome)
   add_executable(fuzz_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${t}.cpp)

@@ -3,7 +3,7 @@
 // crash fuzzing found) through the target's entry point, for the default suite
 // (test_scene_fuzz_corpus.cpp, test_ga_fuzz_corpus.cpp). An entry accepts an input or refuses it
 // with its reader's error; anything escaping it fails the test, and under
-// `scripts/animat test-sanitize` a sanitizer report does too.
+// `tools/scripts/animat test-sanitize` a sanitizer report does too.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// libFuzzer target: see genome_entry.hpp. Built and run by `scripts/animat fuzz genome SECONDS`.
+// libFuzzer target: see genome_entry.hpp. Built and run by `tools/scripts/animat fuzz genome SECONDS`.
 #include "genome_entry.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

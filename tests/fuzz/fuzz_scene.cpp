@@ -1,4 +1,4 @@
-// libFuzzer target: see scene_entry.hpp. Built and run by `scripts/animat fuzz scene SECONDS`.
+// libFuzzer target: see scene_entry.hpp. Built and run by `tools/scripts/animat fuzz scene SECONDS`.
 #include "scene_entry.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -9,7 +9,7 @@ find_package(Python3 COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG QUIET)
 if(NOT Python3_FOUND OR NOT pybind11_FOUND)
   message(STATUS "animat: the Python module is not built: it needs pybind11-dev and python3-dev "
-                 "(packages.txt; scripts/animat installs them)")
+                 "(packages.txt; tools/scripts/animat installs them)")
   return()
 endif()
 set_property(GLOBAL PROPERTY ANIMAT_PYTHON_EXECUTABLE ${Python3_EXECUTABLE})

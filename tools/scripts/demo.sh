@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The main job on built-in defaults: what `scripts/animat demo` runs after building.
+# The main job on built-in defaults: what `tools/scripts/animat demo` runs after building.
 # Writes everything under out/ (or $ANIMAT_OUT) and prints the headline figures.
 set -euo pipefail
 build=$1
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 out=${ANIMAT_OUT:-$root/out}
 animat="$build/tools/animat"
 mkdir -p "$out"
