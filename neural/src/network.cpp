@@ -15,12 +15,12 @@
 namespace animat::neural {
 
 namespace detail {
-// A run of explicit synapses from one source to consecutive targets.
-struct SynapseRun {
-  int source = 0;
-  int target_first = 0;
-  int length = 0;
-  int weight_offset = 0;
+// The explicit synapses of one sign onto one target: entries [first, first + count) of the
+// source and |weight| arrays, in increasing source order.
+struct SynapseSum {
+  int target = 0;
+  int first = 0;
+  int count = 0;
 };
 }  // namespace detail
 
@@ -65,21 +65,21 @@ struct Network::Compiled {
     double drive_weight = 0.0;
     std::vector<int> exc_groups, inh_groups;  // band inputs: group, in band order
     std::vector<double> exc_w, inh_w;         // |weight| of each
-    bool exc_runs = false, inh_runs = false;  // explicit synapses reach this block
+    bool exc_synapses = false, inh_synapses = false;  // explicit synapses reach this block
   };
-  using Run = detail::SynapseRun;
-
   int pad = 0;
   std::vector<Prefix> prefixes;
   std::vector<Group> groups;
   std::vector<BlockUpdate> updates;
-  std::vector<Run> exc_runs, inh_runs;
-  std::vector<double> run_weights;  // |w|
+  std::vector<detail::SynapseSum> exc_sums, inh_sums;
+  std::vector<int> syn_source;
+  std::vector<double> syn_weight;  // |w|
   int max_count = 0;
 
-  // Workspace layout: explicit-synapse sums (and, for the fallback kernels, the summed inputs),
-  // then the group means, the prefix arrays and the scatter arrays.
-  int ws_exc = 0, ws_inh = 0, ws_size = 0;
+  // Workspace layout: explicit-synapse sums (a target no synapse reaches keeps the 0 of
+  // initial_state()), the fallback kernels' summed inputs (max_count each), then the group means
+  // and the prefix arrays.
+  int ws_exc = 0, ws_inh = 0, ws_scratch_exc = 0, ws_scratch_inh = 0, ws_size = 0;
 };
 
 namespace {
@@ -200,13 +200,14 @@ KernelChoice& current_kernel() {
   return k;
 }
 
-void add_runs(const std::vector<detail::SynapseRun>& runs, const double* __restrict weights,
-              const double* __restrict u, double* __restrict dst) {
-  for (const auto& r : runs) {
-    const double us = u[r.source];
-    const double* w = weights + r.weight_offset;
-    double* d = dst + r.target_first;
-    for (int k = 0; k < r.length; ++k) d[k] += w[k] * us;
+// Each target's explicit synapses summed from 0 in increasing source order: the order is fixed
+// when the network is built, so the sums are the same at every step and in every copy.
+void add_synapses(const std::vector<detail::SynapseSum>& sums, const int* __restrict source,
+                  const double* __restrict weight, const double* __restrict u, double* __restrict dst) {
+  for (const auto& t : sums) {
+    double acc = 0.0;
+    for (int k = t.first; k < t.first + t.count; ++k) acc += weight[k] * u[source[k]];
+    dst[t.target] = acc;
   }
 }
 
@@ -378,30 +379,28 @@ Network NetworkBuilder::build() && {
     }
   }
 
-  // Explicit synapses, sorted by (sign, source, target) into runs of consecutive targets. The
-  // order is fixed here, so the sums are the same at every step and in every copy.
+  // Explicit synapses, sorted by (sign, target, source): one sum per target, over its sources in
+  // increasing order (equal pairs in the order they were added).
   std::vector<Synapse> syn = net.synapses_;
   std::stable_sort(syn.begin(), syn.end(), [](const Synapse& a, const Synapse& b) {
     const bool ia = a.weight < 0.0, ib = b.weight < 0.0;
     if (ia != ib) return ia < ib;
-    if (a.source_unit != b.source_unit) return a.source_unit < b.source_unit;
-    return a.target_unit < b.target_unit;
+    if (a.target_unit != b.target_unit) return a.target_unit < b.target_unit;
+    return a.source_unit < b.source_unit;
   });
   for (std::size_t k = 0; k < syn.size(); ++k) {
     const Synapse& s = syn[k];
     const bool inh = s.weight < 0.0;
-    auto& runs = inh ? c->inh_runs : c->exc_runs;
-    const bool extend = k > 0 && !runs.empty() && (syn[k - 1].weight < 0.0) == inh &&
-                        syn[k - 1].source_unit == s.source_unit && syn[k - 1].target_unit + 1 == s.target_unit;
-    if (extend) {
-      ++runs.back().length;
-    } else {
-      runs.push_back({s.source_unit, s.target_unit, 1, static_cast<int>(c->run_weights.size())});
+    auto& sums = inh ? c->inh_sums : c->exc_sums;
+    if (sums.empty() || sums.back().target != s.target_unit) {
+      sums.push_back({s.target_unit, static_cast<int>(c->syn_source.size()), 0});
     }
-    c->run_weights.push_back(std::abs(s.weight));
+    ++sums.back().count;
+    c->syn_source.push_back(s.source_unit);
+    c->syn_weight.push_back(std::abs(s.weight));
     for (auto& bu : c->updates) {
       if (s.target_unit >= bu.first_unit && s.target_unit < bu.first_unit + bu.count) {
-        (inh ? bu.inh_runs : bu.exc_runs) = true;
+        (inh ? bu.inh_synapses : bu.exc_synapses) = true;
       }
     }
   }
@@ -412,7 +411,9 @@ Network NetworkBuilder::build() && {
   auto round_up = [](int x) { return (x + kLanes - 1) / kLanes * kLanes; };
   c->ws_exc = 0;
   c->ws_inh = round_up(n);
-  int off = c->ws_inh + round_up(n);
+  c->ws_scratch_exc = c->ws_inh + round_up(n);
+  c->ws_scratch_inh = c->ws_scratch_exc + round_up(c->max_count);
+  int off = c->ws_scratch_inh + round_up(c->max_count);
   for (auto& g : c->groups) {
     g.mean_offset = off + g.lead;
     off = round_up(g.mean_offset + g.count);
@@ -491,13 +492,9 @@ void Network::step(NetworkState& state, double dt) const {
     const auto& p = c.prefixes[g.prefix];
     kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
-  // Explicit synapses into the blocks they reach.
-  for (const auto& b : c.updates) {
-    if (b.exc_runs) std::fill_n(exc + b.first_unit, b.count, 0.0);
-    if (b.inh_runs) std::fill_n(inh + b.first_unit, b.count, 0.0);
-  }
-  add_runs(c.exc_runs, c.run_weights.data(), u, exc);
-  add_runs(c.inh_runs, c.run_weights.data(), u, inh);
+  // Explicit synapses into the targets they reach.
+  add_synapses(c.exc_sums, c.syn_source.data(), c.syn_weight.data(), u, exc);
+  add_synapses(c.inh_sums, c.syn_source.data(), c.syn_weight.data(), u, inh);
 
   // 2. Advance every unit, block by block; band inputs, brainstem drive and external input are
   // summed into ξ+'s and ξ−'s targets on the way.
@@ -518,17 +515,16 @@ void Network::step(NetworkState& state, double dt) const {
       a.inh_mean[t] = ws + c.groups[b.inh_groups[t]].mean_offset;
       a.inh_w[t] = b.inh_w[t];
     }
-    a.extra_exc = b.exc_runs ? exc + f : nullptr;
-    a.extra_inh = b.inh_runs ? inh + f : nullptr;
+    a.extra_exc = b.exc_synapses ? exc + f : nullptr;
+    a.extra_inh = b.inh_synapses ? inh + f : nullptr;
     a.drive = state.drive.data() + f;
     a.external = state.external.data() + f;
     a.xi_exc = state.xi_exc.data() + f;
     a.xi_inh = state.xi_inh.data() + f;
     a.theta = state.adaptation.data() + f;
     a.u = state.output.data() + f;
-    // The fallback kernels sum the inputs in place: safe, each unit's sum is read only by itself.
-    a.scratch_exc = exc + f;
-    a.scratch_inh = inh + f;
+    a.scratch_exc = ws + c.ws_scratch_exc;
+    a.scratch_inh = ws + c.ws_scratch_inh;
     kernel.fn(a);
   }
 }

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -161,6 +162,125 @@ void BM_LoopStages(benchmark::State& state, engine::Backend backend, const char*
   set_rates(state, sim_s, steps_total / static_cast<long long>(state.iterations()), wall_s);
 }
 
+// The walking stage against the lamprey swim in one run: both Experiments (lamprey_swim.toml and
+// the evolved walker, on ODE) are advanced in alternating chunks of kChunk steps, each with its
+// own StageClock, so that both see the same machine (its speed drifts within seconds when it is
+// shared). Each run restarts when it ends, and each finished run must reproduce its untimed
+// speed bit for bit. Counters: per stage and per part of the ODE step, µs per step, `swim_*` and
+// `walk_*`; `ratio_neural` and `ratio_step` = walk / swim; `*_outside_share` = the share of the
+// step that is neither dWorldStep nor the neural step (the project's own work around ODE).
+struct TimedRun {
+  scenes::Scene scene;
+  double expected_speed = 0.0;
+  StageClock clock;
+  std::unique_ptr<scenes::Experiment> exp;
+  long long steps = 0;
+
+  TimedRun(const char* name) : scene(lamprey_scene(engine::Backend::Ode, 0.0, name)) {
+    scenes::Experiment e(scene);
+    expected_speed = e.run(nullptr).locomotion.value().speed_m_s;
+    begin();
+  }
+  void begin() {
+    exp = std::make_unique<scenes::Experiment>(scene);
+    exp->start(nullptr);
+    if (engine::Mechanics* m = exp->mechanics()) m->set_step_observer(&clock);
+  }
+  // False if a finished run does not reproduce the untimed one.
+  bool advance(int steps_wanted) {
+    for (int k = 0; k < steps_wanted; ++k) {
+      clock.restart();
+      const bool more = exp->advance(nullptr, &clock);
+      ++steps;
+      if (!more) {
+        const scenes::ExperimentResult r = exp->result();
+        if (r.diverged || !r.locomotion || r.locomotion->speed_m_s != expected_speed) return false;
+        begin();
+      }
+    }
+    return true;
+  }
+  double stage_us(scenes::Stage s) const {
+    return 1e6 * clock.stage_s[static_cast<std::size_t>(s)] / static_cast<double>(steps);
+  }
+  double part_us(engine::StepPart p) const {
+    return 1e6 * clock.part_s[static_cast<std::size_t>(p)] / static_cast<double>(steps);
+  }
+  double total_us() const {
+    double t = 0.0;
+    for (double x : clock.stage_s) t += x;
+    return 1e6 * t / static_cast<double>(steps);
+  }
+};
+
+void BM_LoopStagesWalkVsSwim(benchmark::State& state) {
+  constexpr int kChunk = 500;
+  TimedRun swim("lamprey_swim.toml"), walk("genomes/walking_table1_run08.toml");
+  for (auto _ : state) {
+    if (!swim.advance(kChunk) || !walk.advance(kChunk)) {
+      state.SkipWithError("a stage-timed run does not reproduce its Experiment's speed");
+      return;
+    }
+  }
+  for (auto* run : {&swim, &walk}) {
+    const std::string p = run == &swim ? "swim_" : "walk_";
+    for (std::size_t s = 0; s < kStageNames.size(); ++s)
+      state.counters[p + kStageNames[s]] = run->stage_us(static_cast<scenes::Stage>(s));
+    for (std::size_t k = 0; k < kPartNames.size(); ++k)
+      state.counters[p + kPartNames[k]] = run->part_us(static_cast<engine::StepPart>(k));
+    state.counters[p + "total_us"] = run->total_us();
+    state.counters[p + "outside_share"] =
+        1.0 - (run->stage_us(scenes::Stage::Neural) + run->part_us(engine::StepPart::Solve)) / run->total_us();
+  }
+  state.counters["ratio_neural"] = walk.stage_us(scenes::Stage::Neural) / swim.stage_us(scenes::Stage::Neural);
+  state.counters["ratio_step"] = walk.total_us() / swim.total_us();
+}
+
+// This thread's CPU time: unlike the wall clock, it does not count the time other jobs hold the core.
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// The neural step alone, the walker's network against the lamprey's in one run: each scene's
+// network and state after 2 s of its closed-loop run (neither scene has edge cells, so the
+// network runs on by itself exactly as in the loop), stepped in alternating chunks of 200 steps;
+// CPU time of this thread.
+void BM_LoopNeuralWalkVsSwim(benchmark::State& state) {
+  struct Net {
+    std::unique_ptr<scenes::Experiment> exp;
+    neural::NetworkState s;
+    double dt = 0.0, seconds = 0.0;
+    explicit Net(const char* name) : exp(std::make_unique<scenes::Experiment>(lamprey_scene(engine::Backend::Ode, 0.0, name))) {
+      exp->start(nullptr);
+      while (exp->time_s() < 2.0) exp->advance(nullptr);
+      s = *exp->controller().network_state();
+      dt = exp->scene().simulation.dt_s;
+    }
+    void run(int steps) {
+      const neural::Network& net = *exp->controller().network();
+      const double t0 = thread_cpu_s();
+      for (int k = 0; k < steps; ++k) net.step(s, dt);
+      seconds += thread_cpu_s() - t0;
+      benchmark::DoNotOptimize(s.output.data());
+    }
+  };
+  constexpr int kChunk = 200;
+  Net swim("lamprey_swim.toml"), walk("genomes/walking_table1_run08.toml");
+  long long steps = 0;
+  for (auto _ : state) {
+    swim.run(kChunk);
+    walk.run(kChunk);
+    steps += kChunk;
+  }
+  state.counters["swim_us"] = 1e6 * swim.seconds / static_cast<double>(steps);
+  state.counters["walk_us"] = 1e6 * walk.seconds / static_cast<double>(steps);
+  state.counters["ratio"] = walk.seconds / swim.seconds;
+  state.counters["swim_units"] = swim.exp->controller().unit_count();
+  state.counters["walk_units"] = walk.exp->controller().unit_count();
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_LoopEvaluation, ode, engine::Backend::Ode, 0.0)->Unit(benchmark::kMillisecond);
@@ -172,5 +292,7 @@ BENCHMARK_CAPTURE(BM_LoopStages, reference, engine::Backend::Reference, "lamprey
 // One walking-stage run (the evolved walker on ground: pinned feet, 4 limbs, 820 units).
 BENCHMARK_CAPTURE(BM_LoopStages, salamander_walk_ode, engine::Backend::Ode, "genomes/walking_table1_run08.toml")
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LoopStagesWalkVsSwim)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LoopNeuralWalkVsSwim)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopSetup, ode, engine::Backend::Ode)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopSetup, reference, engine::Backend::Reference)->Unit(benchmark::kMillisecond);

@@ -104,7 +104,7 @@ class Network {
   // dt in s, > 0 (std::invalid_argument otherwise, or when the state was not made by this
   // network's initial_state()). Allocation-free. Band inputs are means over the sources in range,
   // computed from prefix sums of each source block (cost independent of the extents); explicit
-  // synapses are stored as runs of consecutive targets. Bit-deterministic: the order of every sum
+  // synapses are summed per target in source order. Bit-deterministic: the order of every sum
   // is fixed at build time and the exp uses IEEE add/mul only (network_exp).
   void step(NetworkState& state, double dt) const;
 
