@@ -66,11 +66,24 @@ struct Network::Compiled {
     std::vector<int> exc_groups, inh_groups;  // band inputs: group, in band order
     std::vector<double> exc_w, inh_w;         // |weight| of each
     bool exc_synapses = false, inh_synapses = false;  // explicit synapses reach this block
+    int pack = -1;                                    // the pack it belongs to, if any
+  };
+  // Two or more consecutive blocks shorter than a vector: one vector step for all their units
+  // instead of a partial vector per block (kernels with a pack kernel). The per-unit arrays are
+  // in the units' lanes: element lead + j is unit first_unit + j.
+  struct Pack {
+    int first_unit = 0;
+    int count = 0;
+    int lead = 0;
+    std::vector<int> updates;  // indices into `updates`
+    UnitArray tau_d, tau_a, threshold, gain, mu, drive_w;
+    int ws_exc = 0, ws_inh = 0;  // summed inputs, workspace offsets of element lead
   };
   int pad = 0;
   std::vector<Prefix> prefixes;
   std::vector<Group> groups;
   std::vector<BlockUpdate> updates;
+  std::vector<Pack> packs;
   std::vector<detail::SynapseSum> exc_sums, inh_sums;
   std::vector<int> syn_source;
   std::vector<double> syn_weight;  // |w|
@@ -140,6 +153,29 @@ struct BlockArgs {
   double* scratch_inh;
 };
 
+// A pack of consecutive blocks shorter than a vector, advanced as one run of units (kernels with
+// a pack kernel only): per-unit constants and summed inputs, all arrays indexed from the pack's
+// first unit and laid out in the units' lanes.
+struct PackArgs {
+  int count;
+  int lead;   // first unit's lane in its vector
+  double dt;  // s
+  const double* tau_d;  // s
+  const double* tau_a;  // s
+  const double* threshold;
+  const double* gain;
+  const double* mu;
+  const double* drive_w;
+  const double* s_exc;  // summed synaptic inputs (the sum kernel's, block by block)
+  const double* s_inh;
+  const double* drive;
+  const double* external;
+  double* xi_exc;
+  double* xi_inh;
+  double* theta;
+  double* u;
+};
+
 // The update kernel, compiled for AVX-512, AVX2 and the baseline ISA and picked once at start-up
 // (target_clones cannot be used: it clones after GCC has lowered the vector compares for the
 // baseline ISA).
@@ -177,21 +213,39 @@ struct BlockArgs {
 using UpdateKernel = void (*)(const BlockArgs&);
 using ScanKernel = void (*)(const double*, int, double*, int);
 using WindowKernel = void (*)(const double*, const double*, double*, int, int, int);
+using SumKernel = void (*)(int, const double*, const double* const*, const double*, int, double*);
+using PackKernel = void (*)(const PackArgs&);
 
 struct KernelChoice {
   const char* name;
   UpdateKernel fn;
   ScanKernel scan;
   WindowKernel window;
+  SumKernel sum;
+  PackKernel pack;  // nullptr: packed blocks are advanced block by block
 };
+
+KernelChoice default_kernel() {
+  return {"default", update_block_default, scan_default, update_block_default_window, update_block_default_sum, nullptr};
+}
+
+#ifdef ANIMAT_HAVE_ISA_KERNELS
+KernelChoice avx2_kernel() {
+  return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window, update_block_avx2_sum, nullptr};
+}
+KernelChoice avx512_kernel() {
+  return {"avx512f",           update_block_avx512,    scan_avx512, update_block_avx512_window,
+          update_block_avx512_sum, update_block_avx512_pack};
+}
+#endif
 
 KernelChoice best_update_kernel() {
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
+  if (__builtin_cpu_supports("avx512f")) return avx512_kernel();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return avx2_kernel();
 #endif
-  return {"default", update_block_default, scan_default, update_block_default_window};
+  return default_kernel();
 }
 
 // A function-local static: chosen on first use, whatever the order of static initialisation.
@@ -405,9 +459,43 @@ Network NetworkBuilder::build() && {
     }
   }
 
+  // Packs: maximal runs of at least two consecutive blocks shorter than a vector (consecutive
+  // updates are adjacent in the unit index).
+  for (std::size_t k = 0; k < c->updates.size();) {
+    std::size_t end = k;
+    while (end < c->updates.size() && c->updates[end].count < kLanes) ++end;
+    if (end - k >= 2) {
+      Network::Compiled::Pack pk;
+      pk.first_unit = c->updates[k].first_unit;
+      pk.lead = pk.first_unit % kLanes;
+      const int length = (pk.lead + c->updates[end - 1].first_unit + c->updates[end - 1].count - pk.first_unit +
+                          kLanes - 1) / kLanes * kLanes;
+      pk.count = c->updates[end - 1].first_unit + c->updates[end - 1].count - pk.first_unit;
+      // Lanes outside the pack get harmless constants (they are computed, never stored).
+      for (UnitArray* a : {&pk.tau_d, &pk.tau_a}) a->assign(static_cast<std::size_t>(length), 1.0);
+      for (UnitArray* a : {&pk.threshold, &pk.gain, &pk.mu, &pk.drive_w}) a->assign(static_cast<std::size_t>(length), 0.0);
+      for (std::size_t b = k; b < end; ++b) {
+        auto& bu = c->updates[b];
+        bu.pack = static_cast<int>(c->packs.size());
+        pk.updates.push_back(static_cast<int>(b));
+        for (int j = 0; j < bu.count; ++j) {
+          const auto at = static_cast<std::size_t>(pk.lead + bu.first_unit - pk.first_unit + j);
+          pk.tau_d[at] = bu.params.tau_d_s;
+          pk.tau_a[at] = bu.params.tau_a_s;
+          pk.threshold[at] = bu.params.threshold;
+          pk.gain[at] = bu.params.gain;
+          pk.mu[at] = bu.params.adaptation;
+          pk.drive_w[at] = bu.drive_weight;
+        }
+      }
+      c->packs.push_back(std::move(pk));
+    }
+    k = end == k ? k + 1 : end;
+  }
+
   // Offsets keep each array in the lanes of the units it is read with (the workspace starts on
   // a cache line): the explicit-synapse sums like the units, each group's means like its first
-  // target block.
+  // target block, each pack's summed inputs like its units.
   auto round_up = [](int x) { return (x + kLanes - 1) / kLanes * kLanes; };
   c->ws_exc = 0;
   c->ws_inh = round_up(n);
@@ -417,6 +505,12 @@ Network NetworkBuilder::build() && {
   for (auto& g : c->groups) {
     g.mean_offset = off + g.lead;
     off = round_up(g.mean_offset + g.count);
+  }
+  for (auto& pk : c->packs) {
+    pk.ws_exc = off + pk.lead;
+    off = round_up(pk.ws_exc + pk.count);
+    pk.ws_inh = off + pk.lead;
+    off = round_up(pk.ws_inh + pk.count);
   }
   for (auto& p : c->prefixes) {
     p.offset = off;
@@ -498,7 +592,45 @@ void Network::step(NetworkState& state, double dt) const {
 
   // 2. Advance every unit, block by block; band inputs, brainstem drive and external input are
   // summed into ξ+'s and ξ−'s targets on the way.
+  const bool packed = kernel.pack != nullptr;
+  if (packed) {
+    for (const auto& pk : c.packs) {
+      const std::size_t f = static_cast<std::size_t>(pk.first_unit);
+      double* s_exc = ws + pk.ws_exc;
+      double* s_inh = ws + pk.ws_inh;
+      for (int ui : pk.updates) {
+        const auto& b = c.updates[static_cast<std::size_t>(ui)];
+        const double* means[kMaxTerms];
+        for (std::size_t t = 0; t < b.exc_groups.size(); ++t) means[t] = ws + c.groups[b.exc_groups[t]].mean_offset;
+        kernel.sum(b.count, b.exc_synapses ? exc + b.first_unit : nullptr, means, b.exc_w.data(),
+                   static_cast<int>(b.exc_groups.size()), s_exc + (b.first_unit - pk.first_unit));
+        for (std::size_t t = 0; t < b.inh_groups.size(); ++t) means[t] = ws + c.groups[b.inh_groups[t]].mean_offset;
+        kernel.sum(b.count, b.inh_synapses ? inh + b.first_unit : nullptr, means, b.inh_w.data(),
+                   static_cast<int>(b.inh_groups.size()), s_inh + (b.first_unit - pk.first_unit));
+      }
+      const auto lead = static_cast<std::size_t>(pk.lead);
+      const PackArgs a{pk.count,
+                       pk.lead,
+                       dt,
+                       pk.tau_d.data() + lead,
+                       pk.tau_a.data() + lead,
+                       pk.threshold.data() + lead,
+                       pk.gain.data() + lead,
+                       pk.mu.data() + lead,
+                       pk.drive_w.data() + lead,
+                       s_exc,
+                       s_inh,
+                       state.drive.data() + f,
+                       state.external.data() + f,
+                       state.xi_exc.data() + f,
+                       state.xi_inh.data() + f,
+                       state.adaptation.data() + f,
+                       state.output.data() + f};
+      kernel.pack(a);
+    }
+  }
   for (const auto& b : c.updates) {
+    if (packed && b.pack >= 0) continue;
     const std::size_t f = static_cast<std::size_t>(b.first_unit);
     BlockArgs a;
     a.count = b.count;
@@ -542,16 +674,16 @@ std::vector<std::string_view> available_update_kernels() {
 
 void force_update_kernel(std::string_view name) {
   if (name == "default") {
-    current_kernel() = {"default", update_block_default, scan_default, update_block_default_window};
+    current_kernel() = default_kernel();
     return;
   }
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   if (name == "avx2" && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
-    current_kernel() = {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
+    current_kernel() = avx2_kernel();
     return;
   }
   if (name == "avx512f" && __builtin_cpu_supports("avx512f")) {
-    current_kernel() = {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
+    current_kernel() = avx512_kernel();
     return;
   }
 #endif

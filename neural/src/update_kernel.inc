@@ -132,21 +132,20 @@ static inline void avx512_store(double* p, __mmask8 m, const v8d& x) {
   }
 }
 
-template <bool kWhole>
-static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
-  const BlockConstants& k = a.k;
+// One vector's Euler step of ξ+, ξ−, ϑ and u from its summed synaptic inputs. K holds the units'
+// constants: a block's (BlockConstants, scalars broadcast as memory operands) or a pack's (one per
+// lane); the operations, and so the bits, are the same. The pointers are at the vector's first lane.
+template <bool kWhole, class K>
+static inline void avx512_advance(const K& k, __mmask8 lanes, v8d s_exc, v8d s_inh, const double* drive,
+                                  const double* external, double* xi_exc, double* xi_inh, double* theta, double* u) {
   const v8d zero{};
   const v8d one = zero + 1.0;
-  v8d s_exc = a.extra_exc ? avx512_load<kWhole>(lanes, a.extra_exc + i) : zero;
-  v8d s_inh = a.extra_inh ? avx512_load<kWhole>(lanes, a.extra_inh + i) : zero;
-  for (int t = 0; t < a.n_exc; ++t) s_exc = fmadd(a.exc_w[t], avx512_load<kWhole>(lanes, a.exc_mean[t] + i), s_exc);
-  for (int t = 0; t < a.n_inh; ++t) s_inh = fmadd(a.inh_w[t], avx512_load<kWhole>(lanes, a.inh_mean[t] + i), s_inh);
-  const v8d dr = avx512_load<kWhole>(lanes, a.drive + i);
-  const v8d ex = avx512_load<kWhole>(lanes, a.external + i);
-  const v8d xe0 = avx512_load<kWhole>(lanes, a.xi_exc + i);
-  const v8d xi0 = avx512_load<kWhole>(lanes, a.xi_inh + i);
-  const v8d th0 = avx512_load<kWhole>(lanes, a.theta + i);
-  const v8d u0 = avx512_load<kWhole>(lanes, a.u + i);
+  const v8d dr = avx512_load<kWhole>(lanes, drive);
+  const v8d ex = avx512_load<kWhole>(lanes, external);
+  const v8d xe0 = avx512_load<kWhole>(lanes, xi_exc);
+  const v8d xi0 = avx512_load<kWhole>(lanes, xi_inh);
+  const v8d th0 = avx512_load<kWhole>(lanes, theta);
+  const v8d u0 = avx512_load<kWhole>(lanes, u);
   const v8d neg_mu = zero - k.mu;
   const v8d in_exc = s_exc + fmadd(k.drive_w, dr, ex);
   const v8d xe = fmadd(k.kd, in_exc - xe0, xe0);
@@ -171,10 +170,62 @@ static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
     const v8d v = fmadd_intrinsic(neg_mu, th, (one - e) - xi);
     un = v > zero ? v : zero;
   }
-  avx512_store<kWhole>(a.xi_exc + i, lanes, xe);
-  avx512_store<kWhole>(a.xi_inh + i, lanes, xi);
-  avx512_store<kWhole>(a.theta + i, lanes, th);
-  avx512_store<kWhole>(a.u + i, lanes, un);
+  avx512_store<kWhole>(xi_exc, lanes, xe);
+  avx512_store<kWhole>(xi_inh, lanes, xi);
+  avx512_store<kWhole>(theta, lanes, th);
+  avx512_store<kWhole>(u, lanes, un);
+}
+
+template <bool kWhole>
+static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
+  const v8d zero{};
+  v8d s_exc = a.extra_exc ? avx512_load<kWhole>(lanes, a.extra_exc + i) : zero;
+  v8d s_inh = a.extra_inh ? avx512_load<kWhole>(lanes, a.extra_inh + i) : zero;
+  for (int t = 0; t < a.n_exc; ++t) s_exc = fmadd(a.exc_w[t], avx512_load<kWhole>(lanes, a.exc_mean[t] + i), s_exc);
+  for (int t = 0; t < a.n_inh; ++t) s_inh = fmadd(a.inh_w[t], avx512_load<kWhole>(lanes, a.inh_mean[t] + i), s_inh);
+  avx512_advance<kWhole>(a.k, lanes, s_exc, s_inh, a.drive + i, a.external + i, a.xi_exc + i, a.xi_inh + i,
+                         a.theta + i, a.u + i);
+}
+
+// A pack's vector: the constants of each lane's own unit (Euler factors from its time constants:
+// the same division as the block path's, one rounding).
+struct PackLanes {
+  v8d kd, ka, threshold, gain, mu, drive_w;
+};
+
+template <bool kWhole>
+static inline void avx512_pack_update(const PackArgs& a, int i, __mmask8 lanes) {
+  const v8d dt = v8d{} + a.dt;
+  const PackLanes k{dt / avx512_load<kWhole>(lanes, a.tau_d + i), dt / avx512_load<kWhole>(lanes, a.tau_a + i),
+                    avx512_load<kWhole>(lanes, a.threshold + i),  avx512_load<kWhole>(lanes, a.gain + i),
+                    avx512_load<kWhole>(lanes, a.mu + i),         avx512_load<kWhole>(lanes, a.drive_w + i)};
+  avx512_advance<kWhole>(k, lanes, avx512_load<kWhole>(lanes, a.s_exc + i), avx512_load<kWhole>(lanes, a.s_inh + i),
+                         a.drive + i, a.external + i, a.xi_exc + i, a.xi_inh + i, a.theta + i, a.u + i);
+}
+
+// The vectors from the one holding unit 0 (lead lanes before it) to the one holding unit
+// count − 1; only the first and the last may be partial.
+template <class Args, class Whole, class Part>
+static inline void avx512_for_vectors(const Args& a, Whole whole, Part part) {
+  for (int i = -a.lead; i < a.count; i += kLanes) {
+    const int lo = i < 0 ? -i : 0;
+    const int hi = a.count - i < kLanes ? a.count - i : kLanes;
+    const __mmask8 lanes = static_cast<__mmask8>(((1u << hi) - 1u) & ~((1u << lo) - 1u));
+    if (lanes == 0xFF) {
+      whole(a, i, lanes);
+    } else {
+      part(a, i, lanes);
+    }
+  }
+}
+
+// Blocks shorter than a vector, consecutive in the unit index (the walking CPG's, a one-segment
+// chain's), advanced together: their inputs summed block by block beforehand (the sum kernel),
+// each lane with its own unit's constants.
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
+  avx512_for_vectors(
+      a, [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<true>(x, i, m); },
+      [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<false>(x, i, m); });
 }
 #endif
 
@@ -218,18 +269,9 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(int count, const BlockConstant
 
 static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
 #if ANIMAT_KERNEL_AVX512
-  // From the vector holding the block's first unit (a.lead lanes before it) to the one holding
-  // its last; only the first and the last are partial.
-  for (int i = -a.lead; i < a.count; i += kLanes) {
-    const int lo = i < 0 ? -i : 0;
-    const int hi = a.count - i < kLanes ? a.count - i : kLanes;
-    const __mmask8 lanes = static_cast<__mmask8>(((1u << hi) - 1u) & ~((1u << lo) - 1u));
-    if (lanes == 0xFF) {
-      avx512_update<true>(a, i, lanes);
-    } else {
-      avx512_update<false>(a, i, lanes);
-    }
-  }
+  avx512_for_vectors(
+      a, [](const BlockArgs& x, int i, __mmask8 m) { avx512_update<true>(x, i, m); },
+      [](const BlockArgs& x, int i, __mmask8 m) { avx512_update<false>(x, i, m); });
   return;
 #endif
   ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc_mean, a.exc_w, a.n_exc, a.scratch_exc);
