@@ -16,11 +16,14 @@ namespace animat::neural {
 
 namespace detail {
 // The explicit synapses of one sign onto one target: entries [first, first + count) of the
-// source and |weight| arrays, in increasing source order.
+// source and |weight| arrays, in increasing source order. Targets whose lists are equal (the
+// trunk MNs of one walking region and side) have equal sums: the sum is formed once and
+// written to each of them, entries [targets_first, + targets_count) of the target array.
 struct SynapseSum {
-  int target = 0;
   int first = 0;
   int count = 0;
+  int targets_first = 0;
+  int targets_count = 0;
 };
 }  // namespace detail
 
@@ -87,6 +90,7 @@ struct Network::Compiled {
   std::vector<detail::SynapseSum> exc_sums, inh_sums;
   std::vector<int> syn_source;
   std::vector<double> syn_weight;  // |w|
+  std::vector<int> syn_target;
   int max_count = 0;
 
   // Workspace layout: explicit-synapse sums (a target no synapse reaches keeps the 0 of
@@ -257,11 +261,12 @@ KernelChoice& current_kernel() {
 // Each target's explicit synapses summed from 0 in increasing source order: the order is fixed
 // when the network is built, so the sums are the same at every step and in every copy.
 void add_synapses(const std::vector<detail::SynapseSum>& sums, const int* __restrict source,
-                  const double* __restrict weight, const double* __restrict u, double* __restrict dst) {
+                  const double* __restrict weight, const int* __restrict target, const double* __restrict u,
+                  double* __restrict dst) {
   for (const auto& t : sums) {
     double acc = 0.0;
     for (int k = t.first; k < t.first + t.count; ++k) acc += weight[k] * u[source[k]];
-    dst[t.target] = acc;
+    for (int k = t.targets_first; k < t.targets_first + t.targets_count; ++k) dst[target[k]] = acc;
   }
 }
 
@@ -442,21 +447,42 @@ Network NetworkBuilder::build() && {
     if (a.target_unit != b.target_unit) return a.target_unit < b.target_unit;
     return a.source_unit < b.source_unit;
   });
+  struct TargetList {
+    bool inh = false;
+    std::vector<int> sources;
+    std::vector<double> weights;  // |w|
+    std::vector<int> targets;
+  };
+  std::vector<TargetList> lists;
   for (std::size_t k = 0; k < syn.size(); ++k) {
     const Synapse& s = syn[k];
     const bool inh = s.weight < 0.0;
-    auto& sums = inh ? c->inh_sums : c->exc_sums;
-    if (sums.empty() || sums.back().target != s.target_unit) {
-      sums.push_back({s.target_unit, static_cast<int>(c->syn_source.size()), 0});
+    if (k == 0 || syn[k - 1].target_unit != s.target_unit || (syn[k - 1].weight < 0.0) != inh) {
+      lists.push_back({inh, {}, {}, {s.target_unit}});
     }
-    ++sums.back().count;
-    c->syn_source.push_back(s.source_unit);
-    c->syn_weight.push_back(std::abs(s.weight));
+    lists.back().sources.push_back(s.source_unit);
+    lists.back().weights.push_back(std::abs(s.weight));
     for (auto& bu : c->updates) {
       if (s.target_unit >= bu.first_unit && s.target_unit < bu.first_unit + bu.count) {
         (inh ? bu.inh_synapses : bu.exc_synapses) = true;
       }
     }
+  }
+  std::vector<TargetList> distinct;
+  for (auto& l : lists) {
+    auto same = std::find_if(distinct.begin(), distinct.end(), [&](const TargetList& d) {
+      return d.inh == l.inh && d.sources == l.sources && d.weights == l.weights;
+    });
+    if (same == distinct.end()) distinct.push_back(std::move(l));
+    else same->targets.push_back(l.targets.front());
+  }
+  for (const auto& d : distinct) {
+    (d.inh ? c->inh_sums : c->exc_sums)
+        .push_back({static_cast<int>(c->syn_source.size()), static_cast<int>(d.sources.size()),
+                    static_cast<int>(c->syn_target.size()), static_cast<int>(d.targets.size())});
+    c->syn_source.insert(c->syn_source.end(), d.sources.begin(), d.sources.end());
+    c->syn_weight.insert(c->syn_weight.end(), d.weights.begin(), d.weights.end());
+    c->syn_target.insert(c->syn_target.end(), d.targets.begin(), d.targets.end());
   }
 
   // Packs: maximal runs of at least two consecutive blocks shorter than a vector (consecutive
@@ -587,8 +613,8 @@ void Network::step(NetworkState& state, double dt) const {
     kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
   // Explicit synapses into the targets they reach.
-  add_synapses(c.exc_sums, c.syn_source.data(), c.syn_weight.data(), u, exc);
-  add_synapses(c.inh_sums, c.syn_source.data(), c.syn_weight.data(), u, inh);
+  add_synapses(c.exc_sums, c.syn_source.data(), c.syn_weight.data(), c.syn_target.data(), u, exc);
+  add_synapses(c.inh_sums, c.syn_source.data(), c.syn_weight.data(), c.syn_target.data(), u, inh);
 
   // 2. Advance every unit, block by block; band inputs, brainstem drive and external input are
   // summed into ξ+'s and ξ−'s targets on the way.
