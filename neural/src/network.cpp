@@ -55,6 +55,7 @@ struct Network::Compiled {
     int caudal = 0;
     int count = 0;
     int mean_offset = 0;            // in the workspace
+    int uses = 0;                   // bands reading it; with one, the mean is formed where it is used
     int lead = 0;                   // mean_offset mod kLanes: the first target block's lead
     std::vector<double> inv_count;  // 1 / (number of sources in range) per target position, 0 if none
   };
@@ -133,17 +134,26 @@ struct BlockConstants {
   double kd, ka, threshold, gain, mu, drive_w;
 };
 
+// One band input of a block, w · mean[i]: the mean read from its group's array (lo == nullptr:
+// hi is the array), or, for a group no other band reads, formed where it is used exactly as the
+// window kernel forms it, (hi[i] − lo[i]) · inv[i] from the prefix sums (saves the array's store
+// and reload). Block-relative like the block's arrays.
+struct Term {
+  const double* hi;
+  const double* lo;
+  const double* inv;
+  double w;
+};
+
 // Everything the update of one block reads and writes. Band inputs are sums over terms
 // w_t · mean_t[i], added in term order onto the explicit-synapse sum (or onto 0).
 struct BlockArgs {
   int count;
   int lead;  // first unit's lane in its vector (first_unit mod kLanes); all arrays below are block-relative
   BlockConstants k;
-  const double* exc_mean[kMaxTerms];
-  double exc_w[kMaxTerms];
+  Term exc[kMaxTerms];
   int n_exc;
-  const double* inh_mean[kMaxTerms];
-  double inh_w[kMaxTerms];
+  Term inh[kMaxTerms];
   int n_inh;
   const double* extra_exc;  // explicit-synapse sums, or nullptr
   const double* extra_inh;
@@ -217,7 +227,7 @@ struct PackArgs {
 using UpdateKernel = void (*)(const BlockArgs&);
 using ScanKernel = void (*)(const double*, int, double*, int);
 using WindowKernel = void (*)(const double*, const double*, double*, int, int, int);
-using SumKernel = void (*)(int, const double*, const double* const*, const double*, int, double*);
+using SumKernel = void (*)(int, const double*, const Term*, int, double*);
 using PackKernel = void (*)(const PackArgs&);
 
 struct KernelChoice {
@@ -421,6 +431,7 @@ Network NetworkBuilder::build() && {
       c->groups.push_back(std::move(ng));
       g = c->groups.end() - 1;
     }
+    ++g->uses;
     auto& bu = c->updates[update_of[b.target_block]];
     const int gi = static_cast<int>(g - c->groups.begin());
     if (b.weight < 0.0) {
@@ -589,6 +600,22 @@ void Network::step(NetworkState& state, double dt) const {
   double* inh = ws + c.ws_inh;
   const double* u = state.output.data();
   const KernelChoice kernel = current_kernel();
+  // A block's band inputs of one sign as kernel terms.
+  auto make_terms = [&c](const double* wsp, const std::vector<int>& groups, const std::vector<double>& weights,
+                         Term* out) {
+    const int nt = static_cast<int>(groups.size());
+    for (int t = 0; t < nt; ++t) {
+      const auto& g = c.groups[static_cast<std::size_t>(groups[static_cast<std::size_t>(t)])];
+      const double w = weights[static_cast<std::size_t>(t)];
+      if (g.uses == 1) {
+        const double* p = wsp + c.prefixes[static_cast<std::size_t>(g.prefix)].offset + c.pad;  // P[0]
+        out[t] = {p + g.rostral + 1, p - g.caudal, g.inv_count.data(), w};
+      } else {
+        out[t] = {wsp + g.mean_offset, nullptr, nullptr, w};
+      }
+    }
+    return nt;
+  };
 
   // 1. Synaptic inputs, from the outputs at the start of the step: prefix sums, window means.
   for (const auto& p : c.prefixes) {
@@ -609,6 +636,7 @@ void Network::step(NetworkState& state, double dt) const {
     }
   }
   for (const auto& g : c.groups) {
+    if (g.uses == 1) continue;
     const auto& p = c.prefixes[g.prefix];
     kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
@@ -626,13 +654,13 @@ void Network::step(NetworkState& state, double dt) const {
       double* s_inh = ws + pk.ws_inh;
       for (int ui : pk.updates) {
         const auto& b = c.updates[static_cast<std::size_t>(ui)];
-        const double* means[kMaxTerms];
-        for (std::size_t t = 0; t < b.exc_groups.size(); ++t) means[t] = ws + c.groups[b.exc_groups[t]].mean_offset;
-        kernel.sum(b.count, b.exc_synapses ? exc + b.first_unit : nullptr, means, b.exc_w.data(),
-                   static_cast<int>(b.exc_groups.size()), s_exc + (b.first_unit - pk.first_unit));
-        for (std::size_t t = 0; t < b.inh_groups.size(); ++t) means[t] = ws + c.groups[b.inh_groups[t]].mean_offset;
-        kernel.sum(b.count, b.inh_synapses ? inh + b.first_unit : nullptr, means, b.inh_w.data(),
-                   static_cast<int>(b.inh_groups.size()), s_inh + (b.first_unit - pk.first_unit));
+        Term terms[kMaxTerms];
+        const int n_exc = make_terms(ws, b.exc_groups, b.exc_w, terms);
+        kernel.sum(b.count, b.exc_synapses ? exc + b.first_unit : nullptr, terms, n_exc,
+                   s_exc + (b.first_unit - pk.first_unit));
+        const int n_inh = make_terms(ws, b.inh_groups, b.inh_w, terms);
+        kernel.sum(b.count, b.inh_synapses ? inh + b.first_unit : nullptr, terms, n_inh,
+                   s_inh + (b.first_unit - pk.first_unit));
       }
       const auto lead = static_cast<std::size_t>(pk.lead);
       const PackArgs a{pk.count,
@@ -663,16 +691,8 @@ void Network::step(NetworkState& state, double dt) const {
     a.lead = b.first_unit % kLanes;
     a.k = {dt / b.params.tau_d_s, dt / b.params.tau_a_s, b.params.threshold,
            b.params.gain,         b.params.adaptation,     b.drive_weight};
-    a.n_exc = static_cast<int>(b.exc_groups.size());
-    for (int t = 0; t < a.n_exc; ++t) {
-      a.exc_mean[t] = ws + c.groups[b.exc_groups[t]].mean_offset;
-      a.exc_w[t] = b.exc_w[t];
-    }
-    a.n_inh = static_cast<int>(b.inh_groups.size());
-    for (int t = 0; t < a.n_inh; ++t) {
-      a.inh_mean[t] = ws + c.groups[b.inh_groups[t]].mean_offset;
-      a.inh_w[t] = b.inh_w[t];
-    }
+    a.n_exc = make_terms(ws, b.exc_groups, b.exc_w, a.exc);
+    a.n_inh = make_terms(ws, b.inh_groups, b.inh_w, a.inh);
     a.extra_exc = b.exc_synapses ? exc + f : nullptr;
     a.extra_inh = b.inh_synapses ? inh + f : nullptr;
     a.drive = state.drive.data() + f;

@@ -176,13 +176,21 @@ static inline void avx512_advance(const K& k, __mmask8 lanes, v8d s_exc, v8d s_i
   avx512_store<kWhole>(u, lanes, un);
 }
 
+// A term's mean at the vector (see Term).
+template <bool kWhole>
+static inline v8d avx512_term(const Term& t, __mmask8 lanes, int i) {
+  const v8d h = avx512_load<kWhole>(lanes, t.hi + i);
+  if (t.lo == nullptr) return h;
+  return (h - avx512_load<kWhole>(lanes, t.lo + i)) * avx512_load<kWhole>(lanes, t.inv + i);
+}
+
 template <bool kWhole>
 static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
   const v8d zero{};
   v8d s_exc = a.extra_exc ? avx512_load<kWhole>(lanes, a.extra_exc + i) : zero;
   v8d s_inh = a.extra_inh ? avx512_load<kWhole>(lanes, a.extra_inh + i) : zero;
-  for (int t = 0; t < a.n_exc; ++t) s_exc = fmadd(a.exc_w[t], avx512_load<kWhole>(lanes, a.exc_mean[t] + i), s_exc);
-  for (int t = 0; t < a.n_inh; ++t) s_inh = fmadd(a.inh_w[t], avx512_load<kWhole>(lanes, a.inh_mean[t] + i), s_inh);
+  for (int t = 0; t < a.n_exc; ++t) s_exc = fmadd(a.exc[t].w, avx512_term<kWhole>(a.exc[t], lanes, i), s_exc);
+  for (int t = 0; t < a.n_inh; ++t) s_inh = fmadd(a.inh[t].w, avx512_term<kWhole>(a.inh[t], lanes, i), s_inh);
   avx512_advance<kWhole>(a.k, lanes, s_exc, s_inh, a.drive + i, a.external + i, a.xi_exc + i, a.xi_inh + i,
                          a.theta + i, a.u + i);
 }
@@ -230,17 +238,21 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
 #endif
 
 // Sums a block's inputs into the scratch arrays, in the order the vector kernel uses.
-static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra, const double* const* mean, const double* w,
-                                     int terms, double* acc) {
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra, const Term* terms, int n_terms,
+                                                 double* acc) {
   if (extra == nullptr) {
     std::fill_n(acc, count, 0.0);
   } else if (extra != acc) {
     std::copy_n(extra, count, acc);
   }
-  for (int t = 0; t < terms; ++t) {
-    const double* m = mean[t];
-    const double wt = w[t];
-    for (int i = 0; i < count; ++i) acc[i] = fmadd(wt, m[i], acc[i]);
+  for (int t = 0; t < n_terms; ++t) {
+    const Term& term = terms[t];
+    const double wt = term.w;
+    if (term.lo == nullptr) {
+      for (int i = 0; i < count; ++i) acc[i] = fmadd(wt, term.hi[i], acc[i]);
+    } else {
+      for (int i = 0; i < count; ++i) acc[i] = fmadd(wt, (term.hi[i] - term.lo[i]) * term.inv[i], acc[i]);
+    }
   }
 }
 
@@ -274,8 +286,8 @@ static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
       [](const BlockArgs& x, int i, __mmask8 m) { avx512_update<false>(x, i, m); });
   return;
 #endif
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc_mean, a.exc_w, a.n_exc, a.scratch_exc);
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_inh, a.inh_mean, a.inh_w, a.n_inh, a.scratch_inh);
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc, a.n_exc, a.scratch_exc);
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_inh, a.inh, a.n_inh, a.scratch_inh);
   ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(a.count, a.k, a.scratch_exc, a.scratch_inh, a.drive, a.external, a.xi_exc,
                                         a.xi_inh, a.theta, a.u);
 }
