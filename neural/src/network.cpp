@@ -25,6 +25,14 @@ struct SynapseSum {
   int targets_first = 0;
   int targets_count = 0;
 };
+// One band input of a packed unit, formed as the window kernel forms a mean,
+// w · (ws[hi] − ws[lo]) · inv, from the prefix sums (workspace offsets).
+struct PackTerm {
+  int hi = 0;
+  int lo = 0;
+  double inv = 0.0;
+  double w = 0.0;
+};
 }  // namespace detail
 
 // What the optimised step iterates over, derived once from the bands and synapses.
@@ -56,6 +64,7 @@ struct Network::Compiled {
     int count = 0;
     int mean_offset = 0;            // in the workspace
     int uses = 0;                   // bands reading it; with one, the mean is formed where it is used
+    int block_uses = 0;             // of them, by blocks outside a pack (packs form every mean themselves)
     int lead = 0;                   // mean_offset mod kLanes: the first target block's lead
     std::vector<double> inv_count;  // 1 / (number of sources in range) per target position, 0 if none
   };
@@ -82,6 +91,10 @@ struct Network::Compiled {
     std::vector<int> updates;  // indices into `updates`
     UnitArray tau_d, tau_a, threshold, gain, mu, drive_w;
     int ws_exc = 0, ws_inh = 0;  // summed inputs, workspace offsets of element lead
+    // Unit j's inputs: the explicit-synapse sum at ws[exc_extra[j]] (none if < 0) plus
+    // terms[exc_first[j] .. exc_first[j + 1]) in band order; likewise inhibitory.
+    std::vector<detail::PackTerm> terms;
+    std::vector<int> exc_first, inh_first, exc_extra, inh_extra;
   };
   int pad = 0;
   std::vector<Prefix> prefixes;
@@ -180,8 +193,14 @@ struct PackArgs {
   const double* gain;
   const double* mu;
   const double* drive_w;
-  const double* s_exc;  // summed synaptic inputs (the sum kernel's, block by block)
-  const double* s_inh;
+  const double* ws;  // the workspace, for the input program below
+  const detail::PackTerm* terms;
+  const int* exc_first;
+  const int* inh_first;
+  const int* exc_extra;
+  const int* inh_extra;
+  double* s_exc;  // the summed synaptic inputs, written by the kernel
+  double* s_inh;
   const double* drive;
   const double* external;
   double* xi_exc;
@@ -227,7 +246,6 @@ struct PackArgs {
 using UpdateKernel = void (*)(const BlockArgs&);
 using ScanKernel = void (*)(const double*, int, double*, int);
 using WindowKernel = void (*)(const double*, const double*, double*, int, int, int);
-using SumKernel = void (*)(int, const double*, const Term*, int, double*);
 using PackKernel = void (*)(const PackArgs&);
 
 struct KernelChoice {
@@ -235,21 +253,17 @@ struct KernelChoice {
   UpdateKernel fn;
   ScanKernel scan;
   WindowKernel window;
-  SumKernel sum;
   PackKernel pack;  // nullptr: packed blocks are advanced block by block
 };
 
 KernelChoice default_kernel() {
-  return {"default", update_block_default, scan_default, update_block_default_window, update_block_default_sum, nullptr};
+  return {"default", update_block_default, scan_default, update_block_default_window, nullptr};
 }
 
 #ifdef ANIMAT_HAVE_ISA_KERNELS
-KernelChoice avx2_kernel() {
-  return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window, update_block_avx2_sum, nullptr};
-}
+KernelChoice avx2_kernel() { return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window, nullptr}; }
 KernelChoice avx512_kernel() {
-  return {"avx512f",           update_block_avx512,    scan_avx512, update_block_avx512_window,
-          update_block_avx512_sum, update_block_avx512_pack};
+  return {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window, update_block_avx512_pack};
 }
 #endif
 
@@ -554,6 +568,42 @@ Network NetworkBuilder::build() && {
     off += p.count + 1 + 2 * c->pad + kLanes;  // kLanes of slack for the scan's last vector store
   }
   c->ws_size = off;
+  for (const auto& bu : c->updates) {
+    if (bu.pack >= 0) continue;
+    for (const auto* gs : {&bu.exc_groups, &bu.inh_groups})
+      for (int g : *gs) ++c->groups[static_cast<std::size_t>(g)].block_uses;
+  }
+  for (auto& pk : c->packs) {
+    pk.exc_first.assign(static_cast<std::size_t>(pk.count) + 1, 0);
+    pk.inh_first.assign(static_cast<std::size_t>(pk.count) + 1, 0);
+    pk.exc_extra.assign(static_cast<std::size_t>(pk.count), -1);
+    pk.inh_extra.assign(static_cast<std::size_t>(pk.count), -1);
+    std::vector<detail::PackTerm> exc_terms, inh_terms;
+    for (int ui : pk.updates) {
+      const auto& bu = c->updates[static_cast<std::size_t>(ui)];
+      for (int i = 0; i < bu.count; ++i) {
+        const auto j = static_cast<std::size_t>(bu.first_unit - pk.first_unit + i);
+        auto add = [&](const std::vector<int>& groups, const std::vector<double>& weights, std::vector<detail::PackTerm>& out) {
+          for (std::size_t t = 0; t < groups.size(); ++t) {
+            const auto& g = c->groups[static_cast<std::size_t>(groups[t])];
+            const int p0 = c->prefixes[static_cast<std::size_t>(g.prefix)].offset + c->pad;  // P[0]
+            out.push_back({p0 + i + g.rostral + 1, p0 + i - g.caudal, g.inv_count[static_cast<std::size_t>(i)], weights[t]});
+          }
+        };
+        add(bu.exc_groups, bu.exc_w, exc_terms);
+        pk.exc_first[j + 1] = static_cast<int>(exc_terms.size());
+        add(bu.inh_groups, bu.inh_w, inh_terms);
+        pk.inh_first[j + 1] = static_cast<int>(inh_terms.size());
+        if (bu.exc_synapses) pk.exc_extra[j] = c->ws_exc + bu.first_unit + i;
+        if (bu.inh_synapses) pk.inh_extra[j] = c->ws_inh + bu.first_unit + i;
+      }
+    }
+    // One array: the inhibitory terms after the excitatory ones.
+    const int shift = static_cast<int>(exc_terms.size());
+    for (int& f : pk.inh_first) f += shift;
+    pk.terms = std::move(exc_terms);
+    pk.terms.insert(pk.terms.end(), inh_terms.begin(), inh_terms.end());
+  }
   net.compiled_ = std::move(c);
   return net;
 }
@@ -635,8 +685,10 @@ void Network::step(NetworkState& state, double dt) const {
       std::fill(pre + k, pre + p.count + c.pad + 1, run);
     }
   }
+  const bool packed = kernel.pack != nullptr;
   for (const auto& g : c.groups) {
-    if (g.uses == 1) continue;
+    // Read from an array only by blocks with more than one band on it (packs form their own).
+    if (g.uses == 1 || (packed && g.block_uses == 0)) continue;
     const auto& p = c.prefixes[g.prefix];
     kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
@@ -646,22 +698,9 @@ void Network::step(NetworkState& state, double dt) const {
 
   // 2. Advance every unit, block by block; band inputs, brainstem drive and external input are
   // summed into ξ+'s and ξ−'s targets on the way.
-  const bool packed = kernel.pack != nullptr;
   if (packed) {
     for (const auto& pk : c.packs) {
       const std::size_t f = static_cast<std::size_t>(pk.first_unit);
-      double* s_exc = ws + pk.ws_exc;
-      double* s_inh = ws + pk.ws_inh;
-      for (int ui : pk.updates) {
-        const auto& b = c.updates[static_cast<std::size_t>(ui)];
-        Term terms[kMaxTerms];
-        const int n_exc = make_terms(ws, b.exc_groups, b.exc_w, terms);
-        kernel.sum(b.count, b.exc_synapses ? exc + b.first_unit : nullptr, terms, n_exc,
-                   s_exc + (b.first_unit - pk.first_unit));
-        const int n_inh = make_terms(ws, b.inh_groups, b.inh_w, terms);
-        kernel.sum(b.count, b.inh_synapses ? inh + b.first_unit : nullptr, terms, n_inh,
-                   s_inh + (b.first_unit - pk.first_unit));
-      }
       const auto lead = static_cast<std::size_t>(pk.lead);
       const PackArgs a{pk.count,
                        pk.lead,
@@ -672,8 +711,14 @@ void Network::step(NetworkState& state, double dt) const {
                        pk.gain.data() + lead,
                        pk.mu.data() + lead,
                        pk.drive_w.data() + lead,
-                       s_exc,
-                       s_inh,
+                       ws,
+                       pk.terms.data(),
+                       pk.exc_first.data(),
+                       pk.inh_first.data(),
+                       pk.exc_extra.data(),
+                       pk.inh_extra.data(),
+                       ws + pk.ws_exc,
+                       ws + pk.ws_inh,
                        state.drive.data() + f,
                        state.external.data() + f,
                        state.xi_exc.data() + f,

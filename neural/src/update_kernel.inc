@@ -228,9 +228,25 @@ static inline void avx512_for_vectors(const Args& a, Whole whole, Part part) {
 }
 
 // Blocks shorter than a vector, consecutive in the unit index (the walking CPG's, a one-segment
-// chain's), advanced together: their inputs summed block by block beforehand (the sum kernel),
-// each lane with its own unit's constants.
+// chain's), advanced together: first each unit's inputs, in the order of the block path (onto the
+// explicit-synapse sum or 0, one fmadd per band in band order, each mean formed as the window
+// kernel forms it), then the vectors, each lane with its own unit's constants.
 static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
+  const double* ws = a.ws;
+  for (int j = 0; j < a.count; ++j) {
+    double se = a.exc_extra[j] >= 0 ? ws[a.exc_extra[j]] : 0.0;
+    for (int t = a.exc_first[j]; t < a.exc_first[j + 1]; ++t) {
+      const detail::PackTerm& p = a.terms[t];
+      se = fmadd(p.w, (ws[p.hi] - ws[p.lo]) * p.inv, se);
+    }
+    a.s_exc[j] = se;
+    double si = a.inh_extra[j] >= 0 ? ws[a.inh_extra[j]] : 0.0;
+    for (int t = a.inh_first[j]; t < a.inh_first[j + 1]; ++t) {
+      const detail::PackTerm& p = a.terms[t];
+      si = fmadd(p.w, (ws[p.hi] - ws[p.lo]) * p.inv, si);
+    }
+    a.s_inh[j] = si;
+  }
   avx512_for_vectors(
       a, [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<true>(x, i, m); },
       [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<false>(x, i, m); });
