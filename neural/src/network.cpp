@@ -25,9 +25,10 @@ struct SynapseSum {
   int targets_first = 0;
   int targets_count = 0;
 };
-// One band input of a packed unit, formed as the window kernel forms a mean,
-// w · (ws[hi] − ws[lo]) · inv, from the prefix sums (workspace offsets).
+// One band input of a packed unit, ws[sum] = fmadd(w, (ws[hi] − ws[lo]) · inv, ws[sum]): its mean
+// formed as the window kernel forms it, from the prefix sums (workspace offsets).
 struct PackTerm {
+  int sum = 0;
   int hi = 0;
   int lo = 0;
   double inv = 0.0;
@@ -91,10 +92,10 @@ struct Network::Compiled {
     std::vector<int> updates;  // indices into `updates`
     UnitArray tau_d, tau_a, threshold, gain, mu, drive_w;
     int ws_exc = 0, ws_inh = 0;  // summed inputs, workspace offsets of element lead
-    // Unit j's inputs: the explicit-synapse sum at ws[exc_extra[j]] (none if < 0) plus
-    // terms[exc_first[j] .. exc_first[j + 1]) in band order; likewise inhibitory.
+    // Each unit's sums start from its explicit-synapse sums (0 where none reach it) and get its
+    // band terms in band order: the terms are listed by their rank within their unit (every
+    // unit's first term, then every second term, ...), one loop without per-unit branches.
     std::vector<detail::PackTerm> terms;
-    std::vector<int> exc_first, inh_first, exc_extra, inh_extra;
   };
   int pad = 0;
   std::vector<Prefix> prefixes;
@@ -193,12 +194,11 @@ struct PackArgs {
   const double* gain;
   const double* mu;
   const double* drive_w;
-  const double* ws;  // the workspace, for the input program below
+  double* ws;  // the workspace, for the terms below
   const detail::PackTerm* terms;
-  const int* exc_first;
-  const int* inh_first;
-  const int* exc_extra;
-  const int* inh_extra;
+  int n_terms;
+  const double* extra_exc;  // the units' explicit-synapse sums
+  const double* extra_inh;
   double* s_exc;  // the summed synaptic inputs, written by the kernel
   double* s_inh;
   const double* drive;
@@ -574,35 +574,25 @@ Network NetworkBuilder::build() && {
       for (int g : *gs) ++c->groups[static_cast<std::size_t>(g)].block_uses;
   }
   for (auto& pk : c->packs) {
-    pk.exc_first.assign(static_cast<std::size_t>(pk.count) + 1, 0);
-    pk.inh_first.assign(static_cast<std::size_t>(pk.count) + 1, 0);
-    pk.exc_extra.assign(static_cast<std::size_t>(pk.count), -1);
-    pk.inh_extra.assign(static_cast<std::size_t>(pk.count), -1);
-    std::vector<detail::PackTerm> exc_terms, inh_terms;
+    std::vector<std::vector<detail::PackTerm>> by_rank;
     for (int ui : pk.updates) {
       const auto& bu = c->updates[static_cast<std::size_t>(ui)];
       for (int i = 0; i < bu.count; ++i) {
-        const auto j = static_cast<std::size_t>(bu.first_unit - pk.first_unit + i);
-        auto add = [&](const std::vector<int>& groups, const std::vector<double>& weights, std::vector<detail::PackTerm>& out) {
+        const int j = bu.first_unit - pk.first_unit + i;
+        auto add = [&](const std::vector<int>& groups, const std::vector<double>& weights, int sum) {
           for (std::size_t t = 0; t < groups.size(); ++t) {
             const auto& g = c->groups[static_cast<std::size_t>(groups[t])];
             const int p0 = c->prefixes[static_cast<std::size_t>(g.prefix)].offset + c->pad;  // P[0]
-            out.push_back({p0 + i + g.rostral + 1, p0 + i - g.caudal, g.inv_count[static_cast<std::size_t>(i)], weights[t]});
+            if (by_rank.size() <= t) by_rank.resize(t + 1);
+            by_rank[t].push_back(
+                {sum, p0 + i + g.rostral + 1, p0 + i - g.caudal, g.inv_count[static_cast<std::size_t>(i)], weights[t]});
           }
         };
-        add(bu.exc_groups, bu.exc_w, exc_terms);
-        pk.exc_first[j + 1] = static_cast<int>(exc_terms.size());
-        add(bu.inh_groups, bu.inh_w, inh_terms);
-        pk.inh_first[j + 1] = static_cast<int>(inh_terms.size());
-        if (bu.exc_synapses) pk.exc_extra[j] = c->ws_exc + bu.first_unit + i;
-        if (bu.inh_synapses) pk.inh_extra[j] = c->ws_inh + bu.first_unit + i;
+        add(bu.exc_groups, bu.exc_w, pk.ws_exc + j);
+        add(bu.inh_groups, bu.inh_w, pk.ws_inh + j);
       }
     }
-    // One array: the inhibitory terms after the excitatory ones.
-    const int shift = static_cast<int>(exc_terms.size());
-    for (int& f : pk.inh_first) f += shift;
-    pk.terms = std::move(exc_terms);
-    pk.terms.insert(pk.terms.end(), inh_terms.begin(), inh_terms.end());
+    for (const auto& rank : by_rank) pk.terms.insert(pk.terms.end(), rank.begin(), rank.end());
   }
   net.compiled_ = std::move(c);
   return net;
@@ -713,10 +703,9 @@ void Network::step(NetworkState& state, double dt) const {
                        pk.drive_w.data() + lead,
                        ws,
                        pk.terms.data(),
-                       pk.exc_first.data(),
-                       pk.inh_first.data(),
-                       pk.exc_extra.data(),
-                       pk.inh_extra.data(),
+                       static_cast<int>(pk.terms.size()),
+                       exc + pk.first_unit,
+                       inh + pk.first_unit,
                        ws + pk.ws_exc,
                        ws + pk.ws_inh,
                        state.drive.data() + f,

@@ -229,23 +229,16 @@ static inline void avx512_for_vectors(const Args& a, Whole whole, Part part) {
 
 // Blocks shorter than a vector, consecutive in the unit index (the walking CPG's, a one-segment
 // chain's), advanced together: first each unit's inputs, in the order of the block path (onto the
-// explicit-synapse sum or 0, one fmadd per band in band order, each mean formed as the window
-// kernel forms it), then the vectors, each lane with its own unit's constants.
+// explicit-synapse sum, which is 0 where no synapse reaches, one fmadd per band in band order,
+// each mean formed as the window kernel forms it), then the vectors, each lane with its own
+// unit's constants.
 static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
-  const double* ws = a.ws;
-  for (int j = 0; j < a.count; ++j) {
-    double se = a.exc_extra[j] >= 0 ? ws[a.exc_extra[j]] : 0.0;
-    for (int t = a.exc_first[j]; t < a.exc_first[j + 1]; ++t) {
-      const detail::PackTerm& p = a.terms[t];
-      se = fmadd(p.w, (ws[p.hi] - ws[p.lo]) * p.inv, se);
-    }
-    a.s_exc[j] = se;
-    double si = a.inh_extra[j] >= 0 ? ws[a.inh_extra[j]] : 0.0;
-    for (int t = a.inh_first[j]; t < a.inh_first[j + 1]; ++t) {
-      const detail::PackTerm& p = a.terms[t];
-      si = fmadd(p.w, (ws[p.hi] - ws[p.lo]) * p.inv, si);
-    }
-    a.s_inh[j] = si;
+  std::copy_n(a.extra_exc, a.count, a.s_exc);
+  std::copy_n(a.extra_inh, a.count, a.s_inh);
+  double* ws = a.ws;
+  for (int t = 0; t < a.n_terms; ++t) {
+    const detail::PackTerm& p = a.terms[t];
+    ws[p.sum] = fmadd(p.w, (ws[p.hi] - ws[p.lo]) * p.inv, ws[p.sum]);
   }
   avx512_for_vectors(
       a, [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<true>(x, i, m); },
