@@ -23,14 +23,20 @@ neural::CpgParams network_params(const Scene& scene) {
 
 }  // namespace
 
+void interleave_mn_outputs(const neural::Cpg& cpg, const neural::NetworkState& state, std::span<double> out) {
+  // Each side's MNs are one block, segment s at its start + s: the pairs are two contiguous
+  // arrays interleaved (a copy the compiler vectorises, not a gather through a unit list).
+  const double* left = state.output.data() + cpg.mn(0, neural::Side::Left);
+  const double* right = state.output.data() + cpg.mn(0, neural::Side::Right);
+  const auto n = static_cast<std::size_t>(cpg.segments());
+  for (std::size_t s = 0; s < n; ++s) {
+    out[2 * s] = left[s];
+    out[2 * s + 1] = right[s];
+  }
+}
+
 LampreyController::LampreyController(neural::Cpg cpg, const neural::Drive& drive, double kick_left)
     : cpg_(std::move(cpg)), state_(cpg_.network().initial_state()) {
-  const int n = cpg_.segments();
-  mn_units_.resize(2 * static_cast<std::size_t>(n));
-  for (int s = 0; s < n; ++s) {
-    mn_units_[2 * static_cast<std::size_t>(s)] = cpg_.mn(s, neural::Side::Left);
-    mn_units_[2 * static_cast<std::size_t>(s) + 1] = cpg_.mn(s, neural::Side::Right);
-  }
   // The drive plan is constant over a run: applied once, here, not per step.
   cpg_.apply_drive(drive, state_);
   if (kick_left > 0.0) cpg_.kick_left(state_, kick_left);
@@ -40,9 +46,7 @@ void LampreyController::attach(const engine::Body& body, const WiringParams& wir
   wiring_ = std::make_unique<BodyWiring>(cpg_, body, wiring);
 }
 
-void LampreyController::mn_outputs(std::span<double> out) const {
-  for (std::size_t i = 0; i < mn_units_.size(); ++i) out[i] = state_.output[static_cast<std::size_t>(mn_units_[i])];
-}
+void LampreyController::mn_outputs(std::span<double> out) const { interleave_mn_outputs(cpg_, state_, out); }
 
 void LampreyController::sense(const engine::Mechanics& mechanics) { wiring_->sense(mechanics, state_); }
 

@@ -75,7 +75,9 @@ void SalamanderController::attach(const engine::Body& body, const WiringParams& 
 }
 
 void SalamanderController::mn_outputs(std::span<double> out) const {
-  for (std::size_t i = 0; i < mn_units_.size(); ++i) out[i] = state_.output[static_cast<std::size_t>(mn_units_[i])];
+  interleave_mn_outputs(cpg_.swimming(), state_, out);
+  const auto base = 2 * static_cast<std::size_t>(cpg_.swimming().segments());
+  for (std::size_t i = base; i < mn_units_.size(); ++i) out[i] = state_.output[static_cast<std::size_t>(mn_units_[i])];
 }
 
 void SalamanderController::sense(const engine::Mechanics& mechanics) { wiring_->sense(mechanics, state_); }

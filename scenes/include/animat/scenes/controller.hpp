@@ -77,8 +77,11 @@ class LampreyController final : public Controller {
   neural::Cpg cpg_;
   neural::NetworkState state_;
   std::unique_ptr<BodyWiring> wiring_;
-  std::vector<int> mn_units_;  // [2·segment + side] → unit index
 };
+
+// The MN outputs of a CPG's chain as mn_outputs() gives them: [2·segment] left, [2·segment + 1]
+// right (out.size() ≥ 2·segments).
+void interleave_mn_outputs(const neural::Cpg& cpg, const neural::NetworkState& state, std::span<double> out);
 
 // The controller a scene asks for (controller.kind: the lamprey CPG, or the salamander's
 // swimming + walking CPG, SalamanderController in salamander.hpp). `body` is null for a neural-only scene. Throws std::invalid_argument naming the field,
