@@ -162,19 +162,33 @@ void BM_LoopStages(benchmark::State& state, engine::Backend backend, const char*
   set_rates(state, sim_s, steps_total / static_cast<long long>(state.iterations()), wall_s);
 }
 
+// This thread's CPU time: unlike the wall clock, it does not count the time other jobs hold the core.
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 // The walking stage against the lamprey swim in one run: both Experiments (lamprey_swim.toml and
 // the evolved walker, on ODE) are advanced in alternating chunks of kChunk steps, each with its
 // own StageClock, so that both see the same machine (its speed drifts within seconds when it is
-// shared). Each run restarts when it ends, and each finished run must reproduce its untimed
-// speed bit for bit. Counters: per stage and per part of the ODE step, µs per step, `swim_*` and
-// `walk_*`; `ratio_neural` and `ratio_step` = walk / swim; `*_outside_share` = the share of the
-// step that is neither dWorldStep nor the neural step (the project's own work around ODE).
+// shared), and between them a second copy of each runs the same number of steps without any
+// clock (the stage clock's ten reads a step cost about 0.3 µs). Each run restarts when it ends,
+// and each finished run must reproduce its untimed speed bit for bit. Counters: per stage and per
+// part of the ODE step, µs per step of wall time, `swim_*` and `walk_*` (`*_total_us` their
+// sum); `*_cpu_us` and `*_plain_cpu_us`, the thread's CPU time per step with and without the
+// clock reads (under load the wall clock also counts time the core served other jobs);
+// `ratio_neural`, `ratio_solve` = walk / swim of those stages, `ratio_step` = walk / swim of the
+// plain CPU time; `*_outside_share` = the share of the plain step that is neither dWorldStep nor
+// the neural step (the project's own work around ODE): 1 − (neural + solve) / total of the timed
+// step, scaled by its CPU time to the plain CPU time.
 struct TimedRun {
   scenes::Scene scene;
   double expected_speed = 0.0;
   StageClock clock;
-  std::unique_ptr<scenes::Experiment> exp;
-  long long steps = 0;
+  std::unique_ptr<scenes::Experiment> exp, plain;
+  long long steps = 0, plain_steps = 0;
+  double cpu_s = 0.0, plain_s = 0.0;  // thread CPU time, with and without the stage clock
 
   TimedRun(const char* name) : scene(lamprey_scene(engine::Backend::Ode, 0.0, name)) {
     scenes::Experiment e(scene);
@@ -186,18 +200,48 @@ struct TimedRun {
     exp->start(nullptr);
     if (engine::Mechanics* m = exp->mechanics()) m->set_step_observer(&clock);
   }
+  bool finished_well(const scenes::Experiment& e) const {
+    const scenes::ExperimentResult r = e.result();
+    return !r.diverged && r.locomotion && r.locomotion->speed_m_s == expected_speed;
+  }
+  // The same steps without a clock; restarts are not timed.
+  bool advance_plain(int steps_wanted) {
+    if (!plain) {
+      plain = std::make_unique<scenes::Experiment>(scene);
+      plain->start(nullptr);
+    }
+    double t0 = thread_cpu_s();
+    for (int k = 0; k < steps_wanted; ++k) {
+      const bool more = plain->advance(nullptr);
+      ++plain_steps;
+      if (!more) {
+        plain_s += thread_cpu_s() - t0;
+        if (!finished_well(*plain)) return false;
+        plain = std::make_unique<scenes::Experiment>(scene);
+        plain->start(nullptr);
+        t0 = thread_cpu_s();
+      }
+    }
+    plain_s += thread_cpu_s() - t0;
+    return true;
+  }
+  double plain_cpu_us() const { return 1e6 * plain_s / static_cast<double>(plain_steps); }
+  double cpu_us() const { return 1e6 * cpu_s / static_cast<double>(steps); }
   // False if a finished run does not reproduce the untimed one.
   bool advance(int steps_wanted) {
+    double t0 = thread_cpu_s();
     for (int k = 0; k < steps_wanted; ++k) {
       clock.restart();
       const bool more = exp->advance(nullptr, &clock);
       ++steps;
       if (!more) {
-        const scenes::ExperimentResult r = exp->result();
-        if (r.diverged || !r.locomotion || r.locomotion->speed_m_s != expected_speed) return false;
+        cpu_s += thread_cpu_s() - t0;
+        if (!finished_well(*exp)) return false;
         begin();
+        t0 = thread_cpu_s();
       }
     }
+    cpu_s += thread_cpu_s() - t0;
     return true;
   }
   double stage_us(scenes::Stage s) const {
@@ -214,10 +258,10 @@ struct TimedRun {
 };
 
 void BM_LoopStagesWalkVsSwim(benchmark::State& state) {
-  constexpr int kChunk = 500;
+  constexpr int kChunk = 100;
   TimedRun swim("lamprey_swim.toml"), walk("genomes/walking_table1_run08.toml");
   for (auto _ : state) {
-    if (!swim.advance(kChunk) || !walk.advance(kChunk)) {
+    if (!swim.advance(kChunk) || !swim.advance_plain(kChunk) || !walk.advance(kChunk) || !walk.advance_plain(kChunk)) {
       state.SkipWithError("a stage-timed run does not reproduce its Experiment's speed");
       return;
     }
@@ -229,18 +273,14 @@ void BM_LoopStagesWalkVsSwim(benchmark::State& state) {
     for (std::size_t k = 0; k < kPartNames.size(); ++k)
       state.counters[p + kPartNames[k]] = run->part_us(static_cast<engine::StepPart>(k));
     state.counters[p + "total_us"] = run->total_us();
-    state.counters[p + "outside_share"] =
-        1.0 - (run->stage_us(scenes::Stage::Neural) + run->part_us(engine::StepPart::Solve)) / run->total_us();
+    state.counters[p + "cpu_us"] = run->cpu_us();
+    state.counters[p + "plain_cpu_us"] = run->plain_cpu_us();
+    const double own = (run->stage_us(scenes::Stage::Neural) + run->part_us(engine::StepPart::Solve)) / run->total_us();
+    state.counters[p + "outside_share"] = 1.0 - own * run->cpu_us() / run->plain_cpu_us();
   }
   state.counters["ratio_neural"] = walk.stage_us(scenes::Stage::Neural) / swim.stage_us(scenes::Stage::Neural);
-  state.counters["ratio_step"] = walk.total_us() / swim.total_us();
-}
-
-// This thread's CPU time: unlike the wall clock, it does not count the time other jobs hold the core.
-double thread_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  state.counters["ratio_solve"] = walk.part_us(engine::StepPart::Solve) / swim.part_us(engine::StepPart::Solve);
+  state.counters["ratio_step"] = walk.plain_cpu_us() / swim.plain_cpu_us();
 }
 
 // The neural step alone, the walker's network against the lamprey's in one run: each scene's
