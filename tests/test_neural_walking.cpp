@@ -1,11 +1,14 @@
 // The walking CPG (neural::build_salamander_cpg): which neuron reaches which MN, the separate
 // drive pathways, the genome layout and its symmetric, signed gene → weight map.
 #include <algorithm>
+#include <cstring>
 #include <set>
+#include <string_view>
 
 #include <gtest/gtest.h>
 
 #include "animat/neural/walking.hpp"
+#include "reference_network.hpp"
 
 using namespace animat::neural;
 
@@ -264,4 +267,62 @@ TEST(WalkingGenome, SignFollowsThePresynapticCell) {
   genes[1] = 1.5;
   EXPECT_THROW(decode_walking_genome(genes, w.segment), std::invalid_argument);
   EXPECT_THROW(decode_walking_genome(std::vector<double>(3, 0.0), w.segment), std::invalid_argument);
+}
+
+// The walking network takes the step's special paths (the oscillators' and limb MNs' blocks of 1
+// and 2 units advanced as one pack on AVX-512, explicit synapses, trunk MNs sharing one sum, band
+// means formed where they are used): every kernel gives the same bits, and all match the plain
+// reference.
+TEST(WalkingCpg, EveryKernelGivesTheSameBitsAndMatchesTheReference) {
+  CpgParams chain = small_chain();
+  // Extents that differ per connection, as an evolved chain's: most band means are read once.
+  for (std::size_t k = 0; k < chain.connections.size(); ++k) {
+    chain.connections[k].rostral_extent = 1 + static_cast<int>(k % 4);
+    chain.connections[k].caudal_extent = 2 + static_cast<int>(k % 3);
+  }
+  WalkingParams w = walking({});
+  w.connections = decode_walking_genome(std::vector<double>(walking_gene_slots().size(), 0.6), w.segment);
+  const auto sal = build_salamander_cpg(chain, w);
+  const Network& net = sal.network();
+  auto start = [&] {
+    NetworkState s = net.initial_state();
+    sal.apply_drive({{0.3, 0.0, 5, 0.0}, 0.6, 0.05, 0.2, false}, s);
+    sal.swimming().kick_left(s);
+    sal.kick_walking_left(s);
+    return s;
+  };
+  const double dt = 0.0005;
+  const std::string_view best = update_kernel_name();
+  NetworkState first;
+  for (std::string_view kernel : available_update_kernels()) {
+    force_update_kernel(kernel);
+    NetworkState s = start();
+    NetworkState ref = s;
+    animat::test::ReferenceNetwork plain(net);
+    double worst = 0.0, active = 0.0;
+    for (int n = 0; n < 4000; ++n) {
+      net.step(s, dt);
+      plain.step(ref, dt);
+      for (std::size_t i = 0; i < s.output.size(); ++i) {
+        worst = std::max({worst, std::abs(s.output[i] - ref.output[i]), std::abs(s.xi_exc[i] - ref.xi_exc[i]),
+                          std::abs(s.xi_inh[i] - ref.xi_inh[i]), std::abs(s.adaptation[i] - ref.adaptation[i])});
+      }
+      for (WalkingSegment g : kWalkingSegments)
+        for (bool flexor : {true, false})
+          for (Side side : {Side::Left, Side::Right})
+            active = std::max(active, s.output[static_cast<std::size_t>(sal.limb_mn(g, flexor, side))]);
+    }
+    EXPECT_LE(worst, 1e-12) << "kernel " << kernel;
+    EXPECT_GT(active, 0.1) << "kernel " << kernel;  // the limb MNs take part
+    if (first.output.empty()) {
+      first = s;
+    } else {
+      EXPECT_EQ(std::memcmp(first.output.data(), s.output.data(), s.output.size() * sizeof(double)), 0) << kernel;
+      EXPECT_EQ(std::memcmp(first.xi_exc.data(), s.xi_exc.data(), s.xi_exc.size() * sizeof(double)), 0) << kernel;
+      EXPECT_EQ(std::memcmp(first.xi_inh.data(), s.xi_inh.data(), s.xi_inh.size() * sizeof(double)), 0) << kernel;
+      EXPECT_EQ(std::memcmp(first.adaptation.data(), s.adaptation.data(), s.adaptation.size() * sizeof(double)), 0)
+          << kernel;
+    }
+  }
+  force_update_kernel(best);
 }
