@@ -82,9 +82,9 @@ struct Network::Compiled {
     bool exc_synapses = false, inh_synapses = false;  // explicit synapses reach this block
     int pack = -1;                                    // the pack it belongs to, if any
   };
-  // Two or more consecutive blocks shorter than a vector: one vector step for all their units
-  // instead of a partial vector per block (kernels with a pack kernel). The per-unit arrays are
-  // in the units' lanes: element lead + j is unit first_unit + j.
+  // Two or more consecutive blocks shorter than a vector: one step for all their units (on
+  // AVX-512 whole vectors instead of a partial one per block). The per-unit arrays are in the
+  // units' lanes: element lead + j is unit first_unit + j.
   struct Pack {
     int first_unit = 0;
     int count = 0;
@@ -159,6 +159,21 @@ struct Term {
   double w;
 };
 
+// The state of a run of units from its first unit: what an update reads and writes.
+struct UnitPointers {
+  const double* drive;
+  const double* external;
+  double* xi_exc;
+  double* xi_inh;
+  double* theta;
+  double* u;
+};
+
+UnitPointers unit_pointers(NetworkState& s, std::size_t first) {
+  return {s.drive.data() + first,  s.external.data() + first,   s.xi_exc.data() + first,
+          s.xi_inh.data() + first, s.adaptation.data() + first, s.output.data() + first};
+}
+
 // Everything the update of one block reads and writes. Band inputs are sums over terms
 // w_t · mean_t[i], added in term order onto the explicit-synapse sum (or onto 0).
 struct BlockArgs {
@@ -171,19 +186,14 @@ struct BlockArgs {
   int n_inh;
   const double* extra_exc;  // explicit-synapse sums, or nullptr
   const double* extra_inh;
-  const double* drive;
-  const double* external;
-  double* xi_exc;
-  double* xi_inh;
-  double* theta;
-  double* u;
+  UnitPointers units;
   double* scratch_exc;  // count doubles each, for kernels that sum the inputs first
   double* scratch_inh;
 };
 
-// A pack of consecutive blocks shorter than a vector, advanced as one run of units (kernels with
-// a pack kernel only): per-unit constants and summed inputs, all arrays indexed from the pack's
-// first unit and laid out in the units' lanes.
+// A pack of consecutive blocks shorter than a vector, advanced as one run of units: per-unit
+// constants and summed inputs, all arrays indexed from the pack's first unit and laid out in the
+// units' lanes.
 struct PackArgs {
   int count;
   int lead;   // first unit's lane in its vector
@@ -201,12 +211,7 @@ struct PackArgs {
   const double* extra_inh;
   double* s_exc;  // the summed synaptic inputs, written by the kernel
   double* s_inh;
-  const double* drive;
-  const double* external;
-  double* xi_exc;
-  double* xi_inh;
-  double* theta;
-  double* u;
+  UnitPointers units;
 };
 
 // The update kernel, compiled for AVX-512, AVX2 and the baseline ISA and picked once at start-up
@@ -253,15 +258,17 @@ struct KernelChoice {
   UpdateKernel fn;
   ScanKernel scan;
   WindowKernel window;
-  PackKernel pack;  // nullptr: packed blocks are advanced block by block
+  PackKernel pack;
 };
 
 KernelChoice default_kernel() {
-  return {"default", update_block_default, scan_default, update_block_default_window, nullptr};
+  return {"default", update_block_default, scan_default, update_block_default_window, update_block_default_pack};
 }
 
 #ifdef ANIMAT_HAVE_ISA_KERNELS
-KernelChoice avx2_kernel() { return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window, nullptr}; }
+KernelChoice avx2_kernel() {
+  return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window, update_block_avx2_pack};
+}
 KernelChoice avx512_kernel() {
   return {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window, update_block_avx512_pack};
 }
@@ -675,10 +682,9 @@ void Network::step(NetworkState& state, double dt) const {
       std::fill(pre + k, pre + p.count + c.pad + 1, run);
     }
   }
-  const bool packed = kernel.pack != nullptr;
   for (const auto& g : c.groups) {
     // Read from an array only by blocks with more than one band on it (packs form their own).
-    if (g.uses == 1 || (packed && g.block_uses == 0)) continue;
+    if (g.uses == 1 || g.block_uses == 0) continue;
     const auto& p = c.prefixes[g.prefix];
     kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
@@ -686,39 +692,32 @@ void Network::step(NetworkState& state, double dt) const {
   add_synapses(c.exc_sums, c.syn_source.data(), c.syn_weight.data(), c.syn_target.data(), u, exc);
   add_synapses(c.inh_sums, c.syn_source.data(), c.syn_weight.data(), c.syn_target.data(), u, inh);
 
-  // 2. Advance every unit, block by block; band inputs, brainstem drive and external input are
-  // summed into ξ+'s and ξ−'s targets on the way.
-  if (packed) {
-    for (const auto& pk : c.packs) {
-      const std::size_t f = static_cast<std::size_t>(pk.first_unit);
-      const auto lead = static_cast<std::size_t>(pk.lead);
-      const PackArgs a{pk.count,
-                       pk.lead,
-                       dt,
-                       pk.tau_d.data() + lead,
-                       pk.tau_a.data() + lead,
-                       pk.threshold.data() + lead,
-                       pk.gain.data() + lead,
-                       pk.mu.data() + lead,
-                       pk.drive_w.data() + lead,
-                       ws,
-                       pk.terms.data(),
-                       static_cast<int>(pk.terms.size()),
-                       exc + pk.first_unit,
-                       inh + pk.first_unit,
-                       ws + pk.ws_exc,
-                       ws + pk.ws_inh,
-                       state.drive.data() + f,
-                       state.external.data() + f,
-                       state.xi_exc.data() + f,
-                       state.xi_inh.data() + f,
-                       state.adaptation.data() + f,
-                       state.output.data() + f};
-      kernel.pack(a);
-    }
+  // 2. Advance every unit, pack by pack and block by block; band inputs, brainstem drive and
+  // external input are summed into ξ+'s and ξ−'s targets on the way.
+  for (const auto& pk : c.packs) {
+    const std::size_t f = static_cast<std::size_t>(pk.first_unit);
+    const auto lead = static_cast<std::size_t>(pk.lead);
+    const PackArgs a{pk.count,
+                     pk.lead,
+                     dt,
+                     pk.tau_d.data() + lead,
+                     pk.tau_a.data() + lead,
+                     pk.threshold.data() + lead,
+                     pk.gain.data() + lead,
+                     pk.mu.data() + lead,
+                     pk.drive_w.data() + lead,
+                     ws,
+                     pk.terms.data(),
+                     static_cast<int>(pk.terms.size()),
+                     exc + pk.first_unit,
+                     inh + pk.first_unit,
+                     ws + pk.ws_exc,
+                     ws + pk.ws_inh,
+                     unit_pointers(state, f)};
+    kernel.pack(a);
   }
   for (const auto& b : c.updates) {
-    if (packed && b.pack >= 0) continue;
+    if (b.pack >= 0) continue;
     const std::size_t f = static_cast<std::size_t>(b.first_unit);
     BlockArgs a;
     a.count = b.count;
@@ -729,12 +728,7 @@ void Network::step(NetworkState& state, double dt) const {
     a.n_inh = make_terms(ws, b.inh_groups, b.inh_w, a.inh);
     a.extra_exc = b.exc_synapses ? exc + f : nullptr;
     a.extra_inh = b.inh_synapses ? inh + f : nullptr;
-    a.drive = state.drive.data() + f;
-    a.external = state.external.data() + f;
-    a.xi_exc = state.xi_exc.data() + f;
-    a.xi_inh = state.xi_inh.data() + f;
-    a.theta = state.adaptation.data() + f;
-    a.u = state.output.data() + f;
+    a.units = unit_pointers(state, f);
     a.scratch_exc = ws + c.ws_scratch_exc;
     a.scratch_inh = ws + c.ws_scratch_inh;
     kernel.fn(a);

@@ -134,10 +134,15 @@ static inline void avx512_store(double* p, __mmask8 m, const v8d& x) {
 
 // One vector's Euler step of ξ+, ξ−, ϑ and u from its summed synaptic inputs. K holds the units'
 // constants: a block's (BlockConstants, scalars broadcast as memory operands) or a pack's (one per
-// lane); the operations, and so the bits, are the same. The pointers are at the vector's first lane.
+// lane); the operations, and so the bits, are the same. The vector starts at unit i of `p`.
 template <bool kWhole, class K>
-static inline void avx512_advance(const K& k, __mmask8 lanes, v8d s_exc, v8d s_inh, const double* drive,
-                                  const double* external, double* xi_exc, double* xi_inh, double* theta, double* u) {
+static inline void avx512_advance(const K& k, __mmask8 lanes, v8d s_exc, v8d s_inh, const UnitPointers& p, int i) {
+  const double* drive = p.drive + i;
+  const double* external = p.external + i;
+  double* xi_exc = p.xi_exc + i;
+  double* xi_inh = p.xi_inh + i;
+  double* theta = p.theta + i;
+  double* u = p.u + i;
   const v8d zero{};
   const v8d one = zero + 1.0;
   const v8d dr = avx512_load<kWhole>(lanes, drive);
@@ -191,8 +196,7 @@ static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
   v8d s_inh = a.extra_inh ? avx512_load<kWhole>(lanes, a.extra_inh + i) : zero;
   for (int t = 0; t < a.n_exc; ++t) s_exc = fmadd(a.exc[t].w, avx512_term<kWhole>(a.exc[t], lanes, i), s_exc);
   for (int t = 0; t < a.n_inh; ++t) s_inh = fmadd(a.inh[t].w, avx512_term<kWhole>(a.inh[t], lanes, i), s_inh);
-  avx512_advance<kWhole>(a.k, lanes, s_exc, s_inh, a.drive + i, a.external + i, a.xi_exc + i, a.xi_inh + i,
-                         a.theta + i, a.u + i);
+  avx512_advance<kWhole>(a.k, lanes, s_exc, s_inh, a.units, i);
 }
 
 // A pack's vector: the constants of each lane's own unit (Euler factors from its time constants:
@@ -208,7 +212,7 @@ static inline void avx512_pack_update(const PackArgs& a, int i, __mmask8 lanes) 
                     avx512_load<kWhole>(lanes, a.threshold + i),  avx512_load<kWhole>(lanes, a.gain + i),
                     avx512_load<kWhole>(lanes, a.mu + i),         avx512_load<kWhole>(lanes, a.drive_w + i)};
   avx512_advance<kWhole>(k, lanes, avx512_load<kWhole>(lanes, a.s_exc + i), avx512_load<kWhole>(lanes, a.s_inh + i),
-                         a.drive + i, a.external + i, a.xi_exc + i, a.xi_inh + i, a.theta + i, a.u + i);
+                         a.units, i);
 }
 
 // The vectors from the one holding unit 0 (lead lanes before it) to the one holding unit
@@ -227,23 +231,6 @@ static inline void avx512_for_vectors(const Args& a, Whole whole, Part part) {
   }
 }
 
-// Blocks shorter than a vector, consecutive in the unit index (the walking CPG's, a one-segment
-// chain's), advanced together: first each unit's inputs, in the order of the block path (onto the
-// explicit-synapse sum, which is 0 where no synapse reaches, one fmadd per band in band order,
-// each mean formed as the window kernel forms it), then the vectors, each lane with its own
-// unit's constants.
-static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
-  std::copy_n(a.extra_exc, a.count, a.s_exc);
-  std::copy_n(a.extra_inh, a.count, a.s_inh);
-  double* ws = a.ws;
-  for (int t = 0; t < a.n_terms; ++t) {
-    const detail::PackTerm& p = a.terms[t];
-    ws[p.sum] = fmadd(p.w, (ws[p.hi] - ws[p.lo]) * p.inv, ws[p.sum]);
-  }
-  avx512_for_vectors(
-      a, [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<true>(x, i, m); },
-      [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<false>(x, i, m); });
-}
 #endif
 
 // Sums a block's inputs into the scratch arrays, in the order the vector kernel uses.
@@ -265,26 +252,51 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra,
   }
 }
 
-// The per-unit loop, for blocks shorter than a vector and for the AVX2 and baseline variants
-// (GCC vectorises it; restrict only holds reliably on parameters, hence a function of its own).
+// One unit's Euler step, the body of the per-unit loops below.
+static inline void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _unit)(const BlockConstants& k, double syn_exc, double syn_inh,
+                                                         double drive, double external, double& xi_exc,
+                                                         double& xi_inh, double& theta, double& u) {
+  const double in_exc = syn_exc + fmadd(k.drive_w, drive, external);
+  const double xe = fmadd(k.kd, in_exc - xi_exc, xi_exc);
+  const double xi = fmadd(k.kd, syn_inh - xi_inh, xi_inh);
+  const double th = fmadd(k.ka, u - theta, theta);
+  double e = (k.threshold - xe) * k.gain;
+  ANIMAT_VEC_EXP(double, std::int64_t, e);
+  const double v = fmadd(-k.mu, th, (1.0 - e) - xi);
+  xi_exc = xe;
+  xi_inh = xi;
+  theta = th;
+  u = v > 0.0 ? v : 0.0;
+}
+
+// The per-unit loop of a block, for the AVX2 and baseline variants (GCC vectorises it; restrict
+// only holds reliably on parameters, hence a function of its own).
 static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(int count, const BlockConstants& kref,
                                                   const double* __restrict syn_exc, const double* __restrict syn_inh,
                                                   const double* __restrict drive, const double* __restrict external,
                                                   double* __restrict xi_exc, double* __restrict xi_inh,
                                                   double* __restrict theta, double* __restrict u) {
   const BlockConstants k = kref;
+  for (int i = 0; i < count; ++i)
+    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _unit)(k, syn_exc[i], syn_inh[i], drive[i], external[i], xi_exc[i], xi_inh[i],
+                                          theta[i], u[i]);
+}
+
+// The same for a pack, each unit with its own constants (the Euler factors from its time
+// constants: the same division as the block path's).
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack_loop)(int count, double dt, const double* __restrict tau_d,
+                                                       const double* __restrict tau_a,
+                                                       const double* __restrict threshold,
+                                                       const double* __restrict gain, const double* __restrict mu,
+                                                       const double* __restrict drive_w,
+                                                       const double* __restrict syn_exc, const double* __restrict syn_inh,
+                                                       const double* __restrict drive, const double* __restrict external,
+                                                       double* __restrict xi_exc, double* __restrict xi_inh,
+                                                       double* __restrict theta, double* __restrict u) {
   for (int i = 0; i < count; ++i) {
-    const double in_exc = syn_exc[i] + fmadd(k.drive_w, drive[i], external[i]);
-    const double xe = fmadd(k.kd, in_exc - xi_exc[i], xi_exc[i]);
-    const double xi = fmadd(k.kd, syn_inh[i] - xi_inh[i], xi_inh[i]);
-    const double th = fmadd(k.ka, u[i] - theta[i], theta[i]);
-    double e = (k.threshold - xe) * k.gain;
-    ANIMAT_VEC_EXP(double, std::int64_t, e);
-    const double v = fmadd(-k.mu, th, (1.0 - e) - xi);
-    xi_exc[i] = xe;
-    xi_inh[i] = xi;
-    theta[i] = th;
-    u[i] = v > 0.0 ? v : 0.0;
+    const BlockConstants k{dt / tau_d[i], dt / tau_a[i], threshold[i], gain[i], mu[i], drive_w[i]};
+    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _unit)(k, syn_exc[i], syn_inh[i], drive[i], external[i], xi_exc[i], xi_inh[i],
+                                          theta[i], u[i]);
   }
 }
 
@@ -297,6 +309,31 @@ static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
 #endif
   ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc, a.n_exc, a.scratch_exc);
   ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_inh, a.inh, a.n_inh, a.scratch_inh);
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(a.count, a.k, a.scratch_exc, a.scratch_inh, a.drive, a.external, a.xi_exc,
-                                        a.xi_inh, a.theta, a.u);
+  const UnitPointers& p = a.units;
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(a.count, a.k, a.scratch_exc, a.scratch_inh, p.drive, p.external, p.xi_exc,
+                                        p.xi_inh, p.theta, p.u);
+}
+
+// Blocks shorter than a vector, consecutive in the unit index (the walking CPG's, a one-segment
+// chain's), advanced together: first each unit's inputs, in the order of the block path (onto the
+// explicit-synapse sum, which is 0 where no synapse reaches, one fmadd per band in band order,
+// each mean formed as the window kernel forms it), then the units, each with its own constants
+// (AVX-512: whole vectors instead of a partial one per block).
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
+  std::copy_n(a.extra_exc, a.count, a.s_exc);
+  std::copy_n(a.extra_inh, a.count, a.s_inh);
+  double* ws = a.ws;
+  for (int t = 0; t < a.n_terms; ++t) {
+    const detail::PackTerm& p = a.terms[t];
+    ws[p.sum] = fmadd(p.w, (ws[p.hi] - ws[p.lo]) * p.inv, ws[p.sum]);
+  }
+#if ANIMAT_KERNEL_AVX512
+  avx512_for_vectors(
+      a, [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<true>(x, i, m); },
+      [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<false>(x, i, m); });
+  return;
+#endif
+  const UnitPointers& p = a.units;
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack_loop)(a.count, a.dt, a.tau_d, a.tau_a, a.threshold, a.gain, a.mu, a.drive_w,
+                                             a.s_exc, a.s_inh, p.drive, p.external, p.xi_exc, p.xi_inh, p.theta, p.u);
 }
