@@ -252,51 +252,35 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra,
   }
 }
 
-// One unit's Euler step, the body of the per-unit loops below.
-static inline void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _unit)(const BlockConstants& k, double syn_exc, double syn_inh,
-                                                         double drive, double external, double& xi_exc,
-                                                         double& xi_inh, double& theta, double& u) {
-  const double in_exc = syn_exc + fmadd(k.drive_w, drive, external);
-  const double xe = fmadd(k.kd, in_exc - xi_exc, xi_exc);
-  const double xi = fmadd(k.kd, syn_inh - xi_inh, xi_inh);
-  const double th = fmadd(k.ka, u - theta, theta);
-  double e = (k.threshold - xe) * k.gain;
-  ANIMAT_VEC_EXP(double, std::int64_t, e);
-  const double v = fmadd(-k.mu, th, (1.0 - e) - xi);
-  xi_exc = xe;
-  xi_inh = xi;
-  theta = th;
-  u = v > 0.0 ? v : 0.0;
-}
-
-// The per-unit loop of a block, for the AVX2 and baseline variants (GCC vectorises it; restrict
-// only holds reliably on parameters, hence a function of its own).
-static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(int count, const BlockConstants& kref,
-                                                  const double* __restrict syn_exc, const double* __restrict syn_inh,
-                                                  const double* __restrict drive, const double* __restrict external,
-                                                  double* __restrict xi_exc, double* __restrict xi_inh,
-                                                  double* __restrict theta, double* __restrict u) {
-  const BlockConstants k = kref;
-  for (int i = 0; i < count; ++i)
-    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _unit)(k, syn_exc[i], syn_inh[i], drive[i], external[i], xi_exc[i], xi_inh[i],
-                                          theta[i], u[i]);
-}
-
-// The same for a pack, each unit with its own constants (the Euler factors from its time
-// constants: the same division as the block path's).
-static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack_loop)(int count, double dt, const double* __restrict tau_d,
-                                                       const double* __restrict tau_a,
-                                                       const double* __restrict threshold,
-                                                       const double* __restrict gain, const double* __restrict mu,
-                                                       const double* __restrict drive_w,
-                                                       const double* __restrict syn_exc, const double* __restrict syn_inh,
-                                                       const double* __restrict drive, const double* __restrict external,
-                                                       double* __restrict xi_exc, double* __restrict xi_inh,
-                                                       double* __restrict theta, double* __restrict u) {
+// The per-unit loop, for the AVX2 and baseline variants (GCC vectorises it; restrict only holds
+// reliably on parameters, hence a function of its own): a block's, with its constants
+// (kPerUnit false, the per-unit constant arrays unused), or a pack's, each unit with its own
+// (the Euler factors from its time constants: the same division as the block path's).
+template <bool kPerUnit>
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _units)(int count, const BlockConstants& kref, double dt,
+                                                   const double* __restrict tau_d, const double* __restrict tau_a,
+                                                   const double* __restrict threshold,
+                                                   const double* __restrict gain, const double* __restrict mu,
+                                                   const double* __restrict drive_w,
+                                                   const double* __restrict syn_exc, const double* __restrict syn_inh,
+                                                   const double* __restrict drive, const double* __restrict external,
+                                                   double* __restrict xi_exc, double* __restrict xi_inh,
+                                                   double* __restrict theta, double* __restrict u) {
+  const BlockConstants kb = kref;
   for (int i = 0; i < count; ++i) {
-    const BlockConstants k{dt / tau_d[i], dt / tau_a[i], threshold[i], gain[i], mu[i], drive_w[i]};
-    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _unit)(k, syn_exc[i], syn_inh[i], drive[i], external[i], xi_exc[i], xi_inh[i],
-                                          theta[i], u[i]);
+    BlockConstants k = kb;
+    if constexpr (kPerUnit) k = {dt / tau_d[i], dt / tau_a[i], threshold[i], gain[i], mu[i], drive_w[i]};
+    const double in_exc = syn_exc[i] + fmadd(k.drive_w, drive[i], external[i]);
+    const double xe = fmadd(k.kd, in_exc - xi_exc[i], xi_exc[i]);
+    const double xi = fmadd(k.kd, syn_inh[i] - xi_inh[i], xi_inh[i]);
+    const double th = fmadd(k.ka, u[i] - theta[i], theta[i]);
+    double e = (k.threshold - xe) * k.gain;
+    ANIMAT_VEC_EXP(double, std::int64_t, e);
+    const double v = fmadd(-k.mu, th, (1.0 - e) - xi);
+    xi_exc[i] = xe;
+    xi_inh[i] = xi;
+    theta[i] = th;
+    u[i] = v > 0.0 ? v : 0.0;
   }
 }
 
@@ -310,8 +294,9 @@ static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
   ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc, a.n_exc, a.scratch_exc);
   ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_inh, a.inh, a.n_inh, a.scratch_inh);
   const UnitPointers& p = a.units;
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(a.count, a.k, a.scratch_exc, a.scratch_inh, p.drive, p.external, p.xi_exc,
-                                        p.xi_inh, p.theta, p.u);
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _units)<false>(a.count, a.k, 0.0, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
+                                                a.scratch_exc, a.scratch_inh, p.drive, p.external, p.xi_exc, p.xi_inh,
+                                                p.theta, p.u);
 }
 
 // Blocks shorter than a vector, consecutive in the unit index (the walking CPG's, a one-segment
@@ -334,6 +319,7 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
   return;
 #endif
   const UnitPointers& p = a.units;
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack_loop)(a.count, a.dt, a.tau_d, a.tau_a, a.threshold, a.gain, a.mu, a.drive_w,
-                                             a.s_exc, a.s_inh, p.drive, p.external, p.xi_exc, p.xi_inh, p.theta, p.u);
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _units)<true>(a.count, BlockConstants{}, a.dt, a.tau_d, a.tau_a, a.threshold, a.gain,
+                                               a.mu, a.drive_w, a.s_exc, a.s_inh, p.drive, p.external, p.xi_exc,
+                                               p.xi_inh, p.theta, p.u);
 }
