@@ -15,12 +15,24 @@
 namespace animat::neural {
 
 namespace detail {
-// A run of explicit synapses from one source to consecutive targets.
-struct SynapseRun {
-  int source = 0;
-  int target_first = 0;
-  int length = 0;
-  int weight_offset = 0;
+// The explicit synapses of one sign onto one target: entries [first, first + count) of the
+// source and |weight| arrays, in increasing source order. Targets whose lists are equal (the
+// trunk MNs of one walking region and side) have equal sums: the sum is formed once and
+// written to each of them, entries [targets_first, + targets_count) of the target array.
+struct SynapseSum {
+  int first = 0;
+  int count = 0;
+  int targets_first = 0;
+  int targets_count = 0;
+};
+// One band input of a packed unit, ws[sum] = fmadd(w, (ws[hi] − ws[lo]) · inv, ws[sum]): its mean
+// formed as the window kernel forms it, from the prefix sums (workspace offsets).
+struct PackTerm {
+  int sum = 0;
+  int hi = 0;
+  int lo = 0;
+  double inv = 0.0;
+  double w = 0.0;
 };
 }  // namespace detail
 
@@ -52,6 +64,8 @@ struct Network::Compiled {
     int caudal = 0;
     int count = 0;
     int mean_offset = 0;            // in the workspace
+    int uses = 0;                   // bands reading it; with one, the mean is formed where it is used
+    int block_uses = 0;             // of them, by blocks outside a pack (packs form every mean themselves)
     int lead = 0;                   // mean_offset mod kLanes: the first target block's lead
     std::vector<double> inv_count;  // 1 / (number of sources in range) per target position, 0 if none
   };
@@ -65,21 +79,39 @@ struct Network::Compiled {
     double drive_weight = 0.0;
     std::vector<int> exc_groups, inh_groups;  // band inputs: group, in band order
     std::vector<double> exc_w, inh_w;         // |weight| of each
-    bool exc_runs = false, inh_runs = false;  // explicit synapses reach this block
+    bool exc_synapses = false, inh_synapses = false;  // explicit synapses reach this block
+    int pack = -1;                                    // the pack it belongs to, if any
   };
-  using Run = detail::SynapseRun;
-
+  // Two or more consecutive blocks shorter than a vector: one step for all their units (on
+  // AVX-512 whole vectors instead of a partial one per block). The per-unit arrays are in the
+  // units' lanes: element lead + j is unit first_unit + j.
+  struct Pack {
+    int first_unit = 0;
+    int count = 0;
+    int lead = 0;
+    std::vector<int> updates;  // indices into `updates`
+    UnitArray tau_d, tau_a, threshold, gain, mu, drive_w;
+    int ws_exc = 0, ws_inh = 0;  // summed inputs, workspace offsets of element lead
+    // Each unit's sums start from its explicit-synapse sums (0 where none reach it) and get its
+    // band terms in band order: the terms are listed by their rank within their unit (every
+    // unit's first term, then every second term, ...), one loop without per-unit branches.
+    std::vector<detail::PackTerm> terms;
+  };
   int pad = 0;
   std::vector<Prefix> prefixes;
   std::vector<Group> groups;
   std::vector<BlockUpdate> updates;
-  std::vector<Run> exc_runs, inh_runs;
-  std::vector<double> run_weights;  // |w|
+  std::vector<Pack> packs;
+  std::vector<detail::SynapseSum> exc_sums, inh_sums;
+  std::vector<int> syn_source;
+  std::vector<double> syn_weight;  // |w|
+  std::vector<int> syn_target;
   int max_count = 0;
 
-  // Workspace layout: explicit-synapse sums (and, for the fallback kernels, the summed inputs),
-  // then the group means, the prefix arrays and the scatter arrays.
-  int ws_exc = 0, ws_inh = 0, ws_size = 0;
+  // Workspace layout: explicit-synapse sums (a target no synapse reaches keeps the 0 of
+  // initial_state()), the fallback kernels' summed inputs (max_count each), then the group means
+  // and the prefix arrays.
+  int ws_exc = 0, ws_inh = 0, ws_scratch_exc = 0, ws_scratch_inh = 0, ws_size = 0;
 };
 
 namespace {
@@ -116,28 +148,70 @@ struct BlockConstants {
   double kd, ka, threshold, gain, mu, drive_w;
 };
 
-// Everything the update of one block reads and writes. Band inputs are sums over terms
-// w_t · mean_t[i], added in term order onto the explicit-synapse sum (or onto 0).
-struct BlockArgs {
-  int count;
-  int lead;  // first unit's lane in its vector (first_unit mod kLanes); all arrays below are block-relative
-  BlockConstants k;
-  const double* exc_mean[kMaxTerms];
-  double exc_w[kMaxTerms];
-  int n_exc;
-  const double* inh_mean[kMaxTerms];
-  double inh_w[kMaxTerms];
-  int n_inh;
-  const double* extra_exc;  // explicit-synapse sums, or nullptr
-  const double* extra_inh;
+// One band input of a block, w · mean[i]: the mean read from its group's array (lo == nullptr:
+// hi is the array), or, for a group no other band reads, formed where it is used exactly as the
+// window kernel forms it, (hi[i] − lo[i]) · inv[i] from the prefix sums (saves the array's store
+// and reload). Block-relative like the block's arrays.
+struct Term {
+  const double* hi;
+  const double* lo;
+  const double* inv;
+  double w;
+};
+
+// The state of a run of units from its first unit: what an update reads and writes.
+struct UnitPointers {
   const double* drive;
   const double* external;
   double* xi_exc;
   double* xi_inh;
   double* theta;
   double* u;
+};
+
+UnitPointers unit_pointers(NetworkState& s, std::size_t first) {
+  return {s.drive.data() + first,  s.external.data() + first,   s.xi_exc.data() + first,
+          s.xi_inh.data() + first, s.adaptation.data() + first, s.output.data() + first};
+}
+
+// Everything the update of one block reads and writes. Band inputs are sums over terms
+// w_t · mean_t[i], added in term order onto the explicit-synapse sum (or onto 0).
+struct BlockArgs {
+  int count;
+  int lead;  // first unit's lane in its vector (first_unit mod kLanes); all arrays below are block-relative
+  BlockConstants k;
+  Term exc[kMaxTerms];
+  int n_exc;
+  Term inh[kMaxTerms];
+  int n_inh;
+  const double* extra_exc;  // explicit-synapse sums, or nullptr
+  const double* extra_inh;
+  UnitPointers units;
   double* scratch_exc;  // count doubles each, for kernels that sum the inputs first
   double* scratch_inh;
+};
+
+// A pack of consecutive blocks shorter than a vector, advanced as one run of units: per-unit
+// constants and summed inputs, all arrays indexed from the pack's first unit and laid out in the
+// units' lanes.
+struct PackArgs {
+  int count;
+  int lead;   // first unit's lane in its vector
+  double dt;  // s
+  const double* tau_d;  // s
+  const double* tau_a;  // s
+  const double* threshold;
+  const double* gain;
+  const double* mu;
+  const double* drive_w;
+  double* ws;  // the workspace, for the terms below
+  const detail::PackTerm* terms;
+  int n_terms;
+  const double* extra_exc;  // the units' explicit-synapse sums
+  const double* extra_inh;
+  double* s_exc;  // the summed synaptic inputs, written by the kernel
+  double* s_inh;
+  UnitPointers units;
 };
 
 // The update kernel, compiled for AVX-512, AVX2 and the baseline ISA and picked once at start-up
@@ -177,21 +251,36 @@ struct BlockArgs {
 using UpdateKernel = void (*)(const BlockArgs&);
 using ScanKernel = void (*)(const double*, int, double*, int);
 using WindowKernel = void (*)(const double*, const double*, double*, int, int, int);
+using PackKernel = void (*)(const PackArgs&);
 
 struct KernelChoice {
   const char* name;
   UpdateKernel fn;
   ScanKernel scan;
   WindowKernel window;
+  PackKernel pack;
 };
+
+KernelChoice default_kernel() {
+  return {"default", update_block_default, scan_default, update_block_default_window, update_block_default_pack};
+}
+
+#ifdef ANIMAT_HAVE_ISA_KERNELS
+KernelChoice avx2_kernel() {
+  return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window, update_block_avx2_pack};
+}
+KernelChoice avx512_kernel() {
+  return {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window, update_block_avx512_pack};
+}
+#endif
 
 KernelChoice best_update_kernel() {
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
+  if (__builtin_cpu_supports("avx512f")) return avx512_kernel();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return avx2_kernel();
 #endif
-  return {"default", update_block_default, scan_default, update_block_default_window};
+  return default_kernel();
 }
 
 // A function-local static: chosen on first use, whatever the order of static initialisation.
@@ -200,13 +289,15 @@ KernelChoice& current_kernel() {
   return k;
 }
 
-void add_runs(const std::vector<detail::SynapseRun>& runs, const double* __restrict weights,
-              const double* __restrict u, double* __restrict dst) {
-  for (const auto& r : runs) {
-    const double us = u[r.source];
-    const double* w = weights + r.weight_offset;
-    double* d = dst + r.target_first;
-    for (int k = 0; k < r.length; ++k) d[k] += w[k] * us;
+// Each target's explicit synapses summed from 0 in increasing source order: the order is fixed
+// when the network is built, so the sums are the same at every step and in every copy.
+void add_synapses(const std::vector<detail::SynapseSum>& sums, const int* __restrict source,
+                  const double* __restrict weight, const int* __restrict target, const double* __restrict u,
+                  double* __restrict dst) {
+  for (const auto& t : sums) {
+    double acc = 0.0;
+    for (int k = t.first; k < t.first + t.count; ++k) acc += weight[k] * u[source[k]];
+    for (int k = t.targets_first; k < t.targets_first + t.targets_count; ++k) dst[target[k]] = acc;
   }
 }
 
@@ -361,6 +452,7 @@ Network NetworkBuilder::build() && {
       c->groups.push_back(std::move(ng));
       g = c->groups.end() - 1;
     }
+    ++g->uses;
     auto& bu = c->updates[update_of[b.target_block]];
     const int gi = static_cast<int>(g - c->groups.begin());
     if (b.weight < 0.0) {
@@ -378,50 +470,137 @@ Network NetworkBuilder::build() && {
     }
   }
 
-  // Explicit synapses, sorted by (sign, source, target) into runs of consecutive targets. The
-  // order is fixed here, so the sums are the same at every step and in every copy.
+  // Explicit synapses, sorted by (sign, target, source): one sum per target, over its sources in
+  // increasing order (equal pairs in the order they were added).
   std::vector<Synapse> syn = net.synapses_;
   std::stable_sort(syn.begin(), syn.end(), [](const Synapse& a, const Synapse& b) {
     const bool ia = a.weight < 0.0, ib = b.weight < 0.0;
     if (ia != ib) return ia < ib;
-    if (a.source_unit != b.source_unit) return a.source_unit < b.source_unit;
-    return a.target_unit < b.target_unit;
+    if (a.target_unit != b.target_unit) return a.target_unit < b.target_unit;
+    return a.source_unit < b.source_unit;
   });
+  struct TargetList {
+    bool inh = false;
+    std::vector<int> sources;
+    std::vector<double> weights;  // |w|
+    std::vector<int> targets;
+  };
+  std::vector<TargetList> lists;
   for (std::size_t k = 0; k < syn.size(); ++k) {
     const Synapse& s = syn[k];
     const bool inh = s.weight < 0.0;
-    auto& runs = inh ? c->inh_runs : c->exc_runs;
-    const bool extend = k > 0 && !runs.empty() && (syn[k - 1].weight < 0.0) == inh &&
-                        syn[k - 1].source_unit == s.source_unit && syn[k - 1].target_unit + 1 == s.target_unit;
-    if (extend) {
-      ++runs.back().length;
-    } else {
-      runs.push_back({s.source_unit, s.target_unit, 1, static_cast<int>(c->run_weights.size())});
+    if (k == 0 || syn[k - 1].target_unit != s.target_unit || (syn[k - 1].weight < 0.0) != inh) {
+      lists.push_back({inh, {}, {}, {s.target_unit}});
     }
-    c->run_weights.push_back(std::abs(s.weight));
+    lists.back().sources.push_back(s.source_unit);
+    lists.back().weights.push_back(std::abs(s.weight));
     for (auto& bu : c->updates) {
       if (s.target_unit >= bu.first_unit && s.target_unit < bu.first_unit + bu.count) {
-        (inh ? bu.inh_runs : bu.exc_runs) = true;
+        (inh ? bu.inh_synapses : bu.exc_synapses) = true;
       }
     }
+  }
+  std::vector<TargetList> distinct;
+  for (auto& l : lists) {
+    auto same = std::find_if(distinct.begin(), distinct.end(), [&](const TargetList& d) {
+      return d.inh == l.inh && d.sources == l.sources && d.weights == l.weights;
+    });
+    if (same == distinct.end()) distinct.push_back(std::move(l));
+    else same->targets.push_back(l.targets.front());
+  }
+  for (const auto& d : distinct) {
+    (d.inh ? c->inh_sums : c->exc_sums)
+        .push_back({static_cast<int>(c->syn_source.size()), static_cast<int>(d.sources.size()),
+                    static_cast<int>(c->syn_target.size()), static_cast<int>(d.targets.size())});
+    c->syn_source.insert(c->syn_source.end(), d.sources.begin(), d.sources.end());
+    c->syn_weight.insert(c->syn_weight.end(), d.weights.begin(), d.weights.end());
+    c->syn_target.insert(c->syn_target.end(), d.targets.begin(), d.targets.end());
+  }
+
+  // Packs: maximal runs of at least two consecutive blocks shorter than a vector (consecutive
+  // updates are adjacent in the unit index).
+  for (std::size_t k = 0; k < c->updates.size();) {
+    std::size_t end = k;
+    while (end < c->updates.size() && c->updates[end].count < kLanes) ++end;
+    if (end - k >= 2) {
+      Network::Compiled::Pack pk;
+      pk.first_unit = c->updates[k].first_unit;
+      pk.lead = pk.first_unit % kLanes;
+      const int length = (pk.lead + c->updates[end - 1].first_unit + c->updates[end - 1].count - pk.first_unit +
+                          kLanes - 1) / kLanes * kLanes;
+      pk.count = c->updates[end - 1].first_unit + c->updates[end - 1].count - pk.first_unit;
+      // Lanes outside the pack get harmless constants (they are computed, never stored).
+      for (UnitArray* a : {&pk.tau_d, &pk.tau_a}) a->assign(static_cast<std::size_t>(length), 1.0);
+      for (UnitArray* a : {&pk.threshold, &pk.gain, &pk.mu, &pk.drive_w}) a->assign(static_cast<std::size_t>(length), 0.0);
+      for (std::size_t b = k; b < end; ++b) {
+        auto& bu = c->updates[b];
+        bu.pack = static_cast<int>(c->packs.size());
+        pk.updates.push_back(static_cast<int>(b));
+        for (int j = 0; j < bu.count; ++j) {
+          const auto at = static_cast<std::size_t>(pk.lead + bu.first_unit - pk.first_unit + j);
+          pk.tau_d[at] = bu.params.tau_d_s;
+          pk.tau_a[at] = bu.params.tau_a_s;
+          pk.threshold[at] = bu.params.threshold;
+          pk.gain[at] = bu.params.gain;
+          pk.mu[at] = bu.params.adaptation;
+          pk.drive_w[at] = bu.drive_weight;
+        }
+      }
+      c->packs.push_back(std::move(pk));
+    }
+    k = end == k ? k + 1 : end;
   }
 
   // Offsets keep each array in the lanes of the units it is read with (the workspace starts on
   // a cache line): the explicit-synapse sums like the units, each group's means like its first
-  // target block.
+  // target block, each pack's summed inputs like its units.
   auto round_up = [](int x) { return (x + kLanes - 1) / kLanes * kLanes; };
   c->ws_exc = 0;
   c->ws_inh = round_up(n);
-  int off = c->ws_inh + round_up(n);
+  c->ws_scratch_exc = c->ws_inh + round_up(n);
+  c->ws_scratch_inh = c->ws_scratch_exc + round_up(c->max_count);
+  int off = c->ws_scratch_inh + round_up(c->max_count);
   for (auto& g : c->groups) {
     g.mean_offset = off + g.lead;
     off = round_up(g.mean_offset + g.count);
+  }
+  for (auto& pk : c->packs) {
+    pk.ws_exc = off + pk.lead;
+    off = round_up(pk.ws_exc + pk.count);
+    pk.ws_inh = off + pk.lead;
+    off = round_up(pk.ws_inh + pk.count);
   }
   for (auto& p : c->prefixes) {
     p.offset = off;
     off += p.count + 1 + 2 * c->pad + kLanes;  // kLanes of slack for the scan's last vector store
   }
   c->ws_size = off;
+  for (const auto& bu : c->updates) {
+    if (bu.pack >= 0) continue;
+    for (const auto* gs : {&bu.exc_groups, &bu.inh_groups})
+      for (int g : *gs) ++c->groups[static_cast<std::size_t>(g)].block_uses;
+  }
+  for (auto& pk : c->packs) {
+    std::vector<std::vector<detail::PackTerm>> by_rank;
+    for (int ui : pk.updates) {
+      const auto& bu = c->updates[static_cast<std::size_t>(ui)];
+      for (int i = 0; i < bu.count; ++i) {
+        const int j = bu.first_unit - pk.first_unit + i;
+        auto add = [&](const std::vector<int>& groups, const std::vector<double>& weights, int sum) {
+          for (std::size_t t = 0; t < groups.size(); ++t) {
+            const auto& g = c->groups[static_cast<std::size_t>(groups[t])];
+            const int p0 = c->prefixes[static_cast<std::size_t>(g.prefix)].offset + c->pad;  // P[0]
+            if (by_rank.size() <= t) by_rank.resize(t + 1);
+            by_rank[t].push_back(
+                {sum, p0 + i + g.rostral + 1, p0 + i - g.caudal, g.inv_count[static_cast<std::size_t>(i)], weights[t]});
+          }
+        };
+        add(bu.exc_groups, bu.exc_w, pk.ws_exc + j);
+        add(bu.inh_groups, bu.inh_w, pk.ws_inh + j);
+      }
+    }
+    for (const auto& rank : by_rank) pk.terms.insert(pk.terms.end(), rank.begin(), rank.end());
+  }
   net.compiled_ = std::move(c);
   return net;
 }
@@ -468,6 +647,22 @@ void Network::step(NetworkState& state, double dt) const {
   double* inh = ws + c.ws_inh;
   const double* u = state.output.data();
   const KernelChoice kernel = current_kernel();
+  // A block's band inputs of one sign as kernel terms.
+  auto make_terms = [&c](const double* wsp, const std::vector<int>& groups, const std::vector<double>& weights,
+                         Term* out) {
+    const int nt = static_cast<int>(groups.size());
+    for (int t = 0; t < nt; ++t) {
+      const auto& g = c.groups[static_cast<std::size_t>(groups[static_cast<std::size_t>(t)])];
+      const double w = weights[static_cast<std::size_t>(t)];
+      if (g.uses == 1) {
+        const double* p = wsp + c.prefixes[static_cast<std::size_t>(g.prefix)].offset + c.pad;  // P[0]
+        out[t] = {p + g.rostral + 1, p - g.caudal, g.inv_count.data(), w};
+      } else {
+        out[t] = {wsp + g.mean_offset, nullptr, nullptr, w};
+      }
+    }
+    return nt;
+  };
 
   // 1. Synaptic inputs, from the outputs at the start of the step: prefix sums, window means.
   for (const auto& p : c.prefixes) {
@@ -488,47 +683,54 @@ void Network::step(NetworkState& state, double dt) const {
     }
   }
   for (const auto& g : c.groups) {
+    // Read from an array only by blocks with more than one band on it (packs form their own).
+    if (g.uses == 1 || g.block_uses == 0) continue;
     const auto& p = c.prefixes[g.prefix];
     kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
-  // Explicit synapses into the blocks they reach.
-  for (const auto& b : c.updates) {
-    if (b.exc_runs) std::fill_n(exc + b.first_unit, b.count, 0.0);
-    if (b.inh_runs) std::fill_n(inh + b.first_unit, b.count, 0.0);
-  }
-  add_runs(c.exc_runs, c.run_weights.data(), u, exc);
-  add_runs(c.inh_runs, c.run_weights.data(), u, inh);
+  // Explicit synapses into the targets they reach.
+  add_synapses(c.exc_sums, c.syn_source.data(), c.syn_weight.data(), c.syn_target.data(), u, exc);
+  add_synapses(c.inh_sums, c.syn_source.data(), c.syn_weight.data(), c.syn_target.data(), u, inh);
 
-  // 2. Advance every unit, block by block; band inputs, brainstem drive and external input are
-  // summed into ξ+'s and ξ−'s targets on the way.
+  // 2. Advance every unit, pack by pack and block by block; band inputs, brainstem drive and
+  // external input are summed into ξ+'s and ξ−'s targets on the way.
+  for (const auto& pk : c.packs) {
+    const std::size_t f = static_cast<std::size_t>(pk.first_unit);
+    const auto lead = static_cast<std::size_t>(pk.lead);
+    const PackArgs a{pk.count,
+                     pk.lead,
+                     dt,
+                     pk.tau_d.data() + lead,
+                     pk.tau_a.data() + lead,
+                     pk.threshold.data() + lead,
+                     pk.gain.data() + lead,
+                     pk.mu.data() + lead,
+                     pk.drive_w.data() + lead,
+                     ws,
+                     pk.terms.data(),
+                     static_cast<int>(pk.terms.size()),
+                     exc + pk.first_unit,
+                     inh + pk.first_unit,
+                     ws + pk.ws_exc,
+                     ws + pk.ws_inh,
+                     unit_pointers(state, f)};
+    kernel.pack(a);
+  }
   for (const auto& b : c.updates) {
+    if (b.pack >= 0) continue;
     const std::size_t f = static_cast<std::size_t>(b.first_unit);
     BlockArgs a;
     a.count = b.count;
     a.lead = b.first_unit % kLanes;
     a.k = {dt / b.params.tau_d_s, dt / b.params.tau_a_s, b.params.threshold,
            b.params.gain,         b.params.adaptation,     b.drive_weight};
-    a.n_exc = static_cast<int>(b.exc_groups.size());
-    for (int t = 0; t < a.n_exc; ++t) {
-      a.exc_mean[t] = ws + c.groups[b.exc_groups[t]].mean_offset;
-      a.exc_w[t] = b.exc_w[t];
-    }
-    a.n_inh = static_cast<int>(b.inh_groups.size());
-    for (int t = 0; t < a.n_inh; ++t) {
-      a.inh_mean[t] = ws + c.groups[b.inh_groups[t]].mean_offset;
-      a.inh_w[t] = b.inh_w[t];
-    }
-    a.extra_exc = b.exc_runs ? exc + f : nullptr;
-    a.extra_inh = b.inh_runs ? inh + f : nullptr;
-    a.drive = state.drive.data() + f;
-    a.external = state.external.data() + f;
-    a.xi_exc = state.xi_exc.data() + f;
-    a.xi_inh = state.xi_inh.data() + f;
-    a.theta = state.adaptation.data() + f;
-    a.u = state.output.data() + f;
-    // The fallback kernels sum the inputs in place: safe, each unit's sum is read only by itself.
-    a.scratch_exc = exc + f;
-    a.scratch_inh = inh + f;
+    a.n_exc = make_terms(ws, b.exc_groups, b.exc_w, a.exc);
+    a.n_inh = make_terms(ws, b.inh_groups, b.inh_w, a.inh);
+    a.extra_exc = b.exc_synapses ? exc + f : nullptr;
+    a.extra_inh = b.inh_synapses ? inh + f : nullptr;
+    a.units = unit_pointers(state, f);
+    a.scratch_exc = ws + c.ws_scratch_exc;
+    a.scratch_inh = ws + c.ws_scratch_inh;
     kernel.fn(a);
   }
 }
@@ -546,16 +748,16 @@ std::vector<std::string_view> available_update_kernels() {
 
 void force_update_kernel(std::string_view name) {
   if (name == "default") {
-    current_kernel() = {"default", update_block_default, scan_default, update_block_default_window};
+    current_kernel() = default_kernel();
     return;
   }
 #ifdef ANIMAT_HAVE_ISA_KERNELS
   if (name == "avx2" && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
-    current_kernel() = {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window};
+    current_kernel() = avx2_kernel();
     return;
   }
   if (name == "avx512f" && __builtin_cpu_supports("avx512f")) {
-    current_kernel() = {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window};
+    current_kernel() = avx512_kernel();
     return;
   }
 #endif

@@ -132,21 +132,25 @@ static inline void avx512_store(double* p, __mmask8 m, const v8d& x) {
   }
 }
 
-template <bool kWhole>
-static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
-  const BlockConstants& k = a.k;
+// One vector's Euler step of ξ+, ξ−, ϑ and u from its summed synaptic inputs. K holds the units'
+// constants: a block's (BlockConstants, scalars broadcast as memory operands) or a pack's (one per
+// lane); the operations, and so the bits, are the same. The vector starts at unit i of `p`.
+template <bool kWhole, class K>
+static inline void avx512_advance(const K& k, __mmask8 lanes, v8d s_exc, v8d s_inh, const UnitPointers& p, int i) {
+  const double* drive = p.drive + i;
+  const double* external = p.external + i;
+  double* xi_exc = p.xi_exc + i;
+  double* xi_inh = p.xi_inh + i;
+  double* theta = p.theta + i;
+  double* u = p.u + i;
   const v8d zero{};
   const v8d one = zero + 1.0;
-  v8d s_exc = a.extra_exc ? avx512_load<kWhole>(lanes, a.extra_exc + i) : zero;
-  v8d s_inh = a.extra_inh ? avx512_load<kWhole>(lanes, a.extra_inh + i) : zero;
-  for (int t = 0; t < a.n_exc; ++t) s_exc = fmadd(a.exc_w[t], avx512_load<kWhole>(lanes, a.exc_mean[t] + i), s_exc);
-  for (int t = 0; t < a.n_inh; ++t) s_inh = fmadd(a.inh_w[t], avx512_load<kWhole>(lanes, a.inh_mean[t] + i), s_inh);
-  const v8d dr = avx512_load<kWhole>(lanes, a.drive + i);
-  const v8d ex = avx512_load<kWhole>(lanes, a.external + i);
-  const v8d xe0 = avx512_load<kWhole>(lanes, a.xi_exc + i);
-  const v8d xi0 = avx512_load<kWhole>(lanes, a.xi_inh + i);
-  const v8d th0 = avx512_load<kWhole>(lanes, a.theta + i);
-  const v8d u0 = avx512_load<kWhole>(lanes, a.u + i);
+  const v8d dr = avx512_load<kWhole>(lanes, drive);
+  const v8d ex = avx512_load<kWhole>(lanes, external);
+  const v8d xe0 = avx512_load<kWhole>(lanes, xi_exc);
+  const v8d xi0 = avx512_load<kWhole>(lanes, xi_inh);
+  const v8d th0 = avx512_load<kWhole>(lanes, theta);
+  const v8d u0 = avx512_load<kWhole>(lanes, u);
   const v8d neg_mu = zero - k.mu;
   const v8d in_exc = s_exc + fmadd(k.drive_w, dr, ex);
   const v8d xe = fmadd(k.kd, in_exc - xe0, xe0);
@@ -171,37 +175,101 @@ static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
     const v8d v = fmadd_intrinsic(neg_mu, th, (one - e) - xi);
     un = v > zero ? v : zero;
   }
-  avx512_store<kWhole>(a.xi_exc + i, lanes, xe);
-  avx512_store<kWhole>(a.xi_inh + i, lanes, xi);
-  avx512_store<kWhole>(a.theta + i, lanes, th);
-  avx512_store<kWhole>(a.u + i, lanes, un);
+  avx512_store<kWhole>(xi_exc, lanes, xe);
+  avx512_store<kWhole>(xi_inh, lanes, xi);
+  avx512_store<kWhole>(theta, lanes, th);
+  avx512_store<kWhole>(u, lanes, un);
 }
+
+// A term's mean at the vector (see Term).
+template <bool kWhole>
+static inline v8d avx512_term(const Term& t, __mmask8 lanes, int i) {
+  const v8d h = avx512_load<kWhole>(lanes, t.hi + i);
+  if (t.lo == nullptr) return h;
+  return (h - avx512_load<kWhole>(lanes, t.lo + i)) * avx512_load<kWhole>(lanes, t.inv + i);
+}
+
+template <bool kWhole>
+static inline void avx512_update(const BlockArgs& a, int i, __mmask8 lanes) {
+  const v8d zero{};
+  v8d s_exc = a.extra_exc ? avx512_load<kWhole>(lanes, a.extra_exc + i) : zero;
+  v8d s_inh = a.extra_inh ? avx512_load<kWhole>(lanes, a.extra_inh + i) : zero;
+  for (int t = 0; t < a.n_exc; ++t) s_exc = fmadd(a.exc[t].w, avx512_term<kWhole>(a.exc[t], lanes, i), s_exc);
+  for (int t = 0; t < a.n_inh; ++t) s_inh = fmadd(a.inh[t].w, avx512_term<kWhole>(a.inh[t], lanes, i), s_inh);
+  avx512_advance<kWhole>(a.k, lanes, s_exc, s_inh, a.units, i);
+}
+
+// A pack's vector: the constants of each lane's own unit (Euler factors from its time constants:
+// the same division as the block path's, one rounding).
+struct PackLanes {
+  v8d kd, ka, threshold, gain, mu, drive_w;
+};
+
+template <bool kWhole>
+static inline void avx512_pack_update(const PackArgs& a, int i, __mmask8 lanes) {
+  const v8d dt = v8d{} + a.dt;
+  const PackLanes k{dt / avx512_load<kWhole>(lanes, a.tau_d + i), dt / avx512_load<kWhole>(lanes, a.tau_a + i),
+                    avx512_load<kWhole>(lanes, a.threshold + i),  avx512_load<kWhole>(lanes, a.gain + i),
+                    avx512_load<kWhole>(lanes, a.mu + i),         avx512_load<kWhole>(lanes, a.drive_w + i)};
+  avx512_advance<kWhole>(k, lanes, avx512_load<kWhole>(lanes, a.s_exc + i), avx512_load<kWhole>(lanes, a.s_inh + i),
+                         a.units, i);
+}
+
+// The vectors from the one holding unit 0 (lead lanes before it) to the one holding unit
+// count − 1; only the first and the last may be partial.
+template <class Args, class Whole, class Part>
+static inline void avx512_for_vectors(const Args& a, Whole whole, Part part) {
+  for (int i = -a.lead; i < a.count; i += kLanes) {
+    const int lo = i < 0 ? -i : 0;
+    const int hi = a.count - i < kLanes ? a.count - i : kLanes;
+    const __mmask8 lanes = static_cast<__mmask8>(((1u << hi) - 1u) & ~((1u << lo) - 1u));
+    if (lanes == 0xFF) {
+      whole(a, i, lanes);
+    } else {
+      part(a, i, lanes);
+    }
+  }
+}
+
 #endif
 
 // Sums a block's inputs into the scratch arrays, in the order the vector kernel uses.
-static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra, const double* const* mean, const double* w,
-                                     int terms, double* acc) {
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra, const Term* terms, int n_terms,
+                                                 double* acc) {
   if (extra == nullptr) {
     std::fill_n(acc, count, 0.0);
   } else if (extra != acc) {
     std::copy_n(extra, count, acc);
   }
-  for (int t = 0; t < terms; ++t) {
-    const double* m = mean[t];
-    const double wt = w[t];
-    for (int i = 0; i < count; ++i) acc[i] = fmadd(wt, m[i], acc[i]);
+  for (int t = 0; t < n_terms; ++t) {
+    const Term& term = terms[t];
+    const double wt = term.w;
+    if (term.lo == nullptr) {
+      for (int i = 0; i < count; ++i) acc[i] = fmadd(wt, term.hi[i], acc[i]);
+    } else {
+      for (int i = 0; i < count; ++i) acc[i] = fmadd(wt, (term.hi[i] - term.lo[i]) * term.inv[i], acc[i]);
+    }
   }
 }
 
-// The per-unit loop, for blocks shorter than a vector and for the AVX2 and baseline variants
-// (GCC vectorises it; restrict only holds reliably on parameters, hence a function of its own).
-static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(int count, const BlockConstants& kref,
-                                                  const double* __restrict syn_exc, const double* __restrict syn_inh,
-                                                  const double* __restrict drive, const double* __restrict external,
-                                                  double* __restrict xi_exc, double* __restrict xi_inh,
-                                                  double* __restrict theta, double* __restrict u) {
-  const BlockConstants k = kref;
+// The per-unit loop, for the AVX2 and baseline variants (GCC vectorises it; restrict only holds
+// reliably on parameters, hence a function of its own): a block's, with its constants
+// (kPerUnit false, the per-unit constant arrays unused), or a pack's, each unit with its own
+// (the Euler factors from its time constants: the same division as the block path's).
+template <bool kPerUnit>
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _units)(int count, const BlockConstants& kref, double dt,
+                                                   const double* __restrict tau_d, const double* __restrict tau_a,
+                                                   const double* __restrict threshold,
+                                                   const double* __restrict gain, const double* __restrict mu,
+                                                   const double* __restrict drive_w,
+                                                   const double* __restrict syn_exc, const double* __restrict syn_inh,
+                                                   const double* __restrict drive, const double* __restrict external,
+                                                   double* __restrict xi_exc, double* __restrict xi_inh,
+                                                   double* __restrict theta, double* __restrict u) {
+  const BlockConstants kb = kref;
   for (int i = 0; i < count; ++i) {
+    BlockConstants k = kb;
+    if constexpr (kPerUnit) k = {dt / tau_d[i], dt / tau_a[i], threshold[i], gain[i], mu[i], drive_w[i]};
     const double in_exc = syn_exc[i] + fmadd(k.drive_w, drive[i], external[i]);
     const double xe = fmadd(k.kd, in_exc - xi_exc[i], xi_exc[i]);
     const double xi = fmadd(k.kd, syn_inh[i] - xi_inh[i], xi_inh[i]);
@@ -218,22 +286,40 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(int count, const BlockConstant
 
 static void ANIMAT_KERNEL_NAME(const BlockArgs& a) {
 #if ANIMAT_KERNEL_AVX512
-  // From the vector holding the block's first unit (a.lead lanes before it) to the one holding
-  // its last; only the first and the last are partial.
-  for (int i = -a.lead; i < a.count; i += kLanes) {
-    const int lo = i < 0 ? -i : 0;
-    const int hi = a.count - i < kLanes ? a.count - i : kLanes;
-    const __mmask8 lanes = static_cast<__mmask8>(((1u << hi) - 1u) & ~((1u << lo) - 1u));
-    if (lanes == 0xFF) {
-      avx512_update<true>(a, i, lanes);
-    } else {
-      avx512_update<false>(a, i, lanes);
-    }
-  }
+  avx512_for_vectors(
+      a, [](const BlockArgs& x, int i, __mmask8 m) { avx512_update<true>(x, i, m); },
+      [](const BlockArgs& x, int i, __mmask8 m) { avx512_update<false>(x, i, m); });
   return;
 #endif
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc_mean, a.exc_w, a.n_exc, a.scratch_exc);
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_inh, a.inh_mean, a.inh_w, a.n_inh, a.scratch_inh);
-  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _loop)(a.count, a.k, a.scratch_exc, a.scratch_inh, a.drive, a.external, a.xi_exc,
-                                        a.xi_inh, a.theta, a.u);
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_exc, a.exc, a.n_exc, a.scratch_exc);
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(a.count, a.extra_inh, a.inh, a.n_inh, a.scratch_inh);
+  const UnitPointers& p = a.units;
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _units)<false>(a.count, a.k, 0.0, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
+                                                a.scratch_exc, a.scratch_inh, p.drive, p.external, p.xi_exc, p.xi_inh,
+                                                p.theta, p.u);
+}
+
+// Blocks shorter than a vector, consecutive in the unit index (the walking CPG's, a one-segment
+// chain's), advanced together: first each unit's inputs, in the order of the block path (onto the
+// explicit-synapse sum, which is 0 where no synapse reaches, one fmadd per band in band order,
+// each mean formed as the window kernel forms it), then the units, each with its own constants
+// (AVX-512: whole vectors instead of a partial one per block).
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
+  std::copy_n(a.extra_exc, a.count, a.s_exc);
+  std::copy_n(a.extra_inh, a.count, a.s_inh);
+  double* ws = a.ws;
+  for (int t = 0; t < a.n_terms; ++t) {
+    const detail::PackTerm& p = a.terms[t];
+    ws[p.sum] = fmadd(p.w, (ws[p.hi] - ws[p.lo]) * p.inv, ws[p.sum]);
+  }
+#if ANIMAT_KERNEL_AVX512
+  avx512_for_vectors(
+      a, [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<true>(x, i, m); },
+      [](const PackArgs& x, int i, __mmask8 m) { avx512_pack_update<false>(x, i, m); });
+  return;
+#endif
+  const UnitPointers& p = a.units;
+  ANIMAT_CAT(ANIMAT_KERNEL_NAME, _units)<true>(a.count, BlockConstants{}, a.dt, a.tau_d, a.tau_a, a.threshold, a.gain,
+                                               a.mu, a.drive_w, a.s_exc, a.s_inh, p.drive, p.external, p.xi_exc,
+                                               p.xi_inh, p.theta, p.u);
 }
