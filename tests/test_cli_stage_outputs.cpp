@@ -2,6 +2,7 @@
 // recorded as test data (tests/golden/stages/, with the commands), rerun: the same seeds give the
 // same genes, fitness, metrics and log.jsonl fitness columns to the last bit. A run recorded on
 // the reference mechanics reruns with --backend reference (the stages' default is ODE).
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -73,7 +74,11 @@ void check_case(const std::string& name) {
     EXPECT_EQ(best->at("fitness").get<double>(), run.at("fitness").get<double>()) << name << " seed " << seed;
     EXPECT_EQ(best->at("failed"), run.at("failed")) << name;
     EXPECT_EQ(best->at("generation"), run.at("generation")) << name;
-    const auto then = metrics_of(run.at("metrics")), now = metrics_of(best->at("metrics"));
+    const auto then = metrics_of(run.at("metrics"));
+    auto now = metrics_of(best->at("metrics"));
+    // A recording that kept the metrics as a JSON object holds them by name, not in order.
+    if (run.at("metrics").is_object())
+      std::sort(now.begin(), now.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     ASSERT_EQ(now.size(), then.size()) << name;
     for (std::size_t i = 0; i < then.size(); ++i) {
       EXPECT_EQ(now[i].first, then[i].first) << name;

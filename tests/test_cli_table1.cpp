@@ -49,7 +49,7 @@ TEST(CliTable1, RunDirectoriesAreTheRunnersAndEvolveResumesThem) {
   EXPECT_NE(test::read_file(dir / "b/table1.csv").find("\n2,Ekeberg,1,"), std::string::npos);
   const auto best = nlohmann::json::parse(test::read_file(dir / "b/run_8/best.json"));
   EXPECT_EQ(best.at("stage"), "walking");
-  EXPECT_EQ(best.at("spec").at("levels"), nlohmann::json::array({0.5})) << "the run's levels travel with its genome";
+  EXPECT_EQ(best.at("spec").at("settings").at("levels"), nlohmann::json::array({0.5})) << "the run's levels travel with its genome";
 
   // `animat evolve --resume` continues the batch's runs (stage and spec from their checkpoints);
   // the result is the batch made with two generations from the start.

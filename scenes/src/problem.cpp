@@ -89,7 +89,11 @@ StageSpec stage_spec_from_files(const std::string& stage, const std::filesystem:
   StageSpec spec;
   spec.stage = stage;
   if (!scene.empty()) {
-    spec.scene_toml = resolved_scene_file(scene);
+    try {
+      spec.scene_toml = resolved_scene_file(scene);
+    } catch (const SceneError& e) {
+      throw SceneError(std::string("--scene: ") + e.what(), e.key, scene.string(), e.line);
+    }
     spec.scene_name = scene.string();
   }
   spec.overrides = overrides;

@@ -1,5 +1,7 @@
 #include "animat/scenes/io/shipped_scenes.hpp"
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 #include <mutex>
 #include <optional>
@@ -14,7 +16,10 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kMarker = "lamprey_swim.toml";  // a scene every release ships
-constexpr int kExecutableAncestors = 3;
+// Folders above the program looked in: build/tools/animat reaches build/, PREFIX/bin/animat the
+// prefix; the Python module's library (build/tools/python/animat/_animat.so, or
+// PREFIX/lib/pythonX.Y/dist-packages/animat/_animat.so) needs five.
+constexpr int kImageAncestors = 5;
 
 bool holds_scenes(const fs::path& dir) {
   std::error_code ec;
@@ -31,10 +36,19 @@ fs::path find_scenes_dir() {
   }
   std::vector<fs::path> looked;
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    fs::path at = exe.parent_path();
-    for (int i = 0; i <= kExecutableAncestors && !at.empty(); ++i) {
+  // The executable, then the shared object holding this code when it is not the executable (the
+  // Python module): share/animat/scenes beside each or in a folder above it.
+  std::vector<fs::path> images;
+  if (const fs::path exe = fs::read_symlink("/proc/self/exe", ec); !ec) images.push_back(exe);
+  static const char anchor = 0;  // an object of this library, to ask which file holds it
+  Dl_info info{};
+  if (dladdr(&anchor, &info) != 0 && info.dli_fname && *info.dli_fname) {
+    const fs::path image = fs::weakly_canonical(info.dli_fname, ec);
+    if (!ec && (images.empty() || image != images.front())) images.push_back(image);
+  }
+  for (const fs::path& image : images) {
+    fs::path at = image.parent_path();
+    for (int i = 0; i <= kImageAncestors && !at.empty(); ++i) {
       const fs::path candidate = at / "share" / "animat" / "scenes";
       if (holds_scenes(candidate)) return candidate;
       looked.push_back(candidate);

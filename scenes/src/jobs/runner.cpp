@@ -205,7 +205,7 @@ class Planner {
     } else {
       if (!p.fresh)
         throw JobError("--stage is required to start " + r.dir.string() + " (it has no checkpoint)");
-      r.spec = p.fresh->spec;
+      r.spec = resolve_stage_spec(p.fresh->spec);  // self-contained from its first commit on
       r.spec_bytes = r.spec.to_bytes();
       problem_of(r);
       ga::GaParameters params = p.fresh->parameters;
@@ -225,7 +225,7 @@ class Planner {
     const RunCheckpoint c = parse_checkpoint(read_input(ck, "", kMaxCheckpointBytes, "checkpoint"), ck);
     if (p.fresh && p.fresh->spec.stage != c.stage)
       throw JobError(ck.string() + ": resumed with --stage " + p.fresh->spec.stage + " but the run is stage " + c.stage);
-    if (p.fresh && p.fresh->spec.to_bytes() != c.spec)
+    if (p.fresh && resolve_stage_spec(p.fresh->spec).to_bytes() != c.spec)
       throw JobError(ck.string() + ": resumed with a stage spec (" + job_.spec_flags +
                      ", or the files they name) other than the run's own; resume with the run's own" +
                      (job_.command == "evolve" ? " (or give --resume without --stage and them)" : ""));

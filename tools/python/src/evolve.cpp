@@ -46,6 +46,8 @@ void bind_evolve(py::module_& m) {
           status = tools::evolve::run_evolve(o);
         } catch (const tools::UserError& e) {
           throw py::value_error(e.what());
+        } catch (const scenes::jobs::JobError& e) {  // a job the runner refuses (an earlier result, a lock)
+          throw py::value_error(e.what());
         }
         // The runner stops cleanly on SIGINT (its checkpoint intact) and says so by its status;
         // to Python that is a KeyboardInterrupt.
