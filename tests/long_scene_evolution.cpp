@@ -38,11 +38,8 @@ struct Scale {
 const std::map<std::string, Scale> kScale{
     // The paper's likely population (section 3.1, three digits). At 50 × 40, seeds 1-5, only 2
     // of 5 winners were wider than Ekeberg's segment (docs/reproduction.md §10.1).
-    {"oscillator", {100, 30, {11, 12, 13}}},
-    {"oscillator_bio", {30, 20, {1, 2}}},
-    {"coupling", {30, 15, {1, 2}}},
-    {"coupling_bio", {20, 10, {1}}},
-    {"feedback", {20, 10, {1}}},
+    {"oscillator", {100, 30, {11, 12, 13}}}, {"oscillator_bio", {30, 20, {1, 2}}}, {"coupling", {30, 15, {1, 2}}},
+    {"coupling_bio", {20, 10, {1}}},         {"feedback", {20, 10, {1}}},
 };
 
 std::filesystem::path out_dir() {
@@ -92,8 +89,8 @@ GenomeFile evolve(const std::string& stage, std::uint64_t seed, const std::strin
   f.seed = seed;
   f.generation = ga.generation();
   PendingFile(out_dir() / (stage + "_seed" + std::to_string(seed) + ".json"), f.to_json()).commit();
-  std::cout << "[ figures ] " << stage << " seed " << seed << ": fitness " << f.fitness << " after "
-            << ga.evaluations() << " evaluations, " << wall << " s;";
+  std::cout << "[ figures ] " << stage << " seed " << seed << ": fitness " << f.fitness << " after " << ga.evaluations()
+            << " evaluations, " << wall << " s;";
   for (const auto& [k, v] : f.metrics) std::cout << " " << k << "=" << v;
   std::cout << "\n";
   return f;

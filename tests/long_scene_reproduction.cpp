@@ -1,7 +1,7 @@
 // The reproduced behaviours of docs/reproduction.md on the full-length runs of the shipped scenes
 // (CTest label "long": `tools/scripts/animat test-long`, or ctest -L long). Each expectation is the
-// paper's or the reconstruction's (docs/reproduction.md); each tolerance says where it comes from. None was widened to pass: where
-// our figures differ from the reference, docs/reproduction.md reports the difference.
+// paper's or the reconstruction's (docs/reproduction.md); each tolerance says where it comes from. None was widened to
+// pass: where our figures differ from the reference, docs/reproduction.md reports the difference.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -128,8 +128,8 @@ TEST(LongReproduction, ClosedLoopSpeedsMatchModelSection10) {
     double speed_m_s;
   };
   for (const Case c : {Case{"0.4", "0.3", 0.075}, Case{"0.8", "0.3", 0.095}, Case{"0.25", "0.2", 0.15}}) {
-    const auto r = run(shipped("lamprey_swim.toml", {std::string("drive.global=") + c.global,
-                                                     std::string("drive.extra=") + c.extra}));
+    const auto r = run(
+        shipped("lamprey_swim.toml", {std::string("drive.global=") + c.global, std::string("drive.extra=") + c.extra}));
     ASSERT_TRUE(r.locomotion.has_value());
     EXPECT_FALSE(r.diverged);
     EXPECT_NEAR(r.locomotion->speed_m_s, c.speed_m_s, kSpeedRelTol * c.speed_m_s) << c.global << " + " << c.extra;

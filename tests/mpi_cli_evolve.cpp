@@ -48,7 +48,6 @@ std::string mpirun(int ranks, const std::string& command) {
          std::to_string(ranks) + " " + command;
 }
 
-
 void expect_same_runs(const fs::path& expected, const fs::path& actual) {
   for (const char* run : {"run_21", "run_22"}) {
     SCOPED_TRACE(run);
@@ -62,11 +61,18 @@ void expect_same_runs(const fs::path& expected, const fs::path& actual) {
 TEST(MpiCliEvolve, RanksGiveTheThreadedResult) {
   const fs::path dir = test::scratch_dir("mpi_cli_evolve");
   std::string out;
-  ASSERT_EQ(test::run_command(animat_cmd(kJob + " --generations 3 --threads 2 --out " + test::shell_quote(dir / "threads")), &out), 0) << out;
+  ASSERT_EQ(test::run_command(
+                animat_cmd(kJob + " --generations 3 --threads 2 --out " + test::shell_quote(dir / "threads")), &out),
+            0)
+      << out;
   EXPECT_NE(out.find("evaluated on 2 threads"), std::string::npos) << out;
-  ASSERT_EQ(test::run_command(mpirun(2, animat_cmd(kJob + " --generations 3 --out " + test::shell_quote(dir / "ranks2"))), &out), 0) << out;
+  ASSERT_EQ(test::run_command(
+                mpirun(2, animat_cmd(kJob + " --generations 3 --out " + test::shell_quote(dir / "ranks2"))), &out),
+            0)
+      << out;
   EXPECT_NE(out.find("evaluated on 2 MPI ranks × 1 thread"), std::string::npos) << out;
-  const auto line = nlohmann::json::parse(test::read_file(dir / "ranks2/run_21/log.jsonl").substr(0, test::read_file(dir / "ranks2/run_21/log.jsonl").find('\n')));
+  const auto line = nlohmann::json::parse(test::read_file(dir / "ranks2/run_21/log.jsonl")
+                                              .substr(0, test::read_file(dir / "ranks2/run_21/log.jsonl").find('\n')));
   EXPECT_NE(line.at("evaluator").get<std::string>().find("2 MPI ranks"), std::string::npos) << line.dump();
   expect_same_runs(dir / "threads", dir / "ranks2");
 }
@@ -74,11 +80,15 @@ TEST(MpiCliEvolve, RanksGiveTheThreadedResult) {
 TEST(MpiCliEvolve, ResumesAcrossThreadsAndRanks) {
   const fs::path dir = test::scratch_dir("mpi_cli_resume");
   std::string out;
-  ASSERT_EQ(test::run_command(animat_cmd(kJob + " --generations 4 --out " + test::shell_quote(dir / "whole")), &out), 0) << out;
+  ASSERT_EQ(test::run_command(animat_cmd(kJob + " --generations 4 --out " + test::shell_quote(dir / "whole")), &out), 0)
+      << out;
   // Two generations on threads, two more on three ranks, as one run of four.
   const fs::path mixed = dir / "mixed";
   ASSERT_EQ(test::run_command(animat_cmd(kJob + " --generations 2 --out " + test::shell_quote(mixed)), &out), 0) << out;
-  ASSERT_EQ(test::run_command(mpirun(3, animat_cmd(kJob + " --generations 4 --resume --out " + test::shell_quote(mixed))), &out), 0) << out;
+  ASSERT_EQ(test::run_command(
+                mpirun(3, animat_cmd(kJob + " --generations 4 --resume --out " + test::shell_quote(mixed))), &out),
+            0)
+      << out;
   EXPECT_NE(out.find("resumed after generation 2 of 4"), std::string::npos) << out;
   expect_same_runs(dir / "whole", mixed);
 }
@@ -86,7 +96,8 @@ TEST(MpiCliEvolve, ResumesAcrossThreadsAndRanks) {
 TEST(MpiCliEvolve, BadInputOnRankZeroEndsTheJobWithItsMessage) {
   const fs::path dir = test::scratch_dir("mpi_cli_bad");
   std::string out;
-  EXPECT_NE(test::run_command(mpirun(2, animat_cmd(kJob + " --set nokey=1 --out " + test::shell_quote(dir))), &out), 0) << out;
+  EXPECT_NE(test::run_command(mpirun(2, animat_cmd(kJob + " --set nokey=1 --out " + test::shell_quote(dir))), &out), 0)
+      << out;
   EXPECT_NE(out.find("nokey"), std::string::npos) << out;
 }
 
@@ -118,9 +129,11 @@ pid_t rank_pid(pid_t mpirun_pid, int rank) {
 // resumes (here on threads alone) to the uninterrupted run's result.
 TEST(MpiCliEvolve, AKilledRankEndsTheJobAndTheRunResumes) {
   const fs::path dir = test::scratch_dir("mpi_cli_kill");
-  const std::string job = " evolve --stage oscillator_bio --population 8 --children 6 --seed 31 --generations 40 --no-render";
+  const std::string job =
+      " evolve --stage oscillator_bio --population 8 --children 6 --seed 31 --generations 40 --no-render";
   std::string out;
-  ASSERT_EQ(test::run_command(animat_cmd(job + " --threads 2 --out " + test::shell_quote(dir / "whole")), &out), 0) << out;
+  ASSERT_EQ(test::run_command(animat_cmd(job + " --threads 2 --out " + test::shell_quote(dir / "whole")), &out), 0)
+      << out;
 
   const fs::path killed = dir / "killed", log = killed / "run_31/log.jsonl";
   const std::string line = "exec " + mpirun(3, animat_cmd(job + " --out " + test::shell_quote(killed))) + " > " +
@@ -128,7 +141,8 @@ TEST(MpiCliEvolve, AKilledRankEndsTheJobAndTheRunResumes) {
   const char* argv[] = {"/bin/sh", "-c", line.c_str(), nullptr};
   pid_t job_pid = 0;
   ASSERT_EQ(posix_spawn(&job_pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
-  for (int polls = 0; polls < 6000 && log_lines(log) < 4; ++polls) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int polls = 0; polls < 6000 && log_lines(log) < 4; ++polls)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_GE(log_lines(log), 4) << test::read_file(dir / "killed.txt");
   const pid_t worker = rank_pid(job_pid, 2);
   ASSERT_GT(worker, 0) << "rank 2 not found among mpirun's children";
@@ -143,7 +157,8 @@ TEST(MpiCliEvolve, AKilledRankEndsTheJobAndTheRunResumes) {
   for (const auto& e : fs::directory_iterator(killed / "run_31"))
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 
-  ASSERT_EQ(test::run_command(animat_cmd(job + " --threads 2 --resume --out " + test::shell_quote(killed)), &out), 0) << out;
+  ASSERT_EQ(test::run_command(animat_cmd(job + " --threads 2 --resume --out " + test::shell_quote(killed)), &out), 0)
+      << out;
   EXPECT_EQ(test::evolve_fitness_columns(log), test::evolve_fitness_columns(dir / "whole/run_31/log.jsonl"));
   EXPECT_EQ(test::read_file(killed / "run_31/best.json"), test::read_file(dir / "whole/run_31/best.json"));
 }

@@ -46,8 +46,8 @@ std::string driver(const fs::path& out, const std::string& args) {
 std::string mpirun(int ranks, const std::string& command) {
   // --bind-to none: Open MPI binds each rank to one core by default, which would put all of a
   // rank's threads on that core.
-  return shell_quote(ANIMAT_MPIEXEC) + " --oversubscribe --bind-to none --mca btl self,vader -np " + std::to_string(ranks) + " " +
-         command;
+  return shell_quote(ANIMAT_MPIEXEC) + " --oversubscribe --bind-to none --mca btl self,vader -np " +
+         std::to_string(ranks) + " " + command;
 }
 
 int run(const std::string& command, std::string* output = nullptr) {
@@ -106,7 +106,8 @@ TEST(MpiEvolve, FailingEvaluationsOnWorkersAreReportedLikeThreadedOnes) {
   run(mpirun(3, driver(dir / "ranks3_0", kRun + " --faulty --threads 1 --stop-after 0")));
   const std::string checkpoint = read_file(dir / "ranks3_0" / "checkpoint");
   EXPECT_EQ(checkpoint, read_file(dir / "threads0" / "checkpoint"));
-  for (const char* reason : {"failed 1 exception:%20first%20gene", "failed 1 fitness%20is%20not%20finite", "failed 1 run%20diverged"})
+  for (const char* reason :
+       {"failed 1 exception:%20first%20gene", "failed 1 fitness%20is%20not%20finite", "failed 1 run%20diverged"})
     EXPECT_NE(checkpoint.find(reason), std::string::npos) << reason << "\n" << checkpoint;
 }
 
@@ -119,7 +120,8 @@ TEST(MpiEvolve, ResumesAcrossAChangeOfRankCount) {
     int second_ranks;  // 0: without mpirun, on two threads
     int stop_after;
   };
-  for (const Case& c : {Case{"3to2", 3, 2, 3}, Case{"2tothreads", 2, 0, 5}, Case{"threadsto3", 0, 3, 1}, Case{"1to3", 1, 3, 8}}) {
+  for (const Case& c :
+       {Case{"3to2", 3, 2, 3}, Case{"2tothreads", 2, 0, 5}, Case{"threadsto3", 0, 3, 1}, Case{"1to3", 1, 3, 8}}) {
     const fs::path out = dir / c.name;
     const std::string first = driver(out, kRun + " --threads 1 --stop-after " + std::to_string(c.stop_after));
     run(c.first_ranks == 0 ? first : mpirun(c.first_ranks, first));

@@ -32,7 +32,8 @@ TEST(MpiWire, ResultsRoundTripBitForBit) {
   m.first = 123456789012345ull;
   m.results.push_back({-0.0, {{"speed", std::numeric_limits<double>::denorm_min()}, {"", -1e300}}, false, ""});
   m.results.push_back({nan_payload, {}, true, "exception: first gene 0.01 too small"});
-  m.results.push_back({std::numeric_limits<double>::infinity(), {{"a b\n%", 0.1 + 0.2}}, true, std::string("nul\0inside", 10)});
+  m.results.push_back(
+      {std::numeric_limits<double>::infinity(), {{"a b\n%", 0.1 + 0.2}}, true, std::string("nul\0inside", 10)});
   const ResultMessage back = decode_result(encode(m));
   ASSERT_EQ(back.first, m.first);
   ASSERT_EQ(back.results.size(), m.results.size());

@@ -41,7 +41,8 @@ const fs::path& trace_of(const std::string& scene) {
 // The trace text with column `column` of data row `row` (0-based, after the header) set to
 // `value`; row -1 is the last row, and `all` rows when all is true. corrupt() starts from a
 // shipped scene's short run.
-std::string corrupt_text(const std::string& text, const std::string& column, int row, const std::string& value, bool all = false) {
+std::string corrupt_text(const std::string& text, const std::string& column, int row, const std::string& value,
+                         bool all = false) {
   std::vector<std::string> lines;
   for (std::size_t start = 0; start < text.size();) {
     const std::size_t end = text.find('\n', start);
@@ -78,7 +79,8 @@ std::string corrupt_text(const std::string& text, const std::string& column, int
   return result;
 }
 
-std::string corrupt(const std::string& scene, const std::string& column, int row, const std::string& value, bool all = false) {
+std::string corrupt(const std::string& scene, const std::string& column, int row, const std::string& value,
+                    bool all = false) {
   return corrupt_text(test::read_file(trace_of(scene)), column, row, value, all);
 }
 
@@ -133,7 +135,8 @@ TEST_P(CliBadInputs, CleanRefusalAndOutputsUntouched) {
   const int rc = test::run_command(kTimeout + test::shell_quote(test::animat_binary()) + " " + args, &output);
   EXPECT_GE(rc, 1) << output;
   EXPECT_LE(rc, 3) << "a signal, a hang (killed) or a usage error: " << output;
-  for (const auto& e : c.expected) EXPECT_NE(output.find(e), std::string::npos) << "expected \"" << e << "\" in: " << output;
+  for (const auto& e : c.expected)
+    EXPECT_NE(output.find(e), std::string::npos) << "expected \"" << e << "\" in: " << output;
   EXPECT_EQ(snapshot(out), before) << output;
 }
 
@@ -142,59 +145,77 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         // --- Class 1: inputs that crashed. Deep TOML nesting of every kind is refused before
         // toml++ recurses into it.
-        BadInput{"nested_header", [](const fs::path& d) { return simulate(scene_file(d, "[" + repeat("a.", 20000) + "a]\n")); },
+        BadInput{"nested_header",
+                 [](const fs::path& d) { return simulate(scene_file(d, "[" + repeat("a.", 20000) + "a]\n")); },
                  {"scene.toml:1:", "nest deeper than 64"}},
         BadInput{"nested_inline_tables",
-                 [](const fs::path& d) { return simulate(scene_file(d, "x = " + repeat("{a=", 5000) + "1" + repeat("}", 5000) + "\n")); },
+                 [](const fs::path& d) {
+                   return simulate(scene_file(d, "x = " + repeat("{a=", 5000) + "1" + repeat("}", 5000) + "\n"));
+                 },
                  {"scene.toml:1:", "nest deeper"}},
         BadInput{"nested_arrays_in_set",
                  [](const fs::path&) {
-                   return simulate(shipped("lamprey_swim.toml"), "--set 'body.trunk.widths_m=" + repeat("[", 5000) + repeat("]", 5000) + "'");
+                   return simulate(shipped("lamprey_swim.toml"),
+                                   "--set 'body.trunk.widths_m=" + repeat("[", 5000) + repeat("]", 5000) + "'");
                  },
                  {"--set body.trunk.widths_m", "nest deeper"}},
         BadInput{"nested_array_table_header",
                  [](const fs::path& d) { return simulate(scene_file(d, "\n\n[[" + repeat("b.", 3000) + "b]]\n")); },
                  {"scene.toml:3:", "nest deeper"}},
         // Geometry that aborted inside ODE is outside the physical bounds, refused at load.
-        BadInput{"tiny_density", [](const fs::path&) { return simulate(shipped("lamprey_swim.toml"), "--set body.density_kg_m3=1e-300"); },
-                 {"body.density_kg_m3 = 1e-300", "[1, 100000]"}},
-        BadInput{"tiny_limb_width",
-                 [](const fs::path&) { return simulate(shipped("speed_barrier.toml"), "--set body.limbs.width_m=1e-200"); },
-                 {"body.limbs.width_m = 1e-200"}},
+        BadInput{
+            "tiny_density",
+            [](const fs::path&) { return simulate(shipped("lamprey_swim.toml"), "--set body.density_kg_m3=1e-300"); },
+            {"body.density_kg_m3 = 1e-300", "[1, 100000]"}},
+        BadInput{
+            "tiny_limb_width",
+            [](const fs::path&) { return simulate(shipped("speed_barrier.toml"), "--set body.limbs.width_m=1e-200"); },
+            {"body.limbs.width_m = 1e-200"}},
         BadInput{"tiny_height_in_file",
                  [](const fs::path& d) {
-                   return simulate(scene_file(d, "base = " + shipped("lamprey_swim.toml") + "\n[body.trunk]\nheight_m = 1e-300\n"));
+                   return simulate(
+                       scene_file(d, "base = " + shipped("lamprey_swim.toml") + "\n[body.trunk]\nheight_m = 1e-300\n"));
                  },
                  {"scene.toml", "body.trunk.height_m = 1e-300"}},
         // Corrupt traces that crashed a plot: every reader refuses non-finite numbers.
         BadInput{"plot_inf_activity",
                  [](const fs::path& d) {
-                   return "plot --kind activity --segments 0 --trace " + trace_file(d, corrupt("ekeberg_segment", "mn_left_000", 7, "inf")) +
-                          " --out OUT/plot.png";
+                   return "plot --kind activity --segments 0 --trace " +
+                          trace_file(d, corrupt("ekeberg_segment", "mn_left_000", 7, "inf")) + " --out OUT/plot.png";
                  },
                  {"trace.csv:", "mn_left_000", "not a finite number"}},
         BadInput{"plot_minus_inf_time_heatmap",
                  [](const fs::path& d) {
-                   return "plot --kind heatmap --trace " + trace_file(d, corrupt("ekeberg_segment", "t_s", 3, "-inf")) + " --out OUT/plot.png";
+                   return "plot --kind heatmap --trace " + trace_file(d, corrupt("ekeberg_segment", "t_s", 3, "-inf")) +
+                          " --out OUT/plot.png";
                  },
                  {"trace.csv:", "t_s"}},
         BadInput{"plot_nan_joint",
                  [](const fs::path& d) {
-                   return "plot --kind joints --trace " + trace_file(d, corrupt("lamprey_swim", "joint03_rad", 5, "nan")) + " --out OUT/plot.png";
+                   return "plot --kind joints --trace " +
+                          trace_file(d, corrupt("lamprey_swim", "joint03_rad", 5, "nan")) + " --out OUT/plot.png";
                  },
                  {"trace.csv:", "joint03_rad"}},
         BadInput{"render_nan_pose",
                  [](const fs::path& d) {
-                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "link02_x_m", 0, "-nan")) + " --out OUT/plot.png";
+                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "link02_x_m", 0, "-nan")) +
+                          " --out OUT/plot.png";
                  },
                  {"trace.csv:", "link02_x_m"}},
 
         // --- Class 2: hangs and unbounded work. Step counts: unrepresentable, then over the bound.
-        BadInput{"dt_wraps_step_count", [](const fs::path&) { return simulate(shipped("ekeberg_chain.toml"), "--set simulation.dt_s=1e-300"); },
-                 {"simulation.dt_s = 1e-300", "steps"}},
-        BadInput{"dt_runs_for_days", [](const fs::path&) { return simulate(shipped("lamprey_swim.toml"), "--set simulation.dt_s=1e-10 --set simulation.sample_interval_s=0.01"); },
+        BadInput{
+            "dt_wraps_step_count",
+            [](const fs::path&) { return simulate(shipped("ekeberg_chain.toml"), "--set simulation.dt_s=1e-300"); },
+            {"simulation.dt_s = 1e-300", "steps"}},
+        BadInput{"dt_runs_for_days",
+                 [](const fs::path&) {
+                   return simulate(shipped("lamprey_swim.toml"),
+                                   "--set simulation.dt_s=1e-10 --set simulation.sample_interval_s=0.01");
+                 },
                  {"simulation.duration_s", "simulation.dt_s = 1e-10", "--max-steps"}},
-        BadInput{"duration_long", [](const fs::path&) { return simulate(shipped("ekeberg_segment.toml"), "--duration 50000"); },
+        BadInput{"duration_long",
+                 [](const fs::path&) { return simulate(shipped("ekeberg_segment.toml"), "--duration 50000"); },
                  {"simulation.duration_s = 50000", "steps", "--max-steps"}},
         // Past the step bound on purpose, the trace would not fit on any disk.
         BadInput{"trace_larger_than_disk",
@@ -206,25 +227,32 @@ INSTANTIATE_TEST_SUITE_P(
                  {"simulation.sample_interval_s", "MB free"}},
         BadInput{"sweep_grid_total",
                  [](const fs::path&) {
-                   return "sweep --scene " + shipped("ekeberg_chain.toml") + " --vary drive.global=0:1:0.005 --vary drive.extra=0:1:0.005 --out OUT";
+                   return "sweep --scene " + shipped("ekeberg_chain.toml") +
+                          " --vary drive.global=0:1:0.005 --vary drive.extra=0:1:0.005 --out OUT";
                  },
                  {"drive.global (201) x drive.extra (201)", "40401 points", "--max-points"}},
         BadInput{"sweep_point_steps",
                  [](const fs::path&) {
-                   return "sweep --scene " + shipped("ekeberg_chain.toml") + " --vary simulation.dt_s=1e-3,1e-10 --out OUT";
+                   return "sweep --scene " + shipped("ekeberg_chain.toml") +
+                          " --vary simulation.dt_s=1e-3,1e-10 --out OUT";
                  },
                  {"simulation.dt_s = 1e-10", "--max-steps"}},
         BadInput{"render_every_tiny",
-                 [](const fs::path&) { return "render --trace " + test::shell_quote(trace_of("lamprey_swim")) + " --every 1e-15 --out OUT/plot.png"; },
+                 [](const fs::path&) {
+                   return "render --trace " + test::shell_quote(trace_of("lamprey_swim")) +
+                          " --every 1e-15 --out OUT/plot.png";
+                 },
                  {"more than 200 snapshots", "--every"}},
         BadInput{"render_late_time_every",
                  [](const fs::path& d) {
-                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "t_s", -1, "1e19")) + " --every 1e-12 --out OUT/plot.png";
+                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "t_s", -1, "1e19")) +
+                          " --every 1e-12 --out OUT/plot.png";
                  },
                  {"more than 200 snapshots"}},
         BadInput{"render_not_a_body",
                  [](const fs::path& d) {
-                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "link04_y_m", 0, "1e250", true)) + " --out OUT/plot.png";
+                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "link04_y_m", 0, "1e250", true)) +
+                          " --out OUT/plot.png";
                  },
                  {"trace.csv", "link positions span"}},
         BadInput{"render_header_link_huge",
@@ -239,17 +267,21 @@ INSTANTIATE_TEST_SUITE_P(
                  {"trace.csv"}},
         BadInput{"video_frames",
                  [](const fs::path&) {
-                   return "render --trace " + test::shell_quote(trace_of("lamprey_swim")) + " --speed 1e-9 --video OUT/plot.mp4";
+                   return "render --trace " + test::shell_quote(trace_of("lamprey_swim")) +
+                          " --speed 1e-9 --video OUT/plot.mp4";
                  },
                  {"video frames", "--max-video-frames"}},
-        BadInput{"scene_is_a_device", [](const fs::path&) { return simulate("/dev/zero"); }, {"/dev/zero", "not a regular file"}},
+        BadInput{"scene_is_a_device",
+                 [](const fs::path&) { return simulate("/dev/zero"); },
+                 {"/dev/zero", "not a regular file"}},
         BadInput{"scene_is_a_fifo",
                  [](const fs::path& d) {
                    test::run_command("mkfifo " + test::shell_quote(d / "fifo.toml"));
                    return simulate(test::shell_quote(d / "fifo.toml"));
                  },
                  {"fifo.toml", "not a regular file"}},
-        BadInput{"base_is_a_device", [](const fs::path& d) { return simulate(scene_file(d, "base = \"/dev/urandom\"\n")); },
+        BadInput{"base_is_a_device",
+                 [](const fs::path& d) { return simulate(scene_file(d, "base = \"/dev/urandom\"\n")); },
                  {"scene.toml", "base = \"/dev/urandom\"", "not a regular file"}},
         BadInput{"scene_too_large",
                  [](const fs::path& d) {
@@ -261,25 +293,29 @@ INSTANTIATE_TEST_SUITE_P(
                  {"huge.toml", "at most"}},
         BadInput{"connections_headers",
                  [](const fs::path& d) {
-                   return simulate(scene_file(d, repeat("[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1.0\n", 1500)));
+                   return simulate(scene_file(
+                       d, repeat("[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1.0\n", 1500)));
                  },
                  {"scene.toml:4001:", "neural.connections", "more than 1000"}},
         BadInput{"connections_inline",
                  [](const fs::path& d) {
                    std::string list;
-                   for (int i = 0; i < 50000; ++i) list += std::string(i ? "," : "") + "{from=\"CIN\",to=\"LIN\",weight=-1}";
+                   for (int i = 0; i < 50000; ++i)
+                     list += std::string(i ? "," : "") + "{from=\"CIN\",to=\"LIN\",weight=-1}";
                    return simulate(scene_file(d, "[neural]\nconnections = [" + list + "]\n"));
                  },
                  {"scene.toml:2:", "neural.connections", "more than 1000"}},
         BadInput{"connections_past_the_bands",
                  [](const fs::path& d) {
-                   return simulate(scene_file(d, "[neural]\nsegments = 20\n" +
-                                                     repeat("[[neural.connections]]\nfrom = \"LIN\"\nto = \"EIN\"\nweight = -0.5\n", 17)));
+                   return simulate(scene_file(
+                       d, "[neural]\nsegments = 20\n" +
+                              repeat("[[neural.connections]]\nfrom = \"LIN\"\nto = \"EIN\"\nweight = -0.5\n", 17)));
                  },
                  {"scene.toml", "neural.connections[16].to", "at most 16"}},
 
         // --- Class 4: the smaller ones.
-        BadInput{"base_empty", [](const fs::path& d) { return simulate(scene_file(d, "base = \"\"\n")); },
+        BadInput{"base_empty",
+                 [](const fs::path& d) { return simulate(scene_file(d, "base = \"\"\n")); },
                  {"scene.toml", "base = \"\"", "empty"}},
         BadInput{"base_directory",
                  [](const fs::path& d) {
@@ -289,26 +325,32 @@ INSTANTIATE_TEST_SUITE_P(
                  {"scene.toml", "base = \"scenes.d\"", "directory"}},
         BadInput{"trace_time_decreases",
                  [](const fs::path& d) {
-                   return "plot --kind activity --segments 0 --trace " + trace_file(d, corrupt("ekeberg_segment", "t_s", 20, "0.01")) +
-                          " --out OUT/plot.png";
+                   return "plot --kind activity --segments 0 --trace " +
+                          trace_file(d, corrupt("ekeberg_segment", "t_s", 20, "0.01")) + " --out OUT/plot.png";
                  },
                  {"trace.csv:", "t_s", "not after the previous row"}},
         BadInput{"trace_time_repeats",
                  [](const fs::path& d) {
-                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "t_s", 1, "0")) + " --out OUT/plot.png";
+                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "t_s", 1, "0")) +
+                          " --out OUT/plot.png";
                  },
                  {"trace.csv:", "t_s", "strictly increasing"}},
         BadInput{"trace_time_nan",
                  [](const fs::path& d) {
-                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "t_s", 4, "nan")) + " --out OUT/plot.png";
+                   return "render --trace " + trace_file(d, corrupt("lamprey_swim", "t_s", 4, "nan")) +
+                          " --out OUT/plot.png";
                  },
                  {"trace.csv:", "t_s"}},
         BadInput{"set_newline",
-                 [](const fs::path&) { return simulate(shipped("ekeberg_segment.toml"), "--set \"$(printf 'drive.global=0.5\\nsimulation.dt_s=1')\""); },
+                 [](const fs::path&) {
+                   return simulate(shipped("ekeberg_segment.toml"),
+                                   "--set \"$(printf 'drive.global=0.5\\nsimulation.dt_s=1')\"");
+                 },
                  {"--set", "drive.global", "control character"}},
         BadInput{"set_carriage_return_in_array",
                  [](const fs::path&) {
-                   return simulate(shipped("lamprey_swim.toml"), "--set \"$(printf 'body.trunk.widths_m=[0.02,\\r0.02]')\"");
+                   return simulate(shipped("lamprey_swim.toml"),
+                                   "--set \"$(printf 'body.trunk.widths_m=[0.02,\\r0.02]')\"");
                  },
                  {"--set", "body.trunk.widths_m", "control character"}}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
@@ -322,13 +364,16 @@ TEST(CliBadInputs, HugeFiniteValuesPlot) {
   text = corrupt("lamprey_swim", "joint02_rad", 11, "-1.7e308");
   test::write_file(dir / "b.csv", text);
   // Both signs in one column and row: every difference of two values overflows.
-  test::write_file(dir / "c.csv", corrupt_text(corrupt("lamprey_swim", "joint04_rad", 12, "-1.7e308"), "joint04_rad", 13, "1.7e308"));
-  test::write_file(dir / "d.csv", corrupt_text(corrupt("lamprey_swim", "mn_left_005", 12, "-1.7e308"), "mn_left_005", 13, "1.7e308"));
+  test::write_file(dir / "c.csv",
+                   corrupt_text(corrupt("lamprey_swim", "joint04_rad", 12, "-1.7e308"), "joint04_rad", 13, "1.7e308"));
+  test::write_file(dir / "d.csv",
+                   corrupt_text(corrupt("lamprey_swim", "mn_left_005", 12, "-1.7e308"), "mn_left_005", 13, "1.7e308"));
   for (const char* kind : {"activity", "heatmap", "joints"})
     for (const char* file : {"a.csv", "b.csv", "c.csv", "d.csv"}) {
       std::string out;
-      const int rc = test::run_command(std::string(kTimeout) + test::shell_quote(test::animat_binary()) + " plot --kind " + kind +
-                                           " --trace " + test::shell_quote(dir / file) + " --out " + test::shell_quote(dir / "p.png"),
+      const int rc = test::run_command(std::string(kTimeout) + test::shell_quote(test::animat_binary()) +
+                                           " plot --kind " + kind + " --trace " + test::shell_quote(dir / file) +
+                                           " --out " + test::shell_quote(dir / "p.png"),
                                        &out);
       EXPECT_EQ(rc, 0) << kind << " " << file << ": " << out;
     }
@@ -338,11 +383,12 @@ TEST(CliBadInputs, HugeFiniteValuesPlot) {
                    "{\"generation\":1,\"best_fitness\":-1.7e308,\"mean_fitness\":1.7e308}\n");
   test::write_file(dir / "speed.csv", "drive,speed_m_s\n1.7e308,1.7e308\n-1.7e308,-1.7e308\n");
   test::write_file(dir / "flat.csv", "drive,speed_m_s\n1.7e308,1.7e308\n1.7e308,1.7e308\n");
-  for (const std::string& args : {"--log " + test::shell_quote(dir / "log.jsonl"), "--speed-vs-drive " + test::shell_quote(dir / "speed.csv"),
-                                 "--speed-vs-drive " + test::shell_quote(dir / "flat.csv")}) {
+  for (const std::string& args :
+       {"--log " + test::shell_quote(dir / "log.jsonl"), "--speed-vs-drive " + test::shell_quote(dir / "speed.csv"),
+        "--speed-vs-drive " + test::shell_quote(dir / "flat.csv")}) {
     std::string out;
-    const int rc = test::run_command(std::string(kTimeout) + test::shell_quote(test::animat_binary()) + " plot " + args +
-                                         " --out " + test::shell_quote(dir / "p.png"),
+    const int rc = test::run_command(std::string(kTimeout) + test::shell_quote(test::animat_binary()) + " plot " +
+                                         args + " --out " + test::shell_quote(dir / "p.png"),
                                      &out);
     EXPECT_EQ(rc, 0) << args << ": " << out;
   }

@@ -40,7 +40,6 @@ int evolve(const std::string& args, std::string* out = nullptr) { return test::r
 
 std::string out_arg(const fs::path& dir) { return " --out " + test::shell_quote(dir); }
 
-
 // Lines of a log.jsonl: generations committed (the log is committed with the checkpoint).
 long log_lines(const fs::path& log) {
   if (!fs::exists(log)) return 0;
@@ -88,7 +87,10 @@ std::vector<std::string> split(const std::string& s) {
 TEST(CliEvolve, WritesTheRunDirectory) {
   const fs::path dir = test::scratch_dir("evolve_layout");
   std::string out;
-  ASSERT_EQ(evolve("--stage oscillator_bio --population 6 --children 4 --generations 3 --seed 3 --runs 2" + out_arg(dir), &out), 0)
+  ASSERT_EQ(
+      evolve("--stage oscillator_bio --population 6 --children 4 --generations 3 --seed 3 --runs 2" + out_arg(dir),
+             &out),
+      0)
       << out;
   for (const char* run : {"run_3", "run_4"}) {
     for (const char* f : {"log.jsonl", "best.json", "checkpoint", "fitness.png"})
@@ -115,27 +117,33 @@ TEST(CliEvolve, WritesTheRunDirectory) {
 
 TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
   const fs::path one = test::scratch_dir("evolve_t1"), two = test::scratch_dir("evolve_t2");
-  const std::string job = "--stage oscillator_bio --population 10 --children 8 --generations 5 --seed 7 --runs 2 --no-render";
+  const std::string job =
+      "--stage oscillator_bio --population 10 --children 8 --generations 5 --seed 7 --runs 2 --no-render";
   std::string out;
   ASSERT_EQ(evolve(job + " --threads 1" + out_arg(one), &out), 0) << out;
   ASSERT_EQ(evolve(job + " --threads 2" + out_arg(two), &out), 0) << out;
   EXPECT_NE(out.find("evaluated on 2 threads"), std::string::npos) << out;
   for (const char* run : {"run_7", "run_8"}) {
-    EXPECT_EQ(test::evolve_fitness_columns(one / run / "log.jsonl"), test::evolve_fitness_columns(two / run / "log.jsonl")) << run;
+    EXPECT_EQ(test::evolve_fitness_columns(one / run / "log.jsonl"),
+              test::evolve_fitness_columns(two / run / "log.jsonl"))
+        << run;
     EXPECT_EQ(test::read_file(one / run / "best.json"), test::read_file(two / run / "best.json")) << run;
   }
   // And a run made alongside another is the run made alone.
   const fs::path alone = test::scratch_dir("evolve_alone");
   ASSERT_EQ(evolve("--stage oscillator_bio --population 10 --children 8 --generations 5 --seed 8 --no-render" +
-                   out_arg(alone), &out), 0) << out;
+                       out_arg(alone),
+                   &out),
+            0)
+      << out;
   EXPECT_EQ(test::read_file(one / "run_8/best.json"), test::read_file(alone / "run_8/best.json"));
 }
 
 // SIGKILL at random moments (inside the first generation, inside random later ones, inside the
 // last), each followed by a --resume that is killed in turn, then a last --resume to the end:
 // best.json and the fitness columns are those of the uninterrupted run. The kill moments come
-// from a fixed seed printed on failure (ANIMAT_KILL_SEED gives another); they are placed by generation (the log's length) plus a random
-// part of a generation's time, so they land mid-run on a loaded machine too.
+// from a fixed seed printed on failure (ANIMAT_KILL_SEED gives another); they are placed by generation (the log's
+// length) plus a random part of a generation's time, so they land mid-run on a loaded machine too.
 TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
   std::uint64_t used = 20260117;
   if (const char* s = std::getenv("ANIMAT_KILL_SEED")) used = std::stoull(s);
@@ -174,7 +182,8 @@ TEST(CliEvolve, KilledAtRandomMomentsAndResumedEndsAsUninterrupted) {
   ASSERT_EQ(evolve(kJob + " --generations 10 --seed 11 --resume" + out_arg(dir), &out), 0) << out;
   EXPECT_GE(killed, 1) << "no kill landed while the job ran";
   EXPECT_EQ(test::read_file(dir / "run_11/best.json"), test::read_file(ref / "run_11/best.json"));
-  EXPECT_EQ(test::evolve_fitness_columns(dir / "run_11/log.jsonl"), test::evolve_fitness_columns(ref / "run_11/log.jsonl"));
+  EXPECT_EQ(test::evolve_fitness_columns(dir / "run_11/log.jsonl"),
+            test::evolve_fitness_columns(ref / "run_11/log.jsonl"));
 }
 
 TEST(CliEvolve, RefusesTruncatedAndCorruptedCheckpoints) {
@@ -217,17 +226,23 @@ TEST(CliEvolve, ResumeRefusesOtherSettingsAndIsANoOpWhenFinished) {
   EXPECT_NE(out.find("nothing to do"), std::string::npos) << out;
   EXPECT_EQ(test::read_file(dir / "run_5/best.json"), best);
 
-  EXPECT_EQ(evolve("--stage oscillator_bio --population 9 --generations 3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
+  EXPECT_EQ(evolve("--stage oscillator_bio --population 9 --generations 3 --seed 5 --no-render --resume" + out_arg(dir),
+                   &out),
+            1);
   EXPECT_NE(out.find("--population"), std::string::npos) << out;
   EXPECT_EQ(evolve("--stage oscillator_bio --p-mut 0.3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
   EXPECT_NE(out.find("--p-mut"), std::string::npos) << out;
-  EXPECT_EQ(evolve("--stage oscillator_bio --set drive.global=0.3 --seed 5 --no-render --resume" + out_arg(dir), &out), 1);
+  EXPECT_EQ(evolve("--stage oscillator_bio --set drive.global=0.3 --seed 5 --no-render --resume" + out_arg(dir), &out),
+            1);
   EXPECT_NE(out.find("--set"), std::string::npos) << out;
 
   // Extending a run continues it: the result is the run made with 6 generations from the start.
   ASSERT_EQ(evolve(job + " --resume --generations 6", &out), 0) << out;
   const fs::path whole = test::scratch_dir("evolve_whole");
-  ASSERT_EQ(evolve("--stage oscillator_bio --population 6 --children 4 --generations 6 --seed 5 --no-render" + out_arg(whole), &out), 0);
+  ASSERT_EQ(
+      evolve("--stage oscillator_bio --population 6 --children 4 --generations 6 --seed 5 --no-render" + out_arg(whole),
+             &out),
+      0);
   EXPECT_EQ(test::read_file(dir / "run_5/best.json"), test::read_file(whole / "run_5/best.json"));
 }
 
@@ -243,10 +258,14 @@ TEST(CliEvolve, ValidatesEveryNumber) {
   EXPECT_NE(out.find("simulation.duration_s"), std::string::npos) << out;
   EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --set nokey=1" + out_arg(dir), &out), 1);
   EXPECT_NE(out.find("nokey"), std::string::npos) << out;
-  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --from " + test::shell_quote(dir / "missing.json") + out_arg(dir), &out), 1);
+  EXPECT_EQ(
+      evolve("--stage oscillator_bio --seed 1 --from " + test::shell_quote(dir / "missing.json") + out_arg(dir), &out),
+      1);
   EXPECT_NE(out.find("missing.json"), std::string::npos) << out;
-  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) +
-                   out_arg(dir), &out), 1);
+  EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --scene " +
+                       test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + out_arg(dir),
+                   &out),
+            1);
   EXPECT_NE(out.find("neural.segments"), std::string::npos) << out;
   EXPECT_NE(evolve("--stage nosuch --seed 1" + out_arg(dir), &out), 0);
   EXPECT_NE(out.find("--stage"), std::string::npos) << out;
@@ -257,7 +276,11 @@ TEST(CliEvolve, BodyStageEndsWithFitnessPlotAndBestStrip) {
   const fs::path dir = test::scratch_dir("evolve_strip");
   std::string out;
   ASSERT_EQ(evolve("--stage coupling_bio --population 2 --children 1 --generations 1 --seed 1 "
-                   "--set simulation.duration_s=2 --set analysis.settle_s=1" + out_arg(dir), &out), 0) << out;
+                   "--set simulation.duration_s=2 --set analysis.settle_s=1" +
+                       out_arg(dir),
+                   &out),
+            0)
+      << out;
   for (const char* f : {"log.jsonl", "best.json", "checkpoint", "fitness.png", "best_strip.png"})
     EXPECT_TRUE(fs::exists(dir / "run_1" / f)) << f << '\n' << out;
   std::vector<std::string> names;
@@ -271,7 +294,10 @@ TEST(CliEvolve, EvolvedControllerRunsInSimulateSweepCompareAndRender) {
   const fs::path dir = test::scratch_dir("evolve_genome");
   std::string out;
   ASSERT_EQ(evolve("--stage oscillator_bio --population 4 --children 2 --generations 1 --seed 4 --no-render" +
-                   out_arg(dir / "job"), &out), 0) << out;
+                       out_arg(dir / "job"),
+                   &out),
+            0)
+      << out;
   const fs::path genome = dir / "job/run_4/best.json";
   const auto best = nlohmann::json::parse(test::read_file(genome));
   double f_ref = -1.0;  // the stage's frequency at its reference drive (scenes::scene_for_genome)
@@ -286,20 +312,34 @@ TEST(CliEvolve, EvolvedControllerRunsInSimulateSweepCompareAndRender) {
 
   const std::string segment = test::shell_quote(test::shipped_scene("ekeberg_segment.toml"));
   ASSERT_EQ(test::run_animat("sweep --scene " + segment + g + " --vary drive.global=0.4,0.7 --out " +
-                             test::shell_quote(dir / "sweep"), &out), 0) << out;
+                                 test::shell_quote(dir / "sweep"),
+                             &out),
+            0)
+      << out;
   ASSERT_EQ(test::run_animat("sweep --scene " + segment + " --vary drive.global=0.4,0.7 --out " +
-                             test::shell_quote(dir / "sweep_ekeberg"), &out), 0) << out;
+                                 test::shell_quote(dir / "sweep_ekeberg"),
+                             &out),
+            0)
+      << out;
   EXPECT_NE(test::read_file(dir / "sweep/sweep.csv"), test::read_file(dir / "sweep_ekeberg/sweep.csv"))
       << "the evolved weights are not Ekeberg's";
 
   const std::string swim = test::shell_quote(test::shipped_scene("lamprey_swim.toml"));
-  ASSERT_EQ(test::run_animat("compare --scene " + swim + g + " --duration 0.5 --out " + test::shell_quote(dir / "cmp"), &out), 0) << out;
+  ASSERT_EQ(
+      test::run_animat("compare --scene " + swim + g + " --duration 0.5 --out " + test::shell_quote(dir / "cmp"), &out),
+      0)
+      << out;
   EXPECT_TRUE(fs::exists(dir / "cmp/compare.json"));
 
-  ASSERT_EQ(test::run_animat("render --scene " + swim + g + " --duration 1 --out " + test::shell_quote(dir / "r/strip.png"), &out), 1)
+  ASSERT_EQ(test::run_animat(
+                "render --scene " + swim + g + " --duration 1 --out " + test::shell_quote(dir / "r/strip.png"), &out),
+            1)
       << "the directory does not exist: " << out;
   fs::create_directories(dir / "r");
-  ASSERT_EQ(test::run_animat("render --scene " + swim + g + " --duration 1 --out " + test::shell_quote(dir / "r/strip.png"), &out), 0) << out;
+  ASSERT_EQ(test::run_animat(
+                "render --scene " + swim + g + " --duration 1 --out " + test::shell_quote(dir / "r/strip.png"), &out),
+            0)
+      << out;
   std::vector<std::string> left;
   for (const auto& e : fs::directory_iterator(dir / "r")) left.push_back(e.path().filename().string());
   EXPECT_EQ(left, std::vector<std::string>{"strip.png"}) << "no trace left behind";
@@ -311,7 +351,8 @@ TEST(CliEvolve, EvolvedControllerRunsInSimulateSweepCompareAndRender) {
 // pipe every generation is a plain line of its own.
 TEST(CliEvolve, ProgressLineOnATerminalPlainLinesOtherwise) {
   const fs::path dir = test::scratch_dir("evolve_tty");
-  const std::string job = "evolve --stage oscillator_bio --population 4 --children 2 --generations 2 --seed 1 --no-render";
+  const std::string job =
+      "evolve --stage oscillator_bio --population 4 --children 2 --generations 2 --seed 1 --no-render";
   std::string out;
   ASSERT_EQ(test::run_animat(job + out_arg(dir / "pipe"), &out), 0) << out;
   EXPECT_EQ(out.find('\r'), std::string::npos) << out;
@@ -336,8 +377,8 @@ std::map<std::string, std::string> tree(const fs::path& dir) {
 // log.jsonl but no checkpoint is refused with and without --resume, naming the file.
 TEST(CliEvolve, NeverOverwritesAnEarlierResult) {
   const fs::path dir = test::scratch_dir("evolve_overwrite");
-  const std::string job = "--stage oscillator_bio --population 4 --children 2 --generations 1 --seed 5 --no-render" +
-                          out_arg(dir);
+  const std::string job =
+      "--stage oscillator_bio --population 4 --children 2 --generations 1 --seed 5 --no-render" + out_arg(dir);
   std::string out;
   ASSERT_EQ(evolve(job, &out), 0) << out;
   fs::remove(dir / "run_5/checkpoint");
@@ -349,7 +390,8 @@ TEST(CliEvolve, NeverOverwritesAnEarlierResult) {
       EXPECT_EQ(evolve(job + extra, &out), 1) << extra << ": " << out;
       EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
       EXPECT_NE(out.find((dir / "run_5" / keep).string() + ": an earlier result without a checkpoint"),
-                std::string::npos) << out;
+                std::string::npos)
+          << out;
       EXPECT_EQ(tree(dir), before) << "a refused job touches nothing";
     }
   }
@@ -360,7 +402,7 @@ TEST(CliEvolve, ARefusedJobLeavesNoEmptyDirectory) {
   const fs::path dir = test::scratch_dir("evolve_refused");
   std::string out;
   for (const std::string& bad : std::vector<std::string>{"--set nokey=1", "--set simulation.duration_s=100000",
-                                                          "--from " + test::shell_quote(dir)}) {
+                                                         "--from " + test::shell_quote(dir)}) {
     EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 " + bad + out_arg(dir / "new/job"), &out), 1) << bad << out;
     EXPECT_FALSE(fs::exists(dir / "new")) << bad;
   }
@@ -383,7 +425,10 @@ TEST(CliEvolve, SeedsAreDecimalAndNeverWrap) {
   EXPECT_FALSE(fs::exists(dir / "j"));
   // 010 is ten, never octal eight.
   ASSERT_EQ(evolve("--stage oscillator_bio --seed 010 --population 2 --children 1 --generations 1 --no-render" +
-                   out_arg(dir / "d"), &out), 0) << out;
+                       out_arg(dir / "d"),
+                   &out),
+            0)
+      << out;
   EXPECT_TRUE(fs::exists(dir / "d/run_10/best.json")) << out;
   EXPECT_FALSE(fs::exists(dir / "j"));
 }
@@ -402,7 +447,9 @@ TEST(CliEvolve, ASecondJobOnTheSameDirectoryIsRefused) {
   for (const std::string other : {"--stage oscillator_bio --seed 2", "--stage oscillator --seed 9", "--resume"}) {
     EXPECT_EQ(evolve(other + " --no-render --out " + test::shell_quote(dir / "job"), &out), 1) << other << out;
     EXPECT_NE(out.find("output directory '" + (dir / "job").string() + "' is in use by another animat run (process " +
-                       std::to_string(pid) + ","), std::string::npos) << out;
+                       std::to_string(pid) + ","),
+              std::string::npos)
+        << out;
   }
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60)) << "refused at once";
   EXPECT_FALSE(fs::exists(dir / "job/run_9"));
@@ -460,7 +507,8 @@ TEST(CliEvolve, TheCheckpointHoldsTheLogsLengthNotTheLog) {
   test::write_file(dir / "run_5/log.jsonl", log.substr(0, log.size() - 10));
   EXPECT_EQ(evolve(job + " --resume", &out), 1) << out;
   EXPECT_NE(out.find((dir / "run_5/log.jsonl").string() + ": " + std::to_string(log.size() - 10) + " bytes"),
-            std::string::npos) << out;
+            std::string::npos)
+      << out;
   std::string changed = log;
   changed[5] = 'X';
   test::write_file(dir / "run_5/log.jsonl", changed);
@@ -481,7 +529,8 @@ TEST(CliEvolve, EnvelopeCountsAreCheckedWithoutOverflow) {
   // Rewrite the spec count and the end line so the checksum holds: only the count is wrong.
   for (const std::string count : {"18446744073709551615", "18446744073709551614", "99999999999999999999"}) {
     const auto at = good.find("\nspec ") + 6;
-    std::string body = good.substr(0, at) + count + good.substr(good.find('\n', at), good.rfind("end ") - good.find('\n', at));
+    std::string body =
+        good.substr(0, at) + count + good.substr(good.find('\n', at), good.rfind("end ") - good.find('\n', at));
     std::uint64_t h = 0xcbf29ce484222325ULL;
     for (unsigned char c : body) h = (h ^ c) * 0x100000001b3ULL;
     char sum[17];
@@ -499,7 +548,10 @@ TEST(CliEvolve, ANaNMetricResumes) {
   const fs::path dir = test::scratch_dir("evolve_nan");
   std::string out;
   ASSERT_EQ(evolve("--stage oscillator_bio --population 2 --children 1 --generations 1 --seed 1 --no-render" +
-                   out_arg(dir / "osc"), &out), 0) << out;
+                       out_arg(dir / "osc"),
+                   &out),
+            0)
+      << out;
   const std::string coupling = "--stage coupling --from " + (dir / "osc/run_1/best.json").string() +
                                " --population 4 --children 2 --generations 60 --seed 1 --no-render "
                                "--set simulation.duration_s=2 --set analysis.settle_s=1";
@@ -515,5 +567,27 @@ TEST(CliEvolve, ANaNMetricResumes) {
   args.push_back("--resume");
   ASSERT_EQ(test::wait_exit(test::spawn_animat(args, dir / "resume.txt")), 0) << test::read_file(dir / "resume.txt");
   EXPECT_EQ(test::read_file(dir / "job/run_1/best.json"), test::read_file(dir / "ref/run_1/best.json"));
-  EXPECT_EQ(test::evolve_fitness_columns(dir / "job/run_1/log.jsonl"), test::evolve_fitness_columns(dir / "ref/run_1/log.jsonl"));
+  EXPECT_EQ(test::evolve_fitness_columns(dir / "job/run_1/log.jsonl"),
+            test::evolve_fitness_columns(dir / "ref/run_1/log.jsonl"));
+}
+
+// --from takes only an input the stage can rest on: a walking genome is no swimming controller,
+// and a segment stage evolves its oscillator from nothing. Refused before any directory is made.
+TEST(CliEvolve, FromIsRefusedWhereTheStageCannotUseIt) {
+  const fs::path dir = test::scratch_dir("evolve_from_kinds");
+  const fs::path genomes = test::source_dir() / "scenes" / "genomes";
+  const std::string small = " --seed 1 --population 4 --children 4 --generations 1 --no-render";
+  std::string out;
+  EXPECT_EQ(evolve("--stage coupling --from " + test::shell_quote(genomes / "walking_table1_run08.best.json") + small +
+                       out_arg(dir / "a"),
+                   &out),
+            1);
+  EXPECT_NE(out.find("stage coupling does not take a genome of stage walking"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "a"));
+  EXPECT_EQ(evolve("--stage oscillator --from " + test::shell_quote(genomes / "swimming_coupling.best.json") + small +
+                       out_arg(dir / "b"),
+                   &out),
+            1);
+  EXPECT_NE(out.find("stage oscillator takes no input controller"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "b"));
 }

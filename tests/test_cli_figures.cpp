@@ -31,26 +31,29 @@ TEST_F(CliFigures, RenderWritesTheStripAndReportsErrors) {
   const auto fig = dir / "fig.png";
   std::string output;
   const std::string animat = test::animat_binary().string();
-  int rc = test::run_command(animat + " render --trace " + walk.string() + " --trace " + swim.string() + " --out " + fig.string() +
-                                         " --frames 4 --width 700",
-                                     &output);
+  int rc = test::run_command(animat + " render --trace " + walk.string() + " --trace " + swim.string() + " --out " +
+                                 fig.string() + " --frames 4 --width 700",
+                             &output);
   EXPECT_EQ(rc, 0) << output;
   EXPECT_EQ(read_png(fig).width, 700);
-  rc = test::run_command(animat + " render --trace " + (dir / "nope.csv").string() + " --out " + (dir / "x.png").string(), &output);
+  rc = test::run_command(
+      animat + " render --trace " + (dir / "nope.csv").string() + " --out " + (dir / "x.png").string(), &output);
   EXPECT_EQ(rc, 1);
-  EXPECT_NE(output.find("animat render: trace '" + (dir / "nope.csv").string() + "' does not exist"), std::string::npos) << output;
+  EXPECT_NE(output.find("animat render: trace '" + (dir / "nope.csv").string() + "' does not exist"), std::string::npos)
+      << output;
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
-  rc = test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "y.png").string() + " --layout diagonal", &output);
+  rc = test::run_command(
+      animat + " render --trace " + swim.string() + " --out " + (dir / "y.png").string() + " --layout diagonal",
+      &output);
   EXPECT_NE(rc, 0);
   EXPECT_NE(output.find("--layout"), std::string::npos) << output;
   // --every takes seconds or a unit; an interval longer than the trace is a unit slip, refused.
-  rc = test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "ms.png").string() +
-                                     " --every 250ms --frames 3",
-                                 &output);
+  rc = test::run_command(
+      animat + " render --trace " + swim.string() + " --out " + (dir / "ms.png").string() + " --every 250ms --frames 3",
+      &output);
   EXPECT_EQ(rc, 0) << output;
-  rc = test::run_command(animat + " render --trace " + swim.string() + " --out " + (dir / "slip.png").string() +
-                                     " --every 250",
-                                 &output);
+  rc = test::run_command(
+      animat + " render --trace " + swim.string() + " --out " + (dir / "slip.png").string() + " --every 250", &output);
   EXPECT_EQ(rc, 1) << output;
   EXPECT_NE(output.find("--every 250 is longer than the trace"), std::string::npos) << output;
   EXPECT_FALSE(std::filesystem::exists(dir / "slip.png"));
@@ -60,15 +63,20 @@ TEST_F(CliFigures, PlotWritesTheFigureAndReportsErrors) {
   const auto trace = write("swim.csv");
   const std::string animat = test::animat_binary().string();
   std::string output;
-  int rc = test::run_command(animat + " plot --trace " + trace.string() + " --kind activity --segments 5,95 --out " + (dir / "a.svg").string(), &output);
+  int rc = test::run_command(
+      animat + " plot --trace " + trace.string() + " --kind activity --segments 5,95 --out " + (dir / "a.svg").string(),
+      &output);
   EXPECT_EQ(rc, 0) << output;
   const std::string svg = test::read_file(dir / "a.svg");
   EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << "an SVG file";
-  for (const char* label : {">segment 5</text>", ">segment 95</text>"}) EXPECT_NE(svg.find(label), std::string::npos) << label;
+  for (const char* label : {">segment 5</text>", ">segment 95</text>"})
+    EXPECT_NE(svg.find(label), std::string::npos) << label;
   rc = test::run_command(animat + " plot --out " + (dir / "b.png").string(), &output);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(output.find("give one input"), std::string::npos) << output;
-  rc = test::run_command(animat + " plot --trace " + trace.string() + " --kind joints --out " + (dir / "j.png").string() + " --joints 3,12", &output);
+  rc = test::run_command(animat + " plot --trace " + trace.string() + " --kind joints --out " +
+                             (dir / "j.png").string() + " --joints 3,12",
+                         &output);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(output.find("joint 12 is not in the trace"), std::string::npos) << output;
 }

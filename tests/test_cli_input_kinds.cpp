@@ -46,30 +46,39 @@ std::string shipped(const std::string& name) { return q(test::shipped_scene(name
 
 const std::vector<Surface>& surfaces() {
   static const std::vector<Surface> s = {
-      {"simulate_scene", 16u << 20, [](const fs::path& p, const fs::path&) { return "simulate --scene " + q(p) + " --out OUT"; }},
+      {"simulate_scene", 16u << 20,
+       [](const fs::path& p, const fs::path&) { return "simulate --scene " + q(p) + " --out OUT"; }},
       {"simulate_base", 16u << 20,
        [](const fs::path& p, const fs::path& d) {
          test::write_file(d / "scene.toml", "base = \"" + p.string() + "\"\n");
          return "simulate --scene " + q(d / "scene.toml") + " --out OUT";
        }},
-      {"simulate_genome", 64u << 20, [](const fs::path& p, const fs::path&) { return "simulate --genome " + q(p) + " --out OUT"; }},
+      {"simulate_genome", 64u << 20,
+       [](const fs::path& p, const fs::path&) { return "simulate --genome " + q(p) + " --out OUT"; }},
       {"save_scene_genome", 64u << 20,
        [](const fs::path& p, const fs::path&) { return "simulate --genome " + q(p) + " --save-scene OUT/x.toml"; }},
       {"sweep_scene", 16u << 20,
-       [](const fs::path& p, const fs::path&) { return "sweep --scene " + q(p) + " --vary drive.global=0.5,1 --out OUT"; }},
-      {"response_scene", 16u << 20, [](const fs::path& p, const fs::path&) { return "response --scene " + q(p) + " --out OUT"; }},
-      {"compare_scene", 16u << 20, [](const fs::path& p, const fs::path&) { return "compare --scene " + q(p) + " --out OUT"; }},
-      {"render_trace", 16ull << 30, [](const fs::path& p, const fs::path&) { return "render --trace " + q(p) + " --out OUT/strip.png"; },
-       nullptr, "is a directory without a trace.csv"},
-      {"plot_trace", 16ull << 30,
-       [](const fs::path& p, const fs::path&) { return "plot --kind joints --trace " + q(p) + " --out OUT/plot.png"; }, nullptr,
+       [](const fs::path& p, const fs::path&) {
+         return "sweep --scene " + q(p) + " --vary drive.global=0.5,1 --out OUT";
+       }},
+      {"response_scene", 16u << 20,
+       [](const fs::path& p, const fs::path&) { return "response --scene " + q(p) + " --out OUT"; }},
+      {"compare_scene", 16u << 20,
+       [](const fs::path& p, const fs::path&) { return "compare --scene " + q(p) + " --out OUT"; }},
+      {"render_trace", 16ull << 30,
+       [](const fs::path& p, const fs::path&) { return "render --trace " + q(p) + " --out OUT/strip.png"; }, nullptr,
        "is a directory without a trace.csv"},
-      {"plot_log", 256u << 20, [](const fs::path& p, const fs::path&) { return "plot --log " + q(p) + " --out OUT/plot.png"; }},
+      {"plot_trace", 16ull << 30,
+       [](const fs::path& p, const fs::path&) { return "plot --kind joints --trace " + q(p) + " --out OUT/plot.png"; },
+       nullptr, "is a directory without a trace.csv"},
+      {"plot_log", 256u << 20,
+       [](const fs::path& p, const fs::path&) { return "plot --log " + q(p) + " --out OUT/plot.png"; }},
       {"plot_speed_table", 256u << 20,
        [](const fs::path& p, const fs::path&) { return "plot --speed-vs-drive " + q(p) + " --out OUT/plot.png"; }},
       {"plot_sweep", 256u << 20,
        [](const fs::path& p, const fs::path&) { return "plot --speed-vs-frequency " + q(p) + " --out OUT/plot.png"; }},
-      {"analyze_sweep", 256u << 20, [](const fs::path& p, const fs::path&) { return "analyze --speed-at-wave " + q(p); }},
+      {"analyze_sweep", 256u << 20,
+       [](const fs::path& p, const fs::path&) { return "analyze --speed-at-wave " + q(p); }},
       {"analyze_metrics", 16u << 20,
        [](const fs::path& p, const fs::path&) { return "analyze --mn-shape " + q(p.parent_path()); }, "metrics.json"},
   };
@@ -111,7 +120,9 @@ TEST_P(CliInputKinds, RefusedNamedAndNothingOverwritten) {
   fs::path input = holder / (c.surface.inside ? c.surface.inside : "input");
   std::string reason = "not a regular file";
   switch (c.kind) {
-    case Kind::Fifo: ASSERT_EQ(test::run_command("mkfifo " + q(input)), 0); break;
+    case Kind::Fifo:
+      ASSERT_EQ(test::run_command("mkfifo " + q(input)), 0);
+      break;
     case Kind::Device:
       if (c.surface.inside) {
         fs::create_symlink("/dev/zero", input);
@@ -148,8 +159,10 @@ INSTANTIATE_TEST_SUITE_P(Matrix, CliInputKinds, ::testing::ValuesIn(cases()),
 unsigned png_width(const fs::path& file) {
   const std::string b = test::read_file(file);
   if (b.size() < 24) return 0;
-  return (static_cast<unsigned>(static_cast<unsigned char>(b[16])) << 24) | (static_cast<unsigned>(static_cast<unsigned char>(b[17])) << 16) |
-         (static_cast<unsigned>(static_cast<unsigned char>(b[18])) << 8) | static_cast<unsigned>(static_cast<unsigned char>(b[19]));
+  return (static_cast<unsigned>(static_cast<unsigned char>(b[16])) << 24) |
+         (static_cast<unsigned>(static_cast<unsigned char>(b[17])) << 16) |
+         (static_cast<unsigned>(static_cast<unsigned char>(b[18])) << 8) |
+         static_cast<unsigned>(static_cast<unsigned char>(b[19]));
 }
 
 // Integers are read in decimal whatever their leading zeros: "0400" is 400 (strtol's base 0, under
@@ -157,19 +170,32 @@ unsigned png_width(const fs::path& file) {
 TEST(CliInputKinds, IntegersAreDecimal) {
   const fs::path dir = test::scratch_dir("input-kinds-decimal");
   std::string out;
-  ASSERT_EQ(animat("simulate --scene " + shipped("ekeberg_segment.toml") + " --duration 1 --out " + q(dir / "run"), &out), 0) << out;
+  ASSERT_EQ(
+      animat("simulate --scene " + shipped("ekeberg_segment.toml") + " --duration 1 --out " + q(dir / "run"), &out), 0)
+      << out;
   const std::string trace = q(dir / "run" / "trace.csv");
-  ASSERT_EQ(animat("plot --kind activity --segments 0 --trace " + trace + " --width 0400 --out " + q(dir / "a.png"), &out), 0) << out;
+  ASSERT_EQ(
+      animat("plot --kind activity --segments 0 --trace " + trace + " --width 0400 --out " + q(dir / "a.png"), &out), 0)
+      << out;
   EXPECT_EQ(png_width(dir / "a.png"), 400u);
-  ASSERT_EQ(animat("plot --kind activity --segments 00 --trace " + trace + " --width 0500 --height 08 --out " + q(dir / "b.png"), &out), 1)
+  ASSERT_EQ(animat("plot --kind activity --segments 00 --trace " + trace + " --width 0500 --height 08 --out " +
+                       q(dir / "b.png"),
+                   &out),
+            1)
       << out;  // 8 px is below the plot's minimum height: read, then refused by the plot itself
   for (const std::string bad : {"0x190", "4e2", "4 00", " 400", "400px", "+-4", "0o620"}) {
-    EXPECT_EQ(animat("plot --kind activity --segments 0 --trace " + trace + " --width '" + bad + "' --out " + q(dir / "c.png"), &out), 2)
+    EXPECT_EQ(animat("plot --kind activity --segments 0 --trace " + trace + " --width '" + bad + "' --out " +
+                         q(dir / "c.png"),
+                     &out),
+              2)
         << bad << ": " << out;
     EXPECT_NE(out.find("--width"), std::string::npos) << bad << ": " << out;
   }
   EXPECT_FALSE(fs::exists(dir / "c.png"));
-  EXPECT_EQ(animat("sweep --scene " + shipped("ekeberg_segment.toml") + " --vary drive.global=1 --threads 0x2 --out " + q(dir / "s"), &out), 2)
+  EXPECT_EQ(animat("sweep --scene " + shipped("ekeberg_segment.toml") + " --vary drive.global=1 --threads 0x2 --out " +
+                       q(dir / "s"),
+                   &out),
+            2)
       << out;
   EXPECT_NE(out.find("--threads"), std::string::npos) << out;
   EXPECT_NE(out.find("not a decimal integer"), std::string::npos) << out;
@@ -181,7 +207,8 @@ TEST(CliInputKinds, AnEmptyPathNamesItsOption) {
   const std::string scene = shipped("ekeberg_segment.toml");
   for (const std::string& args :
        {"simulate --scene " + scene + " --out ''", "sweep --scene " + scene + " --vary drive.global=1 --out ''",
-        "response --scene " + shipped("lamprey_swim.toml") + " --out ''", "compare --scene " + shipped("lamprey_swim.toml") + " --out ''",
+        "response --scene " + shipped("lamprey_swim.toml") + " --out ''",
+        "compare --scene " + shipped("lamprey_swim.toml") + " --out ''",
         "plot --log " + q(dir / "log.jsonl") + " --out ''", "render --trace " + q(dir / "t.csv") + " --out ''"}) {
     std::string out;
     EXPECT_EQ(animat(args, &out), 2) << args << ": " << out;
@@ -197,8 +224,12 @@ TEST(CliInputKinds, SetChecksDoNotDependOnOrder) {
   // Alone, the larger step would exceed the default sample interval; together they agree.
   const std::string dt = "--set simulation.dt_s=0.002", sample = "--set simulation.sample_interval_s=0.02";
   std::string a, b;
-  ASSERT_EQ(animat("simulate --genome " + genome + " --duration 1 " + dt + " " + sample + " --out " + q(dir / "a"), &a), 0) << a;
-  ASSERT_EQ(animat("simulate --genome " + genome + " --duration 1 " + sample + " " + dt + " --out " + q(dir / "b"), &b), 0) << b;
+  ASSERT_EQ(animat("simulate --genome " + genome + " --duration 1 " + dt + " " + sample + " --out " + q(dir / "a"), &a),
+            0)
+      << a;
+  ASSERT_EQ(animat("simulate --genome " + genome + " --duration 1 " + sample + " " + dt + " --out " + q(dir / "b"), &b),
+            0)
+      << b;
   EXPECT_EQ(test::read_file(dir / "a" / "metrics.json"), test::read_file(dir / "b" / "metrics.json"));
 }
 

@@ -85,26 +85,27 @@ TEST_P(CliResponseErrors, ExitOneNameTheOptionWriteNothing) {
 
 INSTANTIATE_TEST_SUITE_P(
     Table, CliResponseErrors,
-    ::testing::Values(
-        ResponseBad{"zero_step", "--frequencies 1:5:0", {"--frequencies 1:5:0", "STEP must be > 0"}},
-        ResponseBad{"two_field_range", "--frequencies 1:5", {"a range is START:STOP:STEP"}},
-        ResponseBad{"reversed", "--frequencies 5:1:1", {"STOP must be >= START"}},
-        ResponseBad{"not_a_number", "--frequencies 1,x", {"'x' is not a finite number"}},
-        ResponseBad{"zero_frequency", "--frequencies 0,1", {"0 Hz is outside (0, 250]"}},
-        ResponseBad{"too_fast_for_dt", "--frequencies 300", {"300 Hz is outside (0, 250]"}},
-        ResponseBad{"amplitude", "--amplitude 1.5", {"--amplitude 1.5: must be in [0, 1]"}},
-        ResponseBad{"zero_lag", "--lag 0", {"--lag 0: must be in [-1, 1]"}},
-        ResponseBad{"no_whole_cycle", "--set analysis.settle_s=9.5 --frequencies 1",
-                    {"1 Hz has no whole cycle", "analysis.settle_s = 9.5"}},
-        ResponseBad{"bad_set", "--set muscle.trunk.beta=-1", {"--set: muscle.trunk.beta = -1"}},
-        ResponseBad{"neural_only", "--set body.kind=none", {"body.kind = none"}}),
+    ::testing::Values(ResponseBad{"zero_step", "--frequencies 1:5:0", {"--frequencies 1:5:0", "STEP must be > 0"}},
+                      ResponseBad{"two_field_range", "--frequencies 1:5", {"a range is START:STOP:STEP"}},
+                      ResponseBad{"reversed", "--frequencies 5:1:1", {"STOP must be >= START"}},
+                      ResponseBad{"not_a_number", "--frequencies 1,x", {"'x' is not a finite number"}},
+                      ResponseBad{"zero_frequency", "--frequencies 0,1", {"0 Hz is outside (0, 250]"}},
+                      ResponseBad{"too_fast_for_dt", "--frequencies 300", {"300 Hz is outside (0, 250]"}},
+                      ResponseBad{"amplitude", "--amplitude 1.5", {"--amplitude 1.5: must be in [0, 1]"}},
+                      ResponseBad{"zero_lag", "--lag 0", {"--lag 0: must be in [-1, 1]"}},
+                      ResponseBad{"no_whole_cycle",
+                                  "--set analysis.settle_s=9.5 --frequencies 1",
+                                  {"1 Hz has no whole cycle", "analysis.settle_s = 9.5"}},
+                      ResponseBad{"bad_set", "--set muscle.trunk.beta=-1", {"--set: muscle.trunk.beta = -1"}},
+                      ResponseBad{"neural_only", "--set body.kind=none", {"body.kind = none"}}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST(CliResponse, UsageErrorsExitTwo) {
   auto dir = test::scratch_dir("response-usage");
   std::string out;
   EXPECT_EQ(test::run_animat("response" + lamprey(), &out), 2) << out;  // no --out
-  EXPECT_EQ(test::run_animat("response" + lamprey() + "--threads 0 --out " + test::shell_quote(dir / "o"), &out), 2) << out;
+  EXPECT_EQ(test::run_animat("response" + lamprey() + "--threads 0 --out " + test::shell_quote(dir / "o"), &out), 2)
+      << out;
   EXPECT_EQ(test::run_animat("response --help", &out), 0) << out;
   EXPECT_NE(out.find("response.csv"), std::string::npos) << out;
   EXPECT_NE(out.find("--frequencies"), std::string::npos) << out;
@@ -194,11 +195,13 @@ TEST(ResponseBackends, OdeAndReferenceGiveTheSameFrequencyResponse) {
 // constraint force mixing (cfm = 1e-10, divided by dt), and the scalings are powers of two, so the
 // tolerance is round-off plus that: 1e-8 relative (measured 1e-11).
 TEST(ResponsePhysics, StiffnessAgainstInertiaSetsTheTimeScale) {
-  const auto slow = response("response-slow", " --set analysis.settle_s=3 --set simulation.duration_s=6 --frequencies 2,3,4");
-  const auto fast = response("response-fast",
-                             " --set analysis.settle_s=1.5 --set simulation.duration_s=3 --set simulation.dt_s=0.0005"
-                             " --set muscle.trunk.alpha=12e-3 --set muscle.trunk.beta=12e-4 --set muscle.trunk.delta=6e-5"
-                             " --frequencies 4,6,8");
+  const auto slow =
+      response("response-slow", " --set analysis.settle_s=3 --set simulation.duration_s=6 --frequencies 2,3,4");
+  const auto fast =
+      response("response-fast",
+               " --set analysis.settle_s=1.5 --set simulation.duration_s=3 --set simulation.dt_s=0.0005"
+               " --set muscle.trunk.alpha=12e-3 --set muscle.trunk.beta=12e-4 --set muscle.trunk.delta=6e-5"
+               " --frequencies 4,6,8");
   ASSERT_EQ(slow.size(), 3u);
   ASSERT_EQ(fast.size(), 3u);
   for (std::size_t i = 0; i < slow.size(); ++i) {
@@ -223,7 +226,8 @@ TEST(ResponsePhysics, StiffnessAgainstInertiaSetsTheTimeScale) {
 // With α and β four times larger (same static bend, twice the natural frequency) the speed rises
 // at every step over 3-4.5 Hz instead.
 TEST(ResponsePhysics, ShippedMusclesPeakBelowTheCpgBandStifferOnesWithinIt) {
-  const std::string run = " --set analysis.settle_s=3 --set simulation.duration_s=6 --frequencies 1.5:5:0.5 --threads 2";
+  const std::string run =
+      " --set analysis.settle_s=3 --set simulation.duration_s=6 --frequencies 1.5:5:0.5 --threads 2";
   const auto ship = response("response-ship", run);
   ASSERT_EQ(ship.size(), 8u);  // 1.5, 2, ..., 5 Hz
   std::size_t peak = 0;

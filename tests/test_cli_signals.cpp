@@ -24,8 +24,13 @@ namespace {
 
 // A neural-only run far longer than any test waits for (the chain at 0.5 ms for 1000 s).
 std::vector<std::string> long_run(const fs::path& out) {
-  return {"simulate", "--scene", test::shipped_scene("ekeberg_chain.toml").string(), "--set",
-          "simulation.duration_s=1000", "--out", out.string()};
+  return {"simulate",
+          "--scene",
+          test::shipped_scene("ekeberg_chain.toml").string(),
+          "--set",
+          "simulation.duration_s=1000",
+          "--out",
+          out.string()};
 }
 
 // Starts animat with `args`, its stdout and stderr into `log`; with `file_size_limit` > 0 its
@@ -35,7 +40,7 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log, rlim_t fi
   const pid_t pid = ::fork();
   if (pid == 0) {
     if (file_size_limit > 0) {
-      const struct rlimit limit {file_size_limit, file_size_limit};
+      const struct rlimit limit { file_size_limit, file_size_limit };
       ::setrlimit(RLIMIT_FSIZE, &limit);
     }
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -145,10 +150,10 @@ TEST(CliSignals, SweepStopsAtItsNextStepOnEveryThread) {
   // Points far longer than the test waits, on two threads: both workers stop at their next step.
   const fs::path dir = test::scratch_dir("cli-signal-sweep");
   fs::create_directories(dir / "out");
-  const pid_t pid = spawn({"sweep", "--scene", test::shipped_scene("ekeberg_chain.toml").string(), "--vary",
-                           "drive.global=0.3,0.4,0.5,0.6", "--set", "simulation.duration_s=1000", "--threads", "2",
-                           "--out", (dir / "out").string()},
-                          dir / "log");
+  const pid_t pid = spawn(
+      {"sweep", "--scene", test::shipped_scene("ekeberg_chain.toml").string(), "--vary", "drive.global=0.3,0.4,0.5,0.6",
+       "--set", "simulation.duration_s=1000", "--threads", "2", "--out", (dir / "out").string()},
+      dir / "log");
   // The sweep announces itself once its lock is held and its points are built.
   bool started = false;
   for (int i = 0; i < 6000 && !started; ++i) {
@@ -214,8 +219,7 @@ TEST(CliConcurrency, SecondRunOnABusyDirectoryIsRefusedWithTheHoldersPid) {
                                  "sweep --scene " + segment + " --vary drive.global=0.3,0.4 --duration 1" + out}) {
     std::string msg;
     EXPECT_EQ(test::run_animat(cmd, &msg), 1) << cmd;
-    EXPECT_NE(msg.find("in use by another animat run (process " + std::to_string(pid) + ","), std::string::npos)
-        << msg;
+    EXPECT_NE(msg.find("in use by another animat run (process " + std::to_string(pid) + ","), std::string::npos) << msg;
   }
   // The refused runs touched nothing; the holder is still running.
   EXPECT_EQ(test::read_file(dir / "out" / "trace.csv"), trace);
@@ -264,11 +268,18 @@ void PrintTo(const BatchCase& c, std::ostream* os) { *os << c.command << '_' << 
 // A small job of each batch command, with fixed seeds; its run directory's log.jsonl.
 std::vector<std::string> batch_job(const std::string& command, const fs::path& out) {
   if (command == "evolve")
-    return {"evolve", "--stage", "oscillator_bio", "--population", "8", "--children", "8", "--generations", "6",
-            "--seed", "3", "--no-render", "--out", out.string()};
-  return {"table1", "--runs", out.string(), "--evolve", "--population", "3", "--generations", "3", "--seed", "4",
-          "--ekeberg-runs", "1", "--evolved-runs", "0", "--threads", "2", "--set", "simulation.duration_s=1",
-          "--set", "analysis.settle_s=0.5"};
+    return {"evolve", "--stage", "oscillator_bio", "--population", "8",         "--children", "8", "--generations", "6",
+            "--seed", "3",       "--no-render",    "--out",        out.string()};
+  return {"table1",         "--runs",
+          out.string(),     "--evolve",
+          "--population",   "3",
+          "--generations",  "3",
+          "--seed",         "4",
+          "--ekeberg-runs", "1",
+          "--evolved-runs", "0",
+          "--threads",      "2",
+          "--set",          "simulation.duration_s=1",
+          "--set",          "analysis.settle_s=0.5"};
 }
 fs::path batch_log(const std::string& command, const fs::path& out) {
   return out / (command == "evolve" ? "run_3" : "run_4") / "log.jsonl";
@@ -298,7 +309,9 @@ TEST_P(BatchSignals, StopKeepTheCheckpointAndResumeToTheUninterruptedResult) {
   EXPECT_EQ(test::wait_exit(pid), c.exit_status) << test::read_file(dir / "log");
   const std::string said = test::read_file(dir / "log");
   EXPECT_NE(said.find(std::string("animat ") + c.command + ": interrupted by " + c.name +
-                      "; every run keeps its last committed generation"), std::string::npos) << said;
+                      "; every run keeps its last committed generation"),
+            std::string::npos)
+      << said;
   EXPECT_EQ(said.find("no output written"), std::string::npos) << said;
   const fs::path run = batch_log(c.command, out).parent_path();
   EXPECT_TRUE(test::temporaries_in(run).empty());
@@ -341,13 +354,14 @@ TEST(CliSignals, ASignalIgnoredAtStartStaysIgnored) {
 // job ends within seconds of the signal, not after the evaluation.
 TEST(CliSignals, ALongEvaluationStopsWithinAStep) {
   const fs::path dir = test::scratch_dir("cli-signal-long-evaluation");
-  const pid_t pid = test::spawn_animat({"evolve", "--stage", "oscillator_bio", "--population", "2", "--children", "1",
-                                        "--generations", "1", "--seed", "1", "--threads", "2", "--set",
-                                        "simulation.duration_s=1000", "--no-render", "--out", (dir / "out").string()},
-                                       dir / "log");
+  const pid_t pid = test::spawn_animat(
+      {"evolve", "--stage", "oscillator_bio", "--population", "2", "--children", "1", "--generations", "1", "--seed",
+       "1", "--threads", "2", "--set", "simulation.duration_s=1000", "--no-render", "--out", (dir / "out").string()},
+      dir / "log");
   // The runner says what it runs once the job is prepared and locked, just before generation 0.
-  ASSERT_TRUE(test::wait_until(pid, [&] { return test::read_file(dir / "log").find("evaluated on") != std::string::npos; }))
-      << test::read_file(dir / "log");
+  ASSERT_TRUE(test::wait_until(pid, [&] {
+    return test::read_file(dir / "log").find("evaluated on") != std::string::npos;
+  })) << test::read_file(dir / "log");
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   EXPECT_EQ(test::wait_exit(pid, std::chrono::seconds(20)), 143) << test::read_file(dir / "log");
   EXPECT_FALSE(fs::exists(dir / "out/run_1/checkpoint")) << "generation 0 was abandoned";

@@ -38,7 +38,8 @@ TEST_P(CliSimulateErrors, ExitOneAndNameTheKey) {
   fs::path scene = c.scene_text ? dir / "x.toml" : test::shipped_scene("ekeberg_segment.toml");
   if (c.scene_text) test::write_file(scene, c.scene_text);
   std::string out;
-  int rc = simulate("--scene " + test::shell_quote(scene) + " " + c.args + " --out " + test::shell_quote(dir / "out"), &out);
+  int rc =
+      simulate("--scene " + test::shell_quote(scene) + " " + c.args + " --out " + test::shell_quote(dir / "out"), &out);
   EXPECT_EQ(rc, 1) << out;
   for (std::string e : c.expected) {
     if (auto at = e.find('@'); at != std::string::npos) e.replace(at, 1, scene.string());
@@ -55,27 +56,43 @@ INSTANTIATE_TEST_SUITE_P(
         CliBad{"wrong_type", "[drive]\nglobal = true\n", "", {"@: drive.global = true: must be a number in [0, 10]"}},
         CliBad{"out_of_range", "[drive]\nglobal = 12\n", "", {"@: drive.global = 12: must be a number in [0, 10]"}},
         CliBad{"nan", "[drive]\nglobal = nan\n", "", {"@: drive.global = nan: must be a number in [0, 10]"}},
-        CliBad{"negative_dt", "[simulation]\ndt_s = -0.0005\n", "",
+        CliBad{"negative_dt",
+               "[simulation]\ndt_s = -0.0005\n",
+               "",
                {"@: simulation.dt_s = -0.0005: must be a number in (0, 0.01]"}},
         CliBad{"syntax_error", "[simulation\ndt_s = 0.001\n", "", {"@:1:", "TOML syntax error"}},
         CliBad{"unknown_type", "[neural.units.FOO]\ngain = 1\n", "", {"@: neural.units.FOO: unknown key", "EIN, CIN"}},
-        CliBad{"extent_beyond_chain",
-               "neural.segments = 1\n[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1\nrostral_extent = 2\n"
-               "[drive]\nextra_segments = 0\n",
-               "", {"@: neural.connections[0].rostral_extent = 2: must be in [0, 0]"}},
+        CliBad{
+            "extent_beyond_chain",
+            "neural.segments = 1\n[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1\nrostral_extent = 2\n"
+            "[drive]\nextra_segments = 0\n",
+            "",
+            {"@: neural.connections[0].rostral_extent = 2: must be in [0, 0]"}},
         CliBad{"set_bad_key", nullptr, "--set drive.globl=0.5", {"--set: drive.globl: unknown key"}},
-        CliBad{"set_bad_value", nullptr, "--set drive.global=lots", {"--set: drive.global = lots: must be a number in [0, 10]"}},
-        CliBad{"set_negative", nullptr, "--set simulation.dt_s=-1", {"--set: simulation.dt_s = -1: must be a number in (0, 0.01]"}},
-        CliBad{"negative_duration", nullptr, "--duration -2",
+        CliBad{"set_bad_value",
+               nullptr,
+               "--set drive.global=lots",
+               {"--set: drive.global = lots: must be a number in [0, 10]"}},
+        CliBad{"set_negative",
+               nullptr,
+               "--set simulation.dt_s=-1",
+               {"--set: simulation.dt_s = -1: must be a number in (0, 0.01]"}},
+        CliBad{"negative_duration",
+               nullptr,
+               "--duration -2",
                {"--duration: simulation.duration_s = -2: must be a number in (0, 100000]"}},
-        CliBad{"nothing_to_measure", nullptr, "--duration 0.005",
+        CliBad{"nothing_to_measure",
+               nullptr,
+               "--duration 0.005",
                {"--duration: simulation.duration_s = 0.005: must be at least two samples long"}}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(CliSimulate, MissingSceneFile) {
   auto dir = test::scratch_dir("cli-missing");
   std::string out;
-  EXPECT_EQ(simulate("--scene " + test::shell_quote(dir / "nope.toml") + " --out " + test::shell_quote(dir / "out"), &out), 1);
+  EXPECT_EQ(
+      simulate("--scene " + test::shell_quote(dir / "nope.toml") + " --out " + test::shell_quote(dir / "out"), &out),
+      1);
   EXPECT_NE(out.find((dir / "nope.toml").string() + ": no such scene file"), std::string::npos) << out;
 }
 
@@ -84,8 +101,16 @@ TEST(CliSimulate, UsageErrorsExitTwo) {
   std::string out;
   EXPECT_EQ(simulate("--out " + test::shell_quote(dir), &out), 2) << out;
   EXPECT_NE(out.find("--scene"), std::string::npos) << out;
-  EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " --bogus --out " + test::shell_quote(dir), &out), 2) << out;
-  EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " --duration abc --out " + test::shell_quote(dir), &out), 2) << out;
+  EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " --bogus --out " +
+                         test::shell_quote(dir),
+                     &out),
+            2)
+      << out;
+  EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) +
+                         " --duration abc --out " + test::shell_quote(dir),
+                     &out),
+            2)
+      << out;
 }
 
 TEST(CliSimulate, HelpListsOptionsAndDefaults) {
@@ -102,7 +127,11 @@ TEST(CliSimulate, HelpListsOptionsAndDefaults) {
 TEST(CliSimulate, SegmentSceneWritesTraceAndMetrics) {
   auto dir = test::scratch_dir("cli-segment");
   std::string out;
-  ASSERT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " --out " + test::shell_quote(dir), &out), 0) << out;
+  ASSERT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " --out " +
+                         test::shell_quote(dir),
+                     &out),
+            0)
+      << out;
   EXPECT_NE(out.find("frequency_hz"), std::string::npos) << out;
 
   std::ifstream in(dir / "trace.csv");
@@ -154,7 +183,10 @@ TEST(CliSimulate, SetReachesTheNetwork) {
   auto dir = test::scratch_dir("cli-set");
   auto run = [&](const std::string& set, const char* sub) {
     std::string out;
-    EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " " + set + " --out " + test::shell_quote(dir / sub), &out), 0)
+    EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " " + set +
+                           " --out " + test::shell_quote(dir / sub),
+                       &out),
+              0)
         << out;
     return metrics(dir / sub);
   };
@@ -177,7 +209,11 @@ TEST(CliSimulate, SetReachesTheNetwork) {
 TEST(CliSimulate, ChainSceneHasEveryMnColumnAndAHeadToTailWave) {
   auto dir = test::scratch_dir("cli-chain");
   std::string out;
-  ASSERT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) + " --duration 6 --out " + test::shell_quote(dir), &out), 0) << out;
+  ASSERT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) +
+                         " --duration 6 --out " + test::shell_quote(dir),
+                     &out),
+            0)
+      << out;
   std::ifstream in(dir / "trace.csv");
   std::string line;
   do std::getline(in, line);
@@ -199,8 +235,8 @@ TEST(CliSimulate, SetExtraDriveReachesTheChain) {
   auto dir = test::scratch_dir("cli-extra");
   auto run = [&](const char* extra, const char* sub) {
     std::string out;
-    EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) + " --set drive.extra=" + extra +
-                           " --duration 6 --out " + test::shell_quote(dir / sub),
+    EXPECT_EQ(simulate("--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) +
+                           " --set drive.extra=" + extra + " --duration 6 --out " + test::shell_quote(dir / sub),
                        &out),
               0)
         << out;
@@ -255,7 +291,8 @@ TEST(CliSimulate, FailedRunLeavesEarlierOutputsIntact) {
 
 TEST(CliSimulate, SameSceneTwiceGivesByteIdenticalTrace) {
   auto dir = test::scratch_dir("cli-determinism");
-  const std::string args = "--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) + " --duration 4 --out ";
+  const std::string args =
+      "--scene " + test::shell_quote(test::shipped_scene("ekeberg_chain.toml")) + " --duration 4 --out ";
   ASSERT_EQ(simulate(args + test::shell_quote(dir / "a")), 0);
   ASSERT_EQ(simulate(args + test::shell_quote(dir / "b")), 0);
   std::string a = test::read_file(dir / "a" / "trace.csv"), b = test::read_file(dir / "b" / "trace.csv");

@@ -19,7 +19,8 @@ using nlohmann::json;
 namespace {
 
 std::string replaced(std::string s, const std::string& from, const std::string& to) {
-  for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+  for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+    s.replace(at, from.size(), to);
   return s;
 }
 
@@ -37,8 +38,10 @@ std::vector<std::pair<std::string, json>> metrics_of(const json& m) {
   std::vector<std::pair<std::string, json>> out;
   if (m.is_array()) {
     for (const auto& x : m) {
-      if (x.is_array()) out.emplace_back(x.at(0).get<std::string>(), x.at(1));
-      else out.emplace_back(x.at("name").get<std::string>(), x.at("value"));
+      if (x.is_array())
+        out.emplace_back(x.at(0).get<std::string>(), x.at(1));
+      else
+        out.emplace_back(x.at("name").get<std::string>(), x.at("value"));
     }
   } else {
     for (const auto& [k, v] : m.items()) out.emplace_back(k, v);
@@ -57,7 +60,8 @@ std::optional<json> best_of_seed(const fs::path& dir, std::uint64_t seed) {
 }
 
 void check_case(const std::string& name) {
-  const json golden = json::parse(test::read_file(test::source_dir() / "tests" / "golden" / "stages" / (name + ".json")));
+  const json golden =
+      json::parse(test::read_file(test::source_dir() / "tests" / "golden" / "stages" / (name + ".json")));
   const fs::path out = test::scratch_dir("stage_outputs_" + name) / "out";
   std::string command = golden.at("command").get<std::string>();
   ASSERT_EQ(command.rfind("animat ", 0), 0u);
@@ -82,8 +86,8 @@ void check_case(const std::string& name) {
     ASSERT_EQ(now.size(), then.size()) << name;
     for (std::size_t i = 0; i < then.size(); ++i) {
       EXPECT_EQ(now[i].first, then[i].first) << name;
-      EXPECT_TRUE(same_value(then[i].second, now[i].second)) << name << " " << then[i].first << ": " << then[i].second
-                                                             << " then, " << now[i].second << " now";
+      EXPECT_TRUE(same_value(then[i].second, now[i].second))
+          << name << " " << then[i].first << ": " << then[i].second << " then, " << now[i].second << " now";
     }
     if (!run.contains("log")) continue;  // a table1 run: its best.json values
     fs::path log;

@@ -87,7 +87,9 @@ TEST_P(CliSweepErrors, ExitOneNameTheKeyWriteNothing) {
   const auto& c = GetParam();
   auto dir = test::scratch_dir(std::string("sweep-bad-") + c.name);
   std::string out;
-  int rc = animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " " + c.args + " --out " + test::shell_quote(dir / "out"), &out);
+  int rc = animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) + " " + c.args +
+                          " --out " + test::shell_quote(dir / "out"),
+                      &out);
   EXPECT_EQ(rc, 1) << out;
   for (const auto& e : c.expected) EXPECT_NE(out.find(e), std::string::npos) << "expected \"" << e << "\" in: " << out;
   EXPECT_FALSE(fs::exists(dir / "out" / "sweep.csv"));
@@ -96,7 +98,8 @@ TEST_P(CliSweepErrors, ExitOneNameTheKeyWriteNothing) {
 INSTANTIATE_TEST_SUITE_P(
     Table, CliSweepErrors,
     ::testing::Values(
-        SweepBad{"unknown_key", "--vary drive.globl=0.2,0.4", {"--vary drive.globl=0.2,0.4", "drive.globl: unknown key"}},
+        SweepBad{
+            "unknown_key", "--vary drive.globl=0.2,0.4", {"--vary drive.globl=0.2,0.4", "drive.globl: unknown key"}},
         SweepBad{"no_equals", "--vary drive.global", {"--vary drive.global", "KEY=START:STOP:STEP"}},
         SweepBad{"two_field_range", "--vary drive.global=0.2:1", {"drive.global: a range is START:STOP:STEP"}},
         SweepBad{"zero_step", "--vary drive.global=0.2:1:0", {"drive.global: STEP must be > 0"}},
@@ -104,9 +107,11 @@ INSTANTIATE_TEST_SUITE_P(
         SweepBad{"not_a_number", "--vary drive.global=0.2,x", {"drive.global: 'x' is not a finite number"}},
         SweepBad{"out_of_range", "--vary drive.global=0.2,11", {"drive.global = 11: must be a number in [0, 10]"}},
         SweepBad{"string_key", "--vary body.kind=1,2", {"body.kind is a string key"}},
-        SweepBad{"same_key_twice", "--vary drive.global=0.2,0.3 --vary drive.global=0.4", {"drive.global is varied twice"}},
+        SweepBad{
+            "same_key_twice", "--vary drive.global=0.2,0.3 --vary drive.global=0.4", {"drive.global is varied twice"}},
         SweepBad{"three_keys",
-                 "--vary drive.global=0.2 --vary drive.extra=0 --vary drive.asymmetry=0", {"given once or twice (got 3)"}},
+                 "--vary drive.global=0.2 --vary drive.extra=0 --vary drive.asymmetry=0",
+                 {"given once or twice (got 3)"}},
         SweepBad{"bad_set", "--vary drive.extra=0.2 --set drive.global=-1", {"drive.global = -1"}}),
     [](const auto& p) { return std::string(p.param.name); });
 
@@ -115,20 +120,35 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(CliSweep, RowsMatchSimulatePointByPoint) {
   auto dir = test::scratch_dir("sweep-rows");
   std::string out;
-  ASSERT_EQ(animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort +
-                           "--vary drive.global=0.3:0.5:0.2 --vary drive.extra=0.3 --out " + test::shell_quote(dir / "sw"), &out), 0) << out;
+  ASSERT_EQ(
+      animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort +
+                     "--vary drive.global=0.3:0.5:0.2 --vary drive.extra=0.3 --out " + test::shell_quote(dir / "sw"),
+                 &out),
+      0)
+      << out;
   const auto rows = csv_rows(test::read_file(dir / "sw" / "sweep.csv"));
   ASSERT_EQ(rows.size(), 3u);
-  const std::vector<std::string> header{"drive.global", "drive.extra", "oscillating", "frequency_hz", "lr_phase",
-                                        "phase_lag_per_segment", "wavelength_body_lengths", "speed_m_s",
-                                        "heading_change_rad", "diverged"};
+  const std::vector<std::string> header{"drive.global",
+                                        "drive.extra",
+                                        "oscillating",
+                                        "frequency_hz",
+                                        "lr_phase",
+                                        "phase_lag_per_segment",
+                                        "wavelength_body_lengths",
+                                        "speed_m_s",
+                                        "heading_change_rad",
+                                        "diverged"};
   EXPECT_EQ(rows[0], header);
   EXPECT_EQ(rows[1][0], "0.3");
   EXPECT_EQ(rows[2][0], "0.5");
   for (size_t r = 1; r < rows.size(); ++r) {
     ASSERT_EQ(rows[r].size(), header.size());
-    ASSERT_EQ(animat_cmd("simulate --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort + "--set drive.global=" + rows[r][0] +
-                             " --set drive.extra=0.3 --out " + test::shell_quote(dir / ("sim" + std::to_string(r))), &out), 0) << out;
+    ASSERT_EQ(animat_cmd("simulate --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort +
+                             "--set drive.global=" + rows[r][0] + " --set drive.extra=0.3 --out " +
+                             test::shell_quote(dir / ("sim" + std::to_string(r))),
+                         &out),
+              0)
+        << out;
     const auto m = nlohmann::json::parse(test::read_file(dir / ("sim" + std::to_string(r)) / "metrics.json"));
     EXPECT_EQ(rows[r][2], "1");
     EXPECT_EQ(std::stod(rows[r][3]), m["frequency_hz"].get<double>());
@@ -162,14 +182,18 @@ TEST(CliSweep, NeuralOnlySceneHasEmptyLocomotionFields) {
   std::string out;
   ASSERT_EQ(animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("ekeberg_segment.toml")) +
                            " --set simulation.duration_s=5 --vary drive.global=0.2,1.0 "
-                           "--speed-table --out " + test::shell_quote(dir / "sw"), &out), 0) << out;
+                           "--speed-table --out " +
+                           test::shell_quote(dir / "sw"),
+                       &out),
+            0)
+      << out;
   const auto rows = csv_rows(test::read_file(dir / "sw" / "sweep.csv"));
   ASSERT_EQ(rows.size(), 3u);
   for (size_t r = 1; r < 3; ++r) {
-    EXPECT_EQ(rows[r][1], "1");   // oscillating
-    EXPECT_EQ(rows[r][5], "");    // wavelength: one segment has no lag
-    EXPECT_EQ(rows[r][6], "");    // speed
-    EXPECT_EQ(rows[r][7], "");    // heading
+    EXPECT_EQ(rows[r][1], "1");  // oscillating
+    EXPECT_EQ(rows[r][5], "");   // wavelength: one segment has no lag
+    EXPECT_EQ(rows[r][6], "");   // speed
+    EXPECT_EQ(rows[r][7], "");   // heading
   }
   // docs/reproduction.md: the isolated segment runs at 1.65 Hz at drive 0.2 and 5.5 Hz at 1.0.
   EXPECT_NEAR(std::stod(rows[1][2]), 1.65, 0.1);
@@ -185,14 +209,20 @@ TEST(CliSweep, SpeedTableFeedsThePlot) {
   std::string out;
   ASSERT_EQ(animat_cmd("sweep --scene " + test::shell_quote(test::shipped_scene("lamprey_swim.toml")) + kShort +
                            "--vary drive.global=0.4,0.6 --vary drive.extra=0.3,0.6 --threads 2 --speed-table --out " +
-                           test::shell_quote(dir / "sw"), &out), 0) << out;
+                           test::shell_quote(dir / "sw"),
+                       &out),
+            0)
+      << out;
   const auto rows = csv_rows(test::read_file(dir / "sw" / "speed.csv"));
   ASSERT_EQ(rows.size(), 5u);
   EXPECT_EQ(rows[0], (std::vector<std::string>{"drive", "speed_m_s", "series"}));
   EXPECT_EQ(rows[1][0], "0.4");
   EXPECT_EQ(rows[1][2], "drive.extra=0.3");
   EXPECT_EQ(rows[2][2], "drive.extra=0.6");
-  ASSERT_EQ(animat_cmd("plot --speed-vs-drive " + test::shell_quote(dir / "sw" / "speed.csv") + " --out " + test::shell_quote(dir / "speed.svg"), &out), 0)
+  ASSERT_EQ(animat_cmd("plot --speed-vs-drive " + test::shell_quote(dir / "sw" / "speed.csv") + " --out " +
+                           test::shell_quote(dir / "speed.svg"),
+                       &out),
+            0)
       << out;
   EXPECT_GT(fs::file_size(dir / "speed.svg"), 1000u);
 }
@@ -202,11 +232,17 @@ TEST(CliSweep, FailureKeepsThePreviousTable) {
   auto dir = test::scratch_dir("sweep-keep");
   std::string out;
   const std::string scene = test::shell_quote(test::shipped_scene("ekeberg_segment.toml"));
-  ASSERT_EQ(animat_cmd("sweep --scene " + scene + " --set analysis.settle_s=1 --set simulation.duration_s=2 "
-                       "--vary drive.global=0.5 --out " + test::shell_quote(dir), &out), 0) << out;
+  ASSERT_EQ(animat_cmd("sweep --scene " + scene +
+                           " --set analysis.settle_s=1 --set simulation.duration_s=2 "
+                           "--vary drive.global=0.5 --out " +
+                           test::shell_quote(dir),
+                       &out),
+            0)
+      << out;
   const std::string before = test::read_file(dir / "sweep.csv");
   ASSERT_FALSE(before.empty());
-  EXPECT_EQ(animat_cmd("sweep --scene " + scene + " --vary drive.global=0.5,-1 --out " + test::shell_quote(dir), &out), 1);
+  EXPECT_EQ(animat_cmd("sweep --scene " + scene + " --vary drive.global=0.5,-1 --out " + test::shell_quote(dir), &out),
+            1);
   EXPECT_EQ(test::read_file(dir / "sweep.csv"), before);
   EXPECT_TRUE(test::temporaries_in(dir).empty());
 }

@@ -49,25 +49,32 @@ TEST(CliTable1, RunDirectoriesAreTheRunnersAndEvolveResumesThem) {
   EXPECT_NE(test::read_file(dir / "b/table1.csv").find("\n2,Ekeberg,1,"), std::string::npos);
   const auto best = nlohmann::json::parse(test::read_file(dir / "b/run_8/best.json"));
   EXPECT_EQ(best.at("stage"), "walking");
-  EXPECT_EQ(best.at("spec").at("settings").at("levels"), nlohmann::json::array({0.5})) << "the run's levels travel with its genome";
+  EXPECT_EQ(best.at("spec").at("settings").at("levels"), nlohmann::json::array({0.5}))
+      << "the run's levels travel with its genome";
 
   // `animat evolve --resume` continues the batch's runs (stage and spec from their checkpoints);
   // the result is the batch made with two generations from the start.
-  ASSERT_EQ(test::run_animat("evolve --resume --generations 2 --no-render --out " + test::shell_quote(dir / "b"), &out), 0)
+  ASSERT_EQ(test::run_animat("evolve --resume --generations 2 --no-render --out " + test::shell_quote(dir / "b"), &out),
+            0)
       << out;
   EXPECT_NE(out.find("2 runs of stage walking"), std::string::npos) << out;
   ASSERT_EQ(test::run_animat(batch(dir / "whole", {.generations = "2"}), &out), 0) << out;
   for (const char* run : {"run_7", "run_8"}) {
-    EXPECT_EQ(test::read_file(dir / "b" / run / "best.json"), test::read_file(dir / "whole" / run / "best.json")) << run;
+    EXPECT_EQ(test::read_file(dir / "b" / run / "best.json"), test::read_file(dir / "whole" / run / "best.json"))
+        << run;
     EXPECT_EQ(test::evolve_fitness_columns(dir / "b" / run / "log.jsonl"),
-              test::evolve_fitness_columns(dir / "whole" / run / "log.jsonl")) << run;
+              test::evolve_fitness_columns(dir / "whole" / run / "log.jsonl"))
+        << run;
   }
   // The table alone rereads the run directories, now at generation 2.
   ASSERT_EQ(test::run_animat("table1 --runs " + test::shell_quote(dir / "b"), &out), 0) << out;
   EXPECT_NE(test::read_file(dir / "b/table1.csv").find("\n2,Ekeberg,2,"), std::string::npos);
   // And a run's best.json is a genome file `simulate --genome` replays.
-  ASSERT_EQ(test::run_animat("simulate --genome " + test::shell_quote(dir / "b/run_7/best.json") + " --duration 0.5 --out " +
-                             test::shell_quote(dir / "sim"), &out), 0) << out;
+  ASSERT_EQ(test::run_animat("simulate --genome " + test::shell_quote(dir / "b/run_7/best.json") +
+                                 " --duration 0.5 --out " + test::shell_quote(dir / "sim"),
+                             &out),
+            0)
+      << out;
   EXPECT_TRUE(fs::exists(dir / "sim/metrics.json"));
 }
 
@@ -78,7 +85,9 @@ TEST(CliTable1, ABatchOfAnotherSpecOrPopulationChangesNothing) {
   const auto before = tree(dir);
   EXPECT_EQ(test::run_animat(batch(dir, {.levels = "0.6"}), &out), 1) << out;
   EXPECT_NE(out.find((dir / "run_7/checkpoint").string() + ": resumed with a stage spec (--swimming-scene, --set, "
-                     "--levels"), std::string::npos) << out;
+                                                           "--levels"),
+            std::string::npos)
+      << out;
   EXPECT_EQ(test::run_animat(batch(dir, {.population = "4"}), &out), 1) << out;
   EXPECT_NE(out.find("--population 4 but the run was made with 3"), std::string::npos) << out;
   EXPECT_EQ(test::run_animat(batch(dir, {.seed = "18446744073709551615"}), &out), 1) << out;
@@ -88,9 +97,25 @@ TEST(CliTable1, ABatchOfAnotherSpecOrPopulationChangesNothing) {
 
 TEST(CliTable1, ASecondBatchOnTheSameDirectoryIsRefused) {
   const fs::path dir = test::scratch_dir("table1_lock");
-  const pid_t pid = test::spawn_animat({"table1", "--runs", (dir / "b").string(), "--evolve", "--population", "3",
-                                        "--generations", "400", "--seed", "7", "--ekeberg-runs", "1", "--evolved-runs",
-                                        "0", "--levels", "0.5", "--set", "simulation.duration_s=1", "--set",
+  const pid_t pid = test::spawn_animat({"table1",
+                                        "--runs",
+                                        (dir / "b").string(),
+                                        "--evolve",
+                                        "--population",
+                                        "3",
+                                        "--generations",
+                                        "400",
+                                        "--seed",
+                                        "7",
+                                        "--ekeberg-runs",
+                                        "1",
+                                        "--evolved-runs",
+                                        "0",
+                                        "--levels",
+                                        "0.5",
+                                        "--set",
+                                        "simulation.duration_s=1",
+                                        "--set",
                                         "analysis.settle_s=0.5"},
                                        dir / "b.txt");
   ASSERT_TRUE(test::wait_until(pid, [&] { return test::line_count(dir / "b/run_7/log.jsonl") >= 1; }))
@@ -99,7 +124,9 @@ TEST(CliTable1, ASecondBatchOnTheSameDirectoryIsRefused) {
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(test::run_animat(batch(dir / "b"), &out), 1) << out;
   EXPECT_NE(out.find("output directory '" + (dir / "b").string() + "' is in use by another animat run (process " +
-                     std::to_string(pid) + ","), std::string::npos) << out;
+                     std::to_string(pid) + ","),
+            std::string::npos)
+      << out;
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   EXPECT_EQ(test::wait_exit(pid), 143) << test::read_file(dir / "b.txt");

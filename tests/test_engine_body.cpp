@@ -18,10 +18,9 @@ struct Row {
   double m_g, i_g_mm2;
   bool exact;
 };
-const Row kTable[10] = {{14.1, 1414, true}, {14.1, 1414, true}, {14.1, 1414, true},
-                        {14.1, 1414, true}, {12.2, 1137, true}, {10.0, 871, false},
-                        {7.8, 644, false},  {5.6, 441, false},  {3.4, 259, false},
-                        {1.2, 90, true}};
+const Row kTable[10] = {{14.1, 1414, true}, {14.1, 1414, true}, {14.1, 1414, true}, {14.1, 1414, true},
+                        {12.2, 1137, true}, {10.0, 871, false}, {7.8, 644, false},  {5.6, 441, false},
+                        {3.4, 259, false},  {1.2, 90, true}};
 
 // The field a bad BodyParams is reported under, relative to BodyParams (scenes maps it to a key).
 std::string message_of(const BodyParams& p) {
@@ -75,9 +74,9 @@ TEST(EngineBody, SalamanderLimbsMatchModel43AndAttachAtJoints1And4) {
     EXPECT_EQ(limb.girdle, girdles[k]);
     EXPECT_EQ(limb.trunk_joint, k < 2 ? 0 : 3);  // paper §4.1: 1st and 4th joints (1-based)
     EXPECT_EQ(l.kind, LinkKind::Limb);
-    EXPECT_NEAR(l.mass_kg * 1e3, 3.1, 0.05);            // 3.1 g
-    EXPECT_NEAR(l.inertia_kg_m2 * 1e9, 439, 0.5);       // 439 g·mm²
-    EXPECT_NEAR(l.lambda_perp, 0.20, 1e-12);            // 0.20 N s²/m²
+    EXPECT_NEAR(l.mass_kg * 1e3, 3.1, 0.05);       // 3.1 g
+    EXPECT_NEAR(l.inertia_kg_m2 * 1e9, 439, 0.5);  // 439 g·mm²
+    EXPECT_NEAR(l.lambda_perp, 0.20, 1e-12);       // 0.20 N s²/m²
     const Joint& j = b.joints[limb.joint];
     EXPECT_TRUE(j.is_limb);
     EXPECT_EQ(j.link_a, limb.link);

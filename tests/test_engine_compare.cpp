@@ -16,13 +16,13 @@ namespace {
 constexpr double kDt = 5e-4;  // s
 
 struct RunResult {
-  double speed_m_s = 0.0;                     // centre-of-mass speed over the second half
-  std::vector<std::vector<double>> angles;    // trunk joint angles sampled every 10 ms
+  double speed_m_s = 0.0;                   // centre-of-mass speed over the second half
+  std::vector<std::vector<double>> angles;  // trunk joint angles sampled every 10 ms
   int pin_events = 0;
 };
 
-RunResult run(Backend backend, const Body& body, const Medium& medium, const TravellingWave& wave,
-        double duration_s, const MechanicsOptions& options = {}) {
+RunResult run(Backend backend, const Body& body, const Medium& medium, const TravellingWave& wave, double duration_s,
+              const MechanicsOptions& options = {}) {
   auto m = make_mechanics(backend, body, medium, {}, options);
   std::vector<double> l, r, angles;
   Actuation a;
@@ -70,8 +70,8 @@ TEST(EngineCompare, LampreySwimOdeMatchesReferenceOver10s) {
   const RunResult ref = run(Backend::Reference, body, water_medium(), wave, 10.0);
   const double rel = std::abs(ode.speed_m_s - ref.speed_m_s) / ref.speed_m_s;
   const double rms = rms_diff(ode, ref);
-  std::cout << "lamprey swim: speed ode " << ode.speed_m_s << " m/s, reference " << ref.speed_m_s
-            << " m/s, rel diff " << rel << ", joint-angle RMS diff " << rms << " rad\n";
+  std::cout << "lamprey swim: speed ode " << ode.speed_m_s << " m/s, reference " << ref.speed_m_s << " m/s, rel diff "
+            << rel << ", joint-angle RMS diff " << rms << " rad\n";
   EXPECT_GT(ref.speed_m_s, 0.05);  // it swims (head first: see the travelling-wave test)
   EXPECT_LT(rel, 0.02);
   EXPECT_LT(rms, 0.02);
@@ -90,9 +90,8 @@ TEST(EngineCompare, WalkingLikeBodyWithPinnedFeetOdeMatchesReference) {
   const RunResult ref = run(Backend::Reference, body, ground, wave, 10.0);
   const double rel = std::abs(ode.speed_m_s - ref.speed_m_s) / ref.speed_m_s;
   const double rms = rms_diff(ode, ref);
-  std::cout << "walking-like: speed ode " << ode.speed_m_s << " m/s, reference " << ref.speed_m_s
-            << " m/s, rel diff " << rel << ", joint-angle RMS diff " << rms << " rad, "
-            << ref.pin_events << " touch-downs\n";
+  std::cout << "walking-like: speed ode " << ode.speed_m_s << " m/s, reference " << ref.speed_m_s << " m/s, rel diff "
+            << rel << ", joint-angle RMS diff " << rms << " rad, " << ref.pin_events << " touch-downs\n";
   EXPECT_EQ(ode.pin_events, ref.pin_events);
   EXPECT_GE(ref.pin_events, 36);  // 4 limbs × ~10 cycles
   EXPECT_GT(ref.speed_m_s, 0.005);
@@ -160,8 +159,8 @@ TEST(EngineCompare, EveryOdePlanarSchemeMatchesTheReference) {
   const Body body = build_body(lamprey_body_params());
   auto ref = make_mechanics(Backend::Reference, body, water_medium());
   std::vector<std::unique_ptr<Mechanics>> odes;
-  for (OdePlanarScheme s : {OdePlanarScheme::BallProjected, OdePlanarScheme::HingeRootPlane2D,
-                            OdePlanarScheme::HingePlane2DEach}) {
+  for (OdePlanarScheme s :
+       {OdePlanarScheme::BallProjected, OdePlanarScheme::HingeRootPlane2D, OdePlanarScheme::HingePlane2DEach}) {
     MechanicsOptions opt;
     opt.ode_scheme = s;
     odes.push_back(make_mechanics(Backend::Ode, body, water_medium(), {}, opt));

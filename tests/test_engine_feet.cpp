@@ -49,16 +49,17 @@ TEST_P(EngineFeet, PinnedFootStaysPutWhileTheBodyAdvancesOverIt) {
     max_drift = std::max(max_drift, std::hypot(f.x - foot0.x, f.y - foot0.y));
   }
   std::cout << to_string(GetParam()) << ": foot drift " << max_drift << " m, limb turned "
-            << m->joint_angle(body.limbs[0].joint) - psi0 << " rad, girdle moved "
-            << girdle().x - girdle0.x << " m in 0.5 s of stance\n";
+            << m->joint_angle(body.limbs[0].joint) - psi0 << " rad, girdle moved " << girdle().x - girdle0.x
+            << " m in 0.5 s of stance\n";
   EXPECT_DOUBLE_EQ(m->foot_pin_point(0).x, foot0.x);
   EXPECT_LT(max_drift, 1e-6) << "foot drift " << max_drift << " m";
   // The limb turned about its foot (not locked) and the girdle travelled forward over it.
   EXPECT_GT(m->joint_angle(body.limbs[0].joint) - psi0, 0.1);
   EXPECT_GT(girdle().x - girdle0.x, 0.005) << "girdle moved " << girdle().x - girdle0.x << " m";
   // The pin's reaction shows in the constraint bucket of the limb.
-  EXPECT_GT(std::hypot(m->forces().constraint[body.limbs[0].link].fx_n,
-                       m->forces().constraint[body.limbs[0].link].fy_n), 0.0);
+  EXPECT_GT(
+      std::hypot(m->forces().constraint[body.limbs[0].link].fx_n, m->forces().constraint[body.limbs[0].link].fy_n),
+      0.0);
 
   // Lift-off: flexor below extensor; the foot is released and moves.
   std::swap(left[body.limbs[0].joint], right[body.limbs[0].joint]);
@@ -95,7 +96,7 @@ TEST_P(EngineFeet, StanceMarginAndPinningSwitchFollowTheFeetParameters) {
     EXPECT_EQ(m->foot_pinned(0), a.stance[0] == 1);
     return a.stance[0] == 1;
   };
-  EXPECT_TRUE(stance_of(p, 0.12, 0.10));   // the paper's rule: flexor > extensor
+  EXPECT_TRUE(stance_of(p, 0.12, 0.10));  // the paper's rule: flexor > extensor
   p.feet.stance_margin = 0.05;
   EXPECT_FALSE(stance_of(p, 0.12, 0.10));  // within the margin: swing
   EXPECT_TRUE(stance_of(p, 0.16, 0.10));
@@ -105,5 +106,4 @@ TEST_P(EngineFeet, StanceMarginAndPinningSwitchFollowTheFeetParameters) {
   EXPECT_THROW(build_body(p), std::invalid_argument);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, EngineFeet, ::testing::Values(Backend::Ode, Backend::Reference),
-                         backend_name);
+INSTANTIATE_TEST_SUITE_P(Backends, EngineFeet, ::testing::Values(Backend::Ode, Backend::Reference), backend_name);

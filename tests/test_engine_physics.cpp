@@ -27,9 +27,7 @@ BodyParams chain_params(int links) {
 
 class EnginePhysics : public ::testing::TestWithParam<Backend> {};
 
-std::string backend_name(const ::testing::TestParamInfo<Backend>& info) {
-  return to_string(info.param);
-}
+std::string backend_name(const ::testing::TestParamInfo<Backend>& info) { return to_string(info.param); }
 
 }  // namespace
 
@@ -55,7 +53,7 @@ TEST_P(EnginePhysics, MomentumConservedWithoutExternalForces) {
     max_dl = std::max(max_dl, std::abs(m->angular_momentum_z({0.0, 0.0}) - l0));
     max_rate = std::max(max_rate, std::abs(m->joint_rate(1)));
   }
-  EXPECT_GT(max_rate, 1.0);  // the joints really moved (rad/s)
+  EXPECT_GT(max_rate, 1.0);                            // the joints really moved (rad/s)
   const double p_scale = body.total_mass_kg() * 0.05;  // kg·m/s
   EXPECT_LT(max_dp, 1e-12 * p_scale) << "linear momentum drift " << max_dp;
   EXPECT_LT(max_dl, 1e-4 * std::abs(l0)) << "angular momentum drift " << max_dl << " of " << l0;
@@ -218,8 +216,7 @@ TEST_P(EnginePhysics, FlexorSwingsEitherLimbBackwards) {
     // Foot behind the girdle point along the head's heading.
     const double gx = girdle_link.x_m - 0.015 * std::cos(girdle_link.theta_rad);
     const double gy = girdle_link.y_m - 0.015 * std::sin(girdle_link.theta_rad);
-    EXPECT_LT(std::cos(head.theta_rad) * (foot.x - gx) + std::sin(head.theta_rad) * (foot.y - gy), 0.0)
-        << "limb " << k;
+    EXPECT_LT(std::cos(head.theta_rad) * (foot.x - gx) + std::sin(head.theta_rad) * (foot.y - gy), 0.0) << "limb " << k;
   }
 }
 
@@ -241,8 +238,7 @@ TEST_P(EnginePhysics, JointAngleConventionRoundTrips) {
   EXPECT_NEAR(m->link_pose(11).theta_rad - m->link_pose(0).theta_rad, -std::numbers::pi / 2 + 0.4, 1e-12);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, EnginePhysics, ::testing::Values(Backend::Ode, Backend::Reference),
-                         backend_name);
+INSTANTIATE_TEST_SUITE_P(Backends, EnginePhysics, ::testing::Values(Backend::Ode, Backend::Reference), backend_name);
 
 // Both backends report the same joint angles for the same initial placement and torques.
 TEST(EngineConvention, JointAngleSignIdenticalOnBothBackends) {

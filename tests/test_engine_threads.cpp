@@ -114,5 +114,4 @@ TEST_P(EngineThreads, BadInputIsRejectedClearly) {
   EXPECT_THROW(m->step(short_act, kDt), std::invalid_argument);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, EngineThreads, ::testing::Values(Backend::Ode, Backend::Reference),
-                         backend_name);
+INSTANTIATE_TEST_SUITE_P(Backends, EngineThreads, ::testing::Values(Backend::Ode, Backend::Reference), backend_name);

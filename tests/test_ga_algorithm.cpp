@@ -61,7 +61,8 @@ TEST(GaParameters, EachOutOfRangeValueIsNamedWithItsRange) {
       {[](GaParameters& p) { p.mutation_range = 2.5; }, "mutation_range = 2.5: must be in [0, 2]"},
       {[](GaParameters& p) { p.generations = 0; }, "generations = 0: must be in [1, 1000000]"},
       {[](GaParameters& p) { p.selection_pressure = 0.5; }, "selection_pressure = 0.5: must be in [1, 2]"},
-      {[](GaParameters& p) { p.selection_pressure = 2.1; }, "selection_pressure = 2.1000000000000001: must be in [1, 2]"},
+      {[](GaParameters& p) { p.selection_pressure = 2.1; },
+       "selection_pressure = 2.1000000000000001: must be in [1, 2]"},
   };
   for (const auto& c : cases) {
     GaParameters p;

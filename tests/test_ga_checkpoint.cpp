@@ -205,7 +205,8 @@ TEST(GaCheckpoint, EveryTruncationIsRefused) {
   EXPECT_EQ(checkpoint_error(""), "checkpoint: empty (0 bytes)");
   // Cut at a line boundary: the end line is missing.
   const std::string cut = text.substr(0, text.find("\nindividual") + 1);
-  EXPECT_NE(checkpoint_error(cut).find("checkpoint truncated: no end line"), std::string::npos) << checkpoint_error(cut);
+  EXPECT_NE(checkpoint_error(cut).find("checkpoint truncated: no end line"), std::string::npos)
+      << checkpoint_error(cut);
   // Cut inside a line.
   EXPECT_NE(checkpoint_error(text.substr(0, text.size() - 1)).find("stops in the middle of a line"), std::string::npos);
 }
@@ -224,7 +225,8 @@ TEST(GaCheckpoint, EveryCorruptedByteIsRefused) {
   }
   std::string flipped = text;
   flipped[text.find("genes ") + 8] ^= 1;
-  EXPECT_NE(checkpoint_error(flipped).find("checkpoint corrupted: checksum"), std::string::npos) << checkpoint_error(flipped);
+  EXPECT_NE(checkpoint_error(flipped).find("checkpoint corrupted: checksum"), std::string::npos)
+      << checkpoint_error(flipped);
   EXPECT_NE(checkpoint_error(text + text).find("vouches for"), std::string::npos);
 }
 
@@ -248,7 +250,8 @@ TEST(GaCheckpoint, WellSealedButWrongContentIsRefusedByName) {
     std::string from, to, message;
   };
   const std::vector<Case> cases = {
-      {"animat-ga-checkpoint 1", "animat-ga-checkpoint 2", "line 1: format version 2 is not supported (this build reads version 1)"},
+      {"animat-ga-checkpoint 1", "animat-ga-checkpoint 2",
+       "line 1: format version 2 is not supported (this build reads version 1)"},
       {"animat-ga-checkpoint 1", "animat-trace 1", "line 1: expected 'animat-ga-checkpoint', found 'animat-trace'"},
       {"p_mut 0.29999999999999999", "p_mut 1.5", "checkpoint: GA parameter p_mut = 1.5: must be in [0, 1]"},
       {"p_mut 0.29999999999999999", "p_mut 0.3x", "line 5: p_mut: '0.3x' is not a finite number"},
@@ -280,7 +283,8 @@ TEST(GaCheckpoint, WellSealedButWrongContentIsRefusedByName) {
   const auto third = body.find("individual ", second + 1);
   const std::string swapped = body.substr(0, first) + body.substr(second, third - second) +
                               body.substr(first, second - first) + body.substr(third);
-  EXPECT_NE(checkpoint_error(seal(swapped)).find("out of rank order"), std::string::npos) << checkpoint_error(seal(swapped));
+  EXPECT_NE(checkpoint_error(seal(swapped)).find("out of rank order"), std::string::npos)
+      << checkpoint_error(seal(swapped));
   // An extra line after the members.
   EXPECT_NE(checkpoint_error(seal(body + "individual 0 1\n")).find("unexpected lines after the 12 individuals"),
             std::string::npos);

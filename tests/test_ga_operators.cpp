@@ -135,7 +135,7 @@ TEST(GaOperators, MutatedGeneAddsRangeTimesAnOffsetAndClips) {
   EXPECT_EQ(mutated_gene(0.4, 0.2, 0.5), 0.4);
   EXPECT_DOUBLE_EQ(mutated_gene(0.4, 0.2, 0.0), 0.3);
   EXPECT_DOUBLE_EQ(mutated_gene(0.4, 0.2, 0.75), 0.45);
-  EXPECT_EQ(mutated_gene(0.01, 0.1, 0.0), 0.0);         // 0.01 − 0.05 clipped at 0
+  EXPECT_EQ(mutated_gene(0.01, 0.1, 0.0), 0.0);            // 0.01 − 0.05 clipped at 0
   EXPECT_EQ(mutated_gene(0.99, 0.1, 1.0 - 0x1p-53), 1.0);  // ≈ 0.99 + 0.05 clipped at 1
   EXPECT_EQ(mutated_gene(0.7, 0.0, 0.1), 0.7);
 }
@@ -207,14 +207,14 @@ Individual member(double fitness, std::uint64_t id) {
 }
 
 TEST(GaOperators, TruncationKeepsTheBestAndPrefersTheOlderOnTies) {
-  std::vector<Individual> pool = {member(1.0, 0), member(3.0, 1), member(2.0, 2), member(3.0, 3),
+  std::vector<Individual> pool = {member(1.0, 0),  member(3.0, 1), member(2.0, 2), member(3.0, 3),
                                   member(-1.0, 4), member(2.0, 5), member(3.0, 6), member(0.5, 7)};
   truncate(pool, 4);
   ASSERT_EQ(pool.size(), 4u);
   std::vector<std::uint64_t> ids;
   for (const auto& m : pool) ids.push_back(m.id);
   EXPECT_EQ(ids, (std::vector<std::uint64_t>{1, 3, 6, 2}));  // the three 3.0s by age, then the older 2.0
-  truncate(pool, 10);  // asking for more than the pool keeps it whole
+  truncate(pool, 10);                                        // asking for more than the pool keeps it whole
   EXPECT_EQ(pool.size(), 4u);
   EXPECT_TRUE(fitter(member(2.0, 9), member(1.0, 0)));
   EXPECT_TRUE(fitter(member(1.0, 0), member(1.0, 9)));

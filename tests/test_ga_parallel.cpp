@@ -20,7 +20,8 @@ TEST(GaParallel, EveryIndexRunsExactlyOnce) {
     for (const std::size_t n : {0u, 1u, 2u, 5u, 1000u}) {
       std::vector<std::atomic<int>> hits(n);
       parallel_for(n, threads, [&](std::size_t i) { ++hits[i]; });
-      for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(hits[i].load(), 1) << "n " << n << " threads " << threads << " i " << i;
+      for (std::size_t i = 0; i < n; ++i)
+        ASSERT_EQ(hits[i].load(), 1) << "n " << n << " threads " << threads << " i " << i;
     }
   }
   EXPECT_THROW(parallel_for(3, 0, [](std::size_t) {}), std::invalid_argument);
@@ -71,7 +72,8 @@ class ThrowsAnything final : public test_problems::SphereProblem {
 // An evaluation that throws is a failed result carrying the reason; the batch goes on.
 TEST(GaParallel, ExceptionsBecomeFailedResults) {
   test_problems::FaultyProblem faulty(0.5);
-  const std::vector<Genome> genomes = {{0.1, 0.9, 0.9, 0.9}, {0.9, 0.9, 0.9, 0.9}, {0.9, 0.1, 0.9, 0.9}, {0.9, 0.9, 0.1, 0.9}};
+  const std::vector<Genome> genomes = {
+      {0.1, 0.9, 0.9, 0.9}, {0.9, 0.9, 0.9, 0.9}, {0.9, 0.1, 0.9, 0.9}, {0.9, 0.9, 0.1, 0.9}};
   ThreadPoolEvaluator ev(2);
   const auto r = ev.evaluate(faulty, genomes);
   ASSERT_EQ(r.size(), 4u);

@@ -39,8 +39,8 @@ TEST(GaRandom, SplitMixMatchesTheReferenceImplementation) {
   EXPECT_EQ(animat::ga::splitmix64(x), 0x06c45d188009454fu);
   EXPECT_EQ(animat::ga::splitmix64(x), 0xf88bb8a8724c81ecu);
   x = 1477776061723855037u;
-  for (const std::uint64_t want : {1985237415132408290u, 2979275885539914483u, 13511426838097143398u,
-                                   8488337342461049707u, 15141737807933549159u})
+  for (const std::uint64_t want :
+       {1985237415132408290u, 2979275885539914483u, 13511426838097143398u, 8488337342461049707u, 15141737807933549159u})
     EXPECT_EQ(animat::ga::splitmix64(x), want);
 }
 
@@ -48,13 +48,15 @@ TEST(GaRandom, SplitMixMatchesTheReferenceImplementation) {
 // by an independent (Python, arbitrary-precision) implementation of the two algorithms.
 TEST(GaRandom, SeedingIsSplitMixThenXoshiro) {
   const Random r0(0);
-  EXPECT_EQ(r0.state(), (Random::State{0xe220a8397b1dcdafu, 0x6e789e6aa1b965f4u, 0x06c45d188009454fu, 0xf88bb8a8724c81ecu}));
+  EXPECT_EQ(r0.state(),
+            (Random::State{0xe220a8397b1dcdafu, 0x6e789e6aa1b965f4u, 0x06c45d188009454fu, 0xf88bb8a8724c81ecu}));
   Random a(0);
   EXPECT_EQ(a.next(), 0x99ec5f36cb75f2b4u);
   EXPECT_EQ(a.next(), 0xbf6e1f784956452au);
   EXPECT_EQ(a.next(), 0x1a5f849d4933e6e0u);
   Random b(42);
-  EXPECT_EQ(b.state(), (Random::State{0xbdd732262feb6e95u, 0x28efe333b266f103u, 0x47526757130f9f52u, 0x581ce1ff0e4ae394u}));
+  EXPECT_EQ(b.state(),
+            (Random::State{0xbdd732262feb6e95u, 0x28efe333b266f103u, 0x47526757130f9f52u, 0x581ce1ff0e4ae394u}));
   EXPECT_EQ(b.next(), 0x15780b2e0c2ec716u);
   EXPECT_EQ(b.next(), 0x6104d9866d113a7eu);
   EXPECT_EQ(b.next(), 0xae17533239e499a1u);

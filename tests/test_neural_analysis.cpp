@@ -38,9 +38,8 @@ OscillationMetrics analyse(int segments, double dt, double duration,
 
 TEST(Analysis, TravellingWaveWithKnownPhases) {
   const double f = 2.7, lag = 0.012;
-  const auto m = analyse(100, 0.001, 7.0, [&](int s, int side, double t) {
-    return 0.9 * hump(f * t - lag * s - 0.5 * side) + 0.02;
-  });
+  const auto m = analyse(100, 0.001, 7.0,
+                         [&](int s, int side, double t) { return 0.9 * hump(f * t - lag * s - 0.5 * side) + 0.02; });
   ASSERT_TRUE(m.oscillating) << m.reason;
   EXPECT_NEAR(m.frequency_hz, f, 1e-3);
   EXPECT_NEAR(m.lr_phase, 0.5, 1e-3);
@@ -58,9 +57,7 @@ TEST(Analysis, TravellingWaveWithKnownPhases) {
 // tail-to-head wave has a negative lag.
 TEST(Analysis, SubSampleLagAndSign) {
   const double f = 4.0, lag = -0.002;  // 0.5 ms per segment, sampled every 2 ms
-  const auto m = analyse(20, 0.002, 6.0, [&](int s, int side, double t) {
-    return hump(f * t - lag * s - 0.5 * side);
-  });
+  const auto m = analyse(20, 0.002, 6.0, [&](int s, int side, double t) { return hump(f * t - lag * s - 0.5 * side); });
   ASSERT_TRUE(m.oscillating) << m.reason;
   EXPECT_NEAR(m.frequency_hz, f, 2e-3);
   EXPECT_LT(m.phase_lag_per_segment, 0.0);
@@ -83,7 +80,8 @@ TEST(Analysis, FlatOrTinySignalHasNoBursts) {
   EXPECT_FALSE(tiny.oscillating);
   EXPECT_NE(tiny.reason.find("no bursts"), std::string::npos) << tiny.reason;
   // Oscillation that dies out after calibration: too few bursts.
-  const auto dying = analyse(1, 0.001, 8.0, [](int, int side, double t) { return t < 3.5 ? hump(2.0 * t - 0.5 * side) : 0.0; });
+  const auto dying =
+      analyse(1, 0.001, 8.0, [](int, int side, double t) { return t < 3.5 ? hump(2.0 * t - 0.5 * side) : 0.0; });
   EXPECT_FALSE(dying.oscillating);
   EXPECT_NE(dying.reason.find("no bursts"), std::string::npos) << dying.reason;
 }

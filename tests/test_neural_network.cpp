@@ -38,8 +38,10 @@ CpgParams chain_with_edge_cells() {
   CpgParams p;
   for (int j = 1; j <= 9; ++j) p.edge_cell_segments.push_back(10 * j - 1);
   p.edge_cell_connections = {
-      {UnitType::EIN, false, 0.5, 5, 5}, {UnitType::MN, false, 0.8, 5, 5},
-      {UnitType::CIN, true, -0.6, 5, 5}, {UnitType::LIN, true, -0.4, 3, 7},
+      {UnitType::EIN, false, 0.5, 5, 5},
+      {UnitType::MN, false, 0.8, 5, 5},
+      {UnitType::CIN, true, -0.6, 5, 5},
+      {UnitType::LIN, true, -0.4, 3, 7},
   };
   return p;
 }
@@ -82,7 +84,9 @@ TEST(Network, BuilderRejectsBadInput) {
   EXPECT_NE(error_of([&] { b.add_band({a, 7, 1.0, 1, 1}); }).find("target_block"), std::string::npos);
   EXPECT_NE(error_of([&] { b.add_band({a, a, 1.0, -1, 1}); }).find("rostral_extent"), std::string::npos);
   EXPECT_NE(error_of([&] { b.add_band({a, a, NAN, 1, 1}); }).find("weight"), std::string::npos);
-  EXPECT_NE(error_of([&] { b.add_band({c, a, 1.0, 1, 1}, {0, 1, 2}); }).find("one entry per source"),
+  EXPECT_NE(error_of([&] {
+              b.add_band({c, a, 1.0, 1, 1}, {0, 1, 2});
+            }).find("one entry per source"),
             std::string::npos);
   EXPECT_NE(error_of([&] { b.add_band({c, a, 1.0, 1, 1}, {0, 1, 2, 5}); }).find("out of range"), std::string::npos);
   EXPECT_NE(error_of([&] { b.add_synapse({0, 9, 1.0}); }).find("target_unit"), std::string::npos);

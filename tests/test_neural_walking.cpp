@@ -55,12 +55,13 @@ TEST(WalkingCpg, OscillatorsCopyTheSwimmingSegmentsInterneurons) {
 }
 
 TEST(WalkingCpg, EachProjectionReachesExactlyItsMotoneurons) {
-  const auto sal = build_salamander_cpg(small_chain(), walking({
-      {{A, WalkingCell::EIN}, {A, WalkingCell::Flexor}, false, 2.0},
-      {{P, WalkingCell::EIN}, {P, WalkingCell::Extensor}, true, 3.0},
-      {{A, WalkingCell::CIN}, {A, WalkingCell::Trunk}, true, -1.5},
-      {{A, WalkingCell::EIN}, {P, WalkingCell::LIN}, false, 0.5},
-  }));
+  const auto sal =
+      build_salamander_cpg(small_chain(), walking({
+                                              {{A, WalkingCell::EIN}, {A, WalkingCell::Flexor}, false, 2.0},
+                                              {{P, WalkingCell::EIN}, {P, WalkingCell::Extensor}, true, 3.0},
+                                              {{A, WalkingCell::CIN}, {A, WalkingCell::Trunk}, true, -1.5},
+                                              {{A, WalkingCell::EIN}, {P, WalkingCell::LIN}, false, 0.5},
+                                          }));
   const Network& n = sal.network();
   const Cpg& chain = sal.swimming();
   for (Side side : {Side::Left, Side::Right}) {
@@ -71,7 +72,8 @@ TEST(WalkingCpg, EachProjectionReachesExactlyItsMotoneurons) {
     EXPECT_EQ(synapse(n, sal.walking_unit(P, UnitType::EIN, side), sal.limb_mn(P, false, other)), 3.0);
     EXPECT_EQ(synapse(n, sal.walking_unit(P, UnitType::EIN, side), sal.limb_mn(P, false, side)), 0.0);
     for (int seg : {2, 4}) EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::CIN, side), chain.mn(seg, other)), -1.5);
-    for (int seg : {10, 12, 14, 3}) EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::CIN, side), chain.mn(seg, other)), 0.0);
+    for (int seg : {10, 12, 14, 3})
+      EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::CIN, side), chain.mn(seg, other)), 0.0);
     EXPECT_EQ(synapse(n, sal.walking_unit(A, UnitType::EIN, side), sal.walking_unit(P, UnitType::LIN, side)), 0.5);
   }
   // Everything the walking CPG reaches in the chain is an MN of a trunk region: never a swimming
@@ -112,10 +114,11 @@ TEST(WalkingCpg, TheChainIsUnchangedByTheWalkingUnits) {
 }
 
 TEST(WalkingCpg, TwoPathways) {
-  const auto sal = build_salamander_cpg(small_chain(), walking({
-      {{A, WalkingCell::Brainstem}, {A, WalkingCell::Flexor}, false, 1.5},
-      {{A, WalkingCell::Brainstem}, {P, WalkingCell::Trunk}, false, 2.0},
-  }));
+  const auto sal =
+      build_salamander_cpg(small_chain(), walking({
+                                              {{A, WalkingCell::Brainstem}, {A, WalkingCell::Flexor}, false, 1.5},
+                                              {{A, WalkingCell::Brainstem}, {P, WalkingCell::Trunk}, false, 2.0},
+                                          }));
   auto st = sal.network().initial_state();
   SalamanderDrive d;
   d.swimming.global = 0.3;
@@ -140,10 +143,10 @@ TEST(WalkingCpg, TwoPathways) {
 // chain's interneurons, which the walking CPG never reaches, do not notice.
 TEST(WalkingCpg, SilencedOscillatorsStopFiringFromALatchedState) {
   const auto sal = build_salamander_cpg(small_chain(), walking({
-      {{A, WalkingCell::EIN}, {P, WalkingCell::EIN}, false, 5.0},
-      {{P, WalkingCell::EIN}, {A, WalkingCell::EIN}, false, 5.0},
-      {{A, WalkingCell::EIN}, {A, WalkingCell::Trunk}, false, 3.0},
-  }));
+                                                           {{A, WalkingCell::EIN}, {P, WalkingCell::EIN}, false, 5.0},
+                                                           {{P, WalkingCell::EIN}, {A, WalkingCell::EIN}, false, 5.0},
+                                                           {{A, WalkingCell::EIN}, {A, WalkingCell::Trunk}, false, 3.0},
+                                                       }));
   const auto& n = sal.network();
   auto st = n.initial_state();
   SalamanderDrive d;
@@ -175,7 +178,8 @@ TEST(WalkingCpg, SilencedOscillatorsStopFiringFromALatchedState) {
   EXPECT_GT(free_max, 0.3);
   for (int seg = 0; seg < 20; ++seg)
     for (UnitType t : {UnitType::EIN, UnitType::CIN, UnitType::LIN})
-      EXPECT_EQ(held.output[sal.swimming().unit(t, Side::Left, seg)], st.output[sal.swimming().unit(t, Side::Left, seg)]);
+      EXPECT_EQ(held.output[sal.swimming().unit(t, Side::Left, seg)],
+                st.output[sal.swimming().unit(t, Side::Left, seg)]);
   // Released, the pathway is what it was: drive back, hold gone.
   d.walking_silent = false;
   d.walking = 0.6;
@@ -197,13 +201,13 @@ TEST(WalkingCpg, KickExcitesTheLeftAnteriorInterneuronsOnly) {
 
 TEST(WalkingCpg, RejectsConnectionsTheArchitectureForbids) {
   auto bad = [](WalkingConnection c) {
-    EXPECT_THROW(build_salamander_cpg(small_chain(), walking({c})), std::invalid_argument) << to_string(c.from)
-                                                                                            << " -> " << to_string(c.to);
+    EXPECT_THROW(build_salamander_cpg(small_chain(), walking({c})), std::invalid_argument)
+        << to_string(c.from) << " -> " << to_string(c.to);
   };
-  bad({{A, WalkingCell::EIN}, {P, WalkingCell::Flexor}, false, 1.0});   // anterior onto hindlimb
-  bad({{A, WalkingCell::EIN}, {A, WalkingCell::CIN}, false, 1.0});      // within an oscillator
-  bad({{A, WalkingCell::CIN}, {A, WalkingCell::Flexor}, false, 1.0});   // inhibitory cell, positive weight
-  bad({{A, WalkingCell::EIN}, {A, WalkingCell::Flexor}, false, -1.0});  // excitatory cell, negative weight
+  bad({{A, WalkingCell::EIN}, {P, WalkingCell::Flexor}, false, 1.0});     // anterior onto hindlimb
+  bad({{A, WalkingCell::EIN}, {A, WalkingCell::CIN}, false, 1.0});        // within an oscillator
+  bad({{A, WalkingCell::CIN}, {A, WalkingCell::Flexor}, false, 1.0});     // inhibitory cell, positive weight
+  bad({{A, WalkingCell::EIN}, {A, WalkingCell::Flexor}, false, -1.0});    // excitatory cell, negative weight
   bad({{A, WalkingCell::Brainstem}, {A, WalkingCell::EIN}, false, 1.0});  // brainstem → oscillator is fixed
   bad({{A, WalkingCell::Brainstem}, {A, WalkingCell::Flexor}, true, 1.0});
 }

@@ -70,8 +70,7 @@ TEST(Neuron, NetworkExpAccuracy) {
   };
   for (int i = 0; i <= 400000; ++i) check(-60.0 + 70.0 * i / 400000.0);
   for (int i = 0; i <= 20000; ++i) check(-700.0 + 1400.0 * i / 20000.0);
-  for (double x : {0.0, -0.0, 1e-300, -1e-300, 0.34657359027997264, -0.34657359027997264, 708.0, -707.9})
-    check(x);
+  for (double x : {0.0, -0.0, 1e-300, -1e-300, 0.34657359027997264, -0.34657359027997264, 708.0, -707.9}) check(x);
   char text[32];
   std::snprintf(text, sizeof text, "%.3g", worst_ulps);
   RecordProperty("network_exp_worst_ulps", text);

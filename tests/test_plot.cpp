@@ -38,12 +38,15 @@ void expect_svg(const std::filesystem::path& p, const std::vector<std::string>& 
   for (std::size_t i = s.find("<svg"); i != std::string::npos && i < s.size(); i = s.find('<', i + 1)) {
     const std::size_t end = s.find('>', i);
     ASSERT_NE(end, std::string::npos);
-    if (s[i + 1] == '/') --depth;
-    else if (s[end - 1] != '/' && s[i + 1] != '?' && s[i + 1] != '!') ++depth;
+    if (s[i + 1] == '/')
+      --depth;
+    else if (s[end - 1] != '/' && s[i + 1] != '?' && s[i + 1] != '!')
+      ++depth;
     ASSERT_GE(depth, 0);
   }
   EXPECT_EQ(depth, 0) << "unbalanced elements in " << p;
-  for (const auto& l : labels) EXPECT_NE(s.find(">" + l + "</text>"), std::string::npos) << "label '" << l << "' missing in " << p;
+  for (const auto& l : labels)
+    EXPECT_NE(s.find(">" + l + "</text>"), std::string::npos) << "label '" << l << "' missing in " << p;
 }
 
 struct PlotTest : ::testing::Test {
@@ -70,7 +73,8 @@ TEST_F(PlotTest, TracePlotsWritePngAndSvgWithAxisLabels) {
   PlotOptions o;
   o.width_px = 640;
   o.height_px = 400;
-  for (auto [kind, name] : {std::pair{TracePlot::activity, "activity"}, {TracePlot::heatmap, "heatmap"}, {TracePlot::joints, "joints"}}) {
+  for (auto [kind, name] :
+       {std::pair{TracePlot::activity, "activity"}, {TracePlot::heatmap, "heatmap"}, {TracePlot::joints, "joints"}}) {
     const auto png = dir / (std::string(name) + ".png");
     const auto svg = dir / (std::string(name) + ".svg");
     plot_trace(trace, kind, png, o);
@@ -79,7 +83,9 @@ TEST_F(PlotTest, TracePlotsWritePngAndSvgWithAxisLabels) {
     const Image img = read_png(png);
     EXPECT_EQ(img.width, 640);
     EXPECT_EQ(img.height, 400);
-    const std::string y_label = kind == TracePlot::activity ? "MN output" : kind == TracePlot::heatmap ? "segment" : "joint angle (rad)";
+    const std::string y_label = kind == TracePlot::activity  ? "MN output"
+                                : kind == TracePlot::heatmap ? "segment"
+                                                             : "joint angle (rad)";
     expect_svg(svg, {"time (s)", y_label});
   }
   expect_svg(dir / "activity.svg", {"left MN", "right MN", "segment 10", "segment 90"});
@@ -114,7 +120,8 @@ TEST_F(PlotTest, ActivityPlotShowsBothSidesAndHeatMapShowsTheWave) {
 
 TEST_F(PlotTest, SpeedAgainstDriveFromCsvAndJson) {
   const auto csv = dir / "speed.csv";
-  std::ofstream(csv) << "# speed at each drive level\ndrive,speed_m_s,series\n0.5,0.05,swim\n1.0,0.12,swim\n1.5,0.20,swim\n1.0,0.04,walk\n";
+  std::ofstream(csv) << "# speed at each drive "
+                        "level\ndrive,speed_m_s,series\n0.5,0.05,swim\n1.0,0.12,swim\n1.5,0.20,swim\n1.0,0.04,walk\n";
   plot_speed_vs_drive(csv, dir / "s.svg");
   expect_svg(dir / "s.svg", {"drive (tonic excitation)", "speed (m/s)", "swim", "walk"});
   const auto json = dir / "speed.json";
@@ -128,7 +135,10 @@ TEST_F(PlotTest, FitnessAgainstGenerationFromLog) {
   const auto log = dir / "log.jsonl";
   {
     std::ofstream o(log);
-    for (int g = 0; g < 20; ++g) o << R"({"generation": )" << g << R"(, "best_fitness": )" << 0.05 * g << R"(, "mean_fitness": )" << 0.02 * g << R"(, "stage": "swim"})" << "\n";
+    for (int g = 0; g < 20; ++g)
+      o << R"({"generation": )" << g << R"(, "best_fitness": )" << 0.05 * g << R"(, "mean_fitness": )" << 0.02 * g
+        << R"(, "stage": "swim"})"
+        << "\n";
   }
   plot_fitness(log, dir / "f.svg");
   expect_svg(dir / "f.svg", {"generation", "fitness", "best fitness", "mean fitness"});
@@ -139,28 +149,42 @@ TEST_F(PlotTest, FitnessAgainstGenerationFromLog) {
 TEST_F(PlotTest, BadInputGivesOneClearErrorAndNoFile) {
   const auto trace = swim();
   const auto out = dir / "out.png";
-  EXPECT_NE(error_of([&] { plot_trace(dir / "none.csv", TracePlot::activity, out); }).find("does not exist"), std::string::npos);
+  EXPECT_NE(error_of([&] { plot_trace(dir / "none.csv", TracePlot::activity, out); }).find("does not exist"),
+            std::string::npos);
   PlotOptions o;
   o.segments = {10, 120};
-  EXPECT_NE(error_of([&] { plot_trace(trace, TracePlot::activity, out, o); }).find("segment 120 is not in the trace"), std::string::npos);
-  EXPECT_NE(error_of([&] { plot_trace(trace, TracePlot::joints, dir / "x.jpg"); }).find("use .png or .svg"), std::string::npos);
-  EXPECT_NE(error_of([&] { plot_trace(trace, TracePlot::joints, dir / "missing_dir" / "x.png"); }).find("does not exist"), std::string::npos);
+  EXPECT_NE(error_of([&] { plot_trace(trace, TracePlot::activity, out, o); }).find("segment 120 is not in the trace"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { plot_trace(trace, TracePlot::joints, dir / "x.jpg"); }).find("use .png or .svg"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { plot_trace(trace, TracePlot::joints, dir / "missing_dir" / "x.png"); }).find("does not exist"),
+      std::string::npos);
   SyntheticTraceSpec neural;
   neural.body = SyntheticBody::neural_only;
   neural.duration_s = 0.1;
   animat::test::write_synthetic_trace(dir / "neural.csv", neural);
-  EXPECT_NE(error_of([&] { plot_trace(dir / "neural.csv", TracePlot::joints, out); }).find("no joint angle columns"), std::string::npos);
+  EXPECT_NE(error_of([&] { plot_trace(dir / "neural.csv", TracePlot::joints, out); }).find("no joint angle columns"),
+            std::string::npos);
   const auto log = dir / "log.jsonl";
-  std::ofstream(log) << R"({"generation": 0, "best_fitness": 0.1, "mean_fitness": 0.05})" << "\n" << R"({"generation": 1, "best_fitness": 0.2})" << "\n";
-  EXPECT_NE(error_of([&] { plot_fitness(log, out); }).find(log.string() + ":2: missing or non-numeric key 'mean_fitness'"), std::string::npos);
+  std::ofstream(log) << R"({"generation": 0, "best_fitness": 0.1, "mean_fitness": 0.05})"
+                     << "\n"
+                     << R"({"generation": 1, "best_fitness": 0.2})"
+                     << "\n";
+  EXPECT_NE(
+      error_of([&] { plot_fitness(log, out); }).find(log.string() + ":2: missing or non-numeric key 'mean_fitness'"),
+      std::string::npos);
   std::ofstream(log) << "{not json\n";
   EXPECT_NE(error_of([&] { plot_fitness(log, out); }).find(log.string() + ":1: malformed JSON"), std::string::npos);
   const auto table = dir / "speed.csv";
   std::ofstream(table) << "drive,speed_m_s\n0.5,fast\n";
-  EXPECT_NE(error_of([&] { plot_speed_vs_drive(table, out); }).find(table.string() + ":2: column 'speed_m_s': malformed number 'fast'"),
+  EXPECT_NE(error_of([&] {
+              plot_speed_vs_drive(table, out);
+            }).find(table.string() + ":2: column 'speed_m_s': malformed number 'fast'"),
             std::string::npos);
   std::ofstream(table) << "level,v\n0.5,1\n";
-  EXPECT_NE(error_of([&] { plot_speed_vs_drive(table, out); }).find("must name the columns 'drive' and 'speed_m_s'"), std::string::npos);
+  EXPECT_NE(error_of([&] { plot_speed_vs_drive(table, out); }).find("must name the columns 'drive' and 'speed_m_s'"),
+            std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(out));
   std::vector<std::string> left;
   for (const auto& e : std::filesystem::directory_iterator(dir)) left.push_back(e.path().filename().string());
@@ -192,7 +216,9 @@ TEST_F(PlotTest, GaitDiagramShowsStancePhasesAndStackAddsHeights) {
     const int y = static_cast<int>(top + row * (k + 0.5));
     for (int x = 100; x < 600 - 34; ++x) dark[static_cast<std::size_t>(k)].push_back(g.at(x, y).r < 80);
   }
-  auto fraction = [](const std::vector<bool>& v) { return static_cast<double>(std::count(v.begin(), v.end(), true)) / static_cast<double>(v.size()); };
+  auto fraction = [](const std::vector<bool>& v) {
+    return static_cast<double>(std::count(v.begin(), v.end(), true)) / static_cast<double>(v.size());
+  };
   auto agree = [](const std::vector<bool>& a, const std::vector<bool>& b) {
     long same = 0;
     for (std::size_t i = 0; i < a.size(); ++i) same += a[i] == b[i];

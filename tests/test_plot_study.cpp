@@ -18,7 +18,8 @@ using namespace animat::tools;
 namespace {
 
 const char* kSweep =
-    "drive.global,drive.extra,oscillating,frequency_hz,lr_phase,phase_lag_per_segment,wavelength_body_lengths,speed_m_s,heading_change_rad,diverged\n"
+    "drive.global,drive.extra,oscillating,frequency_hz,lr_phase,phase_lag_per_segment,wavelength_body_lengths,speed_m_"
+    "s,heading_change_rad,diverged\n"
     // global 0.3: the wave crosses 1.0 between extra 0.2 (1.2) and 0.4 (0.8): u = 0.5
     "0.3,0.2,1,3.0,0.5,0.01,1.2,0.10,0,0\n"
     "0.3,0.4,1,3.4,0.5,0.01,0.8,0.20,0,0\n"

@@ -93,14 +93,16 @@ TEST_F(RenderTest, StripHasExpectedSizeHeadWhereItsWorldPositionMapsAndBackgroun
     const auto links = animat::test::synthetic_links(spec, t);
     // The head link's centre is body-coloured; 25 mm to its left (outside the 10 mm half-width)
     // and 10 mm ahead of the snout is water.
-    EXPECT_TRUE(near_colour(pixel(r.image, r.plan.to_pixel(k, links[0].x, links[0].y)), strip_colours::body, 2)) << "snapshot " << k;
+    EXPECT_TRUE(near_colour(pixel(r.image, r.plan.to_pixel(k, links[0].x, links[0].y)), strip_colours::body, 2))
+        << "snapshot " << k;
     const double tip_x = spec.x0_m + spec.speed_m_s * t;
     const auto ahead = r.plan.to_pixel(k, tip_x + 0.01, 0.0);
     const auto beside = r.plan.to_pixel(k, links[0].x, 0.014);
     EXPECT_TRUE(near_colour(pixel(r.image, beside), strip_colours::water, 0)) << "snapshot " << k;
     // Unless a grid dot happens to be there, ahead of the snout is water too.
     const auto p = pixel(r.image, ahead);
-    EXPECT_TRUE(near_colour(p, strip_colours::water, 0) || near_colour(p, strip_colours::water_grid, 60)) << "snapshot " << k;
+    EXPECT_TRUE(near_colour(p, strip_colours::water, 0) || near_colour(p, strip_colours::water_grid, 60))
+        << "snapshot " << k;
   }
   // The mapping is the drawn one, independently of the plan: the head moves 75 mm between
   // snapshots, and the dotted grid lines, fixed in the world, are 100 mm apart.
@@ -138,7 +140,8 @@ TEST_F(RenderTest, UndulatingBodyCoversEveryLinkCentreAndNotItsMirrorImage) {
       const double yc = r.plan.snapshots[k].y0_m;
       if (std::fabs(links[i].y - yc) > 0.02) {
         ++checked_mirror;
-        mirrored_body += near_colour(pixel(r.image, r.plan.to_pixel(k, links[i].x, 2 * yc - links[i].y)), strip_colours::body, 2);
+        mirrored_body +=
+            near_colour(pixel(r.image, r.plan.to_pixel(k, links[i].x, 2 * yc - links[i].y)), strip_colours::body, 2);
       }
     }
   }
@@ -186,7 +189,8 @@ TEST_F(RenderTest, StanceFootIsFilledAndSwingFootIsOpen) {
     const double radius = std::max(3.0, 0.005 * scale);
     for (int i = 0; i < 32; ++i) {
       const double a = 2 * 3.14159265358979 * i / 32;
-      red_near += near_colour(pixel(r.image, {c.x + (radius - 0.7) * std::cos(a), c.y + (radius - 0.7) * std::sin(a)}), strip_colours::foot, 40);
+      red_near += near_colour(pixel(r.image, {c.x + (radius - 0.7) * std::cos(a), c.y + (radius - 0.7) * std::sin(a)}),
+                              strip_colours::foot, 40);
     }
     EXPECT_GE(red_near, 24) << "limb " << k << ": the circle is drawn";
     const auto centre = pixel(r.image, c);
@@ -238,8 +242,10 @@ TEST_F(RenderTest, CombinedFigurePutsTheFirstTraceOnTop) {
   const auto& v_top = both.plan.snapshots[0];
   const auto& v_bottom = both.plan.snapshots[5];
   EXPECT_LT(v_top.origin_y_px, v_bottom.origin_y_px);
-  EXPECT_TRUE(near_colour(both.image.at(static_cast<int>(v_top.clip_x_px + 3), static_cast<int>(v_top.clip_y_px + 1)), strip_colours::ground, 0));
-  EXPECT_TRUE(near_colour(both.image.at(static_cast<int>(v_bottom.clip_x_px + 3), static_cast<int>(v_bottom.clip_y_px + v_bottom.clip_h_px - 2)),
+  EXPECT_TRUE(near_colour(both.image.at(static_cast<int>(v_top.clip_x_px + 3), static_cast<int>(v_top.clip_y_px + 1)),
+                          strip_colours::ground, 0));
+  EXPECT_TRUE(near_colour(both.image.at(static_cast<int>(v_bottom.clip_x_px + 3),
+                                        static_cast<int>(v_bottom.clip_y_px + v_bottom.clip_h_px - 2)),
                           strip_colours::water, 0));
 }
 

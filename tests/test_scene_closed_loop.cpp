@@ -64,8 +64,8 @@ TEST(ClosedLoop, SwimIsConvergedAtTheSceneTimeStep) {
   for (const auto* r : {&coarse, &half, &fine}) ASSERT_FALSE(r->diverged) << r->divergence_reason;
   const double v1 = speed(coarse), v05 = speed(half), v025 = speed(fine);
   EXPECT_LT(std::abs(v1 - v025) / v025, 0.01) << v1 << " vs " << v025;
-  EXPECT_LT(std::abs(coarse.oscillation.frequency_hz - fine.oscillation.frequency_hz) /
-                fine.oscillation.frequency_hz, 0.002);
+  EXPECT_LT(std::abs(coarse.oscillation.frequency_hz - fine.oscillation.frequency_hz) / fine.oscillation.frequency_hz,
+            0.002);
   // The error shrinks with the step: 0.5 ms lies between 1 ms and 0.25 ms, closer to 0.25 ms.
   EXPECT_LT(std::abs(v05 - v025), std::abs(v1 - v025));
 }

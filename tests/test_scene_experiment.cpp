@@ -27,10 +27,11 @@ std::string read(const fs::path& p) {
 // The experiment's loop is the network's own step with the scene's drive and kick: the same MN
 // outputs bit for bit as driving build_cpg + Network::step by hand.
 TEST(Experiment, MatchesTheNetworkSteppedByHand) {
-  scenes::Scene s = scenes::parse_scene("neural.segments = 20\nanalysis.last_lag_segment = 18\n"
-                                        "drive.global = 0.5\ndrive.extra = 0.2\ndrive.asymmetry = 0.05\n"
-                                        "simulation.duration_s = 2.5\nanalysis.settle_s = 1\n",
-                                        "x.toml");
+  scenes::Scene s = scenes::parse_scene(
+      "neural.segments = 20\nanalysis.last_lag_segment = 18\n"
+      "drive.global = 0.5\ndrive.extra = 0.2\ndrive.asymmetry = 0.05\n"
+      "simulation.duration_s = 2.5\nanalysis.settle_s = 1\n",
+      "x.toml");
   scenes::Experiment e(s);
   auto cpg = neural::build_cpg(s.cpg);
   auto state = cpg.network().initial_state();
@@ -55,10 +56,11 @@ TEST(Experiment, MatchesTheNetworkSteppedByHand) {
 }
 
 TEST(Experiment, RunSamplesAtTheStatedInterval) {
-  scenes::Scene s = scenes::parse_scene("neural.segments = 1\ndrive.extra_segments = 0\n"
-                                        "simulation.duration_s = 3\nsimulation.sample_interval_s = 0.01\n"
-                                        "[[neural.connections]]\nfrom = \"CIN\"\nto = \"MN\"\ncontralateral = true\nweight = -2\n",
-                                        "x.toml");
+  scenes::Scene s = scenes::parse_scene(
+      "neural.segments = 1\ndrive.extra_segments = 0\n"
+      "simulation.duration_s = 3\nsimulation.sample_interval_s = 0.01\n"
+      "[[neural.connections]]\nfrom = \"CIN\"\nto = \"MN\"\ncontralateral = true\nweight = -2\n",
+      "x.toml");
   scenes::Experiment e(s);
   EXPECT_EQ(e.total_steps(), 6000);
   EXPECT_EQ(e.steps_per_sample(), 20);
@@ -80,9 +82,10 @@ TEST(Experiment, RunSamplesAtTheStatedInterval) {
 }
 
 TEST(Experiment, EdgeCellSitesFromTheSceneAreBuilt) {
-  scenes::Scene s = scenes::parse_scene("neural.edge_cells.segments = [10, 50]\n"
-                                        "[[neural.edge_cells.connections]]\nto = \"MN\"\nweight = 0.5\ncaudal_extent = 2\n",
-                                        "x.toml");
+  scenes::Scene s = scenes::parse_scene(
+      "neural.edge_cells.segments = [10, 50]\n"
+      "[[neural.edge_cells.connections]]\nto = \"MN\"\nweight = 0.5\ncaudal_extent = 2\n",
+      "x.toml");
   scenes::Experiment e(s);
   const auto* lamprey = dynamic_cast<const scenes::LampreyController*>(&e.controller());
   ASSERT_NE(lamprey, nullptr) << "a scene's default controller is Ekeberg's lamprey CPG";
@@ -119,8 +122,8 @@ class HoldLeft final : public scenes::Controller {
 // body to the left and holds it; once the body has come to rest each joint sits at the muscle
 // model's balance α·M_L = β(M_L + γ)φ.
 TEST(Experiment, RunsAControllerWithoutANetwork) {
-  scenes::Scene s = scenes::load_scene(test::shipped_scene("lamprey_swim.toml"),
-                                       {"simulation.duration_s=6", "analysis.settle_s=1"});
+  scenes::Scene s =
+      scenes::load_scene(test::shipped_scene("lamprey_swim.toml"), {"simulation.duration_s=6", "analysis.settle_s=1"});
   scenes::Experiment e(s, [](const scenes::Scene&, const engine::Body* body) {
     return std::make_unique<HoldLeft>(body->trunk_joint_count);
   });
@@ -179,9 +182,7 @@ TEST(TraceWriter, WithoutCommitTheEarlierFileStays) {
   }  // e.g. an exception unwinds past the writer
   EXPECT_EQ(read(dir / "trace.csv"), "old\n");
   EXPECT_TRUE(test::temporaries_in(dir).empty());
-  {
-    scenes::PendingFile f(dir / "trace.csv", "new\n");
-  }
+  { scenes::PendingFile f(dir / "trace.csv", "new\n"); }
   EXPECT_EQ(read(dir / "trace.csv"), "old\n");
   EXPECT_THROW(scenes::TraceWriter(dir / "no" / "such" / "dir" / "trace.csv", scenes::TraceHeader{}, {"t_s"}),
                scenes::OutputError);

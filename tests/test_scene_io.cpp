@@ -75,7 +75,8 @@ TEST(SceneIo, TheLimitIsNamedWithTheSize) {
   animat::test::write_file(dir / "big", std::string(2049, 'x'));
   EXPECT_EQ(read_error(dir / "big", 2048),
             (dir / "big").string() + ": is 2049 bytes; a scene file may be at most 2048 bytes (2 KiB)");
-  EXPECT_EQ(read_error(dir / "big", 1000), (dir / "big").string() + ": is 2049 bytes; a scene file may be at most 1000 bytes");
+  EXPECT_EQ(read_error(dir / "big", 1000),
+            (dir / "big").string() + ": is 2049 bytes; a scene file may be at most 1000 bytes");
   EXPECT_EQ(io::read_file(dir / "big", 2049, "scene file").size(), 2049u);
   EXPECT_EQ(io::byte_limit_text(16u << 20), "16777216 bytes (16 MiB)");
   EXPECT_EQ(io::byte_limit_text(3ull << 30), "3221225472 bytes (3 GiB)");

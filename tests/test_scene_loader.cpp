@@ -28,9 +28,7 @@ std::string error_of(std::string_view text, const std::vector<std::string>& sets
   return "(no error)";
 }
 
-void write(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream(p) << text;
-}
+void write(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
 
 }  // namespace
 
@@ -111,10 +109,11 @@ TEST(SceneLoader, ConnectionsListReplacesTheBuiltInList) {
 }
 
 TEST(SceneLoader, SetOverridesUseTheKeysType) {
-  auto s = scenes::parse_scene("", "x.toml",
-                               {"drive.global=0.7", "drive.extra_segments=8", "neural.connections[2].contralateral=true",
-                                "neural.connections[2].to=MN", "description=a test", "neural.edge_cells.segments=[10, 20]",
-                                "neural.units.CIN.tau_d_s=.025"});
+  auto s =
+      scenes::parse_scene("", "x.toml",
+                          {"drive.global=0.7", "drive.extra_segments=8", "neural.connections[2].contralateral=true",
+                           "neural.connections[2].to=MN", "description=a test", "neural.edge_cells.segments=[10, 20]",
+                           "neural.units.CIN.tau_d_s=.025"});
   EXPECT_DOUBLE_EQ(s.drive.global, 0.7);
   EXPECT_EQ(s.drive.extra_segments, 8);
   EXPECT_TRUE(s.cpg.connections[2].contralateral);
@@ -127,8 +126,9 @@ TEST(SceneLoader, SetOverridesUseTheKeysType) {
 
 TEST(SceneLoader, BaseInheritance) {
   auto dir = test::scratch_dir("scene-base");
-  write(dir / "parent.toml", "[drive]\nglobal = 0.6\nextra = 0.2\n[neural]\nsegments = 50\n"
-                             "[analysis]\nlast_lag_segment = 40\n");
+  write(dir / "parent.toml",
+        "[drive]\nglobal = 0.6\nextra = 0.2\n[neural]\nsegments = 50\n"
+        "[analysis]\nlast_lag_segment = 40\n");
   write(dir / "child.toml", "base = \"parent.toml\"\n[drive]\nextra = 0.5\n");
   auto s = scenes::load_scene(dir / "child.toml");
   EXPECT_DOUBLE_EQ(s.drive.global, 0.6);
@@ -144,7 +144,8 @@ TEST(SceneLoader, BaseInheritance) {
     scenes::load_scene(dir / "child2.toml");
     FAIL() << "no error";
   } catch (const SceneError& e) {
-    EXPECT_EQ(std::string(e.what()), (dir / "badparent.toml").string() + ": drive.global = 20: must be a number in [0, 10]");
+    EXPECT_EQ(std::string(e.what()),
+              (dir / "badparent.toml").string() + ": drive.global = 20: must be a number in [0, 10]");
   }
   // A shipped scene as base, found in the scenes folder.
   write(dir / "child3.toml", "base = \"ekeberg_chain.toml\"\ndrive.extra = 0.1\n");
@@ -154,8 +155,9 @@ TEST(SceneLoader, BaseInheritance) {
   EXPECT_DOUBLE_EQ(c.drive.extra, 0.1);
 
   write(dir / "loop.toml", "base = \"loop.toml\"\n");
-  EXPECT_NE(std::string(error_of("base = \"nothing-here.toml\"\n")).find("base = \"nothing-here.toml\": no such scene file"),
-            std::string::npos);
+  EXPECT_NE(
+      std::string(error_of("base = \"nothing-here.toml\"\n")).find("base = \"nothing-here.toml\": no such scene file"),
+      std::string::npos);
   try {
     scenes::load_scene(dir / "loop.toml");
     FAIL() << "no error";
@@ -182,74 +184,136 @@ TEST_P(SceneLoaderErrors, OneClearMessage) {
 INSTANTIATE_TEST_SUITE_P(
     Table, SceneLoaderErrors,
     ::testing::Values(
-        BadCase{"unknown_key", "[drive]\nglobl = 0.4\n", {},
-                "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
-        BadCase{"unknown_section", "[bodies]\nlength_m = 0.3\n", {},
+        BadCase{"unknown_key",
+                "[drive]\nglobl = 0.4\n",
+                {},
+                "x.toml: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, "
+                "walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
+        BadCase{"unknown_section",
+                "[bodies]\nlength_m = 0.3\n",
+                {},
                 "x.toml: bodies: unknown key (the top level has: description, simulation, initial, drive, neural, "
                 "analysis, body, muscle, feet, medium, mechanics, wiring, controller, walking, base)"},
-        BadCase{"unknown_unit_type", "[neural.units.XIN]\ngain = 1\n", {},
+        BadCase{"unknown_unit_type",
+                "[neural.units.XIN]\ngain = 1\n",
+                {},
                 "x.toml: neural.units.XIN: unknown key ([neural.units] has: EIN, CIN, LIN, MN, EC)"},
-        BadCase{"wrong_type_string", "drive.global = \"high\"\n", {},
+        BadCase{"wrong_type_string",
+                "drive.global = \"high\"\n",
+                {},
                 "x.toml: drive.global = \"high\": must be a number in [0, 10]"},
-        BadCase{"wrong_type_float_for_int", "neural.segments = 1.5\n", {},
+        BadCase{"wrong_type_float_for_int",
+                "neural.segments = 1.5\n",
+                {},
                 "x.toml: neural.segments = 1.5: must be an integer in [1, 1000]"},
         BadCase{"wrong_type_table", "drive = 3\n", {}, "x.toml: drive = 3: must be a table ([drive])"},
         BadCase{"out_of_range", "[drive]\nglobal = -1\n", {}, "x.toml: drive.global = -1: must be a number in [0, 10]"},
         BadCase{"nan", "drive.global = nan\n", {}, "x.toml: drive.global = nan: must be a number in [0, 10]"},
-        BadCase{"infinity", "drive.asymmetry = inf\n", {}, "x.toml: drive.asymmetry = inf: must be a number in [-10, 10]"},
-        BadCase{"negative_dt", "[simulation]\ndt_s = -0.001\n", {},
+        BadCase{
+            "infinity", "drive.asymmetry = inf\n", {}, "x.toml: drive.asymmetry = inf: must be a number in [-10, 10]"},
+        BadCase{"negative_dt",
+                "[simulation]\ndt_s = -0.001\n",
+                {},
                 "x.toml: simulation.dt_s = -0.001: must be a number in (0, 0.01]"},
         BadCase{"zero_dt", "simulation.dt_s = 0\n", {}, "x.toml: simulation.dt_s = 0: must be a number in (0, 0.01]"},
-        BadCase{"negative_duration", "simulation.duration_s = -5\n", {},
+        BadCase{"negative_duration",
+                "simulation.duration_s = -5\n",
+                {},
                 "x.toml: simulation.duration_s = -5: must be a number in (0, 100000]"},
-        BadCase{"segments_below_1", "neural.segments = 0\n", {}, "x.toml: neural.segments = 0: must be an integer in [1, 1000]"},
-        BadCase{"negative_extent", "[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1\nrostral_extent = -1\n", {},
+        BadCase{"segments_below_1",
+                "neural.segments = 0\n",
+                {},
+                "x.toml: neural.segments = 0: must be an integer in [1, 1000]"},
+        BadCase{"negative_extent",
+                "[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1\nrostral_extent = -1\n",
+                {},
                 "x.toml: neural.connections[0].rostral_extent = -1: must be an integer in [0, 999]"},
         BadCase{"extent_beyond_chain",
                 "neural.segments = 10\nanalysis.last_lag_segment = 8\n"
                 "[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1\ncaudal_extent = 12\n",
-                {}, "x.toml: neural.connections[0].caudal_extent = 12: must be in [0, 9] (neural.segments − 1: beyond the chain)"},
-        BadCase{"default_extent_beyond_chain", "neural.segments = 1\ndrive.extra_segments = 0\n", {},
+                {},
+                "x.toml: neural.connections[0].caudal_extent = 12: must be in [0, 9] (neural.segments − 1: beyond the "
+                "chain)"},
+        BadCase{"default_extent_beyond_chain",
+                "neural.segments = 1\ndrive.extra_segments = 0\n",
+                {},
                 "x.toml: neural.connections[0].rostral_extent = 5 (built-in default): must be in [0, 0] "
                 "(neural.segments − 1: beyond the chain)"},
-        BadCase{"unknown_type_name", "[[neural.connections]]\nfrom = \"XIN\"\nto = \"MN\"\nweight = 1\n", {},
+        BadCase{"unknown_type_name",
+                "[[neural.connections]]\nfrom = \"XIN\"\nto = \"MN\"\nweight = 1\n",
+                {},
                 "x.toml: neural.connections[0].from = \"XIN\": must be one of EIN|CIN|LIN|MN"},
-        BadCase{"connection_missing_field", "[[neural.connections]]\nfrom = \"EIN\"\nweight = 1\n", {},
+        BadCase{"connection_missing_field",
+                "[[neural.connections]]\nfrom = \"EIN\"\nweight = 1\n",
+                {},
                 "x.toml: neural.connections[0].to: missing (every neural.connections entry needs to)"},
-        BadCase{"connection_unknown_field", "[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1\nwieght = 2\n", {},
-                "x.toml: neural.connections[0].wieght: unknown key ([neural.connections[0]] has: from, to, contralateral, "
-                "weight, rostral_extent, caudal_extent)"},
-        BadCase{"connections_not_array", "neural.connections = 3\n", {},
+        BadCase{
+            "connection_unknown_field",
+            "[[neural.connections]]\nfrom = \"EIN\"\nto = \"MN\"\nweight = 1\nwieght = 2\n",
+            {},
+            "x.toml: neural.connections[0].wieght: unknown key ([neural.connections[0]] has: from, to, contralateral, "
+            "weight, rostral_extent, caudal_extent)"},
+        BadCase{"connections_not_array",
+                "neural.connections = 3\n",
+                {},
                 "x.toml: neural.connections = 3: must be an array of tables ([[neural.connections]] entries)"},
-        BadCase{"sample_interval_below_dt", "[simulation]\ndt_s = 0.001\nsample_interval_s = 0.0005\n", {},
+        BadCase{"sample_interval_below_dt",
+                "[simulation]\ndt_s = 0.001\nsample_interval_s = 0.0005\n",
+                {},
                 "x.toml: simulation.sample_interval_s = 0.0005: must be at least simulation.dt_s = 0.001"},
-        BadCase{"sample_interval_not_multiple", "simulation.sample_interval_s = 0.0012\n", {},
+        BadCase{"sample_interval_not_multiple",
+                "simulation.sample_interval_s = 0.0012\n",
+                {},
                 "x.toml: simulation.sample_interval_s = 0.0012: must be a whole multiple of simulation.dt_s = 0.0005"},
-        BadCase{"dt_above_time_constant", "neural.units.MN.tau_d_s = 0.0004\n", {},
+        BadCase{"dt_above_time_constant",
+                "neural.units.MN.tau_d_s = 0.0004\n",
+                {},
                 "x.toml: simulation.dt_s = 0.0005 (built-in default): must be less than every unit time constant "
                 "(neural.units.MN.tau_d_s = 0.0004)"},
-        BadCase{"nothing_to_measure", "simulation.duration_s = 0.006\n", {},
+        BadCase{"nothing_to_measure",
+                "simulation.duration_s = 0.006\n",
+                {},
                 "x.toml: simulation.duration_s = 0.006: must be at least two samples long (2 × "
                 "simulation.sample_interval_s = 0.01): nothing could be measured"},
-        BadCase{"extra_segments_beyond_chain", "drive.extra_segments = 101\n", {},
+        BadCase{"extra_segments_beyond_chain",
+                "drive.extra_segments = 101\n",
+                {},
                 "x.toml: drive.extra_segments = 101: must be in [0, 100] (neural.segments)"},
-        BadCase{"edge_cell_site_beyond_chain", "neural.edge_cells.segments = [10, 100]\n", {},
+        BadCase{"edge_cell_site_beyond_chain",
+                "neural.edge_cells.segments = [10, 100]\n",
+                {},
                 "x.toml: neural.edge_cells.segments = [.., 100, ..]: each must be in [0, 99] (neural.segments − 1)"},
-        BadCase{"set_unknown_key", "", {"drive.globl=1"},
-                "--set: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
+        BadCase{"set_unknown_key",
+                "",
+                {"drive.globl=1"},
+                "--set: drive.globl: unknown key ([drive] has: global, extra, extra_segments, asymmetry, walking, "
+                "walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
         BadCase{"set_bad_number", "", {"drive.global=abc"}, "--set: drive.global = abc: must be a number in [0, 10]"},
         BadCase{"set_out_of_range", "", {"drive.global=11"}, "--set: drive.global = 11: must be a number in [0, 10]"},
         BadCase{"set_nan", "", {"drive.global=nan"}, "--set: drive.global = nan: must be a number in [0, 10]"},
-        BadCase{"set_bad_int", "", {"neural.segments=2.5"}, "--set: neural.segments = 2.5: must be an integer in [1, 1000]"},
-        BadCase{"set_bad_bool", "", {"neural.connections[0].contralateral=yes"},
+        BadCase{"set_bad_int",
+                "",
+                {"neural.segments=2.5"},
+                "--set: neural.segments = 2.5: must be an integer in [1, 1000]"},
+        BadCase{"set_bad_bool",
+                "",
+                {"neural.connections[0].contralateral=yes"},
                 "--set: neural.connections[0].contralateral = yes: must be a bool (true|false)"},
-        BadCase{"set_no_equals", "", {"drive.global"}, "--set drive.global: expected KEY=VALUE (e.g. drive.global=0.5)"},
-        BadCase{"set_missing_connection", "", {"neural.connections[40].weight=1"},
+        BadCase{
+            "set_no_equals", "", {"drive.global"}, "--set drive.global: expected KEY=VALUE (e.g. drive.global=0.5)"},
+        BadCase{"set_missing_connection",
+                "",
+                {"neural.connections[40].weight=1"},
                 "--set: neural.connections[40].weight: unknown key (neural.connections has 9 entries, indices 0-8; "
                 "fields: from, to, contralateral, weight, rostral_extent, caudal_extent)"},
-        BadCase{"set_section", "", {"drive=1"},
-                "--set: drive: is a section, not a key (it has: global, extra, extra_segments, asymmetry, walking, walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
-        BadCase{"set_cross_check", "", {"simulation.dt_s=0.001", "simulation.sample_interval_s=0.0015"},
+        BadCase{"set_section",
+                "",
+                {"drive=1"},
+                "--set: drive: is a section, not a key (it has: global, extra, extra_segments, asymmetry, walking, "
+                "walking_asymmetry, limb_flexor, walking_silent, switch_time_s, after_switch)"},
+        BadCase{"set_cross_check",
+                "",
+                {"simulation.dt_s=0.001", "simulation.sample_interval_s=0.0015"},
                 "--set: simulation.sample_interval_s = 0.0015: must be a whole multiple of simulation.dt_s = 0.001"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
@@ -275,10 +339,11 @@ TEST(SceneLoader, KeyListCoversEveryKeyWithItsDefault) {
       if (d.key == k) return &d;
     return nullptr;
   };
-  for (const char* k : {"drive.global", "drive.extra", "drive.extra_segments", "drive.asymmetry", "simulation.duration_s",
-                        "simulation.dt_s", "simulation.sample_interval_s", "initial.kick_left", "analysis.settle_s",
-                        "neural.units.EIN.threshold", "neural.units.EC.tau_d_s", "neural.drive_weight.CIN",
-                        "neural.connections[8].caudal_extent", "neural.edge_cells.gain_per_m"}) {
+  for (const char* k :
+       {"drive.global", "drive.extra", "drive.extra_segments", "drive.asymmetry", "simulation.duration_s",
+        "simulation.dt_s", "simulation.sample_interval_s", "initial.kick_left", "analysis.settle_s",
+        "neural.units.EIN.threshold", "neural.units.EC.tau_d_s", "neural.drive_weight.CIN",
+        "neural.connections[8].caudal_extent", "neural.edge_cells.gain_per_m"}) {
     EXPECT_NE(find(k), nullptr) << k;
   }
   EXPECT_EQ(find("drive.global")->value, "0.4");
@@ -374,8 +439,8 @@ TEST(SceneLoader, EveryParameterErrorMapsToASchemaKey) {
     change(w);
     record([&] { neural::check_walking_connections(w, scene.cpg.connections); });
   };
-  walking([](auto& w) { w[0].weight = -1; });  // from an EIN: must be >= 0
-  walking([](auto& w) { w[2].contralateral = true; });  // the brainstem reaches its own side
+  walking([](auto& w) { w[0].weight = -1; });                                     // from an EIN: must be >= 0
+  walking([](auto& w) { w[2].contralateral = true; });                            // the brainstem reaches its own side
   walking([](auto& w) { w[0].to.segment = neural::WalkingSegment::Posterior; });  // not its region
   ASSERT_EQ(reported.size(), 21u);
   for (const auto& [owner, field] : reported) {

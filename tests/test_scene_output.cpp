@@ -72,8 +72,8 @@ TEST(PendingFile, UnwritableTargetsFailAtConstructionNamingTheTarget) {
   };
   fs::create_directory(dir / "sub");
   EXPECT_EQ(message(dir / "sub"), "cannot write '" + (dir / "sub").string() + "': it is a directory");
-  EXPECT_EQ(message(dir / "no" / "x.png"),
-            "cannot write '" + (dir / "no" / "x.png").string() + "': directory '" + (dir / "no").string() + "' does not exist");
+  EXPECT_EQ(message(dir / "no" / "x.png"), "cannot write '" + (dir / "no" / "x.png").string() + "': directory '" +
+                                               (dir / "no").string() + "' does not exist");
   EXPECT_TRUE(temporaries_in(dir).empty());
 }
 
@@ -161,7 +161,8 @@ TEST(Text, NumbersAreParsedWholeAndStrictly) {
   EXPECT_EQ(text::parse_number("+.5"), 0.5);
   EXPECT_EQ(text::parse_number("-2e-3"), -2e-3);
   EXPECT_TRUE(std::isnan(*text::parse_number("nan")));
-  for (const char* bad : {"", " 1", "1 ", "1x", "+", "+-1", "1,5", "0x10", "1e400"}) EXPECT_FALSE(text::parse_number(bad)) << bad;
+  for (const char* bad : {"", " 1", "1 ", "1x", "+", "+-1", "1,5", "0x10", "1e400"})
+    EXPECT_FALSE(text::parse_number(bad)) << bad;
   EXPECT_FALSE(text::parse_finite_number("inf"));
   EXPECT_FALSE(text::parse_finite_number("nan"));
   EXPECT_EQ(text::parse_finite_number("0.25"), 0.25);

@@ -176,14 +176,15 @@ TEST(SceneProblem, GenomeFileErrorsNameTheFileAndField) {
   const auto expect = [](const std::string& err, const std::string& field) {
     EXPECT_EQ(err.rfind("run/best.json: " + field, 0), 0u) << err;
   };
-  expect(error_of(ok.substr(0, ok.size() / 2)), "(file)");                            // truncated
+  expect(error_of(ok.substr(0, ok.size() / 2)), "(file)");                           // truncated
   expect(error_of(replace(ok, "\"fitness\": 0.25", "\"fitness\": NaN")), "(file)");  // not JSON at all
   expect(error_of(replace(ok, "\"fitness\": 0.25", "\"fitness\": null")), "fitness");
   expect(error_of(replace(ok, "\"genome\": [\n    0.5,", "\"genome\": [\n    1.5,")), "genome[0]");
   expect(error_of(replace(ok, "\"genome\": [\n    0.5,", "\"genome\": [")), "genome");  // wrong dimension
-  expect(error_of(replace(ok, "\"seed\": 7", "\"seeds\": 7")), "seed");                // missing field
-  expect(error_of(replace(ok, "\"version\": 2,\n  \"stage\": \"oscillator_bio\"", "\"version\": 2,\n  \"stage\": \"x\"")),
-         "stage");
+  expect(error_of(replace(ok, "\"seed\": 7", "\"seeds\": 7")), "seed");                 // missing field
+  expect(
+      error_of(replace(ok, "\"version\": 2,\n  \"stage\": \"oscillator_bio\"", "\"version\": 2,\n  \"stage\": \"x\"")),
+      "stage");
   expect(error_of(replace(ok, "\"version\": 2,", "\"version\": 1,")), "version");
   expect(error_of(replace(ok, "\"backend\": \"ode\"", "\"backend\": \"odd\"")), "spec.backend");
 }
@@ -315,8 +316,8 @@ TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
   // The scene's hand-picked weights (SR-E → EIN, MN +1; SR-I → contralateral CIN −1).
   // Genes in the order EIN, CIN, LIN, MN × ipsi, contra; 0.5 is weight 0.
   ga::Genome w(8, 0.5);
-  w[0] = w[6] = 4.0 / 6.0;  // EIN ipsi, MN ipsi: +1
-  w[3] = 2.0 / 6.0;         // CIN contra: −1
+  w[0] = w[6] = 4.0 / 6.0;                               // EIN ipsi, MN ipsi: +1
+  w[3] = 2.0 / 6.0;                                      // CIN contra: −1
   EXPECT_EQ(ekeberg_genome(stage_spec("feedback")), w);  // the stage's encode of its own scene
   const auto shipped = p->evaluate(w);
   ASSERT_FALSE(shipped.failed) << shipped.failure_reason;
@@ -343,8 +344,8 @@ TEST(SceneProblem, EkebergSegmentAsAnOscillatorGenomeFeedsTheCouplingStage) {
   const Scene seg = scene_for_genome(file);
   EXPECT_EQ(seg.cpg.connections.size(), neural::CpgParams::ekeberg_connections().size());
   const auto r = make_stage_problem(osc)->evaluate(g);
-  const auto bio = make_stage_problem(stage_spec("oscillator_bio"))
-                       ->evaluate(ekeberg_genome(stage_spec("oscillator_bio")));
+  const auto bio =
+      make_stage_problem(stage_spec("oscillator_bio"))->evaluate(ekeberg_genome(stage_spec("oscillator_bio")));
   // The same network, so the same frequencies (the weights pass through different gene maps, so
   // equal to round-off, not bit for bit).
   EXPECT_NEAR(metric(r, "f_hz@0.4"), metric(bio, "f_hz@0.4"), 1e-6);
@@ -425,10 +426,9 @@ TEST(SceneProblem, GenomeSceneFileReadsBackAsTheGenomesNetwork) {
   check(stage_spec("coupling_bio"), 0.3);
   check(stage_spec("feedback"), 0.7);
   // Evolved on a scene of its own, its network would be written over another base: refused.
-  EXPECT_THROW(genome_scene_toml(file_of(stage_spec("oscillator_bio", {"drive.global=0.5"}),
-                                         ga::Genome(13, 0.5)),
-                                 "best.json"),
-               SceneError);
+  EXPECT_THROW(
+      genome_scene_toml(file_of(stage_spec("oscillator_bio", {"drive.global=0.5"}), ga::Genome(13, 0.5)), "best.json"),
+      SceneError);
 }
 
 }  // namespace
@@ -441,12 +441,15 @@ namespace {
 // every fitness and metric within 1e-9 relative (measured: 6e-15 for the swimming stages, 1.3e-10
 // for a walking speed), on short runs of each stage with a body.
 TEST(SceneProblem, OdeAndReferenceMechanicsScoreABatchAlike) {
-  const std::string swimmer = test::read_file(test::source_dir() / "scenes" / "genomes" / "swimming_coupling.best.json");
+  const std::string swimmer =
+      test::read_file(test::source_dir() / "scenes" / "genomes" / "swimming_coupling.best.json");
   const std::vector<std::string> shorter{"simulation.duration_s=5", "analysis.settle_s=1.5"};
   const std::vector<StageSpec> specs{stage_spec("coupling", shorter), stage_spec("coupling_bio", shorter),
                                      stage_spec("feedback", {"simulation.duration_s=8"}, swimmer),
                                      stage_spec("walking", {"simulation.duration_s=2.5", "analysis.settle_s=0.5"})};
-  const auto rel = [](double a, double b) { return a == b ? 0.0 : std::abs(a - b) / std::max(std::abs(a), std::abs(b)); };
+  const auto rel = [](double a, double b) {
+    return a == b ? 0.0 : std::abs(a - b) / std::max(std::abs(a), std::abs(b));
+  };
   for (StageSpec spec : specs) {
     spec.backend = engine::Backend::Ode;
     const auto ode = make_stage_problem(spec);

@@ -55,7 +55,8 @@ TEST(SceneScripting, ErrorNamesKeyFileAndLine) {
   EXPECT_EQ(range.line, 3);
 
   // An entry of an array of tables: the field's own line.
-  const auto entry = error_of("[[neural.connections]]\nsource = \"EIN\"\ntarget = \"CIN\"\nweight = 1.0\nsidee = \"ipsi\"\n");
+  const auto entry =
+      error_of("[[neural.connections]]\nsource = \"EIN\"\ntarget = \"CIN\"\nweight = 1.0\nsidee = \"ipsi\"\n");
   EXPECT_EQ(entry.key, "neural.connections[0].sidee");
   EXPECT_EQ(entry.line, 5);
 
@@ -106,7 +107,8 @@ TEST(SceneScripting, MotorOverrideReplacesTheControllersCommand) {
   e.clear_motor_override();
   EXPECT_FALSE(e.motor_overridden());
 
-  EXPECT_THROW(e.override_motor(std::vector<double>(n + 1, 0.0), std::vector<double>(n + 1, 0.0)), std::invalid_argument);
+  EXPECT_THROW(e.override_motor(std::vector<double>(n + 1, 0.0), std::vector<double>(n + 1, 0.0)),
+               std::invalid_argument);
   EXPECT_THROW(e.override_motor(std::vector<double>(n, 1.5), right), std::invalid_argument);
   EXPECT_THROW(e.override_motor(std::vector<double>(n, std::nan("")), right), std::invalid_argument);
   scenes::Experiment neural(scenes::default_scene());

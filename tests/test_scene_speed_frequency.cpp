@@ -36,7 +36,8 @@ Point swim(const std::string& scene_file, const std::string& global, const std::
 
 // drive.global 0.3, 0.4, 0.5 with the extra that gives one body length (the table's 0.324,
 // 0.46, 0.541): 3.48, 4.05, 4.52 Hz.
-const std::vector<std::pair<std::string, std::string>> kOneBodyLength{{"0.3", "0.324"}, {"0.4", "0.46"}, {"0.5", "0.541"}};
+const std::vector<std::pair<std::string, std::string>> kOneBodyLength{
+    {"0.3", "0.324"}, {"0.4", "0.46"}, {"0.5", "0.541"}};
 
 }  // namespace
 
@@ -61,7 +62,8 @@ TEST(SpeedFrequency, AlongOneBodyLengthShippedSlowsAndStiffSpeedsUp) {
 // The stiff set's speeds at the three checked drives stay in the paper's "0.# to 0.## m/s", head
 // first (measured 0.384, 0.242, 0.361 m/s).
 TEST(SpeedFrequency, StiffSetSpeedsAtTheCheckedDrivesAreInThePapersRange) {
-  for (const auto& [g, e] : std::vector<std::pair<std::string, std::string>>{{"0.4", "0.3"}, {"0.8", "0.3"}, {"0.25", "0.2"}}) {
+  for (const auto& [g, e] :
+       std::vector<std::pair<std::string, std::string>>{{"0.4", "0.3"}, {"0.8", "0.3"}, {"0.25", "0.2"}}) {
     const Point p = swim("lamprey_swim_stiff.toml", g, e);
     EXPECT_GT(p.speed_m_s, 0.01) << g << " + " << e;
     EXPECT_LT(p.speed_m_s, 1.0) << g << " + " << e;

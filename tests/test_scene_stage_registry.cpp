@@ -56,7 +56,7 @@ class TestDriveStage final : public EvolutionStage {
 
 // The one registry call, made once for the whole test program.
 const EvolutionStage& test_stage() {
-  static const EvolutionStage& s = [] () -> const EvolutionStage& {
+  static const EvolutionStage& s = []() -> const EvolutionStage& {
     register_stage(std::make_unique<TestDriveStage>());
     return stage_named(kTestStage);
   }();
@@ -119,7 +119,8 @@ TEST(StageRegistry, ATestStageGenomeFileRoundTripsAndGivesItsScene) {
   EXPECT_DOUBLE_EQ(scene_for_genome(back).cpg.drive_weight[0], base.cpg.drive_weight[0]);
   // A genome of a stage the reader does not know is refused, naming the field.
   std::string other = f.to_json();
-  for (std::size_t at; (at = other.find("\"test_drive\"")) != std::string::npos;) other.replace(at, 12, "\"test_nope\"");
+  for (std::size_t at; (at = other.find("\"test_drive\"")) != std::string::npos;)
+    other.replace(at, 12, "\"test_nope\"");
   try {
     GenomeFile::from_json(other, "x.json");
     ADD_FAILURE() << "an unknown stage was read";

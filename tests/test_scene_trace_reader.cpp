@@ -106,7 +106,8 @@ TEST_F(TraceReaderTest, StreamsRowsAndPosesMatchingTheWriter) {
     for (std::size_t i = 0; i < expect.size(); ++i)
       max_err = std::max({max_err, std::fabs(f.links[i].x_m - expect[i].x), std::fabs(f.links[i].y_m - expect[i].y),
                           std::fabs(f.links[i].theta_rad - expect[i].theta)});
-    for (int k = 0; k < 4; ++k) stance_mismatch += f.stance[static_cast<std::size_t>(k)] != animat::test::synthetic_stance(spec, k, t);
+    for (int k = 0; k < 4; ++k)
+      stance_mismatch += f.stance[static_cast<std::size_t>(k)] != animat::test::synthetic_stance(spec, k, t);
     ++rows;
   }
   EXPECT_EQ(rows, 201);

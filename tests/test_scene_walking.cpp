@@ -172,23 +172,28 @@ TEST(SalamanderScene, KeysAreValidated) {
     EXPECT_NE(std::string(e.what()).find("x.toml: walking.connections[0].weight = -1"), std::string::npos) << e.what();
   }
   EXPECT_THROW(scenes::parse_scene(base + "[[walking.connections]]\nfrom = \"fore.flexor\"\nto = \"fore.flexor\"\n"
-                                          "weight = 1\n", "x.toml"),
+                                          "weight = 1\n",
+                                   "x.toml"),
                scenes::SceneError);
   EXPECT_THROW(scenes::parse_scene(base + "[[walking.connections]]\nfrom = \"anterior.EIN\"\nto = \"hind.flexor\"\n"
-                                          "weight = 1\n", "x.toml"),
+                                          "weight = 1\n",
+                                   "x.toml"),
                scenes::SceneError);
   EXPECT_THROW(scenes::parse_scene(base, "x.toml", {"walking.anterior_joints=9"}), scenes::SceneError);
   EXPECT_THROW(scenes::parse_scene(base, "x.toml", {"drive.switch_time_s=2"}), scenes::SceneError);
-  const auto s = scenes::parse_scene(base + "[[walking.connections]]\nfrom = \"posterior.CIN\"\nto = \"anterior.EIN\"\n"
-                                            "side = \"contralateral\"\nweight = -0.5\n", "x.toml");
+  const auto s = scenes::parse_scene(base +
+                                         "[[walking.connections]]\nfrom = \"posterior.CIN\"\nto = \"anterior.EIN\"\n"
+                                         "side = \"contralateral\"\nweight = -0.5\n",
+                                     "x.toml");
   ASSERT_EQ(s.walking.connections.size(), 1u);
   EXPECT_TRUE(s.walking.connections[0].contralateral);
   EXPECT_EQ(s.walking.connections[0].weight, -0.5);
 }
 
 TEST(SalamanderScene, DriveSwitchesDuringTheRun) {
-  auto s = scenes::parse_scene(kWalk, "walk.toml", {"drive.switch_time_s=0.5", "drive.after_switch.global=0.4",
-                                                     "drive.after_switch.limb_flexor=0.7"});
+  auto s = scenes::parse_scene(
+      kWalk, "walk.toml",
+      {"drive.switch_time_s=0.5", "drive.after_switch.global=0.4", "drive.after_switch.limb_flexor=0.7"});
   scenes::Experiment e(s);
   const auto& c = dynamic_cast<const scenes::SalamanderController&>(e.controller());
   const auto& sal = c.cpg();
@@ -330,8 +335,9 @@ TEST(SalamanderScene, WalkingAsymmetryIsAddedOnTheLeftSubtractedOnTheRight) {
 // left in its first seconds), more than 0.5 rad either way.
 TEST(SalamanderScene, AsymmetricWalkingDriveTurnsTheShippedWalker) {
   auto heading = [](const char* asymmetry) {
-    scenes::Experiment e(scenes::load_scene(test::shipped_scene(kShippedWalker),
-                                            {"simulation.duration_s=12", std::string("drive.walking_asymmetry=") + asymmetry}));
+    scenes::Experiment e(
+        scenes::load_scene(test::shipped_scene(kShippedWalker),
+                           {"simulation.duration_s=12", std::string("drive.walking_asymmetry=") + asymmetry}));
     const auto r = e.run();
     EXPECT_FALSE(r.diverged) << asymmetry;
     return r.locomotion ? r.locomotion->heading_change_rad : std::nan("");

@@ -134,7 +134,9 @@ TEST(Table1, TinyBatchResumesToTheSameTable) {
   ASSERT_EQ(run_batch(b), 0);
   for (const char* run : {"run_1", "run_2"}) {
     // The GA's state (the envelope's log line differs: the log holds wall times).
-    auto ga_state = [](const std::string& ck) { return ck.substr(ck.find("\nga "), ck.rfind("\nend ") - ck.find("\nga ")); };
+    auto ga_state = [](const std::string& ck) {
+      return ck.substr(ck.find("\nga "), ck.rfind("\nend ") - ck.find("\nga "));
+    };
     EXPECT_EQ(ga_state(read(dir / run / "checkpoint")), ga_state(read(fresh / run / "checkpoint"))) << run;
     EXPECT_EQ(read(dir / run / "best.json"), read(fresh / run / "best.json")) << run;
     EXPECT_EQ(scenes::GenomeFile::read(dir / run / "best.json").generation, 2u);
@@ -170,7 +172,8 @@ TEST(WalkingStage, IsAStageProblemWithGeneSpecsThatDecode) {
   const scenes::WalkingProblem wp(spec);
   const auto decoded = wp.scene_for(g, 0.5).walking.connections;
   ASSERT_EQ(decoded.size(), genes.size());  // no gene is 0, so none is dropped
-  for (std::size_t k = 0; k < genes.size(); ++k) EXPECT_DOUBLE_EQ(decoded[k].weight, genes[k].value(g[k])) << genes[k].name;
+  for (std::size_t k = 0; k < genes.size(); ++k)
+    EXPECT_DOUBLE_EQ(decoded[k].weight, genes[k].value(g[k])) << genes[k].name;
 
   scenes::GenomeFile f;
   f.stage = "walking";

@@ -6,11 +6,9 @@
 
 namespace animat::engine::detail {
 
-std::unique_ptr<Mechanics> make_reference_mechanics(const Body& body, const Medium& medium,
-                                                    const InitialState& init,
+std::unique_ptr<Mechanics> make_reference_mechanics(const Body& body, const Medium& medium, const InitialState& init,
                                                     const MechanicsOptions& options);
-std::unique_ptr<Mechanics> make_ode_mechanics(const Body& body, const Medium& medium,
-                                              const InitialState& init,
+std::unique_ptr<Mechanics> make_ode_mechanics(const Body& body, const Medium& medium, const InitialState& init,
                                               const MechanicsOptions& options);
 
 }  // namespace animat::engine::detail

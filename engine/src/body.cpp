@@ -17,8 +17,8 @@ namespace {
   throw ParameterError("body", field, os.str());
 }
 [[noreturn]] void bad_size(const std::string& field, std::size_t size, std::size_t links) {
-  throw ParameterError("body", field, "has " + std::to_string(size) + " entries (allowed: one per link: " +
-                                          std::to_string(links) + ")");
+  throw ParameterError(
+      "body", field, "has " + std::to_string(size) + " entries (allowed: one per link: " + std::to_string(links) + ")");
 }
 
 void require_positive(const std::string& field, double v) {
@@ -28,9 +28,7 @@ void require_non_negative(const std::string& field, double v) {
   if (!(std::isfinite(v) && v >= 0.0)) bad(field, v, "finite, >= 0");
 }
 
-std::string indexed(const char* field, std::size_t i) {
-  return std::string(field) + "[" + std::to_string(i) + "]";
-}
+std::string indexed(const char* field, std::size_t i) { return std::string(field) + "[" + std::to_string(i) + "]"; }
 
 void validate_muscle(const std::string& prefix, const MuscleParams& m) {
   require_non_negative(prefix + ".alpha_nm", m.alpha_nm);
@@ -40,8 +38,8 @@ void validate_muscle(const std::string& prefix, const MuscleParams& m) {
 }
 
 // Elliptic cylinder of length L, cross-section axes w (across) and h (vertical), paper §4.1.
-Link make_link(LinkKind kind, double length, double width, double height, double density,
-               double water_density, double c_perp, double lambda_par) {
+Link make_link(LinkKind kind, double length, double width, double height, double density, double water_density,
+               double c_perp, double lambda_par) {
   Link l;
   l.kind = kind;
   l.length_m = length;
@@ -69,19 +67,15 @@ double Body::total_mass_kg() const {
 
 Body build_body(const BodyParams& p) {
   const TrunkParams& t = p.trunk;
-  if (t.link_count < 1 || t.link_count > 100)
-    bad("trunk.link_count", t.link_count, "integer 1..100");
+  if (t.link_count < 1 || t.link_count > 100) bad("trunk.link_count", t.link_count, "integer 1..100");
   const auto n = static_cast<std::size_t>(t.link_count);
   require_positive("trunk.link_length_m", t.link_length_m);
   require_positive("trunk.height_m", t.height_m);
   require_positive("density_kg_m3", p.density_kg_m3);
   require_non_negative("water_density_kg_m3", p.water_density_kg_m3);
-  if (t.widths_m.size() != n)
-    bad_size("trunk.widths_m", t.widths_m.size(), n);
-  if (t.c_perp.size() != n)
-    bad_size("trunk.c_perp", t.c_perp.size(), n);
-  if (t.lambda_par.size() != n)
-    bad_size("trunk.lambda_par", t.lambda_par.size(), n);
+  if (t.widths_m.size() != n) bad_size("trunk.widths_m", t.widths_m.size(), n);
+  if (t.c_perp.size() != n) bad_size("trunk.c_perp", t.c_perp.size(), n);
+  if (t.lambda_par.size() != n) bad_size("trunk.lambda_par", t.lambda_par.size(), n);
   for (std::size_t i = 0; i < n; ++i) {
     require_positive(indexed("trunk.widths_m", i), t.widths_m[i]);
     require_non_negative(indexed("trunk.c_perp", i), t.c_perp[i]);
@@ -98,9 +92,8 @@ Body build_body(const BodyParams& p) {
     bad("feet.stance_margin", p.feet.stance_margin, "finite, >= 0");
   b.feet = p.feet;
   for (std::size_t i = 0; i < n; ++i)
-    b.links.push_back(make_link(LinkKind::Trunk, t.link_length_m, t.widths_m[i], t.height_m,
-                                p.density_kg_m3, p.water_density_kg_m3, t.c_perp[i],
-                                t.lambda_par[i]));
+    b.links.push_back(make_link(LinkKind::Trunk, t.link_length_m, t.widths_m[i], t.height_m, p.density_kg_m3,
+                                p.water_density_kg_m3, t.c_perp[i], t.lambda_par[i]));
   const double half = t.link_length_m / 2.0;
   for (int j = 0; j < b.trunk_joint_count; ++j) {
     Joint jt;
@@ -134,9 +127,8 @@ Body build_body(const BodyParams& p) {
         limb.trunk_link = limb.trunk_joint;
         limb.link = b.link_count();
         // A limb is a circular cylinder: its height equals its width (paper Table 2).
-        b.links.push_back(make_link(LinkKind::Limb, lp.length_m, lp.width_m, lp.width_m,
-                                    p.density_kg_m3, p.water_density_kg_m3, lp.c_perp,
-                                    lp.lambda_par));
+        b.links.push_back(make_link(LinkKind::Limb, lp.length_m, lp.width_m, lp.width_m, p.density_kg_m3,
+                                    p.water_density_kg_m3, lp.c_perp, lp.lambda_par));
         Joint jt;
         jt.link_a = limb.link;
         jt.link_b = limb.trunk_link;

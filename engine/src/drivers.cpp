@@ -6,8 +6,8 @@
 
 namespace animat::engine {
 
-void travelling_wave_outputs(const Body& body, const TravellingWave& w, double t_s,
-                             std::vector<double>& m_left, std::vector<double>& m_right) {
+void travelling_wave_outputs(const Body& body, const TravellingWave& w, double t_s, std::vector<double>& m_left,
+                             std::vector<double>& m_right) {
   const auto nj = body.joints.size();
   m_left.resize(nj);
   m_right.resize(nj);

@@ -5,7 +5,6 @@
 #include <sstream>
 #include <stdexcept>
 
-
 namespace animat::engine {
 namespace {
 
@@ -51,8 +50,7 @@ Mechanics::Mechanics(const Body& body, const Medium& medium) : body_(body), medi
 
 double Mechanics::joint_angle(int joint) const {
   const Joint& j = body_.joints[joint];
-  return wrap_angle(j.sign * (poses_[j.link_a].theta_rad - poses_[j.link_b].theta_rad) -
-                    j.rest_angle_rad);
+  return wrap_angle(j.sign * (poses_[j.link_a].theta_rad - poses_[j.link_b].theta_rad) - j.rest_angle_rad);
 }
 
 double Mechanics::joint_rate(int joint) const {
@@ -137,10 +135,12 @@ bool Mechanics::check_actuation(const Actuation& a, double dt_s) {
                                 std::to_string(body_.limbs.size()) + ")");
   }
   const bool spring = !a.stiffness_nm_per_rad.empty() || !a.damping_nms_per_rad.empty();
-  if (spring && (a.stiffness_nm_per_rad.size() != body_.joints.size() ||
-                 a.damping_nms_per_rad.size() != body_.joints.size())) {
-    throw std::invalid_argument("mechanics: actuation's implicit spring-damper needs one stiffness and one damping "
-                                "per joint (" + std::to_string(body_.joints.size()) + ") or none");
+  if (spring &&
+      (a.stiffness_nm_per_rad.size() != body_.joints.size() || a.damping_nms_per_rad.size() != body_.joints.size())) {
+    throw std::invalid_argument(
+        "mechanics: actuation's implicit spring-damper needs one stiffness and one damping "
+        "per joint (" +
+        std::to_string(body_.joints.size()) + ") or none");
   }
   for (std::size_t j = 0; j < a.torque_nm.size(); ++j) {
     const bool ok = std::isfinite(a.torque_nm[j]) &&
@@ -149,7 +149,9 @@ bool Mechanics::check_actuation(const Actuation& a, double dt_s) {
     if (!ok) {
       std::ostringstream os;
       os << "joint " << j << " torque is not finite (" << a.torque_nm[j] << " N m";
-      if (spring) os << ", stiffness " << a.stiffness_nm_per_rad[j] << " N m/rad, damping " << a.damping_nms_per_rad[j] << " N m s/rad";
+      if (spring)
+        os << ", stiffness " << a.stiffness_nm_per_rad[j] << " N m/rad, damping " << a.damping_nms_per_rad[j]
+           << " N m s/rad";
       os << ") at t = " << time_s_ << " s";
       status_ = {true, os.str(), time_s_};
       return false;
@@ -180,16 +182,16 @@ bool Mechanics::check_state() {
   for (std::size_t i = 0; i < poses_.size(); ++i) {
     const Pose2& p = poses_[i];
     const Twist2& v = velocities_[i];
-    if (!(std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.theta_rad) &&
-          std::isfinite(v.vx_m_s) && std::isfinite(v.vy_m_s) && std::isfinite(v.omega_rad_s))) {
+    if (!(std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.theta_rad) && std::isfinite(v.vx_m_s) &&
+          std::isfinite(v.vy_m_s) && std::isfinite(v.omega_rad_s))) {
       os << "link " << i << " state is not finite (NaN or infinite) at t = " << time_s_ << " s";
       status_ = {true, os.str(), time_s_};
       return false;
     }
     const double speed = std::hypot(v.vx_m_s, v.vy_m_s);
     if (speed > options_.max_speed_m_s) {
-      os << "link " << i << " speed " << speed << " m/s exceeds " << options_.max_speed_m_s
-         << " m/s at t = " << time_s_ << " s";
+      os << "link " << i << " speed " << speed << " m/s exceeds " << options_.max_speed_m_s << " m/s at t = " << time_s_
+         << " s";
       status_ = {true, os.str(), time_s_};
       return false;
     }
@@ -230,9 +232,8 @@ void Mechanics::compute_applied_forces(const Actuation& a, bool orientation_cach
 std::vector<Pose2> Mechanics::initial_poses(const Body& body, const InitialState& init) {
   const auto nj = body.joints.size();
   if (!init.joint_angles_rad.empty() && init.joint_angles_rad.size() != nj)
-    throw std::invalid_argument("mechanics: initial joint_angles_rad needs one angle per joint (" +
-                                std::to_string(nj) + "), got " +
-                                std::to_string(init.joint_angles_rad.size()));
+    throw std::invalid_argument("mechanics: initial joint_angles_rad needs one angle per joint (" + std::to_string(nj) +
+                                "), got " + std::to_string(init.joint_angles_rad.size()));
   std::vector<Pose2> poses(body.links.size());
   std::vector<char> placed(body.links.size(), 0);
   poses[0] = init.head;

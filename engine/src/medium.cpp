@@ -27,8 +27,8 @@ void water_drag(const Medium& m, const Body& body, const LinkStates& s, std::vec
     const Vec2 u = water_velocity(m, p.x_m, p.y_m);
     const double rx = v.vx_m_s - u.x, ry = v.vy_m_s - u.y;
     const double c = s.cos_theta[i], sn = s.sin_theta[i];
-    const double v_par = c * rx + sn * ry;     // along the link's local +x
-    const double v_perp = -sn * rx + c * ry;   // along its local +y
+    const double v_par = c * rx + sn * ry;    // along the link's local +x
+    const double v_perp = -sn * rx + c * ry;  // along its local +y
     const double f_par = -k.lambda_par * v_par * std::abs(v_par);
     const double f_perp = -k.lambda_perp * v_perp * std::abs(v_perp);
     Wrench2 w{};
@@ -64,9 +64,12 @@ void zero(std::vector<Wrench2>& out) {
 
 const char* to_string(MediumKind k) {
   switch (k) {
-    case MediumKind::Water: return "water";
-    case MediumKind::Ground: return "ground";
-    case MediumKind::Vacuum: return "vacuum";
+    case MediumKind::Water:
+      return "water";
+    case MediumKind::Ground:
+      return "ground";
+    case MediumKind::Vacuum:
+      return "vacuum";
   }
   return "?";
 }
@@ -88,8 +91,7 @@ Medium vacuum_medium() {
 void validate(const Medium& m) {
   const CounterFlow& f = m.water.counter_flow;
   if (!std::isfinite(f.x_start_m)) bad("water.counter_flow.x_start_m", f.x_start_m, "finite");
-  if (!(std::isfinite(f.width_m) && f.width_m >= 0.0))
-    bad("water.counter_flow.width_m", f.width_m, "finite, >= 0");
+  if (!(std::isfinite(f.width_m) && f.width_m >= 0.0)) bad("water.counter_flow.width_m", f.width_m, "finite, >= 0");
   if (!(std::isfinite(f.speed_m_s) && f.speed_m_s >= 0.0))
     bad("water.counter_flow.speed_m_s", f.speed_m_s, "finite, >= 0 (flows towards -x)");
   const GroundParams& g = m.ground;

@@ -73,8 +73,7 @@ double wrap(double a) {
 
 class OdeMechanics final : public Mechanics {
  public:
-  OdeMechanics(const Body& body, const Medium& medium, const InitialState& init,
-               const MechanicsOptions& options)
+  OdeMechanics(const Body& body, const Medium& medium, const InitialState& init, const MechanicsOptions& options)
       : Mechanics(body, medium) {
     options_ = options;
     ensure_ode_thread();
@@ -119,7 +118,8 @@ class OdeMechanics final : public Mechanics {
       read_state();
       if (spring) {
         for (std::size_t j = 0; j < springs_.size(); ++j) {
-          if (spring_on_[j]) add_implicit_muscle_torque(static_cast<int>(j), body_.joints[j].sign * spring_feedback_[j].t1[2]);
+          if (spring_on_[j])
+            add_implicit_muscle_torque(static_cast<int>(j), body_.joints[j].sign * spring_feedback_[j].t1[2]);
         }
       }
     } catch (const OdeError& e) {
@@ -141,8 +141,7 @@ class OdeMechanics final : public Mechanics {
     dWorldSetERP(world_, options_.erp);
     dWorldSetCFM(world_, options_.cfm);
     threading_ = dThreadingAllocateSelfThreadedImplementation();
-    dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_),
-                                         threading_);
+    dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_), threading_);
     const auto n = body_.links.size();
     bodies_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -201,8 +200,10 @@ class OdeMechanics final : public Mechanics {
     ensure_ode_thread();
     if (world_) dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
     if (threading_) {
-      if (step_failed_) keep_interrupted_threading(threading_);
-      else dThreadingFreeImplementation(threading_);
+      if (step_failed_)
+        keep_interrupted_threading(threading_);
+      else
+        dThreadingFreeImplementation(threading_);
     }
     if (world_) dWorldDestroy(world_);  // destroys its bodies and joints
     world_ = nullptr;
@@ -294,7 +295,7 @@ class OdeMechanics final : public Mechanics {
         dJointSetAMotorMode(id, dAMotorUser);
         dJointSetAMotorNumAxes(id, 1);
         dJointSetAMotorAxis(id, 0, 0, 0.0, 0.0, 1.0);  // world z (rel 0)
-        dJointSetAMotorParam(id, dParamFMax, 0.0);   // never powered: the stop alone acts
+        dJointSetAMotorParam(id, dParamFMax, 0.0);     // never powered: the stop alone acts
         dJointSetFeedback(id, &spring_feedback_[j]);
         springs_[j] = id;
       }
@@ -353,14 +354,13 @@ class OdeMechanics final : public Mechanics {
   std::vector<dJointFeedback> spring_feedback_;  // sized once, as feedback_
   std::size_t projected_ = 0;
   double max_out_of_plane_ = 0.0;
-  bool failed_ = false;  // an ODE error interrupted a call: the world is not to be touched again
+  bool failed_ = false;       // an ODE error interrupted a call: the world is not to be touched again
   bool step_failed_ = false;  // ... and it was a step: threading_ cannot be freed
 };
 
 }  // namespace
 
-std::unique_ptr<Mechanics> make_ode_mechanics(const Body& body, const Medium& medium,
-                                              const InitialState& init,
+std::unique_ptr<Mechanics> make_ode_mechanics(const Body& body, const Medium& medium, const InitialState& init,
                                               const MechanicsOptions& options) {
   return std::make_unique<OdeMechanics>(body, medium, init, options);
 }
@@ -376,10 +376,9 @@ void validate_body(const Body& body) {
   const int n = body.link_count();
   for (int i = 0; i < n; ++i) {
     const Link& l = body.links[i];
-    if (!(std::isfinite(l.mass_kg) && l.mass_kg > 0.0 && std::isfinite(l.inertia_kg_m2) &&
-          l.inertia_kg_m2 > 0.0 && std::isfinite(l.length_m) && l.length_m > 0.0 &&
-          std::isfinite(l.lambda_perp) && l.lambda_perp >= 0.0 && std::isfinite(l.lambda_par) &&
-          l.lambda_par >= 0.0))
+    if (!(std::isfinite(l.mass_kg) && l.mass_kg > 0.0 && std::isfinite(l.inertia_kg_m2) && l.inertia_kg_m2 > 0.0 &&
+          std::isfinite(l.length_m) && l.length_m > 0.0 && std::isfinite(l.lambda_perp) && l.lambda_perp >= 0.0 &&
+          std::isfinite(l.lambda_par) && l.lambda_par >= 0.0))
       fail("link " + std::to_string(i) + " needs finite mass, inertia, length > 0 and λ >= 0");
   }
   if (body.joint_count() != n - 1) fail("must be a tree: links − 1 joints");

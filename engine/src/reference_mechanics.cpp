@@ -19,13 +19,12 @@
 namespace animat::engine::detail {
 namespace {
 
-
 struct Constraint {
-  int body[2] = {-1, -1};   // link indices; body[1] = −1 for a foot pinned to the world
-  Vec2 anchor[2];           // local anchor on each body
-  Vec2 world_point;         // pin point (feet only)
-  int joint = -1;           // Body joint index, or −1 for a foot
-  int limb = -1;            // limb index for a foot
+  int body[2] = {-1, -1};  // link indices; body[1] = −1 for a foot pinned to the world
+  Vec2 anchor[2];          // local anchor on each body
+  Vec2 world_point;        // pin point (feet only)
+  int joint = -1;          // Body joint index, or −1 for a foot
+  int limb = -1;           // limb index for a foot
 };
 
 // Off-diagonal block of the constraint matrix between constraints i < k (positions in
@@ -61,17 +60,16 @@ struct Blocks {
 // An update A_kl −= A_ki D_i⁻¹ A_il that eliminating i causes (block indices, −1 = diagonal).
 struct Update {
   int i = 0;
-  int block_ki = 0;  // off block (i,k)
-  int block_li = 0;  // off block (i,l)
-  int target = -1;   // off block (k,l), or −1 for diagonal k == l
-  int diag = -1;     // k when target is the diagonal
+  int block_ki = 0;     // off block (i,k)
+  int block_li = 0;     // off block (i,l)
+  int target = -1;      // off block (k,l), or −1 for diagonal k == l
+  int diag = -1;        // k when target is the diagonal
   bool k_first = true;  // whether target block is stored as (k,l) (true) or (l,k)
 };
 
 class ReferenceMechanics final : public Mechanics {
  public:
-  ReferenceMechanics(const Body& body, const Medium& medium, const InitialState& init,
-                     const MechanicsOptions& options)
+  ReferenceMechanics(const Body& body, const Medium& medium, const InitialState& init, const MechanicsOptions& options)
       : Mechanics(body, medium) {
     options_ = options;
     poses_ = initial_poses(body_, init);
@@ -351,8 +349,7 @@ class ReferenceMechanics final : public Mechanics {
 
 }  // namespace
 
-std::unique_ptr<Mechanics> make_reference_mechanics(const Body& body, const Medium& medium,
-                                                    const InitialState& init,
+std::unique_ptr<Mechanics> make_reference_mechanics(const Body& body, const Medium& medium, const InitialState& init,
                                                     const MechanicsOptions& options) {
   return std::make_unique<ReferenceMechanics>(body, medium, init, options);
 }

@@ -38,7 +38,9 @@ void validate(const GaParameters& p) {
   check_real("selection_pressure", p.selection_pressure, 1.0, 2.0, "[1, 2]");
 }
 
-GeneticAlgorithm::GeneticAlgorithm(const GaParameters& params) : params_(params), rng_(params.seed) { validate(params_); }
+GeneticAlgorithm::GeneticAlgorithm(const GaParameters& params) : params_(params), rng_(params.seed) {
+  validate(params_);
+}
 
 void GeneticAlgorithm::set_generations(std::size_t generations) {
   GaParameters p = params_;
@@ -64,7 +66,8 @@ void GeneticAlgorithm::check_problem(const Problem& problem) const {
 std::vector<Individual> GeneticAlgorithm::evaluate(const Problem& problem, Evaluator& evaluator,
                                                    std::vector<Genome> genomes, std::size_t& failures) {
   const double worst = problem.worst_fitness();
-  if (!std::isfinite(worst)) throw GaError("GA: the problem's worst_fitness() is " + exact_text(worst) + ", not finite");
+  if (!std::isfinite(worst))
+    throw GaError("GA: the problem's worst_fitness() is " + exact_text(worst) + ", not finite");
   std::vector<EvaluationResult> results = evaluator.evaluate(problem, genomes);
   if (results.size() != genomes.size())
     throw GaError("GA: evaluator '" + evaluator.description() + "' returned " + std::to_string(results.size()) +
@@ -166,8 +169,9 @@ GenerationStats GeneticAlgorithm::step_generation(const Problem& problem, Evalua
   return finish_generation(params_.children, failures);
 }
 
-void GeneticAlgorithm::run(const Problem& problem, Evaluator& evaluator,
-                           const std::function<void(const GeneticAlgorithm&, const GenerationStats&)>& after_generation) {
+void GeneticAlgorithm::run(
+    const Problem& problem, Evaluator& evaluator,
+    const std::function<void(const GeneticAlgorithm&, const GenerationStats&)>& after_generation) {
   if (!initialised_) {
     const GenerationStats s = init(problem, evaluator);
     if (after_generation) after_generation(*this, s);

@@ -111,7 +111,8 @@ class Reader {
         out += token[i];
         continue;
       }
-      if (i + 2 >= token.size()) fail(std::string(key) + ": '%' without two hex digits in '" + std::string(token) + "'");
+      if (i + 2 >= token.size())
+        fail(std::string(key) + ": '%' without two hex digits in '" + std::string(token) + "'");
       const std::uint64_t c = count(key, token.substr(i + 1, 2), 16);
       out += static_cast<char>(c);
       i += 2;
@@ -150,8 +151,8 @@ std::string_view checked_body(std::string_view text) {
   const std::string_view sum_text = sp == std::string_view::npos ? std::string_view() : fields.substr(sp + 1);
   const auto r1 = std::from_chars(len_text.data(), len_text.data() + len_text.size(), length);
   const auto r2 = std::from_chars(sum_text.data(), sum_text.data() + sum_text.size(), sum, 16);
-  if (len_text.empty() || r1.ec != std::errc() || r1.ptr != len_text.data() + len_text.size() || sum_text.size() != 16 ||
-      r2.ec != std::errc() || r2.ptr != sum_text.data() + sum_text.size())
+  if (len_text.empty() || r1.ec != std::errc() || r1.ptr != len_text.data() + len_text.size() ||
+      sum_text.size() != 16 || r2.ec != std::errc() || r2.ptr != sum_text.data() + sum_text.size())
     throw CheckpointError("checkpoint: malformed end line '" + std::string(end_line) +
                           "' (expected 'end <bytes> <16 hex digits>')");
   if (length != body.size())
@@ -234,18 +235,20 @@ GeneticAlgorithm GeneticAlgorithm::from_checkpoint(std::string_view text) {
   if (ga.dimension_ == 0) in.fail("dimension: must be at least 1");
   ga.generation_ = in.size("generation", in.value("generation"));
   if (ga.generation_ > p.generations)
-    in.fail("generation " + std::to_string(ga.generation_) + " is beyond generations = " + std::to_string(p.generations));
+    in.fail("generation " + std::to_string(ga.generation_) +
+            " is beyond generations = " + std::to_string(p.generations));
   ga.evaluations_ = in.count("evaluations", in.value("evaluations"));
   const std::uint64_t expected = static_cast<std::uint64_t>(p.population) +
                                  static_cast<std::uint64_t>(ga.generation_) * static_cast<std::uint64_t>(p.children);
   if (ga.evaluations_ != expected)
-    in.fail("evaluations = " + std::to_string(ga.evaluations_) + ", but population + generation · children = " +
-            std::to_string(expected));
+    in.fail("evaluations = " + std::to_string(ga.evaluations_) +
+            ", but population + generation · children = " + std::to_string(expected));
   const auto words = in.line("random");
   if (words.size() != 5) in.fail("random: expected 4 state words, found " + std::to_string(words.size() - 1));
   Random::State state{};
   for (std::size_t k = 0; k < 4; ++k) {
-    if (words[k + 1].size() != 16) in.fail("random: state word '" + std::string(words[k + 1]) + "' is not 16 hex digits");
+    if (words[k + 1].size() != 16)
+      in.fail("random: state word '" + std::string(words[k + 1]) + "' is not 16 hex digits");
     state[k] = in.count("random", words[k + 1], 16);
   }
   try {
@@ -261,7 +264,8 @@ GeneticAlgorithm GeneticAlgorithm::from_checkpoint(std::string_view text) {
     if (head.size() != 3) in.fail("individual: expected '<id> <fitness>'");
     m.id = in.count("individual id", head[1]);
     if (m.id >= ga.evaluations_)
-      in.fail("individual id " + std::to_string(m.id) + " is not below evaluations = " + std::to_string(ga.evaluations_));
+      in.fail("individual id " + std::to_string(m.id) +
+              " is not below evaluations = " + std::to_string(ga.evaluations_));
     m.result.fitness = in.real("individual fitness", head[2]);
     const auto genes = in.line("genes");
     if (genes.size() != ga.dimension_ + 1)
@@ -281,7 +285,8 @@ GeneticAlgorithm GeneticAlgorithm::from_checkpoint(std::string_view text) {
       in.fail("metrics: the count says " + std::to_string(nm) + " pairs, the line has " +
               std::to_string(metrics.size() - 2) + " tokens");
     for (std::uint64_t k = 0; k < nm; ++k)
-      m.result.metrics.emplace_back(in.unescape("metrics", metrics[2 + 2 * k]), in.measured("metrics", metrics[3 + 2 * k]));
+      m.result.metrics.emplace_back(in.unescape("metrics", metrics[2 + 2 * k]),
+                                    in.measured("metrics", metrics[3 + 2 * k]));
     const auto failed = in.line("failed");
     if (failed.size() == 2 && failed[1] == "0") {
       m.result.failed = false;

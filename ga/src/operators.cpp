@@ -48,9 +48,12 @@ bool fitter(const Individual& a, const Individual& b) {
 }
 
 std::vector<double> rank_probabilities(std::size_t n, double pressure) {
-  if (n < 2) throw std::invalid_argument("rank_probabilities: the population must have at least 2 members, has " + std::to_string(n));
+  if (n < 2)
+    throw std::invalid_argument("rank_probabilities: the population must have at least 2 members, has " +
+                                std::to_string(n));
   if (!(pressure >= 1.0 && pressure <= 2.0))
-    throw std::invalid_argument("rank_probabilities: selection pressure " + std::to_string(pressure) + " is outside [1, 2]");
+    throw std::invalid_argument("rank_probabilities: selection pressure " + std::to_string(pressure) +
+                                " is outside [1, 2]");
   const double nn = static_cast<double>(n);
   const double base = (2.0 - pressure) / nn;
   const double slope = 2.0 * (pressure - 1.0) / (nn * (nn - 1.0));

@@ -70,8 +70,8 @@ void validate(const AnalysisParams& params) {
           "must be in (0, 1)");
   require(params.hysteresis_fraction >= 0.0 && params.hysteresis_fraction < params.threshold_fraction,
           "hysteresis_fraction", "must be in [0, threshold_fraction)");
-  require(params.peak_prominence_fraction > 0.0 && params.peak_prominence_fraction < 1.0,
-          "peak_prominence_fraction", "must be in (0, 1)");
+  require(params.peak_prominence_fraction > 0.0 && params.peak_prominence_fraction < 1.0, "peak_prominence_fraction",
+          "must be in (0, 1)");
   require(params.min_amplitude >= 0.0, "min_amplitude", "must be >= 0");
   require(params.max_period_cv > 0.0, "max_period_cv", "must be > 0");
   require(params.min_bursts >= 2, "min_bursts", "must be >= 2");
@@ -183,8 +183,9 @@ OscillationMetrics BurstAnalyzer::finish() const {
     m.bursts_by_channel.push_back(bursts);
     const double amplitude = d.det_max - d.det_min;
     if (!(amplitude >= params_.min_amplitude) || !(c.cal_max - c.cal_min >= params_.min_amplitude)) {
-      fail("no bursts: " + channel_name(ch) + " has a range of " + std::to_string(std::isfinite(amplitude) ? amplitude : 0.0) +
-           " (< min_amplitude " + std::to_string(params_.min_amplitude) + ")");
+      fail("no bursts: " + channel_name(ch) + " has a range of " +
+           std::to_string(std::isfinite(amplitude) ? amplitude : 0.0) + " (< min_amplitude " +
+           std::to_string(params_.min_amplitude) + ")");
       continue;
     }
     if (bursts < params_.min_bursts) {

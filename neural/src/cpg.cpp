@@ -26,14 +26,10 @@ std::vector<SegmentConnection> CpgParams::ekeberg_connections() {
   constexpr int kLinRostral = 5, kLinCaudal = 5;
   using T = UnitType;
   return {
-      {T::EIN, T::EIN, false, +0.4, kEinRostral, kEinCaudal},
-      {T::EIN, T::CIN, false, +3.0, kEinRostral, kEinCaudal},
-      {T::EIN, T::LIN, false, +13.0, kEinRostral, kEinCaudal},
-      {T::EIN, T::MN, false, +1.0, kEinRostral, kEinCaudal},
-      {T::CIN, T::EIN, true, -2.0, kCinRostral, kCinCaudal},
-      {T::CIN, T::CIN, true, -2.0, kCinRostral, kCinCaudal},
-      {T::CIN, T::LIN, true, -1.0, kCinRostral, kCinCaudal},
-      {T::CIN, T::MN, true, -2.0, kCinRostral, kCinCaudal},
+      {T::EIN, T::EIN, false, +0.4, kEinRostral, kEinCaudal},  {T::EIN, T::CIN, false, +3.0, kEinRostral, kEinCaudal},
+      {T::EIN, T::LIN, false, +13.0, kEinRostral, kEinCaudal}, {T::EIN, T::MN, false, +1.0, kEinRostral, kEinCaudal},
+      {T::CIN, T::EIN, true, -2.0, kCinRostral, kCinCaudal},   {T::CIN, T::CIN, true, -2.0, kCinRostral, kCinCaudal},
+      {T::CIN, T::LIN, true, -1.0, kCinRostral, kCinCaudal},   {T::CIN, T::MN, true, -2.0, kCinRostral, kCinCaudal},
       {T::LIN, T::CIN, false, -1.0, kLinRostral, kLinCaudal},
   };
 }
@@ -142,8 +138,8 @@ Cpg build_cpg(const CpgParams& params, const CpgExtension& extend) {
   for (const auto& c : params.connections) {
     for (Side side : {Side::Left, Side::Right}) {
       const Side target_side = c.contralateral ? opposite(side) : side;
-      b.add_band({cpg.block_[type_index(c.from)][side_index(side)], cpg.block_[type_index(c.to)][side_index(target_side)],
-                  c.weight, c.rostral_extent, c.caudal_extent});
+      b.add_band({cpg.block_[type_index(c.from)][side_index(side)],
+                  cpg.block_[type_index(c.to)][side_index(target_side)], c.weight, c.rostral_extent, c.caudal_extent});
     }
   }
 
@@ -161,8 +157,7 @@ Cpg build_cpg(const CpgParams& params, const CpgExtension& extend) {
       for (Side side : {Side::Left, Side::Right}) {
         const Side target_side = c.contralateral ? opposite(side) : side;
         b.add_band({cpg.block_[type_index(UnitType::EC)][side_index(side)],
-                    cpg.block_[type_index(c.to)][side_index(target_side)], c.weight, c.rostral_extent,
-                    c.caudal_extent},
+                    cpg.block_[type_index(c.to)][side_index(target_side)], c.weight, c.rostral_extent, c.caudal_extent},
                    params.edge_cell_segments);
       }
     }

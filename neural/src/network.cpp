@@ -77,8 +77,8 @@ struct Network::Compiled {
     int count = 0;
     UnitParams params;
     double drive_weight = 0.0;
-    std::vector<int> exc_groups, inh_groups;  // band inputs: group, in band order
-    std::vector<double> exc_w, inh_w;         // |weight| of each
+    std::vector<int> exc_groups, inh_groups;          // band inputs: group, in band order
+    std::vector<double> exc_w, inh_w;                 // |weight| of each
     bool exc_synapses = false, inh_synapses = false;  // explicit synapses reach this block
     int pack = -1;                                    // the pack it belongs to, if any
   };
@@ -136,7 +136,6 @@ int band_sources_in_range(const BandProjection& b, const std::vector<int>& posit
 std::string block_name(const std::vector<Block>& blocks, int b) {
   return "block " + std::to_string(b) + " (\"" + blocks[b].label + "\")";
 }
-
 
 // One block: Θ, Γ, μ, the drive weight and the Euler factors are the same for all its units.
 using v8d = double __attribute__((vector_size(64)));
@@ -196,8 +195,8 @@ struct BlockArgs {
 // units' lanes.
 struct PackArgs {
   int count;
-  int lead;   // first unit's lane in its vector
-  double dt;  // s
+  int lead;             // first unit's lane in its vector
+  double dt;            // s
   const double* tau_d;  // s
   const double* tau_a;  // s
   const double* threshold;
@@ -348,8 +347,8 @@ void NetworkBuilder::add_band(const BandProjection& band, std::vector<int> sourc
     require(static_cast<int>(source_positions.size()) == s.count,
             what + "source_positions must have one entry per source unit (" + std::to_string(s.count) + ")");
     for (int p : source_positions) {
-      require(p >= 0 && p < t.count, what + "source position " + std::to_string(p) + " out of range [0, " +
-                                         std::to_string(t.count) + ")");
+      require(p >= 0 && p < t.count,
+              what + "source position " + std::to_string(p) + " out of range [0, " + std::to_string(t.count) + ")");
     }
   }
   require(band.rostral_extent >= 0, "band: rostral_extent must be >= 0 segments");
@@ -361,10 +360,12 @@ void NetworkBuilder::add_band(const BandProjection& band, std::vector<int> sourc
 
 void NetworkBuilder::add_synapse(const Synapse& synapse) {
   const int n = net_.unit_count();
-  require(synapse.source_unit >= 0 && synapse.source_unit < n,
-          "synapse: source_unit " + std::to_string(synapse.source_unit) + " out of range [0, " + std::to_string(n) + ")");
-  require(synapse.target_unit >= 0 && synapse.target_unit < n,
-          "synapse: target_unit " + std::to_string(synapse.target_unit) + " out of range [0, " + std::to_string(n) + ")");
+  require(
+      synapse.source_unit >= 0 && synapse.source_unit < n,
+      "synapse: source_unit " + std::to_string(synapse.source_unit) + " out of range [0, " + std::to_string(n) + ")");
+  require(
+      synapse.target_unit >= 0 && synapse.target_unit < n,
+      "synapse: target_unit " + std::to_string(synapse.target_unit) + " out of range [0, " + std::to_string(n) + ")");
   require(std::isfinite(synapse.weight), "synapse: weight must be finite");
   net_.synapses_.push_back(synapse);
 }
@@ -505,8 +506,10 @@ Network NetworkBuilder::build() && {
     auto same = std::find_if(distinct.begin(), distinct.end(), [&](const TargetList& d) {
       return d.inh == l.inh && d.sources == l.sources && d.weights == l.weights;
     });
-    if (same == distinct.end()) distinct.push_back(std::move(l));
-    else same->targets.push_back(l.targets.front());
+    if (same == distinct.end())
+      distinct.push_back(std::move(l));
+    else
+      same->targets.push_back(l.targets.front());
   }
   for (const auto& d : distinct) {
     (d.inh ? c->inh_sums : c->exc_sums)
@@ -526,12 +529,14 @@ Network NetworkBuilder::build() && {
       Network::Compiled::Pack pk;
       pk.first_unit = c->updates[k].first_unit;
       pk.lead = pk.first_unit % kLanes;
-      const int length = (pk.lead + c->updates[end - 1].first_unit + c->updates[end - 1].count - pk.first_unit +
-                          kLanes - 1) / kLanes * kLanes;
+      const int length =
+          (pk.lead + c->updates[end - 1].first_unit + c->updates[end - 1].count - pk.first_unit + kLanes - 1) / kLanes *
+          kLanes;
       pk.count = c->updates[end - 1].first_unit + c->updates[end - 1].count - pk.first_unit;
       // Lanes outside the pack get harmless constants (they are computed, never stored).
       for (UnitArray* a : {&pk.tau_d, &pk.tau_a}) a->assign(static_cast<std::size_t>(length), 1.0);
-      for (UnitArray* a : {&pk.threshold, &pk.gain, &pk.mu, &pk.drive_w}) a->assign(static_cast<std::size_t>(length), 0.0);
+      for (UnitArray* a : {&pk.threshold, &pk.gain, &pk.mu, &pk.drive_w})
+        a->assign(static_cast<std::size_t>(length), 0.0);
       for (std::size_t b = k; b < end; ++b) {
         auto& bu = c->updates[b];
         bu.pack = static_cast<int>(c->packs.size());
@@ -633,9 +638,9 @@ void Network::step(NetworkState& state, double dt) const {
   if (!compiled_) throw std::invalid_argument("Network::step: network was not built by NetworkBuilder::build()");
   const Compiled& c = *compiled_;
   if (!(dt < c.min_tau_s))
-    throw std::invalid_argument("Network::step: dt = " + std::to_string(dt) +
-                                " s must be less than every unit time constant (smallest: " +
-                                std::to_string(c.min_tau_s) + " s)");
+    throw std::invalid_argument(
+        "Network::step: dt = " + std::to_string(dt) +
+        " s must be less than every unit time constant (smallest: " + std::to_string(c.min_tau_s) + " s)");
   const auto n = static_cast<std::size_t>(c.n);
   if (state.xi_exc.size() != n || state.xi_inh.size() != n || state.adaptation.size() != n ||
       state.output.size() != n || state.drive.size() != n || state.external.size() != n ||
@@ -723,7 +728,7 @@ void Network::step(NetworkState& state, double dt) const {
     a.count = b.count;
     a.lead = b.first_unit % kLanes;
     a.k = {dt / b.params.tau_d_s, dt / b.params.tau_a_s, b.params.threshold,
-           b.params.gain,         b.params.adaptation,     b.drive_weight};
+           b.params.gain,         b.params.adaptation,   b.drive_weight};
     a.n_exc = make_terms(ws, b.exc_groups, b.exc_w, a.exc);
     a.n_inh = make_terms(ws, b.inh_groups, b.inh_w, a.inh);
     a.extra_exc = b.exc_synapses ? exc + f : nullptr;

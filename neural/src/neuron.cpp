@@ -10,11 +10,16 @@ namespace animat::neural {
 
 std::string_view name(UnitType type) {
   switch (type) {
-    case UnitType::EIN: return "EIN";
-    case UnitType::CIN: return "CIN";
-    case UnitType::LIN: return "LIN";
-    case UnitType::MN: return "MN";
-    case UnitType::EC: return "EC";
+    case UnitType::EIN:
+      return "EIN";
+    case UnitType::CIN:
+      return "CIN";
+    case UnitType::LIN:
+      return "LIN";
+    case UnitType::MN:
+      return "MN";
+    case UnitType::EC:
+      return "EC";
   }
   return "?";
 }

@@ -33,34 +33,34 @@ inline constexpr double kExpMax = 709.0;   // keeps 2^n finite (n ≤ 1023)
 
 // V is double or a GCC vector of doubles, I the integer type of the same shape; `x` is a V lvalue
 // holding the argument, replaced by exp(x).
-#define ANIMAT_VEC_EXP(V, I, x)                                                                   \
-  do {                                                                                            \
-    const V ve_lo_ = V{} + ::animat::neural::detail::kExpMin;                                     \
-    const V ve_hi_ = V{} + ::animat::neural::detail::kExpMax;                                     \
-    const V ve_shift_ = V{} + 6755399441055744.0; /* 1.5·2^52: rounds to an integer in the low bits */ \
-    ANIMAT_EXP_CLAMP(x, ve_lo_, ve_hi_);                                                          \
-    const V ve_t_ = fmadd(x, V{} + 1.4426950408889634074, ve_shift_);                          \
-    const V ve_n_ = ve_t_ - ve_shift_;                                                            \
-    /* ln2 split in two: n·0x3fe62e42fee00000 is exact for |n| < 2^11 */                          \
-    const V ve_r_ = fmadd(-ve_n_, V{} + 1.90821492927058770002e-10,                               \
-                          fmadd(-ve_n_, V{} + 6.93147180369123816490e-01, x));                    \
-    /* Estrin's scheme: the same polynomial with a dependency chain of 4 mul-add levels instead */ \
-    /* of 11, so that consecutive vectors overlap in the out-of-order core. */                    \
-    const V ve_r2_ = ve_r_ * ve_r_;                                                               \
-    const V ve_r4_ = ve_r2_ * ve_r2_;                                                             \
-    const V ve_r8_ = ve_r4_ * ve_r4_;                                                             \
-    const V ve_p01_ = ve_r_ + 1.0;                                                                \
-    const V ve_p23_ = fmadd(ve_r_, V{} + 0x1.5555555555562p-3, V{} + 0x1.0000000000011p-1);       \
-    const V ve_p45_ = fmadd(ve_r_, V{} + 0x1.111111110db4dp-7, V{} + 0x1.555555554f081p-5);       \
-    const V ve_p67_ = fmadd(ve_r_, V{} + 0x1.a01a01b80fd00p-13, V{} + 0x1.6c16c1880be58p-10);     \
-    const V ve_p89_ = fmadd(ve_r_, V{} + 0x1.71dde74b2cb3dp-19, V{} + 0x1.a0199181c799fp-16);     \
-    const V ve_pab_ = fmadd(ve_r_, V{} + 0x1.af7891a847204p-26, V{} + 0x1.28b42cf24e65cp-22);     \
-    const V ve_q0_ = fmadd(ve_p23_, ve_r2_, ve_p01_);                                             \
-    const V ve_q1_ = fmadd(ve_p67_, ve_r2_, ve_p45_);                                             \
-    const V ve_q2_ = fmadd(ve_pab_, ve_r2_, ve_p89_);                                             \
-    const V ve_p_ = fmadd(ve_q2_, ve_r8_, fmadd(ve_q1_, ve_r4_, ve_q0_));                         \
-    const I ve_ni_ = std::bit_cast<I>(ve_t_) - std::bit_cast<I>(ve_shift_);                       \
-    x = ve_p_ * std::bit_cast<V>((ve_ni_ + 1023) << 52);                                          \
+#define ANIMAT_VEC_EXP(V, I, x)                                                                              \
+  do {                                                                                                       \
+    const V ve_lo_ = V{} + ::animat::neural::detail::kExpMin;                                                \
+    const V ve_hi_ = V{} + ::animat::neural::detail::kExpMax;                                                \
+    const V ve_shift_ = V{} + 6755399441055744.0; /* 1.5·2^52: rounds to an integer in the low bits */      \
+    ANIMAT_EXP_CLAMP(x, ve_lo_, ve_hi_);                                                                     \
+    const V ve_t_ = fmadd(x, V{} + 1.4426950408889634074, ve_shift_);                                        \
+    const V ve_n_ = ve_t_ - ve_shift_;                                                                       \
+    /* ln2 split in two: n·0x3fe62e42fee00000 is exact for |n| < 2^11 */                                    \
+    const V ve_r_ =                                                                                          \
+        fmadd(-ve_n_, V{} + 1.90821492927058770002e-10, fmadd(-ve_n_, V{} + 6.93147180369123816490e-01, x)); \
+    /* Estrin's scheme: the same polynomial with a dependency chain of 4 mul-add levels instead */           \
+    /* of 11, so that consecutive vectors overlap in the out-of-order core. */                               \
+    const V ve_r2_ = ve_r_ * ve_r_;                                                                          \
+    const V ve_r4_ = ve_r2_ * ve_r2_;                                                                        \
+    const V ve_r8_ = ve_r4_ * ve_r4_;                                                                        \
+    const V ve_p01_ = ve_r_ + 1.0;                                                                           \
+    const V ve_p23_ = fmadd(ve_r_, V{} + 0x1.5555555555562p-3, V{} + 0x1.0000000000011p-1);                  \
+    const V ve_p45_ = fmadd(ve_r_, V{} + 0x1.111111110db4dp-7, V{} + 0x1.555555554f081p-5);                  \
+    const V ve_p67_ = fmadd(ve_r_, V{} + 0x1.a01a01b80fd00p-13, V{} + 0x1.6c16c1880be58p-10);                \
+    const V ve_p89_ = fmadd(ve_r_, V{} + 0x1.71dde74b2cb3dp-19, V{} + 0x1.a0199181c799fp-16);                \
+    const V ve_pab_ = fmadd(ve_r_, V{} + 0x1.af7891a847204p-26, V{} + 0x1.28b42cf24e65cp-22);                \
+    const V ve_q0_ = fmadd(ve_p23_, ve_r2_, ve_p01_);                                                        \
+    const V ve_q1_ = fmadd(ve_p67_, ve_r2_, ve_p45_);                                                        \
+    const V ve_q2_ = fmadd(ve_pab_, ve_r2_, ve_p89_);                                                        \
+    const V ve_p_ = fmadd(ve_q2_, ve_r8_, fmadd(ve_q1_, ve_r4_, ve_q0_));                                    \
+    const I ve_ni_ = std::bit_cast<I>(ve_t_) - std::bit_cast<I>(ve_shift_);                                  \
+    x = ve_p_ * std::bit_cast<V>((ve_ni_ + 1023) << 52);                                                     \
   } while (false)
 
 inline double vec_exp(double x) {

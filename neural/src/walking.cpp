@@ -39,13 +39,20 @@ const char* region_name(WalkingSegment s, WalkingCell c) {
 
 const char* cell_name(WalkingCell c) {
   switch (c) {
-    case WalkingCell::EIN: return "EIN";
-    case WalkingCell::CIN: return "CIN";
-    case WalkingCell::LIN: return "LIN";
-    case WalkingCell::Flexor: return "flexor";
-    case WalkingCell::Extensor: return "extensor";
-    case WalkingCell::Trunk: return "trunk";
-    case WalkingCell::Brainstem: return "brainstem";
+    case WalkingCell::EIN:
+      return "EIN";
+    case WalkingCell::CIN:
+      return "CIN";
+    case WalkingCell::LIN:
+      return "LIN";
+    case WalkingCell::Flexor:
+      return "flexor";
+    case WalkingCell::Extensor:
+      return "extensor";
+    case WalkingCell::Trunk:
+      return "trunk";
+    case WalkingCell::Brainstem:
+      return "brainstem";
   }
   return "?";
 }
@@ -97,7 +104,8 @@ int SalamanderCpg::walking_unit(WalkingSegment segment, UnitType type, Side side
 }
 
 int SalamanderCpg::limb_mn(WalkingSegment segment, bool flexor, Side side) const {
-  return limb_[static_cast<std::size_t>(seg_index(segment))][flexor ? 0 : 1][static_cast<std::size_t>(side_index(side))];
+  return limb_[static_cast<std::size_t>(seg_index(segment))][flexor ? 0 : 1]
+              [static_cast<std::size_t>(side_index(side))];
 }
 
 const std::vector<int>& SalamanderCpg::trunk_mn_segments(WalkingSegment segment) const {
@@ -129,7 +137,8 @@ void SalamanderCpg::apply_drive(const SalamanderDrive& drive, NetworkState& stat
     }
     // Limb MNs carry their brainstem weights as drive weights: the walking level is their drive.
     for (std::size_t k = 0; k < 2; ++k)
-      for (std::size_t side = 0; side < 2; ++side) state.drive[static_cast<std::size_t>(limb_[s][k][side])] = level[side];
+      for (std::size_t side = 0; side < 2; ++side)
+        state.drive[static_cast<std::size_t>(limb_[s][k][side])] = level[side];
     for (int u : limb_[s][0]) state.external[static_cast<std::size_t>(u)] = drive.limb_flexor;
     const WalkingSegment seg = s == 0 ? WalkingSegment::Anterior : WalkingSegment::Posterior;
     for (int chain_segment : trunk_mn_segments(seg)) {
@@ -145,8 +154,8 @@ void SalamanderCpg::kick_walking_left(NetworkState& state, double xi) const {
   for (UnitType t : kInterneurons) {
     const auto u = static_cast<std::size_t>(walking_unit(WalkingSegment::Anterior, t, Side::Left));
     state.xi_exc[u] = xi;
-    state.output[u] = unit_output(network().params(static_cast<int>(u)), state.xi_exc[u], state.xi_inh[u],
-                                  state.adaptation[u]);
+    state.output[u] =
+        unit_output(network().params(static_cast<int>(u)), state.xi_exc[u], state.xi_inh[u], state.adaptation[u]);
   }
 }
 
@@ -164,15 +173,19 @@ void check_walking_connections(const std::vector<WalkingConnection>& connections
     check(c.to.cell != WalkingCell::Brainstem, "to", "cannot be the brainstem");
     if (c.from.cell == WalkingCell::Brainstem) {
       check(!is_interneuron(c.to.cell), "to",
-            "= " + to_string(c.to) + ": brainstem → oscillator connections are fixed (copied from the swimming "
-            "segment); from the brainstem, to must be a flexor, extensor or trunk");
-      check(!c.contralateral, "side", "must be ipsilateral from the brainstem (each side's pathway reaches its own side)");
-      check(c.weight >= 0.0, "weight", "= " + std::to_string(c.weight) + " must be >= 0 from the brainstem (excitatory)");
+            "= " + to_string(c.to) +
+                ": brainstem → oscillator connections are fixed (copied from the swimming "
+                "segment); from the brainstem, to must be a flexor, extensor or trunk");
+      check(!c.contralateral, "side",
+            "must be ipsilateral from the brainstem (each side's pathway reaches its own side)");
+      check(c.weight >= 0.0, "weight",
+            "= " + std::to_string(c.weight) + " must be >= 0 from the brainstem (excitatory)");
       continue;
     }
     if (is_interneuron(c.to.cell)) {
       check(c.to.segment != c.from.segment, "to",
-            "= " + to_string(c.to) + ": connections within an oscillator are fixed (copied from the swimming segment); " +
+            "= " + to_string(c.to) +
+                ": connections within an oscillator are fixed (copied from the swimming segment); " +
                 to_string(c.from) + " may reach the other oscillator's interneurons only");
     } else {
       check(c.to.segment == c.from.segment, "to",
@@ -182,11 +195,13 @@ void check_walking_connections(const std::vector<WalkingConnection>& connections
     }
     const UnitType from_type = interneuron_type(c.from.cell);
     if (is_inhibitory(from_type, segment)) {
-      check(c.weight <= 0.0, "weight", "= " + std::to_string(c.weight) + " must be <= 0: " +
-                                           std::string(name(from_type)) + " is inhibitory in the segment");
+      check(c.weight <= 0.0, "weight",
+            "= " + std::to_string(c.weight) + " must be <= 0: " + std::string(name(from_type)) +
+                " is inhibitory in the segment");
     } else {
-      check(c.weight >= 0.0, "weight", "= " + std::to_string(c.weight) + " must be >= 0: " +
-                                           std::string(name(from_type)) + " is excitatory in the segment");
+      check(c.weight >= 0.0, "weight",
+            "= " + std::to_string(c.weight) + " must be >= 0: " + std::string(name(from_type)) +
+                " is excitatory in the segment");
     }
   }
 }
@@ -203,7 +218,8 @@ SalamanderCpg build_salamander_cpg(const CpgParams& swimming, const WalkingParam
   for (const auto* list : {&walking.anterior_mn_segments, &walking.posterior_mn_segments}) {
     for (int s : *list)
       require(s >= 0 && s < swimming.segments, "walking: trunk MN segment " + std::to_string(s) +
-                                                   " is not in the chain [0, " + std::to_string(swimming.segments) + ")");
+                                                   " is not in the chain [0, " + std::to_string(swimming.segments) +
+                                                   ")");
   }
   check_walking_connections(walking.connections, walking.segment);
   std::array<double, 2> trunk_brainstem{};
@@ -211,8 +227,10 @@ SalamanderCpg build_salamander_cpg(const CpgParams& swimming, const WalkingParam
   for (const auto& c : walking.connections) {
     if (c.from.cell != WalkingCell::Brainstem) continue;
     const auto s = static_cast<std::size_t>(seg_index(c.to.segment));
-    if (c.to.cell == WalkingCell::Trunk) trunk_brainstem[s] += c.weight;
-    else limb_brainstem[s][c.to.cell == WalkingCell::Flexor ? 0 : 1] += c.weight;
+    if (c.to.cell == WalkingCell::Trunk)
+      trunk_brainstem[s] += c.weight;
+    else
+      limb_brainstem[s][c.to.cell == WalkingCell::Flexor ? 0 : 1] += c.weight;
   }
 
   SalamanderCpg out;
@@ -232,8 +250,8 @@ SalamanderCpg build_salamander_cpg(const CpgParams& swimming, const WalkingParam
     for (std::size_t s = 0; s < 2; ++s) {
       for (int k = 0; k < 2; ++k) {
         for (Side side : {Side::Left, Side::Right}) {
-          const std::string label = std::string(s == 0 ? "fore" : "hind") + (k == 0 ? ".flexor/" : ".extensor/") +
-                                    std::string(name(side));
+          const std::string label =
+              std::string(s == 0 ? "fore" : "hind") + (k == 0 ? ".flexor/" : ".extensor/") + std::string(name(side));
           const int blk = b.add_block(label, UnitType::MN, side, 1, swimming.units[UnitType::MN],
                                       limb_brainstem[s][static_cast<std::size_t>(k)]);
           out.limb_[s][static_cast<std::size_t>(k)][static_cast<std::size_t>(side_index(side))] = b.unit(blk, 0);
@@ -242,13 +260,16 @@ SalamanderCpg build_salamander_cpg(const CpgParams& swimming, const WalkingParam
     }
     for (std::size_t i = 0; i < 3; ++i)
       for (std::size_t s = 0; s < 2; ++s)
-        for (std::size_t side = 0; side < 2; ++side) out.inter_[s][i][side] = b.unit(inter_block[i][side], static_cast<int>(s));
+        for (std::size_t side = 0; side < 2; ++side)
+          out.inter_[s][i][side] = b.unit(inter_block[i][side], static_cast<int>(s));
     // Within each oscillator: the swimming segment's interneuron connections (extent 0).
     for (const auto& c : walking.segment) {
       for (Side side : {Side::Left, Side::Right}) {
         const Side target = c.contralateral ? opposite(side) : side;
-        b.add_band({inter_block[static_cast<std::size_t>(*interneuron_index(c.from))][static_cast<std::size_t>(side_index(side))],
-                    inter_block[static_cast<std::size_t>(*interneuron_index(c.to))][static_cast<std::size_t>(side_index(target))],
+        b.add_band({inter_block[static_cast<std::size_t>(*interneuron_index(c.from))]
+                               [static_cast<std::size_t>(side_index(side))],
+                    inter_block[static_cast<std::size_t>(*interneuron_index(c.to))]
+                               [static_cast<std::size_t>(side_index(target))],
                     c.weight, 0, 0});
       }
     }
@@ -287,7 +308,8 @@ std::vector<WalkingConnection> walking_gene_slots() {
       for (WalkingCell to : motor)
         for (bool contra : {false, true}) slots.push_back({{s, from}, {s, to}, contra, 0.0});
   for (WalkingSegment s : kWalkingSegments)
-    for (WalkingCell to : motor) slots.push_back({{WalkingSegment::Anterior, WalkingCell::Brainstem}, {s, to}, false, 0.0});
+    for (WalkingCell to : motor)
+      slots.push_back({{WalkingSegment::Anterior, WalkingCell::Brainstem}, {s, to}, false, 0.0});
   for (WalkingSegment s : kWalkingSegments)
     for (WalkingCell from : inter)
       for (WalkingCell to : inter)
@@ -299,16 +321,16 @@ std::vector<WalkingConnection> decode_walking_genome(std::span<const double> gen
                                                      const std::vector<SegmentConnection>& segment,
                                                      const WalkingGeneRanges& ranges) {
   auto slots = walking_gene_slots();
-  require(genes.size() == slots.size(), "walking genome: " + std::to_string(genes.size()) + " genes, the layout has " +
-                                            std::to_string(slots.size()));
+  require(genes.size() == slots.size(),
+          "walking genome: " + std::to_string(genes.size()) + " genes, the layout has " + std::to_string(slots.size()));
   require(std::isfinite(ranges.inhibitory_max) && ranges.inhibitory_max >= 0.0 &&
               std::isfinite(ranges.excitatory_max) && ranges.excitatory_max >= 0.0,
           "walking genome: weight ranges must be finite and >= 0");
   std::vector<WalkingConnection> out;
   for (std::size_t i = 0; i < slots.size(); ++i) {
     const double g = genes[i];
-    require(g >= 0.0 && g <= 1.0, "walking genome: gene " + std::to_string(i) + " = " + std::to_string(g) +
-                                      " must be in [0, 1]");
+    require(g >= 0.0 && g <= 1.0,
+            "walking genome: gene " + std::to_string(i) + " = " + std::to_string(g) + " must be in [0, 1]");
     WalkingConnection c = slots[i];
     const bool inhibitory = is_inhibitory_source(c.from, segment);
     // min + g · (max − min) on [−X, 0] or [0, XY], as every stage's genes (scenes::GeneSpec).

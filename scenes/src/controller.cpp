@@ -66,8 +66,8 @@ std::unique_ptr<Controller> make_salamander_controller(const Scene& scene, const
     try {
       neural::WalkingParams w = neural::WalkingParams::from_swimming(scene.cpg);
       w.connections = scene.walking.connections;
-      std::tie(w.anterior_mn_segments, w.posterior_mn_segments) = walking_regions(
-          scene.wiring, body->trunk_joint_count, scene.cpg.segments, scene.walking.anterior_joints);
+      std::tie(w.anterior_mn_segments, w.posterior_mn_segments) =
+          walking_regions(scene.wiring, body->trunk_joint_count, scene.cpg.segments, scene.walking.anterior_joints);
       return neural::build_salamander_cpg(network_params(scene), w);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("the network cannot be built: ") + e.what());

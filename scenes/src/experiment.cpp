@@ -180,7 +180,8 @@ void Experiment::record_gait() {
   const auto& cpg = salamander_->cpg();
   double trunk = 0.0;
   const auto& anterior = cpg.trunk_mn_segments(neural::WalkingSegment::Anterior);
-  for (int seg : anterior) trunk += mn_values_[2 * static_cast<std::size_t>(seg)] - mn_values_[2 * static_cast<std::size_t>(seg) + 1];
+  for (int seg : anterior)
+    trunk += mn_values_[2 * static_cast<std::size_t>(seg)] - mn_values_[2 * static_cast<std::size_t>(seg) + 1];
   gait_.anterior_trunk_lr.push_back(anterior.empty() ? 0.0 : trunk / static_cast<double>(anterior.size()));
   const auto limbs = 2 * static_cast<std::size_t>(cpg.swimming().segments());
   gait_.fore_flexor_lr.push_back(mn_values_[limbs] - mn_values_[limbs + 2]);  // fore-left minus fore-right flexor

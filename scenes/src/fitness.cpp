@@ -30,16 +30,14 @@ OscillatorScore score_oscillator(std::span<const OscillatorLevel> levels, std::s
   // a range is measured over a run of consecutive oscillating levels each faster than the last.
   for (std::size_t a = 0; a < levels.size(); ++a) {
     if (!levels[a].oscillating) continue;
-    for (std::size_t b = a + 1; b < levels.size() && levels[b].oscillating &&
-                                levels[b].frequency_hz > levels[b - 1].frequency_hz;
-         ++b)
+    for (std::size_t b = a + 1;
+         b < levels.size() && levels[b].oscillating && levels[b].frequency_hz > levels[b - 1].frequency_hz; ++b)
       s.range_hz = std::max(s.range_hz, levels[b].frequency_hz - levels[a].frequency_hz);
   }
   s.fit_range = ramp(s.range_hz, kFullRangeHz);
-  s.fit_few = count_connections
-                  ? 1.0 - static_cast<double>(std::min(connections, kPossibleConnections)) /
-                              (2.0 * static_cast<double>(kPossibleConnections))
-                  : 1.0;
+  s.fit_few = count_connections ? 1.0 - static_cast<double>(std::min(connections, kPossibleConnections)) /
+                                            (2.0 * static_cast<double>(kPossibleConnections))
+                                : 1.0;
   s.fitness = s.oscillating_levels >= 2 ? s.fit_antiphase * s.fit_range * s.fit_few : 0.0;
   return s;
 }
@@ -56,8 +54,8 @@ CouplingScore score_coupling(const std::array<CouplingPoint, 3>& p) {
   const double gain = std::max(p[1].speed_m_s, p[2].speed_m_s) - p[0].speed_m_s;
   s.fit_adjust = ramp(relative(gain, p[0].speed_m_s), kFullRelativeChange);
   s.fit_freq = ramp(relative(p[1].frequency_hz - p[0].frequency_hz, p[0].frequency_hz), kFullRelativeChange);
-  const double lag_change = relative(std::abs(p[2].phase_lag_per_segment - p[0].phase_lag_per_segment),
-                                     p[0].phase_lag_per_segment);
+  const double lag_change =
+      relative(std::abs(p[2].phase_lag_per_segment - p[0].phase_lag_per_segment), p[0].phase_lag_per_segment);
   const double f_drift = relative(std::abs(p[2].frequency_hz - p[0].frequency_hz), p[0].frequency_hz);
   s.fit_lag = ramp(lag_change, kFullRelativeChange) * std::max(kFitnessFloor, 1.0 - f_drift / kFullRelativeChange);
   s.fitness = s.fit_wave * s.fit_speed * s.fit_adjust * s.fit_freq * s.fit_lag;
@@ -69,8 +67,8 @@ FeedbackScore score_feedback(double progress, double heading_change_rad, double 
   FeedbackScore s;
   s.fit_progress = ramp(progress, 1.0);
   s.fit_heading = std::max(kFitnessFloor, std::cos(heading_change_rad));
-  s.fit_speed = std::max(kFitnessFloor,
-                         1.0 - std::abs(relative(v_feedback_m_s - v_no_feedback_m_s, v_no_feedback_m_s)));
+  s.fit_speed =
+      std::max(kFitnessFloor, 1.0 - std::abs(relative(v_feedback_m_s - v_no_feedback_m_s, v_no_feedback_m_s)));
   s.fitness = s.fit_progress * s.fit_heading * s.fit_speed;
   return s;
 }

@@ -58,11 +58,16 @@ int interrupt_exit_status(int sig) { return 128 + sig; }
 
 std::string signal_name(int sig) {
   switch (sig) {
-    case SIGINT: return "SIGINT";
-    case SIGTERM: return "SIGTERM";
-    case SIGHUP: return "SIGHUP";
-    case SIGXFSZ: return "SIGXFSZ (file size limit exceeded)";
-    default: return "signal " + std::to_string(sig);
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+    case SIGXFSZ:
+      return "SIGXFSZ (file size limit exceeded)";
+    default:
+      return "signal " + std::to_string(sig);
   }
 }
 

@@ -5,8 +5,11 @@
 namespace animat::scenes {
 
 Plant::Plant(std::unique_ptr<engine::Body> b, std::unique_ptr<engine::Mechanics> m)
-    : body(std::move(b)), mechanics(std::move(m)), actuation(engine::Actuation::zero(*body)),
-      m_left(body->joints.size(), 0.0), m_right(body->joints.size(), 0.0) {}
+    : body(std::move(b)),
+      mechanics(std::move(m)),
+      actuation(engine::Actuation::zero(*body)),
+      m_left(body->joints.size(), 0.0),
+      m_right(body->joints.size(), 0.0) {}
 
 namespace stages {
 

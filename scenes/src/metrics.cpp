@@ -95,10 +95,13 @@ nlohmann::ordered_json metrics_json(const Experiment& experiment, const Experime
     j["drive"]["limb_flexor"] = d.limb_flexor;
     j["drive"]["walking_silent"] = d.walking_silent;
     if (d.switch_time_s > 0.0)
-      j["drive"]["after_switch"] = {{"time_s", d.switch_time_s}, {"global", d.after_global},
-                                    {"walking", d.after_walking}, {"limb_flexor", d.after_limb_flexor},
+      j["drive"]["after_switch"] = {{"time_s", d.switch_time_s},
+                                    {"global", d.after_global},
+                                    {"walking", d.after_walking},
+                                    {"limb_flexor", d.after_limb_flexor},
                                     {"walking_silent", d.after_walking_silent}};
-    j["walking"] = {{"anterior_joints", s.walking.anterior_joints}, {"kick_left", s.walking.kick_left},
+    j["walking"] = {{"anterior_joints", s.walking.anterior_joints},
+                    {"kick_left", s.walking.kick_left},
                     {"connections", s.walking.connections.size()}};
   }
   j["analysis"] = {{"settle_s", s.analysis.settle_s},

@@ -39,8 +39,7 @@ constexpr int kNameAttempts = 64;
 void ensure_directory(const std::filesystem::path& dir) {
   std::error_code ec;
   if (std::filesystem::exists(dir, ec)) {
-    if (!std::filesystem::is_directory(dir, ec))
-      throw OutputError(dir.string() + ": exists and is not a directory");
+    if (!std::filesystem::is_directory(dir, ec)) throw OutputError(dir.string() + ": exists and is not a directory");
     return;
   }
   std::filesystem::create_directories(dir, ec);
@@ -171,9 +170,9 @@ void commit_together(std::initializer_list<PendingFile*> files) {
         set[j]->committed_ = false;
       }
       drop_kept(kept);
-      throw OutputError(std::string(e.what()) +
-                        (unrestored.empty() ? "; no file of its set was replaced"
-                                            : "; and could not put back the earlier " + unrestored));
+      throw OutputError(std::string(e.what()) + (unrestored.empty()
+                                                     ? "; no file of its set was replaced"
+                                                     : "; and could not put back the earlier " + unrestored));
     }
   }
   drop_kept(kept);
@@ -192,7 +191,8 @@ std::string lock_holder(int fd) {
 }
 
 bool same_file(int fd, const std::filesystem::path& path) {
-  struct stat a {}, b {};
+  struct stat a {
+  }, b{};
   return ::fstat(fd, &a) == 0 && ::stat(path.c_str(), &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
 }
 

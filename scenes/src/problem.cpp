@@ -19,7 +19,6 @@
 namespace animat::scenes {
 namespace {
 
-
 // A stage problem: a model's genes and evaluations as a ga::Problem whose description is its spec.
 class StageProblem final : public ga::Problem {
  public:
@@ -59,8 +58,9 @@ StageSpec resolve_stage_spec(StageSpec spec) {
   if (!spec.backend) spec.backend = stage.default_backend();
   if (spec.levels.empty()) spec.levels = stage.default_levels();
   if (spec.from_genome_json.size() > kMaxFromGenomeBytes)
-    throw SceneError(evolution::stage_error(spec.stage, "the --from genome is " + std::to_string(spec.from_genome_json.size()) +
-                                                         " bytes; at most " + std::to_string(kMaxFromGenomeBytes) + " (4 MiB)"));
+    throw SceneError(
+        evolution::stage_error(spec.stage, "the --from genome is " + std::to_string(spec.from_genome_json.size()) +
+                                               " bytes; at most " + std::to_string(kMaxFromGenomeBytes) + " (4 MiB)"));
   return spec;
 }
 
@@ -71,8 +71,9 @@ std::unique_ptr<StageModel> build_stage_model(const StageSpec& spec_in) {
   if (!spec.from_genome_json.empty()) {
     const GenomeFile prev = GenomeFile::from_json(spec.from_genome_json, "--from genome");
     if (!stage.takes_from(stage_named(prev.stage)))
-      throw SceneError("--from genome: stage " + spec.stage + " does not take a genome of stage " + prev.stage +
-                       " as its input controller");
+      throw SceneError("--from genome: stage " + spec.stage +
+                       (stage.has_body() ? " does not take a genome of stage " + prev.stage + " as its input controller"
+                                         : " takes no input controller (it evolves its segment from nothing)"));
     from = scene_for_genome(prev);
   }
   return stage.build(spec, from ? &*from : nullptr);
@@ -121,8 +122,10 @@ std::string stage_backends_text() {
   for (const EvolutionStage* s : evolution_stages()) {
     const std::string b = engine::to_string(s->default_backend());
     auto it = std::find_if(by.begin(), by.end(), [&](const auto& x) { return x.first == b; });
-    if (it == by.end()) by.emplace_back(b, s->name());
-    else it->second += ", " + s->name();
+    if (it == by.end())
+      by.emplace_back(b, s->name());
+    else
+      it->second += ", " + s->name();
   }
   if (by.size() == 1) return by.front().first + " for every stage";
   std::string t;
@@ -164,8 +167,9 @@ const json& field(const json& j, const char* key, const std::string& name, const
   const std::string f = at(where, key);
   if (it == j.end()) bad(name, f, "missing");
   const bool number = type == json::value_t::number_float;
-  const bool ok = number ? it->is_number() : type == json::value_t::number_unsigned ? it->is_number_unsigned()
-                                                                                     : it->type() == type;
+  const bool ok = number                                   ? it->is_number()
+                  : type == json::value_t::number_unsigned ? it->is_number_unsigned()
+                                                           : it->type() == type;
   if (!ok) bad(name, f, std::string("wrong type (") + it->type_name() + ")");
   return *it;
 }
@@ -217,8 +221,9 @@ void check_format(const json& j, const char* format, std::uint64_t version, cons
   if (text(j, "format", name, where) != format) bad(name, at(where, "format"), std::string("not \"") + format + "\"");
   const auto v = field(j, "version", name, where, json::value_t::number_unsigned).get<std::uint64_t>();
   if (v != version)
-    bad(name, at(where, "version"), "version " + std::to_string(v) + "; this animat reads version " +
-                                        std::to_string(version) + " (rewrite the file with the command that made it)");
+    bad(name, at(where, "version"),
+        "version " + std::to_string(v) + "; this animat reads version " + std::to_string(version) +
+            " (rewrite the file with the command that made it)");
 }
 
 ojson spec_json(const StageSpec& s) {
@@ -230,12 +235,14 @@ ojson spec_json(const StageSpec& s) {
   j["overrides"] = s.overrides;
   j["backend"] = s.backend ? ojson(engine::to_string(*s.backend)) : ojson(nullptr);
   j["from_genome"] = s.from_genome_json;
-  j["settings"] = {{"levels", s.levels},
-                   {"gene_ranges", {{"inhibitory_max", s.ranges.inhibitory_max}, {"excitatory_max", s.ranges.excitatory_max}}},
-                   {"fitness", {{"floor", s.fitness.floor},
-                                {"speed_full_m_s", s.fitness.speed_full_m_s},
-                                {"range_full_m_s", s.fitness.range_full_m_s},
-                                {"ground_full_fraction", s.fitness.ground_full_fraction}}}};
+  j["settings"] = {
+      {"levels", s.levels},
+      {"gene_ranges", {{"inhibitory_max", s.ranges.inhibitory_max}, {"excitatory_max", s.ranges.excitatory_max}}},
+      {"fitness",
+       {{"floor", s.fitness.floor},
+        {"speed_full_m_s", s.fitness.speed_full_m_s},
+        {"range_full_m_s", s.fitness.range_full_m_s},
+        {"ground_full_fraction", s.fitness.ground_full_fraction}}}};
   return j;
 }
 
@@ -258,14 +265,18 @@ StageSpec spec_of_json(const json& j, const std::string& name, const std::string
   if (!be->is_null()) {
     if (!be->is_string()) bad(name, at(where, "backend"), "not a string or null");
     const auto& v = be->get_ref<const std::string&>();
-    if (v == "ode") s.backend = engine::Backend::Ode;
-    else if (v == "reference") s.backend = engine::Backend::Reference;
-    else bad(name, at(where, "backend"), "\"" + v.substr(0, 40) + "\"; allowed: \"ode\", \"reference\", null");
+    if (v == "ode")
+      s.backend = engine::Backend::Ode;
+    else if (v == "reference")
+      s.backend = engine::Backend::Reference;
+    else
+      bad(name, at(where, "backend"), "\"" + v.substr(0, 40) + "\"; allowed: \"ode\", \"reference\", null");
   }
   s.from_genome_json = text(j, "from_genome", name, where);
   if (s.from_genome_json.size() > kMaxFromGenomeBytes)
-    bad(name, at(where, "from_genome"), std::to_string(s.from_genome_json.size()) + " bytes; at most " +
-                                           std::to_string(kMaxFromGenomeBytes) + " (4 MiB)");
+    bad(name, at(where, "from_genome"),
+        std::to_string(s.from_genome_json.size()) + " bytes; at most " + std::to_string(kMaxFromGenomeBytes) +
+            " (4 MiB)");
   const std::string tw = at(where, "settings");
   const json& st = field(j, "settings", name, where, json::value_t::object);
   const json& lv = field(st, "levels", name, tw, json::value_t::array);
@@ -300,8 +311,11 @@ std::string GenomeFile::to_json() const {
   j["stage"] = stage;
   ojson g = ojson::array();
   for (size_t i = 0; i < genes.size(); ++i)
-    g.push_back({{"name", genes[i].name}, {"target", genes[i].target}, {"min", genes[i].min},
-                 {"max", genes[i].max}, {"unit", genes[i].unit},
+    g.push_back({{"name", genes[i].name},
+                 {"target", genes[i].target},
+                 {"min", genes[i].min},
+                 {"max", genes[i].max},
+                 {"unit", genes[i].unit},
                  {"value", i < genome.size() ? genes[i].value(genome[i]) : 0.0}});
   j["genes"] = g;
   j["genome"] = genome;
@@ -323,7 +337,8 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
   GenomeFile f;
   f.stage = text(j, "stage", name, "");
   const auto known = stage_names();
-  if (std::find(known.begin(), known.end(), f.stage) == known.end()) bad(name, "stage", "unknown stage \"" + f.stage + "\"");
+  if (std::find(known.begin(), known.end(), f.stage) == known.end())
+    bad(name, "stage", "unknown stage \"" + f.stage + "\"");
   const json& genes = field(j, "genes", name, "", json::value_t::array);
   for (size_t i = 0; i < genes.size(); ++i) {
     const std::string w = "genes[" + std::to_string(i) + "]";
@@ -356,7 +371,8 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
   f.spec = spec_of_json(field(j, "spec", name, "", json::value_t::object), name, "spec");
   f.seed = field(j, "seed", name, "", json::value_t::number_unsigned).get<std::uint64_t>();
   f.generation = field(j, "generation", name, "", json::value_t::number_unsigned).get<std::uint64_t>();
-  if (f.spec.stage != f.stage) bad(name, "spec.stage", "\"" + f.spec.stage + "\" differs from stage \"" + f.stage + "\"");
+  if (f.spec.stage != f.stage)
+    bad(name, "spec.stage", "\"" + f.spec.stage + "\" differs from stage \"" + f.stage + "\"");
   if (f.spec.scene_toml.empty()) bad(name, "spec.scene.toml", "empty: a genome file holds its scene's text");
   std::vector<GeneSpec> expected;
   try {
@@ -365,8 +381,8 @@ GenomeFile GenomeFile::from_json(const std::string& text_in, const std::string& 
     bad(name, "spec", std::string("the stage cannot be rebuilt: ") + e.what());
   }
   if (f.genome.size() != expected.size())
-    bad(name, "genome", std::to_string(f.genome.size()) + " genes; stage " + f.stage + " has " +
-                            std::to_string(expected.size()));
+    bad(name, "genome",
+        std::to_string(f.genome.size()) + " genes; stage " + f.stage + " has " + std::to_string(expected.size()));
   if (f.genes != expected) bad(name, "genes", "do not match the genes of stage " + f.stage + " for this spec");
   return f;
 }
@@ -402,18 +418,21 @@ std::string network_toml(const neural::CpgParams& cpg) {
     return std::string(buf);
   };
   std::string t = "\n[neural.drive_weight]\n";
-  for (std::size_t i = 0; i < evolution::kTargets.size(); ++i) t += evolution::unit_name(evolution::kTargets[i]) + " = " + num(cpg.drive_weight[i]) + "\n";
+  for (std::size_t i = 0; i < evolution::kTargets.size(); ++i)
+    t += evolution::unit_name(evolution::kTargets[i]) + " = " + num(cpg.drive_weight[i]) + "\n";
   for (const auto& c : cpg.connections) {
-    t += "\n[[neural.connections]]\nfrom = \"" + evolution::unit_name(c.from) + "\"\nto = \"" + evolution::unit_name(c.to) +
-         "\"\ncontralateral = " + (c.contralateral ? "true" : "false") + "\nweight = " + num(c.weight) +
-         "\nrostral_extent = " + std::to_string(c.rostral_extent) + "\ncaudal_extent = " +
-         std::to_string(c.caudal_extent) + "\n";
+    t += "\n[[neural.connections]]\nfrom = \"" + evolution::unit_name(c.from) + "\"\nto = \"" +
+         evolution::unit_name(c.to) + "\"\ncontralateral = " + (c.contralateral ? "true" : "false") +
+         "\nweight = " + num(c.weight) + "\nrostral_extent = " + std::to_string(c.rostral_extent) +
+         "\ncaudal_extent = " + std::to_string(c.caudal_extent) + "\n";
   }
-  if (!cpg.edge_cell_connections.empty()) t += "\n[neural.edge_cells]\ngain_per_m = " + num(cpg.edge_cell_gain_per_m) + "\n";
+  if (!cpg.edge_cell_connections.empty())
+    t += "\n[neural.edge_cells]\ngain_per_m = " + num(cpg.edge_cell_gain_per_m) + "\n";
   for (const auto& c : cpg.edge_cell_connections) {
-    t += "\n[[neural.edge_cells.connections]]\nto = \"" + evolution::unit_name(c.to) + "\"\ncontralateral = " +
-         (c.contralateral ? "true" : "false") + "\nweight = " + num(c.weight) + "\nrostral_extent = " +
-         std::to_string(c.rostral_extent) + "\ncaudal_extent = " + std::to_string(c.caudal_extent) + "\n";
+    t += "\n[[neural.edge_cells.connections]]\nto = \"" + evolution::unit_name(c.to) +
+         "\"\ncontralateral = " + (c.contralateral ? "true" : "false") + "\nweight = " + num(c.weight) +
+         "\nrostral_extent = " + std::to_string(c.rostral_extent) +
+         "\ncaudal_extent = " + std::to_string(c.caudal_extent) + "\n";
   }
   return t;
 }
@@ -426,15 +445,16 @@ std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
   // The network alone fits only the scene it was evolved on; a scene of the user's own is not in
   // the shipped folder to be named as a base.
   if (file.spec.scene_file.empty() || !file.spec.overrides.empty())
-    throw SceneError(name + ": spec: the genome was evolved on a scene of its own (--scene or --set); only a genome "
-                            "evolved on the stage's built-in scene can be written as a scene based on it");
+    throw SceneError(name +
+                     ": spec: the genome was evolved on a scene of its own (--scene or --set); only a genome "
+                     "evolved on the stage's built-in scene can be written as a scene based on it");
   const Scene s = scene_for_genome(file);
   char buf[160];
-  std::snprintf(buf, sizeof buf, "seed %llu, generation %llu, fitness %.6g",
-                static_cast<unsigned long long>(file.seed), static_cast<unsigned long long>(file.generation),
-                file.fitness);
+  std::snprintf(buf, sizeof buf, "seed %llu, generation %llu, fitness %.6g", static_cast<unsigned long long>(file.seed),
+                static_cast<unsigned long long>(file.generation), file.fitness);
   // The file name alone: a scene file is shipped, and the folder it was made in is not its business.
-  std::string t = "# The evolved " + file.stage + " controller of " + std::filesystem::path(name).filename().string() + " (" + buf +
+  std::string t = "# The evolved " + file.stage + " controller of " + std::filesystem::path(name).filename().string() +
+                  " (" + buf +
                   "): its network on the stage's scene.\n# Written by `animat simulate --genome FILE --save-scene OUT` "
                   "(docs/evolution.md).\n";
   t += "base = \"" + file.spec.scene_file + "\"\n";

@@ -128,8 +128,8 @@ std::string response_csv(const std::vector<ResponsePoint>& points, const Respons
       csv += '\n';
       continue;
     }
-    for (const double v : {p.speed_m_s, p.wave_speed_m_s, p.slip, p.tail_amplitude_m, p.head_amplitude_m,
-                           p.heading_change_rad})
+    for (const double v :
+         {p.speed_m_s, p.wave_speed_m_s, p.slip, p.tail_amplitude_m, p.head_amplitude_m, p.heading_change_rad})
       field(v);
     for (const auto& j : p.joints) field(j.amplitude_rad);
     for (const auto& j : p.joints) field(j.phase_deg);

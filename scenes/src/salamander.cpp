@@ -35,7 +35,8 @@ std::pair<std::vector<int>, std::vector<int>> walking_regions(const WiringParams
   }
   const auto seg = joint_segments(wiring, trunk_joints, segments);
   std::pair<std::vector<int>, std::vector<int>> out;
-  for (int j = 0; j < trunk_joints; ++j) (j < anterior_joints ? out.first : out.second).push_back(seg[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < trunk_joints; ++j)
+    (j < anterior_joints ? out.first : out.second).push_back(seg[static_cast<std::size_t>(j)]);
   return out;
 }
 
@@ -68,7 +69,8 @@ void SalamanderController::attach(const engine::Body& body, const WiringParams& 
     const auto& l = body.limbs[k];
     const bool fore = k < 2, left = k % 2 == 0;
     if ((l.girdle == engine::Girdle::Fore) != fore || (l.side == engine::Side::Left) != left)
-      throw std::invalid_argument("the salamander controller expects the limbs fore-left, fore-right, hind-left, hind-right");
+      throw std::invalid_argument(
+          "the salamander controller expects the limbs fore-left, fore-right, hind-left, hind-right");
   }
   wiring_ = std::make_unique<BodyWiring>(cpg_.swimming(), body, wiring);
   body_ = &body;

@@ -130,8 +130,10 @@ void check_nesting(std::string_view text, const std::string& name) {
   std::string table, key_text, value_key;
   auto count_entry = [&](const std::string& k, int at) {
     if (++entries[k] > kMaxTableArrayEntries)
-      throw SceneError(name + ":" + std::to_string(at) + ": " + k + ": more than " + std::to_string(kMaxTableArrayEntries) +
-                       " entries are not allowed (the model's lists have tens)", k, name, at);
+      throw SceneError(name + ":" + std::to_string(at) + ": " + k + ": more than " +
+                           std::to_string(kMaxTableArrayEntries) +
+                           " entries are not allowed (the model's lists have tens)",
+                       k, name, at);
   };
   int line = 1;
   std::size_t dots = 0;
@@ -167,8 +169,11 @@ void check_nesting(std::string_view text, const std::string& name) {
       continue;
     }
     switch (c) {
-      case '#': comment = true; break;
-      case '"': case '\'':
+      case '#':
+        comment = true;
+        break;
+      case '"':
+      case '\'':
         quote = c;
         multiline = triple(i, c);
         if (multiline) i += 2;
@@ -188,21 +193,34 @@ void check_nesting(std::string_view text, const std::string& name) {
         dots = 0;
         key_text.clear();
         break;
-      case ']': case '}': if (!open.empty()) open.pop_back(); break;
-      case ',': if (!open.empty() && open.back() == '{') { key = true; dots = 0; key_text.clear(); } break;
+      case ']':
+      case '}':
+        if (!open.empty()) open.pop_back();
+        break;
+      case ',':
+        if (!open.empty() && open.back() == '{') {
+          key = true;
+          dots = 0;
+          key_text.clear();
+        }
+        break;
       case '=':
         if (open.empty()) value_key = (table.empty() ? "" : table + ".") + key_text;
         key = false;
         dots = 0;
         break;
-      case '.': if (key) ++dots; key_text += c; break;
+      case '.':
+        if (key) ++dots;
+        key_text += c;
+        break;
       default:
         if (key && c != ' ' && c != '\t' && c != '\r') key_text += c;
         break;
     }
     if (open.size() + dots > kMaxTomlDepth)
       throw SceneError(name + ":" + std::to_string(line) + ": tables, arrays or dotted keys nest deeper than " +
-                       std::to_string(kMaxTomlDepth) + " levels; a scene needs a handful", "", name, line);
+                           std::to_string(kMaxTomlDepth) + " levels; a scene needs a handful",
+                       "", name, line);
   }
 }
 
@@ -212,8 +230,8 @@ toml::table parse_toml(std::string_view text, const std::string& name) {
     return toml::parse(text, name);
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
-    os << name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: "
-       << e.description();
+    os << name << ":" << e.source().begin.line << ":" << e.source().begin.column
+       << ": TOML syntax error: " << e.description();
     throw SceneError(os.str(), "", name, static_cast<int>(e.source().begin.line));
   }
 }
@@ -237,7 +255,8 @@ toml::table load_table(std::string_view text, const std::string& name, int depth
     auto s = b->as_string();
     if (!s) fail_value(name, "base", node_text(*b), "must be a string naming another scene file");
     if (depth >= kMaxBaseDepth)
-      fail_value(name, "base", node_text(*b), "bases nest deeper than " + std::to_string(kMaxBaseDepth) + " (a cycle?)");
+      fail_value(name, "base", node_text(*b),
+                 "bases nest deeper than " + std::to_string(kMaxBaseDepth) + " (a cycle?)");
     if (s->get().empty()) fail_value(name, "base", node_text(*b), "must name a scene file (it is empty)");
     // A relative base is looked for beside the scene that names it, then among the shipped scenes.
     std::filesystem::path bp = s->get();
@@ -255,8 +274,8 @@ toml::table load_table(std::string_view text, const std::string& name, int depth
         }
         if (std::filesystem::symlink_status(shipped, ec).type() == std::filesystem::file_type::not_found)
           fail_value(name, "base", node_text(*b),
-                     "no such scene file (looked beside this file, " + near.string() + ", and among the shipped scenes, " +
-                         shipped.string() + ")");
+                     "no such scene file (looked beside this file, " + near.string() +
+                         ", and among the shipped scenes, " + shipped.string() + ")");
         bp = shipped;
       }
     }
@@ -295,8 +314,9 @@ void apply_table(Scene& scene, const toml::table& t, const std::string& prefix, 
         if (!arr || !arr->is_array_of_tables())
           fail_value(where, key, node_text(node), "must be an array of tables ([[" + key + "]] entries)");
         if (arr->size() > kMaxTableArrayEntries)
-          fail(where, key, std::to_string(arr->size()) + " entries; at most " + std::to_string(kMaxTableArrayEntries) +
-                               " are allowed (the model's lists have tens)");
+          fail(where, key,
+               std::to_string(arr->size()) + " entries; at most " + std::to_string(kMaxTableArrayEntries) +
+                   " are allowed (the model's lists have tens)");
         array->resize(scene, arr->size());
         for (auto it = scene.origin.begin(); it != scene.origin.end();)
           it = it->first.compare(0, key.size() + 1, key + "[") == 0 ? scene.origin.erase(it) : std::next(it);

@@ -75,7 +75,8 @@ void assign(Scene& scene, const std::string& assignment, const std::string& wher
            "unknown key (" + a.key + " has " + std::to_string(count) + " entries, " + have +
                "; fields: " + known_children(make_specs(scene), a.key + "[0].") + ")");
     }
-    if (is_section(specs, key)) fail(where, key, "is a section, not a key (it has: " + known_children(specs, key + ".") + ")");
+    if (is_section(specs, key))
+      fail(where, key, "is a section, not a key (it has: " + known_children(specs, key + ".") + ")");
     fail_unknown(specs, where, key);
   }
   auto v = parse_set_value(*spec, text);

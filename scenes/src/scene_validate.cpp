@@ -15,9 +15,9 @@
 namespace animat::scenes {
 namespace {
 
-using neural::UnitType;
 using detail::fmt;
 using detail::type_name;
+using neural::UnitType;
 
 void origin_or_default(const Scene& s, const std::string& key, std::string& where, std::string& note) {
   auto it = s.origin.find(key);
@@ -30,7 +30,8 @@ void origin_or_default(const Scene& s, const std::string& key, std::string& wher
   }
 }
 
-[[noreturn]] void fail_cross(const Scene& s, const std::string& key, const std::string& value, const std::string& what) {
+[[noreturn]] void fail_cross(const Scene& s, const std::string& key, const std::string& value,
+                             const std::string& what) {
   std::string where, note;
   origin_or_default(s, key, where, note);
   throw SceneError(where + ": " + key + " = " + value + note + ": " + what, key, where);
@@ -72,17 +73,20 @@ void validate_closed_loop(const Scene& s) {
 void validate_walking(const Scene& s) {
   const auto& d = s.salamander_drive;
   if (s.controller == ControllerKind::Lamprey) {
-    for (auto [v, key] : {std::pair{d.walking, "drive.walking"}, std::pair{d.walking_asymmetry, "drive.walking_asymmetry"},
-                          std::pair{d.limb_flexor, "drive.limb_flexor"},
-                          std::pair{d.switch_time_s, "drive.switch_time_s"}}) {
-      if (v != 0.0) fail_cross(s, key, fmt(v), "needs controller.kind = \"salamander\" (0 with the lamprey controller)");
+    for (auto [v, key] :
+         {std::pair{d.walking, "drive.walking"}, std::pair{d.walking_asymmetry, "drive.walking_asymmetry"},
+          std::pair{d.limb_flexor, "drive.limb_flexor"}, std::pair{d.switch_time_s, "drive.switch_time_s"}}) {
+      if (v != 0.0)
+        fail_cross(s, key, fmt(v), "needs controller.kind = \"salamander\" (0 with the lamprey controller)");
     }
     if (d.walking_silent)
-      fail_cross(s, "drive.walking_silent", "true", "needs controller.kind = \"salamander\" (false with the lamprey controller)");
+      fail_cross(s, "drive.walking_silent", "true",
+                 "needs controller.kind = \"salamander\" (false with the lamprey controller)");
     return;
   }
   if (s.body_kind != BodyKind::Salamander)
-    fail_cross(s, "controller.kind", "\"salamander\"", "needs body.kind = \"salamander\" (the walking CPG drives four limbs)");
+    fail_cross(s, "controller.kind", "\"salamander\"",
+               "needs body.kind = \"salamander\" (the walking CPG drives four limbs)");
   if (d.switch_time_s >= s.simulation.duration_s)
     fail_cross(s, "drive.switch_time_s", fmt(d.switch_time_s),
                "must be less than simulation.duration_s = " + fmt(s.simulation.duration_s) + " (0: no switch)");
@@ -125,8 +129,8 @@ void validate(const Scene& s) {
       if (std::string(field) == "tau_a_s" && u.adaptation == 0.0) continue;
       if (sim.dt_s >= tau)
         fail_cross(s, "simulation.dt_s", fmt(sim.dt_s),
-                   "must be less than every unit time constant (neural.units." + type_name(t) + "." + field +
-                       " = " + fmt(tau) + ")");
+                   "must be less than every unit time constant (neural.units." + type_name(t) + "." + field + " = " +
+                       fmt(tau) + ")");
     }
   }
   // A run shorter than analysis.settle_s is analysed over what there is (fit_analysis_window);
@@ -161,11 +165,12 @@ void validate(const Scene& s) {
     auto count = [&](const std::string& key, UnitType to, double weight) {
       const int nth = ++bands[{to, weight < 0.0}];
       if (nth > neural::kMaxBandsPerTarget)
-        fail_cross(s, key, std::string(neural::name(to)),
-                   "is connection " + std::to_string(nth) + (weight < 0.0 ? " of negative" : " of non-negative") +
-                       " weight onto " + std::string(neural::name(to)) + "; at most " +
-                       std::to_string(neural::kMaxBandsPerTarget) +
-                       " of one sign may reach one cell type (neural.connections and neural.edge_cells.connections together)");
+        fail_cross(
+            s, key, std::string(neural::name(to)),
+            "is connection " + std::to_string(nth) + (weight < 0.0 ? " of negative" : " of non-negative") +
+                " weight onto " + std::string(neural::name(to)) + "; at most " +
+                std::to_string(neural::kMaxBandsPerTarget) +
+                " of one sign may reach one cell type (neural.connections and neural.edge_cells.connections together)");
     };
     for (size_t i = 0; i < s.cpg.connections.size(); ++i)
       count("neural.connections[" + std::to_string(i) + "].to", s.cpg.connections[i].to, s.cpg.connections[i].weight);

@@ -38,8 +38,8 @@ std::string format_keys(const std::vector<KeyDoc>& keys) {
     wg = std::max(wg, k.tag.size());
   }
   auto pad = [](const std::string& s, size_t w) { return s + std::string(w > s.size() ? w - s.size() : 0, ' '); };
-  std::string out = pad("key", wk) + "  " + pad("type", wt) + "  " + pad("unit", wu) + "  " + pad("default", wv) + "  " +
-                    pad("range", wr) + "  " + pad("tag", wg) + "  meaning\n";
+  std::string out = pad("key", wk) + "  " + pad("type", wt) + "  " + pad("unit", wu) + "  " + pad("default", wv) +
+                    "  " + pad("range", wr) + "  " + pad("tag", wg) + "  meaning\n";
   for (const auto& k : keys)
     out += pad(k.key, wk) + "  " + pad(k.type, wt) + "  " + pad(k.unit, wu) + "  " + pad(k.value, wv) + "  " +
            pad(k.range, wr) + "  " + pad(k.tag, wg) + "  " + k.meaning + "\n";
@@ -69,8 +69,8 @@ std::string format_keys_markdown(const std::vector<KeyDoc>& keys) {
     std::string pattern = array + "[i]." + field;
     if (std::find(seen.begin(), seen.end(), pattern) == seen.end()) {
       seen.push_back(pattern);
-      out += "| `" + pattern + "` | " + k.type + " | " + k.unit + " | (table below) | " + cell(k.range) + " | " + k.tag +
-             " | " + k.meaning + " |\n";
+      out += "| `" + pattern + "` | " + k.type + " | " + k.unit + " | (table below) | " + cell(k.range) + " | " +
+             k.tag + " | " + k.meaning + " |\n";
       auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == array; });
       if (it == fields.end()) {
         fields.push_back({array, {}});
@@ -91,7 +91,8 @@ std::string format_keys_markdown(const std::vector<KeyDoc>& keys) {
     std::sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     for (const auto& [index, values] : ordered) {
       out += "| " + std::to_string(index) + " |";
-      for (const auto& n : names) ((out += ' ') += cell(values->at(n))) += " |";  // appends: GCC 12 -Wrestrict false positive
+      for (const auto& n : names)
+        ((out += ' ') += cell(values->at(n))) += " |";  // appends: GCC 12 -Wrestrict false positive
       out += "\n";
     }
   }

@@ -12,16 +12,17 @@ namespace animat::scenes {
 
 const char* to_string(BodyKind kind) {
   switch (kind) {
-    case BodyKind::None: return "none";
-    case BodyKind::Lamprey: return "lamprey";
-    case BodyKind::Salamander: return "salamander";
+    case BodyKind::None:
+      return "none";
+    case BodyKind::Lamprey:
+      return "lamprey";
+    case BodyKind::Salamander:
+      return "salamander";
   }
   return "?";
 }
 
-const char* to_string(ControllerKind kind) {
-  return kind == ControllerKind::Salamander ? "salamander" : "lamprey";
-}
+const char* to_string(ControllerKind kind) { return kind == ControllerKind::Salamander ? "salamander" : "lamprey"; }
 
 namespace detail {
 
@@ -42,12 +43,18 @@ std::string range_text(const Range& r) {
 
 const char* kind_name(Kind k) {
   switch (k) {
-    case Kind::Bool: return "a bool (true|false)";
-    case Kind::Int: return "an integer";
-    case Kind::Number: return "a number";
-    case Kind::String: return "a string";
-    case Kind::IntArray: return "an array of integers";
-    case Kind::NumberArray: return "an array of numbers";
+    case Kind::Bool:
+      return "a bool (true|false)";
+    case Kind::Int:
+      return "an integer";
+    case Kind::Number:
+      return "a number";
+    case Kind::String:
+      return "a string";
+    case Kind::IntArray:
+      return "an array of integers";
+    case Kind::NumberArray:
+      return "an array of numbers";
   }
   return "?";
 }
@@ -56,19 +63,26 @@ const char* kind_name(Kind k) {
 
 const char* kind_short(Kind k) {
   switch (k) {
-    case Kind::Bool: return "bool";
-    case Kind::Int: return "integer";
-    case Kind::Number: return "number";
-    case Kind::String: return "string";
-    case Kind::IntArray: return "integer array";
-    case Kind::NumberArray: return "number array";
+    case Kind::Bool:
+      return "bool";
+    case Kind::Int:
+      return "integer";
+    case Kind::Number:
+      return "number";
+    case Kind::String:
+      return "string";
+    case Kind::IntArray:
+      return "integer array";
+    case Kind::NumberArray:
+      return "number array";
   }
   return "?";
 }
 
 std::string allowed_text(const KeySpec& s) {
   switch (s.kind) {
-    case Kind::Bool: return "true|false";
+    case Kind::Bool:
+      return "true|false";
     case Kind::String: {
       if (s.choices.empty()) return "any text";
       std::string out;
@@ -76,19 +90,26 @@ std::string allowed_text(const KeySpec& s) {
       return out;
     }
     case Kind::IntArray:
-    case Kind::NumberArray: return "each in " + range_text(s.range);
-    default: return range_text(s.range);
+    case Kind::NumberArray:
+      return "each in " + range_text(s.range);
+    default:
+      return range_text(s.range);
   }
 }
 
 // What the key must be, for messages: "a number in [0, 10]", "one of EIN|CIN|LIN|MN".
 std::string requirement(const KeySpec& s) {
   switch (s.kind) {
-    case Kind::Bool: return "a bool (true|false)";
-    case Kind::String: return s.choices.empty() ? "a string" : "one of " + allowed_text(s);
-    case Kind::IntArray: return "an array of integers, " + allowed_text(s);
-    case Kind::NumberArray: return "an array of numbers, " + allowed_text(s);
-    default: return std::string(kind_name(s.kind)) + " in " + range_text(s.range);
+    case Kind::Bool:
+      return "a bool (true|false)";
+    case Kind::String:
+      return s.choices.empty() ? "a string" : "one of " + allowed_text(s);
+    case Kind::IntArray:
+      return "an array of integers, " + allowed_text(s);
+    case Kind::NumberArray:
+      return "an array of numbers, " + allowed_text(s);
+    default:
+      return std::string(kind_name(s.kind)) + " in " + range_text(s.range);
   }
 }
 
@@ -130,7 +151,9 @@ std::string type_name(UnitType t) { return kTypeNames[static_cast<size_t>(t)]; }
 
 namespace {
 
-double as_double(const Value& v) { return std::holds_alternative<double>(v) ? std::get<double>(v) : static_cast<double>(std::get<std::int64_t>(v)); }
+double as_double(const Value& v) {
+  return std::holds_alternative<double>(v) ? std::get<double>(v) : static_cast<double>(std::get<std::int64_t>(v));
+}
 int as_int(const Value& v) { return static_cast<int>(std::get<std::int64_t>(v)); }
 
 // Builders for the common kinds of spec; `field` maps the scene to the stored member. One
@@ -227,7 +250,8 @@ void add_simulation_specs(std::vector<KeySpec>& s) {
 
 // These names are fixed by issue 2 so scripts can rely on them.
 void add_drive_specs(std::vector<KeySpec>& s) {
-  s.push_back(number("drive.global", "-", {0, 10}, "[I] docs/reproduction.md", "tonic brainstem drive to every segment, both sides",
+  s.push_back(number("drive.global", "-", {0, 10}, "[I] docs/reproduction.md",
+                     "tonic brainstem drive to every segment, both sides",
                      [](Scene& x) -> double& { return x.drive.global; }));
   s.push_back(number("drive.extra", "-", {-10, 10}, "[I] paper §2",
                      "added to the drive of the first drive.extra_segments rostral segments",
@@ -235,7 +259,8 @@ void add_drive_specs(std::vector<KeySpec>& s) {
   s.push_back(integer("drive.extra_segments", "segments", {0, kMaxSegments}, "[I] paper §2",
                       "rostral segments receiving drive.extra (≤ neural.segments)",
                       [](Scene& x) -> int& { return x.drive.extra_segments; }));
-  s.push_back(number("drive.asymmetry", "-", {-10, 10}, "[I] paper §2", "added on the left side, subtracted on the right",
+  s.push_back(number("drive.asymmetry", "-", {-10, 10}, "[I] paper §2",
+                     "added on the left side, subtracted on the right",
                      [](Scene& x) -> double& { return x.drive.asymmetry; }));
 }
 
@@ -249,8 +274,8 @@ void add_neural_specs(std::vector<KeySpec>& s, const Scene& scene) {
     auto u = [t](Scene& x) -> neural::UnitParams& { return x.cpg.units[t]; };
     s.push_back(number(p + "threshold", "-", {-100, 100}, tag, "threshold Θ",
                        [u](Scene& x) -> double& { return u(x).threshold; }));
-    s.push_back(number(p + "gain", "-", {0, 100, true, false}, tag, "gain Γ",
-                       [u](Scene& x) -> double& { return u(x).gain; }));
+    s.push_back(
+        number(p + "gain", "-", {0, 100, true, false}, tag, "gain Γ", [u](Scene& x) -> double& { return u(x).gain; }));
     s.push_back(number(p + "tau_d_s", "s", {0, 10, true, false}, tag, "time constant τ_D of ξ+ and ξ−",
                        [u](Scene& x) -> double& { return u(x).tau_d_s; }));
     s.push_back(number(p + "adaptation", "-", {0, 100}, tag, "adaptation weight μ",
@@ -265,13 +290,20 @@ void add_neural_specs(std::vector<KeySpec>& s, const Scene& scene) {
   }
   for (size_t i = 0; i < scene.cpg.connections.size(); ++i) add_connection_specs(s, i);
   {
-    KeySpec e{"neural.edge_cells.segments", Kind::IntArray, "segment", "[I] paper §3.3",
+    KeySpec e{"neural.edge_cells.segments",
+              Kind::IntArray,
+              "segment",
+              "[I] paper §3.3",
               "segment index of each edge-cell site (distinct, < neural.segments); [] = no edge cells",
-              {0, kMaxSegments - 1}, {}, {}, {}};
+              {0, kMaxSegments - 1},
+              {},
+              {},
+              {}};
     e.set = [](Scene& sc, const Value& v) {
       const auto& a = std::get<std::vector<std::int64_t>>(v);
       sc.cpg.edge_cell_segments.assign(a.size(), 0);
-      std::transform(a.begin(), a.end(), sc.cpg.edge_cell_segments.begin(), [](std::int64_t x) { return static_cast<int>(x); });
+      std::transform(a.begin(), a.end(), sc.cpg.edge_cell_segments.begin(),
+                     [](std::int64_t x) { return static_cast<int>(x); });
     };
     e.get = [](const Scene& sc) {
       std::vector<std::int64_t> a(sc.cpg.edge_cell_segments.begin(), sc.cpg.edge_cell_segments.end());
@@ -286,7 +318,8 @@ void add_neural_specs(std::vector<KeySpec>& s, const Scene& scene) {
 }
 
 void add_analysis_specs(std::vector<KeySpec>& s) {
-  s.push_back(number("analysis.settle_s", "s", {0, 1e5}, "[I] our choice", "samples before this time are not analysed (a run not longer analyses its second half)",
+  s.push_back(number("analysis.settle_s", "s", {0, 1e5}, "[I] our choice",
+                     "samples before this time are not analysed (a run not longer analyses its second half)",
                      [](Scene& x) -> double& { return x.analysis.settle_s; }));
   s.push_back(number("analysis.threshold_fraction", "-", {0, 1, true, true}, "[I]",
                      "burst threshold as a fraction of each MN's range",
@@ -307,7 +340,7 @@ void add_analysis_specs(std::vector<KeySpec>& s) {
 }
 
 KeySpec choice(std::string key, std::string tag, std::string meaning, std::vector<std::string> choices,
-                std::function<void(Scene&, const std::string&)> set, std::function<std::string(const Scene&)> get) {
+               std::function<void(Scene&, const std::string&)> set, std::function<std::string(const Scene&)> get) {
   KeySpec s{std::move(key), Kind::String, "-", std::move(tag), std::move(meaning), {}, std::move(choices), {}, {}};
   s.set = [set](Scene& sc, const Value& v) { set(sc, std::get<std::string>(v)); };
   s.get = [get](const Scene& sc) { return Value{get(sc)}; };
@@ -333,7 +366,8 @@ constexpr Range kGainRange{0, 1e9};
 
 void add_body_specs(std::vector<KeySpec>& s) {
   s.push_back(choice(
-      "body.kind", "[E] paper §4.1", "what the CPG drives: none (neural only), lamprey (10 trunk links), salamander (+4 limbs)",
+      "body.kind", "[E] paper §4.1",
+      "what the CPG drives: none (neural only), lamprey (10 trunk links), salamander (+4 limbs)",
       {"none", "lamprey", "salamander"},
       [](Scene& x, const std::string& v) {
         x.body_kind = v == "lamprey" ? BodyKind::Lamprey : v == "salamander" ? BodyKind::Salamander : BodyKind::None;
@@ -352,14 +386,18 @@ void add_body_specs(std::vector<KeySpec>& s) {
                       [](Scene& x) -> int& { return x.body.trunk.link_count; }));
   s.push_back(number("body.trunk.link_length_m", "m", kPositiveLength, "[P] paper §4.1", "length of every trunk link",
                      [](Scene& x) -> double& { return x.body.trunk.link_length_m; }));
-  s.push_back(number("body.trunk.height_m", "m", kPositiveLength, "[P] paper §4.1", "height of the elliptic cross-section",
+  s.push_back(number("body.trunk.height_m", "m", kPositiveLength, "[P] paper §4.1",
+                     "height of the elliptic cross-section",
                      [](Scene& x) -> double& { return x.body.trunk.height_m; }));
-  s.push_back(numbers("body.trunk.widths_m", "m", kPositiveLength, "[P] paper Table 2", "width of each trunk link, head first",
+  s.push_back(numbers("body.trunk.widths_m", "m", kPositiveLength, "[P] paper Table 2",
+                      "width of each trunk link, head first",
                       [](Scene& x) -> std::vector<double>& { return x.body.trunk.widths_m; }));
-  s.push_back(numbers("body.trunk.c_perp", "-", {0, 100}, "[P] paper Table 2", "perpendicular drag coefficient C⊥ of each trunk link",
+  s.push_back(numbers("body.trunk.c_perp", "-", {0, 100}, "[P] paper Table 2",
+                      "perpendicular drag coefficient C⊥ of each trunk link",
                       [](Scene& x) -> std::vector<double>& { return x.body.trunk.c_perp; }));
   s.push_back(numbers("body.trunk.lambda_par", "N·s²/m²", {0, 100}, "[P] paper Table 2",
-                      "parallel drag λ∥ of each trunk link", [](Scene& x) -> std::vector<double>& { return x.body.trunk.lambda_par; }));
+                      "parallel drag λ∥ of each trunk link",
+                      [](Scene& x) -> std::vector<double>& { return x.body.trunk.lambda_par; }));
   s.push_back(number("body.limbs.length_m", "m", kPositiveLength, "[P] paper Table 2", "limb length (salamander)",
                      [](Scene& x) -> double& { return x.body.limbs.length_m; }));
   s.push_back(number("body.limbs.width_m", "m", kPositiveLength, "[P] paper Table 2", "limb width (circular section)",
@@ -368,14 +406,17 @@ void add_body_specs(std::vector<KeySpec>& s) {
                      [](Scene& x) -> double& { return x.body.limbs.c_perp; }));
   s.push_back(number("body.limbs.lambda_par", "N·s²/m²", {0, 100}, "[P] paper Table 2", "limb parallel drag λ∥",
                      [](Scene& x) -> double& { return x.body.limbs.lambda_par; }));
-  s.push_back(integer("body.limbs.fore_joint", "joint", {0, 98}, "[E] paper §4.1", "0-based trunk joint of the forelimbs",
+  s.push_back(integer("body.limbs.fore_joint", "joint", {0, 98}, "[E] paper §4.1",
+                      "0-based trunk joint of the forelimbs",
                       [](Scene& x) -> int& { return x.body.limbs.fore_joint; }));
-  s.push_back(integer("body.limbs.hind_joint", "joint", {0, 98}, "[E] paper §4.1", "0-based trunk joint of the hindlimbs",
+  s.push_back(integer("body.limbs.hind_joint", "joint", {0, 98}, "[E] paper §4.1",
+                      "0-based trunk joint of the hindlimbs",
                       [](Scene& x) -> int& { return x.body.limbs.hind_joint; }));
 }
 
 void add_feet_specs(std::vector<KeySpec>& s) {
-  s.push_back(boolean("feet.pin", "[E] paper App. A", "pin a stance foot to the ground (false: feet never pinned, an ablation)",
+  s.push_back(boolean("feet.pin", "[E] paper App. A",
+                      "pin a stance foot to the ground (false: feet never pinned, an ablation)",
                       [](Scene& x) -> bool& { return x.body.feet.pin; }));
   s.push_back(number("feet.stance_margin", "-", {0, 1}, "[I] paper App. A",
                      "a limb is in stance while flexor MN > extensor MN + this margin (paper: 0)",
@@ -401,19 +442,24 @@ void add_muscle_specs(std::vector<KeySpec>& s) {
 }
 
 void add_medium_specs(std::vector<KeySpec>& s) {
-  s.push_back(choice("medium.kind", "[E] paper App. A", "water (drag on every link) or ground (trunk friction, pinned feet)",
-                     {"water", "ground"},
-                     [](Scene& x, const std::string& v) {
-                       x.medium.kind = v == "ground" ? engine::MediumKind::Ground : engine::MediumKind::Water;
-                     },
-                     [](const Scene& x) { return std::string(engine::to_string(x.medium.kind)); }));
-  s.push_back(boolean("medium.counter_flow.enabled", "[E] paper §3.3", "a band of water flowing towards −x (the speed barrier)",
+  s.push_back(choice(
+      "medium.kind", "[E] paper App. A", "water (drag on every link) or ground (trunk friction, pinned feet)",
+      {"water", "ground"},
+      [](Scene& x, const std::string& v) {
+        x.medium.kind = v == "ground" ? engine::MediumKind::Ground : engine::MediumKind::Water;
+      },
+      [](const Scene& x) { return std::string(engine::to_string(x.medium.kind)); }));
+  s.push_back(boolean("medium.counter_flow.enabled", "[E] paper §3.3",
+                      "a band of water flowing towards −x (the speed barrier)",
                       [](Scene& x) -> bool& { return x.medium.water.counter_flow.enabled; }));
-  s.push_back(number("medium.counter_flow.x_start_m", "m", {-1e3, 1e3}, "[I] paper §3.3", "world x of the band's upstream edge",
+  s.push_back(number("medium.counter_flow.x_start_m", "m", {-1e3, 1e3}, "[I] paper §3.3",
+                     "world x of the band's upstream edge",
                      [](Scene& x) -> double& { return x.medium.water.counter_flow.x_start_m; }));
-  s.push_back(number("medium.counter_flow.width_m", "m", {0, 1e3, true, false}, "[E] paper §3.3", "band width (half the body)",
+  s.push_back(number("medium.counter_flow.width_m", "m", {0, 1e3, true, false}, "[E] paper §3.3",
+                     "band width (half the body)",
                      [](Scene& x) -> double& { return x.medium.water.counter_flow.width_m; }));
-  s.push_back(number("medium.counter_flow.speed_m_s", "m/s", {0, 100}, "[P] paper §3.3", "flow speed inside the band, towards −x",
+  s.push_back(number("medium.counter_flow.speed_m_s", "m/s", {0, 100}, "[P] paper §3.3",
+                     "flow speed inside the band, towards −x",
                      [](Scene& x) -> double& { return x.medium.water.counter_flow.speed_m_s; }));
   s.push_back(number("medium.ground.mu", "-", {0, 10}, "[I] paper App. A", "sliding friction coefficient of the trunk",
                      [](Scene& x) -> double& { return x.medium.ground.mu; }));
@@ -425,21 +471,22 @@ void add_medium_specs(std::vector<KeySpec>& s) {
 }
 
 void add_mechanics_specs(std::vector<KeySpec>& s) {
-  s.push_back(choice("mechanics.backend", "-", "physics engine: ode, or the hand-written reference mechanics",
-                     {"ode", "reference"},
-                     [](Scene& x, const std::string& v) {
-                       x.backend = v == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
-                     },
-                     [](const Scene& x) { return std::string(engine::to_string(x.backend)); }));
-  s.push_back(choice("mechanics.muscles", "-",
-                     "how the muscles' spring-damper is integrated: explicit (the torque from the state at the "
-                     "start of the step), or implicit (backward Euler in the constraint solve: stable for stiff "
-                     "or strongly damped muscles at any time step)",
-                     {"explicit", "implicit"},
-                     [](Scene& x, const std::string& v) {
-                       x.mechanics.muscles = v == "implicit" ? engine::MuscleScheme::Implicit : engine::MuscleScheme::Explicit;
-                     },
-                     [](const Scene& x) { return std::string(engine::to_string(x.mechanics.muscles)); }));
+  s.push_back(choice(
+      "mechanics.backend", "-", "physics engine: ode, or the hand-written reference mechanics", {"ode", "reference"},
+      [](Scene& x, const std::string& v) {
+        x.backend = v == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
+      },
+      [](const Scene& x) { return std::string(engine::to_string(x.backend)); }));
+  s.push_back(choice(
+      "mechanics.muscles", "-",
+      "how the muscles' spring-damper is integrated: explicit (the torque from the state at the "
+      "start of the step), or implicit (backward Euler in the constraint solve: stable for stiff "
+      "or strongly damped muscles at any time step)",
+      {"explicit", "implicit"},
+      [](Scene& x, const std::string& v) {
+        x.mechanics.muscles = v == "implicit" ? engine::MuscleScheme::Implicit : engine::MuscleScheme::Explicit;
+      },
+      [](const Scene& x) { return std::string(engine::to_string(x.mechanics.muscles)); }));
   s.push_back(number("mechanics.erp", "-", {0, 1, true, false}, "[I] paper App. A",
                      "fraction of joint error corrected per step (both backends)",
                      [](Scene& x) -> double& { return x.mechanics.erp; }));
@@ -447,7 +494,8 @@ void add_mechanics_specs(std::vector<KeySpec>& s) {
                      "a link faster than this ends the run as diverged",
                      [](Scene& x) -> double& { return x.mechanics.max_speed_m_s; }));
   s.push_back(integer("wiring.first_segment", "segment", {0, kMaxSegments - 1}, "[I] paper §3.2",
-                      "0-based segment whose MNs drive trunk joint 0", [](Scene& x) -> int& { return x.wiring.first_segment; }));
+                      "0-based segment whose MNs drive trunk joint 0",
+                      [](Scene& x) -> int& { return x.wiring.first_segment; }));
   s.push_back(integer("wiring.segment_stride", "segments", {1, kMaxSegments}, "[E] paper §3.2",
                       "segments between the MN sources of consecutive joints (every tenth)",
                       [](Scene& x) -> int& { return x.wiring.segment_stride; }));
@@ -458,18 +506,21 @@ void add_mechanics_specs(std::vector<KeySpec>& s) {
 }
 
 const std::vector<std::string>& walking_end_names(bool sources) {
-  static const std::vector<std::string> from{"brainstem",      "anterior.EIN", "anterior.CIN", "anterior.LIN",
+  static const std::vector<std::string> from{"brainstem",     "anterior.EIN",  "anterior.CIN", "anterior.LIN",
                                              "posterior.EIN", "posterior.CIN", "posterior.LIN"};
-  static const std::vector<std::string> to{"anterior.EIN",  "anterior.CIN",  "anterior.LIN",    "posterior.EIN",
-                                           "posterior.CIN", "posterior.LIN", "fore.flexor",     "fore.extensor",
+  static const std::vector<std::string> to{"anterior.EIN",  "anterior.CIN",  "anterior.LIN",   "posterior.EIN",
+                                           "posterior.CIN", "posterior.LIN", "fore.flexor",    "fore.extensor",
                                            "hind.flexor",   "hind.extensor", "anterior.trunk", "posterior.trunk"};
   return sources ? from : to;
 }
 
 KeySpec walking_end(std::string key, bool source, std::string meaning,
                     std::function<neural::WalkingEnd&(Scene&)> field) {
-  KeySpec s{std::move(key), Kind::String, "-", "[E] paper §4.2", std::move(meaning), {}, walking_end_names(source), {}, {}};
-  s.set = [field](Scene& sc, const Value& v) { field(sc) = *neural::walking_end_from_string(std::get<std::string>(v)); };
+  KeySpec s{
+      std::move(key), Kind::String, "-", "[E] paper §4.2", std::move(meaning), {}, walking_end_names(source), {}, {}};
+  s.set = [field](Scene& sc, const Value& v) {
+    field(sc) = *neural::walking_end_from_string(std::get<std::string>(v));
+  };
   s.get = [field](const Scene& sc) { return Value{neural::to_string(field(const_cast<Scene&>(sc)))}; };
   return s;
 }
@@ -482,8 +533,15 @@ void add_walking_connection_specs(std::vector<KeySpec>& specs, size_t i) {
   specs.push_back(walking_end(p + "to", false,
                               "postsynaptic: the other oscillator's interneuron, or an MN group of the source's region",
                               [c](Scene& s) -> neural::WalkingEnd& { return c(s).to; }));
-  KeySpec side{p + "side", Kind::String, "-", "[E] paper §4.2", "target on the same side or the opposite side (symmetric pair)",
-               {}, {"ipsilateral", "contralateral"}, {}, {}};
+  KeySpec side{p + "side",
+               Kind::String,
+               "-",
+               "[E] paper §4.2",
+               "target on the same side or the opposite side (symmetric pair)",
+               {},
+               {"ipsilateral", "contralateral"},
+               {},
+               {}};
   side.set = [c](Scene& s, const Value& v) { c(s).contralateral = std::get<std::string>(v) == "contralateral"; };
   side.get = [c](const Scene& s) {
     return Value{std::string(c(const_cast<Scene&>(s)).contralateral ? "contralateral" : "ipsilateral")};
@@ -495,13 +553,14 @@ void add_walking_connection_specs(std::vector<KeySpec>& specs, size_t i) {
 }
 
 void add_walking_specs(std::vector<KeySpec>& s, const Scene& scene) {
-  s.push_back(choice("controller.kind", "[E] paper §4.2",
-                     "lamprey: the swimming CPG alone; salamander: swimming + walking CPG (body.kind = salamander)",
-                     {"lamprey", "salamander"},
-                     [](Scene& x, const std::string& v) {
-                       x.controller = v == "salamander" ? ControllerKind::Salamander : ControllerKind::Lamprey;
-                     },
-                     [](const Scene& x) { return std::string(to_string(x.controller)); }));
+  s.push_back(choice(
+      "controller.kind", "[E] paper §4.2",
+      "lamprey: the swimming CPG alone; salamander: swimming + walking CPG (body.kind = salamander)",
+      {"lamprey", "salamander"},
+      [](Scene& x, const std::string& v) {
+        x.controller = v == "salamander" ? ControllerKind::Salamander : ControllerKind::Lamprey;
+      },
+      [](const Scene& x) { return std::string(to_string(x.controller)); }));
   s.push_back(integer("walking.anterior_joints", "joints", {1, 98}, "[I]",
                       "trunk joints 0 .. this − 1 are the anterior oscillator's region, the rest the posterior's",
                       [](Scene& x) -> int& { return x.walking.anterior_joints; }));
@@ -647,13 +706,16 @@ namespace detail {
 
 const std::vector<TableArray>& table_arrays() {
   static const std::vector<TableArray> arrays{
-      {"neural.connections", {"from", "to", "weight"},
+      {"neural.connections",
+       {"from", "to", "weight"},
        [](Scene& s, size_t n) { s.cpg.connections.assign(n, neural::SegmentConnection{}); },
        [](const Scene& s) { return s.cpg.connections.size(); }},
-      {"neural.edge_cells.connections", {"to", "weight"},
+      {"neural.edge_cells.connections",
+       {"to", "weight"},
        [](Scene& s, size_t n) { s.cpg.edge_cell_connections.assign(n, neural::EdgeCellConnection{}); },
        [](const Scene& s) { return s.cpg.edge_cell_connections.size(); }},
-      {"walking.connections", {"from", "to", "weight"},
+      {"walking.connections",
+       {"from", "to", "weight"},
        [](Scene& s, size_t n) { s.walking.connections.assign(n, neural::WalkingConnection{}); },
        [](const Scene& s) { return s.walking.connections.size(); }},
   };
@@ -683,7 +745,6 @@ std::vector<KeySpec> make_specs(const Scene& scene) {
                              const std::string& what) {
   throw SceneError(where + ": " + key + " = " + value + ": " + what, key, where);
 }
-
 
 const std::vector<KeySpec>& fixed_specs() {
   static const std::vector<KeySpec> specs = [] {
@@ -741,7 +802,8 @@ void check_value(const KeySpec& spec, const Value& v, const std::string& where, 
       break;
     case Kind::IntArray:
       for (auto x : std::get<std::vector<std::int64_t>>(v))
-        if (!spec.range.contains(static_cast<double>(x))) fail_value(where, spec.key, shown, "must be " + requirement(spec));
+        if (!spec.range.contains(static_cast<double>(x)))
+          fail_value(where, spec.key, shown, "must be " + requirement(spec));
       break;
     case Kind::NumberArray:
       for (auto x : std::get<std::vector<double>>(v))
@@ -752,7 +814,8 @@ void check_value(const KeySpec& spec, const Value& v, const std::string& where, 
           std::find(spec.choices.begin(), spec.choices.end(), std::get<std::string>(v)) == spec.choices.end())
         fail_value(where, spec.key, shown, "must be " + requirement(spec));
       break;
-    case Kind::Bool: break;
+    case Kind::Bool:
+      break;
   }
 }
 

@@ -46,8 +46,7 @@ SweepAxis parse_sweep_axis(const std::string& spec, const Scene& base) {
 
   const auto keys = scene_keys(base);
   const auto it = std::find_if(keys.begin(), keys.end(), [&](const KeyDoc& k) { return k.key == axis.key; });
-  if (it == keys.end())
-    fail(spec, axis.key + ": unknown key (animat simulate --list-keys lists them)");
+  if (it == keys.end()) fail(spec, axis.key + ": unknown key (animat simulate --list-keys lists them)");
   if (it->type != "number" && it->type != "integer")
     fail(spec, axis.key + " is a " + it->type + " key; --vary takes number or integer keys");
 
@@ -75,8 +74,9 @@ void check_sweep_size(const std::vector<SweepAxis>& axes, double max_points, con
   }
   const auto count = [](double v) { return ga::exact_text(v); };
   if (total > max_points)
-    throw SceneError(std::string(kOrigin) + " " + keys + ": " + count(total) + " points, more than the " + count(max_points) +
-                     " allowed per sweep" + (flag.empty() ? std::string() : " (" + flag + " N raises the bound)"));
+    throw SceneError(std::string(kOrigin) + " " + keys + ": " + count(total) + " points, more than the " +
+                     count(max_points) + " allowed per sweep" +
+                     (flag.empty() ? std::string() : " (" + flag + " N raises the bound)"));
 }
 
 std::vector<Scene> sweep_scenes(const Scene& base, const std::vector<SweepAxis>& axes) {

@@ -31,12 +31,13 @@ jobs::Job table1_job(const Table1Batch& b) {
     // The walking scene on the evolved swimming controller: the built-in walking scene as base, the
     // evolved segment's connections replacing Ekeberg's.
     evolved = ekeberg;
-    evolved->scene_toml = walking_scene_on_swimmer(load_scene(b.evolved_swimming_scene),
-                                                   "the swimming controller of " +
-                                                       b.evolved_swimming_scene.filename().string());
+    evolved->scene_toml =
+        walking_scene_on_swimmer(load_scene(b.evolved_swimming_scene),
+                                 "the swimming controller of " + b.evolved_swimming_scene.filename().string());
     evolved->scene_name = "walking on " + b.evolved_swimming_scene.filename().string();
   }
-  const std::size_t runs = static_cast<std::size_t>(b.ekeberg_runs) + (evolved ? static_cast<std::size_t>(b.evolved_runs) : 0);
+  const std::size_t runs =
+      static_cast<std::size_t>(b.ekeberg_runs) + (evolved ? static_cast<std::size_t>(b.evolved_runs) : 0);
   jobs::Job job;
   job.command = "table1";
   job.out_flag = "--runs";
@@ -53,7 +54,8 @@ jobs::Job table1_job(const Table1Batch& b) {
   for (std::size_t k = 0; k < runs; ++k) {
     ga::GaParameters p = b.ga;
     p.seed = seeds[k];
-    job.runs.push_back({seeds[k], jobs::RunPlan::Fresh{k < static_cast<std::size_t>(b.ekeberg_runs) ? ekeberg : *evolved, p}});
+    job.runs.push_back(
+        {seeds[k], jobs::RunPlan::Fresh{k < static_cast<std::size_t>(b.ekeberg_runs) ? ekeberg : *evolved, p}});
   }
   return job;
 }
@@ -111,12 +113,14 @@ const std::vector<Column>& columns() {
       {"fitness", [](const Table1Row& r) { return fmt(r.fitness, "%.3f"); }},
       {"max_speed_m_s", [](const Table1Row& r) { return fmt(r.evaluation.fitness.max_speed_m_s, "%.3f"); }},
       {"speed_range_m_s", [](const Table1Row& r) { return fmt(r.evaluation.fitness.speed_range_m_s, "%.3f"); }},
-      {"speeds_m_s", [](const Table1Row& r) {
+      {"speeds_m_s",
+       [](const Table1Row& r) {
          std::string t;
          for (double v : r.evaluation.speeds_m_s) t += (t.empty() ? "" : " / ") + fmt(v, "%.3f");
          return t;
        }},
-      {"speed_rises", [](const Table1Row& r) {
+      {"speed_rises",
+       [](const Table1Row& r) {
          const auto& s = r.evaluation.speeds_m_s;
          bool rises = s.size() >= 2;
          for (std::size_t i = 1; i < s.size(); ++i) rises = rises && s[i] > s[i - 1];
@@ -132,9 +136,10 @@ const std::vector<Column>& columns() {
       {"duty_HL", [](const Table1Row& r) { return fmt(r.evaluation.gait.limbs[2].duty_factor, "%.2f"); }},
       {"duty_HR", [](const Table1Row& r) { return fmt(r.evaluation.gait.limbs[3].duty_factor, "%.2f"); }},
       {"stride_hz", [](const Table1Row& r) { return fmt_opt(r.evaluation.gait.stride_frequency_hz, "%.2f"); }},
-      {"trunk_with_ipsi_flexor", [](const Table1Row& r) {
-         return std::string(r.evaluation.gait.anterior_trunk_with_ipsilateral_flexor ? "yes" : "no") + " (r = " +
-                fmt_opt(r.evaluation.gait.trunk_flexor_correlation, "%.2f") + ")";
+      {"trunk_with_ipsi_flexor",
+       [](const Table1Row& r) {
+         return std::string(r.evaluation.gait.anterior_trunk_with_ipsilateral_flexor ? "yes" : "no") +
+                " (r = " + fmt_opt(r.evaluation.gait.trunk_flexor_correlation, "%.2f") + ")";
        }},
   };
   return c;
@@ -166,7 +171,8 @@ std::string walking_scene_toml(const Table1Row& r) {
                   std::to_string(r.seed) + ", generation " + std::to_string(r.generation) + ": fitness " +
                   fmt(r.fitness, "%.4f") + ", max speed " + fmt(r.evaluation.fitness.max_speed_m_s, "%.4f") +
                   " m/s.\n# Written by `animat table1` (docs/evolution.md, section 4).\n";
-  t += "base = \"salamander_walk.toml\"\ndescription = \"Salamander walking: evolved walking controller of Table 1 run " +
+  t += "base = \"salamander_walk.toml\"\ndescription = \"Salamander walking: evolved walking controller of Table 1 "
+       "run " +
        std::to_string(r.run) + "\"\n\n[drive]\n";
   std::snprintf(buf, sizeof buf, "%.17g", r.fastest_drive);
   t += std::string("walking = ") + buf + "\n";

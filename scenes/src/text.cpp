@@ -56,7 +56,9 @@ std::vector<GridPoint> parse_grid(std::string_view spec, std::size_t max_values)
   std::vector<GridPoint> points;
   if (spec.find(':') != std::string_view::npos) {
     const auto parts = split(spec, ':');
-    const auto number = [&](std::size_t i) { return parts.size() == 3 ? parse_finite_number(trim(parts[i])) : std::nullopt; };
+    const auto number = [&](std::size_t i) {
+      return parts.size() == 3 ? parse_finite_number(trim(parts[i])) : std::nullopt;
+    };
     const auto start = number(0), stop = number(1), step = number(2);
     if (!start || !stop || !step) throw GridError("a range is START:STOP:STEP, three finite numbers");
     if (!(*step > 0)) throw GridError("STEP must be > 0");

@@ -55,8 +55,8 @@ TraceWriter::TraceWriter(std::filesystem::path path, const TraceHeader& header, 
   if (!header.backend.empty()) h += "# backend=" + header.backend + "\n";
   if (!header.medium.empty()) h += "# medium=" + header.medium + "\n";
   for (const auto& l : header.links)
-    h += "# link=" + std::to_string(l.index) + "," + engine::to_string(l.kind) + "," + ga::rounded_text(l.length_m, 9) + "," +
-         ga::rounded_text(l.width_m, 9) + "\n";
+    h += "# link=" + std::to_string(l.index) + "," + engine::to_string(l.kind) + "," + ga::rounded_text(l.length_m, 9) +
+         "," + ga::rounded_text(l.width_m, 9) + "\n";
   for (const auto& l : header.limbs)
     h += "# limb=" + std::to_string(l.index) + "," + std::to_string(l.link) + "," + engine::to_string(l.side) + "," +
          engine::to_string(l.girdle) + "\n";
@@ -138,7 +138,8 @@ TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
     if (line.empty()) continue;
     if (line.front() != '#') break;
     if (!magic_seen) {
-      if (line != cols::kMagic) fail("expected the first line '" + std::string(cols::kMagic) + "', found '" + std::string(line) + "'");
+      if (line != cols::kMagic)
+        fail("expected the first line '" + std::string(cols::kMagic) + "', found '" + std::string(line) + "'");
       magic_seen = true;
       continue;
     }
@@ -158,13 +159,14 @@ TraceReader::TraceReader(const std::filesystem::path& path) : path_(path) {
 
   for (std::size_t i = 0; i < header_.links.size(); ++i)
     if (header_.links[i].index != static_cast<int>(i))
-      throw TraceError(path_.string() + ": header links must be numbered 0, 1, 2, ... in order; link " + std::to_string(i) +
-                       " is numbered " + std::to_string(header_.links[i].index));
+      throw TraceError(path_.string() + ": header links must be numbered 0, 1, 2, ... in order; link " +
+                       std::to_string(i) + " is numbered " + std::to_string(header_.links[i].index));
   for (const auto& limb : header_.limbs)
     if (limb.link < 0 || limb.link >= static_cast<int>(header_.links.size()) ||
         header_.links[limb.link].kind != engine::LinkKind::Limb)
-      throw TraceError(path_.string() + ": limb " + std::to_string(limb.index) + " names link " + std::to_string(limb.link) +
-                       ", which is not a limb link of the header (links 0.." + std::to_string(header_.links.size()) + ")");
+      throw TraceError(path_.string() + ": limb " + std::to_string(limb.index) + " names link " +
+                       std::to_string(limb.link) + ", which is not a limb link of the header (links 0.." +
+                       std::to_string(header_.links.size()) + ")");
 }
 
 void TraceReader::parse_header_comment(std::string_view line) {
@@ -185,16 +187,18 @@ void TraceReader::parse_header_comment(std::string_view line) {
   } else if (key == "backend") {
     header_.backend = value;
   } else if (key == "medium") {
-    if (value != "water" && value != "ground") fail("medium must be 'water' or 'ground', found '" + std::string(value) + "'");
+    if (value != "water" && value != "ground")
+      fail("medium must be 'water' or 'ground', found '" + std::string(value) + "'");
     header_.medium = value;
   } else if (key == "link") {
     using engine::LinkKind;
     auto f = text::split(value, ',');
     TraceLink link;
     const auto kind = f.size() == 4 ? from_word(text::trim(f[1]), {LinkKind::Trunk, LinkKind::Limb}) : std::nullopt;
-    if (!kind || !parse_int(f[0], link.index) || !parse_double(f[2], link.length_m) || !parse_double(f[3], link.width_m) ||
-        !(link.length_m > 0.0) || !(link.width_m >= 0.0))
-      fail("malformed link line: expected 'link=<i>,<trunk|limb>,<length_m > 0>,<width_m >= 0>', found 'link=" + std::string(value) + "'");
+    if (!kind || !parse_int(f[0], link.index) || !parse_double(f[2], link.length_m) ||
+        !parse_double(f[3], link.width_m) || !(link.length_m > 0.0) || !(link.width_m >= 0.0))
+      fail("malformed link line: expected 'link=<i>,<trunk|limb>,<length_m > 0>,<width_m >= 0>', found 'link=" +
+           std::string(value) + "'");
     link.kind = *kind;
     header_.links.push_back(link);
   } else if (key == "limb") {
@@ -205,7 +209,8 @@ void TraceReader::parse_header_comment(std::string_view line) {
     const auto side = f.size() == 4 ? from_word(text::trim(f[2]), {Side::Left, Side::Right}) : std::nullopt;
     const auto girdle = f.size() == 4 ? from_word(text::trim(f[3]), {Girdle::Fore, Girdle::Hind}) : std::nullopt;
     if (!side || !girdle || !parse_int(f[0], limb.index) || !parse_int(f[1], limb.link))
-      fail("malformed limb line: expected 'limb=<k>,<link i>,<left|right>,<fore|hind>', found 'limb=" + std::string(value) + "'");
+      fail("malformed limb line: expected 'limb=<k>,<link i>,<left|right>,<fore|hind>', found 'limb=" +
+           std::string(value) + "'");
     limb.side = *side;
     limb.girdle = *girdle;
     if (limb.index != static_cast<int>(header_.limbs.size()))
@@ -222,8 +227,8 @@ std::optional<std::size_t> TraceReader::find_column(std::string_view name) const
 
 std::size_t TraceReader::column(std::string_view name) const {
   if (auto i = find_column(name)) return *i;
-  throw TraceError(path_.string() + ": no column '" + std::string(name) + "' in the trace (" + std::to_string(columns_.size()) +
-                   " columns)");
+  throw TraceError(path_.string() + ": no column '" + std::string(name) + "' in the trace (" +
+                   std::to_string(columns_.size()) + " columns)");
 }
 
 void TraceReader::fail(std::string_view what) const {
@@ -263,16 +268,18 @@ void TraceReader::check_time_order() {
 void TraceReader::parse_row() {
   std::string_view line = text::trim(line_);
   const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
-  if (found != columns_.size()) fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
+  if (found != columns_.size())
+    fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
   std::size_t start = 0;
   for (std::size_t col = 0; col < columns_.size(); ++col) {
     std::size_t pos = line.find(',', start);
     std::string_view field = line.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start);
     if (!parse_double(field, values_[col]))
-      fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): malformed number '" + std::string(text::trim(field)) + "'");
+      fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): malformed number '" +
+           std::string(text::trim(field)) + "'");
     if (!std::isfinite(values_[col]))
-      fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): '" + std::string(text::trim(field)) +
-           "' is not a finite number");
+      fail("column '" + columns_[col] + "' (column " + std::to_string(col + 1) + "): '" +
+           std::string(text::trim(field)) + "' is not a finite number");
     start = pos + 1;
   }
 }
@@ -281,7 +288,8 @@ bool TraceReader::next_time_only() {
   if (!read_data_line()) return false;
   std::string_view line = text::trim(line_);
   const std::size_t found = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
-  if (found != columns_.size()) fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
+  if (found != columns_.size())
+    fail("expected " + std::to_string(columns_.size()) + " columns, found " + std::to_string(found));
   std::size_t start = 0;
   for (std::size_t c = 0; c < time_column_; ++c) {
     start = line.find(',', start);
@@ -290,9 +298,12 @@ bool TraceReader::next_time_only() {
   }
   std::size_t end = line.find(',', start);
   std::string_view field = line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
-  const std::string where = "column '" + std::string(cols::kTime) + "' (column " + std::to_string(time_column_ + 1) + "): ";
-  if (!parse_double(field, values_[time_column_])) fail(where + "malformed number '" + std::string(text::trim(field)) + "'");
-  if (!std::isfinite(values_[time_column_])) fail(where + "'" + std::string(text::trim(field)) + "' is not a finite number");
+  const std::string where =
+      "column '" + std::string(cols::kTime) + "' (column " + std::to_string(time_column_ + 1) + "): ";
+  if (!parse_double(field, values_[time_column_]))
+    fail(where + "malformed number '" + std::string(text::trim(field)) + "'");
+  if (!std::isfinite(values_[time_column_]))
+    fail(where + "'" + std::string(text::trim(field)) + "' is not a finite number");
   check_time_order();
   return true;
 }
@@ -309,23 +320,27 @@ TraceTimeSpan scan_time_span(const std::filesystem::path& path) {
 }
 
 bool BodyFrame::finite() const {
-  return std::all_of(links.begin(), links.end(),
-                     [](const LinkPose& p) { return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.theta_rad); });
+  return std::all_of(links.begin(), links.end(), [](const LinkPose& p) {
+    return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.theta_rad);
+  });
 }
 
 PoseColumns::PoseColumns(const TraceReader& reader) {
   const auto& header = reader.header();
   const std::string file = reader.path().string();
   if (!reader.find_column(cols::link_x(0)))
-    throw TraceError(file + ": the trace has no pose columns (" + cols::link_x(0) + ", " + cols::link_y(0) + ", " + cols::link_theta(0) +
+    throw TraceError(file + ": the trace has no pose columns (" + cols::link_x(0) + ", " + cols::link_y(0) + ", " +
+                     cols::link_theta(0) +
                      ", ...); it was written by a scene without a body (neural-only?), so there is nothing to draw");
   if (header.links.empty())
     throw TraceError(file + ": the header lists no '# link=' lines, so the body's lengths and widths are unknown");
   for (std::size_t i = 0; i < header.links.size(); ++i) {
     const int l = static_cast<int>(i);
-    links_.push_back({reader.column(cols::link_x(l)), reader.column(cols::link_y(l)), reader.column(cols::link_theta(l))});
+    links_.push_back(
+        {reader.column(cols::link_x(l)), reader.column(cols::link_y(l)), reader.column(cols::link_theta(l))});
   }
-  for (std::size_t k = 0; k < header.limbs.size(); ++k) stance_.push_back(reader.find_column(cols::limb_stance(static_cast<int>(k))));
+  for (std::size_t k = 0; k < header.limbs.size(); ++k)
+    stance_.push_back(reader.find_column(cols::limb_stance(static_cast<int>(k))));
 }
 
 BodyFrame PoseColumns::read(const TraceReader& reader) const {

@@ -92,7 +92,8 @@ std::string log_line(const GenerationStats& s, double wall) {
 
 std::string best_json(const GeneticAlgorithm& ga) {
   const Individual& b = ga.best();
-  std::string out = "{\"generation\":" + std::to_string(ga.generation()) + ",\"fitness\":" + number(b.result.fitness) + ",\"genome\":[";
+  std::string out = "{\"generation\":" + std::to_string(ga.generation()) + ",\"fitness\":" + number(b.result.fitness) +
+                    ",\"genome\":[";
   for (std::size_t k = 0; k < b.genome.size(); ++k) {
     if (k > 0) out += ',';
     out += number(b.genome[k]);
@@ -102,7 +103,8 @@ std::string best_json(const GeneticAlgorithm& ga) {
     if (k > 0) out += ',';
     out += quoted(b.result.metrics[k].first) + ":" + number(b.result.metrics[k].second);
   }
-  out += "},\"failed\":" + std::string(b.result.failed ? "true" : "false") + ",\"failure_reason\":" + quoted(b.result.failure_reason) + "}\n";
+  out += "},\"failed\":" + std::string(b.result.failed ? "true" : "false") +
+         ",\"failure_reason\":" + quoted(b.result.failure_reason) + "}\n";
   return out;
 }
 
@@ -136,18 +138,30 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
       return argv[++i];
     };
-    if (a == "--out") o.out = value();
-    else if (a == "--seed") o.ga.seed = std::stoull(value());
-    else if (a == "--generations") o.ga.generations = std::stoul(value());
-    else if (a == "--population") o.ga.population = std::stoul(value());
-    else if (a == "--children") o.ga.children = std::stoul(value());
-    else if (a == "--threads") o.threads = std::stoul(value());
-    else if (a == "--dimension") o.dimension = std::stoul(value());
-    else if (a == "--faulty") o.faulty = 1;
-    else if (a == "--sleep-us") o.sleep_us = std::stol(value());
-    else if (a == "--stop-after") o.stop_after = std::stol(value());
-    else if (a == "--resume") o.resume = true;
-    else throw std::invalid_argument("unknown option " + a);
+    if (a == "--out")
+      o.out = value();
+    else if (a == "--seed")
+      o.ga.seed = std::stoull(value());
+    else if (a == "--generations")
+      o.ga.generations = std::stoul(value());
+    else if (a == "--population")
+      o.ga.population = std::stoul(value());
+    else if (a == "--children")
+      o.ga.children = std::stoul(value());
+    else if (a == "--threads")
+      o.threads = std::stoul(value());
+    else if (a == "--dimension")
+      o.dimension = std::stoul(value());
+    else if (a == "--faulty")
+      o.faulty = 1;
+    else if (a == "--sleep-us")
+      o.sleep_us = std::stol(value());
+    else if (a == "--stop-after")
+      o.stop_after = std::stol(value());
+    else if (a == "--resume")
+      o.resume = true;
+    else
+      throw std::invalid_argument("unknown option " + a);
   }
   if (o.out.empty()) throw std::invalid_argument("--out is required");
   return o;
@@ -155,9 +169,10 @@ Options parse(int argc, char** argv) {
 
 int run(const Options& o, const animat::ga::mpi::Session& session) {
   animat::scenes::ensure_directory(o.out);
-  animat::scenes::write_file_atomically(o.out / ("rank" + std::to_string(session.rank()) + ".pid"), std::to_string(getpid()) + "\n");
-  const std::string data = "dimension " + std::to_string(o.dimension) + " faulty " + std::to_string(o.faulty) + " sleep_us " +
-                           std::to_string(o.sleep_us);
+  animat::scenes::write_file_atomically(o.out / ("rank" + std::to_string(session.rank()) + ".pid"),
+                                        std::to_string(getpid()) + "\n");
+  const std::string data = "dimension " + std::to_string(o.dimension) + " faulty " + std::to_string(o.faulty) +
+                           " sleep_us " + std::to_string(o.sleep_us);
   if (session.rank() != 0) {
     const animat::ga::mpi::FactoryRegistry factories{
         {"test.sphere", [](const std::string& d) { return std::make_unique<DescribedProblem>(d); }}};
@@ -177,7 +192,8 @@ int run(const Options& o, const animat::ga::mpi::Session& session) {
   std::cout << "mpi_ga_driver: evaluating on " << evaluator->description() << std::endl;
   const DescribedProblem problem(data);
 
-  const fs::path log_path = o.out / "log.jsonl", best_path = o.out / "best.json", checkpoint_path = o.out / "checkpoint";
+  const fs::path log_path = o.out / "log.jsonl", best_path = o.out / "best.json",
+                 checkpoint_path = o.out / "checkpoint";
   GeneticAlgorithm ga(o.ga);
   std::string log;
   if (o.resume) {
@@ -203,15 +219,15 @@ int run(const Options& o, const animat::ga::mpi::Session& session) {
     while (!ga.finished()) after(ga, ga.step_generation(problem, *evaluator));
   } catch (const animat::ga::mpi::MpiError& e) {
     if (g_signal == 0) throw;
-    std::cerr << "mpi_ga_driver: stopped by signal " << g_signal << " (" << e.what() << "); the checkpoint of generation "
-              << ga.generation() << " is the last" << std::endl;
+    std::cerr << "mpi_ga_driver: stopped by signal " << g_signal << " (" << e.what()
+              << "); the checkpoint of generation " << ga.generation() << " is the last" << std::endl;
     std::_Exit(128 + g_signal);  // mpirun is ending the job; the other ranks are being killed
   } catch (const StopRequested&) {
     std::cout << "mpi_ga_driver: stopped after generation " << ga.generation() << std::endl;
     return 0;
   }
-  std::cout << "mpi_ga_driver: finished at generation " << ga.generation() << ", best fitness " << number(ga.best().result.fitness)
-            << std::endl;
+  std::cout << "mpi_ga_driver: finished at generation " << ga.generation() << ", best fitness "
+            << number(ga.best().result.fitness) << std::endl;
   return 0;
 }
 

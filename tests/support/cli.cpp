@@ -30,7 +30,8 @@ std::string evolve_fitness_columns(const std::filesystem::path& log) {
   return text;
 }
 
-pid_t spawn_animat(const std::vector<std::string>& args, const std::filesystem::path& log, const std::vector<int>& ignored) {
+pid_t spawn_animat(const std::vector<std::string>& args, const std::filesystem::path& log,
+                   const std::vector<int>& ignored) {
   const std::string bin = animat_binary().string();
   std::vector<std::string> argv_text{bin};
   argv_text.insert(argv_text.end(), args.begin(), args.end());

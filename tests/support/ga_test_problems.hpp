@@ -19,7 +19,9 @@ class SphereProblem : public Problem {
  public:
   explicit SphereProblem(std::size_t n) : n_(n) {}
   std::size_t dimension() const override { return n_; }
-  double centre(std::size_t k) const { return n_ == 1 ? 0.5 : 0.2 + 0.6 * static_cast<double>(k) / static_cast<double>(n_ - 1); }
+  double centre(std::size_t k) const {
+    return n_ == 1 ? 0.5 : 0.2 + 0.6 * static_cast<double>(k) / static_cast<double>(n_ - 1);
+  }
   EvaluationResult evaluate(std::span<const double> x) const override {
     double s = 0.0;
     for (std::size_t k = 0; k < n_; ++k) s += (x[k] - centre(k)) * (x[k] - centre(k));

@@ -19,16 +19,16 @@ enum class SyntheticBody { lamprey, salamander, neural_only };
 
 struct SyntheticTraceSpec {
   SyntheticBody body = SyntheticBody::lamprey;
-  double duration_s = 2.0;          // s
-  double sample_interval_s = 0.005; // s
-  double speed_m_s = 0.15;          // m/s, forward speed of the head along +x
-  double frequency_hz = 2.0;        // Hz, undulation and step frequency
-  double wavelength_m = 0.3;        // m, body wave (one body length)
-  double head_amplitude_m = 0.005;  // m, lateral amplitude at the head; 0 with tail 0 = straight
-  double tail_amplitude_m = 0.04;   // m, lateral amplitude at the tail
-  double limb_swing_rad = 0.5;      // rad, limb swing amplitude about the perpendicular
-  int segments = 100;               // MN columns per side
-  double x0_m = 0.0;                // m, head tip x at t = 0
+  double duration_s = 2.0;           // s
+  double sample_interval_s = 0.005;  // s
+  double speed_m_s = 0.15;           // m/s, forward speed of the head along +x
+  double frequency_hz = 2.0;         // Hz, undulation and step frequency
+  double wavelength_m = 0.3;         // m, body wave (one body length)
+  double head_amplitude_m = 0.005;   // m, lateral amplitude at the head; 0 with tail 0 = straight
+  double tail_amplitude_m = 0.04;    // m, lateral amplitude at the tail
+  double limb_swing_rad = 0.5;       // rad, limb swing amplitude about the perpendicular
+  int segments = 100;                // MN columns per side
+  double x0_m = 0.0;                 // m, head tip x at t = 0
 };
 
 struct SyntheticPose {
@@ -101,13 +101,14 @@ inline void write_synthetic_trace(const std::filesystem::path& path, const Synth
     out << "# backend=ode\n# medium=" << (s.body == SyntheticBody::salamander ? "ground" : "water") << "\n";
     for (int i = 0; i < nlinks; ++i) {
       const bool limb = i >= 10;
-      std::snprintf(buf, sizeof buf, "%d,%s,%.9g,%.9g", i, limb ? "limb" : "trunk", limb ? kLimbLength_m : kLinkLength_m,
-                    limb ? kLimbWidth_m : trunk_widths_m()[i]);
+      std::snprintf(buf, sizeof buf, "%d,%s,%.9g,%.9g", i, limb ? "limb" : "trunk",
+                    limb ? kLimbLength_m : kLinkLength_m, limb ? kLimbWidth_m : trunk_widths_m()[i]);
       out << "# link=" << buf << "\n";
     }
     if (s.body == SyntheticBody::salamander)
       for (int k = 0; k < 4; ++k)
-        out << "# limb=" << k << "," << 10 + k << "," << (k % 2 == 0 ? "left" : "right") << "," << (k < 2 ? "fore" : "hind") << "\n";
+        out << "# limb=" << k << "," << 10 + k << "," << (k % 2 == 0 ? "left" : "right") << ","
+            << (k < 2 ? "fore" : "hind") << "\n";
   }
   out << c::kTime;
   for (int j = 0; j < s.segments; ++j) out << "," << c::mn_left(j) << "," << c::mn_right(j);
@@ -123,7 +124,8 @@ inline void write_synthetic_trace(const std::filesystem::path& path, const Synth
     std::snprintf(buf, sizeof buf, "%.6f", t);
     out << buf;
     for (int j = 0; j < s.segments; ++j) {
-      const double phase = 2.0 * kPi * (s.frequency_hz * t - (j + 0.5) / s.segments * 10.0 * kLinkLength_m / s.wavelength_m);
+      const double phase =
+          2.0 * kPi * (s.frequency_hz * t - (j + 0.5) / s.segments * 10.0 * kLinkLength_m / s.wavelength_m);
       std::snprintf(buf, sizeof buf, ",%.6g,%.6g", std::max(0.0, std::sin(phase)), std::max(0.0, -std::sin(phase)));
       out << buf;
     }

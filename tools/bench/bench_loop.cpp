@@ -292,7 +292,8 @@ void BM_LoopNeuralWalkVsSwim(benchmark::State& state) {
     std::unique_ptr<scenes::Experiment> exp;
     neural::NetworkState s;
     double dt = 0.0, seconds = 0.0;
-    explicit Net(const char* name) : exp(std::make_unique<scenes::Experiment>(lamprey_scene(engine::Backend::Ode, 0.0, name))) {
+    explicit Net(const char* name)
+        : exp(std::make_unique<scenes::Experiment>(lamprey_scene(engine::Backend::Ode, 0.0, name))) {
       exp->start(nullptr);
       while (exp->time_s() < 2.0) exp->advance(nullptr);
       s = *exp->controller().network_state();
@@ -326,9 +327,11 @@ void BM_LoopNeuralWalkVsSwim(benchmark::State& state) {
 BENCHMARK_CAPTURE(BM_LoopEvaluation, ode, engine::Backend::Ode, 0.0)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopEvaluation, reference, engine::Backend::Reference, 0.0)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopEvaluation, ode_dt_0_5ms, engine::Backend::Ode, 0.0005)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_LoopEvaluation, reference_dt_0_5ms, engine::Backend::Reference, 0.0005)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoopEvaluation, reference_dt_0_5ms, engine::Backend::Reference, 0.0005)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoopStages, ode, engine::Backend::Ode, "lamprey_swim.toml")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_LoopStages, reference, engine::Backend::Reference, "lamprey_swim.toml")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoopStages, reference, engine::Backend::Reference, "lamprey_swim.toml")
+    ->Unit(benchmark::kMillisecond);
 // One walking-stage run (the evolved walker on ground: pinned feet, 4 limbs, 820 units).
 BENCHMARK_CAPTURE(BM_LoopStages, salamander_walk_ode, engine::Backend::Ode, "genomes/walking_table1_run08.toml")
     ->Unit(benchmark::kMillisecond);

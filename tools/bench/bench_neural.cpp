@@ -25,9 +25,9 @@ CpgParams bench_params(int connections) {
   CpgParams p;
   for (int j = 1; j <= 9; ++j) p.edge_cell_segments.push_back(10 * j - 1);
   const std::vector<EdgeCellConnection> all = {
-      {UnitType::EIN, false, 0.5, 5, 5},  {UnitType::MN, false, 0.8, 5, 5},  {UnitType::CIN, true, -0.6, 5, 5},
-      {UnitType::LIN, true, -0.4, 5, 5},  {UnitType::CIN, false, 0.3, 5, 5}, {UnitType::LIN, false, 0.3, 5, 5},
-      {UnitType::EIN, true, -0.3, 5, 5},  {UnitType::MN, true, -0.3, 5, 5},
+      {UnitType::EIN, false, 0.5, 5, 5}, {UnitType::MN, false, 0.8, 5, 5},  {UnitType::CIN, true, -0.6, 5, 5},
+      {UnitType::LIN, true, -0.4, 5, 5}, {UnitType::CIN, false, 0.3, 5, 5}, {UnitType::LIN, false, 0.3, 5, 5},
+      {UnitType::EIN, true, -0.3, 5, 5}, {UnitType::MN, true, -0.3, 5, 5},
   };
   p.edge_cell_connections.assign(all.begin(), all.begin() + connections);
   return p;

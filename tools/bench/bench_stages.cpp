@@ -101,8 +101,8 @@ void BM_StageEvaluations(benchmark::State& state, const char* stage, bool random
 // iteration evaluates the batch on 1 and on 2 threads, in alternating order, and the counters are
 // medians of the per-iteration ratios. A drift of the machine's speed (seen on the shared VM: 30-50 %
 // within twenty minutes, from outside the guest) then cancels unless it is faster than an
-// iteration, where separate 1- and 2-thread benchmarks run seconds apart would include it. It does not remove other processes' load: run it
-// on an otherwise idle machine.
+// iteration, where separate 1- and 2-thread benchmarks run seconds apart would include it. It does not remove other
+// processes' load: run it on an otherwise idle machine.
 void BM_StageEfficiency(benchmark::State& state, const char* stage) {
   const StageSetup& s = setup(stage);
   ga::ThreadPoolEvaluator one(1), two(2);
@@ -149,7 +149,8 @@ void BM_StageSplit(benchmark::State& state, const char* stage) {
   }
   double total = 0.0;
   for (double x : clock.stage_s) total += x;
-  for (std::size_t i = 0; i < kStageNames.size(); ++i) state.counters[kStageNames[i]] = 100.0 * clock.stage_s[i] / total;
+  for (std::size_t i = 0; i < kStageNames.size(); ++i)
+    state.counters[kStageNames[i]] = 100.0 * clock.stage_s[i] / total;
   state.counters["ms_per_run"] = 1e3 * wall_s / static_cast<double>(state.iterations());
 }
 
@@ -217,7 +218,8 @@ void BM_StagePairing(benchmark::State& state, const char* stage) {
     a.reserve(1 << 16);
     b.reserve(1 << 16);
     std::atomic<bool> go{false};
-    const Tick end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kWindowS));
+    const Tick end =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kWindowS));
     std::thread partner([&] {
       if (!pin_to_cpu(1)) return;
       std::unique_ptr<scenes::Experiment> eb;
@@ -325,17 +327,30 @@ void BM_StageCapacity(benchmark::State& state, const char* stage) {
 }  // namespace
 
 #ifdef __linux__
-#define ANIMAT_STAGE_PAIRING(stage) \
-  BENCHMARK_CAPTURE(BM_StagePairing, stage, #stage)->Arg(10)->Arg(250)->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond); \
+#define ANIMAT_STAGE_PAIRING(stage)                 \
+  BENCHMARK_CAPTURE(BM_StagePairing, stage, #stage) \
+      ->Arg(10)                                     \
+      ->Arg(250)                                    \
+      ->Iterations(3)                               \
+      ->UseRealTime()                               \
+      ->Unit(benchmark::kMillisecond);              \
   BENCHMARK_CAPTURE(BM_StageCapacity, stage, #stage)->MinTime(3)->UseRealTime()->Unit(benchmark::kMillisecond)
 #else
 #define ANIMAT_STAGE_PAIRING(stage) static_assert(true)
 #endif
 
-#define ANIMAT_STAGE_BENCH(stage)                                                                          \
-  BENCHMARK_CAPTURE(BM_StageEvaluations, stage##_ekeberg, #stage, false)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond); \
-  BENCHMARK_CAPTURE(BM_StageEvaluations, stage##_random, #stage, true)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);  \
-  BENCHMARK_CAPTURE(BM_StageSplit, stage, #stage)->Unit(benchmark::kMillisecond);                          \
+#define ANIMAT_STAGE_BENCH(stage)                                                                                 \
+  BENCHMARK_CAPTURE(BM_StageEvaluations, stage##_ekeberg, #stage, false)                                          \
+      ->Arg(1)                                                                                                    \
+      ->Arg(2)                                                                                                    \
+      ->UseRealTime()                                                                                             \
+      ->Unit(benchmark::kMillisecond);                                                                            \
+  BENCHMARK_CAPTURE(BM_StageEvaluations, stage##_random, #stage, true)                                            \
+      ->Arg(1)                                                                                                    \
+      ->Arg(2)                                                                                                    \
+      ->UseRealTime()                                                                                             \
+      ->Unit(benchmark::kMillisecond);                                                                            \
+  BENCHMARK_CAPTURE(BM_StageSplit, stage, #stage)->Unit(benchmark::kMillisecond);                                 \
   BENCHMARK_CAPTURE(BM_StageEfficiency, stage, #stage)->MinTime(3)->UseRealTime()->Unit(benchmark::kMillisecond); \
   ANIMAT_STAGE_PAIRING(stage)
 

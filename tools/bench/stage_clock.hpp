@@ -33,7 +33,7 @@ class StageClock final : public scenes::StageObserver, public engine::StepObserv
       steps_by_feet[static_cast<std::size_t>(pinned_feet)] += 1;
     }
   }
-  std::array<double, scenes::kStageCount> stage_s{};   // s per stage, summed
+  std::array<double, scenes::kStageCount> stage_s{};    // s per stage, summed
   std::array<double, engine::kStepPartCount> part_s{};  // s per part of the mechanics step, summed
   std::array<double, kMaxFeet + 1> solve_s_by_feet{};   // solve time summed over steps with k feet pinned
   std::array<long long, kMaxFeet + 1> steps_by_feet{};

@@ -17,10 +17,10 @@ double half_width_between(const std::vector<double>& h, std::size_t i, double ta
   const std::size_t n = h.size();
   const double p0 = h[i == 0 ? 0 : i - 1], p1 = h[i], p2 = h[std::min(i + 1, n - 1)], p3 = h[std::min(i + 2, n - 1)];
   const double t2 = tau * tau, t3 = t2 * tau;
-  const double v = 0.5 * (2.0 * p1 + (-p0 + p2) * tau + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2 + (-p0 + 3.0 * p1 - 3.0 * p2 + p3) * t3);
+  const double v = 0.5 * (2.0 * p1 + (-p0 + p2) * tau + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2 +
+                          (-p0 + 3.0 * p1 - 3.0 * p2 + p3) * t3);
   return std::max(0.0, v);
 }
-
 
 }  // namespace
 
@@ -50,7 +50,8 @@ BodyShape make_shape(const scenes::TraceHeader& header, const scenes::BodyFrame&
     if (k == 0) {
       // The snout is a quarter ellipse; sampling it at equal angles keeps the nose round.
       for (int s = 0; s < kSnoutSamples; ++s) us.push_back(0.5 * (1.0 - std::cos(0.5 * kPi * s / kSnoutSamples)));
-      for (int s = kSamplesPerLink / 2; s < kSamplesPerLink; ++s) us.push_back(static_cast<double>(s) / kSamplesPerLink);
+      for (int s = kSamplesPerLink / 2; s < kSamplesPerLink; ++s)
+        us.push_back(static_cast<double>(s) / kSamplesPerLink);
     } else {
       for (int s = 0; s < kSamplesPerLink; ++s) us.push_back(static_cast<double>(s) / kSamplesPerLink);
     }

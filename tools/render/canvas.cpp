@@ -20,11 +20,20 @@ std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -32,9 +41,14 @@ std::string xml_escape(const std::string& s) {
 }  // namespace
 
 Canvas::Canvas(const std::filesystem::path& out, int width, int height)
-    : out_(out), width_(width), height_(height), surface_(nullptr, &cairo_surface_destroy), cr_(nullptr, &cairo_destroy) {
+    : out_(out),
+      width_(width),
+      height_(height),
+      surface_(nullptr, &cairo_surface_destroy),
+      cr_(nullptr, &cairo_destroy) {
   std::string ext = out.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext != ".png" && ext != ".svg")
     throw PlotError("cannot write '" + out.string() + "': unknown image type '" + ext + "'; use .png or .svg");
   svg_ = ext == ".svg";
@@ -45,13 +59,14 @@ Canvas::Canvas(const std::filesystem::path& out, int width, int height)
   } else {
     surface_.reset(cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height));
   }
-  if (cairo_surface_status(surface_.get()) != CAIRO_STATUS_SUCCESS) throw PlotError("cairo: cannot create a surface for '" + out.string() + "'");
+  if (cairo_surface_status(surface_.get()) != CAIRO_STATUS_SUCCESS)
+    throw PlotError("cairo: cannot create a surface for '" + out.string() + "'");
   cr_.reset(cairo_create(surface_.get()));
   cairo_set_source_rgb(cr_.get(), 1, 1, 1);
   cairo_paint(cr_.get());
 }
 void Canvas::text(const std::string& s, double x, double y, double size, Align align, double angle_deg, bool bold,
-          Colour colour) {
+                  Colour colour) {
   cairo_t* c = cr_.get();
   cairo_save(c);
   cairo_select_font_face(c, kFont, CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
@@ -77,7 +92,8 @@ double Canvas::text_width(const std::string& s, double size) {
 
 void Canvas::finish() {
   if (cairo_status(cr_.get()) != CAIRO_STATUS_SUCCESS)
-    throw PlotError(std::string("cairo: ") + cairo_status_to_string(cairo_status(cr_.get())) + " drawing '" + out_.string() + "'");
+    throw PlotError(std::string("cairo: ") + cairo_status_to_string(cairo_status(cr_.get())) + " drawing '" +
+                    out_.string() + "'");
   cr_.reset();
   if (!svg_) {
     const Image img = surface_to_image(surface_.get());
@@ -89,7 +105,8 @@ void Canvas::finish() {
   cairo_surface_finish(surface_.get());
   const cairo_status_t status = cairo_surface_status(surface_.get());
   surface_.reset();
-  if (status != CAIRO_STATUS_SUCCESS) throw PlotError("cannot write '" + out_.string() + "': " + cairo_status_to_string(status));
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw PlotError("cannot write '" + out_.string() + "': " + cairo_status_to_string(status));
   std::string svg;
   try {
     // cairo's own output, read back to add the text layer: bounded like any input.
@@ -102,8 +119,12 @@ void Canvas::finish() {
   std::string layer = "<g id=\"text-layer\" fill-opacity=\"0\" stroke=\"none\" font-family=\"DejaVu Sans\">\n";
   char buf[160];
   for (const auto& t : texts_) {
-    std::snprintf(buf, sizeof buf, "<text x=\"%.2f\" y=\"%.2f\" font-size=\"%.1f\" text-anchor=\"%s\"%s", t.x, t.y, t.size,
-                  t.align == Align::left ? "start" : t.align == Align::centre ? "middle" : "end", t.bold ? " font-weight=\"bold\"" : "");
+    std::snprintf(buf, sizeof buf, "<text x=\"%.2f\" y=\"%.2f\" font-size=\"%.1f\" text-anchor=\"%s\"%s", t.x, t.y,
+                  t.size,
+                  t.align == Align::left     ? "start"
+                  : t.align == Align::centre ? "middle"
+                                             : "end",
+                  t.bold ? " font-weight=\"bold\"" : "");
     layer += buf;
     if (t.angle != 0.0) {
       std::snprintf(buf, sizeof buf, " transform=\"rotate(%.1f %.2f %.2f)\"", t.angle, t.x, t.y);

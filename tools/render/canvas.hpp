@@ -22,8 +22,8 @@ class Canvas {
   int width() const { return width_; }
   int height() const { return height_; }
 
-  void text(const std::string& s, double x, double y, double size, Align align, double angle_deg = 0.0, bool bold = false,
-            Colour colour = {0.0, 0.0, 0.0});
+  void text(const std::string& s, double x, double y, double size, Align align, double angle_deg = 0.0,
+            bool bold = false, Colour colour = {0.0, 0.0, 0.0});
   double text_width(const std::string& s, double size);
   // Checks the drawing, writes the file and commits it.
   void finish();

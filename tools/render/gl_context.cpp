@@ -23,8 +23,9 @@ GlContext::GlContext(int width, int height) : width_(width), height_(height) {
   OSMesaGetIntegerv(OSMESA_MAX_HEIGHT, &max_h);
   if (width > max_w || height > max_h) {
     OSMesaDestroyContext(ctx_);
-    throw RenderError("OSMesa: buffer " + std::to_string(width) + "x" + std::to_string(height) + " exceeds the maximum " +
-                      std::to_string(max_w) + "x" + std::to_string(max_h) + "; lower --supersample or the size");
+    throw RenderError("OSMesa: buffer " + std::to_string(width) + "x" + std::to_string(height) +
+                      " exceeds the maximum " + std::to_string(max_w) + "x" + std::to_string(max_h) +
+                      "; lower --supersample or the size");
   }
   glViewport(0, 0, width, height);
   glMatrixMode(GL_PROJECTION);
@@ -41,7 +42,8 @@ GlContext::~GlContext() { OSMesaDestroyContext(ctx_); }
 
 SurfacePtr downsample_to_surface(const GlContext& gl, int ss, int width, int height) {
   SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height), &cairo_surface_destroy);
-  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) throw RenderError("cairo: cannot create the image surface");
+  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
+    throw RenderError("cairo: cannot create the image surface");
   cairo_surface_flush(surface.get());
   unsigned char* data = cairo_image_surface_get_data(surface.get());
   const int stride = cairo_image_surface_get_stride(surface.get());

@@ -48,13 +48,15 @@ std::vector<Series> read_speed_table(const std::filesystem::path& table) {
     } catch (const nlohmann::json::parse_error& e) {
       throw PlotError(table.string() + ": malformed JSON: " + e.what());
     }
-    if (!j.is_array()) throw PlotError(table.string() + ": expected a JSON array of {\"drive\": d, \"speed_m_s\": v} objects");
+    if (!j.is_array())
+      throw PlotError(table.string() + ": expected a JSON array of {\"drive\": d, \"speed_m_s\": v} objects");
     for (std::size_t i = 0; i < j.size(); ++i) {
       const auto& e = j[i];
       const std::string where = table.string() + ": entry " + std::to_string(i);
       if (!e.is_object()) throw PlotError(where + ": expected an object");
       for (const char* key : {"drive", "speed_m_s"})
-        if (!e.contains(key) || !e[key].is_number()) throw PlotError(where + ": missing or non-numeric key '" + key + "'");
+        if (!e.contains(key) || !e[key].is_number())
+          throw PlotError(where + ": missing or non-numeric key '" + key + "'");
       std::string name = "speed";
       if (e.contains("series")) {
         if (!e["series"].is_string()) throw PlotError(where + ": key 'series' must be a string");
@@ -81,16 +83,23 @@ std::vector<Series> read_speed_table(const std::filesystem::path& table) {
           if (f[i] == "series") series_col = static_cast<int>(i);
         }
         if (drive_col < 0 || speed_col < 0)
-          throw PlotError(table.string() + ":" + std::to_string(line_no) + ": the header must name the columns 'drive' and 'speed_m_s' (and optionally 'series'), found '" + line + "'");
+          throw PlotError(
+              table.string() + ":" + std::to_string(line_no) +
+              ": the header must name the columns 'drive' and 'speed_m_s' (and optionally 'series'), found '" + line +
+              "'");
         ncols = f.size();
         continue;
       }
       const std::string where = table.string() + ":" + std::to_string(line_no);
-      if (f.size() != ncols) throw PlotError(where + ": expected " + std::to_string(ncols) + " columns, found " + std::to_string(f.size()));
+      if (f.size() != ncols)
+        throw PlotError(where + ": expected " + std::to_string(ncols) + " columns, found " + std::to_string(f.size()));
       const auto d = text::parse_finite_number(f[static_cast<std::size_t>(drive_col)]);
-      if (!d) throw PlotError(where + ": column 'drive': malformed number '" + f[static_cast<std::size_t>(drive_col)] + "'");
+      if (!d)
+        throw PlotError(where + ": column 'drive': malformed number '" + f[static_cast<std::size_t>(drive_col)] + "'");
       const auto v = text::parse_finite_number(f[static_cast<std::size_t>(speed_col)]);
-      if (!v) throw PlotError(where + ": column 'speed_m_s': malformed number '" + f[static_cast<std::size_t>(speed_col)] + "'");
+      if (!v)
+        throw PlotError(where + ": column 'speed_m_s': malformed number '" + f[static_cast<std::size_t>(speed_col)] +
+                        "'");
       add(series_col >= 0 ? f[static_cast<std::size_t>(series_col)] : "speed", *d, *v);
     }
     if (drive_col < 0) throw PlotError(table.string() + ": empty table (expected a header 'drive,speed_m_s')");
@@ -119,7 +128,8 @@ void read_fitness_log(const std::filesystem::path& log, Series& best, Series& me
     if (!j.is_object()) throw PlotError(where + ": expected one JSON object per line");
     for (const char* key : {"generation", "best_fitness", "mean_fitness"})
       if (!j.contains(key) || !j[key].is_number())
-        throw PlotError(where + ": missing or non-numeric key '" + key + "' (each line needs generation, best_fitness, mean_fitness)");
+        throw PlotError(where + ": missing or non-numeric key '" + key +
+                        "' (each line needs generation, best_fitness, mean_fitness)");
     const double g = j["generation"].get<double>();
     best.x.push_back(g);
     best.y.push_back(j["best_fitness"].get<double>());

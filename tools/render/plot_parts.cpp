@@ -41,7 +41,8 @@ Ticks nice_ticks(double lo, double hi, int target) {
       break;
     }
   t.decimals = std::clamp(-static_cast<int>(std::floor(std::log10(step) + 1e-9)), 0, 17);
-  if (std::fabs(step / std::pow(10.0, -t.decimals) - std::round(step / std::pow(10.0, -t.decimals))) > 1e-6) ++t.decimals;
+  if (std::fabs(step / std::pow(10.0, -t.decimals) - std::round(step / std::pow(10.0, -t.decimals))) > 1e-6)
+    ++t.decimals;
   for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; k += 1.0) t.values.push_back(k * step);
   return t;
 }
@@ -73,8 +74,8 @@ void round_range(double& lo, double& hi, int target) {
   hi = rounded_hi;
 }
 
-
-void draw_axes(Canvas& cv, const Axes& a, const std::string& xlabel, const std::string& ylabel, bool x_labels, int yticks, bool grid) {
+void draw_axes(Canvas& cv, const Axes& a, const std::string& xlabel, const std::string& ylabel, bool x_labels,
+               int yticks, bool grid) {
   cairo_t* cr = cv.cr();
   const Ticks xt = nice_ticks(a.x0, a.x1, 6), yt = nice_ticks(a.y0, a.y1, yticks);
   // Faint grid at the ticks, then the frame and outward ticks.
@@ -116,7 +117,6 @@ void draw_axes(Canvas& cv, const Axes& a, const std::string& xlabel, const std::
   if (!ylabel.empty()) cv.text(ylabel, a.x - widest - 16, a.y + 0.5 * a.h, kLabelFont, Align::centre, -90.0);
 }
 
-
 void draw_series(Canvas& cv, const Axes& a, const Series& s) {
   cairo_t* cr = cv.cr();
   cairo_save(cr);
@@ -156,7 +156,9 @@ void draw_legend(Canvas& cv, const Axes& a, const std::vector<const Series*>& en
   double x = a.x + a.w + 12.0, y = a.y;
   if (!outside) {
     long fewest = -1;
-    const double corners[4][2] = {{a.x + a.w - w - 8.0, a.y + 8.0}, {a.x + 8.0, a.y + 8.0}, {a.x + a.w - w - 8.0, a.y + a.h - h - 8.0},
+    const double corners[4][2] = {{a.x + a.w - w - 8.0, a.y + 8.0},
+                                  {a.x + 8.0, a.y + 8.0},
+                                  {a.x + a.w - w - 8.0, a.y + a.h - h - 8.0},
                                   {a.x + 8.0, a.y + a.h - h - 8.0}};
     for (const auto& c : corners) {
       long hidden = 0;
@@ -213,14 +215,15 @@ void data_range(const std::vector<Series>& series, double& x0, double& x1, doubl
 }
 
 void check_plot_options(const PlotOptions& o) {
-  if (o.width_px < 300 || o.width_px > 6000) throw PlotError("--width must be in [300, 6000] px, got " + std::to_string(o.width_px));
+  if (o.width_px < 300 || o.width_px > 6000)
+    throw PlotError("--width must be in [300, 6000] px, got " + std::to_string(o.width_px));
   if (o.height_px != 0 && (o.height_px < 200 || o.height_px > 6000))
     throw PlotError("--height must be 0 (automatic) or in [200, 6000] px, got " + std::to_string(o.height_px));
   if (!(o.start_s >= 0.0) || !(o.end_s > o.start_s)) throw PlotError("the time window needs 0 <= --start < --end");
 }
 
-void line_plot(const std::filesystem::path& out, const PlotOptions& o, const std::string& title, const std::string& xlabel,
-               const std::string& ylabel, std::vector<Series>& series, bool zero_based_y) {
+void line_plot(const std::filesystem::path& out, const PlotOptions& o, const std::string& title,
+               const std::string& xlabel, const std::string& ylabel, std::vector<Series>& series, bool zero_based_y) {
   const int H = o.height_px > 0 ? o.height_px : 460;
   Canvas cv(out, o.width_px, H);
   Axes a;

@@ -11,9 +11,9 @@
 namespace animat::tools::detail {
 
 // Tableau-like categorical colours, distinct in print and for common colour blindness.
-inline constexpr Colour kBlue{0.122, 0.467, 0.706}, kRed{0.839, 0.153, 0.157}, kOrange{1.0, 0.498, 0.055}, kGreen{0.173, 0.627, 0.173},
-    kPurple{0.580, 0.404, 0.741}, kBrown{0.549, 0.337, 0.294}, kPink{0.890, 0.467, 0.761}, kGrey{0.498, 0.498, 0.498},
-    kOlive{0.737, 0.741, 0.133}, kCyan{0.090, 0.745, 0.812};
+inline constexpr Colour kBlue{0.122, 0.467, 0.706}, kRed{0.839, 0.153, 0.157}, kOrange{1.0, 0.498, 0.055},
+    kGreen{0.173, 0.627, 0.173}, kPurple{0.580, 0.404, 0.741}, kBrown{0.549, 0.337, 0.294}, kPink{0.890, 0.467, 0.761},
+    kGrey{0.498, 0.498, 0.498}, kOlive{0.737, 0.741, 0.133}, kCyan{0.090, 0.745, 0.812};
 const std::vector<Colour>& categorical();
 // Viridis, sampled at ten points: perceptually uniform and readable in grey.
 Colour viridis(double v);
@@ -38,8 +38,8 @@ struct Axes {
 
 inline constexpr double kTickFont = 11.0, kLabelFont = 12.5, kTitleFont = 14.0;
 
-void draw_axes(Canvas& cv, const Axes& a, const std::string& xlabel, const std::string& ylabel, bool x_labels = true, int yticks = 5,
-               bool grid = true);
+void draw_axes(Canvas& cv, const Axes& a, const std::string& xlabel, const std::string& ylabel, bool x_labels = true,
+               int yticks = 5, bool grid = true);
 
 struct Series {
   std::string label;
@@ -57,7 +57,7 @@ void data_range(const std::vector<Series>& series, double& x0, double& x1, doubl
 void check_plot_options(const PlotOptions& o);
 
 // One panel of series against x with a legend: the speed and fitness plots.
-void line_plot(const std::filesystem::path& out, const PlotOptions& o, const std::string& title, const std::string& xlabel,
-               const std::string& ylabel, std::vector<Series>& series, bool zero_based_y);
+void line_plot(const std::filesystem::path& out, const PlotOptions& o, const std::string& title,
+               const std::string& xlabel, const std::string& ylabel, std::vector<Series>& series, bool zero_based_y);
 
 }  // namespace animat::tools::detail

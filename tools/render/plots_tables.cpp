@@ -11,7 +11,8 @@
 namespace animat::tools {
 using namespace detail;
 
-void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesystem::path& out, const PlotOptions& options) {
+void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesystem::path& out,
+                         const PlotOptions& options) {
   check_plot_options(options);
   const std::vector<Series> table_series = read_speed_table(table);
   std::vector<Series> series;
@@ -30,7 +31,8 @@ void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesyst
     sorted.markers = true;
     series.push_back(std::move(sorted));
   }
-  line_plot(out, options, "Speed against drive (" + table.filename().string() + ")", "drive (tonic excitation)", "speed (m/s)", series, true);
+  line_plot(out, options, "Speed against drive (" + table.filename().string() + ")", "drive (tonic excitation)",
+            "speed (m/s)", series, true);
 }
 
 void plot_speed_vs_frequency(const std::filesystem::path& sweep_csv, const std::vector<double>& waves_bl,
@@ -58,8 +60,10 @@ void plot_speed_vs_frequency(const std::filesystem::path& sweep_csv, const std::
     }
     series.push_back(std::move(s));
   }
-  if (series.empty()) throw PlotError(sweep_csv.string() + ": no drive level reaches any of the wave lengths asked for");
-  line_plot(out, options, "Speed against frequency at constant wave length (" + sweep_csv.parent_path().filename().string() + ")",
+  if (series.empty())
+    throw PlotError(sweep_csv.string() + ": no drive level reaches any of the wave lengths asked for");
+  line_plot(out, options,
+            "Speed against frequency at constant wave length (" + sweep_csv.parent_path().filename().string() + ")",
             "frequency (Hz)", "speed (m/s)", series, true);
 }
 
@@ -74,7 +78,8 @@ void plot_fitness(const std::filesystem::path& log, const std::filesystem::path&
   read_fitness_log(log, best, mean);
   best.markers = best.x.size() <= 60;
   std::vector<Series> series{best, mean};
-  line_plot(out, options, "Fitness during evolution (" + log.filename().string() + ")", "generation", "fitness", series, true);
+  line_plot(out, options, "Fitness during evolution (" + log.filename().string() + ")", "generation", "fitness", series,
+            true);
 }
 
 }  // namespace animat::tools
@@ -88,8 +93,8 @@ void stack_png(const std::vector<std::filesystem::path>& inputs, const std::file
   for (const auto& in : inputs) {
     parts.emplace_back(cairo_image_surface_create_from_png(in.string().c_str()), &cairo_surface_destroy);
     if (cairo_surface_status(parts.back().get()) != CAIRO_STATUS_SUCCESS)
-      throw PlotError("--stack: cannot read '" + in.string() + "' as a PNG: " +
-                      cairo_status_to_string(cairo_surface_status(parts.back().get())));
+      throw PlotError("--stack: cannot read '" + in.string() +
+                      "' as a PNG: " + cairo_status_to_string(cairo_surface_status(parts.back().get())));
     width = std::max(width, cairo_image_surface_get_width(parts.back().get()));
     height += cairo_image_surface_get_height(parts.back().get());
   }

@@ -15,7 +15,8 @@ using scenes::TraceReader;
 using scenes::TraceTimeSpan;
 
 std::string scene_name(const TraceReader& r) {
-  return r.header().scene.empty() ? r.path().filename().string() : std::filesystem::path(r.header().scene).filename().string();
+  return r.header().scene.empty() ? r.path().filename().string()
+                                  : std::filesystem::path(r.header().scene).filename().string();
 }
 
 int segment_count(const TraceReader& r) {
@@ -33,8 +34,8 @@ void plot_activity(TraceReader& r, const std::filesystem::path& out, const PlotO
   std::vector<std::size_t> lc, rc;
   for (int s : o.segments) {
     if (s < 0 || s >= nseg)
-      throw PlotError("--segments: segment " + std::to_string(s) + " is not in the trace '" + r.path().string() + "' (it has segments 0-" +
-                      std::to_string(nseg - 1) + ")");
+      throw PlotError("--segments: segment " + std::to_string(s) + " is not in the trace '" + r.path().string() +
+                      "' (it has segments 0-" + std::to_string(nseg - 1) + ")");
     lc.push_back(r.column(cols::mn_left(s)));
     rc.push_back(r.column(cols::mn_right(s)));
   }
@@ -56,7 +57,8 @@ void plot_activity(TraceReader& r, const std::filesystem::path& out, const PlotO
   if (left[0].x.empty()) throw PlotError(r.path().string() + ": no samples in the chosen time window");
   const double top = 42, bottom = 56, gap = 14;
   const double panel_h = (H - top - bottom - gap * static_cast<double>(n - 1)) / static_cast<double>(n);
-  cv.text(o.title.empty() ? "Motoneuron activity (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px, 24, kTitleFont, Align::centre, 0.0, true);
+  cv.text(o.title.empty() ? "Motoneuron activity (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px, 24, kTitleFont,
+          Align::centre, 0.0, true);
   for (std::size_t i = 0; i < n; ++i) {
     left[i].label = "left MN";
     left[i].colour = kBlue;
@@ -88,7 +90,8 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
   // The time axis needs the duration before binning: a cheap first pass over the time column.
   const TraceTimeSpan span = scenes::scan_time_span(r.path());
   const double t0 = std::max(o.start_s, span.first_s), t1 = std::min(o.end_s, span.last_s);
-  if (span.rows == 0 || !(t1 > t0)) throw PlotError(r.path().string() + ": fewer than two samples in the chosen time window");
+  if (span.rows == 0 || !(t1 > t0))
+    throw PlotError(r.path().string() + ": fewer than two samples in the chosen time window");
   const int H = o.height_px > 0 ? o.height_px : 560;
   Canvas cv(out, o.width_px, H);
   Axes a;
@@ -109,7 +112,8 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
     rcol.push_back(r.column(cols::mn_right(s)));
   }
   auto at = [&](int side, int seg, int bin) -> double& {
-    return sum[(static_cast<std::size_t>(side) * static_cast<std::size_t>(nseg) + static_cast<std::size_t>(seg)) * static_cast<std::size_t>(bins) +
+    return sum[(static_cast<std::size_t>(side) * static_cast<std::size_t>(nseg) + static_cast<std::size_t>(seg)) *
+                   static_cast<std::size_t>(bins) +
                static_cast<std::size_t>(bin)];
   };
   while (r.next()) {
@@ -132,8 +136,8 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
       }
   double vmin = 0.0;
   round_range(vmin, vmax, 5);
-  cv.text(o.title.empty() ? "Motoneuron activity along the body (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px, 24, kTitleFont,
-          Align::centre, 0.0, true);
+  cv.text(o.title.empty() ? "Motoneuron activity along the body (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px,
+          24, kTitleFont, Align::centre, 0.0, true);
   const char* names[] = {"left MN", "right MN"};
   for (int side = 0; side < 2; ++side) {
     a.y = top + side * (panel_h + gap);
@@ -156,7 +160,8 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
         if (count[static_cast<std::size_t>(b)] > 0) last = b;
         const double v = src >= 0 ? at(side, s, src) / count[static_cast<std::size_t>(src)] : 0.0;
         const Colour c = viridis((0.5 * v - 0.5 * vmin) / (0.5 * vmax - 0.5 * vmin));  // halves: no overflow
-        row[b] = static_cast<std::uint32_t>(std::lround(c.r * 255)) << 16 | static_cast<std::uint32_t>(std::lround(c.g * 255)) << 8 |
+        row[b] = static_cast<std::uint32_t>(std::lround(c.r * 255)) << 16 |
+                 static_cast<std::uint32_t>(std::lround(c.g * 255)) << 8 |
                  static_cast<std::uint32_t>(std::lround(c.b * 255));
       }
     }
@@ -196,7 +201,8 @@ void plot_heatmap(TraceReader& r, const std::filesystem::path& out, const PlotOp
   cairo_rectangle(cr, std::round(bar.x) + 0.5, std::round(bar.y) + 0.5, bar.w, std::round(bar.h));
   cairo_stroke(cr);
   const Ticks bt = nice_ticks(vmin, vmax, 5);
-  for (double v : bt.values) cv.text(tick_label(v, bt.decimals), bar.x + bar.w + 5, bar.py(v) + 4, kTickFont, Align::left);
+  for (double v : bt.values)
+    cv.text(tick_label(v, bt.decimals), bar.x + bar.w + 5, bar.py(v) + 4, kTickFont, Align::left);
   cv.text("MN output", bar.x + bar.w + 46, bar.y + 0.5 * bar.h, kLabelFont, Align::centre, 90.0);
   cv.finish();
 }
@@ -215,13 +221,14 @@ void plot_joints(TraceReader& r, const std::filesystem::path& out, const PlotOpt
   for (std::size_t i = 0; i < joints.size(); ++i) {
     const int j = joints[i];
     if (j < 0 || j >= njoint)
-      throw PlotError("--joints: joint " + std::to_string(j) + " is not in the trace '" + r.path().string() + "' (it has joints 0-" +
-                      std::to_string(njoint - 1) + ")");
+      throw PlotError("--joints: joint " + std::to_string(j) + " is not in the trace '" + r.path().string() +
+                      "' (it has joints 0-" + std::to_string(njoint - 1) + ")");
     jc.push_back(r.column(cols::joint_angle(j)));
     Series s;
     s.label = "joint " + std::to_string(j);
     // Head to tail from dark to light, so the travelling wave reads as a colour sweep.
-    s.colour = viridis(joints.size() == 1 ? 0.2 : 0.9 * static_cast<double>(i) / static_cast<double>(joints.size() - 1));
+    s.colour =
+        viridis(joints.size() == 1 ? 0.2 : 0.9 * static_cast<double>(i) / static_cast<double>(joints.size() - 1));
     series.push_back(std::move(s));
   }
   const int H = o.height_px > 0 ? o.height_px : 420;
@@ -246,7 +253,8 @@ void plot_joints(TraceReader& r, const std::filesystem::path& out, const PlotOpt
   a.y0 = -m;  // symmetric: left and right bending read alike
   a.y1 = m;
   round_range(a.y0, a.y1, 6);
-  cv.text(o.title.empty() ? "Joint angles (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px, 24, kTitleFont, Align::centre, 0.0, true);
+  cv.text(o.title.empty() ? "Joint angles (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px, 24, kTitleFont,
+          Align::centre, 0.0, true);
   draw_axes(cv, a, "time (s)", "joint angle (rad)", true, 6);
   std::vector<const Series*> entries;
   for (const auto& s : series) {
@@ -261,7 +269,8 @@ void plot_joints(TraceReader& r, const std::filesystem::path& out, const PlotOpt
 void plot_gait(TraceReader& r, const std::filesystem::path& out, const PlotOptions& o) {
   static const char* kNames[] = {"fore-left", "fore-right", "hind-left", "hind-right"};
   std::vector<std::size_t> sc;
-  while (r.find_column(cols::limb_stance(static_cast<int>(sc.size())))) sc.push_back(r.column(cols::limb_stance(static_cast<int>(sc.size()))));
+  while (r.find_column(cols::limb_stance(static_cast<int>(sc.size()))))
+    sc.push_back(r.column(cols::limb_stance(static_cast<int>(sc.size()))));
   if (sc.empty())
     throw TraceError(r.path().string() + ": the trace has no limb stance columns (" + cols::limb_stance(0) +
                      ", ...); it was written by a body without limbs");
@@ -287,8 +296,8 @@ void plot_gait(TraceReader& r, const std::filesystem::path& out, const PlotOptio
   a.x1 = t.back();
   a.y0 = 0;
   a.y1 = static_cast<double>(n);
-  cv.text(o.title.empty() ? "Gait diagram: stance phases (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px, 24, kTitleFont,
-          Align::centre, 0.0, true);
+  cv.text(o.title.empty() ? "Gait diagram: stance phases (" + scene_name(r) + ")" : o.title, 0.5 * o.width_px, 24,
+          kTitleFont, Align::centre, 0.0, true);
   cairo_t* cr = cv.cr();
   const double row_h = a.h / static_cast<double>(n);
   for (std::size_t k = 0; k < n; ++k) {
@@ -311,14 +320,23 @@ void plot_gait(TraceReader& r, const std::filesystem::path& out, const PlotOptio
 }
 }  // namespace
 
-void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::filesystem::path& out, const PlotOptions& options) {
+void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::filesystem::path& out,
+                const PlotOptions& options) {
   check_plot_options(options);
   TraceReader reader(trace);
   switch (kind) {
-    case TracePlot::activity: plot_activity(reader, out, options); break;
-    case TracePlot::heatmap: plot_heatmap(reader, out, options); break;
-    case TracePlot::joints: plot_joints(reader, out, options); break;
-    case TracePlot::gait: plot_gait(reader, out, options); break;
+    case TracePlot::activity:
+      plot_activity(reader, out, options);
+      break;
+    case TracePlot::heatmap:
+      plot_heatmap(reader, out, options);
+      break;
+    case TracePlot::joints:
+      plot_joints(reader, out, options);
+      break;
+    case TracePlot::gait:
+      plot_gait(reader, out, options);
+      break;
   }
 }
 

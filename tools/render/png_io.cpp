@@ -30,8 +30,8 @@ bool write_png_stream(std::FILE* file, const Image& image, std::string& error) {
     return false;
   }
   png_init_io(png, file);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width), static_cast<png_uint_32>(image.height), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   // Level 3 is within a few percent of the default's size at a fraction of its time for these
   // flat-coloured images.
   png_set_compression_level(png, 3);
@@ -56,7 +56,8 @@ void write_png(scenes::PendingFile& out, const Image& image) {
       image.rgb.size() != 3 * static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height))
     throw RenderError("cannot write '" + out.path().string() + "': empty or inconsistent image");
   std::string error;
-  if (!write_png_stream(out.file(), image, error)) throw RenderError("cannot write '" + out.path().string() + "': libpng: " + error);
+  if (!write_png_stream(out.file(), image, error))
+    throw RenderError("cannot write '" + out.path().string() + "': libpng: " + error);
 }
 }  // namespace detail
 

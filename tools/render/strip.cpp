@@ -47,7 +47,8 @@ void render_strip(const std::filesystem::path& trace, const std::filesystem::pat
   render_figure({trace}, png, options);
 }
 
-void render_figure(const std::vector<std::filesystem::path>& traces, const std::filesystem::path& png, const RenderOptions& options) {
+void render_figure(const std::vector<std::filesystem::path>& traces, const std::filesystem::path& png,
+                   const RenderOptions& options) {
   // Created first, so an unwritable output fails before the work.
   scenes::PendingFile out(png);
   const RenderedStrip strip = render_strip_image(traces, options);

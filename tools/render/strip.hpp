@@ -79,7 +79,6 @@ struct BodyShape {
   Vec2 centroid;
 };
 
-
 BodyShape make_shape(const scenes::TraceHeader& header, const scenes::BodyFrame& frame);
 
 // ---------------------------------------------------------------------------------------------
@@ -90,8 +89,8 @@ struct Section {
   scenes::TraceHeader header;
   std::vector<scenes::BodyFrame> frames;
   std::vector<BodyShape> shapes;
-  double every_s = 0.0;      // as asked; 0 when frames were spread evenly
-  double diverged_at = -1.0; // s, first non-finite pose (snapshots stop there), -1 if none
+  double every_s = 0.0;       // as asked; 0 when frames were spread evenly
+  double diverged_at = -1.0;  // s, first non-finite pose (snapshots stop there), -1 if none
   // Layout (final pixels).
   int top = 0, height = 0, margin_left = 0, margin_bottom = 0;
   std::size_t first_view = 0;
@@ -106,13 +105,15 @@ StripPlan plan_sections(std::vector<Section>& sections, const RenderOptions& o);
 
 class Painter;
 void draw_body(const Painter& p, const BodyShape& b, const SnapshotView& v, double scale);
-void draw_grid(const Painter& p, const SnapshotView& v, double scale, double spacing, double x_left, double x_right, double y_top,
-               double y_bottom, Colour col);
-void draw_sections_gl(const std::vector<Section>& sections, const StripPlan& plan, const RenderOptions& o, const Painter& p);
+void draw_grid(const Painter& p, const SnapshotView& v, double scale, double spacing, double x_left, double x_right,
+               double y_top, double y_bottom, Colour col);
+void draw_sections_gl(const std::vector<Section>& sections, const StripPlan& plan, const RenderOptions& o,
+                      const Painter& p);
 
 void text(cairo_t* cr, const std::string& s, double x, double y, double size, Align align, Colour c = kText);
 std::string format_seconds(double t);
 void draw_scale_bar(cairo_t* cr, double x_right, double y, double scale, double bar_m);
-void draw_sections_text(cairo_t* cr, const std::vector<Section>& sections, const StripPlan& plan, const RenderOptions& o);
+void draw_sections_text(cairo_t* cr, const std::vector<Section>& sections, const StripPlan& plan,
+                        const RenderOptions& o);
 
 }  // namespace animat::tools::detail

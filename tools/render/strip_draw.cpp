@@ -47,8 +47,8 @@ void draw_body(const Painter& p, const BodyShape& b, const SnapshotView& v, doub
   }
 }
 
-void draw_grid(const Painter& p, const SnapshotView& v, double scale, double spacing, double x_left, double x_right, double y_top,
-               double y_bottom, Colour col) {
+void draw_grid(const Painter& p, const SnapshotView& v, double scale, double spacing, double x_left, double x_right,
+               double y_top, double y_bottom, Colour col) {
   const double wx_left = v.x0_m + (x_left - v.origin_x_px) / scale;
   const double wx_right = v.x0_m + (x_right - v.origin_x_px) / scale;
   // More lines than pixel columns would be a solid fill, and a long or endless loop at an
@@ -60,7 +60,8 @@ void draw_grid(const Painter& p, const SnapshotView& v, double scale, double spa
   }
 }
 
-void draw_sections_gl(const std::vector<Section>& sections, const StripPlan& plan, const RenderOptions& o, const Painter& p) {
+void draw_sections_gl(const std::vector<Section>& sections, const StripPlan& plan, const RenderOptions& o,
+                      const Painter& p) {
   const bool stack = o.layout == StripLayout::stack;
   p.clear({1.0, 1.0, 1.0});
   for (const Section& sec : sections) {
@@ -71,9 +72,11 @@ void draw_sections_gl(const std::vector<Section>& sections, const StripPlan& pla
     const std::size_t n = sec.frames.size();
     if (stack) {
       p.rect(x_left, area_top, x_right - x_left, area_bottom - area_top, pal.background);
-      draw_grid(p, plan.snapshots[sec.first_view], plan.scale_px_per_m, o.grid_spacing_m, x_left, x_right, area_top, area_bottom, pal.grid);
+      draw_grid(p, plan.snapshots[sec.first_view], plan.scale_px_per_m, o.grid_spacing_m, x_left, x_right, area_top,
+                area_bottom, pal.grid);
       p.scissor(x_left, area_top, x_right - x_left, area_bottom - area_top);
-      for (std::size_t k = 0; k < n; ++k) draw_body(p, sec.shapes[k], plan.snapshots[sec.first_view + k], plan.scale_px_per_m);
+      for (std::size_t k = 0; k < n; ++k)
+        draw_body(p, sec.shapes[k], plan.snapshots[sec.first_view + k], plan.scale_px_per_m);
       p.no_scissor();
     } else {
       for (std::size_t k = 0; k < n; ++k) {
@@ -89,7 +92,8 @@ void draw_sections_gl(const std::vector<Section>& sections, const StripPlan& pla
     }
   }
   glFinish();
-  if (const GLenum e = glGetError(); e != GL_NO_ERROR) throw RenderError("OpenGL error " + std::to_string(e) + " while drawing the strip");
+  if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+    throw RenderError("OpenGL error " + std::to_string(e) + " while drawing the strip");
 }
 
 }  // namespace animat::tools::detail

@@ -12,15 +12,18 @@ namespace animat::tools::detail {
 void check_options(const RenderOptions& o) {
   auto bad = [](const std::string& m) { throw RenderError(m); };
   if (o.width_px < 200 || o.width_px > RenderOptions::kMaxPixels)
-    bad("--width must be in [200, " + std::to_string(RenderOptions::kMaxPixels) + "] px, got " + std::to_string(o.width_px));
+    bad("--width must be in [200, " + std::to_string(RenderOptions::kMaxPixels) + "] px, got " +
+        std::to_string(o.width_px));
   if (o.height_px != 0 && (o.height_px < 80 || o.height_px > RenderOptions::kMaxPixels))
-    bad("--height must be 0 (automatic) or in [80, " + std::to_string(RenderOptions::kMaxPixels) + "] px, got " + std::to_string(o.height_px));
+    bad("--height must be 0 (automatic) or in [80, " + std::to_string(RenderOptions::kMaxPixels) + "] px, got " +
+        std::to_string(o.height_px));
   if (!(o.every_s >= 0.0) || !std::isfinite(o.every_s)) bad("--every must be > 0 s");
   if (o.frames < 0 || o.frames > RenderOptions::kMaxFrames)
     bad("--frames must be in [1, " + std::to_string(RenderOptions::kMaxFrames) + "], got " + std::to_string(o.frames));
   if (!(o.start_s >= 0.0) || !std::isfinite(o.start_s)) bad("--start must be a time >= 0 s");
   if (!(o.end_s > o.start_s)) bad("--end must be later than --start");
-  if (o.supersample < 1 || o.supersample > 4) bad("--supersample must be in [1, 4], got " + std::to_string(o.supersample));
+  if (o.supersample < 1 || o.supersample > 4)
+    bad("--supersample must be in [1, 4], got " + std::to_string(o.supersample));
   if (!(o.grid_spacing_m > 0.0) || !(o.scale_bar_m > 0.0)) bad("grid spacing and scale bar must be > 0 m");
 }
 
@@ -47,8 +50,8 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
     const double first = std::max(o.start_s, span.first_s);
     const double last = std::min(o.end_s, span.last_s);
     if (first > last)
-      throw RenderError(path.string() + ": no samples in the chosen time window (the trace covers " + std::to_string(span.first_s) +
-                        " to " + std::to_string(span.last_s) + " s)");
+      throw RenderError(path.string() + ": no samples in the chosen time window (the trace covers " +
+                        std::to_string(span.first_s) + " to " + std::to_string(span.last_s) + " s)");
     if (o.frames > 0) {
       const int n = o.frames;
       for (int k = 0; k < n; ++k) targets.push_back(n == 1 ? first : first + (last - first) * k / (n - 1));
@@ -104,8 +107,9 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
     sec.frames.push_back(std::move(frame));
   }
   if (sec.frames.empty())
-    throw RenderError(path.string() + ": no snapshot in the chosen time window (start " + std::to_string(o.start_s) + " s)" +
-                      (sec.diverged_at >= 0.0 ? "; the run diverged at t = " + std::to_string(sec.diverged_at) + " s" : ""));
+    throw RenderError(
+        path.string() + ": no snapshot in the chosen time window (start " + std::to_string(o.start_s) + " s)" +
+        (sec.diverged_at >= 0.0 ? "; the run diverged at t = " + std::to_string(sec.diverged_at) + " s" : ""));
   // Rigid links joined end to end span at most the sum of their lengths and widths. A snapshot
   // far wider than that is not a body but corrupt positions (1e300 m, say), which would only
   // give a picture of nothing at an absurd scale.
@@ -117,7 +121,8 @@ Section load_section(const std::filesystem::path& path, const RenderOptions& o) 
     const double span = std::max(b.xmax - b.xmin, b.ymax - b.ymin);
     if (reach_m > 0.0 && !(span <= 2.0 * reach_m)) {
       char msg[256];
-      std::snprintf(msg, sizeof msg, ": at t = %g s the link positions span %g m, more than the body's links can reach (%g m)",
+      std::snprintf(msg, sizeof msg,
+                    ": at t = %g s the link positions span %g m, more than the body's links can reach (%g m)",
                     sec.frames[k].t_s, span, reach_m);
       throw RenderError(path.string() + msg + "; the trace's pose columns are not a body");
     }

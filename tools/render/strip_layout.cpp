@@ -50,14 +50,17 @@ StripPlan plan_sections(std::vector<Section>& sections, const RenderOptions& o) 
     // at the width's scale would otherwise ask for an image of any height.
     const int height_px = o.height_px > 0 ? o.height_px : RenderOptions::kMaxPixels;
     const double hs = static_cast<double>(height_px) / nsec - kCaption - bottom;
-    if (hs < 10) throw RenderError("--height " + std::to_string(height_px) + " px leaves no room for " + std::to_string(nsec) + " strips");
+    if (hs < 10)
+      throw RenderError("--height " + std::to_string(height_px) + " px leaves no room for " + std::to_string(nsec) +
+                        " strips");
     sy = stack ? hs / (n * (e.max_h + 2 * kPadY_m)) : hs / (e.max_h + 2 * kPadY_m);
     scale = std::min({scale, sx, sy});
   }
   if (!(scale > 0.0) || !std::isfinite(scale)) {
     std::string traces;
     for (const auto& sec : sections) traces += (traces.empty() ? "" : ", ") + sec.trace.string();
-    throw RenderError(traces + ": the bodies have no extent that fits a picture (link sizes or positions out of any scale)");
+    throw RenderError(traces +
+                      ": the bodies have no extent that fits a picture (link sizes or positions out of any scale)");
   }
 
   StripPlan plan;
@@ -72,7 +75,8 @@ StripPlan plan_sections(std::vector<Section>& sections, const RenderOptions& o) 
     if (o.height_px > 0) {
       h = o.height_px / nsec + (s == nsec - 1 ? o.height_px % nsec : 0);
     } else {
-      const double body_h = stack ? static_cast<double>(n) * (e.max_h + 2 * kPadY_m) * scale : (e.max_h + 2 * kPadY_m) * scale;
+      const double body_h =
+          stack ? static_cast<double>(n) * (e.max_h + 2 * kPadY_m) * scale : (e.max_h + 2 * kPadY_m) * scale;
       h = kCaption + bottom + static_cast<int>(std::ceil(body_h));
     }
     sec.top = top;

@@ -51,12 +51,14 @@ void draw_scale_bar(cairo_t* cr, double x_right, double y, double scale, double 
 }
 
 std::string section_title(const Section& sec) {
-  std::string name = sec.header.scene.empty() ? sec.trace.filename().string() : std::filesystem::path(sec.header.scene).filename().string();
+  std::string name = sec.header.scene.empty() ? sec.trace.filename().string()
+                                              : std::filesystem::path(sec.header.scene).filename().string();
   std::string what = sec.header.medium == "water" ? "swimming" : sec.header.medium == "ground" ? "walking" : "body";
   return what + " (" + name + ")";
 }
 
-void draw_sections_text(cairo_t* cr, const std::vector<Section>& sections, const StripPlan& plan, const RenderOptions& o) {
+void draw_sections_text(cairo_t* cr, const std::vector<Section>& sections, const StripPlan& plan,
+                        const RenderOptions& o) {
   const bool stack = o.layout == StripLayout::stack;
   for (const Section& sec : sections) {
     const std::size_t n = sec.frames.size();
@@ -99,7 +101,8 @@ void draw_sections_text(cairo_t* cr, const std::vector<Section>& sections, const
       if (stack)
         text(cr, format_seconds(v.t_s), sec.margin_left - 8, v.origin_y_px + 4, 12, Align::right);
       else
-        text(cr, format_seconds(v.t_s), v.clip_x_px + 0.5 * v.clip_w_px, v.clip_y_px + v.clip_h_px + 15, 12, Align::centre);
+        text(cr, format_seconds(v.t_s), v.clip_x_px + 0.5 * v.clip_w_px, v.clip_y_px + v.clip_h_px + 15, 12,
+             Align::centre);
     }
     draw_scale_bar(cr, o.width_px - kMarginRight, sec.top + sec.height - 14, plan.scale_px_per_m, o.scale_bar_m);
   }

@@ -40,10 +40,13 @@ std::optional<double> field(std::string_view text, const std::string& where) {
 std::vector<WavePoint> speed_along_wave(const std::filesystem::path& sweep_csv, double wave_bl) {
   if (!(std::isfinite(wave_bl) && wave_bl > 0.0)) throw StudyError("wave length must be > 0 body lengths");
   std::istringstream in(read_input(sweep_csv, kMaxSweepTableBytes, "sweep table"));
-  const char* names[] = {"drive.global", "drive.extra", "frequency_hz", "wavelength_body_lengths", "speed_m_s", "diverged"};
+  const char* names[] = {"drive.global", "drive.extra", "frequency_hz", "wavelength_body_lengths",
+                         "speed_m_s",    "diverged"};
   std::vector<std::size_t> col;
   std::size_t ncols = 0;
-  struct Row { double extra, wave, f, speed; };
+  struct Row {
+    double extra, wave, f, speed;
+  };
   std::map<double, std::vector<Row>> by_global;
   std::string line;
   long line_no = 0;
@@ -54,15 +57,19 @@ std::vector<WavePoint> speed_along_wave(const std::filesystem::path& sweep_csv, 
     const std::string where = sweep_csv.string() + ":" + std::to_string(line_no);
     if (col.empty()) {
       for (const char* n : names) {
-        const auto it = std::find_if(f.begin(), f.end(), [&](std::string_view x) { return scenes::text::trim(x) == n; });
+        const auto it =
+            std::find_if(f.begin(), f.end(), [&](std::string_view x) { return scenes::text::trim(x) == n; });
         if (it == f.end())
-          throw StudyError(where + ": no column '" + n + "' (a sweep.csv of animat sweep --vary drive.global=... --vary drive.extra=... on a closed-loop scene)");
+          throw StudyError(
+              where + ": no column '" + n +
+              "' (a sweep.csv of animat sweep --vary drive.global=... --vary drive.extra=... on a closed-loop scene)");
         col.push_back(static_cast<std::size_t>(it - f.begin()));
       }
       ncols = f.size();
       continue;
     }
-    if (f.size() != ncols) throw StudyError(where + ": expected " + std::to_string(ncols) + " columns, found " + std::to_string(f.size()));
+    if (f.size() != ncols)
+      throw StudyError(where + ": expected " + std::to_string(ncols) + " columns, found " + std::to_string(f.size()));
     std::optional<double> v[6];
     for (std::size_t i = 0; i < 6; ++i) v[i] = field(f[col[i]], where + ": column '" + names[i] + "'");
     if (!v[0] || !v[1]) throw StudyError(where + ": drive.global and drive.extra must be given");
@@ -115,7 +122,8 @@ MnShape mn_shape(const std::filesystem::path& run_dir) {
     d << m.at("drive").at("global").get<double>() << "+" << m.at("drive").at("extra").get<double>();
     out.drive = d.str();
     if (m.contains("speed_m_s") && m["speed_m_s"].is_number()) out.speed_m_s = m["speed_m_s"].get<double>();
-    if (m.contains("tail_amplitude_m") && m["tail_amplitude_m"].is_number()) out.tail_amplitude_m = m["tail_amplitude_m"].get<double>();
+    if (m.contains("tail_amplitude_m") && m["tail_amplitude_m"].is_number())
+      out.tail_amplitude_m = m["tail_amplitude_m"].get<double>();
   } catch (const nlohmann::json::exception& e) {
     throw StudyError(metrics_path.string() + ": " + e.what());
   }
@@ -123,10 +131,13 @@ MnShape mn_shape(const std::filesystem::path& run_dir) {
   std::vector<int> joints;
   for (int j = 0; trace.find_column(tc::joint_angle(j)); ++j) joints.push_back(j);
   if (joints.empty()) throw StudyError(trace.path().string() + ": no joint columns (a closed-loop run is needed)");
-  struct Cols { std::size_t left, right, angle; };
+  struct Cols {
+    std::size_t left, right, angle;
+  };
   std::vector<Cols> cols;
   for (int j : joints)
-    cols.push_back({trace.column(tc::mn_left(10 * j + 9)), trace.column(tc::mn_right(10 * j + 9)), trace.column(tc::joint_angle(j))});
+    cols.push_back({trace.column(tc::mn_left(10 * j + 9)), trace.column(tc::mn_right(10 * j + 9)),
+                    trace.column(tc::joint_angle(j))});
   std::vector<double> t;
   std::vector<std::vector<double>> left(joints.size()), right(joints.size());
   while (trace.next()) {

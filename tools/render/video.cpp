@@ -16,7 +16,8 @@ namespace animat::tools {
 using namespace detail;
 
 std::filesystem::path find_executable(const std::string& name) {
-  if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? std::filesystem::path(name) : std::filesystem::path();
+  if (name.find('/') != std::string::npos)
+    return ::access(name.c_str(), X_OK) == 0 ? std::filesystem::path(name) : std::filesystem::path();
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "");
   std::string dir;
@@ -61,7 +62,8 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
   const auto ffmpeg = find_executable(o.ffmpeg);
   if (ffmpeg.empty())
     throw RenderError("--video needs the '" + o.ffmpeg +
-                      "' executable, which is not on PATH; install it (Debian: apt-get install ffmpeg) or render a PNG strip with --out");
+                      "' executable, which is not on PATH; install it (Debian: apt-get install ffmpeg) or render a PNG "
+                      "strip with --out");
   // yuv420p needs even sizes.
   const int W = o.width_px & ~1, H = o.height_px & ~1;
 
@@ -77,8 +79,9 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
 
   scenes::PendingFile out(mp4);
   out.close();
-  const std::string command = shell_quote(ffmpeg.string()) + " -loglevel error -y -f rawvideo -pixel_format rgb24 -video_size " +
-                              std::to_string(W) + "x" + std::to_string(H) + " -framerate " + std::to_string(o.fps) +
+  const std::string command = shell_quote(ffmpeg.string()) +
+                              " -loglevel error -y -f rawvideo -pixel_format rgb24 -video_size " + std::to_string(W) +
+                              "x" + std::to_string(H) + " -framerate " + std::to_string(o.fps) +
                               " -i - -c:v libx264 -pix_fmt yuv420p -f mp4 " + shell_quote(out.temp_path().string());
   std::lock_guard<std::mutex> lock(render_mutex());
   FILE* pipe = ::popen(command.c_str(), "w");
@@ -123,15 +126,16 @@ void render_video(const std::filesystem::path& trace, const std::filesystem::pat
       draw_scale_bar(cr.get(), W - kMarginRight, H - 14, scale, 0.1);
     }
     const Image img = surface_to_image(surface.get());
-    if (std::fwrite(img.rgb.data(), 1, img.rgb.size(), pipe) != img.rgb.size()) throw RenderError("ffmpeg stopped reading frames");
+    if (std::fwrite(img.rgb.data(), 1, img.rgb.size(), pipe) != img.rgb.size())
+      throw RenderError("ffmpeg stopped reading frames");
     ++frames;
   }
   const int status = ::pclose(pipe);
   pipe = nullptr;
   if (frames == 0) throw RenderError(trace.string() + ": no frames in the chosen time window");
-  if (status != 0) throw RenderError("ffmpeg failed (status " + std::to_string(status) + ") writing '" + mp4.string() + "'");
+  if (status != 0)
+    throw RenderError("ffmpeg failed (status " + std::to_string(status) + ") writing '" + mp4.string() + "'");
   out.commit();
 }
-
 
 }  // namespace animat::tools

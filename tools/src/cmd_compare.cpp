@@ -31,8 +31,8 @@ int run(const Options& o) {
   };
   std::printf("compare %s over %g s (settle %g s)\n", o.scene.scene.c_str(), scene.simulation.duration_s,
               scene.analysis.settle_s);
-  std::printf("  speed_m_s: ode %.5f, reference %.5f, relative difference %.3g\n", speed(c.ode),
-              speed(c.reference), c.speed_rel_diff);
+  std::printf("  speed_m_s: ode %.5f, reference %.5f, relative difference %.3g\n", speed(c.ode), speed(c.reference),
+              c.speed_rel_diff);
   std::printf("  head_path_max_dev_mm: %.4g\n", c.head_path_max_dev_mm);
   std::printf("  joint_angle_rms_diff_rad: %.4g\n", c.joint_angle_rms_diff_rad);
   if (c.ode.diverged) std::printf("  ODE DIVERGED: %s\n", c.ode.divergence_reason.c_str());
@@ -41,23 +41,24 @@ int run(const Options& o) {
   return c.ode.diverged || c.reference.diverged ? 3 : 0;
 }
 
-const RegisterCommand registration{Command{
-    "compare", "Run a closed-loop scene on ODE and on the reference mechanics and compare them",
-    [](CLI::App& sub) -> std::function<int()> {
-      auto o = std::make_shared<Options>();
-      add_scene_options(sub, o->scene, "Closed-loop scene file (TOML), e.g. scenes/lamprey_swim.toml",
-                        "Override a scene key (repeatable), as for simulate", {.backend = false});
-      sub.add_option("--out", o->out, "Output directory for compare.json (created if missing)")
-          ->required()
-          ->type_name("DIR")->check(non_empty_path());
-      sub.footer(
-          "Both backends run the same scene in lockstep; compare.json holds each backend's speed_m_s,\n"
-          "heading, frequency and lag, their relative speed difference speed_rel_diff, the largest\n"
-          "distance between the two head paths head_path_max_dev_mm (head-link centres, every sample),\n"
-          "and joint_angle_rms_diff_rad (RMS over trunk joints and samples after analysis.settle_s).\n"
-          "Exit status: 0 done, 1 bad input or write error, 2 usage, 3 a backend diverged.");
-      return [o] { return run(*o); };
-    }}};
+const RegisterCommand registration{
+    Command{"compare", "Run a closed-loop scene on ODE and on the reference mechanics and compare them",
+            [](CLI::App& sub) -> std::function<int()> {
+              auto o = std::make_shared<Options>();
+              add_scene_options(sub, o->scene, "Closed-loop scene file (TOML), e.g. scenes/lamprey_swim.toml",
+                                "Override a scene key (repeatable), as for simulate", {.backend = false});
+              sub.add_option("--out", o->out, "Output directory for compare.json (created if missing)")
+                  ->required()
+                  ->type_name("DIR")
+                  ->check(non_empty_path());
+              sub.footer(
+                  "Both backends run the same scene in lockstep; compare.json holds each backend's speed_m_s,\n"
+                  "heading, frequency and lag, their relative speed difference speed_rel_diff, the largest\n"
+                  "distance between the two head paths head_path_max_dev_mm (head-link centres, every sample),\n"
+                  "and joint_angle_rms_diff_rad (RMS over trunk joints and samples after analysis.settle_s).\n"
+                  "Exit status: 0 done, 1 bad input or write error, 2 usage, 3 a backend diverged.");
+              return [o] { return run(*o); };
+            }}};
 
 }  // namespace
 }  // namespace animat::tools

@@ -17,23 +17,29 @@ struct PlotArgs {
 
 const RegisterCommand kPlot{{
     "plot",
-    "Plot a trace (MN activity, heat map, joint angles), speed against drive or frequency, or fitness against generation (PNG or SVG)",
+    "Plot a trace (MN activity, heat map, joint angles), speed against drive or frequency, or fitness against "
+    "generation (PNG or SVG)",
     [](CLI::App& sub) -> std::function<int()> {
       auto a = std::make_shared<PlotArgs>();
       auto* trace = sub.add_option("--trace", a->trace, "trace.csv to plot (with --kind)");
       auto* log = sub.add_option("--log", a->log, "evolution log (JSON lines: generation, best_fitness, mean_fitness)");
-      auto* speed = sub.add_option("--speed-vs-drive", a->speed_table, "table of drive,speed_m_s[,series] (CSV) or a JSON array");
-      auto* sweep = sub.add_option("--speed-vs-frequency", a->sweep,
-                                   "sweep.csv of animat sweep --vary drive.global=... --vary drive.extra=... (closed loop): "
-                                   "speed against frequency along constant wave lengths (--waves)");
+      auto* speed =
+          sub.add_option("--speed-vs-drive", a->speed_table, "table of drive,speed_m_s[,series] (CSV) or a JSON array");
+      auto* sweep =
+          sub.add_option("--speed-vs-frequency", a->sweep,
+                         "sweep.csv of animat sweep --vary drive.global=... --vary drive.extra=... (closed loop): "
+                         "speed against frequency along constant wave lengths (--waves)");
       auto* stack = sub.add_option("--stack", a->stack, "PNGs to put one above the other into --out (repeatable)");
       trace->excludes(log)->excludes(speed)->excludes(sweep)->excludes(stack);
       log->excludes(speed)->excludes(sweep)->excludes(stack);
       speed->excludes(sweep)->excludes(stack);
       sweep->excludes(stack);
-      sub.add_option("--waves", a->waves, "with --speed-vs-frequency: wave lengths in body lengths, e.g. 0.8,1,1.2 (default 1)")
+      sub.add_option("--waves", a->waves,
+                     "with --speed-vs-frequency: wave lengths in body lengths, e.g. 0.8,1,1.2 (default 1)")
           ->delimiter(',');
-      sub.add_option("--kind", a->kind, "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints, gait (stance phases)")
+      sub.add_option("--kind", a->kind,
+                     "with --trace: activity (MN output of chosen segments), heatmap (segment x time), joints, gait "
+                     "(stance phases)")
           ->check(CLI::IsMember({"activity", "heatmap", "joints", "gait"}));
       sub.add_option("--out", a->out, "output file; .png or .svg")->required()->check(non_empty_path());
       sub.add_option("--segments", a->options.segments, "activity: segments to draw, e.g. 10,50,90 (0 = head)")
@@ -50,7 +56,7 @@ const RegisterCommand kPlot{{
       return [a, &sub]() {
         if (sub.count("--end") > 0) a->options.end_s = a->end_s;
         if (!a->trace.empty()) {
-          const TracePlot kind = a->kind == "heatmap" ? TracePlot::heatmap
+          const TracePlot kind = a->kind == "heatmap"  ? TracePlot::heatmap
                                  : a->kind == "joints" ? TracePlot::joints
                                  : a->kind == "gait"   ? TracePlot::gait
                                                        : TracePlot::activity;
@@ -64,7 +70,9 @@ const RegisterCommand kPlot{{
         } else if (!a->sweep.empty()) {
           plot_speed_vs_frequency(a->sweep, a->waves, a->out, a->options);
         } else {
-          throw UserError("give one input: --trace FILE (with --kind), --log FILE, --speed-vs-drive FILE, --speed-vs-frequency FILE or --stack PNG...");
+          throw UserError(
+              "give one input: --trace FILE (with --kind), --log FILE, --speed-vs-drive FILE, --speed-vs-frequency "
+              "FILE or --stack PNG...");
         }
         std::cout << "wrote " << a->out << "\n";
         return 0;

@@ -50,28 +50,34 @@ const RegisterCommand kRender{{
       sub.add_option("--trace", args->traces,
                      "trace.csv to draw; give two (e.g. walk then swim) for a combined figure, first on top")
           ->take_all();
-      add_scene_options(sub, args->scene,
-                        "with --genome: the scene to run the evolved controller on (default: the one it was evolved on)",
-                        "with --genome: override a scene key, e.g. --set drive.global=0.6 (repeatable)",
-                        {.scene_required = false});
-      sub.add_option("--out", args->out, "PNG file to write (written to a temporary file, then renamed)")->check(non_empty_path());
-      sub.add_option("--video", args->video, "MP4 file to write by piping frames to ffmpeg (must be on PATH)")->check(non_empty_path());
+      add_scene_options(
+          sub, args->scene,
+          "with --genome: the scene to run the evolved controller on (default: the one it was evolved on)",
+          "with --genome: override a scene key, e.g. --set drive.global=0.6 (repeatable)", {.scene_required = false});
+      sub.add_option("--out", args->out, "PNG file to write (written to a temporary file, then renamed)")
+          ->check(non_empty_path());
+      sub.add_option("--video", args->video, "MP4 file to write by piping frames to ffmpeg (must be on PATH)")
+          ->check(non_empty_path());
       sub.add_option("--every", args->every,
                      "simulated time between snapshots: seconds (0.2) or with a unit (200ms, 0.2s); "
                      "default: spread --frames evenly")
           ->type_name("TIME");
-      add_integer_option(sub, "--frames", args->strip.frames, "number of snapshots (default: as many as --every gives, else 8 or more at a round interval)");
+      add_integer_option(sub, "--frames", args->strip.frames,
+                         "number of snapshots (default: as many as --every gives, else 8 or more at a round interval)");
       sub.add_option("--start", args->strip.start_s, "time of the first snapshot or video frame, s (default 0)");
       sub.add_option("--end", args->end_s, "last time considered, s (default: end of the trace)");
-      sub.add_option("--layout", args->layout, "stack: snapshots one above the other on a shared world x axis; row: side by side")
+      sub.add_option("--layout", args->layout,
+                     "stack: snapshots one above the other on a shared world x axis; row: side by side")
           ->check(CLI::IsMember({"stack", "row"}));
       add_integer_option(sub, "--width", args->strip.width_px, "image width, px (default 1200; video 960)");
-      add_integer_option(sub, "--height", args->strip.height_px, "image height, px (default: as the layout needs; video 540)");
+      add_integer_option(sub, "--height", args->strip.height_px,
+                         "image height, px (default: as the layout needs; video 540)");
       add_integer_option(sub, "--supersample", args->strip.supersample, "anti-aliasing factor 1-4 (default 3)");
       sub.add_option("--fps", args->movie.fps, "video frames per second (default 25)");
       sub.add_option("--speed", args->movie.speed, "video: simulated seconds per second of playback (default 1)");
-      sub.add_option("--max-video-frames", args->movie.max_frames,
-                     "video: refuse more frames than this (the time window x fps / speed; default 90000, an hour at 25 fps)")
+      sub.add_option(
+             "--max-video-frames", args->movie.max_frames,
+             "video: refuse more frames than this (the time window x fps / speed; default 90000, an hour at 25 fps)")
           ->type_name("N");
       return [args, &sub]() {
         if (args->out.empty() && args->video.empty()) throw UserError("give --out FILE.png and/or --video FILE.mp4");
@@ -79,14 +85,16 @@ const RegisterCommand kRender{{
         if (sub.count("--end") > 0) args->strip.end_s = args->end_s;
         const bool genome = !args->scene.genome.empty();
         if (genome == !args->traces.empty())
-          throw UserError(genome ? "give --trace or --genome, not both" : "give --trace FILE.csv (or --genome best.json)");
+          throw UserError(genome ? "give --trace or --genome, not both"
+                                 : "give --trace FILE.csv (or --genome best.json)");
         if (!genome && (!args->scene.scene.empty() || !args->scene.sets.empty() || !args->scene.backend.empty() ||
                         args->scene.duration_s))
           throw UserError("--scene, --set, --backend and --duration go with --genome (a trace is drawn as it is)");
         if (genome) {
           if (args->out.empty() || !args->video.empty() || !args->every.empty())
-            throw UserError("--genome draws a strip to --out FILE.png (for --video or --every, run animat simulate "
-                            "--genome, then animat render --trace)");
+            throw UserError(
+                "--genome draws a strip to --out FILE.png (for --video or --every, run animat simulate "
+                "--genome, then animat render --trace)");
           render_scene_strip(load_scene(args->scene), args->out, args->strip);
           std::cout << "wrote " << args->out << "\n";
           return 0;

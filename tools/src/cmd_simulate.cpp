@@ -22,7 +22,6 @@
 namespace animat::tools {
 namespace {
 
-
 // The --help footer, generated from the schema so the defaults it lists are the loader's.
 std::string help_footer() {
   const auto keys = scenes::scene_keys(scenes::default_scene());
@@ -136,7 +135,8 @@ int run(const Options& o) {
     return 0;
   }
   if ((o.scene.scene.empty() && o.scene.genome.empty()) || o.out.empty()) {
-    std::cerr << "animat simulate: --scene FILE (or --genome FILE) and --out DIR are required (see animat simulate --help)\n";
+    std::cerr
+        << "animat simulate: --scene FILE (or --genome FILE) and --out DIR are required (see animat simulate --help)\n";
     return 2;
   }
   scenes::Scene scene = load_scene(o.scene);
@@ -186,12 +186,15 @@ const RegisterCommand registration{Command{
       add_scene_options(sub, o->scene, "Scene file (TOML), e.g. scenes/ekeberg_chain.toml (required)",
                         "Override a scene key, e.g. --set drive.global=0.6 (repeatable; validated together)",
                         {.scene_required = false});
-      sub.add_option("--out", o->out, "Output directory, created if missing (required)")->type_name("DIR")->check(non_empty_path());
+      sub.add_option("--out", o->out, "Output directory, created if missing (required)")
+          ->type_name("DIR")
+          ->check(non_empty_path());
       sub.add_flag("--render", o->render, "Also render the run's snapshot strip to DIR/strip.png (closed-loop scenes)");
       sub.add_option("--save-scene", o->save_scene,
                      "With --genome alone: write its evolved controller as a scene file (the stage's shipped scene "
                      "as base, the network as keys) instead of running it")
-          ->type_name("FILE")->check(non_empty_path());
+          ->type_name("FILE")
+          ->check(non_empty_path());
       sub.add_flag("--list-keys", o->list_keys, "Print every scene key with its unit, default, range and source tag");
       sub.add_flag("--list-keys-markdown", o->list_keys_markdown,
                    "The same as Markdown tables (the key reference of docs/manual.md is this output)");

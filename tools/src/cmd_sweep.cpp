@@ -75,7 +75,8 @@ int run(const Options& o) {
   // Both files complete before either replaces an earlier one.
   scenes::PendingFile csv(dir / "sweep.csv", scenes::sweep_csv(axes, points));
   std::unique_ptr<scenes::PendingFile> speed;
-  if (o.speed_table) speed = std::make_unique<scenes::PendingFile>(dir / "speed.csv", scenes::speed_table_csv(axes, points));
+  if (o.speed_table)
+    speed = std::make_unique<scenes::PendingFile>(dir / "speed.csv", scenes::speed_table_csv(axes, points));
   scenes::commit_together({&csv, speed.get()});
   print_table(axes, points);
   std::printf("wrote %s/sweep.csv%s\n", o.out.c_str(), o.speed_table ? (", " + o.out + "/speed.csv").c_str() : "");
@@ -102,7 +103,10 @@ const RegisterCommand registration{Command{
           ->type_name("N");
       sub.add_flag("--speed-table", o->speed_table,
                    "Also write DIR/speed.csv (drive,speed_m_s,series) for animat plot --speed-vs-drive");
-      sub.add_option("--out", o->out, "Output directory, created if missing")->required()->type_name("DIR")->check(non_empty_path());
+      sub.add_option("--out", o->out, "Output directory, created if missing")
+          ->required()
+          ->type_name("DIR")
+          ->check(non_empty_path());
       sub.footer(
           "sweep.csv has one row per point: the varied keys, then oscillating, frequency_hz, lr_phase,\n"
           "phase_lag_per_segment, wavelength_body_lengths, speed_m_s, heading_change_rad, diverged\n"

@@ -70,49 +70,56 @@ int run(const Options& o) {
   scenes::PendingFile m(dir / "table1.md", md), c(dir / "table1.csv", csv);
   scenes::commit_together({&m, &c});
   for (const auto& r : rows)
-    scenes::write_file_atomically(dir / ("run_" + std::to_string(r.seed)) / "walking.toml", scenes::walking_scene_toml(r));
+    scenes::write_file_atomically(dir / ("run_" + std::to_string(r.seed)) / "walking.toml",
+                                  scenes::walking_scene_toml(r));
   std::printf("%s", md.c_str());
-  std::printf("wrote %s, %s and run_<seed>/walking.toml (each run's best controller as a scene; its genome is "
-              "run_<seed>/best.json)\n",
-              (dir / "table1.md").string().c_str(), (dir / "table1.csv").string().c_str());
+  std::printf(
+      "wrote %s, %s and run_<seed>/walking.toml (each run's best controller as a scene; its genome is "
+      "run_<seed>/best.json)\n",
+      (dir / "table1.md").string().c_str(), (dir / "table1.csv").string().c_str());
   return 0;
 }
 
-const RegisterCommand reg{{"table1", "The paper's Table 1: walking-stage runs (--evolve) and their table (DIR/table1.md, .csv)",
-                           [](CLI::App& sub) -> std::function<int()> {
-                             auto o = std::make_shared<Options>();
-                             sub.add_option("--runs", o->runs, "Batch directory: run_<seed>/ for each run (required)")
-                                 ->required();
-                             sub.add_flag("--evolve", o->evolve, "Run or resume the runs before writing the table");
-                             sub.add_option("--population", o->population,
-                                                "GA population (= children per generation), 2-10^6")->transform(decimal_integer<std::size_t>())
-                                 ->check(CLI::Range(2, 1000000));
-                             sub.add_option("--generations", o->generations, "GA generations per run, 1-10^6")->transform(decimal_integer<std::size_t>())
-                                 ->check(CLI::Range(1, 1000000));
-                             sub.add_option("--seed", o->seed, "Seed of run 1 (run k: seed + k - 1)")->transform(decimal_integer<std::uint64_t>());
-                             sub.add_option("--threads", o->threads,
-                                                "threads evaluating (shared by all runs), 1-1024; the result does not "
-                                                "depend on it")->transform(decimal_integer<std::size_t>())
-                                 ->check(CLI::Range(1, 1024));
-                             sub.add_option("--ekeberg-runs", o->ekeberg_runs, "Runs from Ekeberg's controller")->transform(decimal_integer<int>())
-                                 ->check(CLI::Range(0, 50));
-                             sub.add_option("--evolved-runs", o->evolved_runs,
-                                                "Runs from the evolved swimming controller")->transform(decimal_integer<int>())
-                                 ->check(CLI::Range(0, 49));
-                             sub.add_option("--swimming-scene", o->swimming_scene,
-                                            "Scene whose neural.connections are the evolved swimming controller")
-                                 ->check(CLI::ExistingFile);
-                             sub.add_option("--levels", o->levels, "drive.walking levels, increasing, e.g. 0.3,0.6,0.9");
-                             sub.add_option("--set", o->sets, "Override a key of the walking scene (repeatable)");
-                             sub.add_option("--max-steps", o->max_steps,
-                                            "bound on the steps of one evaluation run (duration / dt), as for "
-                                            "animat simulate")
-                                 ->check(CLI::Range(1.0, scenes::kMaxRepresentableSteps));
-                             sub.footer("The runs are a job of the batch runner (docs/evolution.md, sections 3 and "
-                                        "4.3): the same command resumes an interrupted batch and extends a finished "
-                                        "one; `animat evolve --resume --out DIR` continues it as well.");
-                             return [o] { return run(*o); };
-                           }}};
+const RegisterCommand reg{
+    {"table1", "The paper's Table 1: walking-stage runs (--evolve) and their table (DIR/table1.md, .csv)",
+     [](CLI::App& sub) -> std::function<int()> {
+       auto o = std::make_shared<Options>();
+       sub.add_option("--runs", o->runs, "Batch directory: run_<seed>/ for each run (required)")->required();
+       sub.add_flag("--evolve", o->evolve, "Run or resume the runs before writing the table");
+       sub.add_option("--population", o->population, "GA population (= children per generation), 2-10^6")
+           ->transform(decimal_integer<std::size_t>())
+           ->check(CLI::Range(2, 1000000));
+       sub.add_option("--generations", o->generations, "GA generations per run, 1-10^6")
+           ->transform(decimal_integer<std::size_t>())
+           ->check(CLI::Range(1, 1000000));
+       sub.add_option("--seed", o->seed, "Seed of run 1 (run k: seed + k - 1)")
+           ->transform(decimal_integer<std::uint64_t>());
+       sub.add_option("--threads", o->threads,
+                      "threads evaluating (shared by all runs), 1-1024; the result does not "
+                      "depend on it")
+           ->transform(decimal_integer<std::size_t>())
+           ->check(CLI::Range(1, 1024));
+       sub.add_option("--ekeberg-runs", o->ekeberg_runs, "Runs from Ekeberg's controller")
+           ->transform(decimal_integer<int>())
+           ->check(CLI::Range(0, 50));
+       sub.add_option("--evolved-runs", o->evolved_runs, "Runs from the evolved swimming controller")
+           ->transform(decimal_integer<int>())
+           ->check(CLI::Range(0, 49));
+       sub.add_option("--swimming-scene", o->swimming_scene,
+                      "Scene whose neural.connections are the evolved swimming controller")
+           ->check(CLI::ExistingFile);
+       sub.add_option("--levels", o->levels, "drive.walking levels, increasing, e.g. 0.3,0.6,0.9");
+       sub.add_option("--set", o->sets, "Override a key of the walking scene (repeatable)");
+       sub.add_option("--max-steps", o->max_steps,
+                      "bound on the steps of one evaluation run (duration / dt), as for "
+                      "animat simulate")
+           ->check(CLI::Range(1.0, scenes::kMaxRepresentableSteps));
+       sub.footer(
+           "The runs are a job of the batch runner (docs/evolution.md, sections 3 and "
+           "4.3): the same command resumes an interrupted batch and extends a finished "
+           "one; `animat evolve --resume --out DIR` continues it as well.");
+       return [o] { return run(*o); };
+     }}};
 
 }  // namespace
 }  // namespace animat::tools

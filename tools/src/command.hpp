@@ -60,8 +60,8 @@ CLI::Validator decimal_integer() {
 // option (CLI11 prefixes its name) instead of failing later on an empty path.
 inline CLI::Validator non_empty_path() {
   return CLI::Validator(
-      [](std::string& text) -> std::string { return text.empty() ? "an empty path names no file or directory" : ""; }, "",
-      "non_empty_path");
+      [](std::string& text) -> std::string { return text.empty() ? "an empty path names no file or directory" : ""; },
+      "", "non_empty_path");
 }
 
 // A number option's range, printed exactly (ga::exact_text's digits): CLI::Range prints its

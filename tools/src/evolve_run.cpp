@@ -177,8 +177,9 @@ int run_evolve(const EvolveOptions& o) {
       job.runs.push_back(std::move(p));
     }
   } else if (o.stage || !o.scene.empty() || !o.from.empty() || !o.sets.empty()) {
-    throw UserError("--stage, --scene, --from and --set need --seed (without it, --resume continues every run "
-                    "from its own checkpoint)");
+    throw UserError(
+        "--stage, --scene, --from and --set need --seed (without it, --resume continues every run "
+        "from its own checkpoint)");
   }
   return run_job(job, o.threads, o.render);
 }

@@ -49,8 +49,9 @@ int main(int argc, char** argv) {
       return interrupted(sub->get_name(), e.signal);
     } catch (const std::bad_alloc&) {
       // Every input is read within a stated bound, so this is the job itself outgrowing the machine.
-      std::cerr << "animat " << sub->get_name() << ": out of memory (std::bad_alloc): the run needs more memory than "
-                                                   "this machine can give\n";
+      std::cerr << "animat " << sub->get_name()
+                << ": out of memory (std::bad_alloc): the run needs more memory than "
+                   "this machine can give\n";
       return 1;
     } catch (const std::exception& e) {
       if (const int sig = animat::scenes::interrupt_signal()) return interrupted(sub->get_name(), sig);

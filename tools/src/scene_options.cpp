@@ -55,9 +55,11 @@ scenes::Scene load_scene(const SceneOptions& o) {
     }
   }
   if (!o.backend.empty()) scenes::apply_override(scene, "mechanics.backend=" + o.backend, "--backend");
-  if (o.duration_s) scenes::apply_override(scene, "simulation.duration_s=" + ga::exact_text(*o.duration_s), "--duration");
+  if (o.duration_s)
+    scenes::apply_override(scene, "simulation.duration_s=" + ga::exact_text(*o.duration_s), "--duration");
   scenes::check_step_budget(scene, o.max_steps, "--max-steps");
-  if (auto warning = scenes::fit_analysis_window(scene)) std::fprintf(stderr, "animat: warning: %s\n", warning->c_str());
+  if (auto warning = scenes::fit_analysis_window(scene))
+    std::fprintf(stderr, "animat: warning: %s\n", warning->c_str());
   return scene;
 }
 

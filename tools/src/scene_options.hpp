@@ -16,8 +16,8 @@ namespace animat::tools {
 struct SceneOptions {
   std::string scene;
   std::vector<std::string> sets;
-  std::string genome;               // best.json of `animat evolve`; "" = the scene's own controller
-  std::string backend;              // "" = the scene's own mechanics.backend
+  std::string genome;   // best.json of `animat evolve`; "" = the scene's own controller
+  std::string backend;  // "" = the scene's own mechanics.backend
   std::optional<double> duration_s;
   double max_steps = scenes::kDefaultMaxSteps;  // --max-steps: bound on one run's steps
 };
@@ -28,8 +28,8 @@ struct SceneOptionChoice {
   bool duration = true;  // offer --duration
 };
 
-void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_help,
-                       const std::string& set_help, SceneOptionChoice choice = {});
+void add_scene_options(CLI::App& sub, SceneOptions& o, const std::string& scene_help, const std::string& set_help,
+                       SceneOptionChoice choice = {});
 
 // Loads the scene with the --set overrides, then the --genome's controller (scenes::apply_genome:
 // its network replaces the scene's, so it wins over a --set of the same key), then --backend,

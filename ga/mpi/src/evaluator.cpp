@@ -100,7 +100,8 @@ MPI_Status wait_for(int source, int tag, Micros cap, const std::function<bool()>
   for (;;) {
     int flag = 0;
     MPI_Status status;
-    check(MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &status), "rank " + std::to_string(my_rank()) + " waiting for a message");
+    check(MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &status),
+          "rank " + std::to_string(my_rank()) + " waiting for a message");
     if (flag) return status;
     if (interrupted && interrupted()) throw MpiError("MPI evaluator: interrupted while waiting for the other ranks");
     backoff.wait();
@@ -153,7 +154,8 @@ void Session::abort(int code) const {
 }
 
 MpiEvaluator::MpiEvaluator(const Session& session, std::size_t threads) : size_(session.size()) {
-  if (session.rank() != 0) throw MpiError("MpiEvaluator belongs on rank 0; rank " + std::to_string(session.rank()) + " calls serve()");
+  if (session.rank() != 0)
+    throw MpiError("MpiEvaluator belongs on rank 0; rank " + std::to_string(session.rank()) + " calls serve()");
   if (threads == 0 && size_ == 1) throw MpiError("MpiEvaluator: 0 threads on rank 0 needs other ranks to evaluate");
   threads_ = session.active() ? gather_threads(threads, size_) : std::vector<std::size_t>{threads};
 }
@@ -186,15 +188,16 @@ std::string MpiEvaluator::description() const {
     }
     per_rank += " threads";
   }
-  return std::to_string(size_) + (size_ == 1 ? " MPI rank × " : " MPI ranks × ") + per_rank + " (" + std::to_string(total) +
-         " evaluating threads)";
+  return std::to_string(size_) + (size_ == 1 ? " MPI rank × " : " MPI ranks × ") + per_rank + " (" +
+         std::to_string(total) + " evaluating threads)";
 }
 
 std::uint64_t MpiEvaluator::send_problem(const Problem& problem) {
   std::optional<ProblemDescription> description = problem.describe();
   if (!description)
-    throw MpiError("MPI evaluator: this problem cannot be sent to other ranks (it has no plain-data description); "
-                   "run it without mpirun");
+    throw MpiError(
+        "MPI evaluator: this problem cannot be sent to other ranks (it has no plain-data description); "
+        "run it without mpirun");
   std::string key = encode(ProblemMessage{0, *description});
   if (auto it = problem_ids_.find(key); it != problem_ids_.end()) return it->second;
   const std::uint64_t id = next_problem_id_++;
@@ -207,7 +210,8 @@ std::uint64_t MpiEvaluator::send_problem(const Problem& problem) {
     if (!errors.empty()) errors += "; ";
     errors += "rank " + std::to_string(w) + ": " + ack.error;
   }
-  if (!errors.empty()) throw MpiError("MPI evaluator: problem '" + description->kind + "' could not be rebuilt: " + errors);
+  if (!errors.empty())
+    throw MpiError("MPI evaluator: problem '" + description->kind + "' could not be rebuilt: " + errors);
   problem_ids_.emplace(std::move(key), id);
   return id;
 }
@@ -255,7 +259,8 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
   };
 
   try {
-    std::vector<std::pair<std::size_t, std::size_t>> out(static_cast<std::size_t>(size_), {0, 0});  // chunk each worker holds
+    std::vector<std::pair<std::size_t, std::size_t>> out(static_cast<std::size_t>(size_),
+                                                         {0, 0});  // chunk each worker holds
     std::vector<std::chrono::steady_clock::time_point> sent_at(static_cast<std::size_t>(size_));
     auto& chunk_time = last_chunk_time_;
     int busy = 0;
@@ -263,7 +268,10 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
       const std::size_t chunk = safe ? std::max<std::size_t>(1, threads_[static_cast<std::size_t>(w)]) : 1;
       const auto [first, end] = claim(chunk);
       if (first >= end) return;
-      WorkMessage m{problem_id, first, {genomes.begin() + static_cast<std::ptrdiff_t>(first), genomes.begin() + static_cast<std::ptrdiff_t>(end)}};
+      WorkMessage m{
+          problem_id,
+          first,
+          {genomes.begin() + static_cast<std::ptrdiff_t>(first), genomes.begin() + static_cast<std::ptrdiff_t>(end)}};
       send(w, kTagWork, encode(m));
       out[static_cast<std::size_t>(w)] = {first, end};
       sent_at[static_cast<std::size_t>(w)] = std::chrono::steady_clock::now();
@@ -277,8 +285,8 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
       ResultMessage m = decode_result(receive(status));
       auto& held = out[static_cast<std::size_t>(w)];
       if (m.first != held.first || m.results.size() != held.second - held.first)
-        throw MpiError("MPI evaluator: rank " + std::to_string(w) + " returned results " + std::to_string(m.first) + "+" +
-                       std::to_string(m.results.size()) + " for the chunk " + std::to_string(held.first) + "+" +
+        throw MpiError("MPI evaluator: rank " + std::to_string(w) + " returned results " + std::to_string(m.first) +
+                       "+" + std::to_string(m.results.size()) + " for the chunk " + std::to_string(held.first) + "+" +
                        std::to_string(held.second - held.first) + " it was sent");
       std::move(m.results.begin(), m.results.end(), results.begin() + static_cast<std::ptrdiff_t>(held.first));
       held = {0, 0};
@@ -330,11 +338,12 @@ void serve(const Session& session, const FactoryRegistry& factories, std::size_t
       case kTagWork: {
         WorkMessage m = decode_work(bytes);
         const auto p = problems.find(m.problem_id);
-        if (p == problems.end()) throw MpiError("MPI worker: work for problem " + std::to_string(m.problem_id) + ", which was never sent");
+        if (p == problems.end())
+          throw MpiError("MPI worker: work for problem " + std::to_string(m.problem_id) + ", which was never sent");
         for (const Genome& g : m.genomes)
           if (g.size() != p->second->dimension())
-            throw MpiError("MPI worker: a genome of " + std::to_string(g.size()) + " genes for a problem of dimension " +
-                           std::to_string(p->second->dimension()));
+            throw MpiError("MPI worker: a genome of " + std::to_string(g.size()) +
+                           " genes for a problem of dimension " + std::to_string(p->second->dimension()));
         ThreadPoolEvaluator evaluator = evaluator_prototype;
         const auto start = std::chrono::steady_clock::now();
         ResultMessage r{m.first, evaluator.evaluate(*p->second, m.genomes)};

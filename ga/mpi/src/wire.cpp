@@ -40,7 +40,8 @@ class Reader {
   std::uint64_t u64() {
     need(8);
     std::uint64_t v = 0;
-    for (int b = 0; b < 8; ++b) v |= std::uint64_t{static_cast<unsigned char>(in_[pos_ + static_cast<std::size_t>(b)])} << (8 * b);
+    for (int b = 0; b < 8; ++b)
+      v |= std::uint64_t{static_cast<unsigned char>(in_[pos_ + static_cast<std::size_t>(b)])} << (8 * b);
     pos_ += 8;
     return v;
   }
@@ -49,7 +50,8 @@ class Reader {
   // hold them, so a damaged count never makes the reader allocate wildly.
   std::size_t count(std::size_t min_bytes) {
     const std::uint64_t n = u64();
-    if (min_bytes > 0 && n > (in_.size() - pos_) / min_bytes) fail("count " + std::to_string(n) + " exceeds the message");
+    if (min_bytes > 0 && n > (in_.size() - pos_) / min_bytes)
+      fail("count " + std::to_string(n) + " exceeds the message");
     return static_cast<std::size_t>(n);
   }
   std::string str() {

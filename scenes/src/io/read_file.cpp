@@ -61,7 +61,8 @@ std::string byte_limit_text(std::uintmax_t bytes) {
   const char* units[] = {"GiB", "MiB", "KiB"};
   const std::uintmax_t sizes[] = {1ull << 30, 1ull << 20, 1ull << 10};
   for (int i = 0; i < 3; ++i)
-    if (bytes >= sizes[i] && bytes % sizes[i] == 0) return t + " (" + std::to_string(bytes / sizes[i]) + " " + units[i] + ")";
+    if (bytes >= sizes[i] && bytes % sizes[i] == 0)
+      return t + " (" + std::to_string(bytes / sizes[i]) + " " + units[i] + ")";
   return t;
 }
 
@@ -75,7 +76,8 @@ std::string read_file(const std::filesystem::path& file, std::uintmax_t max_byte
   try {
     return read_bounded(file, max_bytes, what);
   } catch (const std::bad_alloc&) {
-    fail(file, "not enough memory to read it (a " + std::string(what) + " may be at most " + byte_limit_text(max_bytes) + ")");
+    fail(file, "not enough memory to read it (a " + std::string(what) + " may be at most " +
+                   byte_limit_text(max_bytes) + ")");
   }
 }
 

@@ -31,7 +31,8 @@ fs::path find_scenes_dir() {
     const fs::path dir = env;
     std::error_code ec;
     if (!fs::is_directory(dir, ec))
-      throw SceneError(std::string(kScenesDirVariable) + "=" + dir.string() + ": not a directory (it names where the shipped scene files are)");
+      throw SceneError(std::string(kScenesDirVariable) + "=" + dir.string() +
+                       ": not a directory (it names where the shipped scene files are)");
     return dir;
   }
   std::vector<fs::path> looked;
@@ -64,8 +65,8 @@ fs::path find_scenes_dir() {
   }
   std::string where;
   for (const auto& p : looked) where += (where.empty() ? "" : ", ") + p.string();
-  throw SceneError("the shipped scene files were not found (no " + std::string(kMarker) + " in " + where +
-                   "); set " + kScenesDirVariable + " to the scenes/ folder of animat");
+  throw SceneError("the shipped scene files were not found (no " + std::string(kMarker) + " in " + where + "); set " +
+                   kScenesDirVariable + " to the scenes/ folder of animat");
 }
 
 }  // namespace

@@ -105,7 +105,8 @@ RunCheckpoint parse_checkpoint(std::string_view text, const std::filesystem::pat
     return v;
   };
   const std::string_view stage = line();
-  if (stage.substr(0, 6) != "stage ") throw bad("expected 'stage <name>', found '" + std::string(stage.substr(0, 80)) + "'");
+  if (stage.substr(0, 6) != "stage ")
+    throw bad("expected 'stage <name>', found '" + std::string(stage.substr(0, 80)) + "'");
   c.stage = std::string(stage.substr(6));
   c.spec = blob("spec");
   const std::string_view log = line();

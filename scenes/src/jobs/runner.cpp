@@ -91,7 +91,7 @@ struct Run {
   std::string log;
   bool was_finished = false;
   bool resumed = false;
-  bool log_cut = false;      // log.jsonl on disk is ahead of the checkpoint: rewritten at once
+  bool log_cut = false;  // log.jsonl on disk is ahead of the checkpoint: rewritten at once
   bool create_dir = false;
 };
 
@@ -203,8 +203,7 @@ class Planner {
       throw JobError((r.dir / earlier).string() + ": an earlier result without a checkpoint to resume it from; " +
                      "it is not overwritten: move " + r.dir.string() + " away or choose another " + job_.out_flag);
     } else {
-      if (!p.fresh)
-        throw JobError("--stage is required to start " + r.dir.string() + " (it has no checkpoint)");
+      if (!p.fresh) throw JobError("--stage is required to start " + r.dir.string() + " (it has no checkpoint)");
       r.spec = resolve_stage_spec(p.fresh->spec);  // self-contained from its first commit on
       r.spec_bytes = r.spec.to_bytes();
       problem_of(r);
@@ -224,7 +223,8 @@ class Planner {
   void resume(Run& r, const RunPlan& p, const fs::path& ck) {
     const RunCheckpoint c = parse_checkpoint(read_input(ck, "", kMaxCheckpointBytes, "checkpoint"), ck);
     if (p.fresh && p.fresh->spec.stage != c.stage)
-      throw JobError(ck.string() + ": resumed with --stage " + p.fresh->spec.stage + " but the run is stage " + c.stage);
+      throw JobError(ck.string() + ": resumed with --stage " + p.fresh->spec.stage + " but the run is stage " +
+                     c.stage);
     if (p.fresh && resolve_stage_spec(p.fresh->spec).to_bytes() != c.spec)
       throw JobError(ck.string() + ": resumed with a stage spec (" + job_.spec_flags +
                      ", or the files they name) other than the run's own; resume with the run's own" +
@@ -294,8 +294,9 @@ class Planner {
   void problem_of(Run& r) {
     auto it = problems_.find(r.spec_bytes);
     if (it == problems_.end())
-      it = problems_.emplace(r.spec_bytes, std::pair{std::shared_ptr<const ga::Problem>(make_stage_problem(r.spec)),
-                                                     stage_genes(r.spec)})
+      it = problems_
+               .emplace(r.spec_bytes,
+                        std::pair{std::shared_ptr<const ga::Problem>(make_stage_problem(r.spec)), stage_genes(r.spec)})
                .first;
     r.problem = it->second.first;
     r.genes = it->second.second;
@@ -359,7 +360,8 @@ void evolve_runs(const Job& job, std::vector<Run>& runs, ga::Evaluator& evaluato
   say(hooks, job.command + ": " + std::to_string(runs.size()) + " run" + (runs.size() == 1 ? "" : "s") + " of stage " +
                  runs.front().spec.stage + ", evaluated on " + who + ", output " + job.out.string());
   for (const Run& r : runs) {
-    if (r.log_cut) say(hooks, r.name + ": log.jsonl cut back to the checkpoint's generation " + std::to_string(r.ga->generation()));
+    if (r.log_cut)
+      say(hooks, r.name + ": log.jsonl cut back to the checkpoint's generation " + std::to_string(r.ga->generation()));
     if (r.was_finished) {
       say(hooks, r.name + ": finished at generation " + std::to_string(r.ga->generation()) + ", nothing to do");
       if (hooks.finished) {

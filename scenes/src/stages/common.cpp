@@ -14,10 +14,12 @@ namespace animat::scenes {
 void StageModel::check_size(std::span<const double> genome) const {
   if (genome.size() != genes_.size())
     throw SceneError(evolution::stage_error(spec_.stage, "genome has " + std::to_string(genome.size()) +
-                                                          " genes, the stage " + std::to_string(genes_.size())));
+                                                             " genes, the stage " + std::to_string(genes_.size())));
 }
 
-void EvolutionStage::apply_controller(Scene& scene, const Scene& evolved) const { evolution::apply_network(scene, evolved); }
+void EvolutionStage::apply_controller(Scene& scene, const Scene& evolved) const {
+  evolution::apply_network(scene, evolved);
+}
 
 namespace evolution {
 namespace {
@@ -87,8 +89,9 @@ void apply_network(Scene& scene, const Scene& from) {
   scene.cpg.drive_weight = from.cpg.drive_weight;
   if (!from.cpg.edge_cell_connections.empty()) {
     if (scene.cpg.edge_cell_segments.empty() && !scene.wiring.edge_cells_at_joints)
-      throw SceneError(scene.path.string() + ": the genome has edge-cell connections but the scene has no "
-                                             "edge cells (neural.edge_cells.segments or wiring.edge_cells_at_joints)");
+      throw SceneError(scene.path.string() +
+                       ": the genome has edge-cell connections but the scene has no "
+                       "edge cells (neural.edge_cells.segments or wiring.edge_cells_at_joints)");
     scene.cpg.edge_cell_connections = from.cpg.edge_cell_connections;
     scene.cpg.edge_cell_gain_per_m = from.cpg.edge_cell_gain_per_m;
   }
@@ -107,8 +110,8 @@ Run run_scene(const Scene& scene) {
     if (partial.diverged) break;
     const auto& bursts = partial.oscillation.bursts_by_channel;
     const bool silent = bursts.empty() || *std::min_element(bursts.begin(), bursts.end()) == 0;
-    const bool stopped = e.closed_loop() && partial.locomotion &&
-                         partial.locomotion->speed_m_s < fitness::kStoppedSpeedMS;
+    const bool stopped =
+        e.closed_loop() && partial.locomotion && partial.locomotion->speed_m_s < fitness::kStoppedSpeedMS;
     if (silent || stopped) {
       r.summary = summarise(e.scene(), partial);
       if (silent) {

@@ -80,13 +80,21 @@ class LampreyStage : public EvolutionStage {
  public:
   LampreyStage(std::string name, std::string scene_file, StageSceneKind kind, std::size_t population,
                std::size_t generations)
-      : name_(std::move(name)), scene_file_(std::move(scene_file)), kind_(kind), population_(population),
+      : name_(std::move(name)),
+        scene_file_(std::move(scene_file)),
+        kind_(kind),
+        population_(population),
         generations_(generations) {}
   std::string name() const final { return name_; }
   std::string scene_file() const final { return scene_file_; }
   StageSceneKind scene_kind() const final { return kind_; }
   ga::GaParameters ga_defaults() const final {
     return {.population = population_, .children = population_, .generations = generations_};
+  }
+  // A segment stage evolves its oscillator from nothing: it takes no input controller. A body
+  // stage rests on a swimming controller, never on a walking one (its genes are the walking CPG's).
+  bool takes_from(const EvolutionStage& previous) const final {
+    return kind_ != StageSceneKind::Segment && previous.scene_kind() != StageSceneKind::Walking;
   }
 
  private:

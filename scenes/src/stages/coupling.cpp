@@ -31,7 +31,8 @@ double wave_fraction(const Scene& s, const Summary& q) {
   const int last = std::min(static_cast<int>(lag.size()) - 1, s.analysis.last_lag_segment);
   if (last < first) return 0.0;
   int good = 0;
-  for (int i = first; i <= last; ++i) good += (std::isfinite(lag[static_cast<size_t>(i)]) && lag[static_cast<size_t>(i)] > 0.0) ? 1 : 0;
+  for (int i = first; i <= last; ++i)
+    good += (std::isfinite(lag[static_cast<size_t>(i)]) && lag[static_cast<size_t>(i)] > 0.0) ? 1 : 0;
   return static_cast<double>(good) / static_cast<double>(last - first + 1);
 }
 
@@ -110,7 +111,8 @@ ga::EvaluationResult CouplingRunsModel::run(const Scene& s0) const {
     Run r = run_scene(s);
     ++runs;
     early += r.stopped_early ? 1 : 0;
-    if (r.summary.diverged) return diverged(r, m, "drive " + drive_label(s.drive.global) + " + " + drive_label(s.drive.extra));
+    if (r.summary.diverged)
+      return diverged(r, m, "drive " + drive_label(s.drive.global) + " + " + drive_label(s.drive.extra));
     const Summary& q = r.summary;
     p[k] = {q.oscillating, q.frequency_hz, q.phase_lag_per_segment, q.oscillating ? wave_fraction(s, q) : 0.0,
             q.speed_m_s.value_or(0.0)};

@@ -37,8 +37,8 @@ std::vector<GeneSpec> feedback_genes(const Scene& base) {
   for (size_t i = 0; i < base.cpg.edge_cell_connections.size(); ++i) {
     const auto& e = base.cpg.edge_cell_connections[i];
     g.push_back(gene("ec>" + unit_name(e.to) + (e.contralateral ? ".contra" : ".ipsi"),
-                     "neural.edge_cells.connections[" + std::to_string(i) + "].weight", -kMaxEdgeWeight,
-                     kMaxEdgeWeight, "1"));
+                     "neural.edge_cells.connections[" + std::to_string(i) + "].weight", -kMaxEdgeWeight, kMaxEdgeWeight,
+                     "1"));
   }
   return g;
 }
@@ -103,8 +103,9 @@ class FeedbackModel final : public LampreyModel {
     s.cpg.edge_cell_connections.clear();
     Run r = run_scene(open_water(s));
     if (r.summary.diverged || !r.summary.oscillating || r.summary.speed_m_s.value_or(0.0) <= 0.0)
-      throw SceneError(spec().scene_name + ": the controller without feedback does not swim forward in open "
-                                           "water, so the barrier's flow cannot be set from its speed");
+      throw SceneError(spec().scene_name +
+                       ": the controller without feedback does not swim forward in open "
+                       "water, so the barrier's flow cannot be set from its speed");
     v_no_feedback_ = *r.summary.speed_m_s;
   }
 
@@ -129,7 +130,6 @@ class FeedbackModel final : public LampreyModel {
     return g;
   }
 
-
  protected:
   ga::EvaluationResult run(const Scene& scene) const override { return evaluate_feedback(scene, v_no_feedback_); }
 
@@ -144,11 +144,13 @@ class FeedbackStage final : public LampreyStage {
     Scene base = lamprey_base(spec, from, std::nullopt);  // the barrier scene's own 20 s
     check_swimming_body(base, spec);
     if (base.cpg.edge_cell_connections.empty())
-      throw SceneError(spec.scene_name + ": neural.edge_cells.connections is empty: stage feedback evolves "
-                                         "their weights");
+      throw SceneError(spec.scene_name +
+                       ": neural.edge_cells.connections is empty: stage feedback evolves "
+                       "their weights");
     if (!base.medium.water.counter_flow.enabled)
-      throw SceneError(spec.scene_name + ": medium.water.counter_flow.enabled = false: stage feedback runs the "
-                                         "speed barrier");
+      throw SceneError(spec.scene_name +
+                       ": medium.water.counter_flow.enabled = false: stage feedback runs the "
+                       "speed barrier");
     all_edge_cell_connections(base.cpg);
     auto genes = feedback_genes(base);
     validate(base);

@@ -53,14 +53,14 @@ std::vector<GeneSpec> oscillator_genes() {
     for (UnitType to : kTargets)
       for (bool contra : {false, true}) {
         neural::SegmentConnection c{from, to, contra, 0.0, 0, 0};
-        g.push_back(gene("w." + conn_name(c), "|weight| of neural.connections " + conn_name(c) +
-                                                  " (absent at or below 0)",
-                         kAbsentWeight, kMaxWeight, "1"));
+        g.push_back(gene("w." + conn_name(c),
+                         "|weight| of neural.connections " + conn_name(c) + " (absent at or below 0)", kAbsentWeight,
+                         kMaxWeight, "1"));
       }
   for (UnitType from : kInterneurons)
-    g.push_back(gene("sign." + unit_name(from), "sign of every " + unit_name(from) +
-                                                    " output: inhibitory below 0.5, excitatory from 0.5",
-                     0.0, 1.0, "1"));
+    g.push_back(gene("sign." + unit_name(from),
+                     "sign of every " + unit_name(from) + " output: inhibitory below 0.5, excitatory from 0.5", 0.0,
+                     1.0, "1"));
   add_drive_genes(g);
   return g;
 }
@@ -177,7 +177,8 @@ ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections
   }
   const auto sc = fitness::score_oscillator(levels, connections, count_connections);
   for (size_t k = 0; k < levels.size(); ++k)
-    m.emplace_back("f_hz@" + drive_label(fitness::kOscillatorDrives[k]), levels[k].oscillating ? levels[k].frequency_hz : 0.0);
+    m.emplace_back("f_hz@" + drive_label(fitness::kOscillatorDrives[k]),
+                   levels[k].oscillating ? levels[k].frequency_hz : 0.0);
   m.emplace_back("oscillating_levels", sc.oscillating_levels);
   m.emplace_back("range_hz", sc.range_hz);
   m.emplace_back("connections", static_cast<double>(connections));

@@ -11,8 +11,7 @@ std::vector<GeneSpec> oscillator_bio_genes(const Scene& base) {
   std::vector<GeneSpec> g;
   for (size_t i = 0; i < base.cpg.connections.size(); ++i)
     g.push_back(gene("w." + conn_name(base.cpg.connections[i]),
-                     "|neural.connections[" + std::to_string(i) + "].weight| (Ekeberg's sign)", 0.0, kMaxWeight,
-                     "1"));
+                     "|neural.connections[" + std::to_string(i) + "].weight| (Ekeberg's sign)", 0.0, kMaxWeight, "1"));
   add_drive_genes(g);
   return g;
 }

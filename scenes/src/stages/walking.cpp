@@ -23,8 +23,8 @@ class WalkingModel final : public StageModel {
 
   Scene scene_for(std::span<const double> genome, double level) const {
     Scene s = base();
-    s.walking.connections = neural::decode_walking_genome(genome, neural::WalkingParams::from_swimming(s.cpg).segment,
-                                                          spec().ranges);
+    s.walking.connections =
+        neural::decode_walking_genome(genome, neural::WalkingParams::from_swimming(s.cpg).segment, spec().ranges);
     s.salamander_drive.walking = level;
     return s;
   }
@@ -35,12 +35,13 @@ class WalkingModel final : public StageModel {
     for (double level : spec().levels) {
       Experiment x(scene_for(genome, level));
       const ExperimentResult r = x.run();
-      if (r.diverged) throw std::runtime_error("diverged at drive.walking = " + std::to_string(level) + ": " + r.divergence_reason);
+      if (r.diverged)
+        throw std::runtime_error("diverged at drive.walking = " + std::to_string(level) + ": " + r.divergence_reason);
       e.speeds_m_s.push_back(r.locomotion ? r.locomotion->speed_m_s : 0.0);
       gaits.push_back(r.gait.value_or(GaitMetrics{}));
     }
-    e.fastest_level = static_cast<std::size_t>(
-        std::max_element(e.speeds_m_s.begin(), e.speeds_m_s.end()) - e.speeds_m_s.begin());
+    e.fastest_level =
+        static_cast<std::size_t>(std::max_element(e.speeds_m_s.begin(), e.speeds_m_s.end()) - e.speeds_m_s.begin());
     e.gait = gaits[e.fastest_level];
     std::array<double, kGaitLimbs> ground{};
     for (std::size_t k = 0; k < kGaitLimbs; ++k) ground[k] = e.gait.limbs[k].duty_factor;
@@ -77,12 +78,9 @@ class WalkingModel final : public StageModel {
     const WalkingEvaluation e = measure(genome);
     ga::EvaluationResult r;
     r.fitness = e.fitness.fitness;
-    r.metrics = {{"max_speed_m_s", e.fitness.max_speed_m_s},
-                 {"speed_range_m_s", e.fitness.speed_range_m_s},
-                 {"fit_max_speed", e.fitness.fit_max_speed},
-                 {"fit_speed_range", e.fitness.fit_speed_range},
-                 {"fit_limbs", e.fitness.fit_limbs},
-                 {"limbs_used", static_cast<double>(e.gait.limbs_used)}};
+    r.metrics = {{"max_speed_m_s", e.fitness.max_speed_m_s}, {"speed_range_m_s", e.fitness.speed_range_m_s},
+                 {"fit_max_speed", e.fitness.fit_max_speed}, {"fit_speed_range", e.fitness.fit_speed_range},
+                 {"fit_limbs", e.fitness.fit_limbs},         {"limbs_used", static_cast<double>(e.gait.limbs_used)}};
     for (std::size_t i = 0; i < e.speeds_m_s.size(); ++i)
       r.metrics.emplace_back("speed_level" + std::to_string(i) + "_m_s", e.speeds_m_s[i]);
     return r;
@@ -101,10 +99,10 @@ std::vector<GeneSpec> walking_genes(const Scene& base, const neural::WalkingGene
   for (std::size_t k = 0; k < slots.size(); ++k) {
     const auto& c = slots[k];
     const bool inhibitory = neural::is_inhibitory_source(c.from, segment);
-    out.push_back(GeneSpec{"w." + neural::to_string(c.from) + ">" + neural::to_string(c.to) +
-                               (c.contralateral ? ".contra" : ".ipsi"),
-                           "walking.connections (gene slot " + std::to_string(k) + ")",
-                           inhibitory ? -r.inhibitory_max : 0.0, inhibitory ? 0.0 : r.excitatory_max, "1"});
+    out.push_back(GeneSpec{
+        "w." + neural::to_string(c.from) + ">" + neural::to_string(c.to) + (c.contralateral ? ".contra" : ".ipsi"),
+        "walking.connections (gene slot " + std::to_string(k) + ")", inhibitory ? -r.inhibitory_max : 0.0,
+        inhibitory ? 0.0 : r.excitatory_max, "1"});
   }
   return out;
 }
@@ -120,9 +118,11 @@ class WalkingStage final : public EvolutionStage {
   // drive.walking at each evaluation run, increasing, dimensionless [I].
   std::vector<double> default_levels() const override { return {0.3, 0.5, 0.7, 0.9}; }
   // The walking CPG rests on a swimming controller.
-  bool takes_from(const EvolutionStage& previous) const override { return previous.scene_kind() != StageSceneKind::Walking; }
+  bool takes_from(const EvolutionStage& previous) const override {
+    return previous.scene_kind() != StageSceneKind::Walking;
+  }
   std::string why_no_network_scene() const override {
-    return "a walking controller's scene is written by `animat table1` (runNN/walking.toml)";
+    return "a walking controller's scene is written by `animat table1` (run_<seed>/walking.toml)";
   }
 
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
@@ -160,8 +160,9 @@ class WalkingStage final : public EvolutionStage {
   // both replace the scene's, so one controller walks and (on a swimming scene) swims.
   void apply_controller(Scene& scene, const Scene& evolved) const override {
     if (scene.controller != ControllerKind::Salamander)
-      throw SceneError(scene.path.string() + ": controller.kind: a walking genome needs controller.kind = "
-                                             "\"salamander\" (e.g. scenes/salamander_walk.toml)");
+      throw SceneError(scene.path.string() +
+                       ": controller.kind: a walking genome needs controller.kind = "
+                       "\"salamander\" (e.g. scenes/salamander_walk.toml)");
     scene.walking.connections = evolved.walking.connections;
     apply_network(scene, evolved);
   }

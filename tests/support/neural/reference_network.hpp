@@ -45,7 +45,8 @@ class ReferenceNetwork {
       s.xi_exc[i] += dt / p.tau_d_s * (exc_[i] - s.xi_exc[i]);
       s.xi_inh[i] += dt / p.tau_d_s * (inh_[i] - s.xi_inh[i]);
       s.adaptation[i] += dt / p.tau_a_s * (s.output[i] - s.adaptation[i]);
-      const double u = 1.0 - std::exp((p.threshold - s.xi_exc[i]) * p.gain) - s.xi_inh[i] - p.adaptation * s.adaptation[i];
+      const double u =
+          1.0 - std::exp((p.threshold - s.xi_exc[i]) * p.gain) - s.xi_inh[i] - p.adaptation * s.adaptation[i];
       s.output[i] = u > 0.0 ? u : 0.0;
     }
   }

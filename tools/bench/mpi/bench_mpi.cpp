@@ -45,7 +45,9 @@ class SumProblem final : public Problem {
     for (const double v : x) s += v;
     return {s, {{"sum", s}}, false, ""};
   }
-  std::optional<ProblemDescription> describe() const override { return ProblemDescription{"bench.sum", std::to_string(n_)}; }
+  std::optional<ProblemDescription> describe() const override {
+    return ProblemDescription{"bench.sum", std::to_string(n_)};
+  }
 
  private:
   std::size_t n_;
@@ -92,7 +94,8 @@ void BM_RoundTrip(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<long long>(batch.size()));
   // Bytes on the wire for one genome and its result (one-genome messages).
   state.counters["work_bytes"] = static_cast<double>(mpi::encode(mpi::WorkMessage{1, 0, {batch[0]}}).size());
-  state.counters["result_bytes"] = static_cast<double>(mpi::encode(mpi::ResultMessage{0, {problem.evaluate(batch[0])}}).size());
+  state.counters["result_bytes"] =
+      static_cast<double>(mpi::encode(mpi::ResultMessage{0, {problem.evaluate(batch[0])}}).size());
   state.SetLabel(g_evaluator->description());
 }
 BENCHMARK(BM_RoundTrip)->Arg(10)->Arg(100)->Arg(1000)->UseRealTime()->Unit(benchmark::kMicrosecond);
@@ -147,7 +150,8 @@ int main(int argc, char** argv) {
     }
     std::unique_ptr<Evaluator> evaluator;
     if (session.active())
-      evaluator = std::make_unique<mpi::MpiEvaluator>(session, rank0_threads < 0 ? threads : static_cast<std::size_t>(rank0_threads));
+      evaluator = std::make_unique<mpi::MpiEvaluator>(
+          session, rank0_threads < 0 ? threads : static_cast<std::size_t>(rank0_threads));
     else
       evaluator = std::make_unique<ThreadPoolEvaluator>(threads);
     g_evaluator = evaluator.get();

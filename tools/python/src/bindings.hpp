@@ -1,8 +1,8 @@
 #pragma once
 // The pieces of the animat Python module (docs/python.md), one file per part: scenes and keys
 // (scene.cpp), runs, comparisons and sweeps (run.cpp), stepping (experiment.cpp), the stage
-// problems (stage.cpp), strips and plots (render.cpp), the command's evolution runner (evolve.cpp). The work is all in the libraries; these
-// files convert between Python and C++ and release the GIL while C++ runs.
+// problems (stage.cpp), strips and plots (render.cpp), the command's evolution runner (evolve.cpp). The work is all in
+// the libraries; these files convert between Python and C++ and release the GIL while C++ runs.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 

@@ -37,9 +37,7 @@ class PyExperiment {
     for (long long i = 0; i < n && more; ++i) more = exp_->advance();
     return more;
   }
-  bool done() const {
-    return exp_->step_index() >= exp_->total_steps() || diverged();
-  }
+  bool done() const { return exp_->step_index() >= exp_->total_steps() || diverged(); }
   bool diverged() const { return exp_->mechanics() && exp_->mechanics()->status().diverged; }
 
   const engine::Mechanics& mechanics() const {
@@ -105,26 +103,28 @@ void bind_experiment(py::module_& m) {
       "sense, neural, actuate and mechanics stages and the record stage: stepped to the end it gives the "
       "metrics and trace of animat.simulate, bit for bit. State arrays are read-only views valid while the "
       "Experiment lives (neuron_outputs, link_poses, link_velocities) or fresh copies (the rest).")
-      .def(py::init([](const scenes::Scene& scene, std::optional<double> duration, std::optional<std::string> backend,
-                       double max_steps) {
-             return std::make_shared<E>(run_scene(scene, duration, backend, max_steps));
-           }),
+      .def(py::init(
+               [](const scenes::Scene& scene, std::optional<double> duration, std::optional<std::string> backend,
+                  double max_steps) { return std::make_shared<E>(run_scene(scene, duration, backend, max_steps)); }),
            py::arg("scene"), py::arg("duration") = py::none(), py::arg("backend") = py::none(),
            py::arg("max_steps") = scenes::kDefaultMaxSteps)
       .def("step", &E::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>(),
            "Advances n steps of dt (fewer if the run ends first). Returns False once the run is over: "
            "simulation.duration_s reached, or the mechanics diverged.")
-      .def("run", [](E& e) { e.step(e.exp().total_steps()); }, py::call_guard<py::gil_scoped_release>(),
-           "Steps to the end of the run.")
-      .def("metrics", [](const E& e) { return to_python(scenes::metrics_json(e.exp(), e.exp().result())); },
-           "metrics.json of the run so far, as a dict.")
-      .def("sample",
-           [](const E& e) {
-             std::vector<double> row;
-             e.exp().sample(row);
-             return vector_copy(row);
-           },
-           "The current trace row (the values of columns).")
+      .def(
+          "run", [](E& e) { e.step(e.exp().total_steps()); }, py::call_guard<py::gil_scoped_release>(),
+          "Steps to the end of the run.")
+      .def(
+          "metrics", [](const E& e) { return to_python(scenes::metrics_json(e.exp(), e.exp().result())); },
+          "metrics.json of the run so far, as a dict.")
+      .def(
+          "sample",
+          [](const E& e) {
+            std::vector<double> row;
+            e.exp().sample(row);
+            return vector_copy(row);
+          },
+          "The current trace row (the values of columns).")
       .def_property_readonly("columns", [](const E& e) { return e.exp().trace_columns(); })
       .def_property_readonly("scene", [](const E& e) { return e.exp().scene(); })
       .def_property_readonly("time_s", [](const E& e) { return e.exp().time_s(); })
@@ -192,13 +192,15 @@ void bind_experiment(py::module_& m) {
             py::array_t<double> a({static_cast<py::ssize_t>(c.segments()), py::ssize_t{2}});
             auto r = a.mutable_unchecked<2>();
             for (int s = 0; s < c.segments(); ++s)
-              for (int side = 0; side < 2; ++side) r(s, side) = e.inputs().drive[static_cast<std::size_t>(c.mn(s, kSides[side]))];
+              for (int side = 0; side < 2; ++side)
+                r(s, side) = e.inputs().drive[static_cast<std::size_t>(c.mn(s, kSides[side]))];
             return a;
           },
           [](E& e, const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
             const auto& c = e.chain();
             if (a.ndim() != 2 || a.shape(0) != c.segments() || a.shape(1) != 2)
-              throw py::value_error("segment_drive has shape (" + std::to_string(c.segments()) + ", 2): per segment, left and right");
+              throw py::value_error("segment_drive has shape (" + std::to_string(c.segments()) +
+                                    ", 2): per segment, left and right");
             auto r = a.unchecked<2>();
             auto& drive = e.inputs().drive;
             for (int s = 0; s < c.segments(); ++s)
@@ -216,7 +218,8 @@ void bind_experiment(py::module_& m) {
              std::optional<double> limb_flexor, std::optional<bool> walking_silent) {
             const bool walking_keys = walking || walking_asymmetry || limb_flexor || walking_silent;
             if (walking_keys && !e.is_salamander())
-              throw py::value_error("walking, walking_asymmetry, limb_flexor and walking_silent need the salamander controller");
+              throw py::value_error(
+                  "walking, walking_asymmetry, limb_flexor and walking_silent need the salamander controller");
             auto p = e.plan();
             if (global) p.swimming.global = *global;
             if (extra) p.swimming.extra = *extra;
@@ -242,21 +245,24 @@ void bind_experiment(py::module_& m) {
           "Replaces the brainstem drive plan (the drive.* keys; those not given keep their current level) from "
           "the next step on. The salamander's take the walking pathway too. A scene's drive switch "
           "(drive.switch_time_s) still applies its after_switch plan when its time comes.")
-      .def_property_readonly("drive", [](E& e) {
-        const auto& p = e.plan();
-        py::dict d;
-        d["global"] = p.swimming.global;
-        d["extra"] = p.swimming.extra;
-        d["extra_segments"] = p.swimming.extra_segments;
-        d["asymmetry"] = p.swimming.asymmetry;
-        if (e.is_salamander()) {
-          d["walking"] = p.walking;
-          d["walking_asymmetry"] = p.walking_asymmetry;
-          d["limb_flexor"] = p.limb_flexor;
-          d["walking_silent"] = p.walking_silent;
-        }
-        return d;
-      }, "The drive plan last set (the scene's, until set_drive).")
+      .def_property_readonly(
+          "drive",
+          [](E& e) {
+            const auto& p = e.plan();
+            py::dict d;
+            d["global"] = p.swimming.global;
+            d["extra"] = p.swimming.extra;
+            d["extra_segments"] = p.swimming.extra_segments;
+            d["asymmetry"] = p.swimming.asymmetry;
+            if (e.is_salamander()) {
+              d["walking"] = p.walking;
+              d["walking_asymmetry"] = p.walking_asymmetry;
+              d["limb_flexor"] = p.limb_flexor;
+              d["walking_silent"] = p.walking_silent;
+            }
+            return d;
+          },
+          "The drive plan last set (the scene's, until set_drive).")
       // --- the body
       .def_property_readonly(
           "link_poses",
@@ -274,44 +280,62 @@ void bind_experiment(py::module_& m) {
                                  {static_cast<py::ssize_t>(sizeof(engine::Twist2)), kDouble}, py::cast(e));
           },
           "Every link's velocity (view), shape (links, 3): vx_m_s, vy_m_s, omega_rad_s, world frame.")
-      .def_property_readonly("joint_angles", [](const E& e) {
-        std::vector<double> v;
-        e.mechanics().joint_angles(v);
-        return vector_copy(v);
-      }, "Every Body joint's angle, rad (trunk joints, then limb joints).")
-      .def_property_readonly("joint_rates", [](const E& e) {
-        std::vector<double> v;
-        e.mechanics().joint_rates(v);
-        return vector_copy(v);
-      }, "Every Body joint's rate, rad/s.")
+      .def_property_readonly(
+          "joint_angles",
+          [](const E& e) {
+            std::vector<double> v;
+            e.mechanics().joint_angles(v);
+            return vector_copy(v);
+          },
+          "Every Body joint's angle, rad (trunk joints, then limb joints).")
+      .def_property_readonly(
+          "joint_rates",
+          [](const E& e) {
+            std::vector<double> v;
+            e.mechanics().joint_rates(v);
+            return vector_copy(v);
+          },
+          "Every Body joint's rate, rad/s.")
       .def_property_readonly("trunk_joints", [](const E& e) { return e.mechanics().body().trunk_joint_count; })
-      .def_property_readonly("stance", [](const E& e) {
-        const int n = e.mechanics().body().limb_count();
-        py::array_t<bool> a(n);
-        for (int k = 0; k < n; ++k) a.mutable_at(k) = e.mechanics().foot_pinned(k);
-        return a;
-      }, "Per limb, whether its foot is pinned to the ground (the contacts).")
-      .def_property_readonly("link_masses", [](const E& e) {
-        std::vector<double> v;
-        for (const auto& l : e.mechanics().body().links) v.push_back(l.mass_kg);
-        return vector_copy(v);
-      }, "Every link's mass, kg.")
-      .def_property_readonly("torques", [](const E& e) {
-        const auto* p = e.exp().plant();
-        if (!p) throw py::value_error("this scene has no body (body.kind = none)");
-        return vector_copy(p->actuation.torque_nm);
-      }, "The joint torques of the last step, N·m (Body::joints order).")
-      .def_property_readonly("motor_command", [](const E& e) {
-        const auto* p = e.exp().plant();
-        if (!p) throw py::value_error("this scene has no body (body.kind = none)");
-        py::array_t<double> a({static_cast<py::ssize_t>(p->m_left.size()), py::ssize_t{2}});
-        auto r = a.mutable_unchecked<2>();
-        for (std::size_t j = 0; j < p->m_left.size(); ++j) {
-          r(static_cast<py::ssize_t>(j), 0) = p->m_left[j];
-          r(static_cast<py::ssize_t>(j), 1) = p->m_right[j];
-        }
-        return a;
-      }, "The motor command of the last step, shape (joints, 2): left, right MN output per Body joint.")
+      .def_property_readonly(
+          "stance",
+          [](const E& e) {
+            const int n = e.mechanics().body().limb_count();
+            py::array_t<bool> a(n);
+            for (int k = 0; k < n; ++k) a.mutable_at(k) = e.mechanics().foot_pinned(k);
+            return a;
+          },
+          "Per limb, whether its foot is pinned to the ground (the contacts).")
+      .def_property_readonly(
+          "link_masses",
+          [](const E& e) {
+            std::vector<double> v;
+            for (const auto& l : e.mechanics().body().links) v.push_back(l.mass_kg);
+            return vector_copy(v);
+          },
+          "Every link's mass, kg.")
+      .def_property_readonly(
+          "torques",
+          [](const E& e) {
+            const auto* p = e.exp().plant();
+            if (!p) throw py::value_error("this scene has no body (body.kind = none)");
+            return vector_copy(p->actuation.torque_nm);
+          },
+          "The joint torques of the last step, N·m (Body::joints order).")
+      .def_property_readonly(
+          "motor_command",
+          [](const E& e) {
+            const auto* p = e.exp().plant();
+            if (!p) throw py::value_error("this scene has no body (body.kind = none)");
+            py::array_t<double> a({static_cast<py::ssize_t>(p->m_left.size()), py::ssize_t{2}});
+            auto r = a.mutable_unchecked<2>();
+            for (std::size_t j = 0; j < p->m_left.size(); ++j) {
+              r(static_cast<py::ssize_t>(j), 0) = p->m_left[j];
+              r(static_cast<py::ssize_t>(j), 1) = p->m_right[j];
+            }
+            return a;
+          },
+          "The motor command of the last step, shape (joints, 2): left, right MN output per Body joint.")
       .def(
           "override_motor",
           [](E& e, const py::array_t<double, py::array::c_style | py::array::forcecast>& left,

@@ -86,8 +86,8 @@ void bind_errors(py::module_& m) {
       "line (1-based); each None when the error does not know it.",
       PyExc_ValueError, nullptr);
   m.attr("SceneError") = scene_error;
-  static py::handle output_error =
-      PyErr_NewExceptionWithDoc("animat.OutputError", "A file could not be written; the message names it.", PyExc_OSError, nullptr);
+  static py::handle output_error = PyErr_NewExceptionWithDoc(
+      "animat.OutputError", "A file could not be written; the message names it.", PyExc_OSError, nullptr);
   m.attr("OutputError") = output_error;
   static py::handle trace_error =
       PyErr_NewExceptionWithDoc("animat.TraceError", "Bad or missing trace input.", PyExc_ValueError, nullptr);
@@ -113,8 +113,9 @@ void bind_errors(py::module_& m) {
 
 PYBIND11_MODULE(_animat, m) {
   namespace ap = animat::python;
-  m.doc() = "animat: Ekeberg's lamprey CPG and the salamander's, on a rigid-link body in water or on ground "
-            "(docs/python.md)";
+  m.doc() =
+      "animat: Ekeberg's lamprey CPG and the salamander's, on a rigid-link body in water or on ground "
+      "(docs/python.md)";
   ap::bind_errors(m);
   ap::bind_scene(m);
   ap::bind_run(m);

@@ -18,7 +18,8 @@ namespace animat::python {
 namespace {
 
 py::array_t<std::uint8_t> image_array(const tools::Image& image) {
-  py::array_t<std::uint8_t> a({static_cast<py::ssize_t>(image.height), static_cast<py::ssize_t>(image.width), py::ssize_t{3}});
+  py::array_t<std::uint8_t> a(
+      {static_cast<py::ssize_t>(image.height), static_cast<py::ssize_t>(image.width), py::ssize_t{3}});
   std::copy(image.rgb.begin(), image.rgb.end(), a.mutable_data());
   return a;
 }
@@ -105,8 +106,8 @@ void bind_render(py::module_& m) {
         py::gil_scoped_release release;
         tools::plot_trace(trace, k, out, o);
       },
-      py::arg("trace"), py::arg("kind"), py::arg("out"), py::arg("width_px"), py::arg("height_px"),
-      py::arg("start_s"), py::arg("end_s"), py::arg("segments"), py::arg("title"));
+      py::arg("trace"), py::arg("kind"), py::arg("out"), py::arg("width_px"), py::arg("height_px"), py::arg("start_s"),
+      py::arg("end_s"), py::arg("segments"), py::arg("title"));
   m.def(
       "read_png", [](const std::filesystem::path& path) { return image_array(tools::read_png(path)); }, py::arg("path"),
       "A PNG file as a numpy array (height, width, 3) of uint8.");

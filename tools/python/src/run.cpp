@@ -115,9 +115,11 @@ void bind_run(py::module_& m) {
                                         "One run of a scene: metrics as metrics.json has them, the trace as "
                                         "trace.csv's columns (full doubles, not rounded). animat.simulate makes it.")
       .def_property_readonly("scene", [](const Run& r) { return r.scene; })
-      .def_property_readonly("metrics", [](const Run& r) { return to_python(r.metrics); },
-                             "metrics.json of the run as a dict (the same keys and the same doubles).")
-      .def_property_readonly("columns", [](const Run& r) { return r.columns; }, "trace.csv's column names.")
+      .def_property_readonly(
+          "metrics", [](const Run& r) { return to_python(r.metrics); },
+          "metrics.json of the run as a dict (the same keys and the same doubles).")
+      .def_property_readonly(
+          "columns", [](const Run& r) { return r.columns; }, "trace.csv's column names.")
       .def_property_readonly(
           "data",
           [](const std::shared_ptr<Run>& r) {
@@ -128,17 +130,20 @@ void bind_run(py::module_& m) {
           "The trace, one row per sample (every simulation.sample_interval_s), one column per name in columns.")
       .def_property_readonly("diverged", [](const Run& r) { return r.result.diverged; })
       .def_property_readonly("steps", [](const Run& r) { return r.result.steps; })
-      .def_property_readonly("links", [](const Run& r) {
-        py::list out;
-        for (const auto& l : r.header.links) {
-          py::dict d;
-          d["kind"] = engine::to_string(l.kind);
-          d["length_m"] = l.length_m;
-          d["width_m"] = l.width_m;
-          out.append(d);
-        }
-        return out;
-      }, "The body's links, head first: kind, length_m, width_m (the trace header's).")
+      .def_property_readonly(
+          "links",
+          [](const Run& r) {
+            py::list out;
+            for (const auto& l : r.header.links) {
+              py::dict d;
+              d["kind"] = engine::to_string(l.kind);
+              d["length_m"] = l.length_m;
+              d["width_m"] = l.width_m;
+              out.append(d);
+            }
+            return out;
+          },
+          "The body's links, head first: kind, length_m, width_m (the trace header's).")
       .def("write_trace", &Run::write_trace, py::arg("path"),
            "Writes the trace as trace.csv (docs/trace-format.md), the file `animat simulate` writes.",
            py::call_guard<py::gil_scoped_release>());
@@ -170,7 +175,8 @@ void bind_run(py::module_& m) {
       [](const scenes::Scene& scene, const py::dict& vary, int threads, double max_points) {
         if (threads < 1) throw py::value_error("threads must be >= 1, not " + std::to_string(threads));
         std::vector<scenes::SweepAxis> axes;
-        for (const auto& [k, v] : vary) axes.push_back(scenes::parse_sweep_axis(axis_spec(k.cast<std::string>(), v), scene));
+        for (const auto& [k, v] : vary)
+          axes.push_back(scenes::parse_sweep_axis(axis_spec(k.cast<std::string>(), v), scene));
         if (axes.empty() || axes.size() > 2) throw py::value_error("vary takes one or two keys");
         scenes::check_sweep_size(axes, max_points, "max_points");
         std::vector<scenes::SweepPoint> points;

@@ -14,13 +14,13 @@
 namespace animat::python {
 
 struct Run {
-  scenes::Scene scene;              // as it ran (duration, backend and analysis window applied)
+  scenes::Scene scene;  // as it ran (duration, backend and analysis window applied)
   scenes::TraceHeader header;
-  std::vector<std::string> columns; // trace.csv's
-  std::vector<double> data;         // rows × columns, row-major
+  std::vector<std::string> columns;  // trace.csv's
+  std::vector<double> data;          // rows × columns, row-major
   std::size_t rows = 0;
   scenes::ExperimentResult result;
-  nlohmann::ordered_json metrics;   // metrics.json's
+  nlohmann::ordered_json metrics;  // metrics.json's
 
   // trace.csv of the run (the rows `animat simulate` writes, printed as it prints them).
   void write_trace(const std::filesystem::path& path) const;

@@ -41,7 +41,8 @@ void bind_scene(py::module_& m) {
   py::class_<scenes::Scene>(m, "Scene",
                             "A scene: every key resolved from the built-in defaults, a TOML file and overrides, "
                             "validated (docs/manual.md, \"Scene keys\"). Immutable: with_() returns a changed copy.")
-      .def(py::init([] { return scenes::default_scene(); }), "The built-in defaults: Ekeberg's 100-segment chain, no body.")
+      .def(py::init([] { return scenes::default_scene(); }),
+           "The built-in defaults: Ekeberg's 100-segment chain, no body.")
       .def_static(
           "load",
           [](const std::filesystem::path& path, const py::object& set) {
@@ -73,21 +74,25 @@ void bind_scene(py::module_& m) {
       .def_property_readonly("description", [](const scenes::Scene& s) { return s.description; })
       .def_property_readonly("closed_loop", &scenes::Scene::closed_loop)
       .def_property_readonly("body", [](const scenes::Scene& s) { return std::string(scenes::to_string(s.body_kind)); })
-      .def_property_readonly("controller", [](const scenes::Scene& s) { return std::string(scenes::to_string(s.controller)); })
-      .def_property_readonly("backend", [](const scenes::Scene& s) { return std::string(engine::to_string(s.backend)); })
+      .def_property_readonly("controller",
+                             [](const scenes::Scene& s) { return std::string(scenes::to_string(s.controller)); })
+      .def_property_readonly("backend",
+                             [](const scenes::Scene& s) { return std::string(engine::to_string(s.backend)); })
       .def_property_readonly("segments", [](const scenes::Scene& s) { return s.cpg.segments; })
       .def_property_readonly("duration_s", [](const scenes::Scene& s) { return s.simulation.duration_s; })
       .def_property_readonly("dt_s", [](const scenes::Scene& s) { return s.simulation.dt_s; })
-      .def_property_readonly("origin", [](const scenes::Scene& s) { return s.origin; },
-                             "Where each key not at its built-in default was last set: a file or an override's origin.")
+      .def_property_readonly(
+          "origin", [](const scenes::Scene& s) { return s.origin; },
+          "Where each key not at its built-in default was last set: a file or an override's origin.")
       .def("__copy__", [](const scenes::Scene& s) { return s; })
       .def("__deepcopy__", [](const scenes::Scene& s, const py::object&) { return s; })
       .def("__repr__", [](const scenes::Scene& s) {
         return "<animat.Scene " + (s.path.empty() ? std::string("(built-in)") : s.path.string()) + ": " +
                std::to_string(s.cpg.segments) + " segments, body " + scenes::to_string(s.body_kind) + ">";
       });
-  m.def("scenes_dir", [] { return scenes::shipped_scenes_dir().string(); },
-        "The directory of the shipped scene files (lamprey_swim.toml, salamander_walk.toml, ...).");
+  m.def(
+      "scenes_dir", [] { return scenes::shipped_scenes_dir().string(); },
+      "The directory of the shipped scene files (lamprey_swim.toml, salamander_walk.toml, ...).");
   m.def(
       "keys",
       [](const std::optional<scenes::Scene>& scene) { return key_list(scene ? *scene : scenes::default_scene()); },

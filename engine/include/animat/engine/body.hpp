@@ -23,27 +23,27 @@ inline constexpr MuscleParams kTrunkMuscleDefaults{3.0e-3, 3.0e-4, 10.0, 3.0e-5}
 inline constexpr MuscleParams kLimbMuscleDefaults{30.0e-3, 0.3e-3, 10.0, 300.0e-6};
 
 struct TrunkParams {
-  int link_count = 10;            // paper §4.1 [P]: 10 links, 9 joints
-  double link_length_m = 0.030;   // paper §4.1 [P]: 30 mm
-  double height_m = 0.030;        // paper §4.1 [P]: elliptic cross-section 30 mm high
+  int link_count = 10;           // paper §4.1 [P]: 10 links, 9 joints
+  double link_length_m = 0.030;  // paper §4.1 [P]: 30 mm
+  double height_m = 0.030;       // paper §4.1 [P]: elliptic cross-section 30 mm high
   // Width of the elliptic cross-section per link, paper Table 2 (20.0 ×4, 17.2, 14.1, 11.0, 7.9,
   // 4.8, 1.7 mm). Size must equal link_count.
-  std::vector<double> widths_m = {0.0200, 0.0200, 0.0200, 0.0200, 0.0172,
-                                  0.0141, 0.0110, 0.0079, 0.0048, 0.0017};
+  std::vector<double> widths_m = {0.0200, 0.0200, 0.0200, 0.0200, 0.0172, 0.0141, 0.0110, 0.0079, 0.0048, 0.0017};
   // C⊥ per link, dimensionless, paper Table 2 [P]: 1. λ⊥ = ½ ρ_water C⊥ (length × height).
   std::vector<double> c_perp = std::vector<double>(10, 1.0);
-  // λ∥ per link in N·s²/m², given directly (paper Table 2 [P] link 2 = 0.2; link 1 [I] 0.2: docs/reproduction.md, "Speed and frequency").
+  // λ∥ per link in N·s²/m², given directly (paper Table 2 [P] link 2 = 0.2; link 1 [I] 0.2: docs/reproduction.md,
+  // "Speed and frequency").
   std::vector<double> lambda_par = {0.2, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 };
 
 struct LimbParams {
-  bool enabled = false;          // the lamprey has none; the salamander has four
-  double length_m = 0.040;       // paper Table 2 [P, preferred candidate]: 40 mm
-  double width_m = 0.010;        // paper Table 2 [P]: 10 mm, circular cross-section (height = width)
-  double c_perp = 1.0;           // dimensionless [I]; λ⊥ = ½ ρ_water C⊥ (length × width) = 0.20
-  double lambda_par = 0.0;       // N·s²/m², paper Table 2 table: 0.0
-  int fore_joint = 0;            // trunk joint (0-based) of the forelimbs: paper §4.1 "1st joint" [E]
-  int hind_joint = 3;            // trunk joint (0-based) of the hindlimbs: "4th joint" [E]
+  bool enabled = false;     // the lamprey has none; the salamander has four
+  double length_m = 0.040;  // paper Table 2 [P, preferred candidate]: 40 mm
+  double width_m = 0.010;   // paper Table 2 [P]: 10 mm, circular cross-section (height = width)
+  double c_perp = 1.0;      // dimensionless [I]; λ⊥ = ½ ρ_water C⊥ (length × width) = 0.20
+  double lambda_par = 0.0;  // N·s²/m², paper Table 2 table: 0.0
+  int fore_joint = 0;       // trunk joint (0-based) of the forelimbs: paper §4.1 "1st joint" [E]
+  int hind_joint = 3;       // trunk joint (0-based) of the hindlimbs: "4th joint" [E]
 };
 
 // The stance rule of paper App. A [E]: a limb is on the ground while its flexor MN output exceeds
@@ -56,7 +56,7 @@ struct FeetParams {
 struct BodyParams {
   TrunkParams trunk;
   LimbParams limbs;
-  double density_kg_m3 = 1000.0;        // body density = water, paper §4.1 [E] (1 g/cm³)
+  double density_kg_m3 = 1000.0;  // body density = water, paper §4.1 [E] (1 g/cm³)
   // Water density entering λ = ½ ρ C A (paper Table 2 [E]). It lives here, not in Medium, because
   // the drag coefficients λ are a property of the body table (Table 2) and are computed once.
   double water_density_kg_m3 = 1000.0;
@@ -78,10 +78,10 @@ struct Link {
   double length_m = 0.0;
   double width_m = 0.0;
   double height_m = 0.0;
-  double mass_kg = 0.0;            // m = ρ π h w L / 4 (elliptic cylinder, paper §4.1)
-  double inertia_kg_m2 = 0.0;      // about the vertical axis through the centre: m (L²/12 + w²/16)
-  double lambda_perp = 0.0;        // N·s²/m², F⊥ = −λ⊥ v⊥|v⊥|
-  double lambda_par = 0.0;         // N·s²/m², F∥ = −λ∥ v∥|v∥|
+  double mass_kg = 0.0;        // m = ρ π h w L / 4 (elliptic cylinder, paper §4.1)
+  double inertia_kg_m2 = 0.0;  // about the vertical axis through the centre: m (L²/12 + w²/16)
+  double lambda_perp = 0.0;    // N·s²/m², F⊥ = −λ⊥ v⊥|v⊥|
+  double lambda_par = 0.0;     // N·s²/m², F∥ = −λ∥ v∥|v∥|
 };
 
 // A one-DOF revolute joint between links a and b at anchor points given in each link's local
@@ -95,20 +95,20 @@ struct Link {
 struct Joint {
   int link_a = 0;
   int link_b = 0;
-  Vec2 anchor_a_m;      // in link a's frame
-  Vec2 anchor_b_m;      // in link b's frame
+  Vec2 anchor_a_m;  // in link a's frame
+  Vec2 anchor_b_m;  // in link b's frame
   double sign = 1.0;
   double rest_angle_rad = 0.0;
   bool is_limb = false;
 };
 
 struct Limb {
-  int link = 0;            // index of the limb's link in Body::links
-  int joint = 0;           // index of the limb's joint in Body::joints
+  int link = 0;   // index of the limb's link in Body::links
+  int joint = 0;  // index of the limb's joint in Body::joints
   Side side = Side::Left;
   Girdle girdle = Girdle::Fore;
-  int trunk_joint = 0;     // trunk joint at whose point the limb is attached
-  int trunk_link = 0;      // trunk link carrying the girdle (= trunk_joint: the link in front)
+  int trunk_joint = 0;  // trunk joint at whose point the limb is attached
+  int trunk_link = 0;   // trunk link carrying the girdle (= trunk_joint: the link in front)
 };
 
 // Links: trunk 0..n−1 (0 = head), then limbs in the order fore-left, fore-right, hind-left,
@@ -123,9 +123,7 @@ struct Body {
   MuscleParams limb_muscle;
   FeetParams feet;
 
-  const MuscleParams& muscle(int joint) const {
-    return joints[joint].is_limb ? limb_muscle : trunk_muscle;
-  }
+  const MuscleParams& muscle(int joint) const { return joints[joint].is_limb ? limb_muscle : trunk_muscle; }
   int link_count() const { return static_cast<int>(links.size()); }
   int joint_count() const { return static_cast<int>(joints.size()); }
   int limb_count() const { return static_cast<int>(limbs.size()); }

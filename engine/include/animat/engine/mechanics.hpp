@@ -101,9 +101,9 @@ enum class OdePlanarScheme { BallProjected, HingeRootPlane2D, HingePlane2DEach }
 enum class MuscleScheme { Explicit, Implicit };
 
 struct MechanicsOptions {
-  double erp = 0.2;                          // fraction of constraint error corrected per step (both backends)
-  double max_speed_m_s = 100.0;              // a link faster than this means the run diverged
-  double max_angular_speed_rad_s = 1.0e4;    // a link spinning faster than this means the run diverged
+  double erp = 0.2;                        // fraction of constraint error corrected per step (both backends)
+  double max_speed_m_s = 100.0;            // a link faster than this means the run diverged
+  double max_angular_speed_rad_s = 1.0e4;  // a link spinning faster than this means the run diverged
   OdePlanarScheme ode_scheme = OdePlanarScheme::BallProjected;
   // Constraint force mixing (both backends; ODE's meaning: A + (cfm/dt)·I). Regularises the
   // redundant z row of ODE's ball joints and near-singular pinned configurations.
@@ -221,7 +221,6 @@ class Mechanics {
 // Builds a simulation; throws std::invalid_argument on a bad medium, options or initial state
 // (wrong joint-angle count, ...), naming the field.
 std::unique_ptr<Mechanics> make_mechanics(Backend backend, const Body& body, const Medium& medium,
-                                          const InitialState& init = {},
-                                          const MechanicsOptions& options = {});
+                                          const InitialState& init = {}, const MechanicsOptions& options = {});
 
 }  // namespace animat::engine

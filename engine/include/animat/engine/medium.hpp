@@ -13,9 +13,9 @@ const char* to_string(MediumKind);
 // swimming direction (+x). Outside it, and everywhere when disabled, the water is still.
 struct CounterFlow {
   bool enabled = false;
-  double x_start_m = 0.0;    // m, world x of the band's upstream (−x) edge
-  double width_m = 0.150;    // m, paper §3.3 [E]: 150 mm, half the lamprey's length
-  double speed_m_s = 0.0;    // m/s, ≥ 0; paper §3.3 [P]: XX % above the swimming speed
+  double x_start_m = 0.0;  // m, world x of the band's upstream (−x) edge
+  double width_m = 0.150;  // m, paper §3.3 [E]: 150 mm, half the lamprey's length
+  double speed_m_s = 0.0;  // m/s, ≥ 0; paper §3.3 [P]: XX % above the swimming speed
 };
 
 struct WaterParams {
@@ -23,8 +23,8 @@ struct WaterParams {
 };
 
 struct GroundParams {
-  double mu = 0.5;                      // sliding friction coefficient, paper App. A / 9.4 [I] (0.3-1.0)
-  double g_m_s2 = 9.81;                 // m/s², paper App. A [I]
+  double mu = 0.5;       // sliding friction coefficient, paper App. A / 9.4 [I] (0.3-1.0)
+  double g_m_s2 = 9.81;  // m/s², paper App. A [I]
   // Friction is F = −μ g m v/√(|v|² + v_s²): full μ g m above v_s, linear through zero below so it
   // does not chatter. Explicit stepping stays stable while v_s > μ g dt / 2 (1.2 mm/s at μ = 0.5,
   // dt = 0.5 ms). [I]

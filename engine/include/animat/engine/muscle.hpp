@@ -12,10 +12,8 @@ namespace animat::engine {
 // is "bent to the left" for trunk joints). For limbs M_L is the flexor, M_R the extensor; T > 0
 // swings the limb backwards. Δφ is the joint angle as Mechanics reports it (already relative to
 // the rest angle).
-inline double muscle_torque(const MuscleParams& p, double m_left, double m_right, double angle_rad,
-                            double rate_rad_s) {
-  return p.alpha_nm * (m_left - m_right) -
-         p.beta_nm_per_rad * (m_left + m_right + p.gamma) * angle_rad -
+inline double muscle_torque(const MuscleParams& p, double m_left, double m_right, double angle_rad, double rate_rad_s) {
+  return p.alpha_nm * (m_left - m_right) - p.beta_nm_per_rad * (m_left + m_right + p.gamma) * angle_rad -
          p.delta_nms_per_rad * rate_rad_s;
 }
 
@@ -40,7 +38,7 @@ namespace animat::engine {
 // left/right MN; limb joints: flexor/extensor MN). `out` is resized as needed (no allocation once
 // sized). With MechanicsOptions::muscles Implicit the spring-damper goes to Actuation's
 // stiffness/damping and torque_nm holds α(M_L − M_R) only.
-void muscle_actuation(const Body& body, std::span<const double> m_left,
-                      std::span<const double> m_right, const Mechanics& mechanics, Actuation& out);
+void muscle_actuation(const Body& body, std::span<const double> m_left, std::span<const double> m_right,
+                      const Mechanics& mechanics, Actuation& out);
 
 }  // namespace animat::engine

@@ -39,14 +39,14 @@ class CheckpointError : public GaError {
 // Defaults: docs/evolution.md says where each comes from ([P]: the paper's digits are illegible
 // in the text and the value is the likeliest reading; [I]: our choice).
 struct GaParameters {
-  std::size_t population = 100;    // μ, members kept each generation, [2, 10^6]; [P] section 3.1
-  std::size_t children = 100;      // λ, children made each generation, [1, 10^6]; [I] λ = μ
-  double p_xover = 0.5;            // probability a couple is crossed rather than copied, [0, 1]; [P] section 4.2
-  double p_mut = 0.1;              // probability each gene of a child mutates, [0, 1]; [I]
-  double mutation_range = 0.1;     // Mut_Range: a mutation adds range · U[−0.5, 0.5), [0, 2]; [I]
-  std::size_t generations = 100;   // generations after the initial population, [1, 10^6]; [P] section 3.1
-  double selection_pressure = 1.5; // s of the linear ranking, [1, 2]; [I]
-  std::uint64_t seed = 1;          // any value; the whole run follows from it
+  std::size_t population = 100;     // μ, members kept each generation, [2, 10^6]; [P] section 3.1
+  std::size_t children = 100;       // λ, children made each generation, [1, 10^6]; [I] λ = μ
+  double p_xover = 0.5;             // probability a couple is crossed rather than copied, [0, 1]; [P] section 4.2
+  double p_mut = 0.1;               // probability each gene of a child mutates, [0, 1]; [I]
+  double mutation_range = 0.1;      // Mut_Range: a mutation adds range · U[−0.5, 0.5), [0, 2]; [I]
+  std::size_t generations = 100;    // generations after the initial population, [1, 10^6]; [P] section 3.1
+  double selection_pressure = 1.5;  // s of the linear ranking, [1, 2]; [I]
+  std::uint64_t seed = 1;           // any value; the whole run follows from it
 
   friend bool operator==(const GaParameters&, const GaParameters&) = default;
 };
@@ -57,7 +57,7 @@ void validate(const GaParameters& params);
 // One generation's line of the run's log. Fitness figures are over the population after the
 // generation's truncation (failed members count at the problem's worst fitness).
 struct GenerationStats {
-  std::size_t generation = 0;           // 0 = the initial population
+  std::size_t generation = 0;  // 0 = the initial population
   double best_fitness = 0.0;
   double mean_fitness = 0.0;
   double worst_fitness = 0.0;

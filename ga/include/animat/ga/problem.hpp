@@ -25,7 +25,7 @@ using Genome = std::vector<double>;
 inline constexpr double kDefaultWorstFitness = -1.0e300;
 
 struct EvaluationResult {
-  double fitness = 0.0;  // higher is better
+  double fitness = 0.0;                                 // higher is better
   std::vector<std::pair<std::string, double>> metrics;  // named quantities behind the fitness, in the problem's order
   bool failed = false;         // the evaluation could not score (build error, diverged run, exception)
   std::string failure_reason;  // why, for the log; empty unless failed

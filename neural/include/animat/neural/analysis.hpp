@@ -8,7 +8,7 @@
 namespace animat::neural {
 
 struct AnalysisParams {
-  double settle_s = 2.0;        // s: ignore samples before this time (numerics [I])
+  double settle_s = 2.0;  // s: ignore samples before this time (numerics [I])
   // s: right after settling, each channel's range (max − min) is measured over this window; the
   // burst thresholds are fixed from it and bursts are detected from the end of the window on.
   // It must cover at least one cycle (0.6 s at the slowest 1.6 Hz).
@@ -24,15 +24,15 @@ struct AnalysisParams {
   double min_amplitude = 0.05;  // a channel whose range is below this does not oscillate
   double max_period_cv = 0.1;   // periods more irregular than this (std/mean) are "irregular"
   int min_bursts = 3;
-  int first_lag_segment = 10;   // 0-based: segments 11..90 in the paper's 1-based counting
+  int first_lag_segment = 10;  // 0-based: segments 11..90 in the paper's 1-based counting
   int last_lag_segment = 89;
 };
 
 struct OscillationMetrics {
   bool oscillating = false;
-  std::string reason;                 // why not, when oscillating is false
+  std::string reason;  // why not, when oscillating is false
   double frequency_hz = 0.0;
-  double lr_phase = 0.0;              // fraction of a cycle between left and right bursts, 0.5 = antiphase
+  double lr_phase = 0.0;  // fraction of a cycle between left and right bursts, 0.5 = antiphase
   // Mean of lag_by_segment[first_lag_segment..last_lag_segment] (clipped to the chain), fraction of
   // a cycle, > 0 for a head-to-tail wave.
   double phase_lag_per_segment = 0.0;

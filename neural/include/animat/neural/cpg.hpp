@@ -44,7 +44,7 @@ struct CpgParams {
 
   // Edge cells: one left/right pair per site, at these segment indices (empty: none).
   std::vector<int> edge_cell_segments;
-  double edge_cell_gain_per_m = 200.0;  // EC ξ+ input per metre of elongation of its side [I]
+  double edge_cell_gain_per_m = 200.0;                    // EC ξ+ input per metre of elongation of its side [I]
   std::vector<EdgeCellConnection> edge_cell_connections;  // none by default: the GA sets them
 
   static std::vector<SegmentConnection> ekeberg_connections();

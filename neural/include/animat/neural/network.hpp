@@ -39,9 +39,9 @@ inline constexpr int kMaxBandsPerTarget = 16;
 struct BandProjection {
   int source_block = 0;
   int target_block = 0;
-  double weight = 0.0;      // dimensionless
-  int rostral_extent = 0;   // segments
-  int caudal_extent = 0;    // segments
+  double weight = 0.0;     // dimensionless
+  int rostral_extent = 0;  // segments
+  int caudal_extent = 0;   // segments
 };
 
 // One explicit synapse, for everything that is not a band (edge cells, the walking CPG).
@@ -63,7 +63,9 @@ struct CacheLineAllocator {
   T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
   void deallocate(T* p, std::size_t) { ::operator delete(p, kAlign); }
   template <class U>
-  bool operator==(const CacheLineAllocator<U>&) const { return true; }
+  bool operator==(const CacheLineAllocator<U>&) const {
+    return true;
+  }
 };
 using UnitArray = std::vector<double, CacheLineAllocator<double>>;
 
@@ -73,8 +75,8 @@ struct NetworkState {
   UnitArray adaptation;  // ϑ per unit
   UnitArray output;      // u per unit, in [0, 1]
   // Inputs the caller sets between steps:
-  UnitArray drive;       // brainstem drive level reaching each unit (× the unit's drive weight)
-  UnitArray external;    // extra excitatory input added to ξ+'s target (edge-cell stretch × gain)
+  UnitArray drive;     // brainstem drive level reaching each unit (× the unit's drive weight)
+  UnitArray external;  // extra excitatory input added to ξ+'s target (edge-cell stretch × gain)
   // Scratch space of step() (prefix sums, summed inputs), made by initial_state(); the caller
   // never writes it (some of it must stay as initial_state() left it). It lives here so that the
   // model stays read-only and the step allocation-free; copying a state copies it too.
@@ -137,8 +139,7 @@ class NetworkBuilder {
  public:
   // Adds `count` units of `type` on `side` with the given parameters and brainstem drive weight;
   // returns the block index.
-  int add_block(std::string label, UnitType type, Side side, int count, const UnitParams& params,
-                double drive_weight);
+  int add_block(std::string label, UnitType type, Side side, int count, const UnitParams& params, double drive_weight);
   // source_positions: see BandProjection; empty for a band between blocks of equal count.
   void add_band(const BandProjection& band, std::vector<int> source_positions = {});
   void add_synapse(const Synapse& synapse);

@@ -17,8 +17,8 @@ inline constexpr std::array<UnitType, kUnitTypes> kAllUnitTypes{UnitType::EIN, U
 enum class Side : std::uint8_t { Left, Right };
 inline constexpr Side opposite(Side s) { return s == Side::Left ? Side::Right : Side::Left; }
 
-std::string_view name(UnitType type);  // "EIN", "CIN", "LIN", "MN", "EC"
-std::string_view name(Side side);      // "left", "right"
+std::string_view name(UnitType type);                                // "EIN", "CIN", "LIN", "MN", "EC"
+std::string_view name(Side side);                                    // "left", "right"
 std::optional<UnitType> unit_type_from_name(std::string_view name);  // case-insensitive
 
 struct UnitParams {

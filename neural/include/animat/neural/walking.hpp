@@ -75,11 +75,11 @@ bool is_inhibitory_source(WalkingEnd from, const std::vector<SegmentConnection>&
 // The brainstem levels of the two pathways, plus the hold of the limbs (swimming with the limbs
 // along the trunk: the paper, section 4.2, "Results"), all dimensionless.
 struct SalamanderDrive {
-  Drive swimming;            // the swimming CPG's plan (Cpg::apply_drive)
-  double walking = 0.0;      // reaches the walking oscillators and, through the brainstem → MN
-                             // connections, the limb and trunk MNs
+  Drive swimming;                  // the swimming CPG's plan (Cpg::apply_drive)
+  double walking = 0.0;            // reaches the walking oscillators and, through the brainstem → MN
+                                   // connections, the limb and trunk MNs
   double walking_asymmetry = 0.0;  // added to `walking` on the left side, subtracted on the right
-  double limb_flexor = 0.0;  // ξ+ input to every limb flexor MN
+  double limb_flexor = 0.0;        // ξ+ input to every limb flexor MN
   // The walking oscillators held silent (the walking CPG "not excited" while swimming). Zero
   // drive is not rest in Ekeberg's model: an EIN (Θ = −0.2) fires without input, and an
   // oscillator whose EINs excite themselves strongly latches into a tonic state that its
@@ -142,8 +142,8 @@ SalamanderCpg build_salamander_cpg(const CpgParams& swimming, const WalkingParam
 std::vector<WalkingConnection> walking_gene_slots();
 
 // Linear gene → weight maps: a gene g in [0, 1] gives −inhibitory_max·(1 − g) (the range
-// [−inhibitory_max, 0]) from an inhibitory presynaptic cell, excitatory_max·g otherwise. The paper: [−X, 0] and [0, XY] with X one digit
-// and XY two (values not recovered); the defaults 5 and 10 are a documented choice.
+// [−inhibitory_max, 0]) from an inhibitory presynaptic cell, excitatory_max·g otherwise. The paper: [−X, 0] and [0, XY]
+// with X one digit and XY two (values not recovered); the defaults 5 and 10 are a documented choice.
 struct WalkingGeneRanges {
   double inhibitory_max = 5.0;
   double excitatory_max = 10.0;

@@ -89,8 +89,8 @@ class LampreyController final : public Controller {
 void interleave_mn_outputs(const neural::Cpg& cpg, const neural::NetworkState& state, std::span<double> out);
 
 // The controller a scene asks for (controller.kind: the lamprey CPG, or the salamander's
-// swimming + walking CPG, SalamanderController in salamander.hpp). `body` is null for a neural-only scene. Throws std::invalid_argument naming the field,
-// after "the network cannot be built: " or "the body cannot be built: ".
+// swimming + walking CPG, SalamanderController in salamander.hpp). `body` is null for a neural-only scene. Throws
+// std::invalid_argument naming the field, after "the network cannot be built: " or "the body cannot be built: ".
 std::unique_ptr<Controller> make_controller(const Scene& scene, const engine::Body* body);
 
 }  // namespace animat::scenes

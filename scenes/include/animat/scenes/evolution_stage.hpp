@@ -71,12 +71,12 @@ class StageModel {
 class EvolutionStage {
  public:
   virtual ~EvolutionStage() = default;
-  virtual std::string name() const = 0;                // as `--stage` and best.json's "stage" write it
-  virtual std::string scene_file() const = 0;          // its shipped scene, a name in the scenes directory
+  virtual std::string name() const = 0;        // as `--stage` and best.json's "stage" write it
+  virtual std::string scene_file() const = 0;  // its shipped scene, a name in the scenes directory
   virtual StageSceneKind scene_kind() const = 0;
   bool has_body() const { return scene_kind() != StageSceneKind::Segment; }
   virtual engine::Backend default_backend() const { return engine::Backend::Ode; }
-  virtual ga::GaParameters ga_defaults() const = 0;  // docs/evolution.md section 2 says why
+  virtual ga::GaParameters ga_defaults() const = 0;                  // docs/evolution.md section 2 says why
   virtual std::vector<double> default_levels() const { return {}; }  // the spec's levels when it has none
   // Whether a genome of `previous` can be this stage's input controller (--from).
   virtual bool takes_from(const EvolutionStage& previous) const {

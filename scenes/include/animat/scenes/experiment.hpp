@@ -25,13 +25,13 @@
 namespace animat::scenes {
 
 struct ExperimentResult {
-  neural::OscillationMetrics oscillation;         // from the MN outputs of every step after analysis.settle_s
-  std::optional<LocomotionMetrics> locomotion;    // closed loop only, and only if it got past settle_s
-  bool diverged = false;                          // the mechanics blew up (NaN or runaway speed)
-  std::string divergence_reason;                  // the engine's reason, with the time
-  long long steps = 0;                            // steps taken
-  long long samples = 0;                          // trace rows written (0 without a trace)
-  double simulated_s = 0.0;                       // s
+  neural::OscillationMetrics oscillation;       // from the MN outputs of every step after analysis.settle_s
+  std::optional<LocomotionMetrics> locomotion;  // closed loop only, and only if it got past settle_s
+  bool diverged = false;                        // the mechanics blew up (NaN or runaway speed)
+  std::string divergence_reason;                // the engine's reason, with the time
+  long long steps = 0;                          // steps taken
+  long long samples = 0;                        // trace rows written (0 without a trace)
+  double simulated_s = 0.0;                     // s
   // Salamander controller only: the gait over [settle_s, end] (stance flags at the sample interval).
   std::optional<GaitMetrics> gait;
 };
@@ -59,10 +59,10 @@ class Experiment {
   const engine::Mechanics* mechanics() const { return plant_ ? plant_->mechanics.get() : nullptr; }
   engine::Mechanics* mechanics() { return plant_ ? plant_->mechanics.get() : nullptr; }
 
-  long long total_steps() const { return total_steps_; }          // round(duration_s / dt_s)
-  long long steps_per_sample() const { return steps_per_sample_; } // round(sample_interval_s / dt_s)
+  long long total_steps() const { return total_steps_; }            // round(duration_s / dt_s)
+  long long steps_per_sample() const { return steps_per_sample_; }  // round(sample_interval_s / dt_s)
   long long step_index() const { return step_; }
-  double time_s() const;                                            // step_index · dt_s
+  double time_s() const;  // step_index · dt_s
 
   // The trace.csv layout: t_s, mn_left_SSS/mn_right_SSS per segment, and for a closed loop the
   // link poses, trunk joint angles and limb stance flags (docs/trace-format.md).
@@ -105,10 +105,10 @@ class Experiment {
   std::unique_ptr<Controller> controller_;
   neural::BurstAnalyzer analyzer_;
   LocomotionTracker locomotion_;
-  std::vector<double> mn_values_;    // scratch: MN outputs in the analyzer's channel order
-  std::vector<double> row_;          // scratch: one trace row
+  std::vector<double> mn_values_;                     // scratch: MN outputs in the analyzer's channel order
+  std::vector<double> row_;                           // scratch: one trace row
   const SalamanderController* salamander_ = nullptr;  // the controller, when it is the salamander's
-  GaitSamples gait_;                 // salamander only: samples after settle_s
+  GaitSamples gait_;                                  // salamander only: samples after settle_s
   size_t column_count_ = 0;
   long long total_steps_ = 0;
   long long steps_per_sample_ = 1;

@@ -24,13 +24,13 @@ double ramp(double x, double full);
 // segment oscillates at all four (1.65 Hz at 0.2 to 5.6 Hz at 1.0, docs/reproduction.md §1).
 inline constexpr std::array<double, 4> kOscillatorDrives{0.2, 0.4, 0.7, 1.0};
 inline constexpr double kOscillatorReferenceDrive = 0.4;  // the scene of `simulate --genome`
-inline constexpr double kFullRangeHz = 10.0;   // frequency range (Hz) that scores 1
-inline constexpr std::size_t kPossibleConnections = 24;  // 3 interneuron types × 4 targets × ipsi/contra
+inline constexpr double kFullRangeHz = 10.0;              // frequency range (Hz) that scores 1
+inline constexpr std::size_t kPossibleConnections = 24;   // 3 interneuron types × 4 targets × ipsi/contra
 
 struct OscillatorLevel {
-  bool oscillating = false;   // regular bursts, one peak per period, on both sides (BurstAnalyzer)
+  bool oscillating = false;  // regular bursts, one peak per period, on both sides (BurstAnalyzer)
   double frequency_hz = 0.0;
-  double lr_phase = 0.0;      // cycles, 0.5 = antiphase
+  double lr_phase = 0.0;  // cycles, 0.5 = antiphase
 };
 
 struct OscillatorScore {
@@ -58,9 +58,9 @@ struct DrivePoint {
   double extra = 0.0;
 };
 inline constexpr std::array<DrivePoint, 3> kCouplingGrid{{{0.4, 0.3}, {0.8, 0.3}, {0.4, 0.6}}};
-inline constexpr double kFullSpeedMS = 0.6;      // m/s: the paper's evolved maximum (section 3.2, "0.6X m/s")
+inline constexpr double kFullSpeedMS = 0.6;         // m/s: the paper's evolved maximum (section 3.2, "0.6X m/s")
 inline constexpr double kFullRelativeChange = 0.5;  // relative change of f, lag or speed that scores 1
-inline constexpr double kStoppedSpeedMS = 0.001; // m/s: below this a swimming body counts as stopped
+inline constexpr double kStoppedSpeedMS = 0.001;    // m/s: below this a swimming body counts as stopped
 
 struct CouplingPoint {
   bool oscillating = false;
@@ -76,7 +76,7 @@ struct CouplingScore {
   double fit_speed = 0.0;   // ramp(max speed, kFullSpeedMS)
   double fit_adjust = 0.0;  // ramp(the larger relative speed gain of point 1 or 2 over point 0)
   double fit_freq = 0.0;    // ramp((f1 − f0) / f0): global drive sets the frequency
-  double fit_lag = 0.0;     // ramp(|lag2 − lag0| / |lag0|) · max(floor, 1 − |f2 − f0| / f0 / kFullRelativeChange)
+  double fit_lag = 0.0;  // ramp(|lag2 − lag0| / |lag0|) · max(floor, 1 − |f2 − f0| / f0 / kFullRelativeChange)
   double v_max_m_s = 0.0;
 };
 

@@ -13,7 +13,7 @@ namespace animat::scenes {
 inline constexpr int kGaitLimbs = 4;  // Body::limbs order: fore-left, fore-right, hind-left, hind-right
 
 struct GaitSamples {
-  double sample_interval_s = 0.005;                // s between samples
+  double sample_interval_s = 0.005;                  // s between samples
   std::vector<std::array<bool, kGaitLimbs>> stance;  // per sample, per limb
   // Per sample (optional, same length as stance or empty): left minus right output of the
   // anterior trunk MNs (mean over the region), and left minus right forelimb flexor MN output.
@@ -22,15 +22,15 @@ struct GaitSamples {
 };
 
 struct GaitParams {
-  int min_touchdowns = 2;         // a limb is used when it touches down at least this often
-  double phase_tolerance = 0.1;   // cycles: within this of 0 is "in phase", of 0.5 "antiphase" [I]
-  double min_correlation = 0.5;   // trunk/flexor correlation above this counts as contracting together [I]
+  int min_touchdowns = 2;        // a limb is used when it touches down at least this often
+  double phase_tolerance = 0.1;  // cycles: within this of 0 is "in phase", of 0.5 "antiphase" [I]
+  double min_correlation = 0.5;  // trunk/flexor correlation above this counts as contracting together [I]
 };
 
 struct LimbGait {
   bool used = false;
-  int touchdowns = 0;            // swing → stance transitions
-  double duty_factor = 0.0;      // fraction of samples in stance
+  int touchdowns = 0;                         // swing → stance transitions
+  double duty_factor = 0.0;                   // fraction of samples in stance
   std::optional<double> stride_frequency_hz;  // touchdowns per s over the span between the first and last
 };
 
@@ -39,11 +39,11 @@ struct GaitMetrics {
   int limbs_used = 0;
   // Phases as fractions of a cycle in [0, 1): the touchdown of the second limb within the stride of
   // the first (circular mean). 0.5 = antiphase.
-  std::optional<double> fore_left_right_phase;  // fore-right in fore-left's stride
-  std::optional<double> hind_left_right_phase;  // hind-right in hind-left's stride
-  std::optional<double> fore_hind_phase;        // hind-left in fore-left's stride
-  std::string fore_hind;                        // "in phase", "antiphase", "between", or "n/a"
-  std::optional<double> stride_frequency_hz;    // mean over the used limbs
+  std::optional<double> fore_left_right_phase;     // fore-right in fore-left's stride
+  std::optional<double> hind_left_right_phase;     // hind-right in hind-left's stride
+  std::optional<double> fore_hind_phase;           // hind-left in fore-left's stride
+  std::string fore_hind;                           // "in phase", "antiphase", "between", or "n/a"
+  std::optional<double> stride_frequency_hz;       // mean over the used limbs
   std::optional<double> trunk_flexor_correlation;  // Pearson r of anterior_trunk_lr and fore_flexor_lr
   bool anterior_trunk_with_ipsilateral_flexor = false;
 };
@@ -56,10 +56,10 @@ std::string classify_phase(double phase, double tolerance);
 // from its floor to 1 over its ramp and is clipped. Floors and ramps are not recovered from the
 // paper (only their digit counts): the defaults are documented placeholders.
 struct WalkingFitnessParams {
-  double floor = 0.05;               // of every factor, dimensionless
-  double speed_full_m_s = 0.3;       // max speed at which fit_max_speed reaches 1 (from 0), m/s
-  double range_full_m_s = 0.3;       // speed range at which fit_speed_range reaches 1 (from 0), m/s
-  double ground_full_fraction = 0.4; // a limb's ground-time fraction at which its factor reaches 1 (from 0)
+  double floor = 0.05;                // of every factor, dimensionless
+  double speed_full_m_s = 0.3;        // max speed at which fit_max_speed reaches 1 (from 0), m/s
+  double range_full_m_s = 0.3;        // speed range at which fit_speed_range reaches 1 (from 0), m/s
+  double ground_full_fraction = 0.4;  // a limb's ground-time fraction at which its factor reaches 1 (from 0)
   friend bool operator==(const WalkingFitnessParams&, const WalkingFitnessParams&) = default;
 };
 

@@ -60,20 +60,20 @@ struct GivenSettings {
 };
 
 struct Job {
-  std::string command = "evolve";    // names the command in messages
-  std::string out_flag = "--out";    // the flag that gave `out`, for messages
+  std::string command = "evolve";        // names the command in messages
+  std::string out_flag = "--out";        // the flag that gave `out`, for messages
   std::string resume_hint = "--resume";  // how the user continues an interrupted job, for messages
   std::string spec_flags = "--stage, --from, --scene, --set";  // the flags that make the spec, for messages
   std::filesystem::path out;
-  std::vector<RunPlan> runs;         // empty with `resume`: every run_<seed>/ of `out` with a checkpoint
-  bool resume = false;               // continue runs from their checkpoints
+  std::vector<RunPlan> runs;  // empty with `resume`: every run_<seed>/ of `out` with a checkpoint
+  bool resume = false;        // continue runs from their checkpoints
   GivenSettings given;
   double max_steps = kDefaultMaxSteps;  // bound on the steps of one evaluation's runs (--max-steps)
 };
 
 // One committed generation, for the command's progress display.
 struct GenerationReport {
-  std::string run;                 // "run_<seed>"
+  std::string run;                  // "run_<seed>"
   std::size_t index = 0, runs = 0;  // this run's position in the job (0-based) and the job's runs
   std::uint64_t seed = 0;
   ga::GenerationStats stats;
@@ -91,9 +91,9 @@ struct FinishedRun {
 };
 
 struct JobHooks {
-  std::function<void(const std::string&)> say;               // one message line, without newline
-  std::function<void(const GenerationReport&)> generation;   // after each committed generation
-  std::function<void(const FinishedRun&)> finished;          // e.g. the end-of-run pictures
+  std::function<void(const std::string&)> say;              // one message line, without newline
+  std::function<void(const GenerationReport&)> generation;  // after each committed generation
+  std::function<void(const FinishedRun&)> finished;         // e.g. the end-of-run pictures
 };
 
 // Runs (or resumes) the job on `evaluator` until every run is finished or a signal of the
@@ -110,10 +110,10 @@ int run_job(const Job& job, ga::Evaluator& evaluator, const JobHooks& hooks);
 // length and a checksum, so a commit costs what one generation's state costs.
 struct RunCheckpoint {
   std::string stage;
-  std::string spec;               // StageSpec::to_bytes()
-  std::uint64_t log_bytes = 0;    // log.jsonl's length when this checkpoint was committed
-  std::uint64_t log_checksum = 0; // FNV-1a 64 of those bytes
-  std::string ga;                 // ga::GeneticAlgorithm::checkpoint()
+  std::string spec;                // StageSpec::to_bytes()
+  std::uint64_t log_bytes = 0;     // log.jsonl's length when this checkpoint was committed
+  std::uint64_t log_checksum = 0;  // FNV-1a 64 of those bytes
+  std::string ga;                  // ga::GeneticAlgorithm::checkpoint()
 
   friend bool operator==(const RunCheckpoint&, const RunCheckpoint&) = default;
 };

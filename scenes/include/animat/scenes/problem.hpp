@@ -3,8 +3,8 @@
 // as ga::Problems: the fitness functions live in scenes/, never in ga/. A stage problem is built
 // from plain data (StageSpec), maps each gene linearly onto one model parameter (GeneSpec), and
 // scores a genome by running the scenes of its evaluation. The stages themselves are the
-// registry's (evolution_stage.hpp); these functions reach them by the spec's stage name. Formulas and where every number comes from:
-// docs/evolution.md, section 2.
+// registry's (evolution_stage.hpp); these functions reach them by the spec's stage name. Formulas and where every
+// number comes from: docs/evolution.md, section 2.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -24,16 +24,16 @@ namespace animat::scenes {
 // What a stage evolves on: plain data, self-contained, so a remote worker, a resume or a replay
 // rebuilds the same problem from it anywhere, whatever the scene files on disk hold by then.
 struct StageSpec {
-  std::string stage;                 // a registered stage (stage_names())
+  std::string stage;  // a registered stage (stage_names())
   // The scene's text with every `base` merged in (resolved_scene_toml). "" = the stage's shipped
   // scene, read and merged when the spec is resolved (resolve_stage_spec, make_stage_problem).
   std::string scene_toml;
-  std::string scene_name;            // stands for the scene file in messages
+  std::string scene_name;  // stands for the scene file in messages
   // The shipped scene file (a name in the scenes directory) the scene is, "" for a user's scene:
   // `simulate --save-scene` names it as the base of an evolved controller's scene.
   std::string scene_file;
-  std::vector<std::string> overrides;  // "dotted.key=value", applied after the stage's run lengths, in order
-  std::string from_genome_json;      // best.json text of the previous stage ("" = Ekeberg's controller)
+  std::vector<std::string> overrides;      // "dotted.key=value", applied after the stage's run lengths, in order
+  std::string from_genome_json;            // best.json text of the previous stage ("" = Ekeberg's controller)
   std::optional<engine::Backend> backend;  // the mechanics of the evaluations; unset = the stage's default
   // The settings a study varies (the walking stage reads them; the lamprey stages take none):
   std::vector<double> levels{};      // drive levels of the runs, increasing; empty = the stage's own
@@ -77,7 +77,7 @@ struct GeneSpec {
   std::string target;  // the scene key it sets, e.g. "neural.connections[1].weight", or a parameter name
   double min = 0.0;
   double max = 1.0;
-  std::string unit;    // "1" for dimensionless, "segment" for extents
+  std::string unit;  // "1" for dimensionless, "segment" for extents
   double value(double gene) const { return min + gene * (max - min); }
 
   friend bool operator==(const GeneSpec&, const GeneSpec&) = default;
@@ -108,11 +108,11 @@ ga::GaParameters stage_ga_defaults(const std::string& stage);
 struct GenomeFile {
   std::string stage;
   std::vector<GeneSpec> genes;
-  ga::Genome genome;               // one gene per GeneSpec, each in [0, 1]
+  ga::Genome genome;  // one gene per GeneSpec, each in [0, 1]
   double fitness = 0.0;
   std::vector<std::pair<std::string, double>> metrics;
   bool failed = false;
-  std::string failure;             // reason, "" unless failed
+  std::string failure;  // reason, "" unless failed
   StageSpec spec;
   std::uint64_t seed = 0;
   std::uint64_t generation = 0;

@@ -40,14 +40,14 @@ struct WalkingSceneParams {
 // The brainstem plan of a salamander scene: the two pathways, the limb hold, and an optional
 // switch to a second plan during the run (walk, then swim).
 struct SalamanderDriveParams {
-  double walking = 0.0;      // drive.walking, dimensionless
+  double walking = 0.0;            // drive.walking, dimensionless
   double walking_asymmetry = 0.0;  // drive.walking_asymmetry: + left, − right, dimensionless; kept after a switch
-  double limb_flexor = 0.0;  // drive.limb_flexor: ξ+ input to every limb flexor MN, dimensionless
+  double limb_flexor = 0.0;        // drive.limb_flexor: ξ+ input to every limb flexor MN, dimensionless
   bool walking_silent = false;  // drive.walking_silent: the walking oscillators held silent (neural::SalamanderDrive)
-  double switch_time_s = 0.0;  // s; > 0: from this time the after_* levels apply; 0: no switch
-  double after_global = 0.0;       // drive.after_switch.global (the swimming pathway's drive.global)
-  double after_walking = 0.0;      // drive.after_switch.walking
-  double after_limb_flexor = 0.0;  // drive.after_switch.limb_flexor
+  double switch_time_s = 0.0;   // s; > 0: from this time the after_* levels apply; 0: no switch
+  double after_global = 0.0;    // drive.after_switch.global (the swimming pathway's drive.global)
+  double after_walking = 0.0;   // drive.after_switch.walking
+  double after_limb_flexor = 0.0;     // drive.after_switch.limb_flexor
   bool after_walking_silent = false;  // drive.after_switch.walking_silent
 };
 

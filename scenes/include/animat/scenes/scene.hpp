@@ -1,7 +1,7 @@
 #pragma once
-// A scene: everything one evaluation needs, resolved from built-in defaults (docs/model-neural.md, docs/model-mechanics.md), a TOML
-// scene file (optionally inheriting a `base` file) and command-line overrides, then validated.
-// The schema (every key, its type, unit, default, range and source tag) lives in schema.hpp.
+// A scene: everything one evaluation needs, resolved from built-in defaults (docs/model-neural.md,
+// docs/model-mechanics.md), a TOML scene file (optionally inheriting a `base` file) and command-line overrides, then
+// validated. The schema (every key, its type, unit, default, range and source tag) lives in schema.hpp.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -34,9 +34,9 @@ struct SceneError : std::runtime_error {
 };
 
 struct SimulationParams {
-  double duration_s = 10.0;         // simulated time, s [I] (numerics: measure after ≥ 2-3 s)
-  double dt_s = 0.0005;             // fixed step, s: forward Euler at 0.5 ms (numerics [I])
-  double sample_interval_s = 0.005; // trace.csv row spacing, s; a whole multiple of dt_s [I]
+  double duration_s = 10.0;          // simulated time, s [I] (numerics: measure after ≥ 2-3 s)
+  double dt_s = 0.0005;              // fixed step, s: forward Euler at 0.5 ms (numerics [I])
+  double sample_interval_s = 0.005;  // trace.csv row spacing, s; a whole multiple of dt_s [I]
 };
 
 struct InitialParams {
@@ -56,10 +56,10 @@ enum class ControllerKind { Lamprey, Salamander };
 const char* to_string(ControllerKind kind);
 
 struct Scene {
-  std::filesystem::path path;   // the scene file as named by the caller ("" for built-in)
-  std::string description;      // free text from the file
-  neural::CpgParams cpg;        // network: segments, unit table, connections, drive weights, edge cells
-  neural::Drive drive;          // brainstem drive plan (drive.global/extra/extra_segments/asymmetry)
+  std::filesystem::path path;  // the scene file as named by the caller ("" for built-in)
+  std::string description;     // free text from the file
+  neural::CpgParams cpg;       // network: segments, unit table, connections, drive weights, edge cells
+  neural::Drive drive;         // brainstem drive plan (drive.global/extra/extra_segments/asymmetry)
   SimulationParams simulation;
   InitialParams initial;
   neural::AnalysisParams analysis;
@@ -71,8 +71,9 @@ struct Scene {
   engine::MechanicsOptions mechanics;
   WiringParams wiring;
   ControllerKind controller = ControllerKind::Lamprey;
-  WalkingSceneParams walking;             // controller.kind = salamander only
-  SalamanderDriveParams salamander_drive;  // drive.walking, drive.limb_flexor, drive.switch_time_s, drive.after_switch.*
+  WalkingSceneParams walking;  // controller.kind = salamander only
+  SalamanderDriveParams
+      salamander_drive;  // drive.walking, drive.limb_flexor, drive.switch_time_s, drive.after_switch.*
   bool closed_loop() const { return body_kind != BodyKind::None; }
   // Where each key that is not at its built-in default was last set: a file path or "--set".
   std::map<std::string, std::string> origin;
@@ -93,8 +94,7 @@ inline constexpr std::uintmax_t kMaxSceneFileBytes = 16u << 20;  // 16 MiB: the 
 std::string read_scene_file(const std::filesystem::path& file);
 
 // The same from TOML text; `name` stands for the file in messages and for resolving `base`.
-Scene parse_scene(std::string_view toml_text, const std::string& name,
-                  const std::vector<std::string>& overrides = {});
+Scene parse_scene(std::string_view toml_text, const std::string& name, const std::vector<std::string>& overrides = {});
 
 // The scene text with every `base` merged in and no `base` key left (a text without one is
 // returned as it is): the same scene whatever directory it is read from and whatever the base

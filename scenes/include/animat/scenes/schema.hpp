@@ -11,12 +11,12 @@
 namespace animat::scenes {
 
 struct KeyDoc {
-  std::string key;            // dotted path, e.g. "drive.global", "neural.connections[3].weight"
-  std::string type;           // "number", "integer", "bool", "string", "integer array"
-  std::string unit;           // SI unit, or "-" for dimensionless
-  std::string value;          // the value in the scene it was generated from (defaults: default_scene())
-  std::string range;          // allowed values, e.g. "[0, 10]", "(0, 0.01]", "EIN|CIN|LIN|MN"
-  std::string tag;            // confidence tag and source (docs/manual.md, "Scene keys"), e.g. "[I] paper §2"
+  std::string key;    // dotted path, e.g. "drive.global", "neural.connections[3].weight"
+  std::string type;   // "number", "integer", "bool", "string", "integer array"
+  std::string unit;   // SI unit, or "-" for dimensionless
+  std::string value;  // the value in the scene it was generated from (defaults: default_scene())
+  std::string range;  // allowed values, e.g. "[0, 10]", "(0, 0.01]", "EIN|CIN|LIN|MN"
+  std::string tag;    // confidence tag and source (docs/manual.md, "Scene keys"), e.g. "[I] paper §2"
   std::string meaning;
 };
 

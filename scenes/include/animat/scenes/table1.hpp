@@ -19,10 +19,10 @@ namespace animat::scenes {
 
 struct Table1Batch {
   std::filesystem::path dir;
-  StageSpec spec;                      // shared by every run (overrides, levels); stage and swimmer set per run
-  ga::GaParameters ga;                 // per run: seed = ga.seed + run − 1
-  int ekeberg_runs = 5;                // runs 1 .. ekeberg_runs: Ekeberg's controller
-  int evolved_runs = 5;                // the next ones: the evolved swimming controller
+  StageSpec spec;        // shared by every run (overrides, levels); stage and swimmer set per run
+  ga::GaParameters ga;   // per run: seed = ga.seed + run − 1
+  int ekeberg_runs = 5;  // runs 1 .. ekeberg_runs: Ekeberg's controller
+  int evolved_runs = 5;  // the next ones: the evolved swimming controller
   // A scene whose neural.connections are the evolved swimming controller (its segment is what the
   // walking CPG copies). Empty: the evolved runs are not made.
   std::filesystem::path evolved_swimming_scene;
@@ -41,13 +41,13 @@ struct Table1Row {
   std::uint64_t seed = 0;
   std::size_t generation = 0;
   double fitness = 0.0;
-  WalkingEvaluation evaluation;  // of the best genome, re-measured
+  WalkingEvaluation evaluation;                        // of the best genome, re-measured
   std::vector<neural::WalkingConnection> connections;  // the best genome decoded
-  double fastest_drive = 0.0;    // drive.walking of the fastest level
+  double fastest_drive = 0.0;                          // drive.walking of the fastest level
   // network_toml of the swimming segment the run rests on; "" for Ekeberg's (the built-in one).
   std::string swimming_network;
-  WalkingStageSpec spec;         // the run's, from its best.json
-  std::vector<double> genome;    // the best genome
+  WalkingStageSpec spec;                                // the run's, from its best.json
+  std::vector<double> genome;                           // the best genome
   std::vector<std::pair<std::string, double>> metrics;  // best.json's
 };
 

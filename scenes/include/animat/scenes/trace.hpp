@@ -25,22 +25,22 @@ namespace animat::scenes {
 namespace trace_columns {
 inline constexpr std::string_view kMagic = "# animat trace v1";
 inline constexpr std::string_view kTime = "t_s";
-std::string mn_left(int segment);      // mn_left_SSS
-std::string mn_right(int segment);     // mn_right_SSS
-std::string link_x(int link);          // linkII_x_m
-std::string link_y(int link);          // linkII_y_m
-std::string link_theta(int link);      // linkII_theta_rad
-std::string joint_angle(int joint);    // jointJJ_rad
-std::string limb_stance(int limb);     // limbK_stance
+std::string mn_left(int segment);    // mn_left_SSS
+std::string mn_right(int segment);   // mn_right_SSS
+std::string link_x(int link);        // linkII_x_m
+std::string link_y(int link);        // linkII_y_m
+std::string link_theta(int link);    // linkII_theta_rad
+std::string joint_angle(int joint);  // jointJJ_rad
+std::string limb_stance(int limb);   // limbK_stance
 }  // namespace trace_columns
 
 // The header's body description; links and limbs are empty for a neural-only scene. The kinds,
 // sides and girdles are the body model's own (engine/body.hpp), spelled by engine::to_string.
 struct TraceLink {
-  int index = 0;                                  // 0 = head
+  int index = 0;  // 0 = head
   engine::LinkKind kind = engine::LinkKind::Trunk;
-  double length_m = 0.0;                          // m, along the link's local +x axis
-  double width_m = 0.0;                           // m, widest extent across the body axis
+  double length_m = 0.0;  // m, along the link's local +x axis
+  double width_m = 0.0;   // m, widest extent across the body axis
 };
 struct TraceLimb {
   int index = 0;

@@ -40,8 +40,7 @@ class BodyWiring {
   // Motor command per Body joint: trunk joints from the MN outputs of their segments, limbs with
   // no neural source (the walking CPG arrives with the salamander) zero: passive spring-dampers
   // in swing. Spans of Body::joint_count().
-  void motor_output(const neural::NetworkState& state, std::span<double> m_left,
-                    std::span<double> m_right) const;
+  void motor_output(const neural::NetworkState& state, std::span<double> m_left, std::span<double> m_right) const;
 
   const std::vector<int>& joint_segments() const { return joint_segments_; }
 

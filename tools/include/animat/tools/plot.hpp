@@ -32,10 +32,12 @@ struct PlotOptions {
   std::string title;                      // empty: derived from the input
 };
 
-void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::filesystem::path& out, const PlotOptions& options = {});
+void plot_trace(const std::filesystem::path& trace, TracePlot kind, const std::filesystem::path& out,
+                const PlotOptions& options = {});
 // Speed against drive level from a CSV (columns drive,speed_m_s[,series]) or JSON
 // ([{"drive": d, "speed_m_s": v, "series": "name"}, ...]) file.
-void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesystem::path& out, const PlotOptions& options = {});
+void plot_speed_vs_drive(const std::filesystem::path& table, const std::filesystem::path& out,
+                         const PlotOptions& options = {});
 // Speed against frequency along lines of constant wave length (one line per entry of waves_bl,
 // body lengths), read from a drive.global × drive.extra sweep.csv by speed_along_wave (study.hpp).
 // A wave no drive level reaches is left out; none at all is a PlotError.

@@ -27,28 +27,28 @@ struct Rgb8 {
   std::uint8_t r, g, b;
 };
 namespace strip_colours {
-inline constexpr Rgb8 water{224, 236, 244};       // background of a water trace
+inline constexpr Rgb8 water{224, 236, 244};  // background of a water trace
 inline constexpr Rgb8 water_grid{107, 135, 163};
-inline constexpr Rgb8 ground{239, 232, 214};      // background of a ground trace
+inline constexpr Rgb8 ground{239, 232, 214};  // background of a ground trace
 inline constexpr Rgb8 ground_grid{140, 122, 92};
-inline constexpr Rgb8 plain{255, 255, 255};       // medium not given
+inline constexpr Rgb8 plain{255, 255, 255};  // medium not given
 inline constexpr Rgb8 plain_grid{140, 140, 140};
-inline constexpr Rgb8 body{41, 43, 48};           // trunk fill
-inline constexpr Rgb8 outline{0, 0, 0};           // trunk outline
+inline constexpr Rgb8 body{41, 43, 48};  // trunk fill
+inline constexpr Rgb8 outline{0, 0, 0};  // trunk outline
 inline constexpr Rgb8 limb{20, 20, 20};
-inline constexpr Rgb8 foot{184, 28, 28};          // stance: filled disc; swing: ring
+inline constexpr Rgb8 foot{184, 28, 28};  // stance: filled disc; swing: ring
 inline constexpr Rgb8 cell_frame{153, 153, 153};
 }  // namespace strip_colours
 
 struct RenderOptions {
   int width_px = 1200;
-  int height_px = 0;        // 0: as tall as the layout needs at the scale that fills the width
-  double every_s = 0.0;     // s between snapshots; 0: spread `frames` evenly over [start_s, end]
-  int frames = 0;           // number of snapshots; 0: as many as `every_s` gives, or 8+ at a round interval (at most kMaxFrames)
-  double start_s = 0.0;     // s, first snapshot time (skip the settling transient)
+  int height_px = 0;     // 0: as tall as the layout needs at the scale that fills the width
+  double every_s = 0.0;  // s between snapshots; 0: spread `frames` evenly over [start_s, end]
+  int frames = 0;  // number of snapshots; 0: as many as `every_s` gives, or 8+ at a round interval (at most kMaxFrames)
+  double start_s = 0.0;                                    // s, first snapshot time (skip the settling transient)
   double end_s = std::numeric_limits<double>::infinity();  // s, last time considered
   StripLayout layout = StripLayout::stack;
-  int supersample = 3;      // anti-aliasing: GL draws at this multiple, then a box filter downsizes
+  int supersample = 3;            // anti-aliasing: GL draws at this multiple, then a box filter downsizes
   double grid_spacing_m = 0.100;  // m, dotted world grid (the paper's 100 mm)
   double scale_bar_m = 0.100;     // m, scale bar length (100 mm)
   static constexpr int kMaxFrames = 200;
@@ -99,19 +99,20 @@ RenderedStrip render_strip_image(const std::vector<std::filesystem::path>& trace
 
 // Renders and writes a PNG (temporary file, then rename: an existing file is never half-written).
 // The library entry point for `animat simulate --render` (DIR/strip.png) and `animat render`.
-void render_strip(const std::filesystem::path& trace, const std::filesystem::path& png, const RenderOptions& options = {});
+void render_strip(const std::filesystem::path& trace, const std::filesystem::path& png,
+                  const RenderOptions& options = {});
 void render_figure(const std::vector<std::filesystem::path>& traces, const std::filesystem::path& png,
                    const RenderOptions& options = {});
 
 struct VideoOptions {
   int width_px = 960;
   int height_px = 540;
-  double fps = 25.0;               // video frames per second of playback
-  double speed = 1.0;              // simulated seconds per second of playback
+  double fps = 25.0;   // video frames per second of playback
+  double speed = 1.0;  // simulated seconds per second of playback
   double start_s = 0.0;
   double end_s = std::numeric_limits<double>::infinity();
   int supersample = 2;
-  std::string ffmpeg = "ffmpeg";   // executable, looked up on PATH unless it contains '/'
+  std::string ffmpeg = "ffmpeg";  // executable, looked up on PATH unless it contains '/'
   // Bound on the frames of one video (the time window / (speed / fps)), checked before ffmpeg
   // starts; the default is an hour at 25 fps. --max-video-frames raises it.
   static constexpr double kDefaultMaxFrames = 90000;
@@ -119,7 +120,8 @@ struct VideoOptions {
 };
 // Streams frames (camera following the body, grid fixed in the world) into ffmpeg writing an
 // MP4. Throws RenderError with a clear message when ffmpeg is not installed.
-void render_video(const std::filesystem::path& trace, const std::filesystem::path& mp4, const VideoOptions& options = {});
+void render_video(const std::filesystem::path& trace, const std::filesystem::path& mp4,
+                  const VideoOptions& options = {});
 // The ffmpeg executable found on PATH, or empty.
 std::filesystem::path find_executable(const std::string& name);
 

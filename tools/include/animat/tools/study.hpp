@@ -39,13 +39,13 @@ int longest_rising_run(const std::vector<WavePoint>& points);
 // RUN_DIR/metrics.json), over t ≥ analysis.settle_s, for the MN segment 10 j + 9 (0-based) of each
 // trunk joint j (the wiring of docs/model-mechanics.md); means over the joints.
 struct MnShape {
-  std::string drive;      // "global+extra"
+  std::string drive;  // "global+extra"
   double frequency_hz = 0.0;
-  double peak = 0.0;      // largest MN output (mean of left and right)
-  double duty = 0.0;      // fraction of the time an MN output is above 0 (> 1e-9)
-  double mean = 0.0;      // mean MN output
-  double fund = 0.0;      // amplitude of the fundamental of M_L − M_R at frequency_hz, whole cycles
-  double sum = 0.0;       // mean of M_L + M_R (it enters the stiffness β(M_L + M_R + γ))
+  double peak = 0.0;          // largest MN output (mean of left and right)
+  double duty = 0.0;          // fraction of the time an MN output is above 0 (> 1e-9)
+  double mean = 0.0;          // mean MN output
+  double fund = 0.0;          // amplitude of the fundamental of M_L − M_R at frequency_hz, whole cycles
+  double sum = 0.0;           // mean of M_L + M_R (it enters the stiffness β(M_L + M_R + γ))
   double peak_phi_rad = 0.0;  // largest |joint angle| over all trunk joints
   std::optional<double> tail_amplitude_m, speed_m_s;
 };

@@ -108,7 +108,8 @@ class MpiEvaluator final : public Evaluator {
   std::function<bool()> interrupt_;
   std::map<std::string, std::uint64_t> problem_ids_;  // encoded description → id sent to the workers
   std::uint64_t next_problem_id_ = 1;
-  std::chrono::steady_clock::duration last_chunk_time_{};  // how long workers take: sets how long rank 0 sleeps between polls
+  std::chrono::steady_clock::duration
+      last_chunk_time_{};  // how long workers take: sets how long rank 0 sleeps between polls
   bool stopped_ = false;
 };
 
