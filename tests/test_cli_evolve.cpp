@@ -591,3 +591,33 @@ TEST(CliEvolve, FromIsRefusedWhereTheStageCannotUseIt) {
   EXPECT_NE(out.find("stage oscillator takes no input controller"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "b"));
 }
+
+// A run directory moved to another path, resumed from another working directory with the shipped
+// scene files replaced by unreadable ones, ends as the uninterrupted run: the checkpoint holds
+// everything its problem is rebuilt from.
+TEST(CliEvolve, AMovedRunResumesAnywhereWhateverTheSceneFilesHoldNow) {
+  const fs::path dir = test::scratch_dir("evolve_moved");
+  const fs::path from = test::source_dir() / "scenes" / "genomes" / "swimming_oscillator_bio.best.json";
+  const std::string job = "--stage coupling --backend reference --from " + test::shell_quote(from) +
+                          " --seed 3 --population 4 --children 4 --no-render --set simulation.duration_s=2.5" +
+                          " --set analysis.settle_s=0.5";
+  std::string out;
+  ASSERT_EQ(evolve(job + " --generations 3" + out_arg(dir / "whole"), &out), 0) << out;
+  ASSERT_EQ(evolve(job + " --generations 1" + out_arg(dir / "first"), &out), 0) << out;
+  fs::create_directories(dir / "elsewhere" / "deeper");
+  fs::copy(dir / "first", dir / "elsewhere" / "moved", fs::copy_options::recursive);
+  fs::remove_all(dir / "first");
+  // Every shipped scene replaced by text that is no scene: reading one would fail the resume.
+  fs::copy(test::source_dir() / "scenes", dir / "edited_scenes", fs::copy_options::recursive);
+  for (const auto& e : fs::recursive_directory_iterator(dir / "edited_scenes"))
+    if (e.path().extension() == ".toml") test::write_file(e.path(), "not = [a scene\n");
+  const std::string resume = "cd " + test::shell_quote(dir / "elsewhere" / "deeper") +
+                             " && ANIMAT_SCENES_DIR=" + test::shell_quote(dir / "edited_scenes") + " " +
+                             test::shell_quote(test::animat_binary()) +
+                             " evolve --resume --generations 3 --no-render --out ../moved";
+  ASSERT_EQ(test::run_command(resume, &out), 0) << out;
+  EXPECT_EQ(test::read_file(dir / "elsewhere" / "moved" / "run_3" / "best.json"),
+            test::read_file(dir / "whole" / "run_3" / "best.json"));
+  EXPECT_EQ(test::evolve_fitness_columns(dir / "elsewhere" / "moved" / "run_3" / "log.jsonl"),
+            test::evolve_fitness_columns(dir / "whole" / "run_3" / "log.jsonl"));
+}
