@@ -1,7 +1,7 @@
 // The walking stage (paper section 4.2, "Encoding" and "Evaluation"): the walking CPG's
 // connections (neural::walking_gene_slots, mapped by neural::decode_walking_genome) evolved on the
 // salamander, its fitness the product of the max-speed, speed-range and four-limb factors
-// (walking_fitness, scenes/src/fitness.cpp) over runs at several levels of the walking drive. The
+// (walking_fitness, scenes/src/stages/fitness.cpp) over runs at several levels of the walking drive. The
 // swimming controller the walking CPG copies its segment from is the base scene's (Ekeberg's by
 // default, a swimming stage's genome through --from). docs/evolution.md section 4.
 #include <algorithm>

@@ -50,7 +50,7 @@ class StageModel {
   // from the input controller's speed): run once by make_stage_problem, not by stage_genes or
   // scene_for_genome. Throws SceneError when the stage cannot be evaluated on this spec.
   virtual void prepare() {}
-  // The stage's runs and fitness (the formulas in scenes/src/fitness.cpp). A genome whose scene
+  // The stage's runs and fitness (the formulas in scenes/src/stages/fitness.cpp). A genome whose scene
   // cannot be built or whose run diverged gives a failed result, or throws (the GA's evaluators
   // record an exception as a failed evaluation).
   virtual ga::EvaluationResult evaluate(std::span<const double> genome) const = 0;

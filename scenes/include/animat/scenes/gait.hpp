@@ -73,7 +73,7 @@ struct WalkingFitness {
 // speeds_m_s: forward speed at each excitation level, in increasing order of excitation.
 // ground_fraction: each limb's time on the ground as a fraction of the run (one run's, e.g. the
 // fastest level's, or a mean; the caller decides). Defined with the other stages' fitness
-// functions in scenes/src/fitness.cpp.
+// functions in scenes/src/stages/fitness.cpp.
 WalkingFitness walking_fitness(const std::vector<double>& speeds_m_s,
                                const std::array<double, kGaitLimbs>& ground_fraction,
                                const WalkingFitnessParams& params = {});

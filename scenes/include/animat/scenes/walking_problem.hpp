@@ -3,7 +3,7 @@
 // ga::Problem, for the code that measures it directly (Table 1); the stage itself is
 // scenes/src/stages/walking.cpp in the registry (evolution_stage.hpp). The genome is the walking CPG's connections
 // (neural::walking_gene_slots, mapped by neural::decode_walking_genome), the fitness the product of the max-speed,
-// speed-range and four-limb factors (walking_fitness, scenes/src/fitness.cpp) over runs at several levels of the
+// speed-range and four-limb factors (walking_fitness, scenes/src/stages/fitness.cpp) over runs at several levels of the
 // walking drive. The swimming controller the walking CPG copies its segment from is the base scene's (Ekeberg's by
 // default, an evolved one through the scene's neural.connections). Formulas, gene list and where every number comes
 // from: docs/evolution.md, section 4.

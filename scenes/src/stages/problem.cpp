@@ -14,7 +14,7 @@
 #include "animat/scenes/evolution_stage.hpp"
 #include "animat/scenes/io/read_file.hpp"
 #include "animat/scenes/io/shipped_scenes.hpp"
-#include "stages/common.hpp"
+#include "common.hpp"
 
 namespace animat::scenes {
 namespace {
