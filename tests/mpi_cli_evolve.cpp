@@ -163,4 +163,47 @@ TEST(MpiCliEvolve, AKilledRankEndsTheJobAndTheRunResumes) {
   EXPECT_EQ(test::read_file(killed / "run_31/best.json"), test::read_file(dir / "whole/run_31/best.json"));
 }
 
+// The documented pipeline (an oscillator-stage winner as the coupling stage's input, whose runs
+// leave metrics they cannot measure as NaN) stopped by SIGINT to mpirun, then resumed under
+// mpirun: it ends as the uninterrupted threaded run, NaN metrics and all.
+TEST(MpiCliEvolve, ThePipelineInterruptedUnderMpirunResumesToTheUninterruptedRun) {
+  const fs::path dir = test::scratch_dir("mpi_cli_pipeline");
+  std::string out;
+  ASSERT_EQ(test::run_command(animat_cmd(" evolve --stage oscillator_bio --population 2 --children 1 --generations 1 "
+                                         "--seed 1 --no-render --out " +
+                                         test::shell_quote(dir / "osc")),
+                              &out),
+            0)
+      << out;
+  const std::string job = " evolve --stage coupling --from " + test::shell_quote(dir / "osc/run_1/best.json") +
+                          " --population 4 --children 2 --seed 41 --generations 300 --no-render" +
+                          " --set simulation.duration_s=2 --set analysis.settle_s=1";
+  ASSERT_EQ(test::run_command(animat_cmd(job + " --threads 2 --out " + test::shell_quote(dir / "whole")), &out), 0)
+      << out;
+
+  const fs::path stopped = dir / "stopped", log = stopped / "run_41/log.jsonl";
+  const std::string line = "exec " + mpirun(2, animat_cmd(job + " --out " + test::shell_quote(stopped))) + " > " +
+                           test::shell_quote(dir / "stopped.txt") + " 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", line.c_str(), nullptr};
+  pid_t job_pid = 0;
+  ASSERT_EQ(posix_spawn(&job_pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  for (int polls = 0; polls < 12000 && log_lines(log) < 1; ++polls)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(log_lines(log), 1) << test::read_file(dir / "stopped.txt");
+  ASSERT_EQ(kill(job_pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(job_pid, &status, 0), job_pid);
+  const std::string said = test::read_file(dir / "stopped.txt");
+  ASSERT_TRUE(WIFEXITED(status)) << said;
+  EXPECT_NE(WEXITSTATUS(status), 0) << said;
+  EXPECT_LT(log_lines(log), 301) << "the job ended before the signal";
+  EXPECT_NE(test::read_file(stopped / "run_41/checkpoint").find(" nan "), std::string::npos)
+      << "the case needs a metric the run could not measure";
+
+  ASSERT_EQ(test::run_command(mpirun(2, animat_cmd(job + " --resume --out " + test::shell_quote(stopped))), &out), 0)
+      << out;
+  EXPECT_EQ(test::evolve_fitness_columns(log), test::evolve_fitness_columns(dir / "whole/run_41/log.jsonl"));
+  EXPECT_EQ(test::read_file(stopped / "run_41/best.json"), test::read_file(dir / "whole/run_41/best.json"));
+}
+
 }  // namespace
