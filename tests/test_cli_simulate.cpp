@@ -358,3 +358,27 @@ TEST(CliSimulate, SaveSceneWritesTheGenomesControllerAsAScene) {
   EXPECT_FALSE(fs::exists(dir / "b.toml"));
   EXPECT_FALSE(fs::exists(dir / "run"));
 }
+
+// A best.json copied elsewhere replays from another working directory, with every shipped scene
+// replaced by text that is no scene, to the same trace and metrics: it holds its whole scene.
+TEST(CliSimulate, AGenomeReplaysAnywhereWhateverTheSceneFilesHoldNow) {
+  const fs::path dir = test::scratch_dir("simulate_genome_anywhere");
+  const fs::path genome = test::source_dir() / "scenes" / "genomes" / "swimming_coupling.best.json";
+  std::string out;
+  ASSERT_EQ(simulate("--genome " + test::shell_quote(genome) + " --duration 2 --out " + test::shell_quote(dir / "here"),
+                     &out),
+            0)
+      << out;
+  fs::create_directories(dir / "elsewhere");
+  fs::copy_file(genome, dir / "elsewhere" / "moved.best.json");
+  fs::copy(test::source_dir() / "scenes", dir / "edited_scenes", fs::copy_options::recursive);
+  for (const auto& e : fs::recursive_directory_iterator(dir / "edited_scenes"))
+    if (e.path().extension() == ".toml") test::write_file(e.path(), "not = [a scene\n");
+  const std::string replay = "cd " + test::shell_quote(dir / "elsewhere") +
+                             " && ANIMAT_SCENES_DIR=" + test::shell_quote(dir / "edited_scenes") + " " +
+                             test::shell_quote(test::animat_binary()) +
+                             " simulate --genome moved.best.json --duration 2 --out ../there";
+  ASSERT_EQ(test::run_command(replay, &out), 0) << out;
+  EXPECT_EQ(test::read_file(dir / "there" / "metrics.json"), test::read_file(dir / "here" / "metrics.json"));
+  EXPECT_EQ(test::read_file(dir / "there" / "trace.csv"), test::read_file(dir / "here" / "trace.csv"));
+}
