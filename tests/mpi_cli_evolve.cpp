@@ -101,6 +101,16 @@ TEST(MpiCliEvolve, BadInputOnRankZeroEndsTheJobWithItsMessage) {
   EXPECT_NE(out.find("nokey"), std::string::npos) << out;
 }
 
+// A usage error is the same on every rank; the user reads it once.
+TEST(MpiCliEvolve, AUsageErrorIsPrintedOnce) {
+  std::string out;
+  EXPECT_NE(test::run_command(mpirun(3, animat_cmd(" evolve --stage oscillator_bio --seed 1")), &out), 0) << out;
+  std::size_t count = 0;
+  for (auto at = out.find("--out is required"); at != std::string::npos; at = out.find("--out is required", at + 1))
+    ++count;
+  EXPECT_EQ(count, 1u) << out;
+}
+
 long log_lines(const fs::path& log) {
   if (!fs::exists(log)) return 0;
   const std::string text = test::read_file(log);

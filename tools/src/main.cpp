@@ -1,5 +1,7 @@
 #include <algorithm>
+#include <cstdlib>
 #include <iostream>
+#include <string_view>
 #include <map>
 #include <new>
 
@@ -12,6 +14,19 @@ std::vector<Command>& command_registry() {
   return registry;
 }
 }  // namespace animat::tools
+
+namespace {
+
+// Under an MPI launcher every rank parses the same command line: only rank 0 reports a usage error
+// and exits with its status, so the user reads it once. The other ranks end quietly with 0, so the
+// launcher waits for rank 0's message instead of ending the job (and rank 0) at their exit.
+bool launcher_rank_other_than_zero() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
+    if (const char* rank = std::getenv(name)) return std::string_view(rank) != "0";
+  return false;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace animat::tools;
@@ -30,6 +45,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help/--version exit 0; every other parse error is a usage error (2), whatever CLI11's own code.
+    if (e.get_exit_code() != 0 && launcher_rank_other_than_zero()) return 0;
     return app.exit(e) == 0 ? 0 : 2;
   }
   animat::scenes::install_interrupt_handlers();
