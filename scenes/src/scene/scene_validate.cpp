@@ -4,6 +4,9 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "animat/engine/parameter_error.hpp"
 #include "animat/neural/network.hpp"
@@ -222,6 +225,23 @@ void check_step_budget(const Scene& s, double max_steps, const std::string& flag
     fail_cross(s, "simulation.duration_s", fmt(s.simulation.duration_s),
                "at simulation.dt_s = " + fmt(s.simulation.dt_s) + " takes " + fmt(steps) + " steps, more than the " +
                    fmt(max_steps) + " allowed per run (" + flag + " N raises the bound)");
+}
+
+std::vector<int> joint_segments(const WiringParams& params, int trunk_joints, int segments) {
+  if (params.segment_stride < 1) {
+    throw std::invalid_argument("wiring.segment_stride = " + std::to_string(params.segment_stride) + ": must be ≥ 1");
+  }
+  const int last = params.first_segment + (trunk_joints - 1) * params.segment_stride;
+  if (params.first_segment < 0 || last >= segments) {
+    throw std::invalid_argument("wiring.first_segment = " + std::to_string(params.first_segment) +
+                                ", wiring.segment_stride = " + std::to_string(params.segment_stride) + ": the " +
+                                std::to_string(trunk_joints) + " trunk joints need segments " +
+                                std::to_string(params.first_segment) + ".." + std::to_string(last) + " of a chain of " +
+                                std::to_string(segments) + " (0.." + std::to_string(segments - 1) + ")");
+  }
+  std::vector<int> out(trunk_joints);
+  for (int j = 0; j < trunk_joints; ++j) out[j] = params.first_segment + j * params.segment_stride;
+  return out;
 }
 
 }  // namespace animat::scenes

@@ -7,23 +7,6 @@
 
 namespace animat::scenes {
 
-std::vector<int> joint_segments(const WiringParams& params, int trunk_joints, int segments) {
-  if (params.segment_stride < 1) {
-    throw std::invalid_argument("wiring.segment_stride = " + std::to_string(params.segment_stride) + ": must be ≥ 1");
-  }
-  const int last = params.first_segment + (trunk_joints - 1) * params.segment_stride;
-  if (params.first_segment < 0 || last >= segments) {
-    throw std::invalid_argument("wiring.first_segment = " + std::to_string(params.first_segment) +
-                                ", wiring.segment_stride = " + std::to_string(params.segment_stride) + ": the " +
-                                std::to_string(trunk_joints) + " trunk joints need segments " +
-                                std::to_string(params.first_segment) + ".." + std::to_string(last) + " of a chain of " +
-                                std::to_string(segments) + " (0.." + std::to_string(segments - 1) + ")");
-  }
-  std::vector<int> out(trunk_joints);
-  for (int j = 0; j < trunk_joints; ++j) out[j] = params.first_segment + j * params.segment_stride;
-  return out;
-}
-
 BodyWiring::BodyWiring(const neural::Cpg& cpg, const engine::Body& body, const WiringParams& params)
     : cpg_(&cpg), body_(&body), edge_cells_(params.edge_cells_at_joints) {
   const int trunk_joints = body.trunk_joint_count;

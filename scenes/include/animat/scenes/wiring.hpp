@@ -9,23 +9,9 @@
 #include "animat/engine/body.hpp"
 #include "animat/engine/mechanics.hpp"
 #include "animat/neural/cpg.hpp"
+#include "animat/scenes/scene.hpp"
 
 namespace animat::scenes {
-
-struct WiringParams {
-  // Trunk joint j (0-based) takes its left/right MN outputs from segment
-  // first_segment + j·segment_stride: paper §3.2 [I] "joint j ← segment 10·j" (1-based), i.e.
-  // 9, 19, …, 89 in 0-based segments.
-  int first_segment = 9;
-  int segment_stride = 10;
-  // Put one edge-cell pair at each trunk joint's segment (paper §3.3 [I]); their connections
-  // come from the CPG parameters (neural.edge_cells).
-  bool edge_cells_at_joints = false;
-};
-
-// The MN segment of every trunk joint, after validating that it exists in a chain of
-// `segments`. Throws std::invalid_argument naming the wiring key.
-std::vector<int> joint_segments(const WiringParams& params, int trunk_joints, int segments);
 
 class BodyWiring {
  public:
