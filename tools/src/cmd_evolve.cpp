@@ -42,7 +42,7 @@ const RegisterCommand reg{
        sub.add_option_function<std::string>(
               "--backend", [o](const std::string& v) { o->backend = v; },
               "mechanics of the evaluations: ode or reference (the hand-written mechanics, the "
-              "same equations at about 2.6x the speed); default: the stage's (" +
+              "same equations at about 2.5x the speed); default: the stage's (" +
                   scenes::stage_backends_text() + ")")
            ->check(CLI::IsMember({"ode", "reference"}));
        sub.add_option_function<std::uint64_t>(
