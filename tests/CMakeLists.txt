@@ -154,6 +154,74 @@ if(engine_tests)
   set_tests_properties(layering.detects_a_slip PROPERTIES PASS_REGULAR_EXPRESSION "'animat::engine::' \\(symbols\\)")
 endif()
 
+# The concerns of scenes/ (scenes/CMakeLists.txt), checked as built: layering.scenes_<concern>
+# holds each concern's archive to using no symbol that a concern it does not reach, the renderer
+# or the MPI evaluator defines, nor any of tools/ (tests/check_concerns.cmake);
+# layering.scenes_includes holds every file of scenes/ to including only headers of the concerns
+# it reaches (tests/check_concern_includes.cmake). Each has a detects_a_slip twin run as if
+# stages/ did not use sim/, which passes only if the checker reports the stages' real use of the
+# simulation.
+get_property(concerns GLOBAL PROPERTY ANIMAT_SCENES_CONCERNS)
+set(concern_reach "")
+set(concern_headers "")
+foreach(c ${concerns})
+  get_property(reach GLOBAL PROPERTY ANIMAT_SCENES_REACH_${c})
+  get_property(headers GLOBAL PROPERTY ANIMAT_SCENES_HEADERS_${c})
+  list(JOIN reach " " reach)
+  list(JOIN headers " " headers)
+  list(APPEND concern_reach "${c}: ${reach}")
+  list(APPEND concern_headers "${c}: ${headers}")
+endforeach()
+# reach_entries: "concern: reached ..." for every concern; `unreached` is what `concern` may not use.
+function(animat_concerns_check test_name concern reach_entries)
+  set(unreached "")
+  foreach(entry IN LISTS reach_entries)
+    if(entry MATCHES "^${concern}: (.*)$")
+      string(REPLACE " " ";" reach "${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  foreach(c ${concerns})
+    if(NOT c IN_LIST reach)
+      list(APPEND unreached "$<TARGET_FILE:animat_scenes_${c}>")
+    endif()
+  endforeach()
+  foreach(t animat_render animat_ga_mpi)
+    if(TARGET ${t})
+      list(APPEND unreached "$<TARGET_FILE:${t}>")
+    endif()
+  endforeach()
+  add_test(NAME ${test_name}
+           COMMAND ${CMAKE_COMMAND} -DCONCERN=${concern} -DOWN=$<TARGET_FILE:animat_scenes_${concern}>
+                   "-DUNREACHED=${unreached}" "-DFORBIDDEN=animat::tools::"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concerns.cmake)
+  set_tests_properties(${test_name} PROPERTIES LABELS "unit;layering")
+endfunction()
+function(animat_concern_includes_check test_name reach_entries)
+  add_test(NAME ${test_name}
+           COMMAND ${CMAKE_COMMAND} -DSCENES_DIR=${CMAKE_SOURCE_DIR}/scenes "-DCONCERNS=${concerns}"
+                   "-DREACH=${reach_entries}" "-DHEADERS=${concern_headers}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concern_includes.cmake)
+  set_tests_properties(${test_name} PROPERTIES LABELS "unit;layering")
+endfunction()
+foreach(c ${concerns})
+  animat_concerns_check(layering.scenes_${c} ${c} "${concern_reach}")
+endforeach()
+animat_concern_includes_check(layering.scenes_includes "${concern_reach}")
+# The slip: stages/ as if it did not use sim/.
+set(slipped_reach "")
+foreach(entry IN LISTS concern_reach)
+  if(entry MATCHES "^stages: ")
+    string(REPLACE " sim" "" entry "${entry}")
+  endif()
+  list(APPEND slipped_reach "${entry}")
+endforeach()
+animat_concerns_check(layering.scenes_detects_a_slip stages "${slipped_reach}")
+set_tests_properties(layering.scenes_detects_a_slip PROPERTIES
+  PASS_REGULAR_EXPRESSION "uses animat::scenes::Experiment::[^ ]+ of libanimat_scenes_sim")
+animat_concern_includes_check(layering.scenes_includes_detects_a_slip "${slipped_reach}")
+set_tests_properties(layering.scenes_includes_detects_a_slip PROPERTIES
+  PASS_REGULAR_EXPRESSION "src/stages/[a-z_]+\\.cpp \\(stages\\) includes animat/scenes/experiment\\.hpp of sim")
+
 # The MPI evaluator (label "mpi", part of the default suite): where animat_ga_mpi was built and
 # mpirun exists. tests/mpi/ga_driver.cpp is the small evolution job the tests run under mpirun.
 if(TARGET animat_ga_mpi AND MPIEXEC_EXECUTABLE)

@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.25)
+# Fails when a file of a scenes/ concern includes a public header of a concern it does not reach:
+#   cmake -DSCENES_DIR=<scenes/> -DCONCERNS=<a;b;...> -DREACH=<"a: a";"b: b a";...>
+#         -DHEADERS=<"a: h1 h2";"b: h3";...> -P check_concern_includes.cmake
+# REACH gives each concern the concerns it may use (itself, and those below it through its USES
+# in scenes/CMakeLists.txt), HEADERS each concern's public headers of include/animat/scenes/
+# (without .hpp). Every source and private header of src/<concern>/ and every public header may
+# include "animat/scenes/<header>.hpp" only for a header of a concern it reaches. A public header
+# no concern names, a named header that does not exist, or a folder of src/ that is no concern
+# is an error: the declarations are the one record of where each file belongs.
+set(include_dir "${SCENES_DIR}/include/animat/scenes")
+function(table entries prefix)
+  foreach(entry IN LISTS entries)
+    if(NOT entry MATCHES "^([a-z_]+):(.*)$")
+      message(FATAL_ERROR "concern includes: '${entry}' is not 'concern: name name ...'")
+    endif()
+    string(STRIP "${CMAKE_MATCH_2}" names)
+    string(REPLACE " " ";" names "${names}")
+    set(${prefix}_${CMAKE_MATCH_1} "${names}" PARENT_SCOPE)
+  endforeach()
+endfunction()
+table("${REACH}" reach)
+table("${HEADERS}" headers)
+
+set(found "")
+foreach(concern IN LISTS CONCERNS)
+  foreach(name IN LISTS headers_${concern})
+    if(NOT EXISTS "${include_dir}/${name}.hpp")
+      message(FATAL_ERROR "concern includes: ${concern} names '${name}', but there is no ${include_dir}/${name}.hpp")
+    endif()
+    set(concern_of_${name} ${concern})
+  endforeach()
+endforeach()
+file(GLOB_RECURSE public RELATIVE "${include_dir}" "${include_dir}/*.hpp")
+foreach(header IN LISTS public)
+  string(REGEX REPLACE "\\.hpp$" "" name "${header}")
+  if(NOT DEFINED concern_of_${name})
+    list(APPEND found "include/animat/scenes/${header} belongs to no concern: add '${name}' to the HEADERS of its concern (scenes/CMakeLists.txt)")
+  endif()
+endforeach()
+file(GLOB folders LIST_DIRECTORIES true RELATIVE "${SCENES_DIR}/src" "${SCENES_DIR}/src/*")
+foreach(folder IN LISTS folders)
+  if(IS_DIRECTORY "${SCENES_DIR}/src/${folder}" AND NOT folder IN_LIST CONCERNS)
+    list(APPEND found "scenes/src/${folder}/ is no concern: declare it in scenes/CMakeLists.txt")
+  endif()
+endforeach()
+
+# Checks the animat/scenes/ includes of `file`, a file of `concern`.
+function(check_file file concern label)
+  file(STRINGS "${file}" lines REGEX "^#include \"animat/scenes/")
+  foreach(line IN LISTS lines)
+    if(line MATCHES "^#include \"animat/scenes/(.+)\\.hpp\"")
+      set(owner "${concern_of_${CMAKE_MATCH_1}}")
+      if(owner AND NOT owner IN_LIST reach_${concern})
+        list(APPEND found "${label} includes animat/scenes/${CMAKE_MATCH_1}.hpp of ${owner}")
+      endif()
+    endif()
+  endforeach()
+  set(found "${found}" PARENT_SCOPE)
+endfunction()
+
+foreach(concern IN LISTS CONCERNS)
+  foreach(name IN LISTS headers_${concern})
+    check_file("${include_dir}/${name}.hpp" ${concern} "include/animat/scenes/${name}.hpp (${concern})")
+  endforeach()
+  file(GLOB sources "${SCENES_DIR}/src/${concern}/*.cpp" "${SCENES_DIR}/src/${concern}/*.hpp")
+  foreach(source IN LISTS sources)
+    file(RELATIVE_PATH shown "${SCENES_DIR}" "${source}")
+    check_file("${source}" ${concern} "${shown} (${concern})")
+  endforeach()
+endforeach()
+
+if(found)
+  list(LENGTH found count)
+  list(JOIN found "\n  " found)
+  message(FATAL_ERROR "concern includes: ${count} files or includes out of place:\n  ${found}")
+endif()
+message(STATUS "concern includes: every file of scenes/ includes only headers of the concerns it reaches")
