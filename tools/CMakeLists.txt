@@ -37,6 +37,7 @@ endif()
 # The MPI evaluator's benchmark (a program of its own: it runs under mpirun).
 if(TARGET animat_ga_mpi)
   add_executable(animat_bench_mpi ${CMAKE_CURRENT_SOURCE_DIR}/bench/mpi/bench_mpi.cpp)
+  target_include_directories(animat_bench_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench)
   target_link_libraries(animat_bench_mpi PRIVATE animat_ga_mpi animat_scenes benchmark::benchmark Threads::Threads)
   target_compile_definitions(animat_bench_mpi PRIVATE ANIMAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   animat_warnings(animat_bench_mpi)

@@ -6,25 +6,13 @@
 #include <span>
 
 #include "animat/ga/algorithm.hpp"
+#include "sum_problem.hpp"
 
 namespace {
 
 using namespace animat::ga;
 
-// Sum of the genes: as cheap as a problem can be, and not constant, so ranks and truncation work.
-class SumProblem final : public Problem {
- public:
-  explicit SumProblem(std::size_t n) : n_(n) {}
-  std::size_t dimension() const override { return n_; }
-  EvaluationResult evaluate(std::span<const double> x) const override {
-    double s = 0.0;
-    for (const double v : x) s += v;
-    return {s, {}, false, ""};
-  }
-
- private:
-  std::size_t n_;
-};
+using animat::bench::SumProblem;
 
 // Arguments: population (= children per generation), genes.
 void BM_GaGeneration(benchmark::State& state) {

@@ -29,29 +29,14 @@
 #include "animat/ga/mpi/wire.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/scene.hpp"
+#include "sum_problem.hpp"
 
 namespace {
 
 using namespace animat;
 using namespace animat::ga;
 
-// The sum of the genes, as cheap as a problem can be; data: the dimension.
-class SumProblem final : public Problem {
- public:
-  explicit SumProblem(std::size_t n) : n_(n) {}
-  std::size_t dimension() const override { return n_; }
-  EvaluationResult evaluate(std::span<const double> x) const override {
-    double s = 0.0;
-    for (const double v : x) s += v;
-    return {s, {{"sum", s}}, false, ""};
-  }
-  std::optional<ProblemDescription> describe() const override {
-    return ProblemDescription{"bench.sum", std::to_string(n_)};
-  }
-
- private:
-  std::size_t n_;
-};
+using animat::bench::SumProblem;
 
 // The lamprey swim scene, the genome unused (the cost of a real evaluation is what matters
 // here); fitness: the swimming speed. Data: the scene file's path (every rank reads it).
@@ -88,7 +73,7 @@ std::vector<Genome> genomes(std::size_t count, std::size_t genes) {
 
 void BM_RoundTrip(benchmark::State& state) {
   const auto genes = static_cast<std::size_t>(state.range(0));
-  const SumProblem problem(genes);
+  const SumProblem problem(genes, true);
   const std::vector<Genome> batch = genomes(256, genes);
   for (auto _ : state) benchmark::DoNotOptimize(g_evaluator->evaluate(problem, batch));
   state.SetItemsProcessed(state.iterations() * static_cast<long long>(batch.size()));
@@ -143,7 +128,7 @@ int main(int argc, char** argv) {
     mpi::Session session;
     if (session.rank() != 0) {
       const mpi::FactoryRegistry factories{
-          {"bench.sum", [](const std::string& d) { return std::make_unique<SumProblem>(std::stoul(d)); }},
+          {"bench.sum", [](const std::string& d) { return std::make_unique<SumProblem>(std::stoul(d), true); }},
           {"bench.swim", [](const std::string& d) { return std::make_unique<SwimProblem>(d); }}};
       mpi::serve(session, factories, threads);
       return 0;
