@@ -31,6 +31,18 @@ struct BurstAnalyzer::Detector {
   double ext_v = 0.0, ext_t = 0.0;
   bool above = false;
   bool seeking_max = true;
+  // The peak detector looks for a maximum (max) or a minimum from the extremum v, seen at t_s.
+  void seek(bool max, double v, double t_s) {
+    seeking_max = max;
+    ext_v = v;
+    ext_t = t_s;
+  }
+  // Every detection sample: the detection range so far and the previous value.
+  void record(double v) {
+    det_min = std::min(det_min, v);
+    det_max = std::max(det_max, v);
+    prev_v = v;
+  }
 };
 
 namespace {
@@ -117,12 +129,8 @@ void BurstAnalyzer::add_sample(double t_s, const double* values) {
       d.off = lo + (params_.threshold_fraction - params_.hysteresis_fraction) * range;
       d.prominence = params_.peak_prominence_fraction * range;
       d.above = v >= d.on;
-      d.seeking_max = true;
-      d.ext_v = v;
-      d.ext_t = t_s;
-      d.det_min = std::min(d.det_min, v);
-      d.det_max = std::max(d.det_max, v);
-      d.prev_v = v;
+      d.seek(true, v, t_s);
+      d.record(v);
     }
     prev_t_ = t_s;
     return;
@@ -139,27 +147,17 @@ void BurstAnalyzer::add_sample(double t_s, const double* values) {
     }
     if (d.seeking_max) {
       if (v > d.ext_v) {
-        d.ext_v = v;
-        d.ext_t = t_s;
+        d.seek(true, v, t_s);
       } else if (v < d.ext_v - d.prominence) {
         if (d.ext_v >= d.off) channels_[k].peaks.push_back(d.ext_t);
-        d.seeking_max = false;
-        d.ext_v = v;
-        d.ext_t = t_s;
+        d.seek(false, v, t_s);
       }
-    } else {
-      if (v < d.ext_v) {
-        d.ext_v = v;
-        d.ext_t = t_s;
-      } else if (v > d.ext_v + d.prominence) {
-        d.seeking_max = true;
-        d.ext_v = v;
-        d.ext_t = t_s;
-      }
+    } else if (v < d.ext_v) {
+      d.seek(false, v, t_s);
+    } else if (v > d.ext_v + d.prominence) {
+      d.seek(true, v, t_s);
     }
-    d.det_min = std::min(d.det_min, v);
-    d.det_max = std::max(d.det_max, v);
-    d.prev_v = v;
+    d.record(v);
   }
   prev_t_ = t_s;
 }
