@@ -2,6 +2,8 @@
 // A parameter struct that fails validation names the offending field as data, relative to the
 // struct it was given (e.g. "trunk.widths_m[3]"), so the layer above can map it to its own name
 // for the field (scenes maps struct fields to scene keys in one table) instead of parsing text.
+// engine/ has the same struct: neural and engine may not include each other and share no module below
+// them (docs/architecture.md), so each owns its copy and scenes reads both alike.
 #include <stdexcept>
 #include <string>
 
