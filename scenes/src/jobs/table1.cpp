@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <functional>
 
+#include "animat/ga/number_text.hpp"
 #include "animat/scenes/output.hpp"
 
 namespace animat::scenes {
@@ -166,7 +167,6 @@ std::string table1_markdown(const std::vector<Table1Row>& rows) {
 }
 
 std::string walking_scene_toml(const Table1Row& r) {
-  char buf[64];
   std::string t = "# Table 1 run " + std::to_string(r.run) + " (" + r.origin + " swimming controller), seed " +
                   std::to_string(r.seed) + ", generation " + std::to_string(r.generation) + ": fitness " +
                   fmt(r.fitness, "%.4f") + ", max speed " + fmt(r.evaluation.fitness.max_speed_m_s, "%.4f") +
@@ -174,13 +174,12 @@ std::string walking_scene_toml(const Table1Row& r) {
   t += "base = \"salamander_walk.toml\"\ndescription = \"Salamander walking: evolved walking controller of Table 1 "
        "run " +
        std::to_string(r.run) + "\"\n\n[drive]\n";
-  std::snprintf(buf, sizeof buf, "%.17g", r.fastest_drive);
-  t += std::string("walking = ") + buf + "\n";
+  t += "walking = " + ga::exact_text(r.fastest_drive) + "\n";
   t += r.swimming_network;
   for (const auto& c : r.connections) {
-    std::snprintf(buf, sizeof buf, "%.17g", c.weight);
     t += "\n[[walking.connections]]\nfrom = \"" + neural::to_string(c.from) + "\"\nto = \"" + neural::to_string(c.to) +
-         "\"\nside = \"" + (c.contralateral ? "contralateral" : "ipsilateral") + "\"\nweight = " + buf + "\n";
+         "\"\nside = \"" + (c.contralateral ? "contralateral" : "ipsilateral") +
+         "\"\nweight = " + ga::exact_text(c.weight) + "\n";
   }
   return t;
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "animat/ga/number_text.hpp"
 #include "animat/scenes/evolution_stage.hpp"
 #include "animat/scenes/io/read_file.hpp"
 #include "animat/scenes/io/shipped_scenes.hpp"
@@ -412,11 +413,7 @@ void apply_genome(Scene& scene, const GenomeFile& file) {
 }
 
 std::string network_toml(const neural::CpgParams& cpg) {
-  char buf[64];
-  auto num = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return std::string(buf);
-  };
+  const auto num = [](double v) { return ga::exact_text(v); };
   std::string t = "\n[neural.drive_weight]\n";
   for (std::size_t i = 0; i < evolution::kTargets.size(); ++i)
     t += evolution::unit_name(evolution::kTargets[i]) + " = " + num(cpg.drive_weight[i]) + "\n";

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "animat/ga/number_text.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/trace.hpp"
 
@@ -34,8 +35,6 @@ py::object to_python(const nlohmann::ordered_json& j);
 // Overrides as the loader takes them ("dotted.key=value"), from a dict {key: value} (a bool, a
 // number, a string or a list of them) or a list of "key=value" strings; None gives none.
 std::vector<std::string> override_list(const py::object& set);
-// A double as the loader reads it back exactly.
-std::string number_text(double v);
 
 // The scene of a run as `animat simulate` makes it from its options (tools/src/scene_options.cpp):
 // the scene, then `backend` (mechanics.backend), then `duration` (simulation.duration_s), each

@@ -2,8 +2,6 @@
 // conveniences (named trace arrays, the Gymnasium-style environments).
 #include "bindings.hpp"
 
-#include <cstdio>
-
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/problem.hpp"
 #include "animat/scenes/scene.hpp"
@@ -15,18 +13,12 @@ py::object to_python(const nlohmann::ordered_json& j) {
   return (*loads)(j.dump());
 }
 
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 namespace {
 
 std::string value_text(const py::handle& v) {
   if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
   if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
-  if (py::isinstance<py::float_>(v)) return number_text(v.cast<double>());
+  if (py::isinstance<py::float_>(v)) return ga::exact_text(v.cast<double>());
   if (py::isinstance<py::str>(v)) return v.cast<std::string>();
   if (py::isinstance<py::sequence>(v)) {
     std::string out = "[";
@@ -57,7 +49,7 @@ scenes::Scene run_scene(const scenes::Scene& scene, const std::optional<double>&
                         const std::optional<std::string>& backend, double max_steps) {
   scenes::Scene s = scene;
   if (backend) scenes::apply_override(s, "mechanics.backend=" + *backend, "backend");
-  if (duration) scenes::apply_override(s, "simulation.duration_s=" + number_text(*duration), "duration");
+  if (duration) scenes::apply_override(s, "simulation.duration_s=" + ga::exact_text(*duration), "duration");
   scenes::check_step_budget(s, max_steps, "max_steps");
   if (auto warning = scenes::fit_analysis_window(s))
     if (PyErr_WarnEx(PyExc_UserWarning, warning->c_str(), 2) < 0) throw py::error_already_set();  // warnings as errors

@@ -102,7 +102,7 @@ std::string axis_spec(const std::string& key, const py::handle& values) {
   bool first = true;
   for (const auto& v : values.cast<py::sequence>()) {
     if (!first) spec.push_back(',');
-    spec.append(py::isinstance<py::int_>(v) ? py::str(v).cast<std::string>() : number_text(v.cast<double>()));
+    spec.append(py::isinstance<py::int_>(v) ? py::str(v).cast<std::string>() : ga::exact_text(v.cast<double>()));
     first = false;
   }
   return spec;

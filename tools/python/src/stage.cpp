@@ -46,7 +46,7 @@ class Stage {
     for (std::size_t i = 0; i < g.size(); ++i)
       if (!(g[i] >= ga::kGeneMin && g[i] <= ga::kGeneMax))
         throw py::value_error(spec_.stage + ": genome " + std::to_string(row) + ", gene " + std::to_string(i) + " (" +
-                              genes_[i].name + ") = " + number_text(g[i]) + " is outside [0, 1]");
+                              genes_[i].name + ") = " + ga::exact_text(g[i]) + " is outside [0, 1]");
   }
 
  private:
