@@ -9,6 +9,7 @@
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/scene.hpp"
 #include "animat/scenes/sweep.hpp"
+#include "animat/scenes/text.hpp"
 #include "command.hpp"
 #include "progress.hpp"
 #include "scene_options.hpp"
@@ -25,13 +26,6 @@ struct Options {
   double max_points = scenes::kDefaultMaxSweepPoints;
 };
 
-std::string field(const std::optional<double>& v, const char* fmt) {
-  if (!v) return "-";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, fmt, *v);
-  return buf;
-}
-
 void print_table(const std::vector<scenes::SweepAxis>& axes, const std::vector<scenes::SweepPoint>& points) {
   for (const auto& a : axes) std::printf("%-16s", a.key.c_str());
   std::printf("%8s %9s %8s %9s %10s %9s\n", "f_Hz", "lag_%", "wave_BL", "speed", "heading", "");
@@ -41,8 +35,9 @@ void print_table(const std::vector<scenes::SweepAxis>& axes, const std::vector<s
       std::printf("%8.3f %9.3f ", p.frequency_hz, 100.0 * p.phase_lag_per_segment);
     else
       std::printf("%8s %9s ", "-", "-");
-    std::printf("%8s %9s %10s %9s\n", field(p.wavelength_body_lengths, "%.3f").c_str(),
-                field(p.speed_m_s, "%.4f").c_str(), field(p.heading_change_rad, "%.3f").c_str(),
+    std::printf("%8s %9s %10s %9s\n", scenes::text::table_cell(p.wavelength_body_lengths, "%.3f").c_str(),
+                scenes::text::table_cell(p.speed_m_s, "%.4f").c_str(),
+                scenes::text::table_cell(p.heading_change_rad, "%.3f").c_str(),
                 p.diverged ? "DIVERGED" : (p.oscillating ? "" : "no osc."));
   }
 }

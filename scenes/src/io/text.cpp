@@ -3,6 +3,7 @@
 #include "animat/ga/number_text.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 
 namespace animat::scenes::text {
@@ -84,6 +85,13 @@ std::vector<GridPoint> parse_grid(std::string_view spec, std::size_t max_values)
   }
   if (points.size() > max_values) throw too_many();
   return points;
+}
+
+std::string table_cell(const std::optional<double>& v, const char* format) {
+  if (!v || !std::isfinite(*v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, *v);
+  return buf;
 }
 
 }  // namespace animat::scenes::text

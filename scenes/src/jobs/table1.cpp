@@ -2,25 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 
 #include "animat/ga/number_text.hpp"
 #include "animat/scenes/output.hpp"
+#include "animat/scenes/text.hpp"
 
 namespace animat::scenes {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string fmt_opt(const std::optional<double>& v, const char* f) {
-  if (!v || !std::isfinite(*v)) return "-";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, f, *v);
-  return buf;
-}
-
-std::string fmt(double v, const char* f) { return fmt_opt(v, f); }
 
 }  // namespace
 
@@ -111,13 +102,15 @@ const std::vector<Column>& columns() {
       {"run", [](const Table1Row& r) { return std::to_string(r.run); }},
       {"origin", [](const Table1Row& r) { return r.origin; }},
       {"generation", [](const Table1Row& r) { return std::to_string(r.generation); }},
-      {"fitness", [](const Table1Row& r) { return fmt(r.fitness, "%.3f"); }},
-      {"max_speed_m_s", [](const Table1Row& r) { return fmt(r.evaluation.fitness.max_speed_m_s, "%.3f"); }},
-      {"speed_range_m_s", [](const Table1Row& r) { return fmt(r.evaluation.fitness.speed_range_m_s, "%.3f"); }},
+      {"fitness", [](const Table1Row& r) { return text::table_cell(r.fitness, "%.3f"); }},
+      {"max_speed_m_s",
+       [](const Table1Row& r) { return text::table_cell(r.evaluation.fitness.max_speed_m_s, "%.3f"); }},
+      {"speed_range_m_s",
+       [](const Table1Row& r) { return text::table_cell(r.evaluation.fitness.speed_range_m_s, "%.3f"); }},
       {"speeds_m_s",
        [](const Table1Row& r) {
          std::string t;
-         for (double v : r.evaluation.speeds_m_s) t += (t.empty() ? "" : " / ") + fmt(v, "%.3f");
+         for (double v : r.evaluation.speeds_m_s) t += (t.empty() ? "" : " / ") + text::table_cell(v, "%.3f");
          return t;
        }},
       {"speed_rises",
@@ -128,19 +121,22 @@ const std::vector<Column>& columns() {
          return std::string(rises ? "yes" : "no");
        }},
       {"limbs_used", [](const Table1Row& r) { return std::to_string(r.evaluation.gait.limbs_used); }},
-      {"fore_lr_phase", [](const Table1Row& r) { return fmt_opt(r.evaluation.gait.fore_left_right_phase, "%.2f"); }},
-      {"hind_lr_phase", [](const Table1Row& r) { return fmt_opt(r.evaluation.gait.hind_left_right_phase, "%.2f"); }},
-      {"fore_hind_phase", [](const Table1Row& r) { return fmt_opt(r.evaluation.gait.fore_hind_phase, "%.2f"); }},
+      {"fore_lr_phase",
+       [](const Table1Row& r) { return text::table_cell(r.evaluation.gait.fore_left_right_phase, "%.2f"); }},
+      {"hind_lr_phase",
+       [](const Table1Row& r) { return text::table_cell(r.evaluation.gait.hind_left_right_phase, "%.2f"); }},
+      {"fore_hind_phase",
+       [](const Table1Row& r) { return text::table_cell(r.evaluation.gait.fore_hind_phase, "%.2f"); }},
       {"fore_hind", [](const Table1Row& r) { return r.evaluation.gait.fore_hind; }},
-      {"duty_FL", [](const Table1Row& r) { return fmt(r.evaluation.gait.limbs[0].duty_factor, "%.2f"); }},
-      {"duty_FR", [](const Table1Row& r) { return fmt(r.evaluation.gait.limbs[1].duty_factor, "%.2f"); }},
-      {"duty_HL", [](const Table1Row& r) { return fmt(r.evaluation.gait.limbs[2].duty_factor, "%.2f"); }},
-      {"duty_HR", [](const Table1Row& r) { return fmt(r.evaluation.gait.limbs[3].duty_factor, "%.2f"); }},
-      {"stride_hz", [](const Table1Row& r) { return fmt_opt(r.evaluation.gait.stride_frequency_hz, "%.2f"); }},
+      {"duty_FL", [](const Table1Row& r) { return text::table_cell(r.evaluation.gait.limbs[0].duty_factor, "%.2f"); }},
+      {"duty_FR", [](const Table1Row& r) { return text::table_cell(r.evaluation.gait.limbs[1].duty_factor, "%.2f"); }},
+      {"duty_HL", [](const Table1Row& r) { return text::table_cell(r.evaluation.gait.limbs[2].duty_factor, "%.2f"); }},
+      {"duty_HR", [](const Table1Row& r) { return text::table_cell(r.evaluation.gait.limbs[3].duty_factor, "%.2f"); }},
+      {"stride_hz", [](const Table1Row& r) { return text::table_cell(r.evaluation.gait.stride_frequency_hz, "%.2f"); }},
       {"trunk_with_ipsi_flexor",
        [](const Table1Row& r) {
          return std::string(r.evaluation.gait.anterior_trunk_with_ipsilateral_flexor ? "yes" : "no") +
-                " (r = " + fmt_opt(r.evaluation.gait.trunk_flexor_correlation, "%.2f") + ")";
+                " (r = " + text::table_cell(r.evaluation.gait.trunk_flexor_correlation, "%.2f") + ")";
        }},
   };
   return c;
@@ -169,7 +165,8 @@ std::string table1_markdown(const std::vector<Table1Row>& rows) {
 std::string walking_scene_toml(const Table1Row& r) {
   std::string t = "# Table 1 run " + std::to_string(r.run) + " (" + r.origin + " swimming controller), seed " +
                   std::to_string(r.seed) + ", generation " + std::to_string(r.generation) + ": fitness " +
-                  fmt(r.fitness, "%.4f") + ", max speed " + fmt(r.evaluation.fitness.max_speed_m_s, "%.4f") +
+                  text::table_cell(r.fitness, "%.4f") + ", max speed " +
+                  text::table_cell(r.evaluation.fitness.max_speed_m_s, "%.4f") +
                   " m/s.\n# Written by `animat table1` (docs/evolution.md, section 4).\n";
   t += "base = \"salamander_walk.toml\"\ndescription = \"Salamander walking: evolved walking controller of Table 1 "
        "run " +

@@ -53,4 +53,8 @@ struct GridError : std::invalid_argument {
 // "STEP must be > 0", "STOP must be >= START", "more than N values", "'x' is not a finite number".
 std::vector<GridPoint> parse_grid(std::string_view spec, std::size_t max_values);
 
+// A measured value in a table for a reader (the sweep's printed table, Table 1): printf's
+// `format` of one double ("%.3f"), or "-" for no value or one that is not finite.
+std::string table_cell(const std::optional<double>& v, const char* format);
+
 }  // namespace animat::scenes::text
