@@ -8,6 +8,9 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <limits>
+#include <optional>
 #include <string>
 
 #include "animat/scenes/io/read_file.hpp"
@@ -137,6 +140,16 @@ TEST(SceneGrid, EveryMistakeHasItsReason) {
   EXPECT_EQ(grid_error("1,2,3", 2), "more than 2 values");
   EXPECT_EQ(grid_error("1:3:1", 2), "more than 2 values");
   EXPECT_EQ(values("1:2:1", 2), (std::vector<double>{1, 2}));
+}
+
+// A table cell: the format's text of a value, "-" for none and for NaN or an infinity (a failed
+// run's speed), never "nan" in a table.
+TEST(SceneText, ATableCellIsTheFormattedValueOrADash) {
+  EXPECT_EQ(text::table_cell(0.12345, "%.3f"), "0.123");
+  EXPECT_EQ(text::table_cell(-2.5, "%.2f"), "-2.50");
+  EXPECT_EQ(text::table_cell(std::nullopt, "%.3f"), "-");
+  EXPECT_EQ(text::table_cell(std::nan(""), "%.3f"), "-");
+  EXPECT_EQ(text::table_cell(-std::numeric_limits<double>::infinity(), "%.3f"), "-");
 }
 
 }  // namespace
