@@ -48,8 +48,19 @@ animat_scenes_concern(stages USES sim LINKS animat_ga
   HEADERS problem evolution_stage walking_problem fitness)
 animat_scenes_concern(jobs USES stages
   HEADERS jobs table1)
+# A folder of src/ that is not declared above would go unbuilt.
+file(GLOB folders LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/src/*)
+get_property(concerns GLOBAL PROPERTY ANIMAT_SCENES_CONCERNS)
+foreach(folder IN LISTS folders)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/src/${folder} AND NOT folder IN_LIST concerns)
+    message(FATAL_ERROR "scenes/src/${folder}/ is no concern: declare it in scenes/CMakeLists.txt, "
+                        "animat_scenes_concern(${folder} USES <concerns> HEADERS <headers>)")
+  endif()
+endforeach()
 add_library(animat_scenes INTERFACE)
-target_link_libraries(animat_scenes INTERFACE animat_scenes_jobs)
+foreach(concern IN LISTS concerns)
+  target_link_libraries(animat_scenes INTERFACE animat_scenes_${concern})
+endforeach()
 
 # The shipped scene files are found at run time beside the executables
 # (scenes::shipped_scenes_dir(), io/shipped_scenes.hpp): every program under the build tree finds
