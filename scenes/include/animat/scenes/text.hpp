@@ -1,7 +1,7 @@
 #pragma once
 // The small text helpers every reader of the project's plain-text inputs needs (trace.csv, speed
 // tables, --vary, --frequencies and --every values): one definition of a blank, a field, a number
-// and a grid of values.
+// and a grid of values; and the cell of a measured value in a table printed for a reader.
 #include <cstddef>
 #include <optional>
 #include <stdexcept>
