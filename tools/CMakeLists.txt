@@ -7,8 +7,9 @@ if(ANIMAT_RENDER_SOURCES)
   animat_warnings(animat_render)
 endif()
 
-# The command line: every tools/src/cmd_*.cpp registers one subcommand.
-file(GLOB ANIMAT_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# The command line: every tools/src/cmd_*.cpp registers one subcommand; src/report/ is the
+# reproduction report the reproduce command ends with.
+file(GLOB ANIMAT_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/report/*.cpp)
 add_executable(animat ${ANIMAT_TOOL_SOURCES})
 target_include_directories(animat PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(animat PRIVATE animat_scenes CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

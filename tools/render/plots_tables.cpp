@@ -82,6 +82,22 @@ void plot_fitness(const std::filesystem::path& log, const std::filesystem::path&
             true);
 }
 
+void plot_fitness_runs(const std::vector<std::pair<std::string, std::filesystem::path>>& logs,
+                       const std::filesystem::path& out, const PlotOptions& options) {
+  check_plot_options(options);
+  if (logs.empty()) throw PlotError("fitness of runs: give at least one evolution log");
+  std::vector<Series> series;
+  for (const auto& [label, log] : logs) {
+    Series best, mean;
+    read_fitness_log(log, best, mean);
+    best.label = label;
+    best.colour = categorical()[series.size() % categorical().size()];
+    best.markers = best.x.size() <= 30;
+    series.push_back(std::move(best));
+  }
+  line_plot(out, options, "Best fitness during evolution", "generation", "best fitness", series, true);
+}
+
 }  // namespace animat::tools
 
 namespace animat::tools {

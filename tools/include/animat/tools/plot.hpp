@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace animat::tools {
@@ -46,6 +47,10 @@ void plot_speed_vs_frequency(const std::filesystem::path& sweep_csv, const std::
 // Fitness against generation from an evolution log: JSON lines with at least generation,
 // best_fitness and mean_fitness.
 void plot_fitness(const std::filesystem::path& log, const std::filesystem::path& out, const PlotOptions& options = {});
+// Best fitness against generation of several runs in one panel, one line per (label, log) pair
+// (e.g. every run of a stage); a PlotError when `logs` is empty.
+void plot_fitness_runs(const std::vector<std::pair<std::string, std::filesystem::path>>& logs,
+                       const std::filesystem::path& out, const PlotOptions& options = {});
 // PNGs one above the other, left-aligned on white, into one PNG (a strip above its gait diagram).
 void stack_png(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& out);
 
