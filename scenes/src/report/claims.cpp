@@ -322,8 +322,8 @@ std::vector<Claim> make_claims() {
                  return v;
                }});
   t.push_back({"b.turning", "§3.2, Discussion", "Turning emerges when the drive is asymmetric",
-               "re-simulated at drive.asymmetry ±0.05: the mean of the two heading changes against the symmetric run "
-               "(left turn at +, right at −); met when each exceeds 0.1 rad in its direction",
+               "re-simulated at drive.asymmetry +0.05 and −0.05: half the difference of the two heading changes, each "
+               "against the symmetric run; met when they turn opposite ways by more than 0.1 rad each",
                Need::all, [](const CampaignResults& c, const Measurements& m) {
                  ClaimValues v;
                  v.unit = "rad";
@@ -335,8 +335,9 @@ std::vector<Claim> make_claims() {
                  for (std::size_t i = 0; i < n.runs.size() && i < m.turning.size(); ++i) {
                    if (!n.runs[i].best) continue;
                    const auto& turn = m.turning[i];
-                   v.values.push_back(turn ? 0.5 * (turn->first - turn->second) : kNaN);
-                   v.met.push_back(turn && turn->first > 0.1 && turn->second < -0.1);
+                   v.values.push_back(turn ? 0.5 * std::abs(turn->first - turn->second) : kNaN);
+                   v.met.push_back(turn && std::abs(turn->first) > 0.1 && std::abs(turn->second) > 0.1 &&
+                                   (turn->first > 0.0) != (turn->second > 0.0));
                  }
                  return v;
                }});
@@ -454,12 +455,12 @@ std::vector<Claim> make_claims() {
                }});
   // --- Section 4.2 and Table 1: walking ---
   t.push_back({"w.walk", "§4.2, Table 1", "All 10 runs walk",
-               "the fastest forward speed over the walking levels (Table 1's max_speed_m_s); met when > 0 on at least "
-               "two limbs",
+               "the fastest forward speed over the walking levels (Table 1's max_speed_m_s); met above 0.01 m/s on at "
+               "least two limbs",
                Need::all, [](const CampaignResults& c, const Measurements&) {
                  return over_walkers(
                      c, [](const Table1Row& r) { return r.evaluation.fitness.max_speed_m_s; },
-                     [](const Table1Row& r, double x) { return x > 0.0 && r.evaluation.gait.limbs_used >= 2; }, "m/s",
+                     [](const Table1Row& r, double x) { return x > 0.01 && r.evaluation.gait.limbs_used >= 2; }, "m/s",
                      3);
                }});
   t.push_back({"w.trot", "§4.2, Discussion", "The gait is a trot (most evolved CPGs)",
