@@ -80,6 +80,14 @@ CampaignNode read_node(const Reader& r, const json& j, const std::string& where)
       r.fail(where + ".inputs." + seed, "expected a best.json path relative to the directory, or \"ekeberg\"");
     n.inputs.emplace_back(seed, path.get<std::string>());
   }
+  if (const auto it = j.find("overrides"); it != j.end()) {
+    if (!it->is_array()) r.fail(where + ".overrides", "expected an array of \"key=value\" strings");
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      if (!(*it)[i].is_string())
+        r.fail(where + ".overrides[" + std::to_string(i) + "]", "expected a \"key=value\" string");
+      n.overrides.push_back((*it)[i].get<std::string>());
+    }
+  }
   return n;
 }
 

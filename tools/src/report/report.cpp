@@ -22,28 +22,6 @@ using namespace scenes::report;
 
 namespace {
 
-std::string fixed(double x, int decimals) {
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(decimals);
-  o << x;
-  return o.str();
-}
-
-std::string need_text(Need n) {
-  switch (n) {
-    case Need::all:
-      return "all";
-    case Need::most:
-      return "most";
-    case Need::half:
-      return "half";
-    case Need::one:
-      return "one";
-  }
-  return "?";
-}
-
 // The evaluations a run's log.jsonl counts (its last line's total_evaluations), or none.
 std::optional<std::uint64_t> logged_evaluations(const fs::path& log) {
   std::string text;
@@ -58,6 +36,12 @@ std::optional<std::uint64_t> logged_evaluations(const fs::path& log) {
   if (!j.is_object() || !j.contains("total_evaluations") || !j["total_evaluations"].is_number_unsigned())
     return std::nullopt;
   return j["total_evaluations"].get<std::uint64_t>();
+}
+
+std::string overrides_text(const std::vector<std::string>& overrides) {
+  std::string s;
+  for (const auto& o : overrides) s += (s.empty() ? "`" : ", `") + o + "`";
+  return s.empty() ? "none" : s;
 }
 
 std::string seeds_text(const std::vector<std::uint64_t>& seeds) {
@@ -109,15 +93,15 @@ void header(Document& doc, const CampaignResults& r) {
   doc.paragraph(
       "Ijspeert, Hallam & Willshaw (1998): every claim of sections 2-4, "
       "Table 1 and the Discussion against the runs of one campaign of `animat reproduce`.");
-  doc.table({"", ""},
-            {{"command", "`" + c.command + "`"},
-             {"scale", c.scale},
-             {"first seed", std::to_string(c.seed)},
-             {"backend (coupling and feedback stages)", c.backend},
-             {"wall time", fixed(c.wall_s, 1) + " s over " + std::to_string(c.invocations.size()) + " invocation(s)"},
-             {"CPU time", fixed(c.cpu_s, 1) + " s"},
-             {"peak memory (resident)", fixed(static_cast<double>(c.peak_rss_kb) / 1024.0, 1) + " MiB"},
-             {"evaluations", std::to_string(c.evaluations)}});
+  doc.table({"", ""}, {{"command", "`" + c.command + "`"},
+                       {"scale", c.scale},
+                       {"first seed", std::to_string(c.seed)},
+                       {"backend (coupling and feedback stages)", c.backend},
+                       {"wall time",
+                        fixed_text(c.wall_s, 1) + " s over " + std::to_string(c.invocations.size()) + " invocation(s)"},
+                       {"CPU time", fixed_text(c.cpu_s, 1) + " s"},
+                       {"peak memory (resident)", fixed_text(static_cast<double>(c.peak_rss_kb) / 1024.0, 1) + " MiB"},
+                       {"evaluations", std::to_string(c.evaluations)}});
   reconstruction(doc, r);
 
   doc.heading(2, "Nodes");
@@ -127,7 +111,7 @@ void header(Document& doc, const CampaignResults& r) {
   std::vector<std::vector<std::string>> rows;
   for (const NodeResults& n : r.nodes) {
     if (!n.node) {
-      rows.push_back({n.name, "-", "-", "-", "-", "-", "-", "-", "-", "not in campaign.json"});
+      rows.push_back({n.name, "-", "-", "-", "-", "-", "-", "-", "-", "not in campaign.json", "-"});
       continue;
     }
     std::uint64_t logged = 0;
@@ -141,17 +125,17 @@ void header(Document& doc, const CampaignResults& r) {
                     std::to_string(n.finished()) + " of " + std::to_string(n.runs.size()),
                     std::to_string(n.node->population), std::to_string(n.node->children),
                     std::to_string(n.node->generations), std::to_string(n.node->evaluations), std::to_string(logged),
-                    n.node->state + (inputs.empty() ? "" : "; input " + inputs)});
+                    n.node->state + (inputs.empty() ? "" : "; input " + inputs), overrides_text(n.node->overrides)});
   }
   doc.table({"node", "stage", "seeds", "finished", "population", "children", "generations", "evaluations",
-             "evaluations (logs)", "state, input"},
+             "evaluations (logs)", "state, input", "overrides"},
             std::move(rows));
 
   std::vector<std::vector<std::string>> inv;
   for (std::size_t i = 0; i < c.invocations.size(); ++i) {
     const Invocation& v = c.invocations[i];
-    inv.push_back({std::to_string(i + 1), fixed(v.wall_s, 1), fixed(v.cpu_s, 1),
-                   fixed(static_cast<double>(v.peak_rss_kb) / 1024.0, 1), std::to_string(v.threads),
+    inv.push_back({std::to_string(i + 1), fixed_text(v.wall_s, 1), fixed_text(v.cpu_s, 1),
+                   fixed_text(static_cast<double>(v.peak_rss_kb) / 1024.0, 1), std::to_string(v.threads),
                    std::to_string(v.ranks), std::to_string(v.evaluations), v.machine});
   }
   if (!inv.empty()) {

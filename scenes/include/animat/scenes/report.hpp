@@ -37,6 +37,7 @@ struct CampaignNode {
   // Per seed (decimal text): the input controller's best.json, relative to DIR, or "ekeberg".
   std::vector<std::pair<std::string, std::string>> inputs;
   std::string state;                                   // e.g. "done", "partial", "pending"
+  std::vector<std::string> overrides;                  // optional: the --set overrides its runs evolved with
   const std::string* input(std::uint64_t seed) const;  // null when the node has none for that seed
 };
 
@@ -137,6 +138,7 @@ enum class Need {
 };
 enum class Verdict { reproduced, partly, not_reproduced, not_run };
 std::string verdict_text(Verdict v);
+std::string need_text(Need n);  // "all", "most", "half", "one"
 // The rule, for the report: reproduced if the criterion holds in the share of runs the claim
 // needs (Need), partly if in at least one run, else not reproduced; not run without runs.
 std::string verdict_rule_text();
@@ -172,6 +174,9 @@ struct ClaimRow {
   std::string figure;  // "median 0.41 (0.38–0.45) m/s over 10 runs; 7 of 10 meet it"
 };
 std::vector<ClaimRow> evaluate_claims(const CampaignResults& results, const Measurements& m);
+
+// x with `decimals` digits after the point, as the report prints its figures.
+std::string fixed_text(double x, int decimals);
 
 // A metric of best.json by name, or none.
 std::optional<double> metric(const std::vector<std::pair<std::string, double>>& metrics, std::string_view name);
