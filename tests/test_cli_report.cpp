@@ -248,7 +248,8 @@ TEST(CliReport, AMissingNodeGivesNotRunRows) {
   nodes.erase(std::remove_if(nodes.begin(), nodes.end(), [](const json& n) { return n.at("name") == "feedback"; }),
               nodes.end());
   test::write_file(dir / "campaign.json", c.dump());
-  fs::remove_all(dir / "walking/run_1");  // in campaign.json, not run yet
+  fs::remove_all(dir / "walking/run_1");     // in campaign.json, not run yet
+  fs::remove_all(dir / "oscillator/run_2");  // a node partly run
   report(dir);
   const std::string md = test::read_file(dir / "report.md");
   for (const auto& claim : scenes::report::claims()) {
@@ -259,6 +260,11 @@ TEST(CliReport, AMissingNodeGivesNotRunRows) {
   EXPECT_NE(row_of(md, "c.cross").find("node feedback not in the campaign"), std::string::npos);
   EXPECT_NE(md.find("| feedback | - |"), std::string::npos);
   EXPECT_NE(md.find("walking seed 1: no best.json"), std::string::npos);
+  for (const char* id : {"a.regular", "a.wider", "a.interneurons"}) {
+    EXPECT_TRUE(std::regex_search(row_of(md, id), std::regex("; met in [01] of 1;"))) << row_of(md, id);
+    EXPECT_NE(row_of(md, id).find("node oscillator partly run: 1 of 2 runs finished"), std::string::npos)
+        << row_of(md, id);
+  }
 }
 
 TEST(CliReport, ABadCampaignJsonIsOneErrorNamingTheFileAndField) {

@@ -20,6 +20,18 @@ std::string not_run_text(const NodeResults& n) {
   return "no finished run of node " + n.name;
 }
 
+// "" when every run of the node finished, else how many did.
+std::string partial_note(const NodeResults& n) {
+  if (n.finished() == n.runs.size()) return "";
+  return "node " + n.name + " partly run: " + std::to_string(n.finished()) + " of " + std::to_string(n.runs.size()) +
+         " runs finished";
+}
+
+std::string joined(std::string a, const std::string& b) {
+  if (a.empty()) return b;
+  return b.empty() ? a : a + "; " + b;
+}
+
 // One value per finished run of a node from its best.json; a run without the value counts as not
 // meeting the criterion.
 ClaimValues over_runs(const CampaignResults& c, const std::string& node,
@@ -39,6 +51,7 @@ ClaimValues over_runs(const CampaignResults& c, const std::string& node,
     v.values.push_back(x ? *x : kNaN);
     v.met.push_back(x && std::isfinite(*x) && criterion(*x));
   }
+  v.note = partial_note(n);
   return v;
 }
 
@@ -119,7 +132,7 @@ ClaimValues against_ekeberg(const CampaignResults& c, const std::string& node, c
   ClaimValues v = over_runs(
       c, node, [&](const GenomeFile& g) { return value(g.metrics); },
       [&](double x) { return e && (larger ? x > *e : x < *e); }, unit, decimals);
-  v.note = ekeberg_note(ekeberg, what, e.value_or(kNaN), decimals, unit);
+  v.note = joined(ekeberg_note(ekeberg, what, e.value_or(kNaN), decimals, unit), v.note);
   return v;
 }
 
@@ -139,6 +152,7 @@ ClaimValues over_walkers(const CampaignResults& c, const std::function<std::opti
     v.values.push_back(x ? *x : kNaN);
     v.met.push_back(x && std::isfinite(*x) && criterion(r, *x));
   }
+  v.note = partial_note(c.node("walking"));
   return v;
 }
 
@@ -311,6 +325,7 @@ std::vector<Claim> make_claims() {
                    const auto lo = at(m.speed_vs_drive.front(), 0.3), hi = at(m.speed_vs_drive.front(), 0.7);
                    if (lo && hi) v.note = ekeberg_note(m.ekeberg_chain, "the same runs", *hi - *lo, 3, "m/s");
                  }
+                 v.note = joined(v.note, partial_note(n));
                  return v;
                }});
   t.push_back({"b.turning", "§3.2, Discussion", "Turning emerges when the drive is asymmetric",
@@ -331,6 +346,7 @@ std::vector<Claim> make_claims() {
                    v.met.push_back(turn && std::abs(turn->first) > 0.1 && std::abs(turn->second) > 0.1 &&
                                    (turn->first > 0.0) != (turn->second > 0.0));
                  }
+                 v.note = partial_note(n);
                  return v;
                }});
   const auto range_claim = [&t](const std::string& id, const std::string& what, const std::string& quantity,
@@ -395,7 +411,7 @@ std::vector<Claim> make_claims() {
                        return rostral > 0 && caudal > 0 ? static_cast<double>(rostral) : -1.0;
                      },
                      [](double x) { return x > 0.0; }, "types", 0);
-                 v.note = "−1: every asymmetric type leans the same way";
+                 v.note = joined("−1: every asymmetric type leans the same way", v.note);
                  return v;
                }});
   // --- Section 3.3: stage (c), feedback at the speed barrier ---
@@ -443,6 +459,7 @@ std::vector<Claim> make_claims() {
                    v.values.push_back(ok ? *flow / *own : kNaN);
                    v.met.push_back(ok && crossed && *crossed > 0.5 && *flow > *own);
                  }
+                 v.note = partial_note(n);
                  return v;
                }});
   // --- Section 4.2 and Table 1: walking ---
@@ -505,12 +522,12 @@ std::vector<Claim> make_claims() {
              anti.values.push_back(v.values[i]);
              anti.met.push_back(v.met[i]);
            }
-         if (anti.values.empty()) anti.note = "no run is fore-hind antiphase";
+         if (anti.values.empty()) anti.note = joined("no run is fore-hind antiphase", anti.note);
          return anti;
        }});
   t.push_back({"w.speed_rises", "§4.2, Discussion", "Walking speed rises with the excitation (all runs)",
                "speed at the highest walking level minus at the lowest; met when the speed rises at every step between "
-               "levels",
+               "levels, by more than 0.01 m/s in all",
                Need::all, [](const CampaignResults& c, const Measurements&) {
                  return over_walkers(
                      c,
@@ -523,7 +540,7 @@ std::vector<Claim> make_claims() {
                        const auto& s = r.evaluation.speeds_m_s;
                        for (std::size_t k = 1; k < s.size(); ++k)
                          if (!(s[k] > s[k - 1])) return false;
-                       return true;
+                       return s.back() - s.front() > 0.01;
                      },
                      "m/s", 3);
                }});

@@ -2,6 +2,7 @@
 // with its verdict rule, the figures and anything that could not be measured.
 #include "report.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -116,11 +117,17 @@ void header(Document& doc, const CampaignResults& r) {
     }
     std::uint64_t logged = 0;
     for (const auto& run : n.runs) logged += logged_evaluations(run.dir / "log.jsonl").value_or(0);
-    std::string inputs;
+    // Each input once, with the seeds that start from it.
+    std::vector<std::pair<std::string, std::string>> by_input;
     for (const auto& [seed, in] : n.node->inputs) {
-      const std::string item = seed + ": " + in;
-      if (inputs.find(": " + in) == std::string::npos) inputs += (inputs.empty() ? "" : "; ") + item;
+      auto it = std::find_if(by_input.begin(), by_input.end(), [&](const auto& p) { return p.first == in; });
+      if (it == by_input.end())
+        by_input.emplace_back(in, "seed " + seed);
+      else
+        it->second += ", " + seed;
     }
+    std::string inputs;
+    for (const auto& [in, seeds] : by_input) inputs += (inputs.empty() ? "" : "; ") + in + " (" + seeds + ")";
     rows.push_back({n.name, n.node->stage, seeds_text(n.node->runs),
                     std::to_string(n.finished()) + " of " + std::to_string(n.runs.size()),
                     std::to_string(n.node->population), std::to_string(n.node->children),
