@@ -160,6 +160,10 @@ TEST(CliReport, EveryClaimHasARowWithAFigureAndAVerdict) {
     }
   }
   EXPECT_NE(md.find("Verdict: **reproduced** when"), std::string::npos) << "the rule is stated";
+  // The runs behind the claims: every node's best.json figures and the Table 1 rows.
+  for (const char* node : {"### oscillator\n", "### coupling\n", "### feedback\n", "### walking (Table 1)\n"})
+    EXPECT_NE(md.find(node), std::string::npos) << node;
+  EXPECT_NE(md.find("| run | origin | generation | fitness | max_speed_m_s |"), std::string::npos);
   EXPECT_EQ(md.find("model.md"), std::string::npos);
   EXPECT_EQ(md.find("shared"), std::string::npos);
 

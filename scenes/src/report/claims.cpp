@@ -653,7 +653,7 @@ std::string describe(const ClaimValues& v, std::size_t met) {
 
 std::optional<double> metric(const std::vector<std::pair<std::string, double>>& metrics, std::string_view name) {
   for (const auto& [k, v] : metrics)
-    if (k == name) return v;
+    if (k == name) return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
   return std::nullopt;
 }
 

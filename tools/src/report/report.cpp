@@ -3,6 +3,7 @@
 #include "report.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -13,6 +14,8 @@
 #include "animat/scenes/output.hpp"
 #include "animat/scenes/report.hpp"
 #include "animat/scenes/schema.hpp"
+#include "animat/scenes/table1.hpp"
+#include "animat/scenes/text.hpp"
 #include "animat/scenes/walking_problem.hpp"
 #include "document.hpp"
 #include "figures.hpp"
@@ -168,6 +171,61 @@ void claims_section(Document& doc, const std::vector<ClaimRow>& rows) {
             std::move(t));
 }
 
+std::string short_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+// Every finished run of every node: its best.json's fitness and metrics (the walking node: the
+// Table 1 rows, table1_csv's columns, re-measured).
+void runs_section(Document& doc, const CampaignResults& r) {
+  doc.heading(2, "Runs");
+  doc.paragraph(
+      "The best genome of every finished run: its fitness and the metrics of its best.json (docs/evolution.md "
+      "names them), from which the claims above are measured.");
+  for (const NodeResults& n : r.nodes) {
+    if (n.name == "walking") continue;
+    const RunResult* first = nullptr;
+    for (const auto& run : n.runs)
+      if (run.best && !first) first = &run;
+    if (!first) continue;
+    std::vector<std::string> head{"seed", "input", "generation", "fitness"};
+    for (const auto& [name, value] : first->best->metrics) head.push_back(name);
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& run : n.runs) {
+      if (!run.best) continue;
+      const std::string* in = n.node ? n.node->input(run.seed) : nullptr;
+      std::vector<std::string> row{std::to_string(run.seed), in ? *in : "-", std::to_string(run.best->generation),
+                                   short_number(run.best->fitness)};
+      for (std::size_t k = 4; k < head.size(); ++k) {
+        const auto v = metric(run.best->metrics, head[k]);
+        row.push_back(v ? short_number(*v) : "-");
+      }
+      rows.push_back(std::move(row));
+    }
+    doc.heading(3, n.name);
+    doc.table(std::move(head), std::move(rows));
+  }
+  if (!r.walking.empty()) {
+    doc.heading(3, "walking (Table 1)");
+    std::vector<std::string> head;
+    std::vector<std::vector<std::string>> rows;
+    const std::string csv = scenes::table1_csv(r.walking);
+    for (const auto& line : scenes::text::split(csv, '\n')) {
+      if (line.empty()) continue;
+      auto fields = scenes::text::split(line, ',');
+      std::vector<std::string> cells;
+      for (const auto& f : fields) cells.emplace_back(f);
+      if (head.empty())
+        head = std::move(cells);
+      else
+        rows.push_back(std::move(cells));
+    }
+    doc.table(std::move(head), std::move(rows));
+  }
+}
+
 }  // namespace
 
 int write_report(const fs::path& dir, std::ostream& log) {
@@ -183,6 +241,7 @@ int write_report(const fs::path& dir, std::ostream& log) {
     doc.title = "Reproduction report";
     header(doc, results);
     claims_section(doc, rows);
+    runs_section(doc, results);
     doc.heading(2, "Figures");
     for (const Figure& f : figures) doc.image(f.file, f.caption);
     std::vector<std::string> missing;
