@@ -434,9 +434,13 @@ std::vector<Claim> make_claims() {
                  }
                  const auto crossed = metric(*m.no_feedback, "crossed"),
                             h = metric(*m.no_feedback, "heading_change_rad");
-                 v.values.push_back(h.value_or(kNaN));
-                 v.met.push_back(crossed && *crossed < 0.5 && h && std::abs(*h) >= 1.0);
+                 // The stage scores a run that ended before settling as turned around (heading π): no
+                 // heading was measured then.
+                 const bool measured = h && *h != std::numbers::pi;
+                 v.values.push_back(measured ? *h : kNaN);
+                 v.met.push_back(crossed && *crossed < 0.5 && measured && std::abs(*h) >= 1.0);
                  v.note = crossed && *crossed > 0.5 ? "it crossed" : "it did not cross";
+                 if (!measured) v.note += "; the run ended before its heading was measured";
                  return v;
                }});
   t.push_back({"c.own_speed", "§3.3", "With feedback the lamprey crosses a flow faster than it swims",
@@ -630,7 +634,7 @@ std::string describe(const ClaimValues& v, std::size_t met) {
   if (n == 0) {
     out = "no run to measure";
   } else if (x.empty()) {
-    out = "not measurable in any of " + std::to_string(n) + " runs";
+    out = n == 1 ? "not measurable" : "not measurable in any of " + std::to_string(n) + " runs";
   } else {
     std::sort(x.begin(), x.end());
     const std::size_t h = x.size() / 2;
