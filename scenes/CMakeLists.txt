@@ -48,6 +48,8 @@ animat_scenes_concern(stages USES sim LINKS animat_ga
   HEADERS problem evolution_stage walking_problem fitness)
 animat_scenes_concern(jobs USES stages
   HEADERS jobs table1)
+animat_scenes_concern(report USES jobs LINKS nlohmann_json::nlohmann_json
+  HEADERS report)
 # A folder of src/ that is not declared above would go unbuilt.
 file(GLOB folders LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/src/*)
 get_property(concerns GLOBAL PROPERTY ANIMAT_SCENES_CONCERNS)
