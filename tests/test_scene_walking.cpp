@@ -3,6 +3,7 @@
 // shipped hand-picked walking controller on the ground.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -88,6 +89,115 @@ TEST(Gait, TrunkWithIpsilateralFlexor) {
   EXPECT_TRUE(scenes::analyse_gait(g).anterior_trunk_with_ipsilateral_flexor);
   for (auto& v : g.anterior_trunk_lr) v = -v;
   EXPECT_FALSE(scenes::analyse_gait(g).anterior_trunk_with_ipsilateral_flexor);
+}
+
+TEST(Gait, TrotNeedsFourLimbsAndAntiphaseWithinItsTolerances) {
+  EXPECT_TRUE(scenes::analyse_gait(synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true})).trot);
+  EXPECT_TRUE(scenes::analyse_gait(synthetic({0.0, 0.5, 0.4, 0.9}, {true, true, true, true})).trot);
+  // Fore-hind 0.3: outside 0.5 ± 0.15.
+  EXPECT_FALSE(scenes::analyse_gait(synthetic({0.0, 0.5, 0.3, 0.8}, {true, true, true, true})).trot);
+  // Pace (fore-hind in phase), bound (left and right together), two limbs.
+  EXPECT_FALSE(scenes::analyse_gait(synthetic({0.0, 0.5, 0.0, 0.5}, {true, true, true, true})).trot);
+  EXPECT_FALSE(scenes::analyse_gait(synthetic({0.0, 0.0, 0.5, 0.5}, {true, true, true, true})).trot);
+  EXPECT_FALSE(scenes::analyse_gait(synthetic({0.0, 0.0, 0.0, 0.5}, {false, false, true, true})).trot);
+}
+
+namespace {
+// Nine trunk joints bending as cos(2π(f·t − phase_j)) · amplitude_j, on the stance sequence's
+// sampling (a trot at f = 2 Hz: fore-left touches down at t·f = 0, 1, 2, ...).
+void add_trunk(GaitSamples& g, const std::vector<double>& phase, const std::vector<double>& amplitude, double f = 2.0) {
+  for (std::size_t i = 0; i < g.stance.size(); ++i) {
+    const double t = static_cast<double>(i) * g.sample_interval_s;
+    std::vector<double> row;
+    for (std::size_t j = 0; j < phase.size(); ++j)
+      row.push_back(amplitude[j] * std::cos(2.0 * std::numbers::pi * (f * t - phase[j])));
+    g.trunk_joint_angles.push_back(row);
+  }
+}
+}  // namespace
+
+TEST(Gait, TrunkWaveStandingAgainstTheGirdles) {
+  // The anterior trunk bends left a quarter stride after the fore-left touchdown, the posterior
+  // trunk in antiphase with it (a node between joints 3 and 4), with unequal amplitudes.
+  auto g = synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true});
+  add_trunk(g, {0.25, 0.25, 0.25, 0.25, 0.75, 0.75, 0.75, 0.75, 0.75}, {0.6, 0.5, 0.4, 0.1, 0.2, 0.3, 0.3, 0.2, 0.1});
+  const auto m = scenes::analyse_gait(g);
+  EXPECT_EQ(m.trunk_reference_limb, 0);
+  ASSERT_EQ(m.trunk_joints.size(), 9u);
+  for (std::size_t j = 0; j < 9; ++j) EXPECT_NEAR(m.trunk_joints[j].phase, j < 4 ? 0.25 : 0.75, 0.01) << j;
+  EXPECT_NEAR(m.trunk_joints[0].amplitude_rad, 0.6, 0.01);
+  EXPECT_NEAR(m.trunk_joints[8].amplitude_rad, 0.1, 0.01);
+  ASSERT_TRUE(m.trunk_wave_coherence);
+  EXPECT_NEAR(*m.trunk_wave_coherence, 1.0, 0.01);
+  EXPECT_EQ(m.trunk_wave, "standing");
+}
+
+TEST(Gait, TrunkWaveTravelling) {
+  // A wave travelling head to tail, one cycle along the nine joints (swimming's): phases j/9.
+  auto g = synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true});
+  std::vector<double> phase, amplitude(9, 0.3);
+  for (int j = 0; j < 9; ++j) phase.push_back(j / 9.0);
+  add_trunk(g, phase, amplitude);
+  const auto m = scenes::analyse_gait(g);
+  ASSERT_EQ(m.trunk_joints.size(), 9u);
+  for (std::size_t j = 0; j < 9; ++j) EXPECT_NEAR(m.trunk_joints[j].phase, static_cast<double>(j) / 9.0, 0.01) << j;
+  EXPECT_LT(*m.trunk_wave_coherence, 0.05);
+  EXPECT_EQ(m.trunk_wave, "travelling");
+  // A short lag (0.1 cycle over the trunk) is still nearly standing; 0.3 is not.
+  for (double span : {0.1, 0.3}) {
+    auto h = synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true});
+    std::vector<double> p;
+    for (int j = 0; j < 9; ++j) p.push_back(span * j / 8.0);
+    add_trunk(h, p, amplitude);
+    EXPECT_EQ(scenes::analyse_gait(h).trunk_wave, span < 0.2 ? "standing" : "travelling") << span;
+  }
+  // Referenced to the hindlimb when the forelimbs are not used.
+  auto hind = synthetic({0.0, 0.0, 0.0, 0.5}, {false, false, true, true});
+  add_trunk(hind, phase, amplitude);
+  EXPECT_EQ(scenes::analyse_gait(hind).trunk_reference_limb, 2);
+  // No limb used: no wave.
+  auto none = synthetic({0.0, 0.0, 0.0, 0.0}, {false, false, false, false});
+  add_trunk(none, phase, amplitude);
+  const auto n = scenes::analyse_gait(none);
+  EXPECT_EQ(n.trunk_wave, "n/a");
+  EXPECT_TRUE(n.trunk_joints.empty());
+}
+
+TEST(Gait, WalkingOscillatorsOscillatingOrTonic) {
+  auto g = synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true});
+  // Anterior: a 3 Hz burst, right half a cycle after left. Posterior: tonic at 0.77.
+  for (std::size_t i = 0; i < g.stance.size(); ++i) {
+    const double t = static_cast<double>(i) * g.sample_interval_s;
+    const double l = std::max(0.0, std::sin(2.0 * std::numbers::pi * 3.0 * t));
+    const double r = std::max(0.0, -std::sin(2.0 * std::numbers::pi * 3.0 * t));
+    g.walking_ein.push_back({l, r, 0.77, 0.77});
+  }
+  const auto m = scenes::analyse_gait(g);
+  const auto& a = m.walking_oscillators[0];
+  EXPECT_TRUE(a.oscillating);
+  ASSERT_TRUE(a.frequency_hz && a.left_right_phase);
+  EXPECT_NEAR(*a.frequency_hz, 3.0, 0.02);
+  EXPECT_NEAR(*a.left_right_phase, 0.5, 0.01);
+  const auto& p = m.walking_oscillators[1];
+  EXPECT_FALSE(p.oscillating);
+  EXPECT_NEAR(p.mean_output, 0.77, 1e-9);
+  EXPECT_FALSE(p.frequency_hz);
+  EXPECT_FALSE(m.oscillators_phase);
+
+  // Both oscillating, the posterior's left and right together (locked in phase), a quarter cycle
+  // after the anterior.
+  for (std::size_t i = 0; i < g.stance.size(); ++i) {
+    const double t = static_cast<double>(i) * g.sample_interval_s;
+    const double q = std::max(0.0, std::sin(2.0 * std::numbers::pi * (3.0 * t - 0.25)));
+    g.walking_ein[i][2] = q;
+    g.walking_ein[i][3] = q;
+  }
+  const auto both = scenes::analyse_gait(g);
+  ASSERT_TRUE(both.walking_oscillators[1].left_right_phase && both.oscillators_phase);
+  EXPECT_NEAR(
+      std::min(*both.walking_oscillators[1].left_right_phase, 1.0 - *both.walking_oscillators[1].left_right_phase), 0.0,
+      0.01);
+  EXPECT_NEAR(*both.oscillators_phase, 0.25, 0.01);
 }
 
 TEST(WalkingFitness, SpeedRangeCountsOnlyWhereSpeedRises) {

@@ -141,6 +141,39 @@ const std::vector<Column>& columns() {
          return std::string(r.evaluation.gait.anterior_trunk_with_ipsilateral_flexor ? "yes" : "no") +
                 " (r = " + fmt_opt(r.evaluation.gait.trunk_flexor_correlation, "%.2f") + ")";
        }},
+      {"trunk_wave",
+       [](const Table1Row& r) {
+         const auto& g = r.evaluation.gait;
+         return g.trunk_wave + (g.trunk_wave_coherence ? " (" + fmt(*g.trunk_wave_coherence, "%.2f") + ")" : "");
+       }},
+      // Per level: fore left-right, hind left-right, fore-hind phase.
+      {"phases_per_level",
+       [](const Table1Row& r) {
+         std::string t;
+         for (const auto& g : r.evaluation.gaits)
+           t += (t.empty() ? "" : " / ") + fmt_opt(g.fore_left_right_phase, "%.2f") + " " +
+                fmt_opt(g.hind_left_right_phase, "%.2f") + " " + fmt_opt(g.fore_hind_phase, "%.2f");
+         return t;
+       }},
+      {"trot_per_level",
+       [](const Table1Row& r) {
+         std::string t;
+         for (const auto& g : r.evaluation.gaits) t += (t.empty() ? "" : " / ") + std::string(g.trot ? "yes" : "no");
+         return t;
+       }},
+      // The walking oscillators at the fastest level: anterior, posterior.
+      {"oscillators",
+       [](const Table1Row& r) {
+         const auto& g = r.evaluation.gait;
+         std::string t;
+         for (std::size_t k = 0; k < 2; ++k) {
+           const auto& o = g.walking_oscillators[k];
+           t += std::string(k ? "; post " : "ant ") +
+                (o.oscillating ? fmt_opt(o.frequency_hz, "%.2f") + " Hz LR " + fmt_opt(o.left_right_phase, "%.2f")
+                               : "tonic " + fmt(o.mean_output, "%.2f"));
+         }
+         return t + "; ant-post " + fmt_opt(g.oscillators_phase, "%.2f");
+       }},
   };
   return c;
 }

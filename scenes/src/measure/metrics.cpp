@@ -57,6 +57,28 @@ nlohmann::ordered_json gait_json(const GaitMetrics& g) {
   j["stride_frequency_hz"] = or_null(g.stride_frequency_hz);
   j["trunk_flexor_correlation"] = or_null(g.trunk_flexor_correlation);
   j["anterior_trunk_with_ipsilateral_flexor"] = g.anterior_trunk_with_ipsilateral_flexor;
+  j["trot"] = g.trot;
+  nlohmann::ordered_json wave;
+  wave["reference_limb"] =
+      g.trunk_reference_limb >= 0 ? nlohmann::ordered_json(names[g.trunk_reference_limb]) : nullptr;
+  wave["kind"] = g.trunk_wave;
+  wave["coherence"] = or_null(g.trunk_wave_coherence);
+  nlohmann::ordered_json joints = nlohmann::ordered_json::array();
+  for (const auto& w : g.trunk_joints) joints.push_back({{"phase", w.phase}, {"amplitude_rad", w.amplitude_rad}});
+  wave["joints"] = joints;
+  j["trunk_wave"] = wave;
+  nlohmann::ordered_json osc;
+  static const std::array<const char*, 2> segments{"anterior", "posterior"};
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& o = g.walking_oscillators[k];
+    osc[segments[k]] = {{"oscillating", o.oscillating},
+                        {"ein_mean_output", o.mean_output},
+                        {"ein_sd_output", o.sd_output},
+                        {"frequency_hz", or_null(o.frequency_hz)},
+                        {"left_right_phase", or_null(o.left_right_phase)}};
+  }
+  osc["anterior_posterior_phase"] = or_null(g.oscillators_phase);
+  j["walking_oscillators"] = osc;
   return j;
 }
 

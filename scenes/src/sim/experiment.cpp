@@ -1,9 +1,11 @@
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/interrupt.hpp"
 
+#include <array>
 #include <cmath>
 #include <span>
 #include <stdexcept>
+#include <utility>
 
 #include "animat/scenes/trace.hpp"
 
@@ -185,6 +187,16 @@ void Experiment::record_gait() {
   gait_.anterior_trunk_lr.push_back(anterior.empty() ? 0.0 : trunk / static_cast<double>(anterior.size()));
   const auto limbs = 2 * static_cast<std::size_t>(cpg.swimming().segments());
   gait_.fore_flexor_lr.push_back(mn_values_[limbs] - mn_values_[limbs + 2]);  // fore-left minus fore-right flexor
+  std::vector<double> angles(static_cast<std::size_t>(plant_->body->trunk_joint_count));
+  for (std::size_t j = 0; j < angles.size(); ++j) angles[j] = m.joint_angle(static_cast<int>(j));
+  gait_.trunk_joint_angles.push_back(std::move(angles));
+  const neural::NetworkState& state = *salamander_->network_state();
+  std::array<double, 4> ein{};
+  std::size_t c = 0;
+  for (neural::WalkingSegment g : neural::kWalkingSegments)
+    for (neural::Side side : {neural::Side::Left, neural::Side::Right})
+      ein[c++] = state.output[static_cast<std::size_t>(cpg.walking_unit(g, neural::UnitType::EIN, side))];
+  gait_.walking_ein.push_back(ein);
 }
 
 void Experiment::start(TraceWriter* trace) {

@@ -43,6 +43,7 @@ class WalkingModel final : public StageModel {
     e.fastest_level =
         static_cast<std::size_t>(std::max_element(e.speeds_m_s.begin(), e.speeds_m_s.end()) - e.speeds_m_s.begin());
     e.gait = gaits[e.fastest_level];
+    e.gaits = gaits;
     std::array<double, kGaitLimbs> ground{};
     for (std::size_t k = 0; k < kGaitLimbs; ++k) ground[k] = e.gait.limbs[k].duty_factor;
     e.fitness = walking_fitness(e.speeds_m_s, ground, spec().fitness);

@@ -1,8 +1,9 @@
 #pragma once
 // Gait analysis of a walking run (the paper, section 4.2, "Results" and Table 1): from the limb
 // stance flags sampled at a fixed interval, which limbs are used, their duty factors and stride
-// frequency, the left-right and fore-hind phases, and whether the anterior trunk contracts with
-// the ipsilateral flexor. Also the walking fitness (the paper's section 4.2, "Evaluation").
+// frequency, the left-right and fore-hind phases, whether the anterior trunk contracts with the
+// ipsilateral flexor, the trunk's wave against the stride (standing or travelling), and the walking
+// oscillators' own rhythm. Also the walking fitness (the paper's section 4.2, "Evaluation").
 #include <array>
 #include <optional>
 #include <string>
@@ -19,12 +20,42 @@ struct GaitSamples {
   // anterior trunk MNs (mean over the region), and left minus right forelimb flexor MN output.
   std::vector<double> anterior_trunk_lr;
   std::vector<double> fore_flexor_lr;
+  // Per sample (optional, same length as stance or empty): each trunk joint's angle, rad (> 0 bent
+  // to the left), joint 0 nearest the head.
+  std::vector<std::vector<double>> trunk_joint_angles;
+  // Per sample (optional, same length as stance or empty): the EIN outputs of the walking
+  // oscillators, anterior left, anterior right, posterior left, posterior right.
+  std::vector<std::array<double, 4>> walking_ein;
 };
 
 struct GaitParams {
   int min_touchdowns = 2;        // a limb is used when it touches down at least this often
   double phase_tolerance = 0.1;  // cycles: within this of 0 is "in phase", of 0.5 "antiphase" [I]
   double min_correlation = 0.5;  // trunk/flexor correlation above this counts as contracting together [I]
+  // A trot: four limbs used, left-right within the first of 0.5 at both girdles and fore-hind
+  // within the second of 0.5, cycles [I].
+  double trot_left_right_tolerance = 0.1;
+  double trot_fore_hind_tolerance = 0.15;
+  // The trunk's wave is standing when the axial coherence of its joints' phases (see GaitMetrics)
+  // reaches this: a wave travelling at a uniform lag over the trunk reaches it when the lag from the
+  // first to the last joint is under about 0.18 cycle [I].
+  double standing_coherence = 0.8;
+  double tonic_sd = 0.02;  // an oscillator whose left EIN output varies less than this (sd) is tonic [I]
+};
+
+// One trunk joint's bending over the stride: the fundamental of its angle at the stride frequency.
+struct TrunkJointWave {
+  double phase = 0.0;          // cycles in [0, 1): when in the reference limb's stride it bends most to the left
+  double amplitude_rad = 0.0;  // rad
+};
+
+// One walking oscillator's own rhythm, from its EIN outputs.
+struct WalkingOscillatorRhythm {
+  bool oscillating = false;                // its left EIN's output varies (sd > tonic_sd) and bursts at least twice
+  double mean_output = 0.0;                // left EIN, dimensionless
+  double sd_output = 0.0;                  // left EIN, dimensionless
+  std::optional<double> frequency_hz;      // bursts of the left EIN per s
+  std::optional<double> left_right_phase;  // right EIN's bursts in the left's cycles
 };
 
 struct LimbGait {
@@ -46,6 +77,18 @@ struct GaitMetrics {
   std::optional<double> stride_frequency_hz;       // mean over the used limbs
   std::optional<double> trunk_flexor_correlation;  // Pearson r of anterior_trunk_lr and fore_flexor_lr
   bool anterior_trunk_with_ipsilateral_flexor = false;
+  // Four limbs, left-right and fore-hind antiphase within GaitParams' trot tolerances.
+  bool trot = false;
+  // The trunk's wave, each joint's phase against the touchdowns of the reference limb (the first
+  // used of fore-left, fore-right, hind-left, hind-right; -1: none, no wave measured).
+  int trunk_reference_limb = -1;
+  std::vector<TrunkJointWave> trunk_joints;
+  // |Σ a_j² e^{i·4π·phase_j}| / Σ a_j²: 1 when every joint bends in phase or in antiphase with the
+  // others (a standing wave), near 0 for a wave travelling a full cycle along the trunk.
+  std::optional<double> trunk_wave_coherence;
+  std::string trunk_wave = "n/a";                              // "standing", "travelling" or "n/a"
+  std::array<WalkingOscillatorRhythm, 2> walking_oscillators;  // anterior, posterior
+  std::optional<double> oscillators_phase;  // posterior left EIN's bursts in the anterior left's cycles
 };
 
 GaitMetrics analyse_gait(const GaitSamples& samples, const GaitParams& params = {});

@@ -31,7 +31,8 @@ using WalkingStageSpec = StageSpec;
 struct WalkingEvaluation {
   std::vector<double> speeds_m_s;  // per level
   std::size_t fastest_level = 0;
-  GaitMetrics gait;  // of the fastest level's run
+  GaitMetrics gait;                // of the fastest level's run
+  std::vector<GaitMetrics> gaits;  // per level
   WalkingFitness fitness;
 };
 
