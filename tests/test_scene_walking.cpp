@@ -353,6 +353,15 @@ TEST(SalamanderScene, ShippedEvolvedWalkerWalksOnFourLimbs) {
   EXPECT_NEAR(*r.gait->fore_left_right_phase, 0.5, 0.05);
   EXPECT_NEAR(*r.gait->hind_left_right_phase, 0.5, 0.05);
   for (const auto& l : r.gait->limbs) EXPECT_GT(l.duty_factor, 0.3);
+  // Its walking oscillators burst in left-right antiphase at the stride's 2.8 Hz, and its trunk's
+  // wave travels (docs/reproduction.md §7b, "The walking oscillators, ...").
+  for (const auto& o : r.gait->walking_oscillators) {
+    EXPECT_TRUE(o.oscillating);
+    ASSERT_TRUE(o.frequency_hz && o.left_right_phase);
+    EXPECT_NEAR(*o.frequency_hz, 2.8, 0.1);
+    EXPECT_NEAR(*o.left_right_phase, 0.5, 0.05);
+  }
+  EXPECT_EQ(r.gait->trunk_wave, "travelling");
 }
 
 // Its genome (best.json of the stage interface) on the walking scene, at the scene file's drive,
