@@ -141,15 +141,16 @@ const std::vector<Column>& columns() {
       {"trunk_wave",
        [](const Table1Row& r) {
          const auto& g = r.evaluation.gait;
-         return g.trunk_wave + (g.trunk_wave_coherence ? " (" + fmt(*g.trunk_wave_coherence, "%.2f") + ")" : "");
+         return g.trunk_wave +
+                (g.trunk_wave_coherence ? " (" + text::table_cell(*g.trunk_wave_coherence, "%.2f") + ")" : "");
        }},
       // Per level: fore left-right, hind left-right, fore-hind phase.
       {"phases_per_level",
        [](const Table1Row& r) {
          std::string t;
          for (const auto& g : r.evaluation.gaits)
-           t += (t.empty() ? "" : " / ") + fmt_opt(g.fore_left_right_phase, "%.2f") + " " +
-                fmt_opt(g.hind_left_right_phase, "%.2f") + " " + fmt_opt(g.fore_hind_phase, "%.2f");
+           t += (t.empty() ? "" : " / ") + text::table_cell(g.fore_left_right_phase, "%.2f") + " " +
+                text::table_cell(g.hind_left_right_phase, "%.2f") + " " + text::table_cell(g.fore_hind_phase, "%.2f");
          return t;
        }},
       {"trot_per_level",
@@ -165,11 +166,12 @@ const std::vector<Column>& columns() {
          std::string t;
          for (std::size_t k = 0; k < 2; ++k) {
            const auto& o = g.walking_oscillators[k];
-           t += std::string(k ? "; post " : "ant ") +
-                (o.oscillating ? fmt_opt(o.frequency_hz, "%.2f") + " Hz LR " + fmt_opt(o.left_right_phase, "%.2f")
-                               : "tonic " + fmt(o.mean_output, "%.2f"));
+           t += std::string(k ? "; post " : "ant ") + (o.oscillating
+                                                           ? text::table_cell(o.frequency_hz, "%.2f") + " Hz LR " +
+                                                                 text::table_cell(o.left_right_phase, "%.2f")
+                                                           : "tonic " + text::table_cell(o.mean_output, "%.2f"));
          }
-         return t + "; ant-post " + fmt_opt(g.oscillators_phase, "%.2f");
+         return t + "; ant-post " + text::table_cell(g.oscillators_phase, "%.2f");
        }},
   };
   return c;

@@ -477,13 +477,15 @@ std::vector<Claim> make_claims() {
                      3);
                }});
   t.push_back({"w.trot", "§4.2, Discussion", "The gait is a trot (most evolved CPGs)",
-               "limbs used (Table 1); met with four limbs, left and right in antiphase at both girdles and fore and "
-               "hind in antiphase (within 0.1 cycle)",
+               "limbs used (Table 1); met when the gait analysis finds a trot at every walking level of the "
+               "fitness (four limbs, left-right 0.5 ± 0.1 cycle at both girdles, fore-hind 0.5 ± 0.15)",
                Need::most, [](const CampaignResults& c, const Measurements&) {
                  return over_walkers(
                      c, [](const Table1Row& r) { return static_cast<double>(r.evaluation.gait.limbs_used); },
-                     [](const Table1Row& r, double x) {
-                       return x >= 4.0 && left_right_antiphase(r) && r.evaluation.gait.fore_hind == "antiphase";
+                     [](const Table1Row& r, double) {
+                       const auto& gaits = r.evaluation.gaits;
+                       return !gaits.empty() &&
+                              std::all_of(gaits.begin(), gaits.end(), [](const GaitMetrics& g) { return g.trot; });
                      },
                      "limbs", 0);
                }});
