@@ -235,6 +235,14 @@ TEST(CliEvolve, ResumeRefusesOtherSettingsAndIsANoOpWhenFinished) {
   EXPECT_EQ(evolve("--stage oscillator_bio --set drive.global=0.3 --seed 5 --no-render --resume" + out_arg(dir), &out),
             1);
   EXPECT_NE(out.find("--set"), std::string::npos) << out;
+  // The spec holds every stage setting, the defaults included; another value is another spec.
+  const auto spec = nlohmann::json::parse(best).at("spec").at("settings").at("stage");
+  EXPECT_EQ(spec.at("range_full_hz"), 10.0);
+  EXPECT_EQ(spec.at("max_frequency_hz"), 0.0);
+  EXPECT_EQ(evolve("--stage oscillator_bio --setting range_full_hz=20 --seed 5 --no-render --resume" + out_arg(dir),
+                   &out),
+            1);
+  EXPECT_NE(out.find("--setting"), std::string::npos) << out;
 
   // Extending a run continues it: the result is the run made with 6 generations from the start.
   ASSERT_EQ(evolve(job + " --resume --generations 6", &out), 0) << out;
@@ -267,6 +275,10 @@ TEST(CliEvolve, ValidatesEveryNumber) {
                    &out),
             1);
   EXPECT_NE(out.find("neural.segments"), std::string::npos) << out;
+  for (const std::string bad : {"few_at_all=0.5", "range_full_hz=0.5", "range_full_hz=x", "range_full_hz"}) {
+    EXPECT_EQ(evolve("--stage oscillator_bio --seed 1 --setting " + bad + out_arg(dir), &out), 1) << bad;
+    EXPECT_NE(out.find(bad.substr(0, bad.find('='))), std::string::npos) << bad << ": " << out;
+  }
   EXPECT_NE(evolve("--stage nosuch --seed 1" + out_arg(dir), &out), 0);
   EXPECT_NE(out.find("--stage"), std::string::npos) << out;
 }

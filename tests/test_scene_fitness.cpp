@@ -53,6 +53,31 @@ TEST(SceneFitness, OscillatorAntiphaseAndConnections) {
   EXPECT_GT(score_oscillator(l, 4, true).fitness, score_oscillator(l, 20, true).fitness);
 }
 
+TEST(SceneFitness, OscillatorSettingsMoveTheirFactors) {
+  std::vector<OscillatorLevel> l{{true, 2.0, 0.5}, {true, 6.0, 0.5}, {true, 14.0, 0.5}, {true, 40.0, 0.5}};
+  const OscillatorScore d = score_oscillator(l, 12, true, 3);
+  EXPECT_EQ(d.fit_few, 1.0 - 12.0 / 48.0);  // the defaults: types not counted, 0.5 at all 24
+  EXPECT_EQ(d.range_hz, 38.0);
+  OscillatorFitnessParams p;
+  p.per_type = 0.8;
+  EXPECT_DOUBLE_EQ(score_oscillator(l, 12, true, 2, p).fit_few, (1.0 - 12.0 / 48.0) * 0.64);
+  EXPECT_GT(score_oscillator(l, 12, true, 2, p).fitness, score_oscillator(l, 12, true, 3, p).fitness);
+  EXPECT_EQ(score_oscillator(l, 12, false, 3, p).fit_few, 1.0);  // the bio stage counts nothing
+  p = {};
+  p.few_at_all = 0.1;
+  EXPECT_DOUBLE_EQ(score_oscillator(l, 12, true, 3, p).fit_few, 1.0 - 0.9 * 0.5);
+  EXPECT_DOUBLE_EQ(score_oscillator(l, 24, true, 3, p).fit_few, 0.1);
+  p = {};
+  p.range_full_hz = 50.0;
+  EXPECT_DOUBLE_EQ(score_oscillator(l, 12, true, 3, p).fit_range, ramp(38.0, 50.0));
+  // A bound of 20 Hz drops the 40 Hz level: the range is 2-14 Hz over three levels.
+  p = {};
+  p.max_frequency_hz = 20.0;
+  const OscillatorScore b = score_oscillator(l, 12, true, 3, p);
+  EXPECT_EQ(b.oscillating_levels, 3);
+  EXPECT_EQ(b.range_hz, 12.0);
+}
+
 TEST(SceneFitness, OscillatorNeedsTwoOscillatingLevels) {
   std::vector<OscillatorLevel> l{{true, 2.0, 0.5}, {false, 0.0, 0.0}, {false, 0.0, 0.0}, {false, 0.0, 0.0}};
   EXPECT_EQ(score_oscillator(l, 4, true).fitness, 0.0);

@@ -81,7 +81,8 @@ TEST(SceneProblem, StageSpecRoundTripsExactly) {
               .backend = engine::Backend::Reference,
               .levels = {0.1, 1.0 / 3.0, 0.7},
               .ranges = {std::nextafter(5.0, 6.0), 0.1 + 0.2},
-              .fitness = {0.05, 1e-300, 0.3, 0.4}};
+              .fitness = {0.05, 1e-300, 0.3, 0.4},
+              .stage_settings = {{"flow_factor", 0.1 + 0.2}, {"x y", -1e-300}}};
   EXPECT_EQ(StageSpec::from_bytes(s.to_bytes()), s);
   s.backend.reset();
   EXPECT_EQ(StageSpec::from_bytes(s.to_bytes()), s);
@@ -97,6 +98,55 @@ TEST(SceneProblem, StageSpecRoundTripsExactly) {
   const std::string bytes = s.to_bytes();
   EXPECT_THROW(StageSpec::from_bytes(bytes.substr(0, bytes.size() - 3)), SceneError);
   EXPECT_THROW(StageSpec::from_bytes("nonsense"), SceneError);
+}
+
+TEST(SceneProblem, AResolvedSpecHoldsEveryStageSetting) {
+  for (const auto& stage : stage_names()) {
+    const StageSpec r = resolve_stage_spec(stage_spec(stage));
+    const auto settings = stage_settings(stage);
+    EXPECT_EQ(r.stage_settings.size(), settings.size()) << stage;
+    for (const auto& x : settings) {
+      EXPECT_EQ(stage_setting(r, x.name), x.default_value) << stage << " " << x.name;
+      EXPECT_LE(x.min, x.default_value) << x.name;
+      EXPECT_GE(x.max, x.default_value) << x.name;
+    }
+  }
+  // One given keeps its value, the rest get the defaults; the spec reads back with them.
+  StageSpec spec = stage_spec("oscillator");
+  spec.stage_settings["interneuron_type_factor"] = 0.7;
+  const StageSpec r = resolve_stage_spec(spec);
+  EXPECT_EQ(stage_setting(r, "interneuron_type_factor"), 0.7);
+  EXPECT_EQ(stage_setting(r, "range_full_hz"), fitness::kFullRangeHz);
+  EXPECT_EQ(StageSpec::from_bytes(r.to_bytes()), r);
+  EXPECT_THROW(stage_setting(r, "flow_factor"), SceneError);
+  // A spec written without settings (before the stages had any) reads as the defaults.
+  std::string bytes = resolve_stage_spec(stage_spec("oscillator")).to_bytes();
+  const auto at = bytes.find(",\"stage\":{");
+  ASSERT_NE(at, std::string::npos);
+  bytes.erase(at, bytes.find('}', at) + 1 - at);
+  EXPECT_TRUE(StageSpec::from_bytes(bytes).stage_settings.empty());
+  EXPECT_EQ(resolve_stage_spec(StageSpec::from_bytes(bytes)), resolve_stage_spec(stage_spec("oscillator")));
+}
+
+TEST(SceneProblem, OscillatorSettingsChangeTheScore) {
+  // Ekeberg's segment (9 connections, all three types, 1.65-5.46 Hz): each setting moves the
+  // factor it names and nothing else.
+  const auto g = ekeberg_genome(stage_spec("oscillator"));
+  const auto with = [&](const std::string& name, double v) {
+    StageSpec spec = stage_spec("oscillator");
+    spec.stage_settings[name] = v;
+    return make_stage_problem(spec)->evaluate(g);
+  };
+  const auto base = make_stage_problem(stage_spec("oscillator"))->evaluate(g);
+  const double few = 1.0 - 9.0 / 48.0;
+  EXPECT_DOUBLE_EQ(metric(base, "fit_few"), few);
+  EXPECT_DOUBLE_EQ(metric(with("interneuron_type_factor", 0.5), "fit_few"), few * 0.125);  // 3 types
+  EXPECT_DOUBLE_EQ(metric(with("few_at_all", 0.1), "fit_few"), 1.0 - 0.9 * 9.0 / 24.0);
+  EXPECT_EQ(metric(with("range_full_hz", 1.0), "fit_range"), 1.0);  // 3.81 Hz > 1 Hz
+  // Bounded at 5 Hz, the level at 1.0 (5.46 Hz) no longer counts: the range is 1.65-4.31 Hz.
+  const auto bounded = with("max_frequency_hz", 5.0);
+  EXPECT_EQ(metric(bounded, "oscillating_levels"), 3.0);
+  EXPECT_NEAR(metric(bounded, "range_hz"), metric(base, "f_hz@0.7") - metric(base, "f_hz@0.2"), 1e-12);
 }
 
 TEST(SceneProblem, DescribeAndFactoryRebuildTheSameProblem) {
@@ -119,6 +169,24 @@ TEST(SceneProblem, BadSpecsAreRefusedNamingTheProblem) {
   }
   EXPECT_THROW(make_stage_problem(stage_spec("oscillator", {"neural.segments=3"})), SceneError);
   EXPECT_THROW(stage_ga_defaults("nope"), SceneError);
+  // A setting the stage lacks, or one outside its range, is named with what is allowed.
+  const auto refused = [](const std::string& stage, const std::string& name, double v) {
+    StageSpec spec = stage_spec(stage);
+    spec.stage_settings[name] = v;
+    try {
+      resolve_stage_spec(spec);
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refused("oscillator_bio", "few_at_all", 0.5).find("setting few_at_all: unknown; allowed: range_full_hz"),
+            std::string::npos);
+  EXPECT_NE(refused("coupling", "flow_factor", 1.0).find("the stage has none"), std::string::npos);
+  EXPECT_NE(refused("oscillator", "range_full_hz", 0.0).find("range_full_hz = 0: allowed 1 to 100 Hz"),
+            std::string::npos);
+  EXPECT_NE(refused("feedback", "flow_feedback_share", 1.5).find("flow_feedback_share"), std::string::npos);
+  EXPECT_EQ(refused("oscillator", "interneuron_type_factor", 0.5), "");
   for (const auto& s : stage_names()) EXPECT_NO_THROW(ga::validate(stage_ga_defaults(s)));
 }
 
@@ -329,6 +397,13 @@ TEST(SceneProblem, FeedbackStageRunsTheBarrierAtItsOwnSpeed) {
   EXPECT_LT(std::abs(metric(shipped, "heading_change_rad")), 0.3);
   EXPECT_GT(metric(shipped, "v_open_feedback_m_s"), 2.0 * metric(shipped, "v_open_no_feedback_m_s"));
   EXPECT_EQ(metric(shipped, "fit_speed"), fitness::kFitnessFloor);
+  // Set from the genome's own speed with feedback, the flow is 1.2 times that.
+  StageSpec own = stage_spec("feedback");
+  own.stage_settings["flow_feedback_share"] = 1.0;
+  const auto at_own = make_stage_problem(own)->evaluate(w);
+  ASSERT_FALSE(at_own.failed) << at_own.failure_reason;
+  EXPECT_EQ(metric(at_own, "v_open_feedback_m_s"), metric(shipped, "v_open_feedback_m_s"));
+  EXPECT_NEAR(metric(at_own, "flow_m_s"), fitness::kFlowFactor * metric(at_own, "v_open_feedback_m_s"), 1e-12);
 }
 
 }  // namespace

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "animat/ga/evaluator.hpp"
 #include "animat/scenes/interrupt.hpp"
 #include "animat/scenes/problem.hpp"
+#include "animat/scenes/text.hpp"
 #include "command.hpp"
 #include "animat/tools/plot.hpp"
 #include "swim_strip.hpp"
@@ -152,7 +154,14 @@ int run_evolve(const EvolveOptions& o) {
     if (o.stage) {
       std::optional<engine::Backend> backend;
       if (o.backend) backend = *o.backend == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
-      spec = scenes::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from, backend);
+      std::map<std::string, double> settings;
+      for (const auto& t : o.settings) {
+        const auto eq = t.find('=');
+        const auto v = eq == std::string::npos ? std::nullopt : scenes::text::parse_finite_number(t.substr(eq + 1));
+        if (!v) throw UserError("--setting " + t + ": expected NAME=NUMBER, e.g. range_full_hz=20");
+        settings[t.substr(0, eq)] = *v;
+      }
+      spec = scenes::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from, backend, settings);
     }
     for (const std::uint64_t seed : scenes::jobs::run_seeds(*o.seed, o.runs)) {
       scenes::jobs::RunPlan p{seed, std::nullopt};
@@ -176,9 +185,9 @@ int run_evolve(const EvolveOptions& o) {
       }
       job.runs.push_back(std::move(p));
     }
-  } else if (o.stage || !o.scene.empty() || !o.from.empty() || !o.sets.empty()) {
+  } else if (o.stage || !o.scene.empty() || !o.from.empty() || !o.sets.empty() || !o.settings.empty()) {
     throw UserError(
-        "--stage, --scene, --from and --set need --seed (without it, --resume continues every run "
+        "--stage, --scene, --from, --set and --setting need --seed (without it, --resume continues every run "
         "from its own checkpoint)");
   }
   return run_job(job, o.threads, o.render);

@@ -23,6 +23,7 @@ struct EvolveOptions {
   std::optional<std::string> stage;
   std::string from, scene;
   std::vector<std::string> sets;
+  std::vector<std::string> settings;   // --setting NAME=VALUE: the stage's settings (StageSpec::stage_settings)
   std::optional<std::string> backend;  // "ode" or "reference"; unset: the stage's default
   std::optional<std::uint64_t> seed;
   std::size_t runs = 1;

@@ -12,6 +12,7 @@
 #include "animat/ga/problem.hpp"
 #include "animat/neural/neuron.hpp"
 #include "animat/scenes/evolution_stage.hpp"
+#include "animat/scenes/fitness.hpp"
 #include "animat/scenes/summary.hpp"
 
 namespace animat::scenes::evolution {
@@ -124,12 +125,15 @@ class LampreyModel : public StageModel {
   virtual ga::EvaluationResult run(const Scene& scene) const = 0;  // the runs and the fitness
 };
 
+// The oscillator stages' settings (docs/evolution.md 2.2): the range's ramp and the frequency
+// bound, and with `count_connections` (stage oscillator) the economy terms of fit_few.
+std::vector<StageSetting> oscillator_settings(bool count_connections);
+
 // The oscillator stages' runs (oscillator.cpp): the drive levels, the connections counted in the
-// fitness or not; the reference drive 0.4.
+// fitness or not, the fitness numbers of the spec's settings; the reference drive 0.4.
 class OscillatorRunsModel : public LampreyModel {
  public:
-  OscillatorRunsModel(StageSpec spec, Scene base, std::vector<GeneSpec> genes, bool count_connections)
-      : LampreyModel(std::move(spec), std::move(base), std::move(genes)), count_connections_(count_connections) {}
+  OscillatorRunsModel(StageSpec spec, Scene base, std::vector<GeneSpec> genes, bool count_connections);
   Scene reference_scene(std::span<const double> genome) const final;
 
  protected:
@@ -137,6 +141,7 @@ class OscillatorRunsModel : public LampreyModel {
 
  private:
   bool count_connections_;
+  fitness::OscillatorFitnessParams params_;
 };
 
 // The coupling stages' runs (coupling.cpp): the drive grid; the reference drive its first point.

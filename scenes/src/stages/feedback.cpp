@@ -52,7 +52,14 @@ Scene open_water(Scene s) {
   return s;
 }
 
-ga::EvaluationResult evaluate_feedback(const Scene& s0, double v_no_feedback) {
+// The barrier's flow: flow_factor times a speed between the input controller's without feedback
+// (share 0, the paper's) and the genome's own with feedback (share 1).
+struct FlowRule {
+  double factor = fitness::kFlowFactor;
+  double feedback_share = 0.0;
+};
+
+ga::EvaluationResult evaluate_feedback(const Scene& s0, double v_no_feedback, const FlowRule& flow_rule) {
   Metrics m;
   m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
   Run open = run_scene(open_water(s0));
@@ -65,7 +72,8 @@ ga::EvaluationResult evaluate_feedback(const Scene& s0, double v_no_feedback) {
     return {0.0, std::move(m), false, ""};
   }
   Scene b = s0;
-  b.medium.water.counter_flow.speed_m_s = fitness::kFlowFactor * v_no_feedback;
+  b.medium.water.counter_flow.speed_m_s =
+      flow_rule.factor * ((1.0 - flow_rule.feedback_share) * v_no_feedback + flow_rule.feedback_share * v_fb);
   Experiment e(b);
   ExperimentResult res = e.run();
   Summary q = summarise(e.scene(), res);
@@ -95,7 +103,11 @@ ga::EvaluationResult evaluate_feedback(const Scene& s0, double v_no_feedback) {
 
 class FeedbackModel final : public LampreyModel {
  public:
-  using LampreyModel::LampreyModel;
+  FeedbackModel(StageSpec spec_in, Scene base_in, std::vector<GeneSpec> genes_in)
+      : LampreyModel(std::move(spec_in), std::move(base_in), std::move(genes_in)) {
+    flow_rule_.factor = stage_setting(spec(), "flow_factor");
+    flow_rule_.feedback_share = stage_setting(spec(), "flow_feedback_share");
+  }
 
   // The barrier's flow is set from the open-water speed of the base controller without feedback.
   void prepare() override {
@@ -131,15 +143,24 @@ class FeedbackModel final : public LampreyModel {
   }
 
  protected:
-  ga::EvaluationResult run(const Scene& scene) const override { return evaluate_feedback(scene, v_no_feedback_); }
+  ga::EvaluationResult run(const Scene& scene) const override {
+    return evaluate_feedback(scene, v_no_feedback_, flow_rule_);
+  }
 
  private:
   double v_no_feedback_ = 0.0;
+  FlowRule flow_rule_;
 };
 
 class FeedbackStage final : public LampreyStage {
  public:
   FeedbackStage() : LampreyStage("feedback", "speed_barrier_feedback.toml", StageSceneKind::Swimming, 20, 20) {}
+  std::vector<StageSetting> settings() const override {
+    return {{"flow_factor", fitness::kFlowFactor, 0.5, 10.0, "1", "the barrier's flow over the speed it is set from"},
+            {"flow_feedback_share", 0.0, 0.0, 1.0, "1",
+             "the speed the flow is set from: 0 the input controller's without feedback, 1 the genome's own with "
+             "feedback, linear between"}};
+  }
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, std::nullopt);  // the barrier scene's own 20 s
     check_swimming_body(base, spec);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "animat/scenes/gait.hpp"
 
@@ -16,9 +17,13 @@ double relative(double change, double base) { return change / std::max(std::abs(
 
 double ramp(double x, double full) { return kFitnessFloor + (1.0 - kFitnessFloor) * clip01(x / full); }
 
-OscillatorScore score_oscillator(std::span<const OscillatorLevel> levels, std::size_t connections,
-                                 bool count_connections) {
+OscillatorScore score_oscillator(std::span<const OscillatorLevel> levels_in, std::size_t connections,
+                                 bool count_connections, int types, const OscillatorFitnessParams& p) {
   OscillatorScore s;
+  // A level above the frequency bound is scored as one without a usable rhythm.
+  std::vector<OscillatorLevel> levels(levels_in.begin(), levels_in.end());
+  if (p.max_frequency_hz > 0.0)
+    for (auto& l : levels) l.oscillating = l.oscillating && l.frequency_hz <= p.max_frequency_hz;
   double antiphase = 0.0;
   for (const auto& l : levels) {
     if (!l.oscillating) continue;
@@ -34,10 +39,12 @@ OscillatorScore score_oscillator(std::span<const OscillatorLevel> levels, std::s
          b < levels.size() && levels[b].oscillating && levels[b].frequency_hz > levels[b - 1].frequency_hz; ++b)
       s.range_hz = std::max(s.range_hz, levels[b].frequency_hz - levels[a].frequency_hz);
   }
-  s.fit_range = ramp(s.range_hz, kFullRangeHz);
-  s.fit_few = count_connections ? 1.0 - static_cast<double>(std::min(connections, kPossibleConnections)) /
-                                            (2.0 * static_cast<double>(kPossibleConnections))
-                                : 1.0;
+  s.fit_range = ramp(s.range_hz, p.range_full_hz);
+  if (count_connections) {
+    const double used = static_cast<double>(std::min(connections, kPossibleConnections));
+    s.fit_few = (1.0 - (1.0 - p.few_at_all) * used / static_cast<double>(kPossibleConnections)) *
+                std::pow(p.per_type, std::clamp(types, 0, 3));
+  }
   s.fitness = s.oscillating_levels >= 2 ? s.fit_antiphase * s.fit_range * s.fit_few : 0.0;
   return s;
 }

@@ -17,7 +17,8 @@ namespace {
 constexpr double kAbsentWeight = -5.0;
 constexpr std::size_t kWeightGenes = kInterneurons.size() * kTargets.size() * 2;
 
-ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections);
+ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections,
+                                         const fitness::OscillatorFitnessParams& params);
 
 // The interneurons a segment uses, both sides counted (the paper's "4 interneurons" of section
 // 3.1 are two types on each side): a type is used when it receives input (drive or a connection)
@@ -112,6 +113,7 @@ class OscillatorModel final : public OscillatorRunsModel {
 class OscillatorStage final : public LampreyStage {
  public:
   OscillatorStage() : LampreyStage("oscillator", "ekeberg_segment.toml", StageSceneKind::Segment, 100, 100) {}
+  std::vector<StageSetting> settings() const override { return oscillator_settings(true); }
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, oscillator_run_lengths());
     check_one_segment(base, spec);
@@ -123,6 +125,32 @@ class OscillatorStage final : public LampreyStage {
 }  // namespace
 
 RunLengths oscillator_run_lengths() { return {4.0, 1.0, 0.7}; }  // calibration covers one cycle at 1.5 Hz
+
+std::vector<StageSetting> oscillator_settings(bool count_connections) {
+  const fitness::OscillatorFitnessParams d;
+  std::vector<StageSetting> s{
+      {"range_full_hz", d.range_full_hz, 1.0, 100.0, "Hz", "the rising frequency range at which fit_range reaches 1"},
+      {"max_frequency_hz", d.max_frequency_hz, 0.0, 1000.0, "Hz",
+       "a level oscillating faster counts as not oscillating (0: no bound)"}};
+  if (count_connections) {
+    s.push_back(
+        {"few_at_all", d.few_at_all, 0.0, 1.0, "1", "fit_few with all 24 connections (1 with none, linear between)"});
+    s.push_back({"interneuron_type_factor", d.per_type, 0.0, 1.0, "1",
+                 "factor of fit_few for each interneuron type the segment uses (1: not counted)"});
+  }
+  return s;
+}
+
+OscillatorRunsModel::OscillatorRunsModel(StageSpec spec_in, Scene base_in, std::vector<GeneSpec> genes_in,
+                                         bool count_connections)
+    : LampreyModel(std::move(spec_in), std::move(base_in), std::move(genes_in)), count_connections_(count_connections) {
+  params_.range_full_hz = stage_setting(spec(), "range_full_hz");
+  params_.max_frequency_hz = stage_setting(spec(), "max_frequency_hz");
+  if (count_connections_) {
+    params_.few_at_all = stage_setting(spec(), "few_at_all");
+    params_.per_type = stage_setting(spec(), "interneuron_type_factor");
+  }
+}
 
 void add_drive_genes(std::vector<GeneSpec>& g) {
   for (UnitType t : kTargets)
@@ -144,7 +172,7 @@ Scene OscillatorRunsModel::reference_scene(std::span<const double> genome) const
 }
 
 ga::EvaluationResult OscillatorRunsModel::run(const Scene& scene) const {
-  return evaluate_oscillator(scene, count_connections_);
+  return evaluate_oscillator(scene, count_connections_, params_);
 }
 
 void check_one_segment(const Scene& base, const StageSpec& spec) {
@@ -155,7 +183,8 @@ void check_one_segment(const Scene& base, const StageSpec& spec) {
 
 namespace {
 // The four drive levels, stopped once two oscillating levels are out of reach.
-ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections) {
+ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections,
+                                         const fitness::OscillatorFitnessParams& params) {
   Metrics m;
   m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
   std::size_t connections = 0;
@@ -173,16 +202,19 @@ ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections
     early += r.stopped_early ? 1 : 0;
     if (r.summary.diverged) return diverged(r, m, "drive " + drive_label(s.drive.global));
     levels[k] = {r.summary.oscillating, r.summary.frequency_hz, r.summary.lr_phase};
-    oscillating += r.summary.oscillating ? 1 : 0;
+    const bool usable =
+        r.summary.oscillating && (params.max_frequency_hz <= 0.0 || r.summary.frequency_hz <= params.max_frequency_hz);
+    oscillating += usable ? 1 : 0;
   }
-  const auto sc = fitness::score_oscillator(levels, connections, count_connections);
+  const int interneurons = active_interneurons(s0);
+  const auto sc = fitness::score_oscillator(levels, connections, count_connections, interneurons / 2, params);
   for (size_t k = 0; k < levels.size(); ++k)
     m.emplace_back("f_hz@" + drive_label(fitness::kOscillatorDrives[k]),
                    levels[k].oscillating ? levels[k].frequency_hz : 0.0);
   m.emplace_back("oscillating_levels", sc.oscillating_levels);
   m.emplace_back("range_hz", sc.range_hz);
   m.emplace_back("connections", static_cast<double>(connections));
-  m.emplace_back("interneurons", static_cast<double>(active_interneurons(s0)));
+  m.emplace_back("interneurons", static_cast<double>(interneurons));
   m.emplace_back("fit_antiphase", sc.fit_antiphase);
   m.emplace_back("fit_range", sc.fit_range);
   m.emplace_back("fit_few", sc.fit_few);

@@ -45,6 +45,7 @@ class OscillatorBioModel final : public OscillatorRunsModel {
 class OscillatorBioStage final : public LampreyStage {
  public:
   OscillatorBioStage() : LampreyStage("oscillator_bio", "ekeberg_segment.toml", StageSceneKind::Segment, 100, 100) {}
+  std::vector<StageSetting> settings() const override { return oscillator_settings(false); }
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, oscillator_run_lengths());
     check_one_segment(base, spec);

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "animat/ga/number_text.hpp"
 #include "animat/scenes/evolution_stage.hpp"
 #include "animat/scenes/io/read_file.hpp"
 #include "animat/scenes/io/shipped_scenes.hpp"
@@ -57,6 +58,22 @@ StageSpec resolve_stage_spec(StageSpec spec) {
   }
   if (!spec.backend) spec.backend = stage.default_backend();
   if (spec.levels.empty()) spec.levels = stage.default_levels();
+  const auto settings = stage.settings();
+  for (const auto& [name, value] : spec.stage_settings) {
+    const auto it = std::find_if(settings.begin(), settings.end(), [&](const auto& x) { return x.name == name; });
+    if (it == settings.end()) {
+      std::string names;
+      for (const auto& x : settings) names += (names.empty() ? "" : ", ") + x.name;
+      throw SceneError(evolution::stage_error(
+          spec.stage,
+          "setting " + name + ": unknown; " + (names.empty() ? "the stage has none" : "allowed: " + names)));
+    }
+    if (!(value >= it->min && value <= it->max))
+      throw SceneError(evolution::stage_error(spec.stage, "setting " + name + " = " + ga::exact_text(value) +
+                                                              ": allowed " + ga::exact_text(it->min) + " to " +
+                                                              ga::exact_text(it->max) + " " + it->unit));
+  }
+  for (const auto& x : settings) spec.stage_settings.try_emplace(x.name, x.default_value);
   if (spec.from_genome_json.size() > kMaxFromGenomeBytes)
     throw SceneError(
         evolution::stage_error(spec.stage, "the --from genome is " + std::to_string(spec.from_genome_json.size()) +
@@ -86,9 +103,10 @@ ga::Genome ekeberg_genome(const StageSpec& spec) {
 
 StageSpec stage_spec_from_files(const std::string& stage, const std::filesystem::path& scene,
                                 const std::vector<std::string>& overrides, const std::filesystem::path& from,
-                                std::optional<engine::Backend> backend) {
+                                std::optional<engine::Backend> backend, const std::map<std::string, double>& settings) {
   StageSpec spec;
   spec.stage = stage;
+  spec.stage_settings = settings;
   if (!scene.empty()) {
     try {
       spec.scene_toml = resolved_scene_file(scene);
@@ -144,6 +162,15 @@ ga::ProblemFactory stage_problem_factory() {
 }
 
 ga::GaParameters stage_ga_defaults(const std::string& stage) { return stage_named(stage).ga_defaults(); }
+
+std::vector<StageSetting> stage_settings(const std::string& stage) { return stage_named(stage).settings(); }
+
+double stage_setting(const StageSpec& resolved, const std::string& name) {
+  const auto it = resolved.stage_settings.find(name);
+  if (it == resolved.stage_settings.end())
+    throw SceneError(evolution::stage_error(resolved.stage, "the spec has no setting " + name));
+  return it->second;
+}
 
 // --- The stage spec and best.json as JSON ---
 namespace {
@@ -242,7 +269,8 @@ ojson spec_json(const StageSpec& s) {
        {{"floor", s.fitness.floor},
         {"speed_full_m_s", s.fitness.speed_full_m_s},
         {"range_full_m_s", s.fitness.range_full_m_s},
-        {"ground_full_fraction", s.fitness.ground_full_fraction}}}};
+        {"ground_full_fraction", s.fitness.ground_full_fraction}}},
+      {"stage", s.stage_settings}};
   return j;
 }
 
@@ -294,6 +322,15 @@ StageSpec spec_of_json(const json& j, const std::string& name, const std::string
   s.fitness.speed_full_m_s = finite(f, "speed_full_m_s", name, fw);
   s.fitness.range_full_m_s = finite(f, "range_full_m_s", name, fw);
   s.fitness.ground_full_fraction = finite(f, "ground_full_fraction", name, fw);
+  // A spec written before the stages had settings has none: the stage's defaults.
+  if (st.contains("stage")) {
+    const std::string sw2 = tw + ".stage";
+    const json& ss = field(st, "stage", name, tw, json::value_t::object);
+    for (const auto& [k, v] : ss.items()) {
+      (void)v;
+      s.stage_settings[k] = finite(ss, k.c_str(), name, sw2);
+    }
+  }
   return s;
 }
 }  // namespace

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <map>
 #include <memory>
 
 #include "animat/ga/evaluator.hpp"
@@ -121,24 +122,26 @@ void bind_stage(py::module_& m) {
       "One stage of the staged evolution as a fitness function (docs/evolution.md, section 2): the evaluation "
       "`animat evolve --stage` scores, for an optimiser of your own. Genomes are the GA's gene vectors, each "
       "gene in [0, 1] (best.json's `genome`); decode() gives the model values.")
-      .def(py::init(
-               [](const std::string& stage, const py::object& from_, const py::object& scene, const py::object& set) {
-                 scenes::StageSpec spec;
-                 spec.stage = stage;
-                 if (!scene.is_none()) {
-                   spec.scene_toml = read_text(scene);
-                   spec.scene_name = py::str(scene).cast<std::string>();
-                 }
-                 spec.overrides = override_list(set);
-                 if (!from_.is_none()) {
-                   spec.from_genome_json = read_text(from_);
-                   scenes::GenomeFile::from_json(spec.from_genome_json, py::str(from_).cast<std::string>());
-                 }
-                 return std::make_shared<Stage>(std::move(spec));
-               }),
+      .def(py::init([](const std::string& stage, const py::object& from_, const py::object& scene,
+                       const py::object& set, const std::map<std::string, double>& settings) {
+             scenes::StageSpec spec;
+             spec.stage = stage;
+             spec.stage_settings = settings;
+             if (!scene.is_none()) {
+               spec.scene_toml = read_text(scene);
+               spec.scene_name = py::str(scene).cast<std::string>();
+             }
+             spec.overrides = override_list(set);
+             if (!from_.is_none()) {
+               spec.from_genome_json = read_text(from_);
+               scenes::GenomeFile::from_json(spec.from_genome_json, py::str(from_).cast<std::string>());
+             }
+             return std::make_shared<Stage>(std::move(spec));
+           }),
            py::arg("stage"), py::kw_only(), py::arg("from_") = py::none(), py::arg("scene") = py::none(),
-           py::arg("set") = py::none(),
-           "The stage as `animat evolve --stage STAGE [--from BEST_JSON] [--scene FILE] [--set K=V ...]` builds it. "
+           py::arg("set") = py::none(), py::arg("settings") = std::map<std::string, double>{},
+           "The stage as `animat evolve --stage STAGE [--from BEST_JSON] [--scene FILE] [--set K=V ...] "
+           "[--setting NAME=VALUE ...]` builds it; settings: {name: value} (docs/evolution.md section 2). "
            "Raises SceneError.")
       .def_static(
           "of",

@@ -78,6 +78,8 @@ class EvolutionStage {
   virtual engine::Backend default_backend() const { return engine::Backend::Ode; }
   virtual ga::GaParameters ga_defaults() const = 0;                  // docs/evolution.md section 2 says why
   virtual std::vector<double> default_levels() const { return {}; }  // the spec's levels when it has none
+  // The numbers a study varies (the spec's stage_settings), with their defaults; none by default.
+  virtual std::vector<StageSetting> settings() const { return {}; }
   // Whether a genome of `previous` can be this stage's input controller (--from).
   virtual bool takes_from(const EvolutionStage& previous) const {
     (void)previous;

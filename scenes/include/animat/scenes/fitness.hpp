@@ -27,6 +27,15 @@ inline constexpr double kOscillatorReferenceDrive = 0.4;  // the scene of `simul
 inline constexpr double kFullRangeHz = 10.0;              // frequency range (Hz) that scores 1
 inline constexpr std::size_t kPossibleConnections = 24;   // 3 interneuron types × 4 targets × ipsi/contra
 
+// The numbers of the stage (a) fitness a study varies (docs/evolution.md 2.2, the stage's
+// settings); the defaults are the stage's.
+struct OscillatorFitnessParams {
+  double range_full_hz = kFullRangeHz;  // Hz: the rising range at which fit_range reaches 1
+  double few_at_all = 0.5;              // fit_few with all kPossibleConnections (1 with none), linear between
+  double per_type = 1.0;                // factor of fit_few per interneuron type used (1: types not counted)
+  double max_frequency_hz = 0.0;        // Hz: a level oscillating faster counts as not oscillating (0: no bound)
+};
+
 struct OscillatorLevel {
   bool oscillating = false;  // regular bursts, one peak per period, on both sides (BurstAnalyzer)
   double frequency_hz = 0.0;
@@ -37,15 +46,17 @@ struct OscillatorScore {
   double fitness = 0.0;
   double fit_antiphase = 0.0;  // mean over oscillating levels of clip(1 − 4 |lr_phase − 0.5|, 0, 1)
   double fit_range = 0.0;      // ramp(range_hz, kFullRangeHz)
-  double fit_few = 1.0;        // 1 − connections / (2 · kPossibleConnections); 1 when not counted
-  double range_hz = 0.0;       // widest f(b) − f(a) over consecutive oscillating levels a..b rising throughout
+  // (1 − (1 − few_at_all) · connections / kPossibleConnections) · per_type^types; 1 when not counted
+  double fit_few = 1.0;
+  double range_hz = 0.0;  // widest f(b) − f(a) over consecutive oscillating levels a..b rising throughout
   int oscillating_levels = 0;
 };
 
 // Fewer than two oscillating levels: fitness 0 (no frequency can be varied). `count_connections`
-// is false for the biologically constrained stage, whose connections are Ekeberg's.
+// is false for the biologically constrained stage, whose connections are Ekeberg's. `types` is the
+// number of interneuron types the segment uses (0-3; docs/evolution.md 2.2's count halved).
 OscillatorScore score_oscillator(std::span<const OscillatorLevel> levels, std::size_t connections,
-                                 bool count_connections);
+                                 bool count_connections, int types = 0, const OscillatorFitnessParams& p = {});
 
 // --- Stage (b), the intersegmental coupling (paper section 3.2) ------------------------------
 
@@ -85,7 +96,7 @@ CouplingScore score_coupling(const std::array<CouplingPoint, 3>& points);
 
 // --- Stage (c), the edge-cell feedback at the speed barrier (paper section 3.3) ----------------
 
-inline constexpr double kFlowFactor = 1.2;  // barrier flow = 1.2 × the no-feedback speed ("XX % higher") [P]
+inline constexpr double kFlowFactor = 1.2;  // barrier flow = 1.2 × the controller's speed ("XX % higher") [P]
 
 struct FeedbackScore {
   double fitness = 0.0;

@@ -63,7 +63,7 @@ struct Job {
   std::string command = "evolve";        // names the command in messages
   std::string out_flag = "--out";        // the flag that gave `out`, for messages
   std::string resume_hint = "--resume";  // how the user continues an interrupted job, for messages
-  std::string spec_flags = "--stage, --from, --scene, --set";  // the flags that make the spec, for messages
+  std::string spec_flags = "--stage, --from, --scene, --set, --setting";  // the flags that make the spec, for messages
   std::filesystem::path out;
   std::vector<RunPlan> runs;  // empty with `resume`: every run_<seed>/ of `out` with a checkpoint
   bool resume = false;        // continue runs from their checkpoints

@@ -7,6 +7,7 @@
 // number comes from: docs/evolution.md, section 2.
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,10 +36,13 @@ struct StageSpec {
   std::vector<std::string> overrides;      // "dotted.key=value", applied after the stage's run lengths, in order
   std::string from_genome_json;            // best.json text of the previous stage ("" = Ekeberg's controller)
   std::optional<engine::Backend> backend;  // the mechanics of the evaluations; unset = the stage's default
-  // The settings a study varies (the walking stage reads them; the lamprey stages take none):
+  // The settings a study varies. The walking stage's:
   std::vector<double> levels{};      // drive levels of the runs, increasing; empty = the stage's own
   neural::WalkingGeneRanges ranges;  // the walking genes' weight ranges
   WalkingFitnessParams fitness;      // the walking fitness' ramps
+  // A stage's own numbers by name (EvolutionStage::settings(): the lamprey stages' fitness
+  // numbers); one left out is the stage's default, which resolve_stage_spec fills in.
+  std::map<std::string, double> stage_settings{};
 
   // JSON (docs/evolution.md, "Stage spec"); exact round trip: from_bytes(to_bytes()) == *this.
   // from_bytes throws SceneError naming the field.
@@ -59,16 +63,33 @@ inline constexpr std::size_t kMaxFromGenomeBytes = 4u << 20;  // 4 MiB
 inline constexpr std::uintmax_t kMaxGenomeFileBytes = 4 * kMaxSceneFileBytes;
 
 // The spec with everything filled that a problem is built from: the stage's shipped scene read and
-// merged when scene_toml is empty (else the text's bases merged), the backend and the levels the
-// stage's defaults when unset. make_stage_problem's describe() holds this form. Throws SceneError.
+// merged when scene_toml is empty (else the text's bases merged), the backend, the levels and
+// every stage setting the stage's defaults when unset. make_stage_problem's describe() holds this
+// form. Throws SceneError (a setting the stage does not have, or one outside its range).
 StageSpec resolve_stage_spec(StageSpec spec);
 
 // The spec of a command line: the stage, its scene file (empty: the shipped one), --set overrides,
 // the --from best.json (empty: Ekeberg's controller; larger than kMaxFromGenomeBytes refused,
-// naming the file) and the backend, resolved. Files are read now, once.
+// naming the file), the backend and the stage settings (--setting), resolved. Files are read now, once.
 StageSpec stage_spec_from_files(const std::string& stage, const std::filesystem::path& scene,
                                 const std::vector<std::string>& overrides, const std::filesystem::path& from,
-                                std::optional<engine::Backend> backend);
+                                std::optional<engine::Backend> backend,
+                                const std::map<std::string, double>& settings = {});
+
+// One number of a stage a study varies (EvolutionStage::settings()), with its unit, meaning and
+// the range a spec may give it.
+struct StageSetting {
+  std::string name;  // as --setting and the spec's settings.stage write it
+  double default_value = 0.0;
+  double min = 0.0, max = 0.0;  // allowed range, inclusive
+  std::string unit;             // "Hz", "1", ...
+  std::string meaning;          // one line, for --help
+};
+// The settings of a stage, in its order (empty for a stage with none). Throws SceneError for an
+// unknown stage.
+std::vector<StageSetting> stage_settings(const std::string& stage);
+// The value of a resolved spec's setting; throws SceneError naming the stage when it has none.
+double stage_setting(const StageSpec& resolved, const std::string& name);
 
 // One gene: its name, what it sets (a scene key or a named model parameter), its range and unit.
 // gene g ∈ [0, 1] gives value = min + g · (max − min).
