@@ -97,13 +97,22 @@ void apply_network(Scene& scene, const Scene& from) {
   }
 }
 
-Run run_scene(const Scene& scene) {
+Run run_scene(const Scene& scene, bool track_interneurons) {
   Experiment e(scene);
   e.start();
   const double check_s = check_time(scene);
   bool checked = false;
   Run r;
+  const neural::Network* net = track_interneurons ? e.controller().network() : nullptr;
+  const neural::NetworkState* state = net ? e.controller().network_state() : nullptr;
   while (e.advance()) {
+    if (state && e.time_s() >= scene.analysis.settle_s)
+      for (const auto& b : net->blocks()) {
+        const auto t = static_cast<std::size_t>(b.type);
+        if (t >= r.peak_interneuron_output.size()) continue;  // an MN or a walking unit
+        for (int u = b.first_unit; u < b.first_unit + b.count; ++u)
+          r.peak_interneuron_output[t] = std::max(r.peak_interneuron_output[t], state->output[u]);
+      }
     if (checked || e.time_s() < check_s) continue;
     checked = true;
     ExperimentResult partial = e.result();

@@ -61,12 +61,15 @@ void apply_network(Scene& scene, const Scene& from);
 // One run, stopped as soon as it can no longer score (docs/evolution.md section 2.5): at
 // check time, a run in which some MN has not burst once is silent, and a swimming body whose
 // centre of mass has not moved forward by fitness::kStoppedSpeedMS has stopped.
+// With `track_interneurons`, the run also records the largest output of each interneuron type
+// (EIN, CIN, LIN; over both sides and every segment) after settle_s.
 struct Run {
   Summary summary;
   bool stopped_early = false;
   double simulated_s = 0.0;
+  std::array<double, 3> peak_interneuron_output{};
 };
-Run run_scene(const Scene& scene);
+Run run_scene(const Scene& scene, bool track_interneurons = false);
 
 // The failed result of a run that diverged at `where`, with the metrics measured so far.
 ga::EvaluationResult diverged(const Run& r, Metrics m, const std::string& where);

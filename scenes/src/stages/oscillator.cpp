@@ -16,14 +16,19 @@ namespace {
 // one by a gene below 0.25 [I].
 constexpr double kAbsentWeight = -5.0;
 constexpr std::size_t kWeightGenes = kInterneurons.size() * kTargets.size() * 2;
+// An interneuron type is active, takes part in the oscillation, when some unit of it exceeds this
+// output (1 % of the largest, u ≤ 1) after settling at a level where the segment oscillates [I]: the
+// paper's "number of neurons active in the creation of oscillations" (section 3.1).
+constexpr double kFiringOutput = 0.01;
 
 ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections,
                                          const fitness::OscillatorFitnessParams& params);
 
-// The interneurons a segment uses, both sides counted (the paper's "4 interneurons" of section
-// 3.1 are two types on each side): a type is used when it receives input (drive or a connection)
-// and projects to the MNs or to another used interneuron. A fixed point from the MNs backwards.
-int active_interneurons(const Scene& s) {
+// The interneurons a segment's wiring uses, both sides counted (the paper's "4 interneurons" of
+// section 3.1 are two types on each side): a type is wired in when it receives input (drive or a
+// connection) and projects to the MNs or to another wired interneuron. A fixed point from the MNs
+// backwards. A wired type may still never fire (kFiringOutput counts those that do).
+int wired_interneurons(const Scene& s) {
   std::array<bool, 4> used{false, false, false, true};  // EIN, CIN, LIN, MN
   const auto idx = [](UnitType t) { return static_cast<size_t>(t); };
   for (bool changed = true; changed;) {
@@ -136,7 +141,7 @@ std::vector<StageSetting> oscillator_settings(bool count_connections) {
     s.push_back(
         {"few_at_all", d.few_at_all, 0.0, 1.0, "1", "fit_few with all 24 connections (1 with none, linear between)"});
     s.push_back({"interneuron_type_factor", d.per_type, 0.0, 1.0, "1",
-                 "factor of fit_few for each interneuron type the segment uses (1: not counted)"});
+                 "factor of fit_few for each interneuron type active in the oscillation (1: not counted)"});
   }
   return s;
 }
@@ -192,22 +197,27 @@ ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections
   std::array<fitness::OscillatorLevel, fitness::kOscillatorDrives.size()> levels{};
   int oscillating = 0;
   size_t run_count = 0, early = 0;
+  std::array<double, kInterneurons.size()> peak{};  // each type's largest output at an oscillating level
   for (size_t k = 0; k < levels.size(); ++k) {
     // Fewer than two oscillating levels score 0 whatever the rest do: stop.
     if (oscillating + static_cast<int>(levels.size() - k) < 2) break;
     Scene s = s0;
     s.drive.global = fitness::kOscillatorDrives[k];
-    Run r = run_scene(s);
+    Run r = run_scene(s, true);
     ++run_count;
     early += r.stopped_early ? 1 : 0;
     if (r.summary.diverged) return diverged(r, m, "drive " + drive_label(s.drive.global));
     levels[k] = {r.summary.oscillating, r.summary.frequency_hz, r.summary.lr_phase};
+    if (r.summary.oscillating)
+      for (size_t t = 0; t < peak.size(); ++t) peak[t] = std::max(peak[t], r.peak_interneuron_output[t]);
     const bool usable =
         r.summary.oscillating && (params.max_frequency_hz <= 0.0 || r.summary.frequency_hz <= params.max_frequency_hz);
     oscillating += usable ? 1 : 0;
   }
-  const int interneurons = active_interneurons(s0);
-  const auto sc = fitness::score_oscillator(levels, connections, count_connections, interneurons / 2, params);
+  const int interneurons = wired_interneurons(s0);
+  const int firing_types =
+      static_cast<int>(std::count_if(peak.begin(), peak.end(), [](double u) { return u > kFiringOutput; }));
+  const auto sc = fitness::score_oscillator(levels, connections, count_connections, firing_types, params);
   for (size_t k = 0; k < levels.size(); ++k)
     m.emplace_back("f_hz@" + drive_label(fitness::kOscillatorDrives[k]),
                    levels[k].oscillating ? levels[k].frequency_hz : 0.0);
@@ -215,6 +225,7 @@ ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections
   m.emplace_back("range_hz", sc.range_hz);
   m.emplace_back("connections", static_cast<double>(connections));
   m.emplace_back("interneurons", static_cast<double>(interneurons));
+  m.emplace_back("active_interneurons", static_cast<double>(2 * firing_types));
   m.emplace_back("fit_antiphase", sc.fit_antiphase);
   m.emplace_back("fit_range", sc.fit_range);
   m.emplace_back("fit_few", sc.fit_few);

@@ -54,7 +54,7 @@ struct OscillatorScore {
 
 // Fewer than two oscillating levels: fitness 0 (no frequency can be varied). `count_connections`
 // is false for the biologically constrained stage, whose connections are Ekeberg's. `types` is the
-// number of interneuron types the segment uses (0-3; docs/evolution.md 2.2's count halved).
+// number of interneuron types active in the oscillation (0-3; docs/evolution.md 2.2).
 OscillatorScore score_oscillator(std::span<const OscillatorLevel> levels, std::size_t connections,
                                  bool count_connections, int types = 0, const OscillatorFitnessParams& p = {});
 
