@@ -100,17 +100,19 @@ GenomeFile evolve(const std::string& stage, std::uint64_t seed, const std::strin
 constexpr double kEkebergRangeHz = 5.460 - 1.652;
 
 TEST(SceneEvolution, OscillatorWinnersAreWiderThanEkebergsSegment) {
-  int wider = 0, four = 0;
+  int wider = 0, four = 0, four_active = 0;
   for (auto seed : kScale.at("oscillator").seeds) {
     const GenomeFile f = evolve("oscillator", seed);
     EXPECT_FALSE(f.failed) << f.failure;
     EXPECT_GE(metric(f.metrics, "oscillating_levels"), 2.0);
     wider += metric(f.metrics, "range_hz") > kEkebergRangeHz ? 1 : 0;
-    four += metric(f.metrics, "interneurons") == 4.0 ? 1 : 0;
+    four += metric(f.metrics, "interneurons") <= 4.0 ? 1 : 0;
+    four_active += metric(f.metrics, "active_interneurons") <= 4.0 ? 1 : 0;
   }
   const auto runs = static_cast<int>(kScale.at("oscillator").seeds.size());
   std::cout << "[ figures ] oscillator: " << wider << " of " << runs << " winners wider than Ekeberg's "
-            << kEkebergRangeHz << " Hz; " << four << " use 4 interneurons\n";
+            << kEkebergRangeHz << " Hz; " << four << " wire 4 interneurons or fewer, " << four_active
+            << " have 4 or fewer active\n";
   EXPECT_EQ(wider, runs);  // paper section 3.1: every winner covers a wider range
 }
 
