@@ -239,9 +239,9 @@ TEST(CliEvolve, ResumeRefusesOtherSettingsAndIsANoOpWhenFinished) {
   const auto spec = nlohmann::json::parse(best).at("spec").at("settings").at("stage");
   EXPECT_EQ(spec.at("range_full_hz"), 10.0);
   EXPECT_EQ(spec.at("max_frequency_hz"), 0.0);
-  EXPECT_EQ(evolve("--stage oscillator_bio --setting range_full_hz=20 --seed 5 --no-render --resume" + out_arg(dir),
-                   &out),
-            1);
+  EXPECT_EQ(
+      evolve("--stage oscillator_bio --setting range_full_hz=20 --seed 5 --no-render --resume" + out_arg(dir), &out),
+      1);
   EXPECT_NE(out.find("--setting"), std::string::npos) << out;
 
   // Extending a run continues it: the result is the run made with 6 generations from the start.

@@ -149,6 +149,52 @@ TEST(SceneProblem, OscillatorSettingsChangeTheScore) {
   EXPECT_NEAR(metric(bounded, "range_hz"), metric(base, "f_hz@0.7") - metric(base, "f_hz@0.2"), 1e-12);
 }
 
+TEST(SceneProblem, AWiredInterneuronThatNeverFiresIsNotActive) {
+  // The winner of `animat evolve --stage oscillator --seed 105 --population 100 --children 100
+  // --generations 30` (docs/reproduction.md §10.1): its LINs are wired in (driven by the EINs,
+  // projecting to the CINs) but never fire, so four interneurons of six are active.
+  const ga::Genome g{0.1041477095141459,
+                     0.7239593924225836,
+                     0.8011584971610765,
+                     0.09661748775472408,
+                     0.40345980961957173,
+                     0.241937978731666,
+                     0.22527267118429775,
+                     0.969621550015221,
+                     0.3622314602456251,
+                     0.9647517233521894,
+                     0.7863791912605115,
+                     0.6221531201746636,
+                     0.5856113750981538,
+                     0.59223382526382,
+                     0.22854344723472714,
+                     0.0,
+                     0.16815959322892748,
+                     0.1567565323189535,
+                     1.0,
+                     0.593976326938507,
+                     0.21092279034213857,
+                     0.6263476086913291,
+                     0.13087829625365138,
+                     0.6206263336307969,
+                     0.24923246872626043,
+                     0.20757537954176525,
+                     0.5597526431199306,
+                     0.58400161479752,
+                     0.8617027190884619,
+                     0.03218154346150001,
+                     0.7777089680230029};
+  const auto r = make_stage_problem(stage_spec("oscillator"))->evaluate(g);
+  ASSERT_FALSE(r.failed) << r.failure_reason;
+  EXPECT_EQ(metric(r, "oscillating_levels"), 4.0);
+  EXPECT_EQ(metric(r, "interneurons"), 6.0);
+  EXPECT_EQ(metric(r, "active_interneurons"), 4.0);
+  // The economy factor counts the two active types: 0.8² against Ekeberg's 0.8³.
+  StageSpec spec = stage_spec("oscillator");
+  spec.stage_settings["interneuron_type_factor"] = 0.8;
+  EXPECT_DOUBLE_EQ(metric(make_stage_problem(spec)->evaluate(g), "fit_few"), metric(r, "fit_few") * 0.64);
+}
+
 TEST(SceneProblem, DescribeAndFactoryRebuildTheSameProblem) {
   auto p = make_stage_problem(stage_spec("oscillator_bio"));
   auto d = p->describe();
@@ -266,7 +312,8 @@ TEST(SceneProblem, EkebergSegmentScoresAsAnOscillator) {
   // drive (1.65-5.6 Hz over drive 0.2-1.0, docs/reproduction.md).
   EXPECT_EQ(metric(r, "oscillating_levels"), 4.0);
   EXPECT_GT(metric(r, "fit_antiphase"), 0.9);
-  EXPECT_EQ(metric(r, "interneurons"), 6.0);  // EIN, CIN and LIN on both sides
+  EXPECT_EQ(metric(r, "interneurons"), 6.0);         // EIN, CIN and LIN on both sides, wired in
+  EXPECT_EQ(metric(r, "active_interneurons"), 6.0);  // ... and every one of them fires
   EXPECT_GT(metric(r, "range_hz"), 2.5);
   EXPECT_LT(metric(r, "range_hz"), 5.0);
   EXPECT_GT(r.fitness, 0.2);
