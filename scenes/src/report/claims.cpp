@@ -223,6 +223,13 @@ std::vector<Claim> make_claims() {
                  return over_runs(
                      c, "oscillator", metric_of("interneurons"), [](double x) { return x <= 4.0; }, "", 0);
                }});
+  t.push_back({"a.interneurons_active", "§3.1", "Most winners use only 4 interneurons (counted as the active ones)",
+               "active_interneurons of best.json (types whose output rises above 0.01 at an oscillating drive level, "
+               "both sides counted); met at ≤ 4",
+               Need::most, [](const CampaignResults& c, const Measurements&) {
+                 return over_runs(
+                     c, "oscillator", metric_of("active_interneurons"), [](double x) { return x <= 4.0; }, "", 0);
+               }});
   // --- Section 3.1: the biologically constrained oscillator ---
   t.push_back(
       {"abio.wider", "§3.1",
