@@ -26,6 +26,15 @@ void check_real(const char* name, double v, double lo, double hi, const char* ra
   if (!(v >= lo && v <= hi)) bad(name, exact_text(v), range);
 }
 
+// A failure reason kept to its first kMaxFailureReasonBytes bytes, cut before a UTF-8
+// continuation byte so that it stays text.
+void cut_reason(std::string& reason) {
+  if (reason.size() <= kMaxFailureReasonBytes) return;
+  std::size_t n = kMaxFailureReasonBytes;
+  while (n > 0 && (static_cast<unsigned char>(reason[n]) & 0xC0) == 0x80) --n;
+  reason.resize(n);
+}
+
 }  // namespace
 
 void validate(const GaParameters& p) {
@@ -82,8 +91,23 @@ std::vector<Individual> GeneticAlgorithm::evaluate(const Problem& problem, Evalu
       r.failed = true;
       r.failure_reason = "fitness is not finite (" + exact_text(r.fitness) + ")";
     }
+    if (r.metrics.size() > kMaxMetrics) {
+      r.failed = true;
+      r.failure_reason = "the problem gave " + std::to_string(r.metrics.size()) + " metrics; a result holds at most " +
+                         std::to_string(kMaxMetrics);
+      r.metrics.clear();
+    }
+    for (const auto& m : r.metrics)
+      if (m.first.size() > kMaxMetricNameBytes) {
+        r.failed = true;
+        r.failure_reason = "the problem named a metric in " + std::to_string(m.first.size()) +
+                           " bytes; a metric name has at most " + std::to_string(kMaxMetricNameBytes);
+        r.metrics.clear();
+        break;
+      }
     if (r.failed) {
       if (r.failure_reason.empty()) r.failure_reason = "failed without a reason";
+      cut_reason(r.failure_reason);
       r.fitness = worst;
       ++failures;
     }
@@ -112,6 +136,9 @@ GenerationStats GeneticAlgorithm::init(const Problem& problem, Evaluator& evalua
   if (initialised_) throw GaError("GA: init called twice");
   const std::size_t n = problem.dimension();
   if (n == 0) throw GaError("GA: the problem has no genes (dimension 0)");
+  if (n > kMaxDimension)
+    throw GaError("GA: the problem has " + std::to_string(n) + " genes; a genome has at most " +
+                  std::to_string(kMaxDimension));
   // Drawn on a copy of the stream, committed with the population: if the evaluator throws, the
   // GA is left as it was and the call can be repeated with the same result.
   Random rng = rng_;

@@ -165,7 +165,62 @@ std::string_view checked_body(std::string_view text) {
   return body;
 }
 
+// The parameter lines, validated.
+GaParameters read_parameters(Reader& in) {
+  const std::string_view version = in.value(kMagic);
+  if (version != std::to_string(kVersion))
+    in.fail("format version " + std::string(version) + " is not supported (this build reads version " +
+            std::to_string(kVersion) + ")");
+  GaParameters p;
+  p.population = in.size("population", in.value("population"));
+  p.children = in.size("children", in.value("children"));
+  p.p_xover = in.real("p_xover", in.value("p_xover"));
+  p.p_mut = in.real("p_mut", in.value("p_mut"));
+  p.mutation_range = in.real("mutation_range", in.value("mutation_range"));
+  p.generations = in.size("generations", in.value("generations"));
+  p.selection_pressure = in.real("selection_pressure", in.value("selection_pressure"));
+  p.seed = in.count("seed", in.value("seed"));
+  try {
+    validate(p);
+  } catch (const GaError& e) {
+    throw CheckpointError(std::string("checkpoint: ") + e.what());
+  }
+  return p;
+}
+
+std::size_t read_dimension(Reader& in) {
+  const std::size_t d = in.size("dimension", in.value("dimension"));
+  if (d == 0 || d > kMaxDimension)
+    in.fail("dimension " + std::to_string(d) + ": must be in [1, " + std::to_string(kMaxDimension) + "]");
+  return d;
+}
+
+// Bytes of a number as exact_text writes it (the shortest exact form: at most 24), and of a count.
+constexpr std::uint64_t kNumberBytes = 32;
+constexpr std::uint64_t kCountBytes = 20;
+// The lines ahead of the members (magic, parameters, counters, random state: about 450 bytes)
+// and the end line.
+constexpr std::uint64_t kHeadBytes = 1024;
+constexpr std::uint64_t kEndLineBytes = 64;
+
 }  // namespace
+
+std::uint64_t checkpoint_size_bound(const GaParameters& params, std::size_t dimension) {
+  // One member: its individual, genes, metrics and failed lines, every token at its longest (an
+  // escaped byte is 3). With population and dimension at most 10^6 no product overflows.
+  const std::uint64_t member = (11 + kCountBytes + 1 + kNumberBytes + 1) + (5 + dimension * (1 + kNumberBytes) + 1) +
+                               (8 + kCountBytes + kMaxMetrics * (1 + 3 * kMaxMetricNameBytes + 1 + kNumberBytes) + 1) +
+                               (9 + 3 * kMaxFailureReasonBytes + 1);
+  return kHeadBytes + params.population * member + kEndLineBytes;
+}
+
+std::uint64_t checkpoint_size_bound(std::string_view head) {
+  // Up to its last whole line: the lines the bound needs come first.
+  const auto nl = head.rfind('\n');
+  Reader in(nl == std::string_view::npos ? std::string_view() : head.substr(0, nl + 1));
+  const GaParameters p = read_parameters(in);
+  return checkpoint_size_bound(p, read_dimension(in));
+}
 
 std::string GeneticAlgorithm::checkpoint() const {
   if (!initialised_) throw GaError("GA: nothing to checkpoint before init");
@@ -211,28 +266,10 @@ std::string GeneticAlgorithm::checkpoint() const {
 
 GeneticAlgorithm GeneticAlgorithm::from_checkpoint(std::string_view text) {
   Reader in(checked_body(text));
-  const std::string_view version = in.value(kMagic);
-  if (version != std::to_string(kVersion))
-    in.fail("format version " + std::string(version) + " is not supported (this build reads version " +
-            std::to_string(kVersion) + ")");
-  GaParameters p;
-  p.population = in.size("population", in.value("population"));
-  p.children = in.size("children", in.value("children"));
-  p.p_xover = in.real("p_xover", in.value("p_xover"));
-  p.p_mut = in.real("p_mut", in.value("p_mut"));
-  p.mutation_range = in.real("mutation_range", in.value("mutation_range"));
-  p.generations = in.size("generations", in.value("generations"));
-  p.selection_pressure = in.real("selection_pressure", in.value("selection_pressure"));
-  p.seed = in.count("seed", in.value("seed"));
-  try {
-    validate(p);
-  } catch (const GaError& e) {
-    throw CheckpointError(std::string("checkpoint: ") + e.what());
-  }
+  const GaParameters p = read_parameters(in);
   GeneticAlgorithm ga(p);
   ga.initialised_ = true;
-  ga.dimension_ = in.size("dimension", in.value("dimension"));
-  if (ga.dimension_ == 0) in.fail("dimension: must be at least 1");
+  ga.dimension_ = read_dimension(in);
   ga.generation_ = in.size("generation", in.value("generation"));
   if (ga.generation_ > p.generations)
     in.fail("generation " + std::to_string(ga.generation_) +

@@ -69,20 +69,27 @@ std::string byte_limit_text(std::uintmax_t bytes) {
 void require_regular_file(const std::filesystem::path& file, std::string_view what) { stat_regular(file, what); }
 
 namespace {
-std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what);
+// The file whole (head = false: refused when it is larger than max_bytes) or its first max_bytes
+// bytes (head = true).
+std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what, bool head);
 }  // namespace
 
 std::string read_file(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what) {
   try {
-    return read_bounded(file, max_bytes, what);
+    return read_bounded(file, max_bytes, what, false);
   } catch (const std::bad_alloc&) {
     fail(file, "not enough memory to read it (a " + std::string(what) + " may be at most " +
                    byte_limit_text(max_bytes) + ")");
   }
 }
 
+std::string read_file_head(const std::filesystem::path& file, std::size_t max_bytes, std::string_view what) {
+  return read_bounded(file, max_bytes, what, true);
+}
+
 namespace {
-std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what) {
+std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what,
+                         bool head) {
   const std::string limit = "a " + std::string(what) + " may be at most " + byte_limit_text(max_bytes);
   // Refused before it is opened: opening some devices has effects of its own.
   stat_regular(file, what);
@@ -96,7 +103,8 @@ std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_b
   struct stat st {};
   if (::fstat(fd.get(), &st) != 0) fail(file, std::string("cannot be read (") + std::strerror(errno) + ")");
   check_mode(file, st.st_mode);
-  const auto size = static_cast<std::uintmax_t>(st.st_size);
+  auto size = static_cast<std::uintmax_t>(st.st_size);
+  if (head) size = std::min(size, max_bytes);
   if (size > max_bytes) fail(file, "is " + std::to_string(size) + " bytes; " + limit);
   // fstat's size is a hint: a file that grows while it is read is still cut at the limit.
   const std::uintmax_t cap = std::min<std::uintmax_t>(max_bytes, SIZE_MAX / 2) + 1;
@@ -104,6 +112,7 @@ std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_b
   std::size_t have = 0;
   while (true) {
     if (have == text.size()) {
+      if (head && have >= max_bytes) break;
       if (have >= cap) fail(file, "grew past the limit while it was read; " + limit);
       const std::uintmax_t grown = static_cast<std::uintmax_t>(have) + std::max<std::size_t>(have, 4096);
       text.resize(static_cast<std::size_t>(std::min(grown, cap)));
@@ -116,7 +125,7 @@ std::string read_bounded(const std::filesystem::path& file, std::uintmax_t max_b
     if (n == 0) break;
     have += static_cast<std::size_t>(n);
   }
-  text.resize(have);
+  text.resize(head ? std::min<std::uintmax_t>(have, max_bytes) : have);
   return text;
 }
 }  // namespace

@@ -5,7 +5,10 @@
 #include <system_error>
 
 #include "animat/scenes/jobs.hpp"
+#include "animat/ga/algorithm.hpp"
 #include "animat/ga/hash.hpp"
+#include "animat/scenes/io/read_file.hpp"
+#include "animat/scenes/problem.hpp"
 
 namespace animat::scenes::jobs {
 using ga::fnv1a64;
@@ -38,7 +41,87 @@ std::optional<std::uint64_t> hexadecimal(std::string_view t) {
   return v;
 }
 
+JobError refusal(const std::filesystem::path& file, const std::string& why) {
+  return JobError(file.string() + ": not a checkpoint that can be resumed (" + why +
+                  "); it is kept as it is: move its run directory away to start that run again");
+}
+
+// The magic line, or the refusal that says what the text is instead.
+void check_magic(std::string_view text, const std::filesystem::path& file) {
+  if (text.substr(0, kOlderMagic.size() + 1) == std::string(kOlderMagic) + '\n')
+    throw refusal(file, "format 1 of an earlier animat, which kept the whole log inside; resume it with that version");
+  if (text.substr(0, kMagic.size() + 1) != std::string(kMagic) + '\n') {
+    if (text.empty()) throw refusal(file, "empty file");
+    throw refusal(file, "it does not start with '" + std::string(kMagic) + "'");
+  }
+}
+
+// The envelope's lines around its spec (stage, spec count; log, ga count) fit in this many bytes,
+// and its end line in kEndLineBytes.
+constexpr std::size_t kLinesBytes = 1024;
+constexpr std::uint64_t kEndLineBytes = 64;
+
+std::string read_head(const std::filesystem::path& file, std::size_t bytes) {
+  try {
+    return io::read_file_head(file, bytes, "checkpoint");
+  } catch (const io::ReadError& e) {
+    throw JobError(e.what());
+  }
+}
+
 }  // namespace
+
+std::uint64_t checkpoint_size_bound(const std::filesystem::path& file) {
+  std::string head = read_head(file, kLinesBytes);
+  check_magic(head, file);
+  std::size_t at = kMagic.size() + 1;
+  auto line = [&](std::string_view what) {
+    const auto nl = head.find('\n', at);
+    if (nl == std::string::npos) throw refusal(file, "no " + std::string(what) + " line where one belongs");
+    const std::string_view l = std::string_view(head).substr(at, nl - at);
+    at = nl + 1;
+    return l;
+  };
+  // "<name> <bytes>", name being "spec" or "ga".
+  auto count = [&](std::string_view name, std::string_view form) {
+    const std::string_view l = line(form);
+    const bool named = l.size() > name.size() && l.substr(0, name.size()) == name && l[name.size()] == ' ';
+    const auto n = named ? decimal(l.substr(name.size() + 1)) : std::nullopt;
+    if (!n) throw refusal(file, "expected " + std::string(form) + ", found '" + std::string(l.substr(0, 80)) + "'");
+    return *n;
+  };
+  line("stage");
+  const std::uint64_t spec = count("spec", "'spec <bytes>'");
+  if (spec > kMaxStageSpecBytes)
+    throw refusal(file, "its spec section is " + std::to_string(spec) + " bytes; a stage spec has at most " +
+                            io::byte_limit_text(kMaxStageSpecBytes));
+  // The spec is bounded now: the text up to the GA's parameter lines is read with it.
+  const std::size_t spec_end = at + static_cast<std::size_t>(spec);
+  head = read_head(file, spec_end + 1 + kLinesBytes + ga::kCheckpointHeadBytes);
+  if (head.size() <= spec_end || head[spec_end] != '\n') throw refusal(file, "its spec section is cut off");
+  at = spec_end + 1;
+  line("'log <bytes> <checksum>'");
+  const std::uint64_t ga_bytes = count("ga", "'ga <bytes>'");
+  std::uint64_t ga_bound = 0;
+  try {
+    ga_bound = ga::checkpoint_size_bound(std::string_view(head).substr(at));
+  } catch (const ga::CheckpointError& e) {
+    throw refusal(file, std::string("its ga section: ") + e.what());
+  }
+  if (ga_bytes > ga_bound)
+    throw refusal(file, "its ga section is " + std::to_string(ga_bytes) +
+                            " bytes; its own population and genes allow at most " + std::to_string(ga_bound));
+  return at + ga_bound + 1 + kEndLineBytes;
+}
+
+RunCheckpoint read_checkpoint(const std::filesystem::path& file) {
+  const std::uint64_t bound = checkpoint_size_bound(file);
+  try {
+    return parse_checkpoint(io::read_file(file, bound, "checkpoint"), file);
+  } catch (const io::ReadError& e) {
+    throw JobError(std::string(e.what()) + ", the most its own spec, population and genes can fill");
+  }
+}
 
 std::string checkpoint_text(const RunCheckpoint& c) {
   std::string b = std::string(kMagic) + '\n';
@@ -51,17 +134,8 @@ std::string checkpoint_text(const RunCheckpoint& c) {
 }
 
 RunCheckpoint parse_checkpoint(std::string_view text, const std::filesystem::path& file) {
-  const std::string f = file.string();
-  auto bad = [&](const std::string& why) {
-    return JobError(f + ": not a checkpoint that can be resumed (" + why +
-                    "); it is kept as it is: move its run directory away to start that run again");
-  };
-  if (text.substr(0, kOlderMagic.size() + 1) == std::string(kOlderMagic) + '\n')
-    throw bad("format 1 of an earlier animat, which kept the whole log inside; resume it with that version");
-  if (text.substr(0, kMagic.size() + 1) != std::string(kMagic) + '\n') {
-    if (text.empty()) throw bad("empty file");
-    throw bad("it does not start with '" + std::string(kMagic) + "'");
-  }
+  auto bad = [&](const std::string& why) { return refusal(file, why); };
+  check_magic(text, file);
   // The last line: end <bytes> <checksum> over everything before it.
   if (text.back() != '\n') throw bad("truncated: no final line");
   const auto last = text.rfind('\n', text.size() - 2);

@@ -47,12 +47,6 @@ std::vector<std::uint64_t> run_seeds(std::uint64_t first, std::size_t runs) {
   return seeds;
 }
 
-namespace {
-// The scene loader's bound (16 MiB; the shipped scenes are 1-3 KB), for --from too: a genome file
-// is its spec, a scene's text and the genes.
-constexpr std::uintmax_t kMaxInputBytes = std::uintmax_t{16} << 20;
-}  // namespace
-
 std::vector<std::uint64_t> run_directories(const fs::path& out, const std::string& file) {
   std::vector<std::uint64_t> seeds;
   std::error_code ec;
@@ -70,8 +64,6 @@ std::vector<std::uint64_t> run_directories(const fs::path& out, const std::strin
 
 namespace {
 
-// A checkpoint holds the spec (a scene of at most 16 MiB, an input genome) and the population.
-constexpr std::uintmax_t kMaxCheckpointBytes = std::uintmax_t{1} << 30;
 // One line of log.jsonl is a few hundred bytes; a checkpoint vouching for more per generation is
 // not one this runner wrote.
 constexpr std::uint64_t kMaxLogLineBytes = 4096;
@@ -156,14 +148,25 @@ std::string earlier_result(const fs::path& dir) {
   return "";
 }
 
-// The genes' midpoints: a genome whose scene has the evaluation's duration and time step.
-void check_steps(const Run& r, double max_steps) {
+// The genes' midpoints: a genome whose scene has the evaluation's duration and time step, and
+// whose best.json holds the run's spec and genes; with its numbers and its result at their
+// longest, every best.json of the run must read back (kMaxGenomeFileBytes).
+void check_bounds(const Run& r, double max_steps) {
   GenomeFile f;
   f.stage = r.spec.stage;
   f.genes = r.genes;
   f.genome.assign(r.problem->dimension(), 0.5);
   f.spec = r.spec;
   check_step_budget(scene_for_genome(f), max_steps, "--max-steps");
+  constexpr std::uint64_t kNumberBytes = 32;  // a number's JSON text, at most 24 bytes
+  // JSON escapes a byte in at most 6; a metric's object around its name and value is under 96.
+  const std::uint64_t most = f.to_json().size() + f.genome.size() * 2 * kNumberBytes + kNumberBytes +
+                             ga::kMaxMetrics * (96 + 6 * ga::kMaxMetricNameBytes + kNumberBytes) +
+                             6 * ga::kMaxFailureReasonBytes;
+  if (most > kMaxGenomeFileBytes)
+    throw JobError(r.dir.string() + ": its best.json could reach " + std::to_string(most) +
+                   " bytes, more than a genome file may hold (" + io::byte_limit_text(kMaxGenomeFileBytes) +
+                   "); a smaller scene, fewer --set overrides or a smaller --from genome");
 }
 
 class Planner {
@@ -216,12 +219,12 @@ class Planner {
       }
       r.create_dir = !fs::is_directory(r.dir, ec);
     }
-    check_steps(r, job_.max_steps);
+    check_bounds(r, job_.max_steps);
     return r;
   }
 
   void resume(Run& r, const RunPlan& p, const fs::path& ck) {
-    const RunCheckpoint c = parse_checkpoint(read_input(ck, "", kMaxCheckpointBytes, "checkpoint"), ck);
+    const RunCheckpoint c = read_checkpoint(ck);
     if (p.fresh && p.fresh->spec.stage != c.stage)
       throw JobError(ck.string() + ": resumed with --stage " + p.fresh->spec.stage + " but the run is stage " +
                      c.stage);

@@ -61,6 +61,11 @@ StageSpec resolve_stage_spec(StageSpec spec) {
     throw SceneError(
         evolution::stage_error(spec.stage, "the --from genome is " + std::to_string(spec.from_genome_json.size()) +
                                                " bytes; at most " + std::to_string(kMaxFromGenomeBytes) + " (4 MiB)"));
+  const std::size_t bytes = spec.to_bytes().size();
+  if (bytes > kMaxStageSpecBytes)
+    throw SceneError(evolution::stage_error(
+        spec.stage, "its spec (the scene with its bases merged, the --set overrides, the --from genome) is " +
+                        std::to_string(bytes) + " bytes; at most " + io::byte_limit_text(kMaxStageSpecBytes)));
   return spec;
 }
 
@@ -301,6 +306,9 @@ StageSpec spec_of_json(const json& j, const std::string& name, const std::string
 std::string StageSpec::to_bytes() const { return spec_json(*this).dump() + "\n"; }
 
 StageSpec StageSpec::from_bytes(const std::string& bytes) {
+  if (bytes.size() > kMaxStageSpecBytes)
+    throw SceneError("stage spec: " + std::to_string(bytes.size()) + " bytes; at most " +
+                     io::byte_limit_text(kMaxStageSpecBytes));
   return spec_of_json(parse_json(bytes, "stage spec"), "stage spec", "");
 }
 

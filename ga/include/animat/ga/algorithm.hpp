@@ -54,6 +54,27 @@ struct GaParameters {
 // Throws GaError naming the first parameter out of range, its value and the allowed range.
 void validate(const GaParameters& params);
 
+// The most genes a genome may have (a problem of more is refused by init and by a checkpoint).
+inline constexpr std::size_t kMaxDimension = 1000000;
+// What one member's result may hold, so that a checkpoint's size follows from its population and
+// dimension alone (checkpoint_size_bound): a failure reason is kept to its first
+// kMaxFailureReasonBytes bytes, and a result of more than kMaxMetrics metrics, or with a metric
+// name longer than kMaxMetricNameBytes, is a failed one (the problem broke its contract). The
+// paper's stages report at most a dozen metrics, each named in under 32 bytes.
+inline constexpr std::size_t kMaxMetrics = 256;
+inline constexpr std::size_t kMaxMetricNameBytes = 64;
+inline constexpr std::size_t kMaxFailureReasonBytes = 1024;
+
+// The most bytes checkpoint() writes for a GA of these parameters and genome dimension.
+std::uint64_t checkpoint_size_bound(const GaParameters& params, std::size_t dimension);
+// A checkpoint's parameter and dimension lines (ahead of the members) fit in its first
+// kCheckpointHeadBytes bytes.
+inline constexpr std::size_t kCheckpointHeadBytes = 4096;
+// The bound above for the checkpoint text that starts with `head` (its first kCheckpointHeadBytes
+// bytes, or all of it if shorter), read from its own parameter and dimension lines. Throws
+// CheckpointError when `head` is not the start of a checkpoint whose parameters are in range.
+std::uint64_t checkpoint_size_bound(std::string_view head);
+
 // One generation's line of the run's log. Fitness figures are over the population after the
 // generation's truncation (failed members count at the problem's worst fitness).
 struct GenerationStats {

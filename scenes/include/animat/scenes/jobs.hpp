@@ -121,5 +121,13 @@ std::string checkpoint_text(const RunCheckpoint& c);
 // Throws JobError naming `file` for a truncated, corrupted, foreign or older-format envelope.
 // Every byte count is checked against the text before it is used.
 RunCheckpoint parse_checkpoint(std::string_view text, const std::filesystem::path& file);
+// The most bytes the envelope `file` may hold, from its own start: its spec section's count (at
+// most kMaxStageSpecBytes) and the GA's population and dimension lines
+// (ga::checkpoint_size_bound), read first within a few KiB. Throws JobError naming the file when
+// that start is not an envelope's or its counts are beyond what a job writes.
+std::uint64_t checkpoint_size_bound(const std::filesystem::path& file);
+// parse_checkpoint of `file`, read within checkpoint_size_bound: a larger file is refused with a
+// message naming the file and the bound. Throws JobError.
+RunCheckpoint read_checkpoint(const std::filesystem::path& file);
 
 }  // namespace animat::scenes::jobs

@@ -54,9 +54,15 @@ StageSpec stage_spec(std::string stage, std::vector<std::string> overrides = {},
 // The largest previous-stage genome (--from) a spec embeds, bytes: a best.json is a few hundred
 // kB at most (the walking stage's, with its scene and its own input genome, about 150 kB).
 inline constexpr std::size_t kMaxFromGenomeBytes = 4u << 20;  // 4 MiB
-// The most a best.json read by GenomeFile::read may hold: a genome embedding its spec and its
-// --from genome, each bounded (64 MiB: four scene files' worth).
-inline constexpr std::uintmax_t kMaxGenomeFileBytes = 4 * kMaxSceneFileBytes;
+// The most bytes a stage spec (StageSpec::to_bytes) holds: its scene's text (a scene file's bound)
+// and its --from genome, each at most doubled by JSON's escapes, and 4 MiB for the overrides and
+// settings (twice what a command line can carry). resolve_stage_spec refuses a larger spec, so
+// every spec a job writes reads back: 44 MiB.
+inline constexpr std::uintmax_t kMaxStageSpecBytes = 2 * (kMaxSceneFileBytes + kMaxFromGenomeBytes) + (4u << 20);
+// The most a best.json read by GenomeFile::read may hold: its spec, and as much again for the
+// spec's indentation, the genes, the genome and the result (88 MiB). A job whose best.json could
+// come out larger is refused before its first generation.
+inline constexpr std::uintmax_t kMaxGenomeFileBytes = 2 * kMaxStageSpecBytes;
 
 // The spec with everything filled that a problem is built from: the stage's shipped scene read and
 // merged when scene_toml is empty (else the text's bases merged), the backend and the levels the

@@ -30,6 +30,10 @@ struct ReadError : std::runtime_error {
 //   "FILE: cannot be read (REASON)"              permission, I/O error, ...
 std::string read_file(const std::filesystem::path& file, std::uintmax_t max_bytes, std::string_view what);
 
+// The first `max_bytes` bytes of `file` (all of it when it is shorter), with read_file's checks
+// and errors but no size limit: for a reader that bounds the rest by what its start says.
+std::string read_file_head(const std::filesystem::path& file, std::size_t max_bytes, std::string_view what);
+
 // Throws ReadError (the first two forms above) unless `file` exists and is a regular file;
 // follows symbolic links. For readers that open their own stream after it.
 void require_regular_file(const std::filesystem::path& file, std::string_view what);
