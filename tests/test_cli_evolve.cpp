@@ -1,6 +1,6 @@
 // `animat evolve`: the run directory, determinism over thread counts, SIGKILL at random moments
 // then --resume ending with the uninterrupted run's best.json, refused checkpoints (truncated,
-// corrupted, other settings, counts near 2^64), a finished run resumed as a no-op, the lock, no
+// corrupted, other settings, counts near 2^64, the size bound), a finished run resumed as a no-op, the lock, no
 // earlier result overwritten, stale temporaries removed, the envelope's log length. Signals:
 // test_cli_signals.cpp.
 // All on the oscillator_bio stage (one segment, neural only: about 20 ms an evaluation) with small
@@ -539,6 +539,22 @@ TEST(CliEvolve, EnvelopeCountsAreCheckedWithoutOverflow) {
     EXPECT_EQ(evolve(job + " --resume", &out), 1) << count << out;
     EXPECT_NE(out.find(ck.string() + ": not a checkpoint that can be resumed"), std::string::npos) << out;
   }
+  // The counts the size bound is read from, near 2^64, before the end line is even looked at.
+  const std::string huge = "18446744073709551615";
+  for (const auto& [line, says] : std::vector<std::pair<std::string, std::string>>{
+           {"spec", "its spec section is " + huge + " bytes; a stage spec has at most 46137344 bytes (44 MiB)"},
+           {"ga", "its ga section is " + huge + " bytes; its own population and genes allow at most "},
+           {"population", "population = " + huge + ": must be in [2, 1000000]"},
+           {"dimension", "dimension " + huge + ": must be in [1, 1000000]"}}) {
+    const auto at = good.find("\n" + line + " ") + line.size() + 2;
+    test::write_file(ck, good.substr(0, at) + huge + good.substr(good.find('\n', at)));
+    EXPECT_EQ(evolve(job + " --resume", &out), 1) << line << out;
+    EXPECT_NE(out.find(ck.string() + ": not a checkpoint that can be resumed (" +
+                       (line == "spec" || line == "ga" ? says : "its ga section: ")),
+              std::string::npos)
+        << out;
+    EXPECT_NE(out.find(says), std::string::npos) << out;
+  }
 }
 
 // The documented pipeline: an oscillator winner into the coupling stage, whose runs cannot
@@ -620,4 +636,58 @@ TEST(CliEvolve, AMovedRunResumesAnywhereWhateverTheSceneFilesHoldNow) {
             test::read_file(dir / "whole" / "run_3" / "best.json"));
   EXPECT_EQ(test::evolve_fitness_columns(dir / "elsewhere" / "moved" / "run_3" / "log.jsonl"),
             test::evolve_fitness_columns(dir / "whole" / "run_3" / "log.jsonl"));
+}
+
+namespace {
+// The bound a refused checkpoint's message names: "... may be at most N bytes, ...".
+std::uint64_t named_bound(const std::string& message) {
+  const std::string key = "a checkpoint may be at most ";
+  const auto at = message.find(key);
+  if (at == std::string::npos) return 0;
+  return std::stoull(message.substr(at + key.size()));
+}
+}  // namespace
+
+// A checkpoint's size bound follows from its own job: a larger population has a proportionally
+// larger bound and resumes; a file one byte above the bound is refused naming the file and the
+// bound, one of exactly the bound is read (and refused for what it holds); a sparse file of
+// 16 GiB is refused without being read.
+TEST(CliEvolve, TheCheckpointBoundFollowsTheJobsOwnSize) {
+  const fs::path dir = test::scratch_dir("evolve_bound");
+  std::string out;
+  std::map<int, std::uint64_t> bound;
+  for (const int population : {4, 100}) {
+    const fs::path job = dir / ("p" + std::to_string(population));
+    const std::string args =
+        "--stage oscillator_bio --population " + std::to_string(population) + " --children 2 --seed 5 --no-render";
+    ASSERT_EQ(evolve(args + " --generations 1" + out_arg(job), &out), 0) << out;
+    ASSERT_EQ(evolve(args + " --generations 2 --resume" + out_arg(job), &out), 0) << out;
+    EXPECT_EQ(log_lines(job / "run_5/log.jsonl"), 3) << "resumed to generation 2";
+    // A copy of the run grown (sparse) to 16 GiB: refused before a byte of it is read.
+    const fs::path copy = dir / ("copy" + std::to_string(population));
+    fs::copy(job, copy, fs::copy_options::recursive);
+    const fs::path ck = copy / "run_5/checkpoint";
+    const std::string good = test::read_file(ck);
+    fs::resize_file(ck, std::uintmax_t{16} << 30);
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(evolve(args + " --generations 3 --resume" + out_arg(copy), &out), 1) << out;
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+    EXPECT_NE(out.find(ck.string() + ": is 17179869184 bytes; a checkpoint may be at most "), std::string::npos) << out;
+    bound[population] = named_bound(out);
+    ASSERT_GT(bound[population], good.size()) << out;
+    // One byte above: refused for its size, naming the bound; exactly the bound: read, and
+    // refused for its contents.
+    fs::resize_file(ck, bound[population] + 1);
+    EXPECT_EQ(evolve(args + " --generations 3 --resume" + out_arg(copy), &out), 1) << out;
+    EXPECT_NE(out.find(ck.string() + ": is " + std::to_string(bound[population] + 1) +
+                       " bytes; a checkpoint may be at most " + std::to_string(bound[population]) + " bytes"),
+              std::string::npos)
+        << out;
+    fs::resize_file(ck, bound[population]);
+    EXPECT_EQ(evolve(args + " --generations 3 --resume" + out_arg(copy), &out), 1) << out;
+    EXPECT_EQ(out.find("a checkpoint may be at most"), std::string::npos) << out;
+    EXPECT_NE(out.find(ck.string() + ": not a checkpoint that can be resumed (truncated"), std::string::npos) << out;
+  }
+  // Each member adds the same allowance: 96 more members, about 96/4 more bound.
+  EXPECT_GT(bound[100], bound[4] * 20) << bound[4] << " " << bound[100];
 }

@@ -294,3 +294,135 @@ TEST(GaCheckpoint, WellSealedButWrongContentIsRefusedByName) {
 }
 
 }  // namespace
+
+// Every member at its longest: the most metrics, each name all escaped bytes, numbers of the
+// longest text, failure reasons beyond the limit and all escaped. checkpoint() stays within
+// checkpoint_size_bound, which its own first lines give again.
+class LongestProblem final : public Problem {
+ public:
+  explicit LongestProblem(std::size_t metrics, std::size_t name_bytes, std::size_t reason_bytes)
+      : metrics_(metrics), name_(name_bytes, '%'), reason_(reason_bytes, '\n') {}
+  std::size_t dimension() const override { return 7; }
+  EvaluationResult evaluate(std::span<const double> x) const override {
+    EvaluationResult r;
+    r.fitness = -2.2250738585072014e-308 * (1.0 + x[0]);
+    for (std::size_t k = 0; k < metrics_; ++k) r.metrics.emplace_back(name_, -2.2250738585072014e-308);
+    if (x[1] < 0.5) {
+      r.failed = true;
+      r.failure_reason = reason_;
+    }
+    return r;
+  }
+  double worst_fitness() const override { return -1.7976931348623157e+308; }
+
+ private:
+  std::size_t metrics_;
+  std::string name_, reason_;
+};
+
+TEST(GaCheckpoint, TheSizeBoundHoldsForTheLongestMembers) {
+  const LongestProblem longest(kMaxMetrics, kMaxMetricNameBytes, 3 * kMaxFailureReasonBytes);
+  ThreadPoolEvaluator ev(1);
+  GaParameters p = params();
+  p.population = 40;
+  p.generations = 2;
+  GeneticAlgorithm ga(p);
+  ga.init(longest, ev);
+  ga.step_generation(longest, ev);
+  const std::string text = ga.checkpoint();
+  bool failed = false;
+  for (const Individual& m : ga.population()) {
+    EXPECT_EQ(m.result.metrics.size(), kMaxMetrics);
+    if (m.result.failed) {
+      failed = true;
+      EXPECT_EQ(m.result.failure_reason, std::string(kMaxFailureReasonBytes, '\n')) << "cut to the limit";
+    }
+  }
+  EXPECT_TRUE(failed);
+  const std::uint64_t bound = checkpoint_size_bound(p, 7);
+  EXPECT_LE(text.size(), bound);
+  EXPECT_GT(text.size(), bound / 2) << "a bound near what the longest members fill";
+  EXPECT_EQ(checkpoint_size_bound(text.substr(0, kCheckpointHeadBytes)), bound);
+  EXPECT_EQ(checkpoint_size_bound(text), bound);
+  // Linear in the population: each member adds the same allowance.
+  GaParameters fewer = p, more = p;
+  fewer.population = 39;
+  more.population = 41;
+  EXPECT_EQ(checkpoint_size_bound(more, 7) - bound, bound - checkpoint_size_bound(fewer, 7));
+  EXPECT_EQ(checkpoint_error(text), "");
+}
+
+// A result beyond what a member may hold is a failed one (metrics dropped, reason saying why); a
+// long reason is cut before a UTF-8 continuation byte; a problem of too many genes is refused.
+TEST(GaCheckpoint, AResultBeyondTheMemberLimitsIsFailed) {
+  ThreadPoolEvaluator ev(1);
+  const auto first = [&](const Problem& problem) {
+    GeneticAlgorithm ga(params());
+    ga.init(problem, ev);
+    return ga.population().back().result;
+  };
+  const EvaluationResult many = first(LongestProblem(kMaxMetrics + 1, 1, 0));
+  EXPECT_TRUE(many.failed);
+  EXPECT_TRUE(many.metrics.empty());
+  EXPECT_EQ(many.failure_reason, "the problem gave 257 metrics; a result holds at most 256");
+  const EvaluationResult named = first(LongestProblem(1, kMaxMetricNameBytes + 1, 0));
+  EXPECT_TRUE(named.failed);
+  EXPECT_EQ(named.failure_reason, "the problem named a metric in 65 bytes; a metric name has at most 64");
+
+  class Accented final : public SphereProblem {
+   public:
+    Accented() : SphereProblem(2) {}
+    EvaluationResult evaluate(std::span<const double>) const override {
+      return {0.0, {}, true, std::string(kMaxFailureReasonBytes - 1, 'a') + "\xc3\xa9 and more"};
+    }
+  };
+  EXPECT_EQ(first(Accented()).failure_reason, std::string(kMaxFailureReasonBytes - 1, 'a'));
+
+  class Huge final : public SphereProblem {
+   public:
+    Huge() : SphereProblem(kMaxDimension + 1) {}
+  };
+  GeneticAlgorithm ga(params());
+  try {
+    ga.init(Huge(), ev);
+    ADD_FAILURE() << "a problem of 10^6 + 1 genes is refused";
+  } catch (const GaError& e) {
+    EXPECT_EQ(std::string(e.what()), "GA: the problem has 1000001 genes; a genome has at most 1000000");
+  }
+}
+
+// The bound's own lines with counts near 2^64 or out of range: refused, naming the line.
+TEST(GaCheckpoint, TheSizeBoundRefusesCraftedCounts) {
+  GeneticAlgorithm ga(params());
+  SphereProblem sphere(3);
+  ThreadPoolEvaluator ev(1);
+  ga.init(sphere, ev);
+  const std::string text = ga.checkpoint();
+  const auto with = [&](const std::string& key, const std::string& value) {
+    const auto at = text.find("\n" + key + " ") + key.size() + 2;
+    return text.substr(0, at) + value + text.substr(text.find('\n', at));
+  };
+  const auto error = [](const std::string& head) {
+    try {
+      checkpoint_size_bound(head);
+    } catch (const CheckpointError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error(with("population", "18446744073709551615")),
+            "checkpoint: GA parameter population = 18446744073709551615: must be in [2, 1000000]");
+  EXPECT_EQ(error(with("population", "18446744073709551616")),
+            "checkpoint line 2: population: '18446744073709551616' is not a non-negative integer");
+  EXPECT_EQ(error(with("dimension", "18446744073709551615")),
+            "checkpoint line 10: dimension 18446744073709551615: must be in [1, 1000000]");
+  EXPECT_EQ(error(with("dimension", "0")), "checkpoint line 10: dimension 0: must be in [1, 1000000]");
+  EXPECT_EQ(error(text.substr(0, text.find("\ndimension") + 1)),
+            "checkpoint line 9: expected a 'dimension' line, the checkpoint ends");
+  EXPECT_EQ(error(""), "checkpoint line 0: expected a 'animat-ga-checkpoint' line, the checkpoint ends");
+  // Sealed again, so that only the dimension is wrong: the reader refuses it too.
+  std::string body = with("dimension", "1000001");
+  body = body.substr(0, body.rfind("end "));
+  EXPECT_EQ(checkpoint_error(body + "end " + std::to_string(body.size()) + " " + hex64(fnv1a64(body)) + "\n"),
+            "checkpoint line 10: dimension 1000001: must be in [1, 1000000]");
+}

@@ -41,6 +41,23 @@ TEST(SceneIo, ReadsARegularFileWhole) {
   EXPECT_EQ(io::read_file(dir / "link", bytes.size(), "scene file"), bytes);
 }
 
+// The head of a file: its first bytes whatever its size, with read_file's checks.
+TEST(SceneIo, ReadsTheHeadOfAFileOfAnySize) {
+  const auto dir = animat::test::scratch_dir("io-head");
+  const std::string bytes = std::string(5000, 'y') + "z";
+  animat::test::write_file(dir / "f", bytes);
+  EXPECT_EQ(io::read_file_head(dir / "f", 10, "checkpoint"), bytes.substr(0, 10));
+  EXPECT_EQ(io::read_file_head(dir / "f", bytes.size(), "checkpoint"), bytes);
+  EXPECT_EQ(io::read_file_head(dir / "f", 1u << 20, "checkpoint"), bytes);
+  EXPECT_EQ(io::read_file_head(dir / "f", 0, "checkpoint"), "");
+  try {
+    io::read_file_head(dir, 10, "checkpoint");
+    ADD_FAILURE() << "a directory is refused";
+  } catch (const io::ReadError& e) {
+    EXPECT_EQ(std::string(e.what()), dir.string() + ": not a regular file (a directory)");
+  }
+}
+
 TEST(SceneIo, NamesAMissingFile) {
   const auto dir = animat::test::scratch_dir("io-missing");
   EXPECT_EQ(read_error(dir / "nope.toml", 10), (dir / "nope.toml").string() + ": no such scene file");

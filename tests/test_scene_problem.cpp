@@ -122,6 +122,24 @@ TEST(SceneProblem, BadSpecsAreRefusedNamingTheProblem) {
   for (const auto& s : stage_names()) EXPECT_NO_THROW(ga::validate(stage_ga_defaults(s)));
 }
 
+// A spec beyond kMaxStageSpecBytes is refused where it is made and where it is read, naming the
+// bound, so every spec a job writes reads back.
+TEST(SceneProblem, ASpecBeyondItsBoundIsRefused) {
+  const std::vector<std::string> overrides(45, "neural.segments=" + std::string(1u << 20, '1'));
+  try {
+    resolve_stage_spec(stage_spec("oscillator", overrides));
+    ADD_FAILURE() << "a 45 MiB spec is refused";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("bytes; at most 46137344 bytes (44 MiB)"), std::string::npos) << e.what();
+  }
+  try {
+    StageSpec::from_bytes(std::string(kMaxStageSpecBytes + 1, ' '));
+    ADD_FAILURE() << "a 44 MiB + 1 spec is refused";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()), "stage spec: 46137345 bytes; at most 46137344 bytes (44 MiB)");
+  }
+}
+
 TEST(SceneProblem, GenomeFileRoundTripsExactly) {
   StageSpec spec = stage_spec("oscillator_bio");
   const auto genes = stage_genes(spec);
