@@ -1,7 +1,7 @@
 #pragma once
 // Replays every file of a fuzz target's corpus (tests/fuzz/corpus/<target>/: the seeds and every
 // crash fuzzing found) through the target's entry point, for the default suite
-// (test_scene_fuzz_corpus.cpp, test_ga_fuzz_corpus.cpp). An entry accepts an input or refuses it
+// (test_scene_fuzz_corpus.cpp). An entry accepts an input or refuses it
 // with its reader's error; anything escaping it fails the test, and under
 // `tools/scripts/animat test-sanitize` a sanitizer report does too.
 #include <gtest/gtest.h>
