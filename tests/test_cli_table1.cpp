@@ -1,7 +1,8 @@
 // `animat table1`: a job of the batch runner. Its run directories take the runner's layout
 // (run_<seed>/ with log.jsonl, best.json, checkpoint), `animat evolve --resume` continues them,
 // `simulate --genome` replays their best.json, `table1 --runs DIR` alone rereads them; a second
-// batch on a directory in use is refused, a batch of another spec changes nothing. Signals:
+// batch on a directory in use is refused, a batch of another spec changes nothing, a refused
+// batch leaves no directory, stale temporaries of dead processes go at the next batch. Signals:
 // test_cli_signals.cpp. Tiny batches (population 3, 1 s runs at one drive level) keep it short.
 #include <signal.h>
 #include <unistd.h>
@@ -130,4 +131,51 @@ TEST(CliTable1, ASecondBatchOnTheSameDirectoryIsRefused) {
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   EXPECT_EQ(test::wait_exit(pid), 143) << test::read_file(dir / "b.txt");
+}
+
+// A refused batch leaves no directory behind: neither --runs nor the parents it made; the
+// message names the key or the option.
+TEST(CliTable1, ARefusedBatchLeavesNoEmptyDirectory) {
+  const fs::path dir = test::scratch_dir("table1_refused");
+  std::string out;
+  struct Case {
+    std::string extra, says;
+    int code;
+  };
+  for (const auto& [extra, says, code] : std::vector<Case>{
+           {" --set nokey=1", "--set: nokey: unknown key", 1},
+           {" --set simulation.duration_s=100000", "simulation.duration_s = 100000", 1},
+           {" --swimming-scene " + test::shell_quote(dir), "--swimming-scene: File is actually a directory", 2}}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(test::run_animat(batch(dir / "new/b") + extra, &out), code) << extra << out;
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+    EXPECT_NE(out.find(says), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(dir / "new")) << extra;
+  }
+}
+
+// Temporaries of a killed batch (a dead process's pid in their name) go at the next batch, and
+// at the next table alone; those of live processes stay.
+TEST(CliTable1, StaleTemporariesOfDeadProcessesAreRemoved) {
+  const fs::path dir = test::scratch_dir("table1_stale");
+  std::string out;
+  ASSERT_EQ(test::run_animat(batch(dir), &out), 0) << out;
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ASSERT_EQ(test::wait_exit(dead), 0);
+  const std::string d = std::to_string(dead), live = std::to_string(::getpid());
+  const auto plant = [&] {
+    for (const fs::path& p :
+         {dir / ("table1.md.tmp." + d + ".0"), dir / "run_7" / ("checkpoint.tmp." + d + ".2"),
+          dir / "run_8" / ("walking.toml.tmp." + d + ".1"), dir / ("table1.csv.tmp." + live + ".1")})
+      test::write_file(p, "left by a killed batch");
+  };
+  plant();
+  ASSERT_EQ(test::run_animat(batch(dir, {.generations = "2"}), &out), 0) << out;
+  EXPECT_EQ(test::temporaries_in(dir), std::vector<std::string>{"table1.csv.tmp." + live + ".1"}) << out;
+  EXPECT_EQ(test::temporaries_in(dir / "run_7"), std::vector<std::string>{});
+  EXPECT_EQ(test::temporaries_in(dir / "run_8"), std::vector<std::string>{});
+  plant();
+  ASSERT_EQ(test::run_animat("table1 --runs " + test::shell_quote(dir), &out), 0) << out;
+  EXPECT_EQ(test::temporaries_in(dir), std::vector<std::string>{"table1.csv.tmp." + live + ".1"}) << out;
 }

@@ -65,6 +65,7 @@ int run(const Options& o) {
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   const scenes::DirectoryLock lock(dir);
+  scenes::remove_stale_temporaries(dir);  // the table files' of a killed table1 (the runs' go with run_job)
   const auto rows = scenes::read_table1_runs(dir);
   const std::string md = scenes::table1_markdown(rows), csv = scenes::table1_csv(rows);
   scenes::PendingFile m(dir / "table1.md", md), c(dir / "table1.csv", csv);
