@@ -1,10 +1,10 @@
-// Every input surface of the scene, trace and table commands against the inputs that are not a
-// file to read: a FIFO (no writer ever opens it: a reader that opened it blocking would hang), a
-// device (/dev/zero: endless), a directory, and a regular file past the input's size bound (sparse:
-// its size alone must refuse it). Each case must exit by itself (a time limit kills a hang, whose
-// status then fails the check) with status 1-3, name the file and the reason, and leave the
-// output directory byte for byte as it was. Also the integer options' decimal reading, --out "",
-// and --set lists whose checks must not depend on their order.
+// Every input surface of the scene, trace, table and batch commands (evolve's scene, base, --from
+// and checkpoint; table1's swimming scene) against the inputs that are not a file to read: a FIFO (no writer ever opens
+// it: a reader that opened it blocking would hang), a device (/dev/zero: endless), a directory, and a regular file past
+// the input's size bound (sparse: its size alone must refuse it). Each case must exit by itself (a time limit kills a
+// hang, whose status then fails the check) with status 1-3, name the file and the reason, and leave the output
+// directory byte for byte as it was. Also the integer options' decimal reading, --out "", and --set lists whose checks
+// must not depend on their order.
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -40,7 +40,15 @@ struct Surface {
   const char* inside = nullptr;
   // A trace reader takes a run directory for its trace.csv: a directory is refused for its lack.
   const char* directory_reason = "not a regular file (a directory)";
+  // The start of the oversize file, for a reader that bounds the rest by what its start says.
+  const char* head = "";
 };
+
+// An envelope's start up to the GA's dimension line: a bound of about 0.25 MB follows from it.
+constexpr const char* kCheckpointHead =
+    "animat-run-checkpoint 2\nstage oscillator_bio\nspec 2\n{}\nlog 0 0000000000000000\nga 100\n"
+    "animat-ga-checkpoint 1\npopulation 4\nchildren 2\np_xover 0.5\np_mut 0.1\nmutation_range 0.1\n"
+    "generations 1\nselection_pressure 1.5\nseed 1\ndimension 3\n";
 
 std::string shipped(const std::string& name) { return q(test::shipped_scene(name)); }
 
@@ -53,9 +61,9 @@ const std::vector<Surface>& surfaces() {
          test::write_file(d / "scene.toml", "base = \"" + p.string() + "\"\n");
          return "simulate --scene " + q(d / "scene.toml") + " --out OUT";
        }},
-      {"simulate_genome", 64u << 20,
+      {"simulate_genome", 88u << 20,
        [](const fs::path& p, const fs::path&) { return "simulate --genome " + q(p) + " --out OUT"; }},
-      {"save_scene_genome", 64u << 20,
+      {"save_scene_genome", 88u << 20,
        [](const fs::path& p, const fs::path&) { return "simulate --genome " + q(p) + " --save-scene OUT/x.toml"; }},
       {"sweep_scene", 16u << 20,
        [](const fs::path& p, const fs::path&) {
@@ -79,6 +87,34 @@ const std::vector<Surface>& surfaces() {
        [](const fs::path& p, const fs::path&) { return "plot --speed-vs-frequency " + q(p) + " --out OUT/plot.png"; }},
       {"analyze_sweep", 256u << 20,
        [](const fs::path& p, const fs::path&) { return "analyze --speed-at-wave " + q(p); }},
+      {"evolve_scene", 16u << 20,
+       [](const fs::path& p, const fs::path&) {
+         return "evolve --stage oscillator_bio --seed 1 --scene " + q(p) + " --out OUT/job";
+       }},
+      {"evolve_base", 16u << 20,
+       [](const fs::path& p, const fs::path& d) {
+         test::write_file(d / "scene.toml", "base = \"" + p.string() + "\"\n");
+         return "evolve --stage oscillator_bio --seed 1 --scene " + q(d / "scene.toml") + " --out OUT/job";
+       }},
+      {"evolve_from", 4u << 20,
+       [](const fs::path& p, const fs::path&) {
+         return "evolve --stage coupling_bio --seed 1 --from " + q(p) + " --out OUT/job";
+       }},
+      // The run directory's checkpoint, resumed: 1 MiB is past the bound its own start sets
+      // (about 0.25 MB), far below any fixed bound.
+      {"evolve_checkpoint", 1u << 20,
+       [](const fs::path& p, const fs::path&) {
+         return "evolve --resume --seed 1 --out " + q(p.parent_path().parent_path());
+       },
+       "job/run_1/checkpoint", "not a regular file (a directory)", kCheckpointHead},
+      // CLI11 checks that the file exists and is not a directory before animat reads it.
+      {"table1_swimming_scene", 16u << 20,
+       [](const fs::path& p, const fs::path&) {
+         return "table1 --runs OUT/b --evolve --population 3 --generations 1 --seed 7 --ekeberg-runs 0 "
+                "--evolved-runs 1 --levels 0.5 --swimming-scene " +
+                q(p);
+       },
+       nullptr, "File is actually a directory"},
       {"analyze_metrics", 16u << 20,
        [](const fs::path& p, const fs::path&) { return "analyze --mn-shape " + q(p.parent_path()); }, "metrics.json"},
   };
@@ -118,6 +154,7 @@ TEST_P(CliInputKinds, RefusedNamedAndNothingOverwritten) {
   const fs::path holder = c.surface.inside ? dir / "run" : dir;
   fs::create_directories(holder);
   fs::path input = holder / (c.surface.inside ? c.surface.inside : "input");
+  fs::create_directories(input.parent_path());
   std::string reason = "not a regular file";
   switch (c.kind) {
     case Kind::Fifo:
@@ -135,7 +172,7 @@ TEST_P(CliInputKinds, RefusedNamedAndNothingOverwritten) {
       reason = c.surface.directory_reason;
       break;
     case Kind::Oversize:
-      test::write_file(input, "");
+      test::write_file(input, c.surface.head);
       fs::resize_file(input, c.surface.limit + 1);
       reason = "at most";
       break;
