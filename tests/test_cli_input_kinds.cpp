@@ -271,3 +271,28 @@ TEST(CliInputKinds, SetChecksDoNotDependOnOrder) {
 }
 
 }  // namespace
+
+// --out (table1: --runs) naming a FIFO, a device or a regular file: refused at once, naming it,
+// with the file left as it was; no command opens it.
+TEST(CliInputKinds, TheOutputDirectoryMustBeADirectory) {
+  const fs::path dir = test::scratch_dir("input-kinds-out");
+  ASSERT_EQ(test::run_command("mkfifo " + q(dir / "fifo")), 0);
+  test::write_file(dir / "file", "an earlier file\n");
+  const std::string scene = shipped("lamprey_swim.toml");
+  const std::vector<std::string> commands = {
+      "simulate --scene " + scene + " --duration 0.1 --out ",
+      "sweep --scene " + scene + " --vary drive.global=0.5,1 --duration 0.1 --out ",
+      "response --scene " + scene + " --out ",
+      "compare --scene " + scene + " --out ",
+      "evolve --stage oscillator_bio --seed 1 --out ",
+      "table1 --evolve --population 3 --generations 1 --seed 7 --ekeberg-runs 1 --evolved-runs 0 --runs "};
+  for (const fs::path& out : {dir / "fifo", fs::path("/dev/zero"), dir / "file"})
+    for (const std::string& c : commands) {
+      std::string output;
+      const int rc = animat(c + q(out), &output);
+      EXPECT_EQ(rc, 1) << c << out << "\n" << output;
+      EXPECT_NE(output.find(out.string() + ": exists and is not a directory"), std::string::npos) << c << output;
+    }
+  EXPECT_EQ(test::read_file(dir / "file"), "an earlier file\n");
+  EXPECT_TRUE(fs::is_fifo(dir / "fifo"));
+}
