@@ -270,8 +270,6 @@ TEST(CliInputKinds, SetChecksDoNotDependOnOrder) {
   EXPECT_EQ(test::read_file(dir / "a" / "metrics.json"), test::read_file(dir / "b" / "metrics.json"));
 }
 
-}  // namespace
-
 // --out (table1: --runs) naming a FIFO, a device or a regular file: refused at once, naming it,
 // with the file left as it was; no command opens it.
 TEST(CliInputKinds, TheOutputDirectoryMustBeADirectory) {
@@ -296,3 +294,5 @@ TEST(CliInputKinds, TheOutputDirectoryMustBeADirectory) {
   EXPECT_EQ(test::read_file(dir / "file"), "an earlier file\n");
   EXPECT_TRUE(fs::is_fifo(dir / "fifo"));
 }
+
+}  // namespace
