@@ -47,17 +47,18 @@ class Display {
   void generation(const scenes::jobs::GenerationReport& g) {
     const auto& s = g.stats;
     const std::string left = duration_text(g.seconds_left);
+    const std::string job = g.job.empty() ? "" : g.job + (tty_ ? "  " : "/");
     if (tty_) {
-      std::fprintf(stderr, "\r\033[Krun %zu/%zu (seed %llu)  generation %zu/%zu  best %.6g  %.2f eval/s  left %s",
-                   g.index + 1, g.runs, static_cast<unsigned long long>(g.seed), s.generation, g.generations,
-                   s.best_fitness, g.evaluations_per_s, left.c_str());
+      std::fprintf(stderr, "\r\033[K%srun %zu/%zu (seed %llu)  generation %zu/%zu  best %.6g  %.2f eval/s  left %s",
+                   job.c_str(), g.index + 1, g.runs, static_cast<unsigned long long>(g.seed), s.generation,
+                   g.generations, s.best_fitness, g.evaluations_per_s, left.c_str());
       progress_shown_ = true;
     } else {
       std::fprintf(stderr,
-                   "%s generation %zu/%zu best %.9g mean %.9g worst %.9g evaluations %zu failures %zu %.2f eval/s "
+                   "%s%s generation %zu/%zu best %.9g mean %.9g worst %.9g evaluations %zu failures %zu %.2f eval/s "
                    "left %s\n",
-                   g.run.c_str(), s.generation, g.generations, s.best_fitness, s.mean_fitness, s.worst_fitness,
-                   s.evaluations, s.failures, g.evaluations_per_s, left.c_str());
+                   job.c_str(), g.run.c_str(), s.generation, g.generations, s.best_fitness, s.mean_fitness,
+                   s.worst_fitness, s.evaluations, s.failures, g.evaluations_per_s, left.c_str());
     }
     std::fflush(stderr);
   }
@@ -96,9 +97,9 @@ scenes::jobs::JobHooks hooks_of(Display& d, bool render) {
 }
 
 #ifdef ANIMAT_HAVE_MPI
-// Under mpirun/srun: rank 0 runs the job on an MpiEvaluator; every other rank evaluates until
+// Under mpirun/srun: rank 0 runs the body on an MpiEvaluator; every other rank evaluates until
 // rank 0 says stop. A rank that cannot go on ends the whole job (MPI jobs are not fault tolerant).
-int run_job_mpi(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker) {
+int run_mpi(const std::string& command, std::size_t threads, bool render, const Body& body, bool* worker) {
   ga::mpi::Session session;
   // MPI's start-up may have put handlers of its own in place; the interrupt module's rules apply.
   scenes::install_interrupt_handlers();
@@ -112,10 +113,10 @@ int run_job_mpi(const scenes::jobs::Job& job, std::size_t threads, bool render, 
     Display display;
     ga::mpi::MpiEvaluator evaluator(session, threads);
     evaluator.set_interrupt_check([] { return scenes::interrupt_signal() != 0; });
-    status = scenes::jobs::run_job(job, evaluator, hooks_of(display, render));
+    status = body(evaluator, hooks_of(display, render), static_cast<std::size_t>(session.size()));
     if (status == 0) return 0;  // the evaluator tells the workers to stop; Session finalises
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "animat %s: rank 0: %s\n", job.command.c_str(), e.what());
+    std::fprintf(stderr, "animat %s: rank 0: %s\n", command.c_str(), e.what());
     if (session.size() > 1) session.abort(1);
     return 1;
   }
@@ -128,14 +129,25 @@ int run_job_mpi(const scenes::jobs::Job& job, std::size_t threads, bool render, 
 
 }  // namespace
 
-int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker) {
+int run_on_evaluator(const std::string& command, std::size_t threads, bool render, const Body& body, bool* worker) {
   if (worker) *worker = false;
 #ifdef ANIMAT_HAVE_MPI
-  if (ga::mpi::launched_by_mpi_launcher()) return run_job_mpi(job, threads, render, worker);
+  if (ga::mpi::launched_by_mpi_launcher()) return run_mpi(command, threads, render, body, worker);
+#else
+  (void)command;
 #endif
   Display display;
   ga::ThreadPoolEvaluator evaluator(threads);
-  return scenes::jobs::run_job(job, evaluator, hooks_of(display, render));
+  return body(evaluator, hooks_of(display, render), 1);
+}
+
+int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker) {
+  return run_on_evaluator(
+      job.command, threads, render,
+      [&job](ga::Evaluator& evaluator, const scenes::jobs::JobHooks& hooks, std::size_t) {
+        return scenes::jobs::run_job(job, evaluator, hooks);
+      },
+      worker);
 }
 
 int run_evolve(const EvolveOptions& o) {

@@ -4,10 +4,12 @@
 // display and the end-of-run pictures. docs/evolution.md, section 3; MPI: docs/cluster.md.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "animat/ga/evaluator.hpp"
 #include "animat/scenes/jobs.hpp"
 
 namespace animat::tools::evolve {
@@ -17,6 +19,15 @@ namespace animat::tools::evolve {
 // end of each run fitness.png, and best_strip.png for a stage with a body. Returns the runner's
 // status (0, or 128 + signal); `worker` (if given) is set on the MPI ranks that only evaluated.
 int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker = nullptr);
+
+// What runs on the evaluator: one job (run_job), or several in turn (animat reproduce). `ranks`
+// is the number of processes evaluating (1 without an MPI launcher).
+using Body = std::function<int(ga::Evaluator& evaluator, const scenes::jobs::JobHooks& hooks, std::size_t ranks)>;
+// run_job's evaluator, display and pictures around any body: under mpirun/srun `body` runs on rank
+// 0 and every other rank evaluates until it ends (and returns 0 with `worker` set). `command`
+// names the command in rank 0's error line.
+int run_on_evaluator(const std::string& command, std::size_t threads, bool render, const Body& body,
+                     bool* worker = nullptr);
 
 // The options of `animat evolve` (and of the Python module's animat.evolve), as given.
 struct EvolveOptions {

@@ -82,6 +82,7 @@ constexpr const char* kRunFiles[] = {"log.jsonl", "best.json", "checkpoint", "fi
 struct Run {
   std::uint64_t seed = 0;
   std::string name;
+  std::string label;  // name, or "<job>/<name>" in a named job: what the messages call the run
   fs::path dir;
   StageSpec spec;
   std::string spec_bytes;
@@ -188,6 +189,7 @@ class Planner {
     Run r;
     r.seed = p.seed;
     r.name = run_name(p.seed);
+    r.label = job_.name.empty() ? r.name : job_.name + "/" + r.name;
     r.dir = job_.out / r.name;
     std::error_code ec;
     if (fs::exists(fs::symlink_status(r.dir, ec)) && !fs::is_directory(r.dir, ec))
@@ -361,15 +363,15 @@ void evolve_runs(const Job& job, std::vector<Run>& runs, ga::Evaluator& evaluato
                  runs.front().spec.stage + ", evaluated on " + who + ", output " + job.out.string());
   for (const Run& r : runs) {
     if (r.log_cut)
-      say(hooks, r.name + ": log.jsonl cut back to the checkpoint's generation " + std::to_string(r.ga->generation()));
+      say(hooks, r.label + ": log.jsonl cut back to the checkpoint's generation " + std::to_string(r.ga->generation()));
     if (r.was_finished) {
-      say(hooks, r.name + ": finished at generation " + std::to_string(r.ga->generation()) + ", nothing to do");
+      say(hooks, r.label + ": finished at generation " + std::to_string(r.ga->generation()) + ", nothing to do");
       if (hooks.finished) {
-        hooks.finished({r.name, r.dir, genome_file(r), true});
+        hooks.finished({r.label, r.dir, genome_file(r), true});
         check_interrupt();
       }
     } else if (r.resumed) {
-      say(hooks, r.name + ": resumed after generation " + std::to_string(r.ga->generation()) + " of " +
+      say(hooks, r.label + ": resumed after generation " + std::to_string(r.ga->generation()) + " of " +
                      std::to_string(r.ga->parameters().generations));
     }
   }
@@ -399,6 +401,7 @@ void evolve_runs(const Job& job, std::vector<Run>& runs, ga::Evaluator& evaluato
       if (hooks.generation) {
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         GenerationReport g;
+        g.job = job.name;
         g.run = r.name;
         g.index = k;
         g.runs = runs.size();
@@ -414,9 +417,9 @@ void evolve_runs(const Job& job, std::vector<Run>& runs, ga::Evaluator& evaluato
       if (r.ga->finished()) {
         char best[64];
         std::snprintf(best, sizeof best, "%.9g", r.ga->best().result.fitness);
-        say(hooks, r.name + ": finished, best fitness " + best + " (" + (r.dir / "best.json").string() + ")");
+        say(hooks, r.label + ": finished, best fitness " + best + " (" + (r.dir / "best.json").string() + ")");
         check_interrupt();
-        if (hooks.finished) hooks.finished({r.name, r.dir, genome_file(r), false});
+        if (hooks.finished) hooks.finished({r.label, r.dir, genome_file(r), false});
         check_interrupt();
       }
     }

@@ -27,14 +27,15 @@ jobs::Job table1_job(const Table1Batch& b) {
   StageSpec ekeberg = b.spec;
   ekeberg.stage = kWalkingStage;
   std::optional<StageSpec> evolved;
-  if (!b.evolved_swimming_scene.empty()) {
+  if (!b.evolved_swimming_scene.empty() || b.evolved_swimmer) {
     // The walking scene on the evolved swimming controller: the built-in walking scene as base, the
     // evolved segment's connections replacing Ekeberg's.
+    const bool file = !b.evolved_swimming_scene.empty();
+    const std::string name = file ? b.evolved_swimming_scene.filename().string() : b.evolved_swimmer_name;
     evolved = ekeberg;
-    evolved->scene_toml =
-        walking_scene_on_swimmer(load_scene(b.evolved_swimming_scene),
-                                 "the swimming controller of " + b.evolved_swimming_scene.filename().string());
-    evolved->scene_name = "walking on " + b.evolved_swimming_scene.filename().string();
+    evolved->scene_toml = walking_scene_on_swimmer(file ? load_scene(b.evolved_swimming_scene) : *b.evolved_swimmer,
+                                                   "the swimming controller of " + name);
+    evolved->scene_name = "walking on " + name;
   }
   const std::size_t runs =
       static_cast<std::size_t>(b.ekeberg_runs) + (evolved ? static_cast<std::size_t>(b.evolved_runs) : 0);

@@ -61,6 +61,7 @@ struct GivenSettings {
 
 struct Job {
   std::string command = "evolve";        // names the command in messages
+  std::string name;                      // the job within a larger one (a campaign's node), for progress; "" alone
   std::string out_flag = "--out";        // the flag that gave `out`, for messages
   std::string resume_hint = "--resume";  // how the user continues an interrupted job, for messages
   std::string spec_flags = "--stage, --from, --scene, --set";  // the flags that make the spec, for messages
@@ -73,6 +74,7 @@ struct Job {
 
 // One committed generation, for the command's progress display.
 struct GenerationReport {
+  std::string job;                  // Job::name
   std::string run;                  // "run_<seed>"
   std::size_t index = 0, runs = 0;  // this run's position in the job (0-based) and the job's runs
   std::uint64_t seed = 0;
@@ -84,7 +86,7 @@ struct GenerationReport {
 
 // A run whose last generation is committed (now, or before this invocation).
 struct FinishedRun {
-  std::string run;
+  std::string run;  // "run_<seed>", in a named job "<name>/run_<seed>"
   std::filesystem::path dir;
   GenomeFile best;
   bool earlier = false;  // finished before this invocation

@@ -26,6 +26,11 @@ struct Table1Batch {
   // A scene whose neural.connections are the evolved swimming controller (its segment is what the
   // walking CPG copies). Empty: the evolved runs are not made.
   std::filesystem::path evolved_swimming_scene;
+  // The same held in memory (what `animat reproduce` gives: the scene of an evolved swimmer's
+  // best.json, scene_for_genome), named by `evolved_swimmer_name` in the walking scene's comment.
+  // Used when evolved_swimming_scene is empty.
+  std::optional<Scene> evolved_swimmer;
+  std::string evolved_swimmer_name;
   double max_steps = kDefaultMaxSteps;  // bound on one evaluation run's steps
 };
 

@@ -1,0 +1,224 @@
+// animat reproduce: the paper's whole experiment as one resumable job graph. The graph, its
+// inputs, staleness and campaign.json are scenes/reproduce.hpp; this file parses the command line,
+// hands the campaign an evaluator (threads, or under mpirun every rank) and ends with the report.
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "animat/scenes/output.hpp"
+#include "animat/scenes/problem.hpp"
+#include "animat/scenes/reproduce.hpp"
+#include "command.hpp"
+#include "evolve_run.hpp"
+
+namespace animat::tools {
+namespace {
+namespace fs = std::filesystem;
+namespace rp = scenes::reproduce;
+
+// The report of a campaign directory (DIR/report.md, report.html and their figures), written at
+// the end of every complete invocation and by --report-only. The one call site of the report
+// writer: it becomes `return animat::report::write_report(dir, log);` (tools/src/report/report.hpp)
+// when that writer is part of the build.
+int write_campaign_report(const fs::path& dir, std::ostream& log) {
+  log << "reproduce: this build has no report writer; the campaign's results are " << (dir / "campaign.json").string()
+      << " and the node directories beside it\n";
+  return 0;
+}
+
+struct Options {
+  std::string out;
+  std::optional<std::string> scale;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> backend;
+  std::vector<std::string> runs, population, children, generations;
+  std::size_t threads = 1;
+  double max_steps = scenes::kDefaultMaxSteps;
+  bool resume = false, redo_stale = false, report_only = false, render = true;
+};
+
+// The command line as given, from /proc/self/cmdline, each argument quoted when the shell would
+// split or expand it.
+std::string command_line() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), line;
+  std::size_t start = 0;
+  while (start < all.size()) {
+    std::size_t end = all.find('\0', start);
+    if (end == std::string::npos) end = all.size();
+    std::string a = all.substr(start, end - start);
+    const bool plain = !a.empty() && a.find_first_not_of(
+                                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                                         "-_./=:,+@%") == std::string::npos;
+    if (!plain) {
+      std::string q = "'";
+      for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      a = q + "'";
+    }
+    line += (line.empty() ? "" : " ") + a;
+    start = end + 1;
+  }
+  return line;
+}
+
+std::string node_list() {
+  std::string t;
+  for (const auto& n : rp::node_names()) t += (t.empty() ? "" : ", ") + n;
+  return t;
+}
+
+// NODE=N of --runs, --population, --children, --generations.
+std::pair<std::string, std::size_t> node_value(const std::string& flag, const std::string& text) {
+  const auto eq = text.find('=');
+  const std::string node = text.substr(0, eq);
+  if (eq == std::string::npos ||
+      std::find(rp::node_names().begin(), rp::node_names().end(), node) == rp::node_names().end())
+    throw UserError(flag + " " + text + ": expected NODE=N with NODE one of " + node_list());
+  std::string digits = text.substr(eq + 1);
+  if (!decimal_integer<std::size_t>()(digits).empty() || digits.empty() || digits.size() > 7)
+    throw UserError(flag + " " + text + ": N must be a decimal integer, 1-10^6");
+  const std::size_t v = std::stoul(digits);
+  if (v < 1 || v > 1000000) throw UserError(flag + " " + text + ": N must be a decimal integer, 1-10^6");
+  return {node, v};
+}
+
+rp::Settings settings_of(const Options& o) {
+  std::optional<rp::Settings> recorded;
+  if (o.resume) recorded = rp::recorded_settings(o.out);
+  rp::Settings s = o.scale ? rp::preset(*o.scale) : recorded ? *recorded : rp::preset("paper");
+  if (o.seed) s.seed = *o.seed;
+  if (o.backend) s.backend = *o.backend == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
+  std::map<std::string, bool> children_given;
+  for (const auto& t : o.children) children_given[node_value("--children", t).first] = true;
+  for (const auto& t : o.runs) {
+    const auto [n, v] = node_value("--runs", t);
+    s.nodes[n].runs = v, s.custom = true;
+  }
+  for (const auto& t : o.population) {
+    const auto [n, v] = node_value("--population", t);
+    s.nodes[n].population = v, s.custom = true;
+    if (!children_given[n]) s.nodes[n].children = v;
+  }
+  for (const auto& t : o.children) {
+    const auto [n, v] = node_value("--children", t);
+    s.nodes[n].children = v, s.custom = true;
+  }
+  for (const auto& t : o.generations) {
+    const auto [n, v] = node_value("--generations", t);
+    s.nodes[n].generations = v, s.custom = true;
+  }
+  return s;
+}
+
+int run(const Options& o) {
+  if (o.report_only) {
+    if (!fs::is_regular_file(fs::path(o.out) / "campaign.json"))
+      throw UserError("--report-only: " + (fs::path(o.out) / "campaign.json").string() +
+                      " does not exist: run the campaign first (animat reproduce --out DIR)");
+    const scenes::DirectoryLock lock(o.out);
+    return write_campaign_report(o.out, std::cerr);
+  }
+  rp::CampaignOptions c;
+  c.dir = o.out;
+  c.resume = o.resume;
+  c.redo_stale = o.redo_stale;
+  c.max_steps = o.max_steps;
+  c.invocation.command = command_line();
+  c.invocation.threads = o.threads;
+  try {
+    c.settings = settings_of(o);
+    rp::check_settings(c.settings);
+  } catch (const rp::CampaignError& e) {
+    throw UserError(e.what());
+  }
+  bool worker = false;
+  const int status = evolve::run_on_evaluator(
+      "reproduce", o.threads, o.render,
+      [&c](ga::Evaluator& evaluator, const scenes::jobs::JobHooks& hooks, std::size_t ranks) {
+        c.invocation.ranks = ranks;
+        return rp::run_campaign(c, evaluator, hooks);
+      },
+      &worker);
+  if (status != 0 || worker) return status;
+  std::cerr << "reproduce: campaign complete: " << (fs::path(o.out) / "campaign.json").string() << "\n";
+  const scenes::DirectoryLock lock(o.out);
+  return write_campaign_report(o.out, std::cerr);
+}
+
+const RegisterCommand reg{
+    {"reproduce", "the paper's whole experiment as one resumable job graph (all stages, Table 1), then its report",
+     [](CLI::App& sub) -> std::function<int()> {
+       auto o = std::make_shared<Options>();
+       const std::string nodes = node_list();
+       sub.add_option("--out", o->out, "campaign directory: campaign.json and one job directory per node")
+           ->required()
+           ->check(non_empty_path());
+       auto* scale = sub.add_option_function<std::string>(
+                            "--scale", [o](const std::string& v) { o->scale = v; },
+                            "paper (the default: the paper's runs and GA sizes) or quick (the whole graph in a "
+                            "couple of minutes); on --resume the campaign's own when omitted")
+                         ->check(CLI::IsMember({"paper", "quick"}));
+       auto* seed = sub.add_option_function<std::uint64_t>(
+                           "--seed", [o](const std::uint64_t& v) { o->seed = v; },
+                           "seed S: run k of every node has seed S + k - 1 (default 1)")
+                        ->transform(decimal_integer<std::uint64_t>());
+       auto* backend = sub.add_option_function<std::string>(
+                              "--backend", [o](const std::string& v) { o->backend = v; },
+                              "mechanics of the swimming stages (coupling, coupling_bio, feedback): ode or reference; "
+                              "default: the stages' own (" +
+                                  scenes::stage_backends_text() + "); walking is always ode")
+                           ->check(CLI::IsMember({"ode", "reference"}));
+       auto* runs = sub.add_option("--runs", o->runs,
+                                   "NODE=N: N runs of that node (repeatable; nodes: " + nodes +
+                                       "; walking's first half rests on Ekeberg's controller, the rest on the "
+                                       "best coupling run)")
+                        ->type_name("NODE=N");
+       auto* pop = sub.add_option("--population", o->population,
+                                  "NODE=N: that node's population (and children, unless --children gives them)")
+                       ->type_name("NODE=N");
+       auto* ch = sub.add_option("--children", o->children, "NODE=N: that node's children per generation")
+                      ->type_name("NODE=N");
+       auto* gen =
+           sub.add_option("--generations", o->generations, "NODE=N: that node's generations")->type_name("NODE=N");
+       sub.add_option("--threads", o->threads,
+                      "threads evaluating (under mpirun: on every rank), 1-1024; the results do not depend on it")
+           ->transform(decimal_integer<std::size_t>())
+           ->check(CLI::Range(1, 1024));
+       auto* steps = sub.add_option("--max-steps", o->max_steps,
+                                    "bound on the steps of one evaluation's runs (duration / dt), as for evolve")
+                         ->check(CLI::Range(1.0, scenes::kMaxRepresentableSteps));
+       auto* resume = sub.add_flag("--resume", o->resume,
+                                   "continue the campaign in --out (a missing or empty directory starts one)");
+       auto* redo = sub.add_flag("--redo-stale", o->redo_stale,
+                                 "redo the runs made from other inputs or settings than the campaign makes now "
+                                 "(their run directories are removed first)");
+       auto* render =
+           sub.add_flag("!--no-render", o->render, "skip each run's fitness.png and best_strip.png at its end");
+       sub.add_flag("--report-only", o->report_only, "rewrite the report from --out's campaign; run nothing")
+           ->excludes(scale)
+           ->excludes(seed)
+           ->excludes(backend)
+           ->excludes(runs)
+           ->excludes(pop)
+           ->excludes(ch)
+           ->excludes(gen)
+           ->excludes(steps)
+           ->excludes(resume)
+           ->excludes(redo)
+           ->excludes(render);
+       sub.footer(
+           "The nodes, each a job directory DIR/<node>/ of `animat evolve` (run_<seed>/ with log.jsonl, best.json, "
+           "checkpoint): oscillator; coupling, run k on oscillator run k's best.json; feedback, on the coupling run "
+           "of the highest fitness; walking (laid out for `animat table1 --runs DIR/walking`), its first half on "
+           "Ekeberg's controller and the rest on that coupling run; oscillator_bio; coupling_bio, on Ekeberg's "
+           "segment. A finished run is not redone; a run whose inputs or settings changed is stale: the command "
+           "names it and exits 1 without touching anything unless --redo-stale is given. DIR/campaign.json holds "
+           "the settings, each node's runs, inputs, state and evaluations, and every invocation's wall time, CPU "
+           "time and peak memory. SIGINT, SIGTERM and SIGHUP stop as for evolve (every run keeps its last "
+           "committed generation; exit 130, 143, 129); the same command with --resume continues. Under mpirun "
+           "every rank evaluates (docs/cluster.md). docs/evolution.md, section 5.");
+       return [o] { return run(*o); };
+     }}};
+
+}  // namespace
+}  // namespace animat::tools
