@@ -116,11 +116,11 @@ struct PlannedNode {
   const NodeDef* def = nullptr;
   NodeSettings settings;
   std::vector<PlannedRun> runs;
-  std::string waiting;            // the input not ready yet; "" when every input is
-  std::optional<jobs::Job> job;   // when the inputs are ready
-  std::string winner;             // Winner and Walking inputs: the chosen best.json, relative to DIR
+  std::string waiting;           // the input not ready yet; "" when every input is
+  std::optional<jobs::Job> job;  // when the inputs are ready
+  std::string winner;            // Winner and Walking inputs: the chosen best.json, relative to DIR
   double winner_fitness = 0.0;
-  std::string unusable;           // why the node cannot run on its inputs; "" when it can
+  std::string unusable;  // why the node cannot run on its inputs; "" when it can
 };
 
 std::optional<engine::Backend> backend_for(const std::string& stage, const Settings& s) {
