@@ -155,8 +155,8 @@ const RegisterCommand reg{
            ->check(non_empty_path());
        auto* scale = sub.add_option_function<std::string>(
                             "--scale", [o](const std::string& v) { o->scale = v; },
-                            "paper (the default: the paper's runs and GA sizes) or quick (the whole graph in a "
-                            "couple of minutes); on --resume the campaign's own when omitted")
+                            "paper (the default: the paper's runs and GA sizes) or quick (the whole graph in under a "
+                            "minute on 2 cores); on --resume the campaign's own when omitted")
                          ->check(CLI::IsMember({"paper", "quick"}));
        auto* seed = sub.add_option_function<std::uint64_t>(
                            "--seed", [o](const std::uint64_t& v) { o->seed = v; },
@@ -171,7 +171,7 @@ const RegisterCommand reg{
        auto* runs = sub.add_option("--runs", o->runs,
                                    "NODE=N: N runs of that node (repeatable; nodes: " + nodes +
                                        "; walking's first half rests on Ekeberg's controller, the rest on the "
-                                       "best coupling run)")
+                                       "stage (b) winner)")
                         ->type_name("NODE=N");
        auto* pop = sub.add_option("--population", o->population,
                                   "NODE=N: that node's population (and children, unless --children gives them)")
@@ -181,7 +181,8 @@ const RegisterCommand reg{
        auto* gen =
            sub.add_option("--generations", o->generations, "NODE=N: that node's generations")->type_name("NODE=N");
        sub.add_option("--threads", o->threads,
-                      "threads evaluating (under mpirun: on every rank), 1-1024; the results do not depend on it")
+                      "threads evaluating (under mpirun: on every rank), 1-1024, default 1; the results do not "
+                      "depend on it")
            ->transform(decimal_integer<std::size_t>())
            ->check(CLI::Range(1, 1024));
        auto* steps = sub.add_option("--max-steps", o->max_steps,
@@ -207,14 +208,15 @@ const RegisterCommand reg{
            ->excludes(redo)
            ->excludes(render);
        sub.footer(
-           "The nodes, each a job directory DIR/<node>/ of `animat evolve` (run_<seed>/ with log.jsonl, best.json, "
-           "checkpoint): oscillator; coupling, run k on oscillator run k's best.json; feedback, on the coupling run "
-           "of the highest fitness; walking (laid out for `animat table1 --runs DIR/walking`), its first half on "
-           "Ekeberg's controller and the rest on that coupling run; oscillator_bio; coupling_bio, on Ekeberg's "
-           "segment. A finished run is not redone; a run whose inputs or settings changed is stale: the command "
-           "names it and exits 1 without touching anything unless --redo-stale is given. DIR/campaign.json holds "
-           "the settings, each node's runs, inputs, state and evaluations, and every invocation's wall time, CPU "
-           "time and peak memory. SIGINT, SIGTERM and SIGHUP stop as for evolve (every run keeps its last "
+           "The nodes, in the order they run, each a job directory DIR/<node>/ of `animat evolve` (run_<seed>/ with "
+           "log.jsonl, best.json, checkpoint; run k has seed S + k - 1): oscillator; coupling, run k on oscillator "
+           "run k's best.json; coupling_bio, on Ekeberg's segment; feedback, on the stage (b) winner (the coupling "
+           "run of the highest fitness, or the coupling_bio one when no coupling run swims); walking (laid out for "
+           "`animat table1 --runs DIR/walking`), its first half on Ekeberg's controller and the rest on that winner; "
+           "oscillator_bio. A finished run is not redone; a run whose inputs or settings changed is stale: the "
+           "command names it and exits 1 without touching anything unless --redo-stale is given. DIR/campaign.json "
+           "holds the settings, each node's runs, inputs, state and evaluations, and every invocation's wall time, "
+           "CPU time and peak memory. SIGINT, SIGTERM and SIGHUP stop as for evolve (every run keeps its last "
            "committed generation; exit 130, 143, 129); the same command with --resume continues. Under mpirun "
            "every rank evaluates (docs/cluster.md). docs/evolution.md, section 5.");
        return [o] { return run(*o); };
