@@ -23,7 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli.hpp"
+#include "mpi_cli.hpp"
 
 extern char** environ;
 
@@ -31,22 +31,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace animat;
-
-const bool kRootAllowed = [] {
-  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 0);
-  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 0);
-  return true;
-}();
+using test::animat_cmd;
+using test::mpirun;
 
 // A cheap stage (one segment, neural only) with small populations: seconds, not minutes.
 const std::string kJob = " evolve --stage oscillator_bio --population 8 --children 6 --seed 21 --runs 2 --no-render";
-
-std::string animat_cmd(const std::string& args) { return test::shell_quote(test::animat_binary()) + args; }
-
-std::string mpirun(int ranks, const std::string& command) {
-  return test::shell_quote(ANIMAT_MPIEXEC) + " --oversubscribe --bind-to none --mca btl self,vader -np " +
-         std::to_string(ranks) + " " + command;
-}
 
 void expect_same_runs(const fs::path& expected, const fs::path& actual) {
   for (const char* run : {"run_21", "run_22"}) {

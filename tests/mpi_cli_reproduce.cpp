@@ -16,7 +16,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cli.hpp"
+#include "mpi_cli.hpp"
 
 extern char** environ;
 
@@ -24,19 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace animat;
-
-const bool kRootAllowed = [] {
-  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 0);
-  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 0);
-  return true;
-}();
-
-std::string animat_cmd(const std::string& args) { return test::shell_quote(test::animat_binary()) + args; }
-
-std::string mpirun(int ranks, const std::string& command) {
-  return test::shell_quote(ANIMAT_MPIEXEC) + " --oversubscribe --bind-to none --mca btl self,vader -np " +
-         std::to_string(ranks) + " " + command;
-}
+using test::animat_cmd;
+using test::mpirun;
 
 std::string campaign(const fs::path& dir) {
   return " reproduce --scale quick --no-render --out " + test::shell_quote(dir);
