@@ -124,6 +124,11 @@ TEST(CliReproduce, QuickScaleRunsTheWholeGraph) {
   EXPECT_GT(inv.at("wall_s").get<double>(), 0.0);
   EXPECT_GT(inv.at("peak_rss_kb").get<long>(), 0);
   EXPECT_EQ(c.at("totals").at("evaluations"), evaluations);
+  for (const std::string& name : kNodes) {
+    EXPECT_EQ(inv.at("nodes").at(name).at("evaluations"), node(c, name).at("evaluations")) << name;
+    EXPECT_GT(inv.at("nodes").at(name).at("cpu_s").get<double>(), 0.0) << name;
+    EXPECT_EQ(c.at("totals").at("nodes").at(name), inv.at("nodes").at(name)) << name;
+  }
 
   // The walking node is a Table 1 batch, each node an evolve job.
   ASSERT_EQ(test::run_animat("table1 --runs " + test::shell_quote(dir / "walking"), &out), 0) << out;

@@ -314,9 +314,28 @@ Usage usage_now() {
   return u;
 }
 
+// What one node cost in one invocation.
+struct NodeCost {
+  double wall_s = 0.0, cpu_s = 0.0;
+  std::uint64_t evaluations = 0;
+};
+
+json cost_json(const NodeCost& c) {
+  json j;
+  j["wall_s"] = c.wall_s;
+  j["cpu_s"] = c.cpu_s;
+  j["evaluations"] = c.evaluations;
+  return j;
+}
+
 // campaign.json: the settings, each node's plan and state, and the invocations' costs.
 class Record {
  public:
+  void add(const std::string& node, const NodeCost& c) {
+    NodeCost& n = node_costs_[node];
+    n.wall_s += c.wall_s, n.cpu_s += c.cpu_s, n.evaluations += c.evaluations;
+  }
+
   Record(const CampaignOptions& o, std::uint64_t evaluations_before)
       : o_(o), start_(std::chrono::steady_clock::now()), evaluations_before_(evaluations_before) {
     const fs::path f = o.dir / kCampaignFile;
@@ -388,22 +407,31 @@ class Record {
     me["ranks"] = o_.invocation.ranks;
     me["machine"] = machine_text();
     me["evaluations"] = evaluations >= evaluations_before_ ? evaluations - evaluations_before_ : 0;
+    me["nodes"] = json::object();
+    for (const auto& [name, c] : node_costs_) me["nodes"][name] = cost_json(c);
     inv.push_back(me);
     j["invocations"] = inv;
     json totals;
     double wall = 0, cpu = 0;
     long rss = 0;
     std::uint64_t ev = 0;
+    std::map<std::string, NodeCost> per_node;
     for (const json& i : inv) {
       wall += i.value("wall_s", 0.0);
       cpu += i.value("cpu_s", 0.0);
       rss = std::max(rss, i.value("peak_rss_kb", 0L));
       ev += i.value("evaluations", std::uint64_t{0});
+      if (i.contains("nodes") && i["nodes"].is_object())
+        for (const auto& [name, c] : i["nodes"].items())
+          per_node[name].wall_s += c.value("wall_s", 0.0), per_node[name].cpu_s += c.value("cpu_s", 0.0),
+              per_node[name].evaluations += c.value("evaluations", std::uint64_t{0});
     }
     totals["wall_s"] = wall;
     totals["cpu_s"] = cpu;
     totals["peak_rss_kb"] = rss;
     totals["evaluations"] = ev;
+    totals["nodes"] = json::object();
+    for (const auto& [name, c] : per_node) totals["nodes"][name] = cost_json(c);
     j["totals"] = totals;
     write_file_atomically(o_.dir / kCampaignFile, j.dump(2) + "\n");
   }
@@ -413,6 +441,7 @@ class Record {
   std::chrono::steady_clock::time_point start_;
   std::uint64_t evaluations_before_;
   json earlier_;
+  std::map<std::string, NodeCost> node_costs_;  // this invocation's
 };
 
 std::vector<PlannedNode> plan_all(const Planner& p) {
@@ -569,7 +598,7 @@ int run_campaign(const CampaignOptions& o, ga::Evaluator& evaluator, const jobs:
                           "removed first)");
   }
   const DirectoryLock lock = lock_output_directory(dir);
-  const Record record(o, evaluations_of(nodes));
+  Record record(o, evaluations_of(nodes));
   record.write(nodes, "running");
   int status = 0;
   try {
@@ -596,8 +625,13 @@ int run_campaign(const CampaignOptions& o, ga::Evaluator& evaluator, const jobs:
       }
       say("reproduce: node " + std::string(n.def->name) + " (" + std::to_string(i + 1) + "/" +
           std::to_string(nodes.size()) + ")");
+      const Usage u0 = usage_now();
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::uint64_t e0 = evaluations_of({n});
       status = jobs::run_job(*n.job, evaluator, hooks);
       n = planner.plan(kNodes[i]);
+      record.add(n.def->name, {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                               usage_now().cpu_s - u0.cpu_s, evaluations_of({n}) - e0});
       for (std::size_t k = i + 1; k < nodes.size(); ++k) nodes[k] = planner.plan(kNodes[k]);
       record.write(nodes, status == 0 ? "running" : "interrupted");
       if (status != 0) return status;
