@@ -644,16 +644,4 @@ int run_campaign(const CampaignOptions& o, ga::Evaluator& evaluator, const jobs:
   return 0;
 }
 
-std::vector<NodeState> campaign_states(const fs::path& dir) {
-  std::vector<NodeState> v;
-  const fs::path f = dir / kCampaignFile;
-  std::error_code ec;
-  if (!fs::exists(f, ec)) return v;
-  const json j = json::parse(io::read_file(f, kMaxCampaignBytes, "campaign"), nullptr, false);
-  if (!j.is_object() || !j.contains("nodes")) return v;
-  for (const json& n : j["nodes"])
-    v.push_back({n.value("name", ""), n.value("state", ""), n.value("evaluations", std::uint64_t{0})});
-  return v;
-}
-
 }  // namespace animat::scenes::reproduce

@@ -60,7 +60,7 @@ struct Settings {
 Settings preset(const std::string& name);
 
 // Checks the settings against the graph (e.g. coupling needs an oscillator run for each of its
-// runs; walking needs at least one run on each controller... ). Throws CampaignError naming the flag.
+// runs). Throws CampaignError naming the flag.
 void check_settings(const Settings& s);
 
 // The settings recorded in DIR/campaign.json, if there is one. Throws CampaignError for a file that
@@ -89,13 +89,5 @@ struct CampaignOptions {
 // SceneError as the runner does. campaign.json is written at the start, after every node and at
 // the end, this invocation's cost record with it.
 int run_campaign(const CampaignOptions& options, ga::Evaluator& evaluator, const jobs::JobHooks& hooks);
-
-// The state of a node's runs now: "done", "partial", "stale" or "pending".
-struct NodeState {
-  std::string name, state;
-  std::uint64_t evaluations = 0;
-};
-// Every node's state as campaign.json holds it; empty when dir holds no campaign.
-std::vector<NodeState> campaign_states(const std::filesystem::path& dir);
 
 }  // namespace animat::scenes::reproduce

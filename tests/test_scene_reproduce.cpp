@@ -1,0 +1,56 @@
+// The campaign's presets and settings checks (scenes/reproduce.hpp): the paper preset is the
+// paper's runs at docs/evolution.md's GA sizes (sections 2.5, 4.3, 5.1); bad settings are refused
+// naming the flag. The campaign itself runs in tests/test_cli_reproduce.cpp.
+#include <gtest/gtest.h>
+
+#include "animat/scenes/problem.hpp"
+#include "animat/scenes/reproduce.hpp"
+
+using namespace animat::scenes;
+using reproduce::NodeSettings;
+
+TEST(SceneReproduce, ThePaperPresetIsThePapersRunsAtTheDocumentedSizes) {
+  const reproduce::Settings s = reproduce::preset("paper");
+  EXPECT_EQ(s.seed, 1u);
+  EXPECT_FALSE(s.custom);
+  EXPECT_FALSE(s.backend.has_value());
+  EXPECT_EQ(reproduce::node_names(), (std::vector<std::string>{"oscillator", "coupling", "coupling_bio", "feedback",
+                                                               "walking", "oscillator_bio"}));
+  const std::map<std::string, NodeSettings> expected{
+      {"oscillator", {10, 100, 100, 100, {}, {}}},
+      {"coupling", {10, 30, 30, 30, {}, {}}},
+      {"coupling_bio", {5, 30, 30, 30, {}, {}}},
+      {"feedback", {5, 20, 20, 20, {}, {}}},
+      {"walking", {10, 30, 30, 40, {"simulation.duration_s=4", "analysis.settle_s=1.5"}, {0.3, 0.6, 0.9}}},
+      {"oscillator_bio", {10, 100, 100, 100, {}, {}}},
+  };
+  EXPECT_EQ(s.nodes, expected);
+  for (const auto& [name, n] : s.nodes) {
+    if (name == "walking") continue;
+    const auto g = stage_ga_defaults(name);
+    EXPECT_EQ(n.population, g.population) << name;
+    EXPECT_EQ(n.generations, g.generations) << name;
+  }
+  EXPECT_NO_THROW(reproduce::check_settings(s));
+  EXPECT_NO_THROW(reproduce::check_settings(reproduce::preset("quick")));
+}
+
+TEST(SceneReproduce, BadSettingsAreRefusedNamingTheFlag) {
+  EXPECT_THROW(reproduce::preset("huge"), reproduce::CampaignError);
+  reproduce::Settings s = reproduce::preset("quick");
+  s.nodes["coupling"].runs = 3;  // coupling run 3 would need oscillator run 3
+  try {
+    reproduce::check_settings(s);
+    FAIL() << "accepted";
+  } catch (const reproduce::CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("--runs coupling=3"), std::string::npos) << e.what();
+  }
+  s = reproduce::preset("quick");
+  s.nodes["feedback"].population = 1;
+  try {
+    reproduce::check_settings(s);
+    FAIL() << "accepted";
+  } catch (const reproduce::CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("node feedback"), std::string::npos) << e.what();
+  }
+}
