@@ -121,6 +121,8 @@ struct PlannedNode {
   std::string winner;            // Winner and Walking inputs: the chosen best.json, relative to DIR
   double winner_fitness = 0.0;
   std::string unusable;  // why the node cannot run on its inputs; "" when it can
+  // Better-ranked inputs the node cannot rest on, and why.
+  std::vector<std::pair<std::string, std::string>> passed_over;
 };
 
 std::optional<engine::Backend> backend_for(const std::string& stage, const Settings& s) {
@@ -152,27 +154,7 @@ class Planner {
         if (n.waiting.empty() && !read_run(o_.dir / def.from / run_dir_name(r.seed)).finished) n.waiting = r.input;
       }
     } else if (def.input == Input::Winner || def.input == Input::Walking) {
-      for (const char* from : {def.from, def.fallback}) {
-        bool found = false;
-        for (std::uint64_t seed : jobs::run_seeds(o_.settings.seed, o_.settings.nodes.at(from).runs)) {
-          const RunOnDisk d = read_run(o_.dir / from / run_dir_name(seed));
-          if (!d.finished) {
-            n.waiting = std::string(from) + "/" + run_dir_name(seed);
-            break;
-          }
-          // best.json is the checkpoint's best; the lowest seed wins a tie.
-          if (!found || d.best_fitness > n.winner_fitness) {
-            n.winner = std::string(from) + "/" + run_dir_name(seed) + "/best.json";
-            n.winner_fitness = d.best_fitness;
-            found = true;
-          }
-        }
-        if (!n.waiting.empty() || n.winner_fitness > 0) break;
-      }
-      if (n.waiting.empty() && !(n.winner_fitness > 0))
-        n.unusable = "no run of " + std::string(def.from) + " or " + def.fallback +
-                     " swims (every best fitness is 0), and node " + def.name +
-                     " rests on a swimming controller: give those nodes larger GA sizes";
+      choose_winner(n);
       const std::string winner = n.waiting.empty() ? n.winner : "pending";
       for (std::size_t k = 0; k < n.runs.size(); ++k)
         if (def.input == Input::Winner || k >= ekeberg_walking_runs(n.runs.size())) n.runs[k].input = winner;
@@ -200,29 +182,100 @@ class Planner {
   }
 
  private:
+  // The stage (b) run a Winner or Walking node rests on: of `from`'s runs, by best fitness (the
+  // lowest seed on a tie), the first that swims (fitness above 0) and that the node's stage can be
+  // built on (the feedback stage sets its flow from the input's open-water speed; the walking
+  // scene's connections keep their signs, so the swimmer's EIN must be excitatory): an input
+  // that fails is passed over, with the reason kept; then the same among `fallback`'s runs.
+  void choose_winner(PlannedNode& n) const {
+    const NodeDef& def = *n.def;
+    for (const char* from : {def.from, def.fallback}) {
+      std::vector<std::pair<double, std::uint64_t>> ranked;
+      for (std::uint64_t seed : jobs::run_seeds(o_.settings.seed, o_.settings.nodes.at(from).runs)) {
+        const RunOnDisk d = read_run(o_.dir / from / run_dir_name(seed));
+        if (!d.finished) {
+          n.waiting = std::string(from) + "/" + run_dir_name(seed);
+          return;
+        }
+        if (d.best_fitness > 0) ranked.emplace_back(-d.best_fitness, seed);
+      }
+      std::sort(ranked.begin(), ranked.end());
+      for (const auto& [minus_fitness, seed] : ranked) {
+        const std::string path = std::string(from) + "/" + run_dir_name(seed) + "/best.json";
+        if (const std::string why = why_not_input(def, path); !why.empty()) {
+          n.passed_over.emplace_back(path, why);
+          continue;
+        }
+        n.winner = path;
+        n.winner_fitness = -minus_fitness;
+        return;
+      }
+    }
+    n.unusable = "no run of " + std::string(def.from) + " or " + def.fallback + " swims" +
+                 (n.passed_over.empty() ? " (every best fitness is 0)"
+                                        : " in a way node " + std::string(def.name) + " can rest on") +
+                 ": give those nodes larger GA sizes";
+  }
+
+  // "" when the node's stage can be built on the input `path` (relative to DIR), else why not.
+  // Building it may run simulations (the feedback stage's open-water swim), so each input's
+  // answer is kept, by its text.
+  std::string why_not_input(const NodeDef& def, const std::string& path) const {
+    std::string text;
+    try {
+      text = io::read_file(o_.dir / path, kMaxFromGenomeBytes, "genome");
+    } catch (const io::ReadError& e) {
+      throw CampaignError(e.what());
+    }
+    const std::string key = std::string(def.name) + "\n" + path + "\n" + text;
+    auto it = input_checks_.find(key);
+    if (it == input_checks_.end()) {
+      std::string why;
+      const NodeSettings& s = o_.settings.nodes.at(def.name);
+      try {
+        if (def.input == Input::Walking) {
+          NodeSettings one = s;
+          one.runs = 2;  // one run on Ekeberg's controller, one on the swimmer
+          make_stage_problem(table1_job(walking_batch(one, path)).runs.back().fresh->spec);
+        } else {
+          make_stage_problem(
+              stage_spec_from_files(def.name, "", s.overrides, o_.dir / path, backend_for(def.name, o_.settings)));
+        }
+      } catch (const SceneError& e) {
+        why = e.what();
+      }
+      it = input_checks_.emplace(key, why).first;
+    }
+    return it->second;
+  }
+
+  // The walking node as Table 1's batch; its evolved runs on the swimmer of best.json `swimmer`
+  // (relative to DIR), its scene as `simulate --genome X --save-scene` makes it, held in memory.
+  Table1Batch walking_batch(const NodeSettings& s, const std::string& swimmer) const {
+    Table1Batch b;
+    b.dir = o_.dir / "walking";
+    b.spec.overrides = s.overrides;
+    b.spec.levels = s.levels;
+    b.ga.population = s.population;
+    b.ga.children = s.children;
+    b.ga.generations = s.generations;
+    b.ga.seed = o_.settings.seed;
+    b.ekeberg_runs = static_cast<int>(ekeberg_walking_runs(s.runs));
+    b.evolved_runs = static_cast<int>(s.runs / 2);
+    b.max_steps = o_.max_steps;
+    if (b.evolved_runs > 0) {
+      b.evolved_swimmer = scene_for_genome(GenomeFile::read(o_.dir / swimmer));
+      b.evolved_swimmer_name = swimmer;
+    }
+    return b;
+  }
+
   jobs::Job make_job(PlannedNode& n) const {
     const NodeDef& def = *n.def;
     const NodeSettings& s = n.settings;
     jobs::Job job;
     if (def.input == Input::Walking) {
-      Table1Batch b;
-      b.dir = o_.dir / def.name;
-      b.spec.overrides = s.overrides;
-      b.spec.levels = s.levels;
-      b.ga.population = s.population;
-      b.ga.children = s.children;
-      b.ga.generations = s.generations;
-      b.ga.seed = o_.settings.seed;
-      b.ekeberg_runs = static_cast<int>(ekeberg_walking_runs(s.runs));
-      b.evolved_runs = static_cast<int>(s.runs / 2);
-      b.max_steps = o_.max_steps;
-      if (b.evolved_runs > 0) {
-        // The swimmer's scene as `simulate --genome X --save-scene` makes it, held in memory.
-        const std::string input = n.runs.back().input;
-        b.evolved_swimmer = scene_for_genome(GenomeFile::read(o_.dir / input));
-        b.evolved_swimmer_name = input;
-      }
-      job = table1_job(b);
+      job = table1_job(walking_batch(s, s.runs / 2 > 0 ? n.runs.back().input : ""));
     } else {
       ga::GaParameters params = stage_ga_defaults(def.name);
       params.population = s.population;
@@ -257,6 +310,7 @@ class Planner {
   }
 
   const CampaignOptions& o_;
+  mutable std::map<std::string, std::string> input_checks_;
 };
 
 std::string node_state(const PlannedNode& n) {
@@ -387,8 +441,12 @@ class Record {
       x["evaluations"] = e;
       x["inputs"] = inputs;
       x["state"] = node_state(n);
-      if (n.def->input == Input::Winner || n.def->input == Input::Walking)
+      if (n.def->input == Input::Winner || n.def->input == Input::Walking) {
         x["winner"] = n.waiting.empty() && n.unusable.empty() ? json(n.winner) : json(nullptr);
+        json passed = json::object();
+        for (const auto& [path, why] : n.passed_over) passed[path] = why;
+        x["passed_over"] = passed;
+      }
       x["results"] = results;
       if (!stale.empty()) x["stale"] = stale;
       evaluations += e;
