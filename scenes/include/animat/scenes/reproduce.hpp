@@ -41,7 +41,8 @@ struct NodeSettings {
 
 // The graph's nodes, in the order they run: oscillator, coupling, coupling_bio, feedback,
 // walking, oscillator_bio (each is its stage's name). feedback and walking rest on the coupling
-// run of the highest fitness, or, when no coupling run swims, the coupling_bio one.
+// run of the highest fitness that swims and that their stage can be built on, else the
+// coupling_bio run chosen so (docs/evolution.md 5.1).
 const std::vector<std::string>& node_names();
 
 struct Settings {
