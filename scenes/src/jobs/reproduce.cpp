@@ -185,8 +185,9 @@ class Planner {
   // The stage (b) run a Winner or Walking node rests on: of `from`'s runs, by best fitness (the
   // lowest seed on a tie), the first that swims (fitness above 0) and that the node's stage can be
   // built on (the feedback stage sets its flow from the input's open-water speed; the walking
-  // scene's connections keep their signs, so the swimmer's EIN must be excitatory): an input
-  // that fails is passed over, with the reason kept; then the same among `fallback`'s runs.
+  // scene's connections keep their signs, so the swimmer's EIN must be excitatory and its CIN and
+  // LIN inhibitory): an input that fails is passed over, with the reason kept; then the same among
+  // `fallback`'s runs.
   void choose_winner(PlannedNode& n) const {
     const NodeDef& def = *n.def;
     for (const char* from : {def.from, def.fallback}) {
