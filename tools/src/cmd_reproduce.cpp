@@ -88,25 +88,21 @@ rp::Settings settings_of(const Options& o) {
   rp::Settings s = o.scale ? rp::preset(*o.scale) : recorded ? *recorded : rp::preset("paper");
   if (o.seed) s.seed = *o.seed;
   if (o.backend) s.backend = *o.backend == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
-  std::map<std::string, bool> children_given;
-  for (const auto& t : o.children) children_given[node_value("--children", t).first] = true;
-  for (const auto& t : o.runs) {
-    const auto [n, v] = node_value("--runs", t);
-    s.nodes[n].runs = v, s.custom = true;
-  }
-  for (const auto& t : o.population) {
-    const auto [n, v] = node_value("--population", t);
-    s.nodes[n].population = v, s.custom = true;
-    if (!children_given[n]) s.nodes[n].children = v;
-  }
-  for (const auto& t : o.children) {
-    const auto [n, v] = node_value("--children", t);
-    s.nodes[n].children = v, s.custom = true;
-  }
-  for (const auto& t : o.generations) {
-    const auto [n, v] = node_value("--generations", t);
-    s.nodes[n].generations = v, s.custom = true;
-  }
+  // In this order: --population sets the children too, which a --children given then replaces.
+  const std::pair<std::string, const std::vector<std::string>*> flags[] = {{"--runs", &o.runs},
+                                                                           {"--population", &o.population},
+                                                                           {"--children", &o.children},
+                                                                           {"--generations", &o.generations}};
+  for (const auto& [flag, values] : flags)
+    for (const auto& text : *values) {
+      const auto [node, v] = node_value(flag, text);
+      rp::NodeSettings& n = s.nodes[node];
+      if (flag == "--runs") n.runs = v;
+      if (flag == "--population") n.population = n.children = v;
+      if (flag == "--children") n.children = v;
+      if (flag == "--generations") n.generations = v;
+      s.custom = true;
+    }
   return s;
 }
 
