@@ -47,7 +47,7 @@ animat_scenes_concern(sim USES scene measure LINKS nlohmann_json::nlohmann_json
 animat_scenes_concern(stages USES sim LINKS animat_ga
   HEADERS problem evolution_stage walking_problem fitness)
 animat_scenes_concern(jobs USES stages
-  HEADERS jobs table1)
+  HEADERS jobs table1 reproduce)
 animat_scenes_concern(report USES jobs LINKS nlohmann_json::nlohmann_json
   HEADERS report)
 # A folder of src/ that is not declared above would go unbuilt.

@@ -127,7 +127,7 @@ fs::path copy_of_campaign(const std::string& name) {
 
 std::string report(const fs::path& dir, int expected_status = 0) {
   std::string out;
-  EXPECT_EQ(test::run_animat("report --dir " + test::shell_quote(dir), &out), expected_status) << out;
+  EXPECT_EQ(test::run_animat("reproduce --report-only --out " + test::shell_quote(dir), &out), expected_status) << out;
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include "animat/scenes/problem.hpp"
 #include "animat/scenes/reproduce.hpp"
 #include "command.hpp"
+#include "report/report.hpp"
 #include "evolve_run.hpp"
 
 namespace animat::tools {
@@ -20,11 +21,7 @@ namespace rp = scenes::reproduce;
 // the end of every complete invocation and by --report-only. The one call site of the report
 // writer: it becomes `return animat::report::write_report(dir, log);` (tools/src/report/report.hpp)
 // when that writer is part of the build.
-int write_campaign_report(const fs::path& dir, std::ostream& log) {
-  log << "reproduce: this build has no report writer; the campaign's results are " << (dir / "campaign.json").string()
-      << " and the node directories beside it\n";
-  return 0;
-}
+int write_campaign_report(const fs::path& dir, std::ostream& log) { return report::write_report(dir, log); }
 
 struct Options {
   std::string out;
@@ -47,6 +44,8 @@ std::string command_line() {
     std::size_t end = all.find('\0', start);
     if (end == std::string::npos) end = all.size();
     std::string a = all.substr(start, end - start);
+    // The program by its name, not the path of the machine it ran on, so a report can be shared.
+    if (start == 0) a = fs::path(a).filename().string();
     const bool plain = !a.empty() && a.find_first_not_of(
                                          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
                                          "-_./=:,+@%") == std::string::npos;
