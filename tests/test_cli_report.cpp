@@ -307,7 +307,7 @@ TEST(CliReport, ABadCampaignJsonIsOneErrorNamingTheFileAndField) {
 
   fs::remove(dir / "campaign.json");
   out = report(dir, 1);
-  EXPECT_NE(out.find("campaign.json: no such campaign file"), std::string::npos) << out;
+  EXPECT_NE(out.find("campaign.json does not exist"), std::string::npos) << out;
 
   // Nothing run yet: a report of "not run" rows, not an error.
   test::write_file(dir / "campaign.json", good.dump());
