@@ -50,6 +50,8 @@ TEST(MpiCliReproduce, RanksGiveTheThreadedCampaignAndResumeAfterAStop) {
   ASSERT_EQ(test::run_command(mpirun(2, animat_cmd(campaign(dir / "ranks"))), &out), 0) << out;
   EXPECT_NE(out.find("evaluated on 2 MPI ranks"), std::string::npos) << out;
   EXPECT_EQ(best_files(dir / "ranks"), best_files(dir / "threads"));
+  EXPECT_FALSE(test::report_numbers(dir / "threads").empty());
+  EXPECT_EQ(test::report_numbers(dir / "ranks"), test::report_numbers(dir / "threads"));
   EXPECT_EQ(best_files(dir / "ranks").size(), 12u);
   EXPECT_EQ(nodes(dir / "ranks"), nodes(dir / "threads"));
   const auto invocation = nlohmann::json::parse(test::read_file(dir / "ranks/campaign.json")).at("invocations")[0];
@@ -72,6 +74,7 @@ TEST(MpiCliReproduce, RanksGiveTheThreadedCampaignAndResumeAfterAStop) {
   EXPECT_NE(WEXITSTATUS(status), 0) << test::read_file(dir / "stopped.txt");
   ASSERT_EQ(test::run_command(mpirun(2, animat_cmd(campaign(stopped) + " --resume")), &out), 0) << out;
   EXPECT_EQ(best_files(stopped), best_files(dir / "threads"));
+  EXPECT_EQ(test::report_numbers(stopped), test::report_numbers(dir / "threads"));
   EXPECT_EQ(nodes(stopped), nodes(dir / "threads"));
 }
 

@@ -193,6 +193,9 @@ TEST(CliReproduce, KilledAtFixedPointsResumesToTheUninterruptedCampaign) {
                 test::evolve_fitness_columns(dir / "whole" / n / run / "log.jsonl"))
           << n << '/' << run;
   EXPECT_GE(campaign(job).at("invocations").size(), 2u);
+  // The report's numbers: its claims and the runs they rest on.
+  EXPECT_FALSE(test::report_numbers(dir / "whole").empty());
+  EXPECT_EQ(test::report_numbers(job), test::report_numbers(dir / "whole"));
 }
 
 // A finished oscillator run's best.json edited: coupling run 1 (made from it) is stale. --resume

@@ -30,6 +30,13 @@ std::string evolve_fitness_columns(const std::filesystem::path& log) {
   return text;
 }
 
+std::string report_numbers(const std::filesystem::path& dir) {
+  if (!std::filesystem::is_regular_file(dir / "report.md")) return "";
+  const std::string md = read_file(dir / "report.md");
+  const auto from = md.find("## Claims"), to = md.find("## Figures");
+  return from == std::string::npos || to == std::string::npos || to < from ? "" : md.substr(from, to - from);
+}
+
 pid_t spawn_animat(const std::vector<std::string>& args, const std::filesystem::path& log,
                    const std::vector<int>& ignored) {
   const std::string bin = animat_binary().string();

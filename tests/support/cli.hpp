@@ -17,6 +17,9 @@ int run_animat(const std::string& args, std::string* output = nullptr);
 // The lines of an `animat evolve` log.jsonl without wall_time_s and evaluator: what must be the
 // same whoever evaluated (threads, ranks) and however often the run was resumed.
 std::string evolve_fitness_columns(const std::filesystem::path& log);
+// The numbers of an `animat reproduce` report, DIR/report.md from its claims to its figures (the
+// header's times differ from run to run); "" when the file or a section is missing.
+std::string report_numbers(const std::filesystem::path& dir);
 
 // `animat ARGS` started without a shell (so no signal is ignored because it runs in the
 // background), stdout and stderr into `log`; the signals in `ignored` are ignored in the child
