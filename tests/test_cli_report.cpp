@@ -164,7 +164,10 @@ TEST(CliReport, EveryClaimHasARowWithAFigureAndAVerdict) {
   for (const char* node : {"### oscillator\n", "### coupling\n", "### feedback\n", "### walking (Table 1)\n"})
     EXPECT_NE(md.find(node), std::string::npos) << node;
   EXPECT_NE(md.find("| run | origin | generation | fitness | max_speed_m_s |"), std::string::npos);
-  EXPECT_EQ(md.find("model.md"), std::string::npos);
+  // Every Markdown file the report names is one of the project's docs/, which its users have.
+  const std::regex md_file(R"([A-Za-z0-9_./-]+\.md\b)");
+  for (auto it = std::sregex_iterator(md.begin(), md.end(), md_file); it != std::sregex_iterator(); ++it)
+    EXPECT_EQ(it->str().rfind("docs/", 0), 0u) << it->str();
   EXPECT_EQ(md.find("shared"), std::string::npos);
 
   // The figures beside report.md, the same inlined in report.html.
