@@ -2,6 +2,7 @@
 
 #include "animat/ga/number_text.hpp"
 
+#include <sstream>
 #include <charconv>
 #include <cstdio>
 #include <cmath>
@@ -85,6 +86,14 @@ std::vector<GridPoint> parse_grid(std::string_view spec, std::size_t max_values)
   }
   if (points.size() > max_values) throw too_many();
   return points;
+}
+
+std::string fixed(double x, int decimals) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(decimals);
+  o << x;
+  return o.str();
 }
 
 std::string table_cell(const std::optional<double>& v, const char* format) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "animat/scenes/report.hpp"
+#include "animat/scenes/text.hpp"
 
 namespace animat::scenes::report {
 namespace {
@@ -121,7 +122,7 @@ std::optional<double> frequency_shift(const Metrics& m) {
 std::string ekeberg_note(const std::optional<Metrics>& e, const std::string& what, double value, int decimals,
                          const std::string& unit) {
   if (!e) return "Ekeberg's controller could not be measured";
-  return "Ekeberg's: " + fixed_text(value, decimals) + (unit.empty() ? "" : " " + unit) + " (" + what + ")";
+  return "Ekeberg's: " + text::fixed(value, decimals) + (unit.empty() ? "" : " " + unit) + " (" + what + ")";
 }
 
 // Against a figure of Ekeberg's controller measured the same way; not run without it.
@@ -187,7 +188,7 @@ std::vector<Claim> make_claims() {
                  const auto s = frequency_span(*m.ekeberg_segment);
                  v.values.push_back(s ? s->first : kNaN);
                  v.met.push_back(s && std::abs(s->first - 1.6) <= 0.1);
-                 if (s) v.note = "range " + fixed_text(s->first, 2) + "–" + fixed_text(s->second, 2) + " Hz";
+                 if (s) v.note = "range " + text::fixed(s->first, 2) + "–" + text::fixed(s->second, 2) + " Hz";
                  return v;
                }});
   // --- Section 3.1: stage (a), segmental oscillators ---
@@ -649,10 +650,10 @@ std::string describe(const ClaimValues& v, std::size_t met) {
     const std::size_t h = x.size() / 2;
     const double median = x.size() % 2 ? x[h] : 0.5 * (x[h - 1] + x[h]);
     if (x.size() == 1) {
-      out = fixed_text(x[0], v.decimals) + unit;
+      out = text::fixed(x[0], v.decimals) + unit;
     } else {
-      out = "median " + fixed_text(median, v.decimals) + unit + " (" + fixed_text(x.front(), v.decimals) + " to " +
-            fixed_text(x.back(), v.decimals) + ")";
+      out = "median " + text::fixed(median, v.decimals) + unit + " (" + text::fixed(x.front(), v.decimals) + " to " +
+            text::fixed(x.back(), v.decimals) + ")";
     }
     out += n == 1 ? "" : " over " + std::to_string(n) + " runs";
     if (x.size() < n) out += " (" + std::to_string(n - x.size()) + " without a value)";
@@ -668,14 +669,6 @@ std::optional<double> metric(const std::vector<std::pair<std::string, double>>& 
   for (const auto& [k, v] : metrics)
     if (k == name) return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
   return std::nullopt;
-}
-
-std::string fixed_text(double x, int decimals) {
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(decimals);
-  o << x;
-  return o.str();
 }
 
 std::string need_text(Need n) {

@@ -97,15 +97,16 @@ void header(Document& doc, const CampaignResults& r) {
   doc.paragraph(
       "Ijspeert, Hallam & Willshaw (1998): every claim of sections 2-4, "
       "Table 1 and the Discussion against the runs of one campaign of `animat reproduce`.");
-  doc.table({"", ""}, {{"command", "`" + c.command + "`"},
-                       {"scale", c.scale},
-                       {"first seed", std::to_string(c.seed)},
-                       {"backend (coupling and feedback stages)", c.backend},
-                       {"wall time",
-                        fixed_text(c.wall_s, 1) + " s over " + std::to_string(c.invocations.size()) + " invocation(s)"},
-                       {"CPU time", fixed_text(c.cpu_s, 1) + " s"},
-                       {"peak memory (resident)", fixed_text(static_cast<double>(c.peak_rss_kb) / 1024.0, 1) + " MiB"},
-                       {"evaluations", std::to_string(c.evaluations)}});
+  doc.table({"", ""},
+            {{"command", "`" + c.command + "`"},
+             {"scale", c.scale},
+             {"first seed", std::to_string(c.seed)},
+             {"backend (coupling and feedback stages)", c.backend},
+             {"wall time",
+              scenes::text::fixed(c.wall_s, 1) + " s over " + std::to_string(c.invocations.size()) + " invocation(s)"},
+             {"CPU time", scenes::text::fixed(c.cpu_s, 1) + " s"},
+             {"peak memory (resident)", scenes::text::fixed(static_cast<double>(c.peak_rss_kb) / 1024.0, 1) + " MiB"},
+             {"evaluations", std::to_string(c.evaluations)}});
   reconstruction(doc, r);
 
   doc.heading(2, "Nodes");
@@ -144,8 +145,8 @@ void header(Document& doc, const CampaignResults& r) {
   std::vector<std::vector<std::string>> inv;
   for (std::size_t i = 0; i < c.invocations.size(); ++i) {
     const Invocation& v = c.invocations[i];
-    inv.push_back({std::to_string(i + 1), fixed_text(v.wall_s, 1), fixed_text(v.cpu_s, 1),
-                   fixed_text(static_cast<double>(v.peak_rss_kb) / 1024.0, 1), std::to_string(v.threads),
+    inv.push_back({std::to_string(i + 1), scenes::text::fixed(v.wall_s, 1), scenes::text::fixed(v.cpu_s, 1),
+                   scenes::text::fixed(static_cast<double>(v.peak_rss_kb) / 1024.0, 1), std::to_string(v.threads),
                    std::to_string(v.ranks), std::to_string(v.evaluations), v.machine});
   }
   if (!inv.empty()) {

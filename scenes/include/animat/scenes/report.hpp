@@ -175,9 +175,6 @@ struct ClaimRow {
 };
 std::vector<ClaimRow> evaluate_claims(const CampaignResults& results, const Measurements& m);
 
-// x with `decimals` digits after the point, as the report prints its figures.
-std::string fixed_text(double x, int decimals);
-
 // A metric of best.json by name, or none (also for a NaN: a quantity the run could not measure).
 std::optional<double> metric(const std::vector<std::pair<std::string, double>>& metrics, std::string_view name);
 

@@ -53,6 +53,10 @@ struct GridError : std::invalid_argument {
 // "STEP must be > 0", "STOP must be >= START", "more than N values", "'x' is not a finite number".
 std::vector<GridPoint> parse_grid(std::string_view spec, std::size_t max_values);
 
+// x with `decimals` digits after the point (a figure for a reader, as the reproduction report
+// prints its figures).
+std::string fixed(double x, int decimals);
+
 // A measured value in a table for a reader (the sweep's printed table, Table 1): printf's
 // `format` of one double ("%.3f"), or "-" for no value or one that is not finite.
 std::string table_cell(const std::optional<double>& v, const char* format);
