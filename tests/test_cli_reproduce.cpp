@@ -5,6 +5,7 @@
 // and redone only with --redo-stale, and the flags' errors. Each quick campaign takes seconds.
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <string>
@@ -233,7 +234,7 @@ TEST(CliReproduce, HelpAndBadFlags) {
   ASSERT_EQ(test::run_animat("reproduce --help", &out), 0) << out;
   for (const std::string& n : kNodes) EXPECT_NE(out.find(n), std::string::npos) << n;
   for (const char* flag : {"--scale", "--resume", "--redo-stale", "--report-only", "--population", "--generations",
-                           "--runs", "--backend", "--threads", "mpirun"})
+                           "--runs", "--backend", "--threads", "--set", "mpirun"})
     EXPECT_NE(out.find(flag), std::string::npos) << flag;
   const fs::path dir = test::scratch_dir("reproduce_flags");
   const std::string at = " --out " + test::shell_quote(dir / "c");
@@ -250,4 +251,44 @@ TEST(CliReproduce, HelpAndBadFlags) {
   EXPECT_NE(out.find("campaign.json does not exist"), std::string::npos) << out;
   EXPECT_EQ(test::run_animat("reproduce --scale quick", &out), 2) << out;
   EXPECT_FALSE(fs::exists(dir / "c")) << "no flag error leaves a directory";
+}
+
+// A second reconstruction (here the stiff trunk muscles of lamprey_swim_stiff) is a campaign of its
+// own: the override reaches every node with a body, the report's reconstruction table shows it, a
+// resume keeps it, and a resume with another value is stale.
+TEST(CliReproduce, ASceneOverrideMakesTheCampaignsReconstruction) {
+  const fs::path dir = test::scratch_dir("reproduce_set");
+  const std::string stiff = "--set muscle.trunk.alpha=0.0099 --set muscle.trunk.gamma=50";
+  std::string out;
+  ASSERT_EQ(test::run_animat(reproduce(dir, stiff + " --no-render"), &out), 0) << out;
+  const json c = campaign(dir);
+  EXPECT_EQ(c.at("scale"), "quick");
+  for (const std::string& n : kNodes) {
+    const auto overrides = node(c, n).at("overrides").get<std::vector<std::string>>();
+    const bool body = n != "oscillator" && n != "oscillator_bio";
+    EXPECT_EQ(std::count(overrides.begin(), overrides.end(), "muscle.trunk.gamma=50"), body ? 1 : 0) << n;
+  }
+  for (const char* run : {"coupling/run_1", "feedback/run_2", "walking/run_1"}) {
+    const json best = json::parse(test::read_file(dir / run / "best.json"));
+    const auto o = best.at("spec").at("overrides").get<std::vector<std::string>>();
+    EXPECT_NE(std::find(o.begin(), o.end(), "muscle.trunk.alpha=0.0099"), o.end()) << run;
+  }
+  const std::string report = test::read_file(dir / "report.md");
+  EXPECT_NE(report.find("| `muscle.trunk.gamma` | 50 | 50 |"), std::string::npos) << report.substr(0, 3000);
+  EXPECT_NE(report.find("| `muscle.trunk.alpha` | 0.0099 | 0.0099 |"), std::string::npos);
+
+  const auto before = best_files(dir);
+  // Without --set and without --scale the resume keeps the campaign's overrides; with them again,
+  // the same; with another value the runs are stale and nothing is touched.
+  EXPECT_EQ(test::run_animat("reproduce --resume --no-render --out " + test::shell_quote(dir), &out), 0) << out;
+  EXPECT_EQ(test::run_animat("reproduce --resume --no-render --out " + test::shell_quote(dir) + " " + stiff, &out), 0)
+      << out;
+  EXPECT_EQ(best_files(dir), before) << "nothing redone";
+  const auto done = tree(dir);
+  EXPECT_EQ(test::run_animat(reproduce(dir, "--resume --no-render --set muscle.trunk.gamma=40"), &out), 1) << out;
+  EXPECT_NE(out.find("(node coupling)"), std::string::npos) << out;
+  EXPECT_NE(out.find("--redo-stale"), std::string::npos) << out;
+  EXPECT_EQ(tree(dir), done) << "nothing is touched";
+  EXPECT_EQ(test::run_animat(reproduce(dir, "--resume --set muscle.trunk.nosuch=1"), &out), 1) << out;
+  EXPECT_NE(out.find("muscle.trunk.nosuch"), std::string::npos) << out;
 }

@@ -3,6 +3,7 @@
 // naming the flag. The campaign itself runs in tests/test_cli_reproduce.cpp.
 #include <gtest/gtest.h>
 
+#include "animat/scenes/evolution_stage.hpp"
 #include "animat/scenes/problem.hpp"
 #include "animat/scenes/reproduce.hpp"
 
@@ -52,5 +53,41 @@ TEST(SceneReproduce, BadSettingsAreRefusedNamingTheFlag) {
     FAIL() << "accepted";
   } catch (const reproduce::CampaignError& e) {
     EXPECT_NE(std::string(e.what()).find("node feedback"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SceneReproduce, ASceneOverrideGoesToTheNodesWithABodyOrToTheOneNamed) {
+  reproduce::Settings s = reproduce::preset("paper");
+  reproduce::add_scene_override(s, "muscle.trunk.gamma=50");
+  for (const auto& [name, n] : s.nodes) {
+    const bool body = stage_named(name).has_body();
+    EXPECT_EQ(!n.overrides.empty() && n.overrides.back() == "muscle.trunk.gamma=50", body) << name;
+  }
+  // After the preset's own: walking keeps its run lengths, and the override follows them.
+  EXPECT_EQ(s.nodes.at("walking").overrides,
+            (std::vector<std::string>{"simulation.duration_s=4", "analysis.settle_s=1.5", "muscle.trunk.gamma=50"}));
+  reproduce::add_scene_override(s, "feedback:simulation.duration_s=5");
+  EXPECT_EQ(s.nodes.at("feedback").overrides.back(), "simulation.duration_s=5");
+  EXPECT_EQ(s.nodes.at("coupling").overrides.back(), "muscle.trunk.gamma=50");
+  EXPECT_FALSE(s.custom) << "the GA sizes are still the preset's";
+  EXPECT_NO_THROW(reproduce::check_settings(s));
+
+  for (const char* bad :
+       {"muscle.trunk.gamma", "=3", "fish:muscle.trunk.gamma=3", "coupling:", "muscle.trunk.gamma="}) {
+    reproduce::Settings t = reproduce::preset("quick");
+    EXPECT_THROW(reproduce::add_scene_override(t, bad), reproduce::CampaignError) << bad;
+  }
+  // Keys and values are checked against each node's scene before anything runs.
+  for (const auto& [bad, named] : std::vector<std::pair<std::string, std::string>>{
+           {"muscle.trunk.nosuch=1", "muscle.trunk.nosuch"}, {"muscle.trunk.gamma=-3", "[0, 1000000000]"}}) {
+    reproduce::Settings t = reproduce::preset("quick");
+    reproduce::add_scene_override(t, bad);
+    try {
+      reproduce::check_settings(t);
+      FAIL() << bad << " accepted";
+    } catch (const reproduce::CampaignError& e) {
+      EXPECT_NE(std::string(e.what()).find("node coupling (its overrides, --set)"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+    }
   }
 }

@@ -28,7 +28,7 @@ struct Options {
   std::optional<std::string> scale;
   std::optional<std::uint64_t> seed;
   std::optional<std::string> backend;
-  std::vector<std::string> runs, population, children, generations;
+  std::vector<std::string> runs, population, children, generations, sets;
   std::size_t threads = 1;
   double max_steps = scenes::kDefaultMaxSteps;
   bool resume = false, redo_stale = false, report_only = false, render = true;
@@ -102,6 +102,13 @@ rp::Settings settings_of(const Options& o) {
       if (flag == "--generations") n.generations = v;
       s.custom = true;
     }
+  // The --set overrides are the campaign's whole set: given on a resume, they replace the recorded
+  // ones (back to the preset's own first); not given, a resume keeps the recorded ones.
+  if (!o.sets.empty() && !o.scale && recorded) {
+    const rp::Settings base = rp::preset(recorded->preset);
+    for (auto& [name, n] : s.nodes) n.overrides = base.nodes.at(name).overrides;
+  }
+  for (const auto& text : o.sets) rp::add_scene_override(s, text);
   return s;
 }
 
@@ -175,6 +182,12 @@ const RegisterCommand reg{
                       ->type_name("NODE=N");
        auto* gen =
            sub.add_option("--generations", o->generations, "NODE=N: that node's generations")->type_name("NODE=N");
+       auto* sets = sub.add_option("--set", o->sets,
+                                   "[NODE:]KEY=VALUE: a scene override (repeatable, as for simulate) of NODE, or "
+                                   "without NODE of every node with a body (coupling, coupling_bio, feedback, "
+                                   "walking): a second reconstruction, e.g. --set muscle.trunk.alpha=0.0099 --set "
+                                   "muscle.trunk.gamma=50; after the preset's own, and recorded in campaign.json")
+                        ->type_name("[NODE:]KEY=VALUE");
        sub.add_option("--threads", o->threads,
                       "threads evaluating (under mpirun: on every rank), 1-1024, default 1; the results do not "
                       "depend on it")
@@ -198,6 +211,7 @@ const RegisterCommand reg{
            ->excludes(pop)
            ->excludes(ch)
            ->excludes(gen)
+           ->excludes(sets)
            ->excludes(steps)
            ->excludes(resume)
            ->excludes(redo)

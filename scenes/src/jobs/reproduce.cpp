@@ -570,6 +570,29 @@ Settings preset(const std::string& name) {
   return s;
 }
 
+void add_scene_override(Settings& s, const std::string& text) {
+  const auto eq = text.find('=');
+  const auto colon = text.find(':');
+  const bool named = colon != std::string::npos && colon < eq;
+  const std::string node = named ? text.substr(0, colon) : "";
+  const std::string setting = named ? text.substr(colon + 1) : text;
+  if (eq == std::string::npos || setting.front() == '=' || eq + 1 == text.size())
+    throw CampaignError("--set " + text + ": expected [NODE:]KEY=VALUE (e.g. muscle.trunk.gamma=50)");
+  bool any = false;
+  for (const NodeDef& d : kNodes) {
+    const bool body = stage_named(d.name).has_body();
+    if (named ? node == d.name : body) {
+      s.nodes[d.name].overrides.push_back(setting);
+      any = true;
+    }
+  }
+  if (!any) {
+    std::string names;
+    for (const NodeDef& d : kNodes) names += (names.empty() ? "" : ", ") + std::string(d.name);
+    throw CampaignError("--set " + text + ": NODE " + node + " is not a node of the graph (" + names + ")");
+  }
+}
+
 void check_settings(const Settings& s) {
   for (const NodeDef& d : kNodes) {
     const auto it = s.nodes.find(d.name);
@@ -584,6 +607,13 @@ void check_settings(const Settings& s) {
     } catch (const ga::GaError& e) {
       throw CampaignError("node " + std::string(d.name) + ": " + e.what());
     }
+    // The overrides on the stage's own scene and controller: a key or value the scene refuses is
+    // named before any node runs, not when its node's turn comes.
+    if (!n.overrides.empty()) try {
+        stage_genes(stage_spec_from_files(d.name, "", n.overrides, {}, backend_for(d.name, s)));
+      } catch (const SceneError& e) {
+        throw CampaignError("node " + std::string(d.name) + " (its overrides, --set): " + e.what());
+      }
   }
   jobs::run_seeds(s.seed, std::max_element(s.nodes.begin(), s.nodes.end(), [](const auto& a, const auto& b) {
                             return a.second.runs < b.second.runs;

@@ -60,8 +60,17 @@ struct Settings {
 // cores). Throws CampaignError for another name.
 Settings preset(const std::string& name);
 
+// A scene override of `--set [NODE:]KEY=VALUE`, the way a second reconstruction (another muscle
+// set, say) is run as a campaign: KEY=VALUE joins the overrides of NODE, or without NODE of every
+// node whose stage simulates a body (coupling, coupling_bio, feedback, walking: the oscillator
+// stages have one segment and no body). It follows the preset's own overrides, so it replaces a
+// preset's value of the same key. Throws CampaignError for an unknown node or a text that is not
+// KEY=VALUE; the key and value are checked against the scenes by check_settings.
+void add_scene_override(Settings& s, const std::string& text);
+
 // Checks the settings against the graph (e.g. coupling needs an oscillator run for each of its
-// runs). Throws CampaignError naming the flag.
+// runs) and every node's overrides against its stage's scene. Throws CampaignError naming the
+// flag.
 void check_settings(const Settings& s);
 
 // The settings recorded in DIR/campaign.json, if there is one. Throws CampaignError for a file that
