@@ -179,3 +179,21 @@ TEST(CliTable1, StaleTemporariesOfDeadProcessesAreRemoved) {
   ASSERT_EQ(test::run_animat("table1 --runs " + test::shell_quote(dir), &out), 0) << out;
   EXPECT_EQ(test::temporaries_in(dir), std::vector<std::string>{"table1.csv.tmp." + live + ".1"}) << out;
 }
+
+// The table alone needs a batch: a missing directory or a file as --runs is named as such, and
+// nothing is made.
+TEST(CliTable1, TheTableAloneOfNoBatchNamesTheDirectory) {
+  const fs::path dir = test::scratch_dir("table1_nobatch");
+  std::string out;
+  EXPECT_EQ(test::run_animat("table1 --runs " + test::shell_quote(dir / "none"), &out), 1) << out;
+  EXPECT_NE(out.find("--runs " + (dir / "none").string() + ": no such directory"), std::string::npos) << out;
+  EXPECT_NE(out.find("--evolve makes one"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "none"));
+  test::write_file(dir / "file", "x\n");
+  EXPECT_EQ(test::run_animat("table1 --runs " + test::shell_quote(dir / "file"), &out), 1) << out;
+  EXPECT_NE(out.find("--runs " + (dir / "file").string() + ": not a directory"), std::string::npos) << out;
+  EXPECT_EQ(test::read_file(dir / "file"), "x\n");
+  fs::create_directories(dir / "empty");
+  EXPECT_EQ(test::run_animat("table1 --runs " + test::shell_quote(dir / "empty"), &out), 1) << out;
+  EXPECT_NE(out.find("no run directory (run_<seed>/) with a best.json"), std::string::npos) << out;
+}

@@ -64,6 +64,14 @@ int run(const Options& o) {
     std::fprintf(stderr, "table1: batch done in %.1f s wall\n",
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
+  // Without --evolve the batch must exist: say so, rather than fail on the lock file inside it.
+  std::error_code ec;
+  const auto status = std::filesystem::status(dir, ec);
+  if (!std::filesystem::exists(status))
+    throw UserError("--runs " + dir.string() +
+                    ": no such directory (a batch of run_<seed>/ directories; --evolve makes one)");
+  if (!std::filesystem::is_directory(status))
+    throw UserError("--runs " + dir.string() + ": not a directory (a batch of run_<seed>/ directories)");
   const scenes::DirectoryLock lock(dir);
   scenes::remove_stale_temporaries(dir);  // the table files' of a killed table1 (the runs' go with run_job)
   const auto rows = scenes::read_table1_runs(dir);
