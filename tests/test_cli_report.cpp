@@ -248,6 +248,37 @@ TEST(CliReport, AnEditedBestJsonChangesItsRows) {
   EXPECT_EQ(row_of(before, "b.waves"), row_of(after, "b.waves")) << "the other rows stay";
 }
 
+// A best.json written before its stage measured a metric: the row re-evaluates the genome and
+// takes the value only when the recorded fitness comes out to the bit.
+TEST(CliReport, AMetricMissingFromAnOlderBestJsonIsReEvaluatedFromItsGenome) {
+  const fs::path dir = copy_of_campaign("report_reevaluate");
+  report(dir);
+  const std::string before = row_of(test::read_file(dir / "report.md"), "a.interneurons_active");
+  ASSERT_EQ(before.find("re-evaluated"), std::string::npos) << before;
+  const auto drop_metric = [](const fs::path& file, bool change_fitness) {
+    json j = json::parse(test::read_file(file));
+    json kept = json::array();
+    for (const auto& m : j.at("metrics"))
+      if (m.at("name") != "active_interneurons") kept.push_back(m);
+    j["metrics"] = kept;
+    if (change_fitness) j["fitness"] = j.at("fitness").get<double>() + 0.125;
+    test::write_file(file, j.dump());
+  };
+  for (const char* run : {"run_1", "run_2"}) drop_metric(dir / "oscillator" / run / "best.json", false);
+  report(dir);
+  const std::string after = row_of(test::read_file(dir / "report.md"), "a.interneurons_active");
+  EXPECT_NE(after.find("2 runs re-evaluated from their genomes"), std::string::npos) << after;
+  EXPECT_EQ(after.substr(0, after.find("; 2 runs re-evaluated")), before.substr(0, before.rfind(" | **")))
+      << "the same figures as from the metric";
+
+  // A fitness the genome does not give: that run has no value.
+  drop_metric(dir / "oscillator/run_2/best.json", true);
+  report(dir);
+  const std::string changed = row_of(test::read_file(dir / "report.md"), "a.interneurons_active");
+  EXPECT_NE(changed.find("1 runs re-evaluated"), std::string::npos) << changed;
+  EXPECT_NE(changed.find("(1 without a value)"), std::string::npos) << changed;
+}
+
 TEST(CliReport, AMissingNodeGivesNotRunRows) {
   const fs::path dir = copy_of_campaign("report_missing");
   json c = json::parse(test::read_file(dir / "campaign.json"));

@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <sstream>
 
+#include "animat/scenes/problem.hpp"
 #include "animat/scenes/report.hpp"
 #include "animat/scenes/text.hpp"
 
@@ -58,6 +60,25 @@ ClaimValues over_runs(const CampaignResults& c, const std::string& node,
 
 std::function<std::optional<double>(const GenomeFile&)> metric_of(std::string name) {
   return [name](const GenomeFile& g) { return metric(g.metrics, name); };
+}
+
+// A metric of best.json; for a best.json written before its stage measured that metric, the
+// genome re-evaluated on its own spec, taken only when the re-evaluation gives the recorded
+// fitness to the bit (so it is the evaluation that made the run). `remeasured` counts those runs.
+std::function<std::optional<double>(const GenomeFile&)> metric_or_reevaluated(std::string name,
+                                                                              std::shared_ptr<int> remeasured) {
+  return [name, remeasured](const GenomeFile& g) -> std::optional<double> {
+    if (const auto x = metric(g.metrics, name)) return x;
+    try {
+      const ga::EvaluationResult r = make_stage_problem(g.spec)->evaluate(g.genome);
+      if (r.fitness != g.fitness) return std::nullopt;
+      const auto x = metric(r.metrics, name);
+      if (x) ++*remeasured;
+      return x;
+    } catch (const std::exception&) {
+      return std::nullopt;  // a spec this build cannot evaluate: the run has no value
+    }
+  };
 }
 
 // The highest and lowest frequency of a stage (a) winner over the drives it oscillates at (the
@@ -228,8 +249,15 @@ std::vector<Claim> make_claims() {
                "active_interneurons of best.json (types whose output rises above 0.01 at an oscillating drive level, "
                "both sides counted); met at ≤ 4",
                Need::most, [](const CampaignResults& c, const Measurements&) {
-                 return over_runs(
-                     c, "oscillator", metric_of("active_interneurons"), [](double x) { return x <= 4.0; }, "", 0);
+                 auto remeasured = std::make_shared<int>(0);
+                 ClaimValues v = over_runs(
+                     c, "oscillator", metric_or_reevaluated("active_interneurons", remeasured),
+                     [](double x) { return x <= 4.0; }, "", 0);
+                 if (*remeasured > 0)
+                   v.note = joined(v.note, std::to_string(*remeasured) +
+                                               " runs re-evaluated from their genomes (best.json without the metric; "
+                                               "fitness matched to the bit)");
+                 return v;
                }});
   // --- Section 3.1: the biologically constrained oscillator ---
   t.push_back(
