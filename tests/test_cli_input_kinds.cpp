@@ -1,10 +1,10 @@
 // Every input surface of the scene, trace, table and batch commands (evolve's scene, base, --from
-// and checkpoint; table1's swimming scene) against the inputs that are not a file to read: a FIFO (no writer ever opens
-// it: a reader that opened it blocking would hang), a device (/dev/zero: endless), a directory, and a regular file past
-// the input's size bound (sparse: its size alone must refuse it). Each case must exit by itself (a time limit kills a
-// hang, whose status then fails the check) with status 1-3, name the file and the reason, and leave the output
-// directory byte for byte as it was. Also the integer options' decimal reading, --out "", and --set lists whose checks
-// must not depend on their order.
+// and checkpoint; table1's swimming scene and its runs' best.json; reproduce's campaign.json) against the inputs that
+// are not a file to read: a FIFO (no writer ever opens it: a reader that opened it blocking would hang), a device
+// (/dev/zero: endless), a directory, and a regular file past the input's size bound (sparse: its size alone must refuse
+// it). Each case must exit by itself (a time limit kills a hang, whose status then fails the check) with status 1-3,
+// name the file and the reason, and leave the output directory byte for byte as it was. Also the integer options'
+// decimal reading, --out "", and --set lists whose checks must not depend on their order.
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -115,6 +115,17 @@ const std::vector<Surface>& surfaces() {
                 q(p);
        },
        nullptr, "File is actually a directory"},
+      // A batch's run directory: its best.json is the table's input.
+      {"table1_runs_best", 88u << 20,
+       [](const fs::path& p, const fs::path&) { return "table1 --runs " + q(p.parent_path().parent_path()); },
+       "b/run_1/best.json"},
+      // A campaign's record, resumed and reported.
+      {"reproduce_campaign", 16u << 20,
+       [](const fs::path& p, const fs::path&) { return "reproduce --resume --out " + q(p.parent_path()); },
+       "c/campaign.json"},
+      {"reproduce_report", 16u << 20,
+       [](const fs::path& p, const fs::path&) { return "reproduce --report-only --out " + q(p.parent_path()); },
+       "c/campaign.json"},
       {"analyze_metrics", 16u << 20,
        [](const fs::path& p, const fs::path&) { return "analyze --mn-shape " + q(p.parent_path()); }, "metrics.json"},
   };

@@ -114,7 +114,8 @@ rp::Settings settings_of(const Options& o) {
 
 int run(const Options& o) {
   if (o.report_only) {
-    if (!fs::is_regular_file(fs::path(o.out) / "campaign.json"))
+    std::error_code ec;  // another kind of file is named by the campaign reader
+    if (!fs::exists(fs::symlink_status(fs::path(o.out) / "campaign.json", ec)))
       throw UserError("--report-only: " + (fs::path(o.out) / "campaign.json").string() +
                       " does not exist: run the campaign first (animat reproduce --out DIR)");
     const scenes::DirectoryLock lock(o.out);

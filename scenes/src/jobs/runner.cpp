@@ -55,7 +55,9 @@ std::vector<std::uint64_t> run_directories(const fs::path& out, const std::strin
     if (n.rfind("run_", 0) != 0 || n.size() == 4 || (n.size() > 5 && n[4] == '0')) continue;
     std::uint64_t seed = 0;
     const auto r = std::from_chars(n.data() + 4, n.data() + n.size(), seed);
-    if (r.ec == std::errc() && r.ptr == n.data() + n.size() && fs::is_regular_file(e.path() / file, ec))
+    // Any kind of entry: a FIFO or a directory as best.json is then refused by its reader, naming it,
+    // rather than the run passed over in silence.
+    if (r.ec == std::errc() && r.ptr == n.data() + n.size() && fs::exists(fs::symlink_status(e.path() / file, ec)))
       seeds.push_back(seed);
   }
   std::sort(seeds.begin(), seeds.end());
