@@ -565,10 +565,22 @@ TEST(SceneProblem, GenomeSceneFileReadsBackAsTheGenomesNetwork) {
   check(stage_spec("oscillator_bio"), 0.37);
   check(stage_spec("coupling_bio"), 0.3);
   check(stage_spec("feedback"), 0.7);
-  // Evolved on a scene of its own, its network would be written over another base: refused.
-  EXPECT_THROW(
-      genome_scene_toml(file_of(stage_spec("oscillator_bio", {"drive.global=0.5"}), ga::Genome(13, 0.5)), "best.json"),
-      SceneError);
+  // Evolved with --set overrides: they are keys of the scene, read back with their values and types.
+  const StageSpec stiff = stage_spec("coupling_bio", {"muscle.trunk.alpha=0.0099", "muscle.trunk.gamma=50",
+                                                      "mechanics.backend=reference", "drive.extra=.25"});
+  check(stiff, 0.3);
+  const GenomeFile f = file_of(stiff, ga::Genome(stage_genes(stiff).size(), 0.3));
+  const Scene back =
+      parse_scene(genome_scene_toml(f, "best.json"), (test::source_dir() / "scenes" / "genomes" / "x.toml").string());
+  EXPECT_EQ(back.body.trunk_muscle.alpha_nm, 0.0099);
+  EXPECT_EQ(back.body.trunk_muscle.gamma, 50.0);
+  EXPECT_EQ(back.backend, engine::Backend::Reference);
+  EXPECT_EQ(back.drive.extra, 0.25);
+  // Overrides of the network itself, or of a table entry, cannot sit beside the evolved network.
+  for (const char* o : {"neural.segments=1", "neural.connections[0].weight=0.5"})
+    EXPECT_THROW(genome_scene_toml(file_of(stage_spec("oscillator_bio", {o}), ga::Genome(13, 0.5)), "best.json"),
+                 SceneError)
+        << o;
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "animat/scenes/problem.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -485,10 +486,37 @@ std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
     throw SceneError(name + ": stage " + file.stage + ": " + why);
   // The network alone fits only the scene it was evolved on; a scene of the user's own is not in
   // the shipped folder to be named as a base.
-  if (file.spec.scene_file.empty() || !file.spec.overrides.empty())
+  if (file.spec.scene_file.empty())
     throw SceneError(name +
-                     ": spec: the genome was evolved on a scene of its own (--scene or --set); only a genome "
-                     "evolved on the stage's built-in scene can be written as a scene based on it");
+                     ": spec: the genome was evolved on a scene of its own (--scene); only a genome evolved on "
+                     "the stage's built-in scene, with or without --set, can be written as a scene based on it");
+  // Its --set overrides become keys of the scene (dotted keys, before the network's tables), each
+  // value in TOML's form: the scene it evolved on is the base with them.
+  std::string keys;
+  for (const std::string& o : file.spec.overrides) {
+    const auto eq = o.find('=');
+    const std::string key = o.substr(0, eq), text = eq == std::string::npos ? "" : o.substr(eq + 1);
+    if (key.rfind("neural.", 0) == 0 || key.find('[') != std::string::npos)
+      throw SceneError(name + ": spec.overrides: " + o +
+                       ": an override of the network or of a table entry cannot be written beside the evolved "
+                       "network; only the other keys can");
+    std::string value = text;
+    double number = 0.0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), number);
+    if (text == "true" || text == "false" || (!text.empty() && text.front() == '[')) {
+      value = text;
+    } else if (ec == std::errc() && end == text.data() + text.size() && std::isfinite(number)) {
+      char shortest[32];  // the shortest text that reads back as the same double (TOML reads it)
+      value.assign(shortest, std::to_chars(shortest, shortest + sizeof shortest, number).ptr);
+    } else {
+      const std::string bare =
+          text.size() >= 2 && text.front() == '"' && text.back() == '"' ? text.substr(1, text.size() - 2) : text;
+      value = "\"";
+      for (char c : bare) value += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
+      value += "\"";
+    }
+    keys += key + " = " + value + "\n";
+  }
   const Scene s = scene_for_genome(file);
   char buf[160];
   std::snprintf(buf, sizeof buf, "seed %llu, generation %llu, fitness %.6g", static_cast<unsigned long long>(file.seed),
@@ -500,6 +528,7 @@ std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
                   "(docs/evolution.md).\n";
   t += "base = \"" + file.spec.scene_file + "\"\n";
   t += "description = \"Evolved " + file.stage + " controller (" + buf + ")\"\n";
+  if (!keys.empty()) t += "# The --set overrides it evolved with.\n" + keys;
   return t + network_toml(s.cpg);
 }
 
