@@ -86,7 +86,7 @@ TEST(LongReproduction, ChainExtraDriveSetsTheLag) {
   EXPECT_NEAR(fast.oscillation.phase_lag_per_segment, 0.0059, kLagTol);
 }
 
-// Closed loop (issue 3, paper §2): more extra drive shortens the body wave, and from a wave of
+// Closed loop (paper §2): more extra drive shortens the body wave, and from a wave of
 // about 1.8 body lengths down to 0.8 the lamprey swims faster the shorter its wave.
 TEST(LongReproduction, ClosedLoopMoreExtraShortensTheWaveAndSpeedsUp) {
   const auto p = sweep(shipped("lamprey_swim.toml"), "drive.extra=0.2:0.6:0.1");
@@ -104,7 +104,7 @@ TEST(LongReproduction, ClosedLoopMoreExtraShortensTheWaveAndSpeedsUp) {
   EXPECT_LT(*p.back().wavelength_body_lengths, 0.9);
 }
 
-// Closed loop (issue 3): the speed rises with the global drive over a range. At extra 0.3 it does
+// Closed loop: the speed rises with the global drive over a range. At extra 0.3 it does
 // from 0.5 to 0.7 (below 0.5 the fixed extra is a larger share of the drive, the lag grows and
 // the speed is higher still; docs/reproduction.md §4 shows the whole curve).
 TEST(LongReproduction, ClosedLoopSpeedRisesWithGlobalDriveFrom05To07) {
@@ -136,7 +136,7 @@ TEST(LongReproduction, ClosedLoopSpeedsMatchModelSection10) {
   }
 }
 
-// ODE against the reference mechanics on the lamprey swim (issue 3): speeds within 2 %.
+// ODE against the reference mechanics on the lamprey swim: speeds within 2 %.
 TEST(LongReproduction, OdeAndReferenceSwimAtTheSameSpeed) {
   const auto ode = run(shipped("lamprey_swim.toml", {"mechanics.backend=ode"}));
   const auto ref = run(shipped("lamprey_swim.toml", {"mechanics.backend=reference"}));

@@ -1,4 +1,4 @@
-// The 100-segment Ekeberg chain (paper §2-2.4, section 10; issue 2 "What it must show").
+// The 100-segment Ekeberg chain (paper §2-2.4, section 10).
 #include <gtest/gtest.h>
 
 #include <algorithm>

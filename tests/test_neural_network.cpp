@@ -172,7 +172,7 @@ TEST(Network, ChainLayout) {
   EXPECT_EQ(cpg.network().find_block("nope"), -1);
 }
 
-// Issue 2: the optimised network matches the plain reference to 1e-12 over 10 000 steps, with
+// The optimised network matches the plain reference to 1e-12 over 10 000 steps, with
 // drive, extra drive, asymmetry and edge cells all active, for every update kernel the CPU has.
 TEST(Network, OptimisedMatchesReference) {
   const Cpg cpg = build_cpg(chain_with_edge_cells());

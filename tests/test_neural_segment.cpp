@@ -1,4 +1,4 @@
-// One isolated Ekeberg segment (Ekeberg 1993 check, issue 2 "What it must show").
+// One isolated Ekeberg segment (the Ekeberg 1993 check).
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -1,4 +1,4 @@
-// The closed loop of issue 3: Ekeberg's CPG driving the lamprey body in water, on both backends.
+// The closed loop: Ekeberg's CPG driving the lamprey body in water, on both backends.
 #include <gtest/gtest.h>
 
 #include <cmath>

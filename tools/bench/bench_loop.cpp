@@ -2,7 +2,7 @@
 // the 10-link lamprey in water, 10 s at the scene's dt = 1 ms = 10 000 steps), no trace, through
 // scenes::Experiment exactly as `animat simulate` runs it, on ODE and on the reference backend;
 // the *_dt_0_5ms variants run it at the neural scenes' 0.5 ms (20 000 steps) for comparison.
-// Counters: rtf_cpu / rtf_wall = simulated seconds per CPU / wall second (issue 3: ≥ 100 with
+// Counters: rtf_cpu / rtf_wall = simulated seconds per CPU / wall second (the target: ≥ 100 with
 // ODE), us_per_step. BM_LoopStages runs the same Experiment with a clock read after each stage to
 // give the per-stage split (the clock reads add ~0.1 µs per step, so its total is a little above
 // BM_LoopEvaluation's); it checks it reproduces the Experiment's result bit for bit.

@@ -248,7 +248,7 @@ void add_simulation_specs(std::vector<KeySpec>& s) {
                      [](Scene& x) -> double& { return x.initial.kick_left; }));
 }
 
-// These names are fixed by issue 2 so scripts can rely on them.
+// These names are fixed so scripts can rely on them.
 void add_drive_specs(std::vector<KeySpec>& s) {
   s.push_back(number("drive.global", "-", {0, 10}, "[I] docs/reproduction.md",
                      "tonic brainstem drive to every segment, both sides",
@@ -423,7 +423,7 @@ void add_feet_specs(std::vector<KeySpec>& s) {
                      [](Scene& x) -> double& { return x.body.feet.stance_margin; }));
 }
 
-// Key names fixed by issue 3: muscle.trunk.alpha|beta|gamma|delta, muscle.limb.*.
+// Key names fixed so scripts can rely on them: muscle.trunk.alpha|beta|gamma|delta, muscle.limb.*.
 void add_muscle_specs(std::vector<KeySpec>& s) {
   for (const char* which : {"trunk", "limb"}) {
     const bool trunk = std::string(which) == "trunk";
