@@ -226,7 +226,8 @@ TEST(CliReproduce, AStaleRunIsReportedAndRedoneOnlyWhenAsked) {
   const json redone = json::parse(test::read_file(dir / "coupling/run_1/best.json"));
   EXPECT_EQ(redone.at("spec").at("from_genome"), test::read_file(input));
   EXPECT_EQ(test::read_file(dir / "coupling/run_2/best.json"), before.at("coupling/run_2/best.json"));
-  for (const json& n : campaign(dir).at("nodes")) EXPECT_EQ(n.at("state"), "done") << n.at("name");
+  const json done = campaign(dir);  // a named value: the loop must not outlive a temporary
+  for (const json& n : done.at("nodes")) EXPECT_EQ(n.at("state"), "done") << n.at("name");
 }
 
 TEST(CliReproduce, HelpAndBadFlags) {
