@@ -740,6 +740,40 @@ void Network::step(NetworkState& state, double dt) const {
   }
 }
 
+Network side_by_side(std::span<const Network* const> parts) {
+  NetworkBuilder b;
+  int first_block = 0, first_unit = 0;
+  for (const Network* part : parts) {
+    for (const Block& blk : part->blocks_) {
+      // A block's units share their parameters (add_block); an empty block has none to read.
+      const UnitParams params =
+          blk.count > 0 ? part->unit_params_[static_cast<std::size_t>(blk.first_unit)] : UnitParams{};
+      const double drive_w = blk.count > 0 ? part->drive_weight_[static_cast<std::size_t>(blk.first_unit)] : 0.0;
+      b.add_block(blk.label, blk.type, blk.side, blk.count, params, drive_w);
+    }
+    for (std::size_t k = 0; k < part->bands_.size(); ++k) {
+      BandProjection band = part->bands_[k];
+      band.source_block += first_block;
+      band.target_block += first_block;
+      b.add_band(band, part->band_positions_[k]);
+    }
+    for (Synapse s : part->synapses_) {
+      s.source_unit += first_unit;
+      s.target_unit += first_unit;
+      b.add_synapse(s);
+    }
+    first_block += static_cast<int>(part->blocks_.size());
+    first_unit += part->unit_count();
+  }
+  return std::move(b).build();
+}
+
+int first_unit_of_part(std::span<const Network* const> parts, std::size_t part) {
+  int first = 0;
+  for (std::size_t p = 0; p < part; ++p) first += parts[p]->unit_count();
+  return first;
+}
+
 std::string_view update_kernel_name() { return current_kernel().name; }
 
 std::vector<std::string_view> available_update_kernels() {

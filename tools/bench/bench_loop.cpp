@@ -162,12 +162,7 @@ void BM_LoopStages(benchmark::State& state, engine::Backend backend, const char*
   set_rates(state, sim_s, steps_total / static_cast<long long>(state.iterations()), wall_s);
 }
 
-// This thread's CPU time: unlike the wall clock, it does not count the time other jobs hold the core.
-double thread_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
+using bench::thread_cpu_s;
 
 // The walking stage against the lamprey swim in one run: both Experiments (lamprey_swim.toml and
 // the evolved walker, on ODE) are advanced in alternating chunks of kChunk steps, each with its

@@ -40,10 +40,13 @@ using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kBatch = 8;
 
+constexpr std::size_t kWideBatch = 32;  // BM_StageLanes: room for 16 lanes twice
+
 struct StageSetup {
   std::unique_ptr<ga::Problem> problem;
   std::vector<ga::Genome> ekeberg, random;
-  scenes::GenomeFile file;  // the Ekeberg genome's, for BM_StageSplit
+  std::vector<ga::Genome> ekeberg_wide, random_wide;  // kWideBatch genomes; random_wide starts with `random`
+  scenes::GenomeFile file;                            // the Ekeberg genome's, for BM_StageSplit
 };
 
 const StageSetup& setup(const std::string& stage) {
@@ -63,11 +66,13 @@ const StageSetup& setup(const std::string& stage) {
     s->file.genome = scenes::ekeberg_genome(spec);
     s->ekeberg.assign(kBatch, s->file.genome);
     ga::Random rng(12345);
-    for (std::size_t b = 0; b < kBatch; ++b) {
+    for (std::size_t b = 0; b < kWideBatch; ++b) {
       ga::Genome g(s->problem->dimension());
       for (double& x : g) x = rng.uniform();
-      s->random.push_back(std::move(g));
+      s->random_wide.push_back(std::move(g));
     }
+    s->random.assign(s->random_wide.begin(), s->random_wide.begin() + kBatch);
+    s->ekeberg_wide.assign(kWideBatch, s->file.genome);
     cache[i] = std::move(s);
   }
   return *cache[i];
@@ -127,6 +132,50 @@ void BM_StageEfficiency(benchmark::State& state, const char* stage) {
 }
 
 using bench::StageClock;
+using bench::thread_cpu_s;
+
+// Evaluations per second per core with `lanes` genomes evaluated together (the argument; the
+// command line's --lanes) against one at a time, in the same run: each iteration evaluates a
+// batch of kWideBatch genomes on one thread (the benchmark's own: ThreadPoolEvaluator runs a
+// 1-thread batch inline) with lanes 1 and with `lanes`, in alternating order, each timed in the
+// thread's CPU time, so other jobs on the machine do not count. Counters: evals_per_cpu_s (with
+// `lanes`), evals_per_cpu_s_lanes1, lanes_ratio = their ratio, the median of the iterations'
+// ratios. The two must give the same results bit for bit (an error otherwise).
+void BM_StageLanes(benchmark::State& state, const char* stage, bool random) {
+  const StageSetup& s = setup(stage);
+  const auto& batch = random ? s.random_wide : s.ekeberg_wide;
+  const auto lanes = static_cast<std::size_t>(state.range(0));
+  ga::ThreadPoolEvaluator one(1), together(1, lanes);
+  std::vector<double> ratio;
+  double cpu_s[2] = {0.0, 0.0};
+  bool together_first = false;
+  for (auto _ : state) {
+    double t[2] = {0.0, 0.0};
+    std::vector<ga::EvaluationResult> results[2];
+    for (int k = 0; k < 2; ++k) {
+      const int which = (k == 0) == together_first ? 1 : 0;
+      const double t0 = thread_cpu_s();
+      results[which] = (which == 1 ? together : one).evaluate(*s.problem, batch);
+      t[which] = thread_cpu_s() - t0;
+    }
+    if (results[0] != results[1]) {
+      state.SkipWithError("lanes changed a result");
+      return;
+    }
+    cpu_s[0] += t[0];
+    cpu_s[1] += t[1];
+    ratio.push_back(t[0] / t[1]);
+    together_first = !together_first;
+  }
+  std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2), ratio.end());
+  const double evals = static_cast<double>(state.iterations() * kWideBatch);
+  state.counters["lanes"] = static_cast<double>(lanes);
+  state.counters["evals_per_cpu_s"] = evals / cpu_s[1];
+  state.counters["evals_per_cpu_s_lanes1"] = evals / cpu_s[0];
+  state.counters["lanes_ratio"] = ratio[ratio.size() / 2];
+  state.SetLabel(std::string(stage) + (random ? " random" : " ekeberg") + ", backend " +
+                 (scenes::stage_named(stage).has_body() ? "reference" : "none (no body)"));
+}
 
 constexpr std::array<const char*, scenes::kStageCount> kStageNames = {"sense_pct", "neural_pct", "actuate_pct",
                                                                       "mechanics_pct", "record_pct"};
@@ -354,8 +403,20 @@ void BM_StageCapacity(benchmark::State& state, const char* stage) {
   BENCHMARK_CAPTURE(BM_StageEfficiency, stage, #stage)->MinTime(3)->UseRealTime()->Unit(benchmark::kMillisecond); \
   ANIMAT_STAGE_PAIRING(stage)
 
+// BM_StageLanes: the oscillator stages at 2 to 16 lanes; a body stage (no lanes path of its own:
+// the same one-at-a-time evaluations) at 8, once.
+void oscillator_lanes(benchmark::internal::Benchmark* b) { b->Arg(2)->Arg(4)->Arg(8)->Arg(16)->MinTime(2); }
+void body_lanes(benchmark::internal::Benchmark* b) { b->Arg(8)->Iterations(1); }
+#define ANIMAT_STAGE_LANES(stage, widths)                                          \
+  BENCHMARK_CAPTURE(BM_StageLanes, stage##_ekeberg, #stage, false)->Apply(widths); \
+  BENCHMARK_CAPTURE(BM_StageLanes, stage##_random, #stage, true)->Apply(widths)
+
 ANIMAT_STAGE_BENCH(oscillator);
 ANIMAT_STAGE_BENCH(oscillator_bio);
 ANIMAT_STAGE_BENCH(coupling);
 ANIMAT_STAGE_BENCH(coupling_bio);
 ANIMAT_STAGE_BENCH(feedback);
+
+ANIMAT_STAGE_LANES(oscillator, oscillator_lanes);
+ANIMAT_STAGE_LANES(oscillator_bio, oscillator_lanes);
+ANIMAT_STAGE_LANES(coupling, body_lanes);

@@ -7,11 +7,19 @@
 #include <array>
 #include <chrono>
 #include <cstddef>
+#include <ctime>
 
 #include "animat/engine/mechanics.hpp"
 #include "animat/scenes/loop.hpp"
 
 namespace animat::bench {
+
+// This thread's CPU time: unlike the wall clock, it does not count the time other jobs hold the core.
+inline double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 class StageClock final : public scenes::StageObserver, public engine::StepObserver {
  public:

@@ -79,6 +79,7 @@ const RegisterCommand reg{
                       "threads evaluating (shared by all runs), 1-1024; the result does not depend on it")
            ->transform(decimal_integer<std::size_t>())
            ->check(CLI::Range(1, 1024));
+       add_lanes_option(sub, o->lanes);
        sub.add_option("--max-steps", o->max_steps,
                       "bound on the steps of one evaluation's runs (duration / dt), as for animat simulate")
            ->check(CLI::Range(1.0, scenes::kMaxRepresentableSteps));

@@ -30,6 +30,7 @@ struct Options {
   std::optional<std::string> backend;
   std::vector<std::string> runs, population, children, generations;
   std::size_t threads = 1;
+  std::size_t lanes = 1;
   double max_steps = scenes::kDefaultMaxSteps;
   bool resume = false, redo_stale = false, report_only = false, render = true;
 };
@@ -128,7 +129,7 @@ int run(const Options& o) {
   }
   bool worker = false;
   const int status = evolve::run_on_evaluator(
-      "reproduce", o.threads, o.render,
+      "reproduce", o.threads, o.lanes, o.render,
       [&c](ga::Evaluator& evaluator, const scenes::jobs::JobHooks& hooks, std::size_t ranks) {
         c.invocation.ranks = ranks;
         return rp::run_campaign(c, evaluator, hooks);
@@ -180,6 +181,7 @@ const RegisterCommand reg{
                       "depend on it")
            ->transform(decimal_integer<std::size_t>())
            ->check(CLI::Range(1, 1024));
+       add_lanes_option(sub, o->lanes);
        auto* steps = sub.add_option("--max-steps", o->max_steps,
                                     "bound on the steps of one evaluation's runs (duration / dt), as for evolve")
                          ->check(CLI::Range(1.0, scenes::kMaxRepresentableSteps));

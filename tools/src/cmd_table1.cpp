@@ -21,6 +21,7 @@ struct Options {
   std::size_t generations = 10;
   std::uint64_t seed = 1;
   std::size_t threads = 2;
+  std::size_t lanes = 1;
   int ekeberg_runs = 5;
   int evolved_runs = 5;
   std::string swimming_scene;
@@ -59,7 +60,7 @@ int run(const Options& o) {
                    o.ekeberg_runs);
     const auto start = std::chrono::steady_clock::now();
     bool worker = false;
-    const int status = evolve::run_job(scenes::table1_job(b), o.threads, false, &worker);
+    const int status = evolve::run_job(scenes::table1_job(b), o.threads, o.lanes, false, &worker);
     if (status != 0 || worker) return status;
     std::fprintf(stderr, "table1: batch done in %.1f s wall\n",
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -100,6 +101,7 @@ const RegisterCommand reg{
                       "depend on it")
            ->transform(decimal_integer<std::size_t>())
            ->check(CLI::Range(1, 1024));
+       add_lanes_option(sub, o->lanes);
        sub.add_option("--ekeberg-runs", o->ekeberg_runs, "Runs from Ekeberg's controller")
            ->transform(decimal_integer<int>())
            ->check(CLI::Range(0, 50));

@@ -74,4 +74,9 @@ CLI::Option* add_integer_option(CLI::App& app, const std::string& name, T& value
   return app.add_option(name, value, help)->transform(decimal_integer<T>());
 }
 
+// --lanes K of evolve, table1 and reproduce: genomes each evaluating thread takes together
+// (ga::ThreadPoolEvaluator, the MPI evaluator), 1 to kMaxLanes; results never depend on it.
+inline constexpr std::size_t kMaxLanes = 64;
+CLI::Option* add_lanes_option(CLI::App& app, std::size_t& lanes);
+
 }  // namespace animat::tools

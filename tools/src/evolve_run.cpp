@@ -101,19 +101,20 @@ scenes::jobs::JobHooks hooks_of(Display& d, bool render) {
 #ifdef ANIMAT_HAVE_MPI
 // Under mpirun/srun: rank 0 runs the body on an MpiEvaluator; every other rank evaluates until
 // rank 0 says stop. A rank that cannot go on ends the whole job (MPI jobs are not fault tolerant).
-int run_mpi(const std::string& command, std::size_t threads, bool render, const Body& body, bool* worker) {
+int run_mpi(const std::string& command, std::size_t threads, std::size_t lanes, bool render, const Body& body,
+            bool* worker) {
   ga::mpi::Session session;
   // MPI's start-up may have put handlers of its own in place; the interrupt module's rules apply.
   scenes::install_interrupt_handlers();
   if (session.rank() != 0) {
     if (worker) *worker = true;
-    ga::mpi::serve(session, {{scenes::kStageProblemKind, scenes::stage_problem_factory()}}, threads);
+    ga::mpi::serve(session, {{scenes::kStageProblemKind, scenes::stage_problem_factory()}}, threads, lanes);
     return 0;
   }
   int status = 0;
   try {
     Display display;
-    ga::mpi::MpiEvaluator evaluator(session, threads);
+    ga::mpi::MpiEvaluator evaluator(session, threads, lanes);
     evaluator.set_interrupt_check([] { return scenes::interrupt_signal() != 0; });
     status = body(evaluator, hooks_of(display, render), static_cast<std::size_t>(session.size()));
     if (status == 0) return 0;  // the evaluator tells the workers to stop; Session finalises
@@ -131,21 +132,22 @@ int run_mpi(const std::string& command, std::size_t threads, bool render, const 
 
 }  // namespace
 
-int run_on_evaluator(const std::string& command, std::size_t threads, bool render, const Body& body, bool* worker) {
+int run_on_evaluator(const std::string& command, std::size_t threads, std::size_t lanes, bool render, const Body& body,
+                     bool* worker) {
   if (worker) *worker = false;
 #ifdef ANIMAT_HAVE_MPI
-  if (ga::mpi::launched_by_mpi_launcher()) return run_mpi(command, threads, render, body, worker);
+  if (ga::mpi::launched_by_mpi_launcher()) return run_mpi(command, threads, lanes, render, body, worker);
 #else
   (void)command;
 #endif
   Display display;
-  ga::ThreadPoolEvaluator evaluator(threads);
+  ga::ThreadPoolEvaluator evaluator(threads, lanes);
   return body(evaluator, hooks_of(display, render), 1);
 }
 
-int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker) {
+int run_job(const scenes::jobs::Job& job, std::size_t threads, std::size_t lanes, bool render, bool* worker) {
   return run_on_evaluator(
-      job.command, threads, render,
+      job.command, threads, lanes, render,
       [&job](ga::Evaluator& evaluator, const scenes::jobs::JobHooks& hooks, std::size_t) {
         return scenes::jobs::run_job(job, evaluator, hooks);
       },
@@ -202,7 +204,7 @@ int run_evolve(const EvolveOptions& o) {
         "--stage, --scene, --from, --set and --setting need --seed (without it, --resume continues every run "
         "from its own checkpoint)");
   }
-  return run_job(job, o.threads, o.render);
+  return run_job(job, o.threads, o.lanes, o.render);
 }
 
 }  // namespace animat::tools::evolve

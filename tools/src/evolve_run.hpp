@@ -15,10 +15,11 @@
 namespace animat::tools::evolve {
 
 // Runs `job` evaluating on `threads` threads (under mpirun/srun: rank 0 runs it, every rank
-// evaluates on `threads` threads, and ranks other than 0 return 0 when it ends). `render`: at the
+// evaluates on `threads` threads, and ranks other than 0 return 0 when it ends), each taking
+// `lanes` genomes at a time evaluated together (--lanes; the results do not depend on it). `render`: at the
 // end of each run fitness.png, and best_strip.png for a stage with a body. Returns the runner's
 // status (0, or 128 + signal); `worker` (if given) is set on the MPI ranks that only evaluated.
-int run_job(const scenes::jobs::Job& job, std::size_t threads, bool render, bool* worker = nullptr);
+int run_job(const scenes::jobs::Job& job, std::size_t threads, std::size_t lanes, bool render, bool* worker = nullptr);
 
 // What runs on the evaluator: one job (run_job), or several in turn (animat reproduce). `ranks`
 // is the number of processes evaluating (1 without an MPI launcher).
@@ -26,7 +27,7 @@ using Body = std::function<int(ga::Evaluator& evaluator, const scenes::jobs::Job
 // run_job's evaluator, display and pictures around any body: under mpirun/srun `body` runs on rank
 // 0 and every other rank evaluates until it ends (and returns 0 with `worker` set). `command`
 // names the command in rank 0's error line.
-int run_on_evaluator(const std::string& command, std::size_t threads, bool render, const Body& body,
+int run_on_evaluator(const std::string& command, std::size_t threads, std::size_t lanes, bool render, const Body& body,
                      bool* worker = nullptr);
 
 // The options of `animat evolve` (and of the Python module's animat.evolve), as given.
@@ -41,6 +42,7 @@ struct EvolveOptions {
   bool runs_given = false;
   scenes::jobs::GivenSettings given;
   std::size_t threads = 1;
+  std::size_t lanes = 1;  // genomes a thread evaluates together (ga::ThreadPoolEvaluator)
   double max_steps = scenes::kDefaultMaxSteps;
   std::string out;
   bool resume = false;

@@ -153,7 +153,9 @@ void Session::abort(int code) const {
   std::exit(code);
 }
 
-MpiEvaluator::MpiEvaluator(const Session& session, std::size_t threads) : size_(session.size()) {
+MpiEvaluator::MpiEvaluator(const Session& session, std::size_t threads, std::size_t lanes)
+    : size_(session.size()), lanes_(lanes) {
+  if (lanes == 0) throw MpiError("MpiEvaluator: lanes must be at least 1");
   if (session.rank() != 0)
     throw MpiError("MpiEvaluator belongs on rank 0; rank " + std::to_string(session.rank()) + " calls serve()");
   if (threads == 0 && size_ == 1) throw MpiError("MpiEvaluator: 0 threads on rank 0 needs other ranks to evaluate");
@@ -189,7 +191,8 @@ std::string MpiEvaluator::description() const {
     per_rank += " threads";
   }
   return std::to_string(size_) + (size_ == 1 ? " MPI rank × " : " MPI ranks × ") + per_rank + " (" +
-         std::to_string(total) + " evaluating threads)";
+         std::to_string(total) + " evaluating threads)" +
+         (lanes_ == 1 ? "" : " × " + std::to_string(lanes_) + " lanes");
 }
 
 std::uint64_t MpiEvaluator::send_problem(const Problem& problem) {
@@ -220,14 +223,14 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
   if (stopped_) throw MpiError("MPI evaluator: used after shutdown");
   const std::size_t n = genomes.size();
   if (n == 0) return {};
-  if (size_ == 1) return ThreadPoolEvaluator(threads_[0]).evaluate(problem, genomes);
+  if (size_ == 1) return ThreadPoolEvaluator(threads_[0], lanes_).evaluate(problem, genomes);
 
   const std::uint64_t problem_id = send_problem(problem);
   const bool safe = problem.thread_safe();
   std::vector<EvaluationResult> results(n);
 
-  // One queue of indices for rank 0's threads (one genome at a time) and the workers (a chunk of
-  // as many genomes as they have threads), handed out in increasing order.
+  // One queue of indices for rank 0's threads (`lanes` genomes at a time) and the workers (a chunk
+  // of `lanes` genomes per thread they have), handed out in increasing order.
   std::atomic<std::size_t> next{0};
   std::atomic<bool> halt{false};
   auto claim = [&](std::size_t count) -> std::pair<std::size_t, std::size_t> {
@@ -244,8 +247,10 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
   for (std::size_t t = 0; t < local_threads; ++t) {
     local.emplace_back([&, t] {
       try {
-        for (auto [first, end] = claim(1); first < end; std::tie(first, end) = claim(1))
-          results[first] = evaluate_guarded(problem, genomes[first]);
+        for (auto [first, end] = claim(lanes_); first < end; std::tie(first, end) = claim(lanes_)) {
+          auto r = evaluate_guarded(problem, genomes.subspan(first, end - first));
+          std::move(r.begin(), r.end(), results.begin() + static_cast<std::ptrdiff_t>(first));
+        }
       } catch (...) {
         local_errors[t] = std::current_exception();
         halt.store(true);
@@ -265,7 +270,7 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
     auto& chunk_time = last_chunk_time_;
     int busy = 0;
     auto dispatch = [&](int w) {
-      const std::size_t chunk = safe ? std::max<std::size_t>(1, threads_[static_cast<std::size_t>(w)]) : 1;
+      const std::size_t chunk = (safe ? std::max<std::size_t>(1, threads_[static_cast<std::size_t>(w)]) : 1) * lanes_;
       const auto [first, end] = claim(chunk);
       if (first >= end) return;
       WorkMessage m{
@@ -305,12 +310,13 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
   return results;
 }
 
-void serve(const Session& session, const FactoryRegistry& factories, std::size_t threads) {
+void serve(const Session& session, const FactoryRegistry& factories, std::size_t threads, std::size_t lanes) {
   if (!session.active() || session.rank() == 0) throw MpiError("serve() runs on the worker ranks of an MPI job");
   if (threads == 0) throw MpiError("serve(): threads must be at least 1");
+  if (lanes == 0) throw MpiError("serve(): lanes must be at least 1");
   gather_threads(threads, session.size());
   std::map<std::uint64_t, std::unique_ptr<Problem>> problems;
-  const ThreadPoolEvaluator evaluator_prototype(threads);
+  const ThreadPoolEvaluator evaluator_prototype(threads, lanes);
   std::chrono::steady_clock::duration chunk_time{};  // of the last chunk evaluated
   for (;;) {
     const MPI_Status status = wait_for(0, MPI_ANY_TAG, sleep_cap(chunk_time));

@@ -5,8 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <utility>
 
+#include "animat/scenes/controller.hpp"
 #include "animat/scenes/experiment.hpp"
+#include "animat/scenes/interrupt.hpp"
+#include "animat/neural/cpg.hpp"
 #include "animat/scenes/fitness.hpp"
 
 namespace animat::scenes {
@@ -15,6 +20,13 @@ void StageModel::check_size(std::span<const double> genome) const {
   if (genome.size() != genes_.size())
     throw SceneError(evolution::stage_error(spec_.stage, "genome has " + std::to_string(genome.size()) +
                                                              " genes, the stage " + std::to_string(genes_.size())));
+}
+
+std::vector<ga::EvaluationResult> StageModel::evaluate_lanes(std::span<const ga::Genome> genomes) const {
+  std::vector<ga::EvaluationResult> out;
+  out.reserve(genomes.size());
+  for (const auto& g : genomes) out.push_back(evaluate(g));
+  return out;
 }
 
 void EvolutionStage::apply_controller(Scene& scene, const Scene& evolved) const {
@@ -97,6 +109,37 @@ void apply_network(Scene& scene, const Scene& from) {
   }
 }
 
+namespace {
+
+// Each interneuron type's largest output so far (EIN, CIN, LIN; MNs and walking units are not
+// counted), from the outputs of the network's units (output[i]: unit i).
+void track_peaks(const neural::Network& net, const double* output, std::array<double, 3>& peak) {
+  for (const auto& b : net.blocks()) {
+    const auto t = static_cast<std::size_t>(b.type);
+    if (t >= peak.size()) continue;  // an MN or a walking unit
+    for (int u = b.first_unit; u < b.first_unit + b.count; ++u) peak[t] = std::max(peak[t], output[u]);
+  }
+}
+
+// Whether some MN has not burst once by the check time.
+bool some_mn_silent(const neural::OscillationMetrics& o) {
+  const auto& bursts = o.bursts_by_channel;
+  return bursts.empty() || *std::min_element(bursts.begin(), bursts.end()) == 0;
+}
+
+// A run stopped at the check time t_s.
+void stop_early(Run& r, const Scene& scene, const ExperimentResult& partial, bool silent, double t_s) {
+  r.summary = summarise(scene, partial);
+  if (silent) {
+    r.summary.oscillating = false;
+    if (r.summary.reason.empty()) r.summary.reason = "an MN had not burst by the check time";
+  }
+  r.stopped_early = true;
+  r.simulated_s = t_s;
+}
+
+}  // namespace
+
 Run run_scene(const Scene& scene, bool track_interneurons) {
   Experiment e(scene);
   e.start();
@@ -107,34 +150,178 @@ Run run_scene(const Scene& scene, bool track_interneurons) {
   const neural::NetworkState* state = net ? e.controller().network_state() : nullptr;
   while (e.advance()) {
     if (state && e.time_s() >= scene.analysis.settle_s)
-      for (const auto& b : net->blocks()) {
-        const auto t = static_cast<std::size_t>(b.type);
-        if (t >= r.peak_interneuron_output.size()) continue;  // an MN or a walking unit
-        for (int u = b.first_unit; u < b.first_unit + b.count; ++u)
-          r.peak_interneuron_output[t] = std::max(r.peak_interneuron_output[t], state->output[u]);
-      }
+      track_peaks(*net, state->output.data(), r.peak_interneuron_output);
     if (checked || e.time_s() < check_s) continue;
     checked = true;
     ExperimentResult partial = e.result();
     if (partial.diverged) break;
-    const auto& bursts = partial.oscillation.bursts_by_channel;
-    const bool silent = bursts.empty() || *std::min_element(bursts.begin(), bursts.end()) == 0;
+    const bool silent = some_mn_silent(partial.oscillation);
     const bool stopped =
         e.closed_loop() && partial.locomotion && partial.locomotion->speed_m_s < fitness::kStoppedSpeedMS;
     if (silent || stopped) {
-      r.summary = summarise(e.scene(), partial);
-      if (silent) {
-        r.summary.oscillating = false;
-        if (r.summary.reason.empty()) r.summary.reason = "an MN had not burst by the check time";
-      }
-      r.stopped_early = true;
-      r.simulated_s = e.time_s();
+      stop_early(r, e.scene(), partial, silent, e.time_s());
       return r;
     }
   }
   r.summary = summarise(e.scene(), e.result());
   r.simulated_s = e.time_s();
   return r;
+}
+
+namespace {
+
+// One lane of run_in_lanes: its network (built once, from its first scene) and the run in progress,
+// kept as Experiment keeps a neural-only run (its step count, time = steps · dt, the analyzer fed
+// after every step and at t = 0).
+struct Lane {
+  LaneRuns* work = nullptr;
+  std::optional<neural::Cpg> cpg;
+  Scene scene;
+  std::optional<neural::BurstAnalyzer> analyzer;
+  std::vector<double> mn;  // the analyzer's sample: MN outputs, left and right per segment
+  long long step = 0, total_steps = 0;
+  double check_s = 0.0;
+  bool checked = false;
+  Run run;
+  int first_unit = 0;  // in the network of the lanes
+};
+
+// The lane's initial state (drive plan, kick) as its own controller makes it, into the lanes' state.
+void start_state(const Lane& l, neural::NetworkState& state) {
+  const LampreyController c(*l.cpg, l.scene.drive, l.scene.initial.kick_left);
+  const neural::NetworkState& s = *c.network_state();
+  const auto f = static_cast<std::ptrdiff_t>(l.first_unit);
+  for (auto [from, to] : {std::pair{&s.xi_exc, &state.xi_exc},
+                          {&s.xi_inh, &state.xi_inh},
+                          {&s.adaptation, &state.adaptation},
+                          {&s.output, &state.output},
+                          {&s.drive, &state.drive},
+                          {&s.external, &state.external}})
+    std::copy(from->begin(), from->end(), to->begin() + f);
+}
+
+void record(Lane& l, const double* output) {
+  interleave_mn_outputs(*l.cpg, output + l.first_unit, l.mn);
+  l.analyzer->add_sample(static_cast<double>(l.step) * l.scene.simulation.dt_s, l.mn.data());
+}
+
+// Takes the lane's next scene and starts its run; false when the lane is done.
+bool next_run(Lane& l) {
+  std::optional<Scene> s = l.work->next();
+  if (!s) return false;
+  if (s->closed_loop() || s->controller != ControllerKind::Lamprey)
+    throw std::invalid_argument("run_in_lanes: a scene with a body or another controller");
+  if (!l.cpg) {
+    l.cpg = neural::build_cpg(s->cpg);
+    l.mn.resize(2 * static_cast<std::size_t>(l.cpg->segments()));
+  } else if (s->cpg.segments != l.cpg->segments()) {
+    throw std::invalid_argument("run_in_lanes: a lane's scenes build different networks");
+  }
+  l.scene = std::move(*s);
+  l.analyzer.emplace(l.cpg->segments(), l.scene.analysis);
+  l.step = 0;
+  l.total_steps = std::llround(l.scene.simulation.duration_s / l.scene.simulation.dt_s);
+  if (l.total_steps <= 0) throw std::invalid_argument("run_in_lanes: a run of no steps");
+  l.check_s = check_time(l.scene);
+  l.checked = false;
+  l.run = Run{};
+  return true;
+}
+
+ExperimentResult lane_result(const Lane& l) {
+  ExperimentResult r;
+  r.steps = l.step;
+  r.simulated_s = static_cast<double>(l.step) * l.scene.simulation.dt_s;
+  r.oscillation = l.analyzer->finish();
+  return r;
+}
+
+}  // namespace
+
+void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
+  std::vector<Lane> lanes(work.size());
+  for (std::size_t k = 0; k < lanes.size(); ++k) lanes[k].work = work[k];
+  std::vector<Lane*> live;  // the lanes in the network, in its order
+  for (Lane& l : lanes)
+    if (next_run(l)) live.push_back(&l);
+  neural::Network net;
+  neural::NetworkState state;
+  // The network of the live lanes, each lane's units copied from the previous state (`carry`:
+  // their first unit there) or set to its run's initial state.
+  auto rebuild = [&](const std::vector<int>& carry) {
+    std::vector<const neural::Network*> parts;
+    for (const Lane* l : live) parts.push_back(&l->cpg->network());
+    neural::Network next_net = neural::side_by_side(parts);
+    neural::NetworkState next_state = next_net.initial_state();
+    for (std::size_t k = 0; k < live.size(); ++k) {
+      Lane& l = *live[k];
+      const int first = neural::first_unit_of_part(parts, k);
+      if (carry[k] < 0) {
+        l.first_unit = first;
+        start_state(l, next_state);
+        record(l, next_state.output.data());
+        continue;
+      }
+      const auto n = static_cast<std::ptrdiff_t>(l.cpg->network().unit_count());
+      for (auto [from, to] : {std::pair{&state.xi_exc, &next_state.xi_exc},
+                              {&state.xi_inh, &next_state.xi_inh},
+                              {&state.adaptation, &next_state.adaptation},
+                              {&state.output, &next_state.output},
+                              {&state.drive, &next_state.drive},
+                              {&state.external, &next_state.external}})
+        std::copy_n(from->begin() + carry[k], n, to->begin() + first);
+      l.first_unit = first;
+    }
+    net = std::move(next_net);
+    state = std::move(next_state);
+  };
+  if (live.empty()) return;
+  rebuild(std::vector<int>(live.size(), -1));
+  const double dt = live.front()->scene.simulation.dt_s;
+  while (!live.empty()) {
+    check_interrupt();
+    net.step(state, dt);
+    bool gone = false;
+    for (Lane* lp : live) {
+      Lane& l = *lp;
+      if (l.scene.simulation.dt_s != dt) throw std::invalid_argument("run_in_lanes: lanes of different dt");
+      ++l.step;
+      record(l, state.output.data());
+      const double t = static_cast<double>(l.step) * l.scene.simulation.dt_s;
+      bool ended = l.step >= l.total_steps;
+      if (ended) {
+        l.run.summary = summarise(l.scene, lane_result(l));
+        l.run.simulated_s = t;
+      } else {
+        if (track_interneurons && t >= l.scene.analysis.settle_s)
+          track_peaks(l.cpg->network(), state.output.data() + l.first_unit, l.run.peak_interneuron_output);
+        if (!l.checked && t >= l.check_s) {
+          l.checked = true;
+          const ExperimentResult partial = lane_result(l);
+          if (some_mn_silent(partial.oscillation)) {
+            stop_early(l.run, l.scene, partial, true, t);
+            ended = true;
+          }
+        }
+      }
+      if (!ended) continue;
+      l.work->take(std::move(l.run));
+      if (next_run(l)) {
+        start_state(l, state);
+        record(l, state.output.data());
+      } else {
+        l.work = nullptr;
+        gone = true;
+      }
+    }
+    if (!gone) continue;
+    std::vector<int> carry;
+    std::vector<Lane*> still;
+    for (Lane* l : live)
+      if (l->work) still.push_back(l), carry.push_back(l->first_unit);
+    live = std::move(still);
+    rebuild(carry);
+  }
 }
 
 ga::EvaluationResult diverged(const Run& r, Metrics m, const std::string& where) {

@@ -71,6 +71,22 @@ struct Run {
 };
 Run run_scene(const Scene& scene, bool track_interneurons = false);
 
+// Runs of neural-only lamprey scenes (no body) stepped together, one lane each, in one network
+// (neural::side_by_side) and one step, every Run bit for bit the one run_scene gives alone. A
+// lane's runs follow one another: when one ends (at its duration, or stopped early at the check
+// time) the lane's next() gives the next scene, or nullopt when the lane is done, and the network
+// is rebuilt without it. Every scene of one lane must build the same network (the same
+// neural.* keys: they differ in drive, run lengths or analysis) and every lane the same
+// simulation.dt_s; otherwise, and for a scene with a body or another controller, throws
+// std::invalid_argument (a caller falls back to run_scene).
+class LaneRuns {
+ public:
+  virtual ~LaneRuns() = default;
+  virtual std::optional<Scene> next() = 0;
+  virtual void take(Run run) = 0;
+};
+void run_in_lanes(std::span<LaneRuns* const> lanes, bool track_interneurons = false);
+
 // The failed result of a run that diverged at `where`, with the metrics measured so far.
 ga::EvaluationResult diverged(const Run& r, Metrics m, const std::string& where);
 std::string drive_label(double v);  // "0.4"
@@ -138,6 +154,8 @@ class OscillatorRunsModel : public LampreyModel {
  public:
   OscillatorRunsModel(StageSpec spec, Scene base, std::vector<GeneSpec> genes, bool count_connections);
   Scene reference_scene(std::span<const double> genome) const final;
+  // The genomes' runs in lanes (run_in_lanes): each lane one genome's drive levels.
+  std::vector<ga::EvaluationResult> evaluate_lanes(std::span<const ga::Genome> genomes) const final;
 
  protected:
   ga::EvaluationResult run(const Scene& scene) const final;

@@ -3,6 +3,8 @@
 // one segment at four drive levels. docs/evolution.md section 2.1.
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <optional>
 
 #include "animat/scenes/fitness.hpp"
 #include "common.hpp"
@@ -187,53 +189,104 @@ void check_one_segment(const Scene& base, const StageSpec& spec) {
 }
 
 namespace {
-// The four drive levels, stopped once two oscillating levels are out of reach.
+// One genome's evaluation: the four drive levels, stopped once two oscillating levels are out of
+// reach. Its runs are asked for one after the other (next, take), so that run_scene and
+// run_in_lanes give the same decisions and the same result.
+class OscillatorLevels final : public LaneRuns {
+ public:
+  OscillatorLevels(const Scene& s0, bool count_connections, const fitness::OscillatorFitnessParams& params)
+      : s0_(s0), count_connections_(count_connections), params_(params) {}
+
+  std::optional<Scene> next() override {
+    // Fewer than two oscillating levels score 0 whatever the rest do: stop.
+    if (failed_ || k_ >= levels_.size() || oscillating_ + static_cast<int>(levels_.size() - k_) < 2)
+      return std::nullopt;
+    Scene s = s0_;
+    s.drive.global = fitness::kOscillatorDrives[k_];
+    return s;
+  }
+
+  void take(Run r) override {
+    ++run_count_;
+    early_ += r.stopped_early ? 1 : 0;
+    if (r.summary.diverged) {
+      Metrics m;
+      failed_ = diverged(r, std::move(m), "drive " + drive_label(fitness::kOscillatorDrives[k_]));
+      return;
+    }
+    levels_[k_] = {r.summary.oscillating, r.summary.frequency_hz, r.summary.lr_phase};
+    if (r.summary.oscillating)
+      for (size_t t = 0; t < peak_.size(); ++t) peak_[t] = std::max(peak_[t], r.peak_interneuron_output[t]);
+    const bool usable = r.summary.oscillating &&
+                        (params_.max_frequency_hz <= 0.0 || r.summary.frequency_hz <= params_.max_frequency_hz);
+    oscillating_ += usable ? 1 : 0;
+    ++k_;
+  }
+
+  ga::EvaluationResult result() const {
+    if (failed_) return *failed_;
+    Metrics m;
+    m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
+    std::size_t connections = 0;
+    for (const auto& c : s0_.cpg.connections) connections += c.weight != 0.0 ? 1 : 0;
+    const int interneurons = wired_interneurons(s0_);
+    const int firing_types =
+        static_cast<int>(std::count_if(peak_.begin(), peak_.end(), [](double u) { return u > kFiringOutput; }));
+    const auto sc = fitness::score_oscillator(levels_, connections, count_connections_, firing_types, params_);
+    for (size_t k = 0; k < levels_.size(); ++k)
+      m.emplace_back("f_hz@" + drive_label(fitness::kOscillatorDrives[k]),
+                     levels_[k].oscillating ? levels_[k].frequency_hz : 0.0);
+    m.emplace_back("oscillating_levels", sc.oscillating_levels);
+    m.emplace_back("range_hz", sc.range_hz);
+    m.emplace_back("connections", static_cast<double>(connections));
+    m.emplace_back("interneurons", static_cast<double>(interneurons));
+    m.emplace_back("active_interneurons", static_cast<double>(2 * firing_types));
+    m.emplace_back("fit_antiphase", sc.fit_antiphase);
+    m.emplace_back("fit_range", sc.fit_range);
+    m.emplace_back("fit_few", sc.fit_few);
+    m.emplace_back("runs", static_cast<double>(run_count_));
+    m.emplace_back("stopped_early", static_cast<double>(early_));
+    return {sc.fitness, std::move(m), false, ""};
+  }
+
+ private:
+  const Scene& s0_;
+  bool count_connections_;
+  const fitness::OscillatorFitnessParams& params_;
+  std::array<fitness::OscillatorLevel, fitness::kOscillatorDrives.size()> levels_{};
+  std::size_t k_ = 0;
+  int oscillating_ = 0;
+  size_t run_count_ = 0, early_ = 0;
+  std::array<double, kInterneurons.size()> peak_{};  // each type's largest output at an oscillating level
+  std::optional<ga::EvaluationResult> failed_;
+};
+
 ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections,
                                          const fitness::OscillatorFitnessParams& params) {
-  Metrics m;
-  m.reserve(24);  // also keeps GCC 12 from a false -Warray-bounds on the first emplace_back
-  std::size_t connections = 0;
-  for (const auto& c : s0.cpg.connections) connections += c.weight != 0.0 ? 1 : 0;
-  std::array<fitness::OscillatorLevel, fitness::kOscillatorDrives.size()> levels{};
-  int oscillating = 0;
-  size_t run_count = 0, early = 0;
-  std::array<double, kInterneurons.size()> peak{};  // each type's largest output at an oscillating level
-  for (size_t k = 0; k < levels.size(); ++k) {
-    // Fewer than two oscillating levels score 0 whatever the rest do: stop.
-    if (oscillating + static_cast<int>(levels.size() - k) < 2) break;
-    Scene s = s0;
-    s.drive.global = fitness::kOscillatorDrives[k];
-    Run r = run_scene(s, true);
-    ++run_count;
-    early += r.stopped_early ? 1 : 0;
-    if (r.summary.diverged) return diverged(r, m, "drive " + drive_label(s.drive.global));
-    levels[k] = {r.summary.oscillating, r.summary.frequency_hz, r.summary.lr_phase};
-    if (r.summary.oscillating)
-      for (size_t t = 0; t < peak.size(); ++t) peak[t] = std::max(peak[t], r.peak_interneuron_output[t]);
-    const bool usable =
-        r.summary.oscillating && (params.max_frequency_hz <= 0.0 || r.summary.frequency_hz <= params.max_frequency_hz);
-    oscillating += usable ? 1 : 0;
-  }
-  const int interneurons = wired_interneurons(s0);
-  const int firing_types =
-      static_cast<int>(std::count_if(peak.begin(), peak.end(), [](double u) { return u > kFiringOutput; }));
-  const auto sc = fitness::score_oscillator(levels, connections, count_connections, firing_types, params);
-  for (size_t k = 0; k < levels.size(); ++k)
-    m.emplace_back("f_hz@" + drive_label(fitness::kOscillatorDrives[k]),
-                   levels[k].oscillating ? levels[k].frequency_hz : 0.0);
-  m.emplace_back("oscillating_levels", sc.oscillating_levels);
-  m.emplace_back("range_hz", sc.range_hz);
-  m.emplace_back("connections", static_cast<double>(connections));
-  m.emplace_back("interneurons", static_cast<double>(interneurons));
-  m.emplace_back("active_interneurons", static_cast<double>(2 * firing_types));
-  m.emplace_back("fit_antiphase", sc.fit_antiphase);
-  m.emplace_back("fit_range", sc.fit_range);
-  m.emplace_back("fit_few", sc.fit_few);
-  m.emplace_back("runs", static_cast<double>(run_count));
-  m.emplace_back("stopped_early", static_cast<double>(early));
-  return {sc.fitness, std::move(m), false, ""};
+  OscillatorLevels e(s0, count_connections, params);
+  while (std::optional<Scene> s = e.next()) e.take(run_scene(*s, true));
+  return e.result();
 }
 }  // namespace
+
+std::vector<ga::EvaluationResult> OscillatorRunsModel::evaluate_lanes(std::span<const ga::Genome> genomes) const {
+  std::vector<ga::EvaluationResult> out(genomes.size());
+  std::vector<Scene> scenes(genomes.size());
+  std::vector<std::unique_ptr<OscillatorLevels>> evaluations(genomes.size());
+  std::vector<LaneRuns*> lanes;
+  for (std::size_t i = 0; i < genomes.size(); ++i) {
+    if (auto failed = unbuildable(*this, genomes[i], scenes[i])) {
+      out[i] = std::move(*failed);
+      continue;
+    }
+    evaluations[i] = std::make_unique<OscillatorLevels>(scenes[i], count_connections_, params_);
+    lanes.push_back(evaluations[i].get());
+  }
+  run_in_lanes(lanes, true);
+  for (std::size_t i = 0; i < genomes.size(); ++i)
+    if (evaluations[i]) out[i] = evaluations[i]->result();
+  return out;
+}
 
 std::unique_ptr<EvolutionStage> make_oscillator_stage() { return std::make_unique<OscillatorStage>(); }
 

@@ -30,6 +30,9 @@ class StageProblem final : public ga::Problem {
     return ga::ProblemDescription{kStageProblemKind, model_->spec().to_bytes()};
   }
   ga::EvaluationResult evaluate(std::span<const double> genome) const override { return model_->evaluate(genome); }
+  std::vector<ga::EvaluationResult> evaluate_lanes(std::span<const ga::Genome> genomes) const override {
+    return model_->evaluate_lanes(genomes);
+  }
 
  private:
   std::unique_ptr<StageModel> model_;

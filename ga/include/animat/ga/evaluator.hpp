@@ -22,22 +22,27 @@ class Evaluator {
   // lost worker) and ends the run.
   virtual std::vector<EvaluationResult> evaluate(const Problem& problem, std::span<const Genome> genomes) = 0;
 
-  // Who evaluates, for the log: e.g. "2 threads".
+  // Who evaluates, for the log: e.g. "2 threads", "2 threads × 8 lanes".
   virtual std::string description() const = 0;
 };
 
-// Evaluates on `threads` threads of this process through parallel_for; one at a time when the
-// problem is not thread_safe().
+// Evaluates on `threads` threads of this process through parallel_for; one thread when the
+// problem is not thread_safe(). With `lanes` K > 1 each thread takes the batch in chunks of K
+// consecutive genomes evaluated together (Problem::evaluate_lanes, through evaluate_guarded);
+// the results are the same for every K.
 class ThreadPoolEvaluator final : public Evaluator {
  public:
-  explicit ThreadPoolEvaluator(std::size_t threads);  // ≥ 1, else std::invalid_argument
+  // threads ≥ 1 and lanes ≥ 1, else std::invalid_argument
+  explicit ThreadPoolEvaluator(std::size_t threads, std::size_t lanes = 1);
 
   std::vector<EvaluationResult> evaluate(const Problem& problem, std::span<const Genome> genomes) override;
   std::string description() const override;
   std::size_t threads() const { return threads_; }
+  std::size_t lanes() const { return lanes_; }
 
  private:
   std::size_t threads_;
+  std::size_t lanes_;
 };
 
 }  // namespace animat::ga

@@ -54,6 +54,13 @@ class Problem {
   // failed result.
   virtual EvaluationResult evaluate(std::span<const double> genome) const = 0;
 
+  // Scores several genomes together (SIMD lanes: a problem that steps several evaluations in one
+  // vector kernel), results[i] for genomes[i]. Each result must be bit for bit the one
+  // evaluate(genomes[i]) gives alone, whatever the other genomes are, so how a batch is split
+  // into lanes cannot change a run. May throw; evaluate_guarded then scores the genomes one at
+  // a time. Default: evaluate, one genome after the other.
+  virtual std::vector<EvaluationResult> evaluate_lanes(std::span<const Genome> genomes) const;
+
   // Whether evaluate may run on several threads at once. An evaluator evaluates a problem that
   // says no one genome at a time.
   virtual bool thread_safe() const { return true; }
@@ -75,5 +82,9 @@ using ProblemFactory = std::function<std::unique_ptr<Problem>(const std::string&
 // reason. Never throws for a failing evaluation, so one bad genome never ends a run. Every
 // evaluator calls this, on whichever thread or process it runs.
 EvaluationResult evaluate_guarded(const Problem& problem, std::span<const double> genome);
+// The same for genomes evaluated together (Problem::evaluate_lanes): every result checked as
+// above; if evaluate_lanes throws, each genome is evaluated alone with evaluate_guarded, so a
+// failing genome gets the failed result it gets alone. One genome: evaluate_guarded itself.
+std::vector<EvaluationResult> evaluate_guarded(const Problem& problem, std::span<const Genome> genomes);
 
 }  // namespace animat::ga

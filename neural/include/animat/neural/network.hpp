@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <memory>
 #include <new>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -116,6 +117,7 @@ class Network {
 
  private:
   friend class NetworkBuilder;
+  friend Network side_by_side(std::span<const Network* const> parts);
   std::vector<Block> blocks_;
   std::vector<BandProjection> bands_;
   std::vector<std::vector<int>> band_positions_;  // parallel to bands_
@@ -127,6 +129,15 @@ class Network {
   struct Compiled;
   std::shared_ptr<const Compiled> compiled_;
 };
+
+// Several networks in one, side by side (SIMD lanes over evaluations: one step for the units of
+// several small networks): part p's units follow part p − 1's, unit i of part p being unit
+// first_unit_of_part(parts, p) + i, with its blocks, bands and synapses and no connection between
+// parts. Every unit's inputs are summed from the same sources in the same order as in its own
+// network, so a step of the union gives each part's units the bits of a step of that part alone,
+// on every kernel (test_neural_side_by_side).
+Network side_by_side(std::span<const Network* const> parts);
+int first_unit_of_part(std::span<const Network* const> parts, std::size_t part);
 
 // The unit-update kernel step() uses: "avx512f", "avx2" or "default" (baseline x86-64), picked
 // at start-up from the CPU. All give the same bits; forcing one is for tests and benchmarks only

@@ -77,15 +77,17 @@ using FactoryRegistry = std::map<std::string, ProblemFactory>;
 // Rank 0's evaluator. Collective with serve() on the other ranks: the constructor learns every
 // rank's thread count. `threads` ≥ 1 evaluating threads on rank 0; 0 is allowed when there are
 // other ranks and makes rank 0 only pass messages. A session of one rank evaluates on rank 0's
-// threads alone. The destructor tells every worker to stop (the clean shutdown).
+// threads alone. `lanes` K ≥ 1: rank 0's threads take K genomes at a time and a worker's chunk is
+// K genomes per thread, evaluated together in lanes (ThreadPoolEvaluator); the results are the
+// same for every K. The destructor tells every worker to stop (the clean shutdown).
 class MpiEvaluator final : public Evaluator {
  public:
-  MpiEvaluator(const Session& session, std::size_t threads);
+  MpiEvaluator(const Session& session, std::size_t threads, std::size_t lanes = 1);
   ~MpiEvaluator() override;
 
   std::vector<EvaluationResult> evaluate(const Problem& problem, std::span<const Genome> genomes) override;
 
-  // E.g. "3 MPI ranks × 2 threads (6 evaluating threads)".
+  // E.g. "3 MPI ranks × 2 threads (6 evaluating threads)", with " × 8 lanes" for lanes 8.
   std::string description() const override;
 
   // Called between messages while a batch is out; when it returns true, evaluate stops handing
@@ -104,6 +106,7 @@ class MpiEvaluator final : public Evaluator {
   std::uint64_t send_problem(const Problem& problem);
 
   int size_ = 1;
+  std::size_t lanes_ = 1;
   std::vector<std::size_t> threads_;
   std::function<bool()> interrupt_;
   std::map<std::string, std::uint64_t> problem_ids_;  // encoded description → id sent to the workers
@@ -114,9 +117,9 @@ class MpiEvaluator final : public Evaluator {
 };
 
 // A worker rank's whole life: answers rank 0 until it says stop, evaluating on `threads` ≥ 1
-// threads (one when a problem is not thread_safe()). A description of an unregistered kind or a
-// factory that throws is reported to rank 0, which ends the job with that message. Throws
+// threads (one when a problem is not thread_safe()), each taking `lanes` genomes of a chunk at a time. A description of
+// an unregistered kind or a factory that throws is reported to rank 0, which ends the job with that message. Throws
 // MpiError when the communication itself fails.
-void serve(const Session& session, const FactoryRegistry& factories, std::size_t threads);
+void serve(const Session& session, const FactoryRegistry& factories, std::size_t threads, std::size_t lanes = 1);
 
 }  // namespace animat::ga::mpi
