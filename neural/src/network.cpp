@@ -1,6 +1,7 @@
 #include "animat/neural/network.hpp"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <cmath>
 #include <cstdint>
@@ -213,6 +214,22 @@ struct PackArgs {
   UnitPointers units;
 };
 
+// The band inputs of LaneNetworks: for each target unit its excitatory slots, then its inhibitory
+// ones (slot s of target i is of sign exc when s < exc_end[i]); a slot adds w · u of its source to
+// the target in every lane, rows of `stride` lanes.
+struct LaneTermArgs {
+  int units;
+  int stride;
+  const int* slot_source;   // the unit whose output slot s carries
+  const int* slot_weights;  // the offset of its stride weights
+  const int* exc_end;
+  const int* inh_end;
+  const double* weights;
+  const double* u;
+  double* acc_exc;  // units · stride each, written by the kernel
+  double* acc_inh;
+};
+
 // The update kernel, compiled for AVX-512, AVX2 and the baseline ISA and picked once at start-up
 // (target_clones cannot be used: it clones after GCC has lowered the vector compares for the
 // baseline ISA).
@@ -251,6 +268,7 @@ using UpdateKernel = void (*)(const BlockArgs&);
 using ScanKernel = void (*)(const double*, int, double*, int);
 using WindowKernel = void (*)(const double*, const double*, double*, int, int, int);
 using PackKernel = void (*)(const PackArgs&);
+using LaneTermsKernel = void (*)(const LaneTermArgs&);
 
 struct KernelChoice {
   const char* name;
@@ -258,18 +276,34 @@ struct KernelChoice {
   ScanKernel scan;
   WindowKernel window;
   PackKernel pack;
+  LaneTermsKernel lane_terms;
 };
 
 KernelChoice default_kernel() {
-  return {"default", update_block_default, scan_default, update_block_default_window, update_block_default_pack};
+  return {"default",
+          update_block_default,
+          scan_default,
+          update_block_default_window,
+          update_block_default_pack,
+          update_block_default_lane_terms};
 }
 
 #ifdef ANIMAT_HAVE_ISA_KERNELS
 KernelChoice avx2_kernel() {
-  return {"avx2", update_block_avx2, scan_avx2, update_block_avx2_window, update_block_avx2_pack};
+  return {"avx2",
+          update_block_avx2,
+          scan_avx2,
+          update_block_avx2_window,
+          update_block_avx2_pack,
+          update_block_avx2_lane_terms};
 }
 KernelChoice avx512_kernel() {
-  return {"avx512f", update_block_avx512, scan_avx512, update_block_avx512_window, update_block_avx512_pack};
+  return {"avx512f",
+          update_block_avx512,
+          scan_avx512,
+          update_block_avx512_window,
+          update_block_avx512_pack,
+          update_block_avx512_lane_terms};
 }
 #endif
 
@@ -740,38 +774,162 @@ void Network::step(NetworkState& state, double dt) const {
   }
 }
 
-Network side_by_side(std::span<const Network* const> parts) {
-  NetworkBuilder b;
-  int first_block = 0, first_unit = 0;
-  for (const Network* part : parts) {
-    for (const Block& blk : part->blocks_) {
-      // A block's units share their parameters (add_block); an empty block has none to read.
-      const UnitParams params =
-          blk.count > 0 ? part->unit_params_[static_cast<std::size_t>(blk.first_unit)] : UnitParams{};
-      const double drive_w = blk.count > 0 ? part->drive_weight_[static_cast<std::size_t>(blk.first_unit)] : 0.0;
-      b.add_block(blk.label, blk.type, blk.side, blk.count, params, drive_w);
+LaneNetworks::LaneNetworks(std::span<const Network* const> networks) {
+  require(!networks.empty(), "LaneNetworks: no network");
+  const Network& first = *networks.front();
+  for (const Network* n : networks) {
+    require(n->blocks().size() == first.blocks().size(), "LaneNetworks: the networks have different blocks");
+    for (std::size_t b = 0; b < n->blocks().size(); ++b) {
+      const Block& x = n->blocks()[b];
+      require(x.count == 1 && x.first_unit == static_cast<int>(b) && x.type == first.blocks()[b].type &&
+                  x.side == first.blocks()[b].side,
+              "LaneNetworks: the networks have different blocks, or blocks of more than one unit");
     }
-    for (std::size_t k = 0; k < part->bands_.size(); ++k) {
-      BandProjection band = part->bands_[k];
-      band.source_block += first_block;
-      band.target_block += first_block;
-      b.add_band(band, part->band_positions_[k]);
-    }
-    for (Synapse s : part->synapses_) {
-      s.source_unit += first_unit;
-      s.target_unit += first_unit;
-      b.add_synapse(s);
-    }
-    first_block += static_cast<int>(part->blocks_.size());
-    first_unit += part->unit_count();
+    require(n->synapses().empty(), "LaneNetworks: a network with explicit synapses");
+    for (std::size_t b = 0; b < n->bands().size(); ++b)
+      require(n->band_source_positions(static_cast<int>(b)).empty(), "LaneNetworks: a band with source positions");
   }
-  return std::move(b).build();
+  lanes_ = static_cast<int>(networks.size());
+  stride_ = (lanes_ + kLanes - 1) / kLanes * kLanes;
+  units_ = first.unit_count();
+  const auto n = static_cast<std::size_t>(stride_ * units_);
+  // Lanes past the last network get harmless constants (computed, never read).
+  for (UnitArray* a : {&tau_d_, &tau_a_}) a->assign(n, 1.0);
+  for (UnitArray* a : {&threshold_, &gain_, &mu_, &drive_w_}) a->assign(n, 0.0);
+  min_tau_s_ = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < lanes_; ++k) {
+    const Network& net = *networks[static_cast<std::size_t>(k)];
+    for (int i = 0; i < units_; ++i) {
+      const auto at = static_cast<std::size_t>(i * stride_ + k);
+      const UnitParams& p = net.params(i);
+      tau_d_[at] = p.tau_d_s;
+      tau_a_[at] = p.tau_a_s;
+      threshold_[at] = p.threshold;
+      gain_[at] = p.gain;
+      mu_[at] = p.adaptation;
+      drive_w_[at] = net.drive_weight(i);
+      min_tau_s_ = std::min(min_tau_s_, p.tau_d_s);
+      if (p.adaptation > 0.0) min_tau_s_ = std::min(min_tau_s_, p.tau_a_s);
+    }
+  }
+  // Per target and sign, each network's bands in its band order (as Network::step sums them, with
+  // the weights it uses), merged into one list that holds every network's list in order: at each
+  // slot the source most networks have next.
+  using Band = std::pair<int, double>;  // source unit, weight
+  for (int i = 0; i < units_; ++i) {
+    for (const bool inh : {false, true}) {
+      std::vector<std::vector<Band>> lists(static_cast<std::size_t>(lanes_));
+      for (int k = 0; k < lanes_; ++k)
+        for (const BandProjection& b : networks[static_cast<std::size_t>(k)]->bands())
+          if (b.target_block == i && (b.weight < 0.0) == inh)
+            lists[static_cast<std::size_t>(k)].push_back({b.source_block, inh ? -b.weight : b.weight});
+      std::vector<std::size_t> next(lists.size(), 0);
+      for (;;) {
+        std::vector<int> votes(static_cast<std::size_t>(units_), 0);
+        int best = -1;
+        for (std::size_t k = 0; k < lists.size(); ++k) {
+          if (next[k] == lists[k].size()) continue;
+          const int src = lists[k][next[k]].first;
+          if (++votes[static_cast<std::size_t>(src)] > (best < 0 ? 0 : votes[static_cast<std::size_t>(best)]))
+            best = src;
+        }
+        if (best < 0) break;
+        const int off = static_cast<int>(weights_.size());
+        weights_.resize(weights_.size() + static_cast<std::size_t>(stride_), 0.0);
+        for (std::size_t k = 0; k < lists.size(); ++k) {
+          if (next[k] == lists[k].size() || lists[k][next[k]].first != best) continue;
+          weights_[static_cast<std::size_t>(off) + k] = lists[k][next[k]].second;
+          ++next[k];
+        }
+        slot_source_.push_back(best);
+        slot_weights_.push_back(off);
+      }
+      (inh ? inh_end_ : exc_end_).push_back(static_cast<int>(slot_source_.size()));
+    }
+  }
 }
 
-int first_unit_of_part(std::span<const Network* const> parts, std::size_t part) {
-  int first = 0;
-  for (std::size_t p = 0; p < part; ++p) first += parts[p]->unit_count();
-  return first;
+NetworkState LaneNetworks::initial_state() const {
+  const auto n = static_cast<std::size_t>(stride_ * units_);
+  NetworkState s;
+  for (UnitArray* a : {&s.xi_exc, &s.xi_inh, &s.adaptation, &s.output, &s.drive, &s.external}) a->assign(n, 0.0);
+  s.workspace.assign(4 * n, 0.0);  // the summed inputs, then the pack kernel's copy of them
+  return s;
+}
+
+namespace {
+// The unit arrays of a state, in one order, for copying a lane in and out.
+std::array<UnitArray*, 6> unit_arrays(NetworkState& s) {
+  return {&s.xi_exc, &s.xi_inh, &s.adaptation, &s.output, &s.drive, &s.external};
+}
+}  // namespace
+
+void LaneNetworks::set_lane(NetworkState& all, int lane, const NetworkState& alone) const {
+  auto to = unit_arrays(all);
+  auto from = unit_arrays(const_cast<NetworkState&>(alone));
+  for (std::size_t a = 0; a < to.size(); ++a)
+    for (int i = 0; i < units_; ++i)
+      (*to[a])[static_cast<std::size_t>(i * stride_ + lane)] = (*from[a])[static_cast<std::size_t>(i)];
+}
+
+NetworkState LaneNetworks::lane_state(const NetworkState& all, int lane) const {
+  NetworkState out;
+  auto to = unit_arrays(out);
+  auto from = unit_arrays(const_cast<NetworkState&>(all));
+  for (std::size_t a = 0; a < to.size(); ++a) {
+    to[a]->resize(static_cast<std::size_t>(units_));
+    for (int i = 0; i < units_; ++i)
+      (*to[a])[static_cast<std::size_t>(i)] = (*from[a])[static_cast<std::size_t>(i * stride_ + lane)];
+  }
+  return out;
+}
+
+void LaneNetworks::lane_outputs(const NetworkState& all, int lane, double* out) const {
+  for (int i = 0; i < units_; ++i) out[i] = all.output[static_cast<std::size_t>(i * stride_ + lane)];
+}
+
+void LaneNetworks::step(NetworkState& state, double dt) const {
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("LaneNetworks::step: dt must be > 0 s and finite");
+  if (!(dt < min_tau_s_))
+    throw std::invalid_argument(
+        "LaneNetworks::step: dt = " + std::to_string(dt) +
+        " s must be less than every unit time constant (smallest: " + std::to_string(min_tau_s_) + " s)");
+  const auto n = static_cast<std::size_t>(stride_ * units_);
+  for (UnitArray* a : unit_arrays(state))
+    if (a->size() != n) throw std::invalid_argument("LaneNetworks::step: state does not belong to these lanes");
+  if (state.workspace.size() != 4 * n)
+    throw std::invalid_argument("LaneNetworks::step: state does not belong to these lanes");
+  const KernelChoice kernel = current_kernel();
+  double* ws = state.workspace.data();
+  const LaneTermArgs t{units_,
+                       stride_,
+                       slot_source_.data(),
+                       slot_weights_.data(),
+                       exc_end_.data(),
+                       inh_end_.data(),
+                       weights_.data(),
+                       state.output.data(),
+                       ws,
+                       ws + n};
+  kernel.lane_terms(t);
+  const PackArgs a{static_cast<int>(n),
+                   0,
+                   dt,
+                   tau_d_.data(),
+                   tau_a_.data(),
+                   threshold_.data(),
+                   gain_.data(),
+                   mu_.data(),
+                   drive_w_.data(),
+                   ws,
+                   nullptr,
+                   0,
+                   ws,
+                   ws + n,
+                   ws + 2 * n,
+                   ws + 3 * n,
+                   unit_pointers(state, 0)};
+  kernel.pack(a);
 }
 
 std::string_view update_kernel_name() { return current_kernel().name; }

@@ -323,3 +323,41 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
                                                a.mu, a.drive_w, a.s_exc, a.s_inh, p.drive, p.external, p.xi_exc,
                                                p.xi_inh, p.theta, p.u);
 }
+
+// ---------------------------------------------------------------------------------------------
+// LaneNetworks' band inputs, each lane's from 0 in its slots' order: acc = fmadd(w, u_src + 0, acc)
+// per slot and lane. Alone, a one-unit source block's prefix sums are P[1] = P[2] = u + 0 (the
+// scan's additions of zeros: −0 becomes +0) and P[0] = P[−1] = 0, so the band's mean
+// (P[r + 1] − P[−c]) · 1 with r, c ≤ 1 after clipping is u + 0 exactly: the same fmadd.
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_row)(double* __restrict acc, const double* __restrict x,
+                                                      const double* __restrict w, int stride) {
+#if ANIMAT_KERNEL_AVX512
+  for (int k = 0; k < stride; k += kLanes) {
+    v8d a, xv, wv;
+    std::memcpy(&a, acc + k, sizeof a);
+    std::memcpy(&xv, x + k, sizeof xv);
+    std::memcpy(&wv, w + k, sizeof wv);
+    a = fmadd(wv, xv + 0.0, a);
+    std::memcpy(acc + k, &a, sizeof a);
+  }
+#else
+  for (int k = 0; k < stride; ++k) acc[k] = fmadd(w[k], x[k] + 0.0, acc[k]);
+#endif
+}
+
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_terms)(const LaneTermArgs& a) {
+  const auto stride = static_cast<std::size_t>(a.stride);
+  std::fill_n(a.acc_exc, stride * static_cast<std::size_t>(a.units), 0.0);
+  std::fill_n(a.acc_inh, stride * static_cast<std::size_t>(a.units), 0.0);
+  int s = 0;
+  for (int i = 0; i < a.units; ++i) {
+    double* exc = a.acc_exc + static_cast<std::size_t>(i) * stride;
+    double* inh = a.acc_inh + static_cast<std::size_t>(i) * stride;
+    for (; s < a.exc_end[i]; ++s)
+      ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_row)(exc, a.u + static_cast<std::size_t>(a.slot_source[s]) * stride,
+                                                a.weights + a.slot_weights[s], a.stride);
+    for (; s < a.inh_end[i]; ++s)
+      ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_row)(inh, a.u + static_cast<std::size_t>(a.slot_source[s]) * stride,
+                                                a.weights + a.slot_weights[s], a.stride);
+  }
+}

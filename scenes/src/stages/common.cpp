@@ -178,30 +178,22 @@ struct Lane {
   std::optional<neural::Cpg> cpg;
   Scene scene;
   std::optional<neural::BurstAnalyzer> analyzer;
-  std::vector<double> mn;  // the analyzer's sample: MN outputs, left and right per segment
+  std::vector<double> output;  // the lane's unit outputs after the step
+  std::vector<double> mn;      // the analyzer's sample: MN outputs, left and right per segment
   long long step = 0, total_steps = 0;
   double check_s = 0.0;
   bool checked = false;
   Run run;
-  int first_unit = 0;  // in the network of the lanes
 };
 
-// The lane's initial state (drive plan, kick) as its own controller makes it, into the lanes' state.
-void start_state(const Lane& l, neural::NetworkState& state) {
+// The lane's initial state (drive plan, kick) as its own controller makes it.
+neural::NetworkState start_state(const Lane& l) {
   const LampreyController c(*l.cpg, l.scene.drive, l.scene.initial.kick_left);
-  const neural::NetworkState& s = *c.network_state();
-  const auto f = static_cast<std::ptrdiff_t>(l.first_unit);
-  for (auto [from, to] : {std::pair{&s.xi_exc, &state.xi_exc},
-                          {&s.xi_inh, &state.xi_inh},
-                          {&s.adaptation, &state.adaptation},
-                          {&s.output, &state.output},
-                          {&s.drive, &state.drive},
-                          {&s.external, &state.external}})
-    std::copy(from->begin(), from->end(), to->begin() + f);
+  return *c.network_state();
 }
 
-void record(Lane& l, const double* output) {
-  interleave_mn_outputs(*l.cpg, output + l.first_unit, l.mn);
+void record(Lane& l) {
+  interleave_mn_outputs(*l.cpg, l.output.data(), l.mn);
   l.analyzer->add_sample(static_cast<double>(l.step) * l.scene.simulation.dt_s, l.mn.data());
 }
 
@@ -213,6 +205,7 @@ bool next_run(Lane& l) {
     throw std::invalid_argument("run_in_lanes: a scene with a body or another controller");
   if (!l.cpg) {
     l.cpg = neural::build_cpg(s->cpg);
+    l.output.resize(static_cast<std::size_t>(l.cpg->network().unit_count()));
     l.mn.resize(2 * static_cast<std::size_t>(l.cpg->segments()));
   } else if (s->cpg.segments != l.cpg->segments()) {
     throw std::invalid_argument("run_in_lanes: a lane's scenes build different networks");
@@ -236,57 +229,55 @@ ExperimentResult lane_result(const Lane& l) {
   return r;
 }
 
+// The lanes' networks, each lane's units carried over from `from` (its lane index there, −1: a
+// run just started, its initial state), and the samples at t = 0 of the runs just started.
+struct LaneSet {
+  std::optional<neural::LaneNetworks> nets;
+  neural::NetworkState state;
+};
+
+LaneSet lane_set(const std::vector<Lane*>& live, const LaneSet& from, const std::vector<int>& carry) {
+  std::vector<const neural::Network*> parts;
+  for (const Lane* l : live) parts.push_back(&l->cpg->network());
+  LaneSet next;
+  next.nets.emplace(parts);
+  next.state = next.nets->initial_state();
+  for (std::size_t k = 0; k < live.size(); ++k) {
+    Lane& l = *live[k];
+    const int lane = static_cast<int>(k);
+    if (carry[k] >= 0) {
+      next.nets->set_lane(next.state, lane, from.nets->lane_state(from.state, carry[k]));
+      continue;
+    }
+    const neural::NetworkState s = start_state(l);
+    next.nets->set_lane(next.state, lane, s);
+    std::copy(s.output.begin(), s.output.end(), l.output.begin());
+    record(l);
+  }
+  return next;
+}
+
 }  // namespace
 
 void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
   std::vector<Lane> lanes(work.size());
   for (std::size_t k = 0; k < lanes.size(); ++k) lanes[k].work = work[k];
-  std::vector<Lane*> live;  // the lanes in the network, in its order
+  std::vector<Lane*> live;  // the lanes in the networks, in their order
   for (Lane& l : lanes)
     if (next_run(l)) live.push_back(&l);
-  neural::Network net;
-  neural::NetworkState state;
-  // The network of the live lanes, each lane's units copied from the previous state (`carry`:
-  // their first unit there) or set to its run's initial state.
-  auto rebuild = [&](const std::vector<int>& carry) {
-    std::vector<const neural::Network*> parts;
-    for (const Lane* l : live) parts.push_back(&l->cpg->network());
-    neural::Network next_net = neural::side_by_side(parts);
-    neural::NetworkState next_state = next_net.initial_state();
-    for (std::size_t k = 0; k < live.size(); ++k) {
-      Lane& l = *live[k];
-      const int first = neural::first_unit_of_part(parts, k);
-      if (carry[k] < 0) {
-        l.first_unit = first;
-        start_state(l, next_state);
-        record(l, next_state.output.data());
-        continue;
-      }
-      const auto n = static_cast<std::ptrdiff_t>(l.cpg->network().unit_count());
-      for (auto [from, to] : {std::pair{&state.xi_exc, &next_state.xi_exc},
-                              {&state.xi_inh, &next_state.xi_inh},
-                              {&state.adaptation, &next_state.adaptation},
-                              {&state.output, &next_state.output},
-                              {&state.drive, &next_state.drive},
-                              {&state.external, &next_state.external}})
-        std::copy_n(from->begin() + carry[k], n, to->begin() + first);
-      l.first_unit = first;
-    }
-    net = std::move(next_net);
-    state = std::move(next_state);
-  };
   if (live.empty()) return;
-  rebuild(std::vector<int>(live.size(), -1));
   const double dt = live.front()->scene.simulation.dt_s;
+  LaneSet set = lane_set(live, {}, std::vector<int>(live.size(), -1));
   while (!live.empty()) {
     check_interrupt();
-    net.step(state, dt);
+    set.nets->step(set.state, dt);
     bool gone = false;
-    for (Lane* lp : live) {
-      Lane& l = *lp;
+    for (std::size_t k = 0; k < live.size(); ++k) {
+      Lane& l = *live[k];
       if (l.scene.simulation.dt_s != dt) throw std::invalid_argument("run_in_lanes: lanes of different dt");
       ++l.step;
-      record(l, state.output.data());
+      set.nets->lane_outputs(set.state, static_cast<int>(k), l.output.data());
+      record(l);
       const double t = static_cast<double>(l.step) * l.scene.simulation.dt_s;
       bool ended = l.step >= l.total_steps;
       if (ended) {
@@ -294,7 +285,7 @@ void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
         l.run.simulated_s = t;
       } else {
         if (track_interneurons && t >= l.scene.analysis.settle_s)
-          track_peaks(l.cpg->network(), state.output.data() + l.first_unit, l.run.peak_interneuron_output);
+          track_peaks(l.cpg->network(), l.output.data(), l.run.peak_interneuron_output);
         if (!l.checked && t >= l.check_s) {
           l.checked = true;
           const ExperimentResult partial = lane_result(l);
@@ -307,8 +298,10 @@ void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
       if (!ended) continue;
       l.work->take(std::move(l.run));
       if (next_run(l)) {
-        start_state(l, state);
-        record(l, state.output.data());
+        const neural::NetworkState s = start_state(l);
+        set.nets->set_lane(set.state, static_cast<int>(k), s);
+        std::copy(s.output.begin(), s.output.end(), l.output.begin());
+        record(l);
       } else {
         l.work = nullptr;
         gone = true;
@@ -317,10 +310,10 @@ void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
     if (!gone) continue;
     std::vector<int> carry;
     std::vector<Lane*> still;
-    for (Lane* l : live)
-      if (l->work) still.push_back(l), carry.push_back(l->first_unit);
+    for (std::size_t k = 0; k < live.size(); ++k)
+      if (live[k]->work) still.push_back(live[k]), carry.push_back(static_cast<int>(k));
     live = std::move(still);
-    rebuild(carry);
+    if (!live.empty()) set = lane_set(live, set, carry);
   }
 }
 

@@ -71,14 +71,14 @@ struct Run {
 };
 Run run_scene(const Scene& scene, bool track_interneurons = false);
 
-// Runs of neural-only lamprey scenes (no body) stepped together, one lane each, in one network
-// (neural::side_by_side) and one step, every Run bit for bit the one run_scene gives alone. A
+// Runs of one-segment, neural-only lamprey scenes (no body) stepped together, one lane each, in
+// one step of neural::LaneNetworks, every Run bit for bit the one run_scene gives alone. A
 // lane's runs follow one another: when one ends (at its duration, or stopped early at the check
 // time) the lane's next() gives the next scene, or nullopt when the lane is done, and the network
 // is rebuilt without it. Every scene of one lane must build the same network (the same
 // neural.* keys: they differ in drive, run lengths or analysis) and every lane the same
-// simulation.dt_s; otherwise, and for a scene with a body or another controller, throws
-// std::invalid_argument (a caller falls back to run_scene).
+// simulation.dt_s; otherwise, and for a scene with a body, another controller or a network
+// LaneNetworks does not take, throws std::invalid_argument (a caller falls back to run_scene).
 class LaneRuns {
  public:
   virtual ~LaneRuns() = default;

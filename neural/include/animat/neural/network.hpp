@@ -117,7 +117,6 @@ class Network {
 
  private:
   friend class NetworkBuilder;
-  friend Network side_by_side(std::span<const Network* const> parts);
   std::vector<Block> blocks_;
   std::vector<BandProjection> bands_;
   std::vector<std::vector<int>> band_positions_;  // parallel to bands_
@@ -130,14 +129,46 @@ class Network {
   std::shared_ptr<const Compiled> compiled_;
 };
 
-// Several networks in one, side by side (SIMD lanes over evaluations: one step for the units of
-// several small networks): part p's units follow part p − 1's, unit i of part p being unit
-// first_unit_of_part(parts, p) + i, with its blocks, bands and synapses and no connection between
-// parts. Every unit's inputs are summed from the same sources in the same order as in its own
-// network, so a step of the union gives each part's units the bits of a step of that part alone,
-// on every kernel (test_neural_side_by_side).
-Network side_by_side(std::span<const Network* const> parts);
-int first_unit_of_part(std::span<const Network* const> parts, std::size_t part);
+// One-segment networks (blocks of one unit each, the same blocks in every one: stage (a)'s
+// networks) stepped together, the networks in the lanes of the vectors (SIMD lanes over
+// evaluations): unit i of network k is unit i · stride() + k of the lanes' state, stride() being
+// the number of networks rounded up to a whole vector. A unit's inputs are summed over every band
+// that reaches it in any of the networks, in one order that holds each network's own band order,
+// with weight 0 where a network lacks the band (adding 0 · u changes no bit), and the units are
+// advanced as Network::step advances a pack: every network's units get the bits of Network::step
+// alone, on every kernel (test_neural_lanes).
+class LaneNetworks {
+ public:
+  // Throws std::invalid_argument unless there is at least one network and every one has the same
+  // blocks (type and side), each of one unit, and neither explicit synapses nor bands with source
+  // positions.
+  explicit LaneNetworks(std::span<const Network* const> networks);
+  int lanes() const { return lanes_; }
+  int stride() const { return stride_; }
+  int units_per_lane() const { return units_; }
+
+  // All zero (stride() · units_per_lane() units).
+  NetworkState initial_state() const;
+  // Lane `lane`'s unit arrays (ξ+, ξ−, ϑ, u, drive, external) into the lanes' state, from the
+  // state of its network alone, and back (the alone state's workspace is left empty).
+  void set_lane(NetworkState& all, int lane, const NetworkState& alone) const;
+  NetworkState lane_state(const NetworkState& all, int lane) const;
+  // Lane `lane`'s outputs u, units_per_lane() of them, into out.
+  void lane_outputs(const NetworkState& all, int lane, double* out) const;
+
+  // One step of every lane; dt and the state checked as Network::step checks them.
+  void step(NetworkState& state, double dt) const;
+
+ private:
+  int lanes_ = 0, stride_ = 0, units_ = 0;
+  double min_tau_s_ = 0.0;
+  // The slots: per target unit its excitatory then its inhibitory bands, each the unit whose
+  // output it carries and the offset of its stride() weights (one per lane) in weights_.
+  std::vector<int> slot_source_, slot_weights_;
+  std::vector<int> exc_end_, inh_end_;  // per target unit, where its slots of each sign end
+  UnitArray weights_;                   // |weight| per slot and lane, 0 where a lane lacks the band
+  UnitArray tau_d_, tau_a_, threshold_, gain_, mu_, drive_w_;  // per unit of the lanes' state
+};
 
 // The unit-update kernel step() uses: "avx512f", "avx2" or "default" (baseline x86-64), picked
 // at start-up from the CPU. All give the same bits; forcing one is for tests and benchmarks only
