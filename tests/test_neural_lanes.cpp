@@ -84,9 +84,8 @@ TEST(LaneNetworks, EveryLaneGetsTheBitsOfItsNetworkAlone) {
         EXPECT_TRUE(same_bits(a.xi_inh, l.xi_inh)) << "kernel " << kernel << ", " << lanes << " lanes, lane " << k;
         EXPECT_TRUE(same_bits(a.adaptation, l.adaptation))
             << "kernel " << kernel << ", " << lanes << " lanes, lane " << k;
-        std::vector<double> u(static_cast<std::size_t>(together.units_per_lane()));
-        together.lane_outputs(s, k, u.data());
-        EXPECT_EQ(0, std::memcmp(u.data(), a.output.data(), u.size() * sizeof(double)));
+        for (int i = 0; i < together.units_per_lane(); ++i)
+          EXPECT_EQ(s.output[static_cast<std::size_t>(together.unit(k, i))], a.output[static_cast<std::size_t>(i)]);
         double sum = 0.0;
         for (double x : a.output) sum += x;
         oscillating += sum > 0.0 ? 1 : 0;

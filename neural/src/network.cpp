@@ -869,7 +869,7 @@ void LaneNetworks::set_lane(NetworkState& all, int lane, const NetworkState& alo
   auto from = unit_arrays(const_cast<NetworkState&>(alone));
   for (std::size_t a = 0; a < to.size(); ++a)
     for (int i = 0; i < units_; ++i)
-      (*to[a])[static_cast<std::size_t>(i * stride_ + lane)] = (*from[a])[static_cast<std::size_t>(i)];
+      (*to[a])[static_cast<std::size_t>(unit(lane, i))] = (*from[a])[static_cast<std::size_t>(i)];
 }
 
 NetworkState LaneNetworks::lane_state(const NetworkState& all, int lane) const {
@@ -879,13 +879,9 @@ NetworkState LaneNetworks::lane_state(const NetworkState& all, int lane) const {
   for (std::size_t a = 0; a < to.size(); ++a) {
     to[a]->resize(static_cast<std::size_t>(units_));
     for (int i = 0; i < units_; ++i)
-      (*to[a])[static_cast<std::size_t>(i)] = (*from[a])[static_cast<std::size_t>(i * stride_ + lane)];
+      (*to[a])[static_cast<std::size_t>(i)] = (*from[a])[static_cast<std::size_t>(unit(lane, i))];
   }
   return out;
-}
-
-void LaneNetworks::lane_outputs(const NetworkState& all, int lane, double* out) const {
-  for (int i = 0; i < units_; ++i) out[i] = all.output[static_cast<std::size_t>(i * stride_ + lane)];
 }
 
 void LaneNetworks::step(NetworkState& state, double dt) const {

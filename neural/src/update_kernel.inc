@@ -329,35 +329,39 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
 // per slot and lane. Alone, a one-unit source block's prefix sums are P[1] = P[2] = u + 0 (the
 // scan's additions of zeros: −0 becomes +0) and P[0] = P[−1] = 0, so the band's mean
 // (P[r + 1] − P[−c]) · 1 with r, c ≤ 1 after clipping is u + 0 exactly: the same fmadd.
-static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_row)(double* __restrict acc, const double* __restrict x,
-                                                      const double* __restrict w, int stride) {
+// One target's sum over its slots [first, end), from 0, in every lane; the sum of a vector of lanes
+// stays in a register over the slots.
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)(const LaneTermArgs& a, int first, int end,
+                                                      double* __restrict acc) {
+  const auto stride = static_cast<std::size_t>(a.stride);
 #if ANIMAT_KERNEL_AVX512
-  for (int k = 0; k < stride; k += kLanes) {
-    v8d a, xv, wv;
-    std::memcpy(&a, acc + k, sizeof a);
-    std::memcpy(&xv, x + k, sizeof xv);
-    std::memcpy(&wv, w + k, sizeof wv);
-    a = fmadd(wv, xv + 0.0, a);
-    std::memcpy(acc + k, &a, sizeof a);
+  for (std::size_t k = 0; k < stride; k += kLanes) {
+    v8d sum{};
+    for (int s = first; s < end; ++s) {
+      v8d x, w;
+      std::memcpy(&x, a.u + static_cast<std::size_t>(a.slot_source[s]) * stride + k, sizeof x);
+      std::memcpy(&w, a.weights + static_cast<std::size_t>(a.slot_weights[s]) + k, sizeof w);
+      sum = fmadd(w, x + 0.0, sum);
+    }
+    std::memcpy(acc + k, &sum, sizeof sum);
   }
 #else
-  for (int k = 0; k < stride; ++k) acc[k] = fmadd(w[k], x[k] + 0.0, acc[k]);
+  std::fill_n(acc, stride, 0.0);
+  for (int s = first; s < end; ++s) {
+    const double* __restrict x = a.u + static_cast<std::size_t>(a.slot_source[s]) * stride;
+    const double* __restrict w = a.weights + static_cast<std::size_t>(a.slot_weights[s]);
+    for (std::size_t k = 0; k < stride; ++k) acc[k] = fmadd(w[k], x[k] + 0.0, acc[k]);
+  }
 #endif
 }
 
 static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_terms)(const LaneTermArgs& a) {
   const auto stride = static_cast<std::size_t>(a.stride);
-  std::fill_n(a.acc_exc, stride * static_cast<std::size_t>(a.units), 0.0);
-  std::fill_n(a.acc_inh, stride * static_cast<std::size_t>(a.units), 0.0);
-  int s = 0;
+  int first = 0;
   for (int i = 0; i < a.units; ++i) {
-    double* exc = a.acc_exc + static_cast<std::size_t>(i) * stride;
-    double* inh = a.acc_inh + static_cast<std::size_t>(i) * stride;
-    for (; s < a.exc_end[i]; ++s)
-      ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_row)(exc, a.u + static_cast<std::size_t>(a.slot_source[s]) * stride,
-                                                a.weights + a.slot_weights[s], a.stride);
-    for (; s < a.inh_end[i]; ++s)
-      ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_row)(inh, a.u + static_cast<std::size_t>(a.slot_source[s]) * stride,
-                                                a.weights + a.slot_weights[s], a.stride);
+    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)(a, first, a.exc_end[i], a.acc_exc + static_cast<std::size_t>(i) * stride);
+    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)(a, a.exc_end[i], a.inh_end[i],
+                                              a.acc_inh + static_cast<std::size_t>(i) * stride);
+    first = a.inh_end[i];
   }
 }

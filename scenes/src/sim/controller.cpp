@@ -24,14 +24,10 @@ neural::CpgParams network_params(const Scene& scene) {
 }  // namespace
 
 void interleave_mn_outputs(const neural::Cpg& cpg, const neural::NetworkState& state, std::span<double> out) {
-  interleave_mn_outputs(cpg, state.output.data(), out);
-}
-
-void interleave_mn_outputs(const neural::Cpg& cpg, const double* output, std::span<double> out) {
   // Each side's MNs are one block, segment s at its start + s: the pairs are two contiguous
   // arrays interleaved (a copy the compiler vectorises, not a gather through a unit list).
-  const double* left = output + cpg.mn(0, neural::Side::Left);
-  const double* right = output + cpg.mn(0, neural::Side::Right);
+  const double* left = state.output.data() + cpg.mn(0, neural::Side::Left);
+  const double* right = state.output.data() + cpg.mn(0, neural::Side::Right);
   const auto n = static_cast<std::size_t>(cpg.segments());
   for (std::size_t s = 0; s < n; ++s) {
     out[2 * s] = left[s];

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
 #include "animat/scenes/controller.hpp"
@@ -111,14 +112,22 @@ void apply_network(Scene& scene, const Scene& from) {
 
 namespace {
 
-// Each interneuron type's largest output so far (EIN, CIN, LIN; MNs and walking units are not
-// counted), from the outputs of the network's units (output[i]: unit i).
-void track_peaks(const neural::Network& net, const double* output, std::array<double, 3>& peak) {
+// The interneurons of a network (EIN, CIN, LIN; MNs and walking units are not counted): each unit
+// with its type's index.
+std::vector<std::pair<int, std::size_t>> interneuron_units(const neural::Network& net) {
+  std::vector<std::pair<int, std::size_t>> out;
   for (const auto& b : net.blocks()) {
     const auto t = static_cast<std::size_t>(b.type);
-    if (t >= peak.size()) continue;  // an MN or a walking unit
-    for (int u = b.first_unit; u < b.first_unit + b.count; ++u) peak[t] = std::max(peak[t], output[u]);
+    if (t >= std::tuple_size_v<decltype(Run::peak_interneuron_output)>) continue;  // an MN or a walking unit
+    for (int u = b.first_unit; u < b.first_unit + b.count; ++u) out.emplace_back(u, t);
   }
+  return out;
+}
+
+// Each interneuron type's largest output so far, unit u's output at output[u · stride].
+void track_peaks(const std::vector<std::pair<int, std::size_t>>& units, const double* output, std::size_t stride,
+                 std::array<double, 3>& peak) {
+  for (const auto& [u, t] : units) peak[t] = std::max(peak[t], output[static_cast<std::size_t>(u) * stride]);
 }
 
 // Whether some MN has not burst once by the check time.
@@ -148,9 +157,10 @@ Run run_scene(const Scene& scene, bool track_interneurons) {
   Run r;
   const neural::Network* net = track_interneurons ? e.controller().network() : nullptr;
   const neural::NetworkState* state = net ? e.controller().network_state() : nullptr;
+  const auto interneurons = net ? interneuron_units(*net) : std::vector<std::pair<int, std::size_t>>{};
   while (e.advance()) {
     if (state && e.time_s() >= scene.analysis.settle_s)
-      track_peaks(*net, state->output.data(), r.peak_interneuron_output);
+      track_peaks(interneurons, state->output.data(), 1, r.peak_interneuron_output);
     if (checked || e.time_s() < check_s) continue;
     checked = true;
     ExperimentResult partial = e.result();
@@ -178,8 +188,8 @@ struct Lane {
   std::optional<neural::Cpg> cpg;
   Scene scene;
   std::optional<neural::BurstAnalyzer> analyzer;
-  std::vector<double> output;  // the lane's unit outputs after the step
-  std::vector<double> mn;      // the analyzer's sample: MN outputs, left and right per segment
+  std::array<int, 2> mn{};                                // the segment's left and right MN
+  std::vector<std::pair<int, std::size_t>> interneurons;  // interneuron_units
   long long step = 0, total_steps = 0;
   double check_s = 0.0;
   bool checked = false;
@@ -192,9 +202,12 @@ neural::NetworkState start_state(const Lane& l) {
   return *c.network_state();
 }
 
-void record(Lane& l) {
-  interleave_mn_outputs(*l.cpg, l.output.data(), l.mn);
-  l.analyzer->add_sample(static_cast<double>(l.step) * l.scene.simulation.dt_s, l.mn.data());
+// The analyzer's sample, the MN outputs of the one segment (as interleave_mn_outputs gives them),
+// from the lane's outputs, unit u at output[u · stride].
+void record(Lane& l, const double* output, std::size_t stride) {
+  const std::array<double, 2> mn{output[static_cast<std::size_t>(l.mn[0]) * stride],
+                                 output[static_cast<std::size_t>(l.mn[1]) * stride]};
+  l.analyzer->add_sample(static_cast<double>(l.step) * l.scene.simulation.dt_s, mn.data());
 }
 
 // Takes the lane's next scene and starts its run; false when the lane is done.
@@ -203,10 +216,11 @@ bool next_run(Lane& l) {
   if (!s) return false;
   if (s->closed_loop() || s->controller != ControllerKind::Lamprey)
     throw std::invalid_argument("run_in_lanes: a scene with a body or another controller");
+  if (s->cpg.segments != 1) throw std::invalid_argument("run_in_lanes: a scene of more than one segment");
   if (!l.cpg) {
     l.cpg = neural::build_cpg(s->cpg);
-    l.output.resize(static_cast<std::size_t>(l.cpg->network().unit_count()));
-    l.mn.resize(2 * static_cast<std::size_t>(l.cpg->segments()));
+    l.mn = {l.cpg->mn(0, neural::Side::Left), l.cpg->mn(0, neural::Side::Right)};
+    l.interneurons = interneuron_units(l.cpg->network());
   } else if (s->cpg.segments != l.cpg->segments()) {
     throw std::invalid_argument("run_in_lanes: a lane's scenes build different networks");
   }
@@ -251,8 +265,7 @@ LaneSet lane_set(const std::vector<Lane*>& live, const LaneSet& from, const std:
     }
     const neural::NetworkState s = start_state(l);
     next.nets->set_lane(next.state, lane, s);
-    std::copy(s.output.begin(), s.output.end(), l.output.begin());
-    record(l);
+    record(l, s.output.data(), 1);
   }
   return next;
 }
@@ -271,13 +284,14 @@ void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
   while (!live.empty()) {
     check_interrupt();
     set.nets->step(set.state, dt);
+    const auto stride = static_cast<std::size_t>(set.nets->stride());
     bool gone = false;
     for (std::size_t k = 0; k < live.size(); ++k) {
       Lane& l = *live[k];
       if (l.scene.simulation.dt_s != dt) throw std::invalid_argument("run_in_lanes: lanes of different dt");
       ++l.step;
-      set.nets->lane_outputs(set.state, static_cast<int>(k), l.output.data());
-      record(l);
+      const double* output = set.state.output.data() + k;  // unit u at output[u · stride]
+      record(l, output, stride);
       const double t = static_cast<double>(l.step) * l.scene.simulation.dt_s;
       bool ended = l.step >= l.total_steps;
       if (ended) {
@@ -285,7 +299,7 @@ void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
         l.run.simulated_s = t;
       } else {
         if (track_interneurons && t >= l.scene.analysis.settle_s)
-          track_peaks(l.cpg->network(), l.output.data(), l.run.peak_interneuron_output);
+          track_peaks(l.interneurons, output, stride, l.run.peak_interneuron_output);
         if (!l.checked && t >= l.check_s) {
           l.checked = true;
           const ExperimentResult partial = lane_result(l);
@@ -300,8 +314,7 @@ void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
       if (next_run(l)) {
         const neural::NetworkState s = start_state(l);
         set.nets->set_lane(set.state, static_cast<int>(k), s);
-        std::copy(s.output.begin(), s.output.end(), l.output.begin());
-        record(l);
+        record(l, s.output.data(), 1);
       } else {
         l.work = nullptr;
         gone = true;

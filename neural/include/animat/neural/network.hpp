@@ -146,6 +146,8 @@ class LaneNetworks {
   int lanes() const { return lanes_; }
   int stride() const { return stride_; }
   int units_per_lane() const { return units_; }
+  // The index in the lanes' state of unit i of lane `lane`'s network.
+  int unit(int lane, int i) const { return i * stride_ + lane; }
 
   // All zero (stride() · units_per_lane() units).
   NetworkState initial_state() const;
@@ -153,8 +155,6 @@ class LaneNetworks {
   // state of its network alone, and back (the alone state's workspace is left empty).
   void set_lane(NetworkState& all, int lane, const NetworkState& alone) const;
   NetworkState lane_state(const NetworkState& all, int lane) const;
-  // Lane `lane`'s outputs u, units_per_lane() of them, into out.
-  void lane_outputs(const NetworkState& all, int lane, double* out) const;
 
   // One step of every lane; dt and the state checked as Network::step checks them.
   void step(NetworkState& state, double dt) const;

@@ -87,9 +87,6 @@ class LampreyController final : public Controller {
 // The MN outputs of a CPG's chain as mn_outputs() gives them: [2·segment] left, [2·segment + 1]
 // right (out.size() ≥ 2·segments).
 void interleave_mn_outputs(const neural::Cpg& cpg, const neural::NetworkState& state, std::span<double> out);
-// The same from the outputs of the CPG's units wherever they are (output[i] is unit i of the CPG's
-// network: a lane of networks stepped side by side).
-void interleave_mn_outputs(const neural::Cpg& cpg, const double* output, std::span<double> out);
 
 // The controller a scene asks for (controller.kind: the lamprey CPG, or the salamander's
 // swimming + walking CPG, SalamanderController in salamander.hpp). `body` is null for a neural-only scene. Throws
