@@ -66,6 +66,24 @@ TEST(MpiCliEvolve, RanksGiveTheThreadedResult) {
   expect_same_runs(dir / "threads", dir / "ranks2");
 }
 
+// Lanes on the ranks (rank 0's threads take 3 genomes at a time, a worker's chunk is 3 per thread)
+// give the threaded run too.
+TEST(MpiCliEvolve, RanksWithLanesGiveTheThreadedResult) {
+  const fs::path dir = test::scratch_dir("mpi_cli_evolve_lanes");
+  std::string out;
+  ASSERT_EQ(test::run_command(
+                animat_cmd(kJob + " --generations 3 --threads 2 --out " + test::shell_quote(dir / "threads")), &out),
+            0)
+      << out;
+  ASSERT_EQ(
+      test::run_command(
+          mpirun(3, animat_cmd(kJob + " --generations 3 --lanes 3 --out " + test::shell_quote(dir / "lanes"))), &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("× 3 lanes"), std::string::npos) << out;
+  expect_same_runs(dir / "threads", dir / "lanes");
+}
+
 TEST(MpiCliEvolve, ResumesAcrossThreadsAndRanks) {
   const fs::path dir = test::scratch_dir("mpi_cli_resume");
   std::string out;

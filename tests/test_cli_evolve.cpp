@@ -139,6 +139,32 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
   EXPECT_EQ(test::read_file(one / "run_8/best.json"), test::read_file(alone / "run_8/best.json"));
 }
 
+// Genomes evaluated in lanes (--lanes; the oscillator stages step them in one network) give the
+// run they give one at a time, and a resume with another --lanes continues that same run.
+TEST(CliEvolve, SameSeedSameResultWithAndWithoutLanes) {
+  const fs::path one = test::scratch_dir("evolve_l1"), lanes = test::scratch_dir("evolve_l5"),
+                 resumed = test::scratch_dir("evolve_l_resumed");
+  const std::string job =
+      "--stage oscillator --population 12 --children 12 --seed 3 --no-render --set "
+      "simulation.duration_s=3 --set analysis.settle_s=0.5";
+  std::string out;
+  ASSERT_EQ(evolve(job + " --generations 3 --lanes 1" + out_arg(one), &out), 0) << out;
+  ASSERT_EQ(evolve(job + " --generations 3 --lanes 5 --threads 2" + out_arg(lanes), &out), 0) << out;
+  EXPECT_NE(out.find("evaluated on 2 threads × 5 lanes"), std::string::npos) << out;
+  ASSERT_EQ(evolve(job + " --generations 1 --lanes 16" + out_arg(resumed), &out), 0) << out;
+  ASSERT_EQ(evolve("--resume --generations 3 --lanes 3 --no-render" + out_arg(resumed), &out), 0) << out;
+  for (const fs::path& dir : {lanes, resumed}) {
+    EXPECT_EQ(test::evolve_fitness_columns(one / "run_3/log.jsonl"),
+              test::evolve_fitness_columns(dir / "run_3/log.jsonl"))
+        << dir;
+    EXPECT_EQ(test::read_file(one / "run_3/best.json"), test::read_file(dir / "run_3/best.json")) << dir;
+  }
+  for (const char* cmd : {"evolve --lanes 0", "evolve --lanes 65", "table1 --lanes 0", "reproduce --lanes 0"}) {
+    EXPECT_NE(test::run_animat(std::string(cmd) + " --out " + test::shell_quote(one / "x"), &out), 0) << cmd;
+    EXPECT_NE(out.find("--lanes"), std::string::npos) << cmd << ": " << out;
+  }
+}
+
 // SIGKILL at random moments (inside the first generation, inside random later ones, inside the
 // last), each followed by a --resume that is killed in turn, then a last --resume to the end:
 // best.json and the fitness columns are those of the uninterrupted run. The kill moments come
