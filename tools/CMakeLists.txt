@@ -23,12 +23,13 @@ if(TARGET animat_ga_mpi)
 endif()
 animat_warnings(animat)
 
-# Benchmarks (Google Benchmark): every tools/bench/bench_*.cpp adds to one binary.
+# Benchmarks (Google Benchmark): every tools/bench/bench_*.cpp adds to one binary, whose main is
+# tools/bench/main.cpp (Google Benchmark's, and --stage_results=FILE).
 file(GLOB ANIMAT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 if(ANIMAT_BENCH_SOURCES)
   add_executable(animat_bench ${ANIMAT_BENCH_SOURCES})
   target_include_directories(animat_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/support ${CMAKE_SOURCE_DIR}/tests/support/neural)
-  target_link_libraries(animat_bench PRIVATE animat_scenes animat_ga benchmark::benchmark_main Threads::Threads)
+  target_link_libraries(animat_bench PRIVATE animat_scenes animat_ga benchmark::benchmark Threads::Threads)
   if(TARGET animat_render)
     target_link_libraries(animat_bench PRIVATE animat_render)
   endif()

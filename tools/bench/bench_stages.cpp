@@ -31,6 +31,7 @@
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/loop.hpp"
 #include "stage_clock.hpp"
+#include "stage_results.hpp"
 #include "animat/scenes/evolution_stage.hpp"
 #include "animat/scenes/problem.hpp"
 
@@ -173,8 +174,10 @@ void BM_StageLanes(benchmark::State& state, const char* stage, bool random) {
   state.counters["evals_per_cpu_s"] = evals / cpu_s[1];
   state.counters["evals_per_cpu_s_lanes1"] = evals / cpu_s[0];
   state.counters["lanes_ratio"] = ratio[ratio.size() / 2];
-  state.SetLabel(std::string(stage) + (random ? " random" : " ekeberg") + ", backend " +
-                 (scenes::stage_named(stage).has_body() ? "reference" : "none (no body)"));
+  const std::string backend = scenes::stage_named(stage).has_body() ? "reference" : "none (no body)";
+  state.SetLabel(std::string(stage) + (random ? " random" : " ekeberg") + ", backend " + backend);
+  bench::stage_rates()[{stage, random ? "random" : "ekeberg", static_cast<int>(lanes)}] = {
+      backend, evals / cpu_s[1], evals / cpu_s[0], ratio[ratio.size() / 2], static_cast<long long>(evals)};
 }
 
 constexpr std::array<const char*, scenes::kStageCount> kStageNames = {"sense_pct", "neural_pct", "actuate_pct",
@@ -404,9 +407,9 @@ void BM_StageCapacity(benchmark::State& state, const char* stage) {
   ANIMAT_STAGE_PAIRING(stage)
 
 // BM_StageLanes: the oscillator stages at 2 to 16 lanes; a body stage (no lanes path of its own:
-// the same one-at-a-time evaluations) at 8, once.
+// the same one-at-a-time evaluations) at 8, twice (once in each order).
 void oscillator_lanes(benchmark::internal::Benchmark* b) { b->Arg(2)->Arg(4)->Arg(8)->Arg(16)->MinTime(2); }
-void body_lanes(benchmark::internal::Benchmark* b) { b->Arg(8)->Iterations(1); }
+void body_lanes(benchmark::internal::Benchmark* b) { b->Arg(8)->Iterations(2); }
 #define ANIMAT_STAGE_LANES(stage, widths)                                          \
   BENCHMARK_CAPTURE(BM_StageLanes, stage##_ekeberg, #stage, false)->Apply(widths); \
   BENCHMARK_CAPTURE(BM_StageLanes, stage##_random, #stage, true)->Apply(widths)

@@ -20,8 +20,9 @@ CLI::Validator number_in_range(double lo, double hi) {
 CLI::Option* add_lanes_option(CLI::App& app, std::size_t& lanes) {
   return add_integer_option(app, "--lanes", lanes,
                             "genomes each evaluating thread takes together, 1-" + std::to_string(kMaxLanes) +
-                                ", default 1: the stages oscillator and oscillator_bio step them in one network "
-                                "(SIMD lanes), the other stages one after the other; the results do not depend on it")
+                                ", default 1: the stages oscillator and oscillator_bio step their one-segment networks "
+                                "together in vector lanes, the other stages evaluate them one after the other; the "
+                                "results do not depend on it")
       ->check(CLI::Range(std::size_t{1}, kMaxLanes));
 }
 
