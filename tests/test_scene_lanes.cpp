@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -32,6 +33,37 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
       return ::testing::AssertionFailure()
              << "metric " << a.metrics[m].first << ": " << a.metrics[m].second << " vs " << b.metrics[m].second;
   return ::testing::AssertionSuccess();
+}
+
+// The genomes of a batch in order, every result kept; a genome taken twice or a result for one not
+// taken fails the test.
+class TestQueue final : public ga::LaneQueue {
+ public:
+  explicit TestQueue(std::size_t n) : results(n), put_count(n, 0) {}
+  std::optional<std::size_t> next() override {
+    if (next_ == results.size()) return std::nullopt;
+    return next_++;
+  }
+  void put(std::size_t i, ga::EvaluationResult r) override {
+    EXPECT_LT(i, next_) << "a result for a genome not taken";
+    ++put_count.at(i);
+    results.at(i) = std::move(r);
+  }
+  std::vector<ga::EvaluationResult> results;
+  std::vector<int> put_count;
+
+ private:
+  std::size_t next_ = 0;
+};
+
+// Every genome of the batch through evaluate_lanes directly, not through evaluate_guarded: a lanes
+// path that threw would otherwise be replaced by the one-at-a-time path unnoticed.
+std::vector<ga::EvaluationResult> in_lanes(const ga::Problem& p, const std::vector<ga::Genome>& genomes,
+                                           std::size_t lanes) {
+  TestQueue q(genomes.size());
+  p.evaluate_lanes(genomes, lanes, q);
+  for (std::size_t i = 0; i < genomes.size(); ++i) EXPECT_EQ(q.put_count[i], 1) << "genome " << i;
+  return q.results;
 }
 
 double metric(const ga::EvaluationResult& r, const std::string& name) {
@@ -90,17 +122,10 @@ TEST_P(Lanes, EveryGenomeGetsItsResultAloneForEveryWidthAndKernel) {
     for (std::size_t i = 0; i < alone.size(); ++i)
       EXPECT_TRUE(same_result(alone[i], first_kernel[i])) << "kernel " << kernel << ", genome " << i;
     for (std::size_t lanes : {1, 2, 3, 8, 16}) {
-      for (std::size_t first = 0; first < b.genomes.size(); first += lanes) {
-        const auto chunk =
-            std::span<const ga::Genome>(b.genomes).subspan(first, std::min(lanes, b.genomes.size() - first));
-        // Directly, not through evaluate_guarded: a lanes path that threw would otherwise be
-        // replaced by the one-at-a-time path unnoticed.
-        const auto together = b.problem->evaluate_lanes(chunk);
-        ASSERT_EQ(together.size(), chunk.size());
-        for (std::size_t i = 0; i < chunk.size(); ++i)
-          EXPECT_TRUE(same_result(together[i], alone[first + i]))
-              << "kernel " << kernel << ", " << lanes << " lanes, genome " << first + i;
-      }
+      const auto together = in_lanes(*b.problem, b.genomes, lanes);
+      for (std::size_t i = 0; i < together.size(); ++i)
+        EXPECT_TRUE(same_result(together[i], alone[i]))
+            << "kernel " << kernel << ", " << lanes << " lanes, genome " << i;
     }
   }
   neural::force_update_kernel(best);
@@ -110,6 +135,9 @@ TEST_P(Lanes, TheThreadedEvaluatorGivesTheSameResultsForAnyLanesAndThreads) {
   const Batch b = batch(GetParam());
   const auto one = ga::ThreadPoolEvaluator(1).evaluate(*b.problem, b.genomes);
   const auto lanes = ga::ThreadPoolEvaluator(2, 5).evaluate(*b.problem, b.genomes);
+  const auto guarded = ga::evaluate_guarded(*b.problem, b.genomes, 16);
+  ASSERT_EQ(guarded.size(), one.size());
+  for (std::size_t i = 0; i < one.size(); ++i) EXPECT_TRUE(same_result(guarded[i], one[i])) << "genome " << i;
   ASSERT_EQ(lanes.size(), one.size());
   for (std::size_t i = 0; i < one.size(); ++i) EXPECT_TRUE(same_result(lanes[i], one[i])) << "genome " << i;
 }
@@ -121,7 +149,7 @@ TEST(LanesDefault, AStageWithoutLanesEvaluatesOneAfterTheOther) {
   const auto spec = scenes::stage_spec("coupling", {"simulation.duration_s=0.3", "analysis.settle_s=0.1"});
   const auto problem = scenes::make_stage_problem(spec);
   const std::vector<ga::Genome> genomes(2, scenes::ekeberg_genome(spec));
-  const auto together = problem->evaluate_lanes(genomes);
+  const auto together = in_lanes(*problem, genomes, 2);
   ASSERT_EQ(together.size(), 2u);
   EXPECT_TRUE(same_result(together[0], problem->evaluate(genomes[0])));
   EXPECT_TRUE(same_result(together[1], together[0]));

@@ -1,6 +1,9 @@
 #include "animat/ga/evaluator.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <optional>
+#include <utility>
 #include <stdexcept>
 
 #include "animat/ga/parallel.hpp"
@@ -19,12 +22,26 @@ std::vector<EvaluationResult> ThreadPoolEvaluator::evaluate(const Problem& probl
     parallel_for(genomes.size(), threads, [&](std::size_t i) { results[i] = evaluate_guarded(problem, genomes[i]); });
     return results;
   }
-  const std::size_t chunks = (genomes.size() + lanes_ - 1) / lanes_;
-  parallel_for(chunks, threads, [&](std::size_t c) {
-    const std::size_t first = c * lanes_;
-    auto r = evaluate_guarded(problem, genomes.subspan(first, std::min(lanes_, genomes.size() - first)));
-    std::move(r.begin(), r.end(), results.begin() + static_cast<std::ptrdiff_t>(first));
-  });
+  // One queue for every thread, each evaluating `lanes_` genomes at a time: a lane that frees up
+  // takes the batch's next genome, whichever thread it is on.
+  class SharedQueue final : public LaneQueue {
+   public:
+    explicit SharedQueue(std::vector<EvaluationResult>& out) : out_(out) {}
+    std::optional<std::size_t> next() override {
+      const std::size_t i = next_.fetch_add(1);
+      if (i >= out_.size()) return std::nullopt;
+      return i;
+    }
+    void put(std::size_t index, EvaluationResult result) override { out_[index] = std::move(result); }
+
+   private:
+    std::vector<EvaluationResult>& out_;
+    std::atomic<std::size_t> next_{0};
+  } queue(results);
+  // A batch too small to fill every thread's lanes is shared out evenly instead.
+  const std::size_t lanes = std::min(lanes_, (genomes.size() + threads - 1) / threads);
+  parallel_for(std::min(threads, genomes.size()), threads,
+               [&](std::size_t) { evaluate_guarded(problem, genomes, lanes, queue); });
   return results;
 }
 

@@ -1,7 +1,10 @@
 #include "animat/ga/problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,28 +25,69 @@ EvaluationResult checked(EvaluationResult r) {
 
 }  // namespace
 
-std::vector<EvaluationResult> Problem::evaluate_lanes(std::span<const Genome> genomes) const {
-  std::vector<EvaluationResult> out;
-  out.reserve(genomes.size());
-  for (const auto& g : genomes) out.push_back(evaluate(g));
-  return out;
+void Problem::evaluate_lanes(std::span<const Genome> genomes, std::size_t lanes, LaneQueue& queue) const {
+  (void)lanes;
+  while (const auto i = queue.next()) queue.put(*i, evaluate(genomes[*i]));
 }
 
-std::vector<EvaluationResult> evaluate_guarded(const Problem& problem, std::span<const Genome> genomes) {
-  std::vector<EvaluationResult> out;
-  if (genomes.size() > 1) {
-    try {
-      out = problem.evaluate_lanes(genomes);
-    } catch (...) {
-      out.clear();
-    }
+namespace {
+
+// The queue a problem's evaluate_lanes sees: every result checked; which genomes it took and has
+// not put yet, for the one-at-a-time fallback.
+class CheckedQueue final : public LaneQueue {
+ public:
+  explicit CheckedQueue(LaneQueue& inner) : inner_(inner) {}
+  std::optional<std::size_t> next() override {
+    const auto i = inner_.next();
+    if (i) open_.push_back(*i);
+    return i;
   }
-  if (out.size() == genomes.size() && !genomes.empty()) {
-    for (auto& r : out) r = checked(std::move(r));
-    return out;
+  void put(std::size_t index, EvaluationResult result) override {
+    const auto it = std::find(open_.begin(), open_.end(), index);
+    if (it == open_.end()) throw std::logic_error("evaluate_lanes: a result for a genome it did not take");
+    open_.erase(it);
+    inner_.put(index, checked(std::move(result)));
   }
-  out.clear();
-  for (const auto& g : genomes) out.push_back(evaluate_guarded(problem, g));
+  const std::vector<std::size_t>& open() const { return open_; }
+
+ private:
+  LaneQueue& inner_;
+  std::vector<std::size_t> open_;
+};
+
+// The genomes of a span in order, their results into a vector.
+class SpanQueue final : public LaneQueue {
+ public:
+  explicit SpanQueue(std::vector<EvaluationResult>& out) : out_(out) {}
+  std::optional<std::size_t> next() override {
+    if (next_ == out_.size()) return std::nullopt;
+    return next_++;
+  }
+  void put(std::size_t index, EvaluationResult result) override { out_[index] = std::move(result); }
+
+ private:
+  std::vector<EvaluationResult>& out_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace
+
+void evaluate_guarded(const Problem& problem, std::span<const Genome> genomes, std::size_t lanes, LaneQueue& queue) {
+  CheckedQueue checked_queue(queue);
+  try {
+    problem.evaluate_lanes(genomes, lanes, checked_queue);
+    if (checked_queue.open().empty()) return;
+  } catch (...) {
+  }
+  for (const std::size_t i : checked_queue.open()) queue.put(i, evaluate_guarded(problem, genomes[i]));
+  while (const auto i = queue.next()) queue.put(*i, evaluate_guarded(problem, genomes[*i]));
+}
+
+std::vector<EvaluationResult> evaluate_guarded(const Problem& problem, std::span<const Genome> genomes,
+                                               std::size_t lanes) {
+  std::vector<EvaluationResult> out(genomes.size());
+  SpanQueue queue(out);
+  evaluate_guarded(problem, genomes, lanes, queue);
   return out;
 }
 

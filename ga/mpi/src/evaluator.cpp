@@ -229,8 +229,8 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
   const bool safe = problem.thread_safe();
   std::vector<EvaluationResult> results(n);
 
-  // One queue of indices for rank 0's threads (`lanes` genomes at a time) and the workers (a chunk
-  // of `lanes` genomes per thread they have), handed out in increasing order.
+  // One queue of indices for rank 0's threads (one genome at a time, into `lanes` lanes each) and
+  // the workers (a chunk of `lanes` genomes per thread they have), handed out in increasing order.
   std::atomic<std::size_t> next{0};
   std::atomic<bool> halt{false};
   auto claim = [&](std::size_t count) -> std::pair<std::size_t, std::size_t> {
@@ -247,10 +247,24 @@ std::vector<EvaluationResult> MpiEvaluator::evaluate(const Problem& problem, std
   for (std::size_t t = 0; t < local_threads; ++t) {
     local.emplace_back([&, t] {
       try {
-        for (auto [first, end] = claim(lanes_); first < end; std::tie(first, end) = claim(lanes_)) {
-          auto r = evaluate_guarded(problem, genomes.subspan(first, end - first));
-          std::move(r.begin(), r.end(), results.begin() + static_cast<std::ptrdiff_t>(first));
+        if (lanes_ == 1) {
+          for (auto [first, end] = claim(1); first < end; std::tie(first, end) = claim(1))
+            results[first] = evaluate_guarded(problem, genomes[first]);
+          return;
         }
+        // `lanes_` genomes at a time, each lane that frees up taking the next from the queue.
+        struct Queue final : LaneQueue {
+          decltype(claim)& take;
+          std::vector<EvaluationResult>& out;
+          Queue(decltype(claim)& t, std::vector<EvaluationResult>& o) : take(t), out(o) {}
+          std::optional<std::size_t> next() override {
+            const auto [first, end] = take(1);
+            if (first >= end) return std::nullopt;
+            return first;
+          }
+          void put(std::size_t index, EvaluationResult result) override { out[index] = std::move(result); }
+        } queue(claim, results);
+        evaluate_guarded(problem, genomes, lanes_, queue);
       } catch (...) {
         local_errors[t] = std::current_exception();
         halt.store(true);

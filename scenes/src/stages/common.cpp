@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <tuple>
 #include <utility>
@@ -23,11 +24,9 @@ void StageModel::check_size(std::span<const double> genome) const {
                                                              " genes, the stage " + std::to_string(genes_.size())));
 }
 
-std::vector<ga::EvaluationResult> StageModel::evaluate_lanes(std::span<const ga::Genome> genomes) const {
-  std::vector<ga::EvaluationResult> out;
-  out.reserve(genomes.size());
-  for (const auto& g : genomes) out.push_back(evaluate(g));
-  return out;
+void StageModel::evaluate_lanes(std::span<const ga::Genome> genomes, std::size_t lanes, ga::LaneQueue& queue) const {
+  (void)lanes;
+  while (const auto i = queue.next()) queue.put(*i, evaluate(genomes[*i]));
 }
 
 void EvolutionStage::apply_controller(Scene& scene, const Scene& evolved) const {
@@ -272,20 +271,29 @@ LaneSet lane_set(const std::vector<Lane*>& live, const LaneSet& from, const std:
 
 }  // namespace
 
-void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
-  std::vector<Lane> lanes(work.size());
-  for (std::size_t k = 0; k < lanes.size(); ++k) lanes[k].work = work[k];
+void run_in_lanes(std::size_t lanes, const std::function<LaneRuns*()>& next_work, bool track_interneurons) {
+  std::vector<Lane> pool(lanes);
+  // The lane's next work that has a run, or none left.
+  auto fill = [&](Lane& l) {
+    for (;;) {
+      l.work = next_work();
+      l.cpg.reset();
+      if (!l.work) return false;
+      if (next_run(l)) return true;
+    }
+  };
   std::vector<Lane*> live;  // the lanes in the networks, in their order
-  for (Lane& l : lanes)
-    if (next_run(l)) live.push_back(&l);
+  for (Lane& l : pool)
+    if (fill(l)) live.push_back(&l);
   if (live.empty()) return;
   const double dt = live.front()->scene.simulation.dt_s;
   LaneSet set = lane_set(live, {}, std::vector<int>(live.size(), -1));
+  constexpr int kNew = -1, kGone = -2;
   while (!live.empty()) {
     check_interrupt();
     set.nets->step(set.state, dt);
     const auto stride = static_cast<std::size_t>(set.nets->stride());
-    bool gone = false;
+    std::vector<int> carry;  // per live lane: its index (kept), kNew (another work's network) or kGone
     for (std::size_t k = 0; k < live.size(); ++k) {
       Lane& l = *live[k];
       if (l.scene.simulation.dt_s != dt) throw std::invalid_argument("run_in_lanes: lanes of different dt");
@@ -311,22 +319,23 @@ void run_in_lanes(std::span<LaneRuns* const> work, bool track_interneurons) {
       }
       if (!ended) continue;
       l.work->take(std::move(l.run));
-      if (next_run(l)) {
+      if (next_run(l)) {  // the same work's next run, on the same network
         const neural::NetworkState s = start_state(l);
         set.nets->set_lane(set.state, static_cast<int>(k), s);
         record(l, s.output.data(), 1);
-      } else {
-        l.work = nullptr;
-        gone = true;
+        continue;
       }
+      if (carry.empty())
+        for (std::size_t j = 0; j < live.size(); ++j) carry.push_back(static_cast<int>(j));
+      carry[k] = fill(l) ? kNew : kGone;
     }
-    if (!gone) continue;
-    std::vector<int> carry;
+    if (carry.empty()) continue;
     std::vector<Lane*> still;
+    std::vector<int> from;
     for (std::size_t k = 0; k < live.size(); ++k)
-      if (live[k]->work) still.push_back(live[k]), carry.push_back(static_cast<int>(k));
+      if (carry[k] != kGone) still.push_back(live[k]), from.push_back(carry[k]);
     live = std::move(still);
-    if (!live.empty()) set = lane_set(live, set, carry);
+    if (!live.empty()) set = lane_set(live, set, from);
   }
 }
 

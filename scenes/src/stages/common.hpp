@@ -3,6 +3,7 @@
 // and controller transfer, and a run that stops as soon as it can no longer score. Not a public
 // header: a stage reaches the rest of animat through animat/scenes/evolution_stage.hpp.
 #include <array>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -71,12 +72,13 @@ struct Run {
 };
 Run run_scene(const Scene& scene, bool track_interneurons = false);
 
-// Runs of one-segment, neural-only lamprey scenes (no body) stepped together, one lane each, in
-// one step of neural::LaneNetworks, every Run bit for bit the one run_scene gives alone. A
-// lane's runs follow one another: when one ends (at its duration, or stopped early at the check
-// time) the lane's next() gives the next scene, or nullopt when the lane is done, and the network
-// is rebuilt without it. Every scene of one lane must build the same network (the same
-// neural.* keys: they differ in drive, run lengths or analysis) and every lane the same
+// Runs of one-segment, neural-only lamprey scenes (no body) stepped together in `lanes` lanes of
+// one neural::LaneNetworks, every Run bit for bit the one run_scene gives alone. A lane holds one
+// work at a time (a genome's evaluation), whose runs follow one another: when one ends (at its
+// duration, or stopped early at the check time) the work's next() gives the next scene, or
+// nullopt when it is done, and the lane takes the next work from next_work() (null: none left;
+// the networks are rebuilt without the lane). Every scene of one work must build the same network
+// (the same neural.* keys: they differ in drive, run lengths or analysis) and every scene the same
 // simulation.dt_s; otherwise, and for a scene with a body, another controller or a network
 // LaneNetworks does not take, throws std::invalid_argument (a caller falls back to run_scene).
 class LaneRuns {
@@ -85,7 +87,7 @@ class LaneRuns {
   virtual std::optional<Scene> next() = 0;
   virtual void take(Run run) = 0;
 };
-void run_in_lanes(std::span<LaneRuns* const> lanes, bool track_interneurons = false);
+void run_in_lanes(std::size_t lanes, const std::function<LaneRuns*()>& next_work, bool track_interneurons = false);
 
 // The failed result of a run that diverged at `where`, with the metrics measured so far.
 ga::EvaluationResult diverged(const Run& r, Metrics m, const std::string& where);
@@ -154,8 +156,8 @@ class OscillatorRunsModel : public LampreyModel {
  public:
   OscillatorRunsModel(StageSpec spec, Scene base, std::vector<GeneSpec> genes, bool count_connections);
   Scene reference_scene(std::span<const double> genome) const final;
-  // The genomes' runs in lanes (run_in_lanes): each lane one genome's drive levels.
-  std::vector<ga::EvaluationResult> evaluate_lanes(std::span<const ga::Genome> genomes) const final;
+  // The genomes' runs in lanes (run_in_lanes): each lane one genome's drive levels at a time.
+  void evaluate_lanes(std::span<const ga::Genome> genomes, std::size_t lanes, ga::LaneQueue& queue) const final;
 
  protected:
   ga::EvaluationResult run(const Scene& scene) const final;

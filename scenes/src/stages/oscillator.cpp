@@ -192,12 +192,12 @@ namespace {
 // One genome's evaluation: the four drive levels, stopped once two oscillating levels are out of
 // reach. Its runs are asked for one after the other (next, take), so that run_scene and
 // run_in_lanes give the same decisions and the same result.
-class OscillatorLevels final : public LaneRuns {
+class OscillatorLevels {
  public:
   OscillatorLevels(const Scene& s0, bool count_connections, const fitness::OscillatorFitnessParams& params)
       : s0_(s0), count_connections_(count_connections), params_(params) {}
 
-  std::optional<Scene> next() override {
+  std::optional<Scene> next() const {
     // Fewer than two oscillating levels score 0 whatever the rest do: stop.
     if (failed_ || k_ >= levels_.size() || oscillating_ + static_cast<int>(levels_.size() - k_) < 2)
       return std::nullopt;
@@ -206,7 +206,7 @@ class OscillatorLevels final : public LaneRuns {
     return s;
   }
 
-  void take(Run r) override {
+  void take(Run r) {
     ++run_count_;
     early_ += r.stopped_early ? 1 : 0;
     if (r.summary.diverged) {
@@ -269,23 +269,39 @@ ga::EvaluationResult evaluate_oscillator(const Scene& s0, bool count_connections
 }
 }  // namespace
 
-std::vector<ga::EvaluationResult> OscillatorRunsModel::evaluate_lanes(std::span<const ga::Genome> genomes) const {
-  std::vector<ga::EvaluationResult> out(genomes.size());
-  std::vector<Scene> scenes(genomes.size());
-  std::vector<std::unique_ptr<OscillatorLevels>> evaluations(genomes.size());
-  std::vector<LaneRuns*> lanes;
-  for (std::size_t i = 0; i < genomes.size(); ++i) {
-    if (auto failed = unbuildable(*this, genomes[i], scenes[i])) {
-      out[i] = std::move(*failed);
-      continue;
+void OscillatorRunsModel::evaluate_lanes(std::span<const ga::Genome> genomes, std::size_t lanes,
+                                         ga::LaneQueue& queue) const {
+  // One genome in a lane: its levels, and its result put when the last has run.
+  struct LaneGenome final : LaneRuns {
+    LaneGenome(std::size_t i, Scene s, const OscillatorRunsModel& m, ga::LaneQueue& q)
+        : index(i), scene(std::move(s)), levels(scene, m.count_connections_, m.params_), queue(q) {}
+    std::optional<Scene> next() override {
+      std::optional<Scene> s = levels.next();
+      if (!s) queue.put(index, levels.result());
+      return s;
     }
-    evaluations[i] = std::make_unique<OscillatorLevels>(scenes[i], count_connections_, params_);
-    lanes.push_back(evaluations[i].get());
-  }
-  run_in_lanes(lanes, true);
-  for (std::size_t i = 0; i < genomes.size(); ++i)
-    if (evaluations[i]) out[i] = evaluations[i]->result();
-  return out;
+    void take(Run r) { levels.take(std::move(r)); }
+    std::size_t index;
+    Scene scene;
+    OscillatorLevels levels;
+    ga::LaneQueue& queue;
+  };
+  std::vector<std::unique_ptr<LaneGenome>> taken;
+  run_in_lanes(
+      lanes,
+      [&]() -> LaneRuns* {
+        while (const auto i = queue.next()) {
+          Scene s;
+          if (auto failed = unbuildable(*this, genomes[*i], s)) {
+            queue.put(*i, std::move(*failed));
+            continue;
+          }
+          taken.push_back(std::make_unique<LaneGenome>(*i, std::move(s), *this, queue));
+          return taken.back().get();
+        }
+        return nullptr;
+      },
+      true);
 }
 
 std::unique_ptr<EvolutionStage> make_oscillator_stage() { return std::make_unique<OscillatorStage>(); }

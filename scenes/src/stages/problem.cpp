@@ -30,8 +30,8 @@ class StageProblem final : public ga::Problem {
     return ga::ProblemDescription{kStageProblemKind, model_->spec().to_bytes()};
   }
   ga::EvaluationResult evaluate(std::span<const double> genome) const override { return model_->evaluate(genome); }
-  std::vector<ga::EvaluationResult> evaluate_lanes(std::span<const ga::Genome> genomes) const override {
-    return model_->evaluate_lanes(genomes);
+  void evaluate_lanes(std::span<const ga::Genome> genomes, std::size_t lanes, ga::LaneQueue& queue) const override {
+    model_->evaluate_lanes(genomes, lanes, queue);
   }
 
  private:

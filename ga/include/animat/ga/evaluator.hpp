@@ -27,9 +27,9 @@ class Evaluator {
 };
 
 // Evaluates on `threads` threads of this process through parallel_for; one thread when the
-// problem is not thread_safe(). With `lanes` K > 1 each thread takes the batch in chunks of K
-// consecutive genomes evaluated together (Problem::evaluate_lanes, through evaluate_guarded);
-// the results are the same for every K.
+// problem is not thread_safe(). With `lanes` K > 1 each thread evaluates K genomes at a time
+// (Problem::evaluate_lanes, through evaluate_guarded), a lane that frees up taking the batch's next
+// genome from the queue the threads share; the results are the same for every K.
 class ThreadPoolEvaluator final : public Evaluator {
  public:
   // threads ≥ 1 and lanes ≥ 1, else std::invalid_argument

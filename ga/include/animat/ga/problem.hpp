@@ -41,6 +41,15 @@ struct ProblemDescription {
   std::string data;
 };
 
+// Where a problem evaluating in lanes (Problem::evaluate_lanes) takes its genomes one at a time and
+// puts their results: the evaluator's work queue.
+class LaneQueue {
+ public:
+  virtual ~LaneQueue() = default;
+  virtual std::optional<std::size_t> next() = 0;  // the index of the next genome, nullopt: none left
+  virtual void put(std::size_t index, EvaluationResult result) = 0;
+};
+
 class Problem {
  public:
   virtual ~Problem() = default;
@@ -54,12 +63,14 @@ class Problem {
   // failed result.
   virtual EvaluationResult evaluate(std::span<const double> genome) const = 0;
 
-  // Scores several genomes together (SIMD lanes: a problem that steps several evaluations in one
-  // vector kernel), results[i] for genomes[i]. Each result must be bit for bit the one
-  // evaluate(genomes[i]) gives alone, whatever the other genomes are, so how a batch is split
-  // into lanes cannot change a run. May throw; evaluate_guarded then scores the genomes one at
-  // a time. Default: evaluate, one genome after the other.
-  virtual std::vector<EvaluationResult> evaluate_lanes(std::span<const Genome> genomes) const;
+  // Scores genomes together in `lanes` lanes (SIMD lanes: a problem that steps several
+  // evaluations in one vector kernel): a free lane takes the next genome from the queue
+  // (queue.next(), an index into genomes) until it is empty, and every result goes to queue.put.
+  // Each result must be bit for bit the one evaluate(genomes[i]) gives alone, whatever the other
+  // lanes hold, so how a batch is spread over lanes cannot change a run. May throw; the guarded
+  // form below then scores the genomes claimed and not put, and the rest, one at a time.
+  // Default: each genome taken evaluated alone, one after the other.
+  virtual void evaluate_lanes(std::span<const Genome> genomes, std::size_t lanes, LaneQueue& queue) const;
 
   // Whether evaluate may run on several threads at once. An evaluator evaluates a problem that
   // says no one genome at a time.
@@ -82,9 +93,13 @@ using ProblemFactory = std::function<std::unique_ptr<Problem>(const std::string&
 // reason. Never throws for a failing evaluation, so one bad genome never ends a run. Every
 // evaluator calls this, on whichever thread or process it runs.
 EvaluationResult evaluate_guarded(const Problem& problem, std::span<const double> genome);
-// The same for genomes evaluated together (Problem::evaluate_lanes): every result checked as
-// above; if evaluate_lanes throws, each genome is evaluated alone with evaluate_guarded, so a
-// failing genome gets the failed result it gets alone. One genome: evaluate_guarded itself.
-std::vector<EvaluationResult> evaluate_guarded(const Problem& problem, std::span<const Genome> genomes);
+// The same for genomes evaluated in lanes (Problem::evaluate_lanes on `queue`): every result
+// checked as above before it is put; if evaluate_lanes throws, the genomes it took and did not put,
+// and then the rest of the queue, are evaluated one at a time with evaluate_guarded, so a failing
+// genome gets the failed result it gets alone. Never throws for a failing evaluation.
+void evaluate_guarded(const Problem& problem, std::span<const Genome> genomes, std::size_t lanes, LaneQueue& queue);
+// All of `genomes`, in that order, through the above: results[i] for genomes[i].
+std::vector<EvaluationResult> evaluate_guarded(const Problem& problem, std::span<const Genome> genomes,
+                                               std::size_t lanes);
 
 }  // namespace animat::ga

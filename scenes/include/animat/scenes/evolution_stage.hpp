@@ -54,10 +54,10 @@ class StageModel {
   // cannot be built or whose run diverged gives a failed result, or throws (the GA's evaluators
   // record an exception as a failed evaluation).
   virtual ga::EvaluationResult evaluate(std::span<const double> genome) const = 0;
-  // Several genomes evaluated together (ga::Problem::evaluate_lanes: SIMD lanes), each result bit
-  // for bit evaluate's. By default one after the other; the oscillator stages step their
-  // networks side by side.
-  virtual std::vector<ga::EvaluationResult> evaluate_lanes(std::span<const ga::Genome> genomes) const;
+  // Genomes evaluated together in `lanes` lanes from the queue (ga::Problem::evaluate_lanes),
+  // each result bit for bit evaluate's. By default one after the other; the oscillator stages
+  // step their networks in vector lanes.
+  virtual void evaluate_lanes(std::span<const ga::Genome> genomes, std::size_t lanes, ga::LaneQueue& queue) const;
 
   StageModel(StageSpec spec, Scene base, std::vector<GeneSpec> genes)
       : spec_(std::move(spec)), base_(std::move(base)), genes_(std::move(genes)) {}

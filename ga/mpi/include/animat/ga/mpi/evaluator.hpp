@@ -77,9 +77,10 @@ using FactoryRegistry = std::map<std::string, ProblemFactory>;
 // Rank 0's evaluator. Collective with serve() on the other ranks: the constructor learns every
 // rank's thread count. `threads` ≥ 1 evaluating threads on rank 0; 0 is allowed when there are
 // other ranks and makes rank 0 only pass messages. A session of one rank evaluates on rank 0's
-// threads alone. `lanes` K ≥ 1: rank 0's threads take K genomes at a time and a worker's chunk is
-// K genomes per thread, evaluated together in lanes (ThreadPoolEvaluator); the results are the
-// same for every K. The destructor tells every worker to stop (the clean shutdown).
+// threads alone. `lanes` K ≥ 1: each of rank 0's threads evaluates K genomes at a time from the
+// queue (Problem::evaluate_lanes) and a worker's chunk is K genomes per thread, evaluated so on
+// its threads (ThreadPoolEvaluator); the results are the same for every K. The destructor tells every worker to stop
+// (the clean shutdown).
 class MpiEvaluator final : public Evaluator {
  public:
   MpiEvaluator(const Session& session, std::size_t threads, std::size_t lanes = 1);
