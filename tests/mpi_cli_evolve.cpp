@@ -64,17 +64,7 @@ TEST(MpiCliEvolve, RanksGiveTheThreadedResult) {
                                               .substr(0, test::read_file(dir / "ranks2/run_21/log.jsonl").find('\n')));
   EXPECT_NE(line.at("evaluator").get<std::string>().find("2 MPI ranks"), std::string::npos) << line.dump();
   expect_same_runs(dir / "threads", dir / "ranks2");
-}
-
-// Lanes on the ranks (rank 0's threads take 3 genomes at a time, a worker's chunk is 3 per thread)
-// give the threaded run too.
-TEST(MpiCliEvolve, RanksWithLanesGiveTheThreadedResult) {
-  const fs::path dir = test::scratch_dir("mpi_cli_evolve_lanes");
-  std::string out;
-  ASSERT_EQ(test::run_command(
-                animat_cmd(kJob + " --generations 3 --threads 2 --out " + test::shell_quote(dir / "threads")), &out),
-            0)
-      << out;
+  // With lanes (each of rank 0's threads 3 genomes at a time, a worker's chunk 3 per thread) too.
   ASSERT_EQ(
       test::run_command(
           mpirun(3, animat_cmd(kJob + " --generations 3 --lanes 3 --out " + test::shell_quote(dir / "lanes"))), &out),
