@@ -15,7 +15,7 @@ namespace animat::bench {
 
 struct StageRate {
   std::string backend;
-  double evals_per_cpu_s = 0.0;        // with the lanes
+  double evals_per_cpu_s = 0.0;         // with the lanes
   double evals_per_cpu_s_lanes1 = 0.0;  // one genome at a time, the same iterations
   double ratio = 0.0;                   // median of the iterations' ratios
   long long evaluations = 0;            // of each path
