@@ -91,3 +91,66 @@ TEST(GaParallel, ExceptionsBecomeFailedResults) {
 }
 
 }  // namespace
+
+namespace {
+
+// A problem with lanes of its own: it takes up to `lanes` genomes before putting any result (as a
+// lane kernel does), remembers the most it held, and throws once it has taken the genome whose
+// first gene is `poison` (the one-at-a-time fallback must then give every result).
+class LanesProblem final : public Problem {
+ public:
+  explicit LanesProblem(double poison = -1.0) : poison_(poison) {}
+  std::size_t dimension() const override { return 2; }
+  EvaluationResult evaluate(std::span<const double> g) const override {
+    if (g[0] == poison_) return {0.0, {}, true, "poisoned"};
+    return {g[0] + 2.0 * g[1], {{"g0", g[0]}}, false, ""};
+  }
+  void evaluate_lanes(std::span<const Genome> genomes, std::size_t lanes, LaneQueue& queue) const override {
+    std::vector<std::size_t> held;
+    for (;;) {
+      while (held.size() < lanes) {
+        const auto i = queue.next();
+        if (!i) break;
+        if (genomes[*i][0] == poison_) throw std::runtime_error("a lane broke");
+        held.push_back(*i);
+      }
+      std::size_t most = most_held_.load();
+      while (held.size() > most && !most_held_.compare_exchange_weak(most, held.size())) {
+      }
+      if (held.empty()) return;
+      for (const std::size_t i : held) queue.put(i, evaluate(genomes[i]));
+      held.clear();
+    }
+  }
+  std::size_t most_held() const { return most_held_.load(); }
+
+ private:
+  double poison_;
+  mutable std::atomic<std::size_t> most_held_{0};
+};
+
+}  // namespace
+
+TEST(GaParallel, LanesGiveTheResultsOfOneAtATime) {
+  std::vector<Genome> genomes;
+  for (int i = 0; i < 37; ++i) genomes.push_back({i / 37.0, 1.0 - i / 37.0});
+  for (const double poison : {-1.0, 20 / 37.0}) {
+    const LanesProblem p(poison);
+    const auto one = ThreadPoolEvaluator(1).evaluate(p, genomes);
+    for (const std::size_t threads : {1u, 2u, 3u})
+      for (const std::size_t lanes : {2u, 5u, 16u, 64u}) {
+        const LanesProblem q(poison);
+        const auto r = ThreadPoolEvaluator(threads, lanes).evaluate(q, genomes);
+        EXPECT_EQ(r, one) << threads << " threads, " << lanes << " lanes, poison " << poison;
+        if (poison < 0) {
+          EXPECT_LE(q.most_held(), lanes);
+          if (lanes < 16) {
+            EXPECT_EQ(q.most_held(), lanes) << "the lanes were never full";
+          }
+        }
+      }
+    EXPECT_EQ(one[20].failed, poison > 0);
+  }
+  EXPECT_EQ(ThreadPoolEvaluator(2, 8).description(), "2 threads × 8 lanes");
+  EXPECT_THROW(ThreadPoolEvaluator(1, 0), std::invalid_argument);
+}
