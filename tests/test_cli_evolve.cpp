@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <random>
 #include <sstream>
@@ -140,7 +141,8 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
 }
 
 // Genomes evaluated in lanes (--lanes; the oscillator stages step them in one network) give the
-// run they give one at a time, and a resume with another --lanes continues that same run.
+// run they give one at a time, on every update kernel, and a resume with another --lanes continues
+// that same run.
 TEST(CliEvolve, SameSeedSameResultWithAndWithoutLanes) {
   const fs::path one = test::scratch_dir("evolve_l1"), lanes = test::scratch_dir("evolve_l5"),
                  resumed = test::scratch_dir("evolve_l_resumed");
@@ -159,6 +161,23 @@ TEST(CliEvolve, SameSeedSameResultWithAndWithoutLanes) {
         << dir;
     EXPECT_EQ(test::read_file(one / "run_3/best.json"), test::read_file(dir / "run_3/best.json")) << dir;
   }
+  // And on every update kernel the CPU has, forced for the whole process (ANIMAT_UPDATE_KERNEL).
+  for (const char* kernel : {"default", "avx2", "avx512f"}) {
+    const fs::path dir = test::scratch_dir(std::string("evolve_l_") + kernel);
+    ::setenv("ANIMAT_UPDATE_KERNEL", kernel, 1);
+    const int status = evolve(job + " --generations 3 --lanes 8" + out_arg(dir), &out);
+    ::unsetenv("ANIMAT_UPDATE_KERNEL");
+    if (status == 2 && out.find("not an update kernel this CPU has") != std::string::npos) continue;  // not on this CPU
+    ASSERT_EQ(status, 0) << kernel << ": " << out;
+    EXPECT_EQ(test::evolve_fitness_columns(one / "run_3/log.jsonl"),
+              test::evolve_fitness_columns(dir / "run_3/log.jsonl"))
+        << kernel;
+    EXPECT_EQ(test::read_file(one / "run_3/best.json"), test::read_file(dir / "run_3/best.json")) << kernel;
+  }
+  ::setenv("ANIMAT_UPDATE_KERNEL", "sse9", 1);
+  EXPECT_EQ(evolve(job + " --generations 1" + out_arg(one / "x"), &out), 2);
+  ::unsetenv("ANIMAT_UPDATE_KERNEL");
+  EXPECT_NE(out.find("ANIMAT_UPDATE_KERNEL: \"sse9\""), std::string::npos) << out;
   for (const char* cmd : {"evolve --lanes 0", "evolve --lanes 65", "table1 --lanes 0", "reproduce --lanes 0"}) {
     EXPECT_NE(test::run_animat(std::string(cmd) + " --out " + test::shell_quote(one / "x"), &out), 0) << cmd;
     EXPECT_NE(out.find("--lanes"), std::string::npos) << cmd << ": " << out;

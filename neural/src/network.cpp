@@ -5,6 +5,7 @@
 #include <limits>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #include <immintrin.h>
@@ -316,9 +317,27 @@ KernelChoice best_update_kernel() {
   return default_kernel();
 }
 
-// A function-local static: chosen on first use, whatever the order of static initialisation.
+// The kernel of that name; std::invalid_argument naming `what` when the CPU lacks it.
+KernelChoice kernel_named(std::string_view name, const std::string& what) {
+  if (name == "default") return default_kernel();
+#ifdef ANIMAT_HAVE_ISA_KERNELS
+  __builtin_cpu_init();
+  if (name == "avx2" && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return avx2_kernel();
+  if (name == "avx512f" && __builtin_cpu_supports("avx512f")) return avx512_kernel();
+#endif
+  throw std::invalid_argument(
+      what + ": \"" + std::string(name) +
+      "\" is not an update kernel this CPU has (default, avx2 or avx512f where the CPU has it)");
+}
+
+// A function-local static: chosen on first use, whatever the order of static initialisation; the
+// environment's choice (kKernelVariable) when it names one.
 KernelChoice& current_kernel() {
-  static KernelChoice k = best_update_kernel();
+  static KernelChoice k = [] {
+    const char* forced = std::getenv(kKernelVariable);
+    if (forced == nullptr || *forced == '\0') return best_update_kernel();
+    return kernel_named(forced, kKernelVariable);
+  }();
   return k;
 }
 
@@ -939,23 +958,7 @@ std::vector<std::string_view> available_update_kernels() {
   return out;
 }
 
-void force_update_kernel(std::string_view name) {
-  if (name == "default") {
-    current_kernel() = default_kernel();
-    return;
-  }
-#ifdef ANIMAT_HAVE_ISA_KERNELS
-  if (name == "avx2" && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
-    current_kernel() = avx2_kernel();
-    return;
-  }
-  if (name == "avx512f" && __builtin_cpu_supports("avx512f")) {
-    current_kernel() = avx512_kernel();
-    return;
-  }
-#endif
-  throw std::invalid_argument("force_update_kernel: \"" + std::string(name) + "\" is not available on this CPU");
-}
+void force_update_kernel(std::string_view name) { current_kernel() = kernel_named(name, "force_update_kernel"); }
 
 std::vector<Synapse> Network::expanded_synapses() const {
   std::vector<Synapse> out;

@@ -4,7 +4,9 @@
 #include <string_view>
 #include <map>
 #include <new>
+#include <stdexcept>
 
+#include "animat/neural/network.hpp"
 #include "animat/scenes/interrupt.hpp"
 #include "command.hpp"
 
@@ -47,6 +49,12 @@ int main(int argc, char** argv) {
     // --help/--version exit 0; every other parse error is a usage error (2), whatever CLI11's own code.
     if (e.get_exit_code() != 0 && launcher_rank_other_than_zero()) return 0;
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    animat::neural::update_kernel_name();  // ANIMAT_UPDATE_KERNEL, checked before any work
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "animat: " << e.what() << "\n";
+    return 2;
   }
   animat::scenes::install_interrupt_handlers();
   // A run stopped by a signal reports that (one line) and exits 128 + its number, whatever error

@@ -173,6 +173,10 @@ class LaneNetworks {
 // The unit-update kernel step() uses: "avx512f", "avx2" or "default" (baseline x86-64), picked
 // at start-up from the CPU. All give the same bits; forcing one is for tests and benchmarks only
 // (not thread-safe: call it before any step runs).
+// The environment variable ANIMAT_UPDATE_KERNEL (one of those names) picks the kernel for the
+// whole process instead, so that runs of the command line compare the kernels; a name the CPU
+// lacks makes update_kernel_name() and every step throw std::invalid_argument naming it.
+inline constexpr const char* kKernelVariable = "ANIMAT_UPDATE_KERNEL";
 std::string_view update_kernel_name();
 std::vector<std::string_view> available_update_kernels();
 void force_update_kernel(std::string_view name);  // std::invalid_argument if the CPU lacks it
