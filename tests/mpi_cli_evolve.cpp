@@ -64,6 +64,14 @@ TEST(MpiCliEvolve, RanksGiveTheThreadedResult) {
                                               .substr(0, test::read_file(dir / "ranks2/run_21/log.jsonl").find('\n')));
   EXPECT_NE(line.at("evaluator").get<std::string>().find("2 MPI ranks"), std::string::npos) << line.dump();
   expect_same_runs(dir / "threads", dir / "ranks2");
+  // With lanes (each of rank 0's threads 3 genomes at a time, a worker's chunk 3 per thread) too.
+  ASSERT_EQ(
+      test::run_command(
+          mpirun(3, animat_cmd(kJob + " --generations 3 --lanes 3 --out " + test::shell_quote(dir / "lanes"))), &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("× 3 lanes"), std::string::npos) << out;
+  expect_same_runs(dir / "threads", dir / "lanes");
 }
 
 TEST(MpiCliEvolve, ResumesAcrossThreadsAndRanks) {

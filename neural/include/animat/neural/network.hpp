@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <memory>
 #include <new>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -128,9 +129,54 @@ class Network {
   std::shared_ptr<const Compiled> compiled_;
 };
 
+// One-segment networks (blocks of one unit each, the same blocks in every one: stage (a)'s
+// networks) stepped together, the networks in the lanes of the vectors (SIMD lanes over
+// evaluations): unit i of network k is unit i · stride() + k of the lanes' state, stride() being
+// the number of networks rounded up to a whole vector. A unit's inputs are summed over every band
+// that reaches it in any of the networks, in one order that holds each network's own band order,
+// with weight 0 where a network lacks the band (adding 0 · u changes no bit), and the units are
+// advanced as Network::step advances a pack: every network's units get the bits of Network::step
+// alone, on every kernel (test_neural_lanes).
+class LaneNetworks {
+ public:
+  // Throws std::invalid_argument unless there is at least one network and every one has the same
+  // blocks (type and side), each of one unit, and neither explicit synapses nor bands with source
+  // positions.
+  explicit LaneNetworks(std::span<const Network* const> networks);
+  int lanes() const { return lanes_; }
+  int stride() const { return stride_; }
+  int units_per_lane() const { return units_; }
+  // The index in the lanes' state of unit i of lane `lane`'s network.
+  int unit(int lane, int i) const { return i * stride_ + lane; }
+
+  // All zero (stride() · units_per_lane() units).
+  NetworkState initial_state() const;
+  // Lane `lane`'s unit arrays (ξ+, ξ−, ϑ, u, drive, external) into the lanes' state, from the
+  // state of its network alone, and back (the alone state's workspace is left empty).
+  void set_lane(NetworkState& all, int lane, const NetworkState& alone) const;
+  NetworkState lane_state(const NetworkState& all, int lane) const;
+
+  // One step of every lane; dt and the state checked as Network::step checks them.
+  void step(NetworkState& state, double dt) const;
+
+ private:
+  int lanes_ = 0, stride_ = 0, units_ = 0;
+  double min_tau_s_ = 0.0;
+  // The slots: per target unit its excitatory then its inhibitory bands, each the unit whose
+  // output it carries and the offset of its stride() weights (one per lane) in weights_.
+  std::vector<int> slot_source_, slot_weights_;
+  std::vector<int> exc_end_, inh_end_;  // per target unit, where its slots of each sign end
+  UnitArray weights_;                   // |weight| per slot and lane, 0 where a lane lacks the band
+  UnitArray tau_d_, tau_a_, threshold_, gain_, mu_, drive_w_;  // per unit of the lanes' state
+};
+
 // The unit-update kernel step() uses: "avx512f", "avx2" or "default" (baseline x86-64), picked
 // at start-up from the CPU. All give the same bits; forcing one is for tests and benchmarks only
 // (not thread-safe: call it before any step runs).
+// The environment variable ANIMAT_UPDATE_KERNEL (one of those names) picks the kernel for the
+// whole process instead, so that runs of the command line compare the kernels; a name the CPU
+// lacks makes update_kernel_name() and every step throw std::invalid_argument naming it.
+inline constexpr const char* kKernelVariable = "ANIMAT_UPDATE_KERNEL";
 std::string_view update_kernel_name();
 std::vector<std::string_view> available_update_kernels();
 void force_update_kernel(std::string_view name);  // std::invalid_argument if the CPU lacks it
