@@ -64,7 +64,8 @@ StageSpec resolve_stage_spec(StageSpec spec) {
   if (spec.levels.empty()) spec.levels = stage.default_levels();
   const auto settings = stage.settings();
   for (const auto& [name, value] : spec.stage_settings) {
-    const auto it = std::find_if(settings.begin(), settings.end(), [&](const auto& x) { return x.name == name; });
+    const std::string& wanted = name;  // clang 14 cannot capture a structured binding
+    const auto it = std::find_if(settings.begin(), settings.end(), [&](const auto& x) { return x.name == wanted; });
     if (it == settings.end()) {
       std::string names;
       for (const auto& x : settings) names += (names.empty() ? "" : ", ") + x.name;
