@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <numbers>
 #include <sstream>
 
@@ -64,16 +63,16 @@ std::function<std::optional<double>(const GenomeFile&)> metric_of(std::string na
 
 // A metric of best.json; for a best.json written before its stage measured that metric, the
 // genome re-evaluated on its own spec, taken only when the re-evaluation gives the recorded
-// fitness to the bit (so it is the evaluation that made the run). `remeasured` counts those runs.
-std::function<std::optional<double>(const GenomeFile&)> metric_or_reevaluated(std::string name,
-                                                                              std::shared_ptr<int> remeasured) {
-  return [name, remeasured](const GenomeFile& g) -> std::optional<double> {
+// fitness to the bit (so it is the evaluation that made the run). `remeasured` counts those runs;
+// it must outlive the returned function's calls.
+std::function<std::optional<double>(const GenomeFile&)> metric_or_reevaluated(std::string name, int& remeasured) {
+  return [name, &remeasured](const GenomeFile& g) -> std::optional<double> {
     if (const auto x = metric(g.metrics, name)) return x;
     try {
       const ga::EvaluationResult r = make_stage_problem(g.spec)->evaluate(g.genome);
       if (r.fitness != g.fitness) return std::nullopt;
       const auto x = metric(r.metrics, name);
-      if (x) ++*remeasured;
+      if (x) ++remeasured;
       return x;
     } catch (const std::exception&) {
       return std::nullopt;  // a spec this build cannot evaluate: the run has no value
@@ -249,12 +248,12 @@ std::vector<Claim> make_claims() {
                "active_interneurons of best.json (types whose output rises above 0.01 at an oscillating drive level, "
                "both sides counted); met at ≤ 4",
                Need::most, [](const CampaignResults& c, const Measurements&) {
-                 auto remeasured = std::make_shared<int>(0);
+                 int remeasured = 0;
                  ClaimValues v = over_runs(
                      c, "oscillator", metric_or_reevaluated("active_interneurons", remeasured),
                      [](double x) { return x <= 4.0; }, "", 0);
-                 if (*remeasured > 0)
-                   v.note = joined(v.note, std::to_string(*remeasured) +
+                 if (remeasured > 0)
+                   v.note = joined(v.note, std::to_string(remeasured) +
                                                " runs re-evaluated from their genomes (best.json without the metric; "
                                                "fitness matched to the bit)");
                  return v;

@@ -483,6 +483,27 @@ std::string network_toml(const neural::CpgParams& cpg) {
   return t;
 }
 
+namespace {
+
+// A --set value in TOML's form: booleans and arrays as given, a number as the shortest text that
+// reads back as the same double (".5" is not TOML), anything else a quoted string.
+std::string toml_value(const std::string& text) {
+  if (text == "true" || text == "false" || (!text.empty() && text.front() == '[')) return text;
+  double number = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), number);
+  if (ec == std::errc() && end == text.data() + text.size() && std::isfinite(number)) {
+    char shortest[32];
+    return std::string(shortest, std::to_chars(shortest, shortest + sizeof shortest, number).ptr);
+  }
+  const std::string bare =
+      text.size() >= 2 && text.front() == '"' && text.back() == '"' ? text.substr(1, text.size() - 2) : text;
+  std::string quoted = "\"";
+  for (char c : bare) quoted += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
+  return quoted + "\"";
+}
+
+}  // namespace
+
 std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
   const EvolutionStage* stage = find_stage(file.stage);
   if (!stage) throw SceneError(name + ": " + evolution::stage_error(file.stage, "unknown"));
@@ -504,22 +525,7 @@ std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
       throw SceneError(name + ": spec.overrides: " + o +
                        ": an override of the network or of a table entry cannot be written beside the evolved "
                        "network; only the other keys can");
-    std::string value = text;
-    double number = 0.0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), number);
-    if (text == "true" || text == "false" || (!text.empty() && text.front() == '[')) {
-      value = text;
-    } else if (ec == std::errc() && end == text.data() + text.size() && std::isfinite(number)) {
-      char shortest[32];  // the shortest text that reads back as the same double (TOML reads it)
-      value.assign(shortest, std::to_chars(shortest, shortest + sizeof shortest, number).ptr);
-    } else {
-      const std::string bare =
-          text.size() >= 2 && text.front() == '"' && text.back() == '"' ? text.substr(1, text.size() - 2) : text;
-      value = "\"";
-      for (char c : bare) value += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
-      value += "\"";
-    }
-    keys += key + " = " + value + "\n";
+    keys += key + " = " + toml_value(text) + "\n";
   }
   const Scene s = scene_for_genome(file);
   char buf[160];
