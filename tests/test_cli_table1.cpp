@@ -86,14 +86,36 @@ TEST(CliTable1, ABatchOfAnotherSpecOrPopulationChangesNothing) {
   const auto before = tree(dir);
   EXPECT_EQ(test::run_animat(batch(dir, {.levels = "0.6"}), &out), 1) << out;
   EXPECT_NE(out.find((dir / "run_7/checkpoint").string() + ": resumed with a stage spec (--swimming-scene, --set, "
-                                                           "--levels"),
+                                                           "--setting, --levels"),
             std::string::npos)
       << out;
+  // A stage setting is part of the spec: another one is another batch.
+  EXPECT_EQ(test::run_animat(batch(dir) + " --setting range_over_every_level=1", &out), 1) << out;
+  EXPECT_NE(out.find("resumed with a stage spec"), std::string::npos) << out;
   EXPECT_EQ(test::run_animat(batch(dir, {.population = "4"}), &out), 1) << out;
   EXPECT_NE(out.find("--population 4 but the run was made with 3"), std::string::npos) << out;
   EXPECT_EQ(test::run_animat(batch(dir, {.seed = "18446744073709551615"}), &out), 1) << out;
   EXPECT_NE(out.find("--seed 18446744073709551615"), std::string::npos) << out;
   EXPECT_EQ(tree(dir), before);
+}
+
+TEST(CliTable1, AStageSettingIsRecordedInEveryRunsSpecAndCheckedFirst) {
+  const fs::path dir = test::scratch_dir("table1_setting");
+  std::string out;
+  ASSERT_EQ(test::run_animat(batch(dir / "b") + " --setting range_over_every_level=1", &out), 0) << out;
+  for (const char* run : {"run_7", "run_8"}) {
+    const auto best = nlohmann::json::parse(test::read_file(dir / "b" / run / "best.json"));
+    EXPECT_EQ(best.at("spec").at("settings").at("stage").at("range_over_every_level"), 1.0) << run;
+  }
+  for (const auto& [flag, says] : std::map<std::string, std::string>{
+           {"range_over_every_level=0.5", "range_over_every_level = 0.5: allowed 0 or 1"},
+           {"range_over_every_level=3", "range_over_every_level = 3: allowed 0 to 1"},
+           {"range_full_hz=20", "setting range_full_hz: unknown; allowed: range_over_every_level"},
+           {"range_over_every_level", "expected NAME=NUMBER"}}) {
+    EXPECT_EQ(test::run_animat(batch(dir / "bad") + " --setting " + flag, &out), 1) << flag << '\n' << out;
+    EXPECT_NE(out.find(says), std::string::npos) << flag << '\n' << out;
+    EXPECT_FALSE(fs::exists(dir / "bad")) << flag;
+  }
 }
 
 TEST(CliTable1, ASecondBatchOnTheSameDirectoryIsRefused) {

@@ -206,6 +206,13 @@ TEST(WalkingFitness, SpeedRangeCountsOnlyWhereSpeedRises) {
   EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.10, 0.01, 0.02, 0.03, 0.04}), 0.03);
   EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.02, 0.02, 0.03}), 0.01);  // equal speeds break a run
   EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.2}), 0.0);
+  // Over every level: the whole range when speed rises at every step, else none.
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.01, 0.02, 0.05, 0.06}, true), 0.05);
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.01, 0.02, 0.05, 0.04, 0.06}, true), 0.0);
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.001, 0.303, 0.035}, true), 0.0);  // a peak in the middle
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.02, 0.02, 0.03}, true), 0.0);
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({-0.02, 0.0, 0.03}, true), 0.05);
+  EXPECT_DOUBLE_EQ(scenes::monotonic_speed_range({0.2}, true), 0.0);
 }
 
 TEST(WalkingFitness, FactorsRampFromTheFloorAndClip) {
@@ -223,6 +230,13 @@ TEST(WalkingFitness, FactorsRampFromTheFloorAndClip) {
   // Two limbs never on the ground: two floors in the product; one at 20 % of 40 %: 0.5.
   f = scenes::walking_fitness({0.1, 0.2}, {0.0, 0.5, 0.0, 0.2});
   EXPECT_NEAR(f.fit_limbs, 0.05 * 0.05 * 0.5, 1e-12);
+  // A peak at the middle level: a rising range of 0.3 m/s read over runs of levels, none over every level.
+  f = scenes::walking_fitness({0.0, 0.3, 0.1}, all_ground);
+  EXPECT_DOUBLE_EQ(f.fit_speed_range, 1.0);
+  f = scenes::walking_fitness({0.0, 0.3, 0.1}, all_ground, {}, true);
+  EXPECT_DOUBLE_EQ(f.speed_range_m_s, 0.0);
+  EXPECT_DOUBLE_EQ(f.fit_speed_range, 0.05);
+  EXPECT_DOUBLE_EQ(f.fitness, 0.05);
 }
 
 namespace {

@@ -92,6 +92,31 @@ TEST(WalkingProblem, BadSpecsAreRefused) {
   EXPECT_EQ(scenes::WalkingProblem{s}.spec().levels, (std::vector<double>{0.3, 0.5, 0.7, 0.9}));
 }
 
+TEST(WalkingProblem, TheRangeOverEveryLevelCountsOnlyASpeedRisingAtEveryStep) {
+  auto s = short_spec();
+  s.levels = {0.3, 0.6, 0.9};
+  EXPECT_EQ(scenes::WalkingProblem{s}.spec().stage_settings.at("range_over_every_level"), 0.0) << "the default";
+  std::vector<double> g(scenes::WalkingProblem{s}.dimension(), 0.3);
+  s.stage_settings["range_over_every_level"] = 1.0;
+  const scenes::WalkingProblem every(s);
+  const auto m = every.measure(g);
+  ASSERT_EQ(m.speeds_m_s.size(), 3u);
+  const auto& v = m.speeds_m_s;
+  const bool rises = v[1] > v[0] && v[2] > v[1];
+  EXPECT_DOUBLE_EQ(m.fitness.speed_range_m_s, rises ? v[2] - v[0] : 0.0);
+  const auto r = every.evaluate(g);
+  EXPECT_DOUBLE_EQ(r.fitness, m.fitness.fit_max_speed * m.fitness.fit_speed_range * m.fitness.fit_limbs);
+  for (double bad : {0.5, -1.0, 2.0}) {
+    s.stage_settings["range_over_every_level"] = bad;
+    try {
+      scenes::WalkingProblem p(s);
+      ADD_FAILURE() << bad << " was taken";
+    } catch (const scenes::SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("range_over_every_level"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The Table 1 batch as a job of the runner, on two threads.
 int run_batch(const scenes::Table1Batch& b) {
   ga::ThreadPoolEvaluator evaluator(2);

@@ -40,15 +40,7 @@ const RegisterCommand reg{
                       "override a key of the stage's scene, e.g. --set simulation.duration_s=2 (repeatable)")
            ->type_name("KEY=VALUE")
            ->take_all();
-       std::string settings_help =
-           "set a number of the stage's fitness, recorded in the spec of every run (repeatable; "
-           "docs/evolution.md section 2):";
-       for (const auto& n : scenes::stage_names())
-         for (const auto& x : scenes::stage_settings(n))
-           settings_help += "\n  " + n + ": " + x.name + " (" + x.unit + ", default " +
-                            ga::exact_text(x.default_value) + ", " + ga::exact_text(x.min) + " to " +
-                            ga::exact_text(x.max) + "): " + x.meaning;
-       sub.add_option("--setting", o->settings, settings_help)->type_name("NAME=VALUE")->take_all();
+       add_setting_option(sub, o->settings, scenes::stage_names());
        sub.add_option_function<std::string>(
               "--backend", [o](const std::string& v) { o->backend = v; },
               "mechanics of the evaluations: ode or reference (the hand-written mechanics, the "

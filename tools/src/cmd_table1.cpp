@@ -27,6 +27,7 @@ struct Options {
   std::string swimming_scene;
   std::string levels;
   std::vector<std::string> sets;
+  std::vector<std::string> settings;
   double max_steps = scenes::kDefaultMaxSteps;
 };
 
@@ -46,6 +47,7 @@ int run(const Options& o) {
     scenes::Table1Batch b;
     b.dir = dir;
     b.spec.overrides = o.sets;
+    b.spec.stage_settings = parse_settings(o.settings);
     if (!o.levels.empty()) b.spec.levels = parse_levels(o.levels);
     b.ga.population = o.population;
     b.ga.children = o.population;
@@ -121,6 +123,7 @@ const RegisterCommand reg{
            ->check(CLI::ExistingFile);
        sub.add_option("--levels", o->levels, "drive.walking levels, increasing, e.g. 0.3,0.6,0.9");
        sub.add_option("--set", o->sets, "Override a key of the walking scene (repeatable)");
+       add_setting_option(sub, o->settings, {"walking"});
        sub.add_option("--max-steps", o->max_steps,
                       "bound on the steps of one evaluation run (duration / dt), as for "
                       "animat simulate")

@@ -1,6 +1,7 @@
 #include "command.hpp"
 
 #include "animat/ga/number_text.hpp"
+#include "animat/scenes/problem.hpp"
 #include "animat/scenes/text.hpp"
 
 namespace animat::tools {
@@ -24,6 +25,29 @@ CLI::Option* add_lanes_option(CLI::App& app, std::size_t& lanes) {
                                 "together in vector lanes, the other stages evaluate them one after the other; the "
                                 "results do not depend on it")
       ->check(CLI::Range(std::size_t{1}, kMaxLanes));
+}
+
+CLI::Option* add_setting_option(CLI::App& app, std::vector<std::string>& flags,
+                                const std::vector<std::string>& stages) {
+  std::string help =
+      "set a number of the stage's fitness, recorded in the spec of every run (repeatable; docs/evolution.md "
+      "sections 2 and 4):";
+  for (const auto& n : stages)
+    for (const auto& x : scenes::stage_settings(n))
+      help += "\n  " + n + ": " + x.name + " (" + x.unit + ", default " + ga::exact_text(x.default_value) + ", " +
+              ga::exact_text(x.min) + " to " + ga::exact_text(x.max) + "): " + x.meaning;
+  return app.add_option("--setting", flags, help)->type_name("NAME=VALUE")->take_all();
+}
+
+std::map<std::string, double> parse_settings(const std::vector<std::string>& flags) {
+  std::map<std::string, double> settings;
+  for (const auto& t : flags) {
+    const auto eq = t.find('=');
+    const auto v = eq == std::string::npos ? std::nullopt : scenes::text::parse_finite_number(t.substr(eq + 1));
+    if (!v) throw UserError("--setting " + t + ": expected NAME=NUMBER, e.g. range_full_hz=20");
+    settings[t.substr(0, eq)] = *v;
+  }
+  return settings;
 }
 
 }  // namespace animat::tools

@@ -3,6 +3,7 @@
 // be added without touching main.cpp.
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -78,5 +79,11 @@ CLI::Option* add_integer_option(CLI::App& app, const std::string& name, T& value
 // (ga::ThreadPoolEvaluator, the MPI evaluator), 1 to kMaxLanes; results never depend on it.
 inline constexpr std::size_t kMaxLanes = 64;
 CLI::Option* add_lanes_option(CLI::App& app, std::size_t& lanes);
+
+// --setting NAME=VALUE of evolve and table1 (repeatable), its help listing the settings of the
+// stages named with unit, default and range (StageSpec::stage_settings; the stage checks them).
+CLI::Option* add_setting_option(CLI::App& app, std::vector<std::string>& flags, const std::vector<std::string>& stages);
+// Those flags as a name → value map. Throws UserError for a flag that is not NAME=NUMBER.
+std::map<std::string, double> parse_settings(const std::vector<std::string>& flags);
 
 }  // namespace animat::tools

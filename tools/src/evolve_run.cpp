@@ -168,14 +168,7 @@ int run_evolve(const EvolveOptions& o) {
     if (o.stage) {
       std::optional<engine::Backend> backend;
       if (o.backend) backend = *o.backend == "reference" ? engine::Backend::Reference : engine::Backend::Ode;
-      std::map<std::string, double> settings;
-      for (const auto& t : o.settings) {
-        const auto eq = t.find('=');
-        const auto v = eq == std::string::npos ? std::nullopt : scenes::text::parse_finite_number(t.substr(eq + 1));
-        if (!v) throw UserError("--setting " + t + ": expected NAME=NUMBER, e.g. range_full_hz=20");
-        settings[t.substr(0, eq)] = *v;
-      }
-      spec = scenes::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from, backend, settings);
+      spec = scenes::stage_spec_from_files(*o.stage, o.scene, o.sets, o.from, backend, parse_settings(o.settings));
     }
     for (const std::uint64_t seed : scenes::jobs::run_seeds(*o.seed, o.runs)) {
       scenes::jobs::RunPlan p{seed, std::nullopt};

@@ -35,7 +35,7 @@ jobs::Job table1_job(const Table1Batch& b) {
   job.command = "table1";
   job.out_flag = "--runs";
   job.resume_hint = "the same table1 --evolve command";
-  job.spec_flags = "--swimming-scene, --set, --levels";
+  job.spec_flags = "--swimming-scene, --set, --setting, --levels";
   job.out = b.dir;
   job.resume = true;
   job.given.population = b.ga.population;

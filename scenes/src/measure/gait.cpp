@@ -221,7 +221,12 @@ GaitMetrics analyse_gait(const GaitSamples& s, const GaitParams& p) {
   return m;
 }
 
-double monotonic_speed_range(const std::vector<double>& v) {
+double monotonic_speed_range(const std::vector<double>& v, bool every_level) {
+  if (every_level) {
+    for (std::size_t i = 1; i < v.size(); ++i)
+      if (!(v[i] > v[i - 1])) return 0.0;
+    return v.size() > 1 ? v.back() - v.front() : 0.0;
+  }
   double best = 0.0;
   std::size_t start = 0;
   for (std::size_t i = 1; i <= v.size(); ++i) {

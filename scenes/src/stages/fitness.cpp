@@ -92,11 +92,11 @@ double walking_ramp(double v, double full, double floor) {
 }  // namespace
 
 WalkingFitness walking_fitness(const std::vector<double>& speeds, const std::array<double, kGaitLimbs>& ground,
-                               const WalkingFitnessParams& p) {
+                               const WalkingFitnessParams& p, bool every_level) {
   if (speeds.empty()) throw std::invalid_argument("walking_fitness: no excitation levels");
   WalkingFitness f;
   f.max_speed_m_s = *std::max_element(speeds.begin(), speeds.end());
-  f.speed_range_m_s = monotonic_speed_range(speeds);
+  f.speed_range_m_s = monotonic_speed_range(speeds, every_level);
   f.fit_max_speed = walking_ramp(f.max_speed_m_s, p.speed_full_m_s, p.floor);
   f.fit_speed_range = walking_ramp(f.speed_range_m_s, p.range_full_m_s, p.floor);
   f.fit_limbs = 1.0;

@@ -8,18 +8,24 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "animat/ga/number_text.hpp"
 #include "animat/scenes/experiment.hpp"
 #include "animat/scenes/fitness.hpp"
 #include "animat/scenes/walking_problem.hpp"
 #include "common.hpp"
 
 namespace animat::scenes {
+namespace {
+constexpr const char* kRangeOverEveryLevel = "range_over_every_level";
+}  // namespace
 
 // The walking oscillators copy the swimming segment: its connections and its brainstem drive
 // weights (WalkingParams::from_swimming); the edge cells are not part of the segment.
 class WalkingModel final : public StageModel {
  public:
-  using StageModel::StageModel;
+  WalkingModel(StageSpec spec_in, Scene base_in, std::vector<GeneSpec> genes_in)
+      : StageModel(std::move(spec_in), std::move(base_in), std::move(genes_in)),
+        range_over_every_level_(stage_setting(spec(), kRangeOverEveryLevel) == 1.0) {}
 
   Scene scene_for(std::span<const double> genome, double level) const {
     Scene s = base();
@@ -46,7 +52,7 @@ class WalkingModel final : public StageModel {
     e.gaits = gaits;
     std::array<double, kGaitLimbs> ground{};
     for (std::size_t k = 0; k < kGaitLimbs; ++k) ground[k] = e.gait.limbs[k].duty_factor;
-    e.fitness = walking_fitness(e.speeds_m_s, ground, spec().fitness);
+    e.fitness = walking_fitness(e.speeds_m_s, ground, spec().fitness, range_over_every_level_);
     return e;
   }
 
@@ -86,6 +92,9 @@ class WalkingModel final : public StageModel {
       r.metrics.emplace_back("speed_level" + std::to_string(i) + "_m_s", e.speeds_m_s[i]);
     return r;
   }
+
+ private:
+  bool range_over_every_level_;
 };
 
 namespace evolution {
@@ -118,6 +127,13 @@ class WalkingStage final : public EvolutionStage {
   ga::GaParameters ga_defaults() const override { return {.population = 30, .children = 30, .generations = 12}; }
   // drive.walking at each evaluation run, increasing, dimensionless [I].
   std::vector<double> default_levels() const override { return {0.3, 0.5, 0.7, 0.9}; }
+  // The paper: "only ranges where speed rises monotonically with excitation count"; which
+  // ranges those are is a reading [I] (docs/evolution.md section 4.1).
+  std::vector<StageSetting> settings() const override {
+    return {{kRangeOverEveryLevel, 0.0, 0.0, 1.0, "1",
+             "fit_speed_range's range: 0 the widest run of consecutive levels where speed rises, 1 the highest "
+             "level's speed minus the lowest's, only when speed rises at every step (0 otherwise)"}};
+  }
   // The walking CPG rests on a swimming controller.
   bool takes_from(const EvolutionStage& previous) const override {
     return previous.scene_kind() != StageSceneKind::Walking;
@@ -149,6 +165,11 @@ class WalkingStage final : public EvolutionStage {
       if (i > 0 && !(v > spec.levels[i - 1]))
         throw SceneError(name + ": walking stage levels must increase (level " + std::to_string(i) + ")");
     }
+    const double every = stage_setting(spec, kRangeOverEveryLevel);
+    if (every != 0.0 && every != 1.0)
+      throw SceneError(evolution::stage_error(
+          kWalkingStage, std::string("setting ") + kRangeOverEveryLevel + " = " + ga::exact_text(every) +
+                             ": allowed 0 or 1 (0 the widest rising run of levels, 1 every level)"));
     const auto& r = spec.ranges;
     if (!(std::isfinite(r.inhibitory_max) && r.inhibitory_max >= 0.0 && std::isfinite(r.excitatory_max) &&
           r.excitatory_max >= 0.0))

@@ -108,21 +108,23 @@ struct WalkingFitnessParams {
 
 struct WalkingFitness {
   double max_speed_m_s = 0.0;
-  double speed_range_m_s = 0.0;  // the widest range over consecutive levels where speed rises strictly
+  double speed_range_m_s = 0.0;  // the rising range (monotonic_speed_range)
   double fit_max_speed = 0.0, fit_speed_range = 0.0, fit_limbs = 0.0;
   double fitness = 0.0;
 };
 
 // speeds_m_s: forward speed at each excitation level, in increasing order of excitation.
 // ground_fraction: each limb's time on the ground as a fraction of the run (one run's, e.g. the
-// fastest level's, or a mean; the caller decides). Defined with the other stages' fitness
-// functions in scenes/src/stages/fitness.cpp.
+// fastest level's, or a mean; the caller decides). every_level: the speed range's reading
+// (monotonic_speed_range). Defined with the other stages' fitness functions in
+// scenes/src/stages/fitness.cpp.
 WalkingFitness walking_fitness(const std::vector<double>& speeds_m_s,
                                const std::array<double, kGaitLimbs>& ground_fraction,
-                               const WalkingFitnessParams& params = {});
+                               const WalkingFitnessParams& params = {}, bool every_level = false);
 
-// The widest max − min over runs of consecutive levels where speed rises strictly with
-// excitation (0 if it never rises).
-double monotonic_speed_range(const std::vector<double>& speeds_m_s);
+// The speed range where speed rises strictly with excitation, 0 if it does not. every_level =
+// false: the widest max − min over runs of consecutive levels where it rises; true: the highest
+// level's speed minus the lowest's, counted only when speed rises at every step between levels.
+double monotonic_speed_range(const std::vector<double>& speeds_m_s, bool every_level = false);
 
 }  // namespace animat::scenes
