@@ -143,6 +143,29 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
 // Genomes evaluated in lanes (--lanes; the oscillator stages step them in one network) give the
 // run they give one at a time, on every update kernel, and a resume with another --lanes continues
 // that same run.
+// Every stage with a body on both mechanics: lanes hand each thread several genomes, evaluated
+// one after the other, and every result is the one of --lanes 1.
+TEST(CliEvolve, EveryStageOnBothBackendsGivesTheSameResultWithLanes) {
+  std::string out;
+  for (const std::string stage : {"oscillator_bio", "coupling", "coupling_bio", "feedback", "walking"})
+    for (const std::string backend : {"ode", "reference"}) {
+      if (stage == "oscillator_bio" && backend == "reference") continue;  // no body
+      const std::string job = "--stage " + stage + (stage == "oscillator_bio" ? "" : " --backend " + backend) +
+                              " --population 4 --children 4 --generations 1 --seed 2 --no-render --set "
+                              "simulation.duration_s=1 --set analysis.settle_s=0.5";
+      const fs::path one = test::scratch_dir("evolve_all_l1_" + stage + backend),
+                     lanes = test::scratch_dir("evolve_all_l3_" + stage + backend);
+      ASSERT_EQ(evolve(job + " --lanes 1" + out_arg(one), &out), 0) << stage << ' ' << backend << '\n' << out;
+      ASSERT_EQ(evolve(job + " --lanes 3 --threads 2" + out_arg(lanes), &out), 0) << stage << ' ' << backend << '\n'
+                                                                                  << out;
+      EXPECT_EQ(test::evolve_fitness_columns(one / "run_2/log.jsonl"),
+                test::evolve_fitness_columns(lanes / "run_2/log.jsonl"))
+          << stage << ' ' << backend;
+      EXPECT_EQ(test::read_file(one / "run_2/best.json"), test::read_file(lanes / "run_2/best.json"))
+          << stage << ' ' << backend;
+    }
+}
+
 TEST(CliEvolve, SameSeedSameResultWithAndWithoutLanes) {
   const fs::path one = test::scratch_dir("evolve_l1"), lanes = test::scratch_dir("evolve_l5"),
                  resumed = test::scratch_dir("evolve_l_resumed");
