@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -116,6 +117,35 @@ TEST(CliTable1, AStageSettingIsRecordedInEveryRunsSpecAndCheckedFirst) {
     EXPECT_NE(out.find(says), std::string::npos) << flag << '\n' << out;
     EXPECT_FALSE(fs::exists(dir / "bad")) << flag;
   }
+}
+
+// A run's walking.toml is the scene it evolved on: its --set overrides are keys of the file, so
+// simulating it at the fastest level gives the run's max speed to the bit.
+TEST(CliTable1, ARunsWalkingSceneCarriesItsOverrides) {
+  const fs::path dir = test::scratch_dir("table1_overrides");
+  std::string out;
+  ASSERT_EQ(test::run_animat(batch(dir) + " --set muscle.trunk.alpha=0.0099 --set walking.kick_left=0.5 --set "
+                                          "drive.limb_flexor=0.1 --set mechanics.backend=reference",
+                             &out),
+            0)
+      << out;
+  const std::string scene = test::read_file(dir / "run_7/walking.toml");
+  for (const char* key :
+       {"muscle.trunk.alpha = 0.0099\n", "drive.limb_flexor = 0.1\n", "mechanics.backend = \"reference\"\n",
+        "\n[walking]\nkick_left = 0.5\n", "simulation.duration_s = 1\n"})
+    EXPECT_NE(scene.find(key), std::string::npos) << key << '\n' << scene;
+  ASSERT_EQ(test::run_animat("simulate --scene " + test::shell_quote(dir / "run_7/walking.toml") + " --out " +
+                                 test::shell_quote(dir / "sim"),
+                             &out),
+            0)
+      << out << '\n'
+      << scene;
+  const auto best = nlohmann::json::parse(test::read_file(dir / "run_7/best.json"));
+  const auto metrics = nlohmann::json::parse(test::read_file(dir / "sim/metrics.json"));
+  double max_speed = std::nan("");
+  for (const auto& m : best.at("metrics"))
+    if (m.at("name") == "max_speed_m_s") max_speed = m.at("value").get<double>();
+  EXPECT_EQ(metrics.at("speed_m_s").get<double>(), max_speed) << metrics.dump(1);
 }
 
 TEST(CliTable1, ASecondBatchOnTheSameDirectoryIsRefused) {

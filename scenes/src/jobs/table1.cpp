@@ -206,9 +206,30 @@ std::string walking_scene_toml(const Table1Row& r) {
                   " m/s.\n# Written by `animat table1` (docs/evolution.md, section 4).\n";
   t += "base = \"salamander_walk.toml\"\ndescription = \"Salamander walking: evolved walking controller of Table 1 "
        "run " +
-       std::to_string(r.run) + "\"\n\n[drive]\n";
-  t += "walking = " + ga::exact_text(r.fastest_drive) + "\n";
+       std::to_string(r.run) + "\"\n";
+  // The run's --set overrides are keys of its scene, so the file is the scene it evolved on: dotted
+  // keys before the tables, walking.* ones in the [walking] table the connections extend.
+  // drive.walking is the fastest level's; a neural.* key is the network's, written below.
+  std::string keys, walking_keys, not_written;
+  for (const std::string& o : r.spec.overrides) {
+    const auto eq = o.find('=');
+    const std::string key = o.substr(0, eq), value = toml_value(eq == std::string::npos ? "" : o.substr(eq + 1));
+    if (key == "drive.walking") continue;
+    if (key.rfind("neural.", 0) == 0 || key.find('[') != std::string::npos)
+      not_written += (not_written.empty() ? "" : ", ") + o;
+    else if (key.rfind("walking.", 0) == 0)
+      walking_keys += key.substr(8) + " = " + value + "\n";
+    else
+      keys += key + " = " + value + "\n";
+  }
+  if (!keys.empty() || !walking_keys.empty()) t += "# The --set overrides it evolved with.\n" + keys;
+  if (!not_written.empty())
+    t += "# Overrides of the network or of a table entry, not written as keys (the network below is the "
+         "evolved one): " +
+         not_written + "\n";
+  t += "drive.walking = " + ga::exact_text(r.fastest_drive) + "\n";
   t += r.swimming_network;
+  if (!walking_keys.empty()) t += "\n[walking]\n" + walking_keys;
   for (const auto& c : r.connections) {
     t += "\n[[walking.connections]]\nfrom = \"" + neural::to_string(c.from) + "\"\nto = \"" + neural::to_string(c.to) +
          "\"\nside = \"" + (c.contralateral ? "contralateral" : "ipsilateral") +

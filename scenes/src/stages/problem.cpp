@@ -483,10 +483,6 @@ std::string network_toml(const neural::CpgParams& cpg) {
   return t;
 }
 
-namespace {
-
-// A --set value in TOML's form: booleans and arrays as given, a number as the shortest text that
-// reads back as the same double (".5" is not TOML), anything else a quoted string.
 std::string toml_value(const std::string& text) {
   if (text == "true" || text == "false" || (!text.empty() && text.front() == '[')) return text;
   double number = 0.0;
@@ -501,8 +497,6 @@ std::string toml_value(const std::string& text) {
   for (char c : bare) quoted += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
   return quoted + "\"";
 }
-
-}  // namespace
 
 std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
   const EvolutionStage* stage = find_stage(file.stage);

@@ -171,6 +171,10 @@ void apply_genome(Scene& scene, const GenomeFile& file);
 // has any. Doubles in the shortest form that reads back exactly.
 std::string network_toml(const neural::CpgParams& cpg);
 
+// A --set value in TOML's form: booleans and arrays as given, a number as the shortest text that
+// reads back as the same double (".5" is not TOML), anything else a quoted string.
+std::string toml_value(const std::string& text);
+
 // The scene file of a genome's controller (`animat simulate --genome FILE --save-scene OUT`): its
 // stage's shipped scene as base and the evolved network (network_toml). `name` stands for the
 // genome file in the comment and in errors. Throws SceneError for a walking genome (its scene is
