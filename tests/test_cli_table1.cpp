@@ -91,7 +91,7 @@ TEST(CliTable1, ABatchOfAnotherSpecOrPopulationChangesNothing) {
             std::string::npos)
       << out;
   // A stage setting is part of the spec: another one is another batch.
-  EXPECT_EQ(test::run_animat(batch(dir) + " --setting range_over_every_level=1", &out), 1) << out;
+  EXPECT_EQ(test::run_animat(batch(dir) + " --setting range_over_every_level=0", &out), 1) << out;
   EXPECT_NE(out.find("resumed with a stage spec"), std::string::npos) << out;
   EXPECT_EQ(test::run_animat(batch(dir, {.population = "4"}), &out), 1) << out;
   EXPECT_NE(out.find("--population 4 but the run was made with 3"), std::string::npos) << out;
@@ -103,11 +103,19 @@ TEST(CliTable1, ABatchOfAnotherSpecOrPopulationChangesNothing) {
 TEST(CliTable1, AStageSettingIsRecordedInEveryRunsSpecAndCheckedFirst) {
   const fs::path dir = test::scratch_dir("table1_setting");
   std::string out;
-  ASSERT_EQ(test::run_animat(batch(dir / "b") + " --setting range_over_every_level=1", &out), 0) << out;
+  ASSERT_EQ(test::run_animat(batch(dir / "b") + " --setting range_over_every_level=0", &out), 0) << out;
   for (const char* run : {"run_7", "run_8"}) {
     const auto best = nlohmann::json::parse(test::read_file(dir / "b" / run / "best.json"));
-    EXPECT_EQ(best.at("spec").at("settings").at("stage").at("range_over_every_level"), 1.0) << run;
+    EXPECT_EQ(best.at("spec").at("settings").at("stage").at("range_over_every_level"), 0.0) << run;
   }
+  ASSERT_EQ(test::run_animat(batch(dir / "default"), &out), 0) << out;
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(dir / "default/run_7/best.json"))
+                .at("spec")
+                .at("settings")
+                .at("stage")
+                .at("range_over_every_level"),
+            1.0)
+      << "the default, recorded";
   for (const auto& [flag, says] : std::map<std::string, std::string>{
            {"range_over_every_level=0.5", "range_over_every_level = 0.5: allowed 0 or 1"},
            {"range_over_every_level=3", "range_over_every_level = 3: allowed 0 to 1"},

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "animat/ga/evaluator.hpp"
 #include "animat/neural/walking.hpp"
@@ -95,7 +96,14 @@ TEST(WalkingProblem, BadSpecsAreRefused) {
 TEST(WalkingProblem, TheRangeOverEveryLevelCountsOnlyASpeedRisingAtEveryStep) {
   auto s = short_spec();
   s.levels = {0.3, 0.6, 0.9};
-  EXPECT_EQ(scenes::WalkingProblem{s}.spec().stage_settings.at("range_over_every_level"), 0.0) << "the default";
+  EXPECT_EQ(scenes::WalkingProblem{s}.spec().stage_settings.at("range_over_every_level"), 1.0) << "the default";
+  // A spec file written before the setting existed was made with the widest rising run: it reads as 0.
+  auto written = nlohmann::json::parse(scenes::WalkingProblem{s}.spec().to_bytes());
+  written.at("settings").at("stage").erase("range_over_every_level");
+  EXPECT_EQ(scenes::WalkingStageSpec::from_bytes(written.dump()).stage_settings.at("range_over_every_level"), 0.0);
+  EXPECT_EQ(scenes::WalkingProblem{scenes::WalkingStageSpec::from_bytes(written.dump())}.spec().stage_settings.at(
+                "range_over_every_level"),
+            0.0);
   std::vector<double> g(scenes::WalkingProblem{s}.dimension(), 0.3);
   s.stage_settings["range_over_every_level"] = 1.0;
   const scenes::WalkingProblem every(s);
@@ -106,6 +114,10 @@ TEST(WalkingProblem, TheRangeOverEveryLevelCountsOnlyASpeedRisingAtEveryStep) {
   EXPECT_DOUBLE_EQ(m.fitness.speed_range_m_s, rises ? v[2] - v[0] : 0.0);
   const auto r = every.evaluate(g);
   EXPECT_DOUBLE_EQ(r.fitness, m.fitness.fit_max_speed * m.fitness.fit_speed_range * m.fitness.fit_limbs);
+  s.stage_settings["range_over_every_level"] = 0.0;
+  const auto runs = scenes::WalkingProblem(s).measure(g);
+  EXPECT_EQ(runs.speeds_m_s, v);
+  EXPECT_GE(runs.fitness.speed_range_m_s, m.fitness.speed_range_m_s) << "the widest rising run includes every level's";
   for (double bad : {0.5, -1.0, 2.0}) {
     s.stage_settings["range_over_every_level"] = bad;
     try {

@@ -156,10 +156,12 @@ class FeedbackStage final : public LampreyStage {
  public:
   FeedbackStage() : LampreyStage("feedback", "speed_barrier_feedback.toml", StageSceneKind::Swimming, 20, 20) {}
   std::vector<StageSetting> settings() const override {
-    return {{"flow_factor", fitness::kFlowFactor, 0.5, 10.0, "1", "the barrier's flow over the speed it is set from"},
+    return {{"flow_factor", fitness::kFlowFactor, 0.5, 10.0, "1", "the barrier's flow over the speed it is set from",
+             std::nullopt},
             {"flow_feedback_share", 0.0, 0.0, 1.0, "1",
              "the speed the flow is set from: 0 the input controller's without feedback, 1 the genome's own with "
-             "feedback, linear between"}};
+             "feedback, linear between",
+             std::nullopt}};
   }
   std::unique_ptr<StageModel> build(const StageSpec& spec, const Scene* from) const override {
     Scene base = lamprey_base(spec, from, std::nullopt);  // the barrier scene's own 20 s

@@ -135,15 +135,16 @@ RunLengths oscillator_run_lengths() { return {4.0, 1.0, 0.7}; }  // calibration 
 
 std::vector<StageSetting> oscillator_settings(bool count_connections) {
   const fitness::OscillatorFitnessParams d;
-  std::vector<StageSetting> s{
-      {"range_full_hz", d.range_full_hz, 1.0, 100.0, "Hz", "the rising frequency range at which fit_range reaches 1"},
-      {"max_frequency_hz", d.max_frequency_hz, 0.0, 1000.0, "Hz",
-       "a level oscillating faster counts as not oscillating (0: no bound)"}};
+  std::vector<StageSetting> s{{"range_full_hz", d.range_full_hz, 1.0, 100.0, "Hz",
+                               "the rising frequency range at which fit_range reaches 1", std::nullopt},
+                              {"max_frequency_hz", d.max_frequency_hz, 0.0, 1000.0, "Hz",
+                               "a level oscillating faster counts as not oscillating (0: no bound)", std::nullopt}};
   if (count_connections) {
-    s.push_back(
-        {"few_at_all", d.few_at_all, 0.0, 1.0, "1", "fit_few with all 24 connections (1 with none, linear between)"});
+    s.push_back({"few_at_all", d.few_at_all, 0.0, 1.0, "1",
+                 "fit_few with all 24 connections (1 with none, linear between)", std::nullopt});
     s.push_back({"interneuron_type_factor", d.per_type, 0.0, 1.0, "1",
-                 "factor of fit_few for each interneuron type active in the oscillation (1: not counted)"});
+                 "factor of fit_few for each interneuron type active in the oscillation (1: not counted)",
+                 std::nullopt});
   }
   return s;
 }

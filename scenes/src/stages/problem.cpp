@@ -341,6 +341,11 @@ StageSpec spec_of_json(const json& j, const std::string& name, const std::string
       s.stage_settings[k] = finite(ss, k.c_str(), name, sw2);
     }
   }
+  // A setting the file lacks is one its stage did not have when the file was written: the value
+  // it was made with, which a later default must not replace.
+  if (const EvolutionStage* stage = find_stage(s.stage))
+    for (const auto& x : stage->settings())
+      if (x.value_when_absent) s.stage_settings.try_emplace(x.name, *x.value_when_absent);
   return s;
 }
 }  // namespace

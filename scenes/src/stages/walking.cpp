@@ -128,11 +128,13 @@ class WalkingStage final : public EvolutionStage {
   // drive.walking at each evaluation run, increasing, dimensionless [I].
   std::vector<double> default_levels() const override { return {0.3, 0.5, 0.7, 0.9}; }
   // The paper: "only ranges where speed rises monotonically with excitation count"; which
-  // ranges those are is a reading [I] (docs/evolution.md section 4.1).
+  // ranges those are is a reading [I] (docs/evolution.md section 4.2, docs/reproduction.md §7b
+  // for the choice). A spec written before the setting was made with the widest rising run.
   std::vector<StageSetting> settings() const override {
-    return {{kRangeOverEveryLevel, 0.0, 0.0, 1.0, "1",
-             "fit_speed_range's range: 0 the widest run of consecutive levels where speed rises, 1 the highest "
-             "level's speed minus the lowest's, only when speed rises at every step (0 otherwise)"}};
+    return {{kRangeOverEveryLevel, 1.0, 0.0, 1.0, "1",
+             "fit_speed_range's range: 1 the highest level's speed minus the lowest's, only when speed rises at "
+             "every step (0 otherwise); 0 the widest run of consecutive levels where speed rises",
+             0.0}};
   }
   // The walking CPG rests on a swimming controller.
   bool takes_from(const EvolutionStage& previous) const override {

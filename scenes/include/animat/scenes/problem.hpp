@@ -90,6 +90,9 @@ struct StageSetting {
   double min = 0.0, max = 0.0;  // allowed range, inclusive
   std::string unit;             // "Hz", "1", ...
   std::string meaning;          // one line, for --help
+  // The value a spec written before the stage had this setting was made with (a spec file that
+  // lacks it reads as this); unset: default_value.
+  std::optional<double> value_when_absent;
 };
 // The settings of a stage, in its order (empty for a stage with none). Throws SceneError for an
 // unknown stage.
