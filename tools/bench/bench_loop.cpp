@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "animat/engine/mechanics.hpp"
@@ -281,24 +282,43 @@ void BM_LoopStagesWalkVsSwim(benchmark::State& state) {
 // The neural step alone, the walker's network against the lamprey's in one run: each scene's
 // network and state after 2 s of its closed-loop run (neither scene has edge cells, so the
 // network runs on by itself exactly as in the loop), stepped in alternating chunks of 200 steps;
-// CPU time of this thread.
+// CPU time of this thread. Each network goes back to its 2 s state after 4 s of network time (a
+// run's 6 s), outside the timing: run on alone for minutes, the walker's trunk MNs fall silent and
+// their ϑ decays into subnormal numbers (after about 100 s), whose arithmetic is many times slower
+// and which no evaluation reaches.
 void BM_LoopNeuralWalkVsSwim(benchmark::State& state) {
+  constexpr int kRestartSteps = 4000;
   struct Net {
     std::unique_ptr<scenes::Experiment> exp;
-    neural::NetworkState s;
+    neural::NetworkState start, s;
     double dt = 0.0, seconds = 0.0;
+    int since_start = 0;
     explicit Net(const char* name)
         : exp(std::make_unique<scenes::Experiment>(lamprey_scene(engine::Backend::Ode, 0.0, name))) {
       exp->start(nullptr);
       while (exp->time_s() < 2.0) exp->advance(nullptr);
-      s = *exp->controller().network_state();
+      start = *exp->controller().network_state();
+      s = start;
       dt = exp->scene().simulation.dt_s;
     }
     void run(int steps) {
+      if (since_start >= kRestartSteps) {
+        // In place, so that the arrays keep their addresses (and their alignment to each other).
+        for (auto [from, to] : {std::pair{&start.xi_exc, &s.xi_exc},
+                                {&start.xi_inh, &s.xi_inh},
+                                {&start.adaptation, &s.adaptation},
+                                {&start.output, &s.output},
+                                {&start.drive, &s.drive},
+                                {&start.external, &s.external},
+                                {&start.workspace, &s.workspace}})
+          std::copy(from->begin(), from->end(), to->begin());
+        since_start = 0;
+      }
       const neural::Network& net = *exp->controller().network();
       const double t0 = thread_cpu_s();
       for (int k = 0; k < steps; ++k) net.step(s, dt);
       seconds += thread_cpu_s() - t0;
+      since_start += steps;
       benchmark::DoNotOptimize(s.output.data());
     }
   };
