@@ -17,15 +17,20 @@
 namespace animat::neural {
 
 namespace detail {
-// The explicit synapses of one sign onto one target: entries [first, first + count) of the
-// source and |weight| arrays, in increasing source order. Targets whose lists are equal (the
-// trunk MNs of one walking region and side) have equal sums: the sum is formed once and
-// written to each of them, entries [targets_first, + targets_count) of the target array.
-struct SynapseSum {
+// The explicit synapses of one sign summed for a vector of targets at once: lane l's sum is that
+// of one target's synapses (or of one list that several targets share: the trunk MNs of one
+// walking region and side), in increasing source order. Rows [first, first + count) each add
+// |w| · u[source] in every lane, a lane without a synapse from that source having weight 0. The
+// sums go to workspace offset `sums`: the targets' own entries when the lanes are the units of
+// one vector of the unit index, else a scratch run that SynapseCopy hands out to the targets.
+struct SynapseVector {
   int first = 0;
   int count = 0;
-  int targets_first = 0;
-  int targets_count = 0;
+  int sums = 0;
+};
+struct SynapseCopy {
+  int from = 0;  // workspace offsets
+  int to = 0;
 };
 // One band input of a packed unit, ws[sum] = fmadd(w, (ws[hi] − ws[lo]) · inv, ws[sum]): its mean
 // formed as the window kernel forms it, from the prefix sums (workspace offsets).
@@ -104,15 +109,15 @@ struct Network::Compiled {
   std::vector<Group> groups;
   std::vector<BlockUpdate> updates;
   std::vector<Pack> packs;
-  std::vector<detail::SynapseSum> exc_sums, inh_sums;
-  std::vector<int> syn_source;
-  std::vector<double> syn_weight;  // |w|
-  std::vector<int> syn_target;
+  std::vector<detail::SynapseVector> syn_vectors;
+  std::vector<int> syn_row_source;
+  UnitArray syn_row_weights;  // kLanes |w| per row
+  std::vector<detail::SynapseCopy> syn_copies;
   int max_count = 0;
 
-  // Workspace layout: explicit-synapse sums (a target no synapse reaches keeps the 0 of
-  // initial_state()), the fallback kernels' summed inputs (max_count each), then the group means
-  // and the prefix arrays.
+  // Workspace layout: explicit-synapse sums (0 for a target no synapse reaches), the fallback
+  // kernels' summed inputs (max_count each), the shared synapse sums, then the group means and
+  // the prefix arrays.
   int ws_exc = 0, ws_inh = 0, ws_scratch_exc = 0, ws_scratch_inh = 0, ws_size = 0;
 };
 
@@ -215,6 +220,18 @@ struct PackArgs {
   UnitPointers units;
 };
 
+// The explicit synapses' sums (Network::Compiled's SynapseVector), into the workspace.
+struct SynapseArgs {
+  const detail::SynapseVector* vectors;
+  int n_vectors;
+  const int* row_source;
+  const double* row_weights;  // kLanes per row
+  const detail::SynapseCopy* copies;
+  int n_copies;
+  const double* u;
+  double* ws;
+};
+
 // The band inputs of LaneNetworks: for each target unit its excitatory slots, then its inhibitory
 // ones (slot s of target i is of sign exc when s < exc_end[i]); a slot adds w · u of its source to
 // the target in every lane, rows of `stride` lanes.
@@ -270,6 +287,7 @@ using ScanKernel = void (*)(const double*, int, double*, int);
 using WindowKernel = void (*)(const double*, const double*, double*, int, int, int);
 using PackKernel = void (*)(const PackArgs&);
 using LaneTermsKernel = void (*)(const LaneTermArgs&);
+using SynapseKernel = void (*)(const SynapseArgs&);
 
 struct KernelChoice {
   const char* name;
@@ -278,6 +296,7 @@ struct KernelChoice {
   WindowKernel window;
   PackKernel pack;
   LaneTermsKernel lane_terms;
+  SynapseKernel synapses;
 };
 
 KernelChoice default_kernel() {
@@ -286,7 +305,8 @@ KernelChoice default_kernel() {
           scan_default,
           update_block_default_window,
           update_block_default_pack,
-          update_block_default_lane_terms};
+          update_block_default_lane_terms,
+          update_block_default_synapses};
 }
 
 #ifdef ANIMAT_HAVE_ISA_KERNELS
@@ -296,7 +316,8 @@ KernelChoice avx2_kernel() {
           scan_avx2,
           update_block_avx2_window,
           update_block_avx2_pack,
-          update_block_avx2_lane_terms};
+          update_block_avx2_lane_terms,
+          update_block_avx2_synapses};
 }
 KernelChoice avx512_kernel() {
   return {"avx512f",
@@ -304,7 +325,8 @@ KernelChoice avx512_kernel() {
           scan_avx512,
           update_block_avx512_window,
           update_block_avx512_pack,
-          update_block_avx512_lane_terms};
+          update_block_avx512_lane_terms,
+          update_block_avx512_synapses};
 }
 #endif
 
@@ -339,18 +361,6 @@ KernelChoice& current_kernel() {
     return kernel_named(forced, kKernelVariable);
   }();
   return k;
-}
-
-// Each target's explicit synapses summed from 0 in increasing source order: the order is fixed
-// when the network is built, so the sums are the same at every step and in every copy.
-void add_synapses(const std::vector<detail::SynapseSum>& sums, const int* __restrict source,
-                  const double* __restrict weight, const int* __restrict target, const double* __restrict u,
-                  double* __restrict dst) {
-  for (const auto& t : sums) {
-    double acc = 0.0;
-    for (int k = t.first; k < t.first + t.count; ++k) acc += weight[k] * u[source[k]];
-    for (int k = t.targets_first; k < t.targets_first + t.targets_count; ++k) dst[target[k]] = acc;
-  }
 }
 
 }  // namespace
@@ -564,13 +574,63 @@ Network NetworkBuilder::build() && {
     else
       same->targets.push_back(l.targets.front());
   }
-  for (const auto& d : distinct) {
-    (d.inh ? c->inh_sums : c->exc_sums)
-        .push_back({static_cast<int>(c->syn_source.size()), static_cast<int>(d.sources.size()),
-                    static_cast<int>(c->syn_target.size()), static_cast<int>(d.targets.size())});
-    c->syn_source.insert(c->syn_source.end(), d.sources.begin(), d.sources.end());
-    c->syn_weight.insert(c->syn_weight.end(), d.weights.begin(), d.weights.end());
-    c->syn_target.insert(c->syn_target.end(), d.targets.begin(), d.targets.end());
+  // The lists into vectors of sums, per sign: a list with one target in its target's lane of the
+  // target's vector of the unit index (the sums are stored straight into the targets' entries, and
+  // a lane without a list gets the 0 of a unit that no synapse of that sign reaches), the shared
+  // lists kLanes to a vector, into a scratch run copied to their targets afterwards.
+  struct LaneVector {
+    bool inh = false;
+    int first_unit = -1;  // of the unit-index vector its lanes are; −1 for shared lists
+    std::array<const TargetList*, kLanes> lanes{};
+  };
+  std::vector<LaneVector> lane_vectors;
+  for (const bool inh : {false, true}) {
+    for (const auto& d : distinct) {
+      if (d.inh != inh || d.targets.size() != 1) continue;
+      const int first = d.targets.front() / kLanes * kLanes;
+      auto v = std::find_if(lane_vectors.begin(), lane_vectors.end(),
+                            [&](const LaneVector& x) { return x.inh == inh && x.first_unit == first; });
+      if (v == lane_vectors.end()) v = lane_vectors.insert(v, {inh, first, {}});
+      v->lanes[static_cast<std::size_t>(d.targets.front() - first)] = &d;
+    }
+    std::size_t in_vector = kLanes;
+    for (const auto& d : distinct) {
+      if (d.inh != inh || d.targets.size() == 1) continue;
+      if (in_vector == kLanes) lane_vectors.push_back({inh, -1, {}}), in_vector = 0;
+      lane_vectors.back().lanes[in_vector++] = &d;
+    }
+  }
+  // A vector's rows: each (source, n-th synapse from it) of any of its lanes, in increasing source
+  // order, so that every lane adds its own list's terms in its order.
+  for (const LaneVector& v : lane_vectors) {
+    using Row = std::pair<int, int>;  // source unit, n
+    auto rows_of = [](const TargetList& l) {
+      std::vector<Row> rows;
+      for (std::size_t j = 0; j < l.sources.size(); ++j)
+        rows.emplace_back(l.sources[j],
+                          static_cast<int>(std::count(
+                              l.sources.begin(), l.sources.begin() + static_cast<std::ptrdiff_t>(j), l.sources[j])));
+      return rows;
+    };
+    std::vector<Row> rows;
+    for (const TargetList* l : v.lanes)
+      if (l != nullptr)
+        for (const Row& r : rows_of(*l)) rows.push_back(r);
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    c->syn_vectors.push_back({static_cast<int>(c->syn_row_source.size()), static_cast<int>(rows.size()), 0});
+    for (const Row& r : rows) {
+      c->syn_row_source.push_back(r.first);
+      for (const TargetList* l : v.lanes) {
+        double w = 0.0;
+        if (l != nullptr) {
+          const auto lane_rows = rows_of(*l);
+          const auto at = std::find(lane_rows.begin(), lane_rows.end(), r);
+          if (at != lane_rows.end()) w = l->weights[static_cast<std::size_t>(at - lane_rows.begin())];
+        }
+        c->syn_row_weights.push_back(w);
+      }
+    }
   }
 
   // Packs: maximal runs of at least two consecutive blocks shorter than a vector (consecutive
@@ -618,6 +678,19 @@ Network NetworkBuilder::build() && {
   c->ws_scratch_exc = c->ws_inh + round_up(n);
   c->ws_scratch_inh = c->ws_scratch_exc + round_up(c->max_count);
   int off = c->ws_scratch_inh + round_up(c->max_count);
+  for (std::size_t k = 0; k < lane_vectors.size(); ++k) {
+    const LaneVector& v = lane_vectors[k];
+    const int sums = v.inh ? c->ws_inh : c->ws_exc;
+    if (v.first_unit >= 0) {
+      c->syn_vectors[k].sums = sums + v.first_unit;
+      continue;
+    }
+    c->syn_vectors[k].sums = off;
+    for (std::size_t l = 0; l < kLanes; ++l)
+      if (v.lanes[l] != nullptr)
+        for (int t : v.lanes[l]->targets) c->syn_copies.push_back({off + static_cast<int>(l), sums + t});
+    off += kLanes;
+  }
   for (auto& g : c->groups) {
     g.mean_offset = off + g.lead;
     off = round_up(g.mean_offset + g.count);
@@ -747,8 +820,10 @@ void Network::step(NetworkState& state, double dt) const {
     kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
   // Explicit synapses into the targets they reach.
-  add_synapses(c.exc_sums, c.syn_source.data(), c.syn_weight.data(), c.syn_target.data(), u, exc);
-  add_synapses(c.inh_sums, c.syn_source.data(), c.syn_weight.data(), c.syn_target.data(), u, inh);
+  if (!c.syn_vectors.empty()) {
+    kernel.synapses({c.syn_vectors.data(), static_cast<int>(c.syn_vectors.size()), c.syn_row_source.data(),
+                     c.syn_row_weights.data(), c.syn_copies.data(), static_cast<int>(c.syn_copies.size()), u, ws});
+  }
 
   // 2. Advance every unit, pack by pack and block by block; band inputs, brainstem drive and
   // external input are summed into ξ+'s and ξ−'s targets on the way.

@@ -158,17 +158,15 @@ static inline void avx512_advance(const K& k, __mmask8 lanes, v8d s_exc, v8d s_i
   const v8d th = fmadd(k.ka, u0 - th0, th0);
   v8d e = (k.threshold - xe) * k.gain;
   const v8d rest = fmadd_intrinsic(neg_mu, th, one - xi);
-  const __mmask8 live = lanes &
-                        _mm512_cmp_pd_mask(static_cast<__m512d>(e), static_cast<__m512d>(zero), _CMP_LT_OQ) &
+  const __mmask8 live = lanes & _mm512_cmp_pd_mask(static_cast<__m512d>(e), static_cast<__m512d>(zero), _CMP_LT_OQ) &
                         _mm512_cmp_pd_mask(static_cast<__m512d>(rest), static_cast<__m512d>(zero), _CMP_GT_OQ);
   v8d un = zero;
   if (live != 0) {
 #undef ANIMAT_EXP_CLAMP
 // (the maskz forms: GCC 12's plain _mm512_max_pd trips -Wmaybe-uninitialized in its own header)
-#define ANIMAT_EXP_CLAMP(x, lo, hi)                                                             \
-  x = static_cast<v8d>(_mm512_maskz_min_pd(                                                     \
-      0xFF, _mm512_maskz_max_pd(0xFF, static_cast<__m512d>(x), static_cast<__m512d>(lo)),      \
-      static_cast<__m512d>(hi)))
+#define ANIMAT_EXP_CLAMP(x, lo, hi)         \
+  x = static_cast<v8d>(_mm512_maskz_min_pd( \
+      0xFF, _mm512_maskz_max_pd(0xFF, static_cast<__m512d>(x), static_cast<__m512d>(lo)), static_cast<__m512d>(hi)))
     ANIMAT_VEC_EXP(v8d, v8l, e);
 #undef ANIMAT_EXP_CLAMP
 #define ANIMAT_EXP_CLAMP ANIMAT_EXP_CLAMP_PORTABLE
@@ -259,9 +257,8 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra,
 template <bool kPerUnit>
 static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _units)(int count, const BlockConstants& kref, double dt,
                                                    const double* __restrict tau_d, const double* __restrict tau_a,
-                                                   const double* __restrict threshold,
-                                                   const double* __restrict gain, const double* __restrict mu,
-                                                   const double* __restrict drive_w,
+                                                   const double* __restrict threshold, const double* __restrict gain,
+                                                   const double* __restrict mu, const double* __restrict drive_w,
                                                    const double* __restrict syn_exc, const double* __restrict syn_inh,
                                                    const double* __restrict drive, const double* __restrict external,
                                                    double* __restrict xi_exc, double* __restrict xi_inh,
@@ -325,6 +322,41 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The explicit synapses, a vector of sums at a time: each lane's sum from 0 over the rows in
+// order, the product rounded before the addition (as the sum of one target alone). In a row
+// where a lane has no synapse its weight is 0, and adding 0 · u changes no bit: the product is
+// ±0 (outputs are finite), and s + ±0 = s for every s but −0, which no sum is (it starts at +0 and
+// adds products of |w| ≥ 0 and outputs u ≥ 0).
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _synapses)(const SynapseArgs& a) {
+  for (int v = 0; v < a.n_vectors; ++v) {
+    const detail::SynapseVector& sv = a.vectors[v];
+#if ANIMAT_KERNEL_AVX512
+    v8d sum{};
+    for (int r = sv.first; r < sv.first + sv.count; ++r) {
+      v8d w;
+      std::memcpy(&w, a.row_weights + static_cast<std::size_t>(r) * kLanes, sizeof w);
+      v8d product = w * a.u[a.row_source[r]];
+      // This region fuses a product that feeds an addition (fp-contract, see fmadd above): the
+      // empty asm hands the product over rounded.
+      __asm__("" : "+v"(product));
+      sum = sum + product;
+    }
+    std::memcpy(a.ws + sv.sums, &sum, sizeof sum);
+#else
+    // (a 64-byte vector type would live in memory here: narrower registers, lane by lane)
+    double sum[kLanes] = {};
+    for (int r = sv.first; r < sv.first + sv.count; ++r) {
+      const double x = a.u[a.row_source[r]];
+      const double* w = a.row_weights + static_cast<std::size_t>(r) * kLanes;
+      for (int l = 0; l < kLanes; ++l) sum[l] = sum[l] + w[l] * x;
+    }
+    std::copy_n(sum, kLanes, a.ws + sv.sums);
+#endif
+  }
+  for (int k = 0; k < a.n_copies; ++k) a.ws[a.copies[k].to] = a.ws[a.copies[k].from];
+}
+
+// ---------------------------------------------------------------------------------------------
 // LaneNetworks' band inputs, each lane's from 0 in its slots' order: acc = fmadd(w, u_src + 0, acc)
 // per slot and lane. Alone, a one-unit source block's prefix sums are P[1] = P[2] = u + 0 (the
 // scan's additions of zeros: −0 becomes +0) and P[0] = P[−1] = 0, so the band's mean
@@ -360,8 +392,8 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_terms)(const LaneTermArgs& a) {
   int first = 0;
   for (int i = 0; i < a.units; ++i) {
     ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)(a, first, a.exc_end[i], a.acc_exc + static_cast<std::size_t>(i) * stride);
-    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)(a, a.exc_end[i], a.inh_end[i],
-                                              a.acc_inh + static_cast<std::size_t>(i) * stride);
+    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)
+    (a, a.exc_end[i], a.inh_end[i], a.acc_inh + static_cast<std::size_t>(i) * stride);
     first = a.inh_end[i];
   }
 }
