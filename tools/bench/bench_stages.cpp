@@ -50,15 +50,17 @@ struct StageSetup {
   scenes::GenomeFile file;                            // the Ekeberg genome's, for BM_StageSplit
 };
 
-const StageSetup& setup(const std::string& stage) {
-  static std::array<std::unique_ptr<StageSetup>, 5> cache;
+// docs/performance.md's stage figures are of the reference mechanics, unless a benchmark says otherwise.
+const StageSetup& setup(const std::string& stage, engine::Backend backend = engine::Backend::Reference) {
+  static std::vector<std::unique_ptr<StageSetup>> cache(2 * scenes::stage_names().size());  // per backend
   const auto names = scenes::stage_names();
   std::size_t i = 0;
   while (names[i] != stage) ++i;
+  i = 2 * i + (backend == engine::Backend::Ode ? 1 : 0);
   if (!cache[i]) {
     auto s = std::make_unique<StageSetup>();
     scenes::StageSpec spec = scenes::stage_spec(stage);
-    spec.backend = engine::Backend::Reference;  // docs/performance.md's stage figures are of the reference mechanics
+    spec.backend = backend;
     spec = scenes::resolve_stage_spec(spec);
     s->problem = scenes::make_stage_problem(spec);
     s->file.stage = stage;
@@ -142,8 +144,9 @@ using bench::thread_cpu_s;
 // thread's CPU time, so other jobs on the machine do not count. Counters: evals_per_cpu_s (with
 // `lanes`), evals_per_cpu_s_lanes1, lanes_ratio = their ratio, the median of the iterations'
 // ratios. The two must give the same results bit for bit (an error otherwise).
-void BM_StageLanes(benchmark::State& state, const char* stage, bool random) {
-  const StageSetup& s = setup(stage);
+void BM_StageLanes(benchmark::State& state, const char* stage, bool random,
+                   engine::Backend backend = engine::Backend::Reference) {
+  const StageSetup& s = setup(stage, backend);
   const auto& batch = random ? s.random_wide : s.ekeberg_wide;
   const auto lanes = static_cast<std::size_t>(state.range(0));
   ga::ThreadPoolEvaluator one(1), together(1, lanes);
@@ -174,10 +177,10 @@ void BM_StageLanes(benchmark::State& state, const char* stage, bool random) {
   state.counters["evals_per_cpu_s"] = evals / cpu_s[1];
   state.counters["evals_per_cpu_s_lanes1"] = evals / cpu_s[0];
   state.counters["lanes_ratio"] = ratio[ratio.size() / 2];
-  const std::string backend = scenes::stage_named(stage).has_body() ? "reference" : "none (no body)";
-  state.SetLabel(std::string(stage) + (random ? " random" : " ekeberg") + ", backend " + backend);
-  bench::stage_rates()[{stage, random ? "random" : "ekeberg", static_cast<int>(lanes)}] = {
-      backend, evals / cpu_s[1], evals / cpu_s[0], ratio[ratio.size() / 2], static_cast<long long>(evals)};
+  const std::string mechanics = scenes::stage_named(stage).has_body() ? engine::to_string(backend) : "none (no body)";
+  state.SetLabel(std::string(stage) + (random ? " random" : " ekeberg") + ", backend " + mechanics);
+  bench::stage_rates()[{stage, random ? "random" : "ekeberg", mechanics, static_cast<int>(lanes)}] = {
+      evals / cpu_s[1], evals / cpu_s[0], ratio[ratio.size() / 2], static_cast<long long>(evals)};
 }
 
 constexpr std::array<const char*, scenes::kStageCount> kStageNames = {"sense_pct", "neural_pct", "actuate_pct",
@@ -407,7 +410,7 @@ void BM_StageCapacity(benchmark::State& state, const char* stage) {
   ANIMAT_STAGE_PAIRING(stage)
 
 // BM_StageLanes: the oscillator stages at 2 to 16 lanes; a body stage (no lanes path of its own:
-// the same one-at-a-time evaluations) at 8, twice (once in each order).
+// the same one-at-a-time evaluations) at 8, twice (once in each order), on each backend.
 void oscillator_lanes(benchmark::internal::Benchmark* b) { b->Arg(2)->Arg(4)->Arg(8)->Arg(16)->MinTime(2); }
 void body_lanes(benchmark::internal::Benchmark* b) { b->Arg(8)->Iterations(2); }
 #define ANIMAT_STAGE_LANES(stage, widths)                                          \
@@ -423,3 +426,5 @@ ANIMAT_STAGE_BENCH(feedback);
 ANIMAT_STAGE_LANES(oscillator, oscillator_lanes);
 ANIMAT_STAGE_LANES(oscillator_bio, oscillator_lanes);
 ANIMAT_STAGE_LANES(coupling, body_lanes);
+BENCHMARK_CAPTURE(BM_StageLanes, coupling_ekeberg_ode, "coupling", false, engine::Backend::Ode)->Apply(body_lanes);
+BENCHMARK_CAPTURE(BM_StageLanes, coupling_random_ode, "coupling", true, engine::Backend::Ode)->Apply(body_lanes);

@@ -14,17 +14,17 @@
 namespace animat::bench {
 
 struct StageRate {
-  std::string backend;
   double evals_per_cpu_s = 0.0;         // with the lanes
   double evals_per_cpu_s_lanes1 = 0.0;  // one genome at a time, the same iterations
   double ratio = 0.0;                   // median of the iterations' ratios
   long long evaluations = 0;            // of each path
 };
 
-// (stage, batch, lanes) → the last run's figures (Google Benchmark calls a benchmark several
-// times while it sizes the iterations; the last call is the measurement).
-inline std::map<std::tuple<std::string, std::string, int>, StageRate>& stage_rates() {
-  static std::map<std::tuple<std::string, std::string, int>, StageRate> r;
+// (stage, batch, backend, lanes) → the last run's figures (Google Benchmark calls a benchmark
+// several times while it sizes the iterations; the last call is the measurement).
+using StageRateKey = std::tuple<std::string, std::string, std::string, int>;
+inline std::map<StageRateKey, StageRate>& stage_rates() {
+  static std::map<StageRateKey, StageRate> r;
   return r;
 }
 
@@ -59,11 +59,11 @@ inline bool write_stage_results(const std::string& path, unsigned cpus, const st
   std::fprintf(f, "  \"rates\": [");
   bool first = true;
   for (const auto& [key, r] : stage_rates()) {
-    const auto& [stage, batch, lanes] = key;
+    const auto& [stage, batch, backend, lanes] = key;
     std::fprintf(f,
                  "%s\n    {\"stage\": %s, \"batch\": %s, \"backend\": %s, \"lanes\": %d, \"evaluations\": %lld, "
                  "\"evals_per_cpu_s\": %.6g, \"evals_per_cpu_s_lanes1\": %.6g, \"ratio_to_lanes1\": %.4f}",
-                 first ? "" : ",", json_text(stage).c_str(), json_text(batch).c_str(), json_text(r.backend).c_str(),
+                 first ? "" : ",", json_text(stage).c_str(), json_text(batch).c_str(), json_text(backend).c_str(),
                  lanes, r.evaluations, r.evals_per_cpu_s, r.evals_per_cpu_s_lanes1, r.ratio);
     first = false;
   }

@@ -18,7 +18,7 @@ def main(path):
     print()
     print("| stage | batch | backend | lanes | evaluations / CPU s | --lanes 1, same run | ratio |")
     print("|---|---|---|---|---|---|---|")
-    for r in sorted(data["rates"], key=lambda r: (r["stage"], r["batch"], r["lanes"])):
+    for r in sorted(data["rates"], key=lambda r: (r["stage"], r["batch"], r["backend"], r["lanes"])):
         print(f"| {r['stage']} | {r['batch']} | {r['backend']} | {r['lanes']} | {r['evals_per_cpu_s']:.0f} | "
               f"{r['evals_per_cpu_s_lanes1']:.0f} | **{r['ratio_to_lanes1']:.2f}** |")
 
