@@ -70,11 +70,15 @@ struct Network::Compiled {
     int rostral = 0;
     int caudal = 0;
     int count = 0;
-    int mean_offset = 0;            // in the workspace
-    int uses = 0;                   // bands reading it; with one, the mean is formed where it is used
-    int block_uses = 0;             // of them, by blocks outside a pack (packs form every mean themselves)
-    int lead = 0;                   // mean_offset mod kLanes: the first target block's lead
-    std::vector<double> inv_count;  // 1 / (number of sources in range) per target position, 0 if none
+    int mean_offset = 0;  // in the workspace
+    int uses = 0;         // bands reading it; with one, the mean is formed where it is used
+    int block_uses = 0;   // of them, by blocks outside a pack (packs form every mean themselves)
+    int lead = 0;         // mean_offset mod kLanes: the first target block's lead
+    // 1 / (number of sources in range) per target position (0 if none), from element `lead` on:
+    // in the lanes of the target block's units, so that the update's vector loads of it never
+    // straddle two cache lines.
+    UnitArray inv_lanes;
+    const double* inv_count() const { return inv_lanes.data() + lead; }
   };
   // Units of a block share their parameters, so the update runs block by block with the
   // constants in registers; each block sums its band inputs from the group means on the fly.
@@ -509,9 +513,10 @@ Network NetworkBuilder::build() && {
       ng.caudal = caudal;
       ng.count = tgt.count;
       ng.lead = tgt.first_unit % kLanes;
+      ng.inv_lanes.assign(static_cast<std::size_t>(ng.lead), 0.0);
       for (int i = 0; i < tgt.count; ++i) {
         const int sources = band_sources_in_range(b, positions, src.count, i);
-        ng.inv_count.push_back(sources > 0 ? 1.0 / static_cast<double>(sources) : 0.0);
+        ng.inv_lanes.push_back(sources > 0 ? 1.0 / static_cast<double>(sources) : 0.0);
       }
       c->groups.push_back(std::move(ng));
       g = c->groups.end() - 1;
@@ -722,8 +727,7 @@ Network NetworkBuilder::build() && {
             const auto& g = c->groups[static_cast<std::size_t>(groups[t])];
             const int p0 = c->prefixes[static_cast<std::size_t>(g.prefix)].offset + c->pad;  // P[0]
             if (by_rank.size() <= t) by_rank.resize(t + 1);
-            by_rank[t].push_back(
-                {sum, p0 + i + g.rostral + 1, p0 + i - g.caudal, g.inv_count[static_cast<std::size_t>(i)], weights[t]});
+            by_rank[t].push_back({sum, p0 + i + g.rostral + 1, p0 + i - g.caudal, g.inv_count()[i], weights[t]});
           }
         };
         add(bu.exc_groups, bu.exc_w, pk.ws_exc + j);
@@ -787,7 +791,7 @@ void Network::step(NetworkState& state, double dt) const {
       const double w = weights[static_cast<std::size_t>(t)];
       if (g.uses == 1) {
         const double* p = wsp + c.prefixes[static_cast<std::size_t>(g.prefix)].offset + c.pad;  // P[0]
-        out[t] = {p + g.rostral + 1, p - g.caudal, g.inv_count.data(), w};
+        out[t] = {p + g.rostral + 1, p - g.caudal, g.inv_count(), w};
       } else {
         out[t] = {wsp + g.mean_offset, nullptr, nullptr, w};
       }
@@ -817,7 +821,7 @@ void Network::step(NetworkState& state, double dt) const {
     // Read from an array only by blocks with more than one band on it (packs form their own).
     if (g.uses == 1 || g.block_uses == 0) continue;
     const auto& p = c.prefixes[g.prefix];
-    kernel.window(ws + p.offset + c.pad, g.inv_count.data(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
+    kernel.window(ws + p.offset + c.pad, g.inv_count(), ws + g.mean_offset, g.count, g.rostral, g.caudal);
   }
   // Explicit synapses into the targets they reach.
   if (!c.syn_vectors.empty()) {
