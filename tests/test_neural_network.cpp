@@ -5,8 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
+#include <cstdint>
 #include <map>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "animat/neural/cpg.hpp"
 #include "animat/neural/network.hpp"
@@ -233,6 +237,63 @@ TEST(Network, BitIdentical) {
   }
   force_update_kernel(best);
   EXPECT_THROW(force_update_kernel("sse9"), std::invalid_argument);
+}
+
+// Explicit synapses: each target's excitatory and inhibitory sums are over its synapses in
+// increasing source order (a pair given twice in the order given), from 0, one rounding for the
+// product and one for the addition, on every kernel, wherever the targets sit (in blocks of 100
+// and of 1 and 2 units, several targets sharing one list). With τ_D = 2 dt, drive and external
+// input 0 and ξ± starting at 0, one step leaves ξ± = sum / 2 exactly, so the sums are seen bit
+// for bit.
+TEST(Network, ExplicitSynapsesSumInSourceOrderOnEveryKernel) {
+  const double dt = 0.001;
+  const UnitParams params{-0.2, 1.8, 2.0 * dt, 0.0, 0.2};
+  NetworkBuilder b;
+  int n = 0;
+  for (const int count : {100, 2, 1, 1, 2, 100, 1}) {
+    b.add_block("block" + std::to_string(count), UnitType::EIN, Side::Left, count, params, 0.0);
+    n += count;
+  }
+  // A fixed pseudo-random sequence (a linear congruential generator): the test needs no seed.
+  std::uint64_t x = 12345;
+  auto next = [&x](int range) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<int>((x >> 33) % static_cast<std::uint64_t>(range));
+  };
+  std::vector<Synapse> synapses;
+  for (int k = 0; k < 400; ++k) synapses.push_back({next(n), next(n), 0.01 * static_cast<double>(next(601) - 300)});
+  for (int k = 0; k < 20; ++k) synapses.push_back(synapses[static_cast<std::size_t>(next(400))]);  // given twice
+  for (const int target : {3, 13, 23, 101, 102, 150, 206}) {  // one list shared by several targets
+    synapses.push_back({201, target, 0.7});
+    synapses.push_back({5, target, -1.3});
+    synapses.push_back({150, target, 2.1});
+  }
+  for (const Synapse& syn : synapses) b.add_synapse(syn);
+  const Network net = std::move(b).build();
+
+  NetworkState start = net.initial_state();
+  for (double& u : start.output) u = 0.001 * static_cast<double>(next(1001));
+  std::vector<double> exc(static_cast<std::size_t>(n), 0.0), inh(static_cast<std::size_t>(n), 0.0);
+  std::vector<Synapse> sorted = synapses;
+  std::stable_sort(sorted.begin(), sorted.end(), [](const Synapse& a, const Synapse& c) {
+    return a.target_unit != c.target_unit ? a.target_unit < c.target_unit : a.source_unit < c.source_unit;
+  });
+  for (const Synapse& syn : sorted) {
+    const double product = std::abs(syn.weight) * start.output[static_cast<std::size_t>(syn.source_unit)];
+    double& sum = (syn.weight < 0.0 ? inh : exc)[static_cast<std::size_t>(syn.target_unit)];
+    sum = sum + product;
+  }
+  const std::string_view best = update_kernel_name();
+  for (std::string_view kernel : available_update_kernels()) {
+    force_update_kernel(kernel);
+    NetworkState s = start;
+    net.step(s, dt);
+    int wrong = 0;
+    for (std::size_t i = 0; i < exc.size(); ++i)
+      wrong += (s.xi_exc[i] != 0.5 * exc[i] ? 1 : 0) + (s.xi_inh[i] != 0.5 * inh[i] ? 1 : 0);
+    EXPECT_EQ(wrong, 0) << "kernel " << kernel;
+  }
+  force_update_kernel(best);
 }
 
 // Stretch reaches the edge cell as gain × max(0, e) and, through it, the targets within the
