@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <map>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -590,13 +591,13 @@ Network NetworkBuilder::build() && {
   };
   std::vector<LaneVector> lane_vectors;
   for (const bool inh : {false, true}) {
+    std::map<int, std::size_t> vector_of;  // first unit → index in lane_vectors
     for (const auto& d : distinct) {
       if (d.inh != inh || d.targets.size() != 1) continue;
       const int first = d.targets.front() / kLanes * kLanes;
-      auto v = std::find_if(lane_vectors.begin(), lane_vectors.end(),
-                            [&](const LaneVector& x) { return x.inh == inh && x.first_unit == first; });
-      if (v == lane_vectors.end()) v = lane_vectors.insert(v, {inh, first, {}});
-      v->lanes[static_cast<std::size_t>(d.targets.front() - first)] = &d;
+      const auto [at, added] = vector_of.try_emplace(first, lane_vectors.size());
+      if (added) lane_vectors.push_back({inh, first, {}});
+      lane_vectors[at->second].lanes[static_cast<std::size_t>(d.targets.front() - first)] = &d;
     }
     std::size_t in_vector = kLanes;
     for (const auto& d : distinct) {
@@ -605,35 +606,30 @@ Network NetworkBuilder::build() && {
       lane_vectors.back().lanes[in_vector++] = &d;
     }
   }
-  // A vector's rows: each (source, n-th synapse from it) of any of its lanes, in increasing source
-  // order, so that every lane adds its own list's terms in its order.
+  // A vector's rows: each (source, n-th synapse from it) of any of its lanes, in increasing order,
+  // so that every lane adds its own list's terms in its own order (a list is sorted by source).
+  using Row = std::pair<int, int>;  // source unit, n
   for (const LaneVector& v : lane_vectors) {
-    using Row = std::pair<int, int>;  // source unit, n
-    auto rows_of = [](const TargetList& l) {
-      std::vector<Row> rows;
-      for (std::size_t j = 0; j < l.sources.size(); ++j)
-        rows.emplace_back(l.sources[j],
-                          static_cast<int>(std::count(
-                              l.sources.begin(), l.sources.begin() + static_cast<std::ptrdiff_t>(j), l.sources[j])));
-      return rows;
-    };
+    std::array<std::vector<Row>, kLanes> lane_rows;
     std::vector<Row> rows;
-    for (const TargetList* l : v.lanes)
-      if (l != nullptr)
-        for (const Row& r : rows_of(*l)) rows.push_back(r);
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      if (v.lanes[l] == nullptr) continue;
+      const std::vector<int>& sources = v.lanes[l]->sources;
+      for (std::size_t j = 0; j < sources.size(); ++j) {
+        const int n_th = j > 0 && sources[j - 1] == sources[j] ? lane_rows[l].back().second + 1 : 0;
+        lane_rows[l].emplace_back(sources[j], n_th);
+      }
+      rows.insert(rows.end(), lane_rows[l].begin(), lane_rows[l].end());
+    }
     std::sort(rows.begin(), rows.end());
     rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
     c->syn_vectors.push_back({static_cast<int>(c->syn_row_source.size()), static_cast<int>(rows.size()), 0});
+    std::array<std::size_t, kLanes> next{};  // each lane's next synapse
     for (const Row& r : rows) {
       c->syn_row_source.push_back(r.first);
-      for (const TargetList* l : v.lanes) {
-        double w = 0.0;
-        if (l != nullptr) {
-          const auto lane_rows = rows_of(*l);
-          const auto at = std::find(lane_rows.begin(), lane_rows.end(), r);
-          if (at != lane_rows.end()) w = l->weights[static_cast<std::size_t>(at - lane_rows.begin())];
-        }
-        c->syn_row_weights.push_back(w);
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const bool has = next[l] < lane_rows[l].size() && lane_rows[l][next[l]] == r;
+        c->syn_row_weights.push_back(has ? v.lanes[l]->weights[next[l]++] : 0.0);
       }
     }
   }
