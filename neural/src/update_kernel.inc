@@ -158,15 +158,17 @@ static inline void avx512_advance(const K& k, __mmask8 lanes, v8d s_exc, v8d s_i
   const v8d th = fmadd(k.ka, u0 - th0, th0);
   v8d e = (k.threshold - xe) * k.gain;
   const v8d rest = fmadd_intrinsic(neg_mu, th, one - xi);
-  const __mmask8 live = lanes & _mm512_cmp_pd_mask(static_cast<__m512d>(e), static_cast<__m512d>(zero), _CMP_LT_OQ) &
+  const __mmask8 live = lanes &
+                        _mm512_cmp_pd_mask(static_cast<__m512d>(e), static_cast<__m512d>(zero), _CMP_LT_OQ) &
                         _mm512_cmp_pd_mask(static_cast<__m512d>(rest), static_cast<__m512d>(zero), _CMP_GT_OQ);
   v8d un = zero;
   if (live != 0) {
 #undef ANIMAT_EXP_CLAMP
 // (the maskz forms: GCC 12's plain _mm512_max_pd trips -Wmaybe-uninitialized in its own header)
-#define ANIMAT_EXP_CLAMP(x, lo, hi)         \
-  x = static_cast<v8d>(_mm512_maskz_min_pd( \
-      0xFF, _mm512_maskz_max_pd(0xFF, static_cast<__m512d>(x), static_cast<__m512d>(lo)), static_cast<__m512d>(hi)))
+#define ANIMAT_EXP_CLAMP(x, lo, hi)                                                             \
+  x = static_cast<v8d>(_mm512_maskz_min_pd(                                                     \
+      0xFF, _mm512_maskz_max_pd(0xFF, static_cast<__m512d>(x), static_cast<__m512d>(lo)),      \
+      static_cast<__m512d>(hi)))
     ANIMAT_VEC_EXP(v8d, v8l, e);
 #undef ANIMAT_EXP_CLAMP
 #define ANIMAT_EXP_CLAMP ANIMAT_EXP_CLAMP_PORTABLE
@@ -257,8 +259,9 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _sum)(int count, const double* extra,
 template <bool kPerUnit>
 static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _units)(int count, const BlockConstants& kref, double dt,
                                                    const double* __restrict tau_d, const double* __restrict tau_a,
-                                                   const double* __restrict threshold, const double* __restrict gain,
-                                                   const double* __restrict mu, const double* __restrict drive_w,
+                                                   const double* __restrict threshold,
+                                                   const double* __restrict gain, const double* __restrict mu,
+                                                   const double* __restrict drive_w,
                                                    const double* __restrict syn_exc, const double* __restrict syn_inh,
                                                    const double* __restrict drive, const double* __restrict external,
                                                    double* __restrict xi_exc, double* __restrict xi_inh,
@@ -392,8 +395,8 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_terms)(const LaneTermArgs& a) {
   int first = 0;
   for (int i = 0; i < a.units; ++i) {
     ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)(a, first, a.exc_end[i], a.acc_exc + static_cast<std::size_t>(i) * stride);
-    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)
-    (a, a.exc_end[i], a.inh_end[i], a.acc_inh + static_cast<std::size_t>(i) * stride);
+    ANIMAT_CAT(ANIMAT_KERNEL_NAME, _lane_sum)(a, a.exc_end[i], a.inh_end[i],
+                                              a.acc_inh + static_cast<std::size_t>(i) * stride);
     first = a.inh_end[i];
   }
 }
