@@ -284,7 +284,7 @@ void BM_LoopStagesWalkVsSwim(benchmark::State& state) {
 // network runs on by itself exactly as in the loop), stepped in alternating chunks of 200 steps;
 // CPU time of this thread. Each network goes back to its 2 s state after 4 s of network time (a
 // run's 6 s), outside the timing: run on alone for minutes, the walker's trunk MNs fall silent and
-// their ϑ decays into subnormal numbers (after about 100 s), whose arithmetic is many times slower
+// their ϑ decays into subnormal numbers (within 100-200 s), whose arithmetic is many times slower
 // and which no evaluation reaches.
 void BM_LoopNeuralWalkVsSwim(benchmark::State& state) {
   constexpr int kRestartSteps = 4000;
