@@ -325,6 +325,41 @@ static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _pack)(const PackArgs& a) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The explicit synapses, a vector of sums at a time: each lane's sum from 0 over the rows in
+// order, the product rounded before the addition (as the sum of one target alone). In a row
+// where a lane has no synapse its weight is 0, and adding 0 · u changes no bit: the product is
+// ±0 (outputs are finite), and s + ±0 = s for every s but −0, which no sum is (it starts at +0 and
+// adds products of |w| ≥ 0 and outputs u ≥ 0).
+static void ANIMAT_CAT(ANIMAT_KERNEL_NAME, _synapses)(const SynapseArgs& a) {
+  for (int v = 0; v < a.n_vectors; ++v) {
+    const detail::SynapseVector& sv = a.vectors[v];
+#if ANIMAT_KERNEL_AVX512
+    v8d sum{};
+    for (int r = sv.first; r < sv.first + sv.count; ++r) {
+      v8d w;
+      std::memcpy(&w, a.row_weights + static_cast<std::size_t>(r) * kLanes, sizeof w);
+      v8d product = w * a.u[a.row_source[r]];
+      // This region fuses a product that feeds an addition (fp-contract, see fmadd above): the
+      // empty asm hands the product over rounded.
+      __asm__("" : "+v"(product));
+      sum = sum + product;
+    }
+    std::memcpy(a.ws + sv.sums, &sum, sizeof sum);
+#else
+    // (a 64-byte vector type would live in memory here: narrower registers, lane by lane)
+    double sum[kLanes] = {};
+    for (int r = sv.first; r < sv.first + sv.count; ++r) {
+      const double x = a.u[a.row_source[r]];
+      const double* w = a.row_weights + static_cast<std::size_t>(r) * kLanes;
+      for (int l = 0; l < kLanes; ++l) sum[l] = sum[l] + w[l] * x;
+    }
+    std::copy_n(sum, kLanes, a.ws + sv.sums);
+#endif
+  }
+  for (int k = 0; k < a.n_copies; ++k) a.ws[a.copies[k].to] = a.ws[a.copies[k].from];
+}
+
+// ---------------------------------------------------------------------------------------------
 // LaneNetworks' band inputs, each lane's from 0 in its slots' order: acc = fmadd(w, u_src + 0, acc)
 // per slot and lane. Alone, a one-unit source block's prefix sums are P[1] = P[2] = u + 0 (the
 // scan's additions of zeros: −0 becomes +0) and P[0] = P[−1] = 0, so the band's mean
