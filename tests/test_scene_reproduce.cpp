@@ -22,7 +22,14 @@ TEST(SceneReproduce, ThePaperPresetIsThePapersRunsAtTheDocumentedSizes) {
       {"coupling", {10, 30, 30, 30, {}, {}}},
       {"coupling_bio", {5, 30, 30, 30, {}, {}}},
       {"feedback", {5, 20, 20, 20, {}, {}}},
-      {"walking", {10, 30, 30, 40, {"simulation.duration_s=4", "analysis.settle_s=1.5"}, {0.3, 0.6, 0.9}}},
+      {"walking",
+       {10,
+        30,
+        30,
+        150,
+        {"simulation.duration_s=4", "analysis.settle_s=1.5", "muscle.trunk.alpha=0.0099", "muscle.trunk.gamma=50",
+         "medium.ground.mu=0.2"},
+        {0.3, 0.6, 0.9}}},
       {"oscillator_bio", {10, 100, 100, 100, {}, {}}},
   };
   EXPECT_EQ(s.nodes, expected);
@@ -63,9 +70,10 @@ TEST(SceneReproduce, ASceneOverrideGoesToTheNodesWithABodyOrToTheOneNamed) {
     const bool body = stage_named(name).has_body();
     EXPECT_EQ(!n.overrides.empty() && n.overrides.back() == "muscle.trunk.gamma=50", body) << name;
   }
-  // After the preset's own: walking keeps its run lengths, and the override follows them.
+  // After the preset's own: walking keeps its run lengths and reconstruction, and the override follows them.
   EXPECT_EQ(s.nodes.at("walking").overrides,
-            (std::vector<std::string>{"simulation.duration_s=4", "analysis.settle_s=1.5", "muscle.trunk.gamma=50"}));
+            (std::vector<std::string>{"simulation.duration_s=4", "analysis.settle_s=1.5", "muscle.trunk.alpha=0.0099",
+                                      "muscle.trunk.gamma=50", "medium.ground.mu=0.2", "muscle.trunk.gamma=50"}));
   reproduce::add_scene_override(s, "feedback:simulation.duration_s=5");
   EXPECT_EQ(s.nodes.at("feedback").overrides.back(), "simulation.duration_s=5");
   EXPECT_EQ(s.nodes.at("coupling").overrides.back(), "muscle.trunk.gamma=50");

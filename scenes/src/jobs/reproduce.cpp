@@ -553,7 +553,16 @@ Settings preset(const std::string& name) {
       const ga::GaParameters g = stage_ga_defaults(d.name);
       s.nodes[d.name] = {runs.at(d.name), g.population, g.children, g.generations, {}, {}};
     }
-    s.nodes["walking"] = {10, 30, 30, 40, {"simulation.duration_s=4", "analysis.settle_s=1.5"}, {0.3, 0.6, 0.9}};
+    // The walking reconstruction of docs/reproduction.md §7b ("Table 1 on the decided
+    // reconstruction"): the stiff trunk set and ground μ 0.2, 150 generations for the runs to
+    // converge.
+    s.nodes["walking"] = {10,
+                          30,
+                          30,
+                          150,
+                          {"simulation.duration_s=4", "analysis.settle_s=1.5", "muscle.trunk.alpha=0.0099",
+                           "muscle.trunk.gamma=50", "medium.ground.mu=0.2"},
+                          {0.3, 0.6, 0.9}};
   } else if (name == "quick") {
     // The whole graph in a couple of minutes on 2 cores: two runs a node, a generation or two of a
     // few genomes, short simulations (the runs' speeds are those of the shortened windows).
