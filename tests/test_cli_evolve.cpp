@@ -143,8 +143,8 @@ TEST(CliEvolve, SameSeedSameResultOnOneAndTwoThreads) {
 // Genomes evaluated in lanes (--lanes; the oscillator stages step them in one network) give the
 // run they give one at a time, on every update kernel, and a resume with another --lanes continues
 // that same run.
-// Every stage with a body on both mechanics: lanes hand each thread several genomes, evaluated
-// one after the other, and every result is the one of --lanes 1.
+// Every stage with a body on both mechanics and every update kernel: lanes hand each thread
+// several genomes, evaluated one after the other, and every result is the one of --lanes 1.
 TEST(CliEvolve, EveryStageOnBothBackendsGivesTheSameResultWithLanes) {
   std::string out;
   for (const std::string stage : {"oscillator_bio", "coupling", "coupling_bio", "feedback", "walking"})
@@ -163,6 +163,17 @@ TEST(CliEvolve, EveryStageOnBothBackendsGivesTheSameResultWithLanes) {
           << stage << ' ' << backend;
       EXPECT_EQ(test::read_file(one / "run_2/best.json"), test::read_file(lanes / "run_2/best.json"))
           << stage << ' ' << backend;
+      // And on every update kernel the CPU has.
+      for (const char* kernel : {"default", "avx2", "avx512f"}) {
+        const fs::path dir = test::scratch_dir("evolve_all_k_" + stage + backend + kernel);
+        ::setenv("ANIMAT_UPDATE_KERNEL", kernel, 1);
+        const int status = evolve(job + " --lanes 3" + out_arg(dir), &out);
+        ::unsetenv("ANIMAT_UPDATE_KERNEL");
+        if (status == 2 && out.find("not an update kernel this CPU has") != std::string::npos) continue;
+        ASSERT_EQ(status, 0) << stage << ' ' << backend << ' ' << kernel << '\n' << out;
+        EXPECT_EQ(test::read_file(one / "run_2/best.json"), test::read_file(dir / "run_2/best.json"))
+            << stage << ' ' << backend << ' ' << kernel;
+      }
     }
 }
 
