@@ -132,8 +132,8 @@ class WalkingStage final : public EvolutionStage {
   // for the choice). A spec written before the setting was made with the widest rising run.
   std::vector<StageSetting> settings() const override {
     return {{kRangeOverEveryLevel, 1.0, 0.0, 1.0, "1",
-             "fit_speed_range's range: 1 the highest level's speed minus the lowest's, only when speed rises at "
-             "every step (0 otherwise); 0 the widest run of consecutive levels where speed rises",
+             "0 or 1, fit_speed_range's range: 1 the highest level's speed minus the lowest's, only when speed "
+             "rises at every step (0 otherwise); 0 the widest run of consecutive levels where speed rises",
              0.0}};
   }
   // The walking CPG rests on a swimming controller.
