@@ -212,15 +212,14 @@ std::string walking_scene_toml(const Table1Row& r) {
   // drive.walking is the fastest level's; a neural.* key is the network's, written below.
   std::string keys, walking_keys, not_written;
   for (const std::string& o : r.spec.overrides) {
-    const auto eq = o.find('=');
-    const std::string key = o.substr(0, eq), value = toml_value(eq == std::string::npos ? "" : o.substr(eq + 1));
-    if (key == "drive.walking") continue;
-    if (key.rfind("neural.", 0) == 0 || key.find('[') != std::string::npos)
+    const OverrideAsKey k = override_as_key(o);
+    if (k.key == "drive.walking") continue;
+    if (k.network_or_table_entry)
       not_written += (not_written.empty() ? "" : ", ") + o;
-    else if (key.rfind("walking.", 0) == 0)
-      walking_keys += key.substr(8) + " = " + value + "\n";
+    else if (k.key.rfind("walking.", 0) == 0)
+      walking_keys += k.key.substr(8) + " = " + k.value + "\n";
     else
-      keys += key + " = " + value + "\n";
+      keys += k.key + " = " + k.value + "\n";
   }
   if (!keys.empty() || !walking_keys.empty()) t += "# The --set overrides it evolved with.\n" + keys;
   if (!not_written.empty())

@@ -488,6 +488,9 @@ std::string network_toml(const neural::CpgParams& cpg) {
   return t;
 }
 
+namespace {
+
+// A --set value in TOML's form (override_as_key).
 std::string toml_value(const std::string& text) {
   if (text == "true" || text == "false" || (!text.empty() && text.front() == '[')) return text;
   double number = 0.0;
@@ -501,6 +504,17 @@ std::string toml_value(const std::string& text) {
   std::string quoted = "\"";
   for (char c : bare) quoted += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
   return quoted + "\"";
+}
+
+}  // namespace
+
+OverrideAsKey override_as_key(const std::string& o) {
+  const auto eq = o.find('=');
+  OverrideAsKey k;
+  k.key = o.substr(0, eq);
+  k.value = toml_value(eq == std::string::npos ? "" : o.substr(eq + 1));
+  k.network_or_table_entry = k.key.rfind("neural.", 0) == 0 || k.key.find('[') != std::string::npos;
+  return k;
 }
 
 std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
@@ -518,13 +532,12 @@ std::string genome_scene_toml(const GenomeFile& file, const std::string& name) {
   // value in TOML's form: the scene it evolved on is the base with them.
   std::string keys;
   for (const std::string& o : file.spec.overrides) {
-    const auto eq = o.find('=');
-    const std::string key = o.substr(0, eq), text = eq == std::string::npos ? "" : o.substr(eq + 1);
-    if (key.rfind("neural.", 0) == 0 || key.find('[') != std::string::npos)
+    const OverrideAsKey k = override_as_key(o);
+    if (k.network_or_table_entry)
       throw SceneError(name + ": spec.overrides: " + o +
                        ": an override of the network or of a table entry cannot be written beside the evolved "
                        "network; only the other keys can");
-    keys += key + " = " + toml_value(text) + "\n";
+    keys += k.key + " = " + k.value + "\n";
   }
   const Scene s = scene_for_genome(file);
   char buf[160];

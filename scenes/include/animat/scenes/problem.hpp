@@ -174,9 +174,16 @@ void apply_genome(Scene& scene, const GenomeFile& file);
 // has any. Doubles in the shortest form that reads back exactly.
 std::string network_toml(const neural::CpgParams& cpg);
 
-// A --set value in TOML's form: booleans and arrays as given, a number as the shortest text that
-// reads back as the same double (".5" is not TOML), anything else a quoted string.
-std::string toml_value(const std::string& text);
+// A --set override ("dotted.key=value") as a key of a scene file written on the scene it was
+// applied to: the key, the value in TOML's form (booleans and arrays as given, a number as the
+// shortest text that reads back as the same double, anything else a quoted string), and whether
+// it is of the network (neural.*) or of a table entry (key[i]), which cannot be written beside an
+// evolved network's tables.
+struct OverrideAsKey {
+  std::string key, value;
+  bool network_or_table_entry = false;
+};
+OverrideAsKey override_as_key(const std::string& override_text);
 
 // The scene file of a genome's controller (`animat simulate --genome FILE --save-scene OUT`): its
 // stage's shipped scene as base and the evolved network (network_toml). `name` stands for the
