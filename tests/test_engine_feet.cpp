@@ -107,3 +107,69 @@ TEST_P(EngineFeet, StanceMarginAndPinningSwitchFollowTheFeetParameters) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, EngineFeet, ::testing::Values(Backend::Ode, Backend::Reference), backend_name);
+
+// The body and the ground are mirror symmetric about the body's initial axis (x): left and right
+// MNs swapped, at each girdle and along the trunk, give the mirror image of the motion (y and every
+// link's θ negated, x the same).
+TEST_P(EngineFeet, MirroredMuscleActivityGivesTheMirrorImageOfTheWalk) {
+  const Body body = build_body(salamander_body_params());
+  const Medium ground = ground_medium();
+  auto a_m = make_mechanics(GetParam(), body, ground);
+  auto b_m = make_mechanics(GetParam(), body, ground);
+  const auto nj = body.joints.size();
+  std::vector<double> left(nj), right(nj), mleft(nj), mright(nj);
+  // The limb on the other side at the same girdle.
+  auto partner = [&](std::size_t k) {
+    for (std::size_t q = 0; q < body.limbs.size(); ++q)
+      if (q != k && body.limbs[q].trunk_link == body.limbs[k].trunk_link) return q;
+    return k;
+  };
+  Actuation a, b;
+  double worst = 0.0;
+  for (int i = 0; i < 4000; ++i) {  // 2 s of a trot at 2.5 Hz
+    const double t = i * kDt, w = 2.0 * M_PI * 2.5;
+    std::fill(left.begin(), left.end(), 0.0);
+    std::fill(right.begin(), right.end(), 0.0);
+    for (std::size_t k = 0; k < body.limbs.size(); ++k) {
+      // Fore-left and hind-right together, the other diagonal half a cycle later.
+      const bool diagonal = (k == 0 || k == 3);
+      const double s = std::sin(w * t + (diagonal ? 0.0 : M_PI) + 0.3);
+      left[body.limbs[k].joint] = 0.4 * std::max(0.0, s);   // flexor
+      right[body.limbs[k].joint] = 0.4 * std::max(0.0, -s);  // extensor
+    }
+    for (std::size_t j = 0; j < nj; ++j) {
+      if (body.joints[j].is_limb) continue;
+      const double s = std::sin(w * t - 0.2 * static_cast<double>(j));
+      left[j] = 0.2 * std::max(0.0, s);
+      right[j] = 0.2 * std::max(0.0, -s);
+    }
+    // Mirror: trunk left <-> right; a limb's flexor and extensor go to its partner's.
+    for (std::size_t j = 0; j < nj; ++j) {
+      if (!body.joints[j].is_limb) {
+        mleft[j] = right[j];
+        mright[j] = left[j];
+      }
+    }
+    for (std::size_t k = 0; k < body.limbs.size(); ++k) {
+      const auto jk = body.limbs[k].joint, jp = body.limbs[partner(k)].joint;
+      mleft[jp] = left[jk];
+      mright[jp] = right[jk];
+    }
+    muscle_actuation(body, left, right, *a_m, a);
+    muscle_actuation(body, mleft, mright, *b_m, b);
+    ASSERT_TRUE(a_m->step(a, kDt)) << a_m->status().reason;
+    ASSERT_TRUE(b_m->step(b, kDt)) << b_m->status().reason;
+    for (std::size_t l = 0; l < body.links.size(); ++l) {
+      std::size_t ml = l;
+      for (std::size_t k = 0; k < body.limbs.size(); ++k)
+        if (static_cast<std::size_t>(body.limbs[k].link) == l) ml = body.limbs[partner(k)].link;
+      const Pose2& p = a_m->link_pose(static_cast<int>(l));
+      const Pose2& q = b_m->link_pose(static_cast<int>(ml));
+      worst = std::max({worst, std::abs(p.x_m - q.x_m), std::abs(p.y_m + q.y_m)});
+    }
+  }
+  const Pose2& h = a_m->link_pose(0);
+  std::cout << to_string(GetParam()) << ": head at (" << h.x_m << ", " << h.y_m << ") m, θ " << h.theta_rad
+            << " rad; worst mirror error " << worst << " m\n";
+  EXPECT_LT(worst, 1e-9);
+}
