@@ -2,8 +2,11 @@
 // moves over it; it comes free at lift-off.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <numbers>
+#include <vector>
 
 #include "animat/engine/body.hpp"
 #include "animat/engine/mechanics.hpp"
@@ -108,6 +111,40 @@ TEST_P(EngineFeet, StanceMarginAndPinningSwitchFollowTheFeetParameters) {
 
 INSTANTIATE_TEST_SUITE_P(Backends, EngineFeet, ::testing::Values(Backend::Ode, Backend::Reference), backend_name);
 
+namespace {
+// Open-loop MN activity of a trot at hz: fore-left and hind-right flexors together, the other
+// diagonal half a cycle later (peak 0.4), every trunk joint's MNs alternating (peak trunk_peak) with
+// a lag of 0.2 rad per joint.
+void trot_activity(const Body& body, double t_s, double hz, double trunk_peak, std::vector<double>& left,
+                   std::vector<double>& right) {
+  const double w = 2.0 * std::numbers::pi * hz;
+  left.assign(body.joints.size(), 0.0);
+  right.assign(body.joints.size(), 0.0);
+  for (std::size_t k = 0; k < body.limbs.size(); ++k) {
+    const bool diagonal = (k == 0 || k == 3);
+    const double s = std::sin(w * t_s + (diagonal ? 0.0 : std::numbers::pi) + 0.3);
+    left[body.limbs[k].joint] = 0.4 * std::max(0.0, s);    // flexor
+    right[body.limbs[k].joint] = 0.4 * std::max(0.0, -s);  // extensor
+  }
+  for (std::size_t j = 0; j < body.joints.size(); ++j) {
+    if (body.joints[j].is_limb) continue;
+    const double s = std::sin(w * t_s - 0.2 * static_cast<double>(j));
+    left[j] = trunk_peak * std::max(0.0, s);
+    right[j] = trunk_peak * std::max(0.0, -s);
+  }
+}
+
+// The trunk's heading: its links' θ weighted by mass.
+double trunk_heading(const Body& body, const Mechanics& m) {
+  double sum = 0.0, mass = 0.0;
+  for (int i = 0; i < body.trunk_link_count; ++i) {
+    sum += body.links[i].mass_kg * m.link_pose(i).theta_rad;
+    mass += body.links[i].mass_kg;
+  }
+  return sum / mass;
+}
+}  // namespace
+
 // The body and the ground are mirror symmetric about the body's initial axis (x): left and right
 // MNs swapped, at each girdle and along the trunk, give the mirror image of the motion (y and every
 // link's θ negated, x the same).
@@ -125,24 +162,9 @@ TEST_P(EngineFeet, MirroredMuscleActivityGivesTheMirrorImageOfTheWalk) {
     return k;
   };
   Actuation a, b;
-  double worst = 0.0;
-  for (int i = 0; i < 4000; ++i) {  // 2 s of a trot at 2.5 Hz
-    const double t = i * kDt, w = 2.0 * M_PI * 2.5;
-    std::fill(left.begin(), left.end(), 0.0);
-    std::fill(right.begin(), right.end(), 0.0);
-    for (std::size_t k = 0; k < body.limbs.size(); ++k) {
-      // Fore-left and hind-right together, the other diagonal half a cycle later.
-      const bool diagonal = (k == 0 || k == 3);
-      const double s = std::sin(w * t + (diagonal ? 0.0 : M_PI) + 0.3);
-      left[body.limbs[k].joint] = 0.4 * std::max(0.0, s);   // flexor
-      right[body.limbs[k].joint] = 0.4 * std::max(0.0, -s);  // extensor
-    }
-    for (std::size_t j = 0; j < nj; ++j) {
-      if (body.joints[j].is_limb) continue;
-      const double s = std::sin(w * t - 0.2 * static_cast<double>(j));
-      left[j] = 0.2 * std::max(0.0, s);
-      right[j] = 0.2 * std::max(0.0, -s);
-    }
+  double worst = 0.0, worst_theta = 0.0;
+  for (int i = 0; i < 4000; ++i) {  // 2 s
+    trot_activity(body, i * kDt, 2.5, 0.2, left, right);
     // Mirror: trunk left <-> right; a limb's flexor and extensor go to its partner's.
     for (std::size_t j = 0; j < nj; ++j) {
       if (!body.joints[j].is_limb) {
@@ -166,10 +188,49 @@ TEST_P(EngineFeet, MirroredMuscleActivityGivesTheMirrorImageOfTheWalk) {
       const Pose2& p = a_m->link_pose(static_cast<int>(l));
       const Pose2& q = b_m->link_pose(static_cast<int>(ml));
       worst = std::max({worst, std::abs(p.x_m - q.x_m), std::abs(p.y_m + q.y_m)});
+      worst_theta = std::max(worst_theta, std::abs(p.theta_rad + q.theta_rad));
     }
   }
-  const Pose2& h = a_m->link_pose(0);
-  std::cout << to_string(GetParam()) << ": head at (" << h.x_m << ", " << h.y_m << ") m, θ " << h.theta_rad
-            << " rad; worst mirror error " << worst << " m\n";
+  std::cout << to_string(GetParam()) << ": trunk heading " << trunk_heading(body, *a_m) << " and "
+            << trunk_heading(body, *b_m) << " rad after 2 s; worst mirror error " << worst << " m, " << worst_theta
+            << " rad\n";
   EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(worst_theta, 1e-9);
+}
+
+// A trot whose activity is mirror symmetric (the mirror image is the same trot half a cycle on)
+// keeps its heading once the start has passed only where the trunk's sliding friction holds the
+// body: on ground μ 0.5 it walks on one heading from 4 s to 12 s; on μ 0.2 it spins on the spot,
+// the diagonal pairs' stance turning the trunk further each stride (docs/reproduction.md §7b).
+TEST_P(EngineFeet, AnOpenLoopTrotKeepsItsHeadingOnFrictionAndSpinsOnSlipperyGround) {
+  const Body body = build_body(salamander_body_params());
+  auto heading_change = [&](double mu, double* distance_m) {
+    Medium ground = ground_medium();
+    ground.ground.mu = mu;
+    auto m = make_mechanics(GetParam(), body, ground);
+    std::vector<double> left, right;
+    Actuation a;
+    constexpr double dt = 1e-3;  // s, the walking scenes' step
+    double h4 = 0.0;
+    Vec2 c4{};
+    for (int i = 0; i < 12000; ++i) {
+      if (i == 4000) {
+        h4 = trunk_heading(body, *m);
+        c4 = m->centre_of_mass();
+      }
+      trot_activity(body, i * dt, 2.5, 0.0, left, right);
+      muscle_actuation(body, left, right, *m, a);
+      EXPECT_TRUE(m->step(a, dt)) << m->status().reason;
+    }
+    const Vec2 c = m->centre_of_mass();
+    *distance_m = std::hypot(c.x - c4.x, c.y - c4.y);
+    return trunk_heading(body, *m) - h4;
+  };
+  double d_firm = 0.0, d_slippery = 0.0;
+  const double firm = heading_change(0.5, &d_firm), slippery = heading_change(0.2, &d_slippery);
+  std::cout << to_string(GetParam()) << ": heading change 4-12 s " << firm << " rad over " << d_firm
+            << " m on μ 0.5, " << slippery << " rad over " << d_slippery << " m on μ 0.2\n";
+  EXPECT_LT(std::abs(firm), 0.05);
+  EXPECT_GT(d_firm, 0.2);
+  EXPECT_GT(std::abs(slippery), 3.0);
 }
