@@ -132,6 +132,29 @@ TEST(Gait, TrunkWaveStandingAgainstTheGirdles) {
   EXPECT_EQ(m.trunk_wave, "standing");
 }
 
+// The heading change is measured stride against stride: a body turning at 0.05 rad/s whose heading
+// swings ±0.3 rad with each stride (the trunk's wave) changes by 0.05 rad/s times the time from
+// the first whole stride to the last, whatever the swing; an instantaneous reading would be off
+// by up to 0.6 rad. No heading samples, or fewer than three touchdowns: no value.
+TEST(Gait, HeadingChangeIsStrideMeanAgainstStrideMean) {
+  auto g = synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true});  // 2 Hz, 4 s
+  for (std::size_t i = 0; i < g.stance.size(); ++i) {
+    const double t = static_cast<double>(i) * g.sample_interval_s;
+    g.body_heading_rad.push_back(0.05 * t + 0.3 * std::sin(2.0 * std::numbers::pi * (2.0 * t + 0.1)));
+  }
+  const auto m = scenes::analyse_gait(g);
+  ASSERT_TRUE(m.heading_change_rad);
+  // Fore-left starts in stance and touches down (swing to stance) at 0.5, 1.0, ..., 3.5 s: its
+  // first whole stride is 0.5-1.0 s, its last 3.0-3.5 s.
+  EXPECT_NEAR(*m.heading_change_rad, 0.05 * 2.5, 1e-9);
+  EXPECT_FALSE(scenes::analyse_gait(synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true})).heading_change_rad);
+  auto short_walk = synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true}, 0.6, 2.0, 0.9);
+  short_walk.body_heading_rad.assign(short_walk.stance.size(), 0.0);
+  EXPECT_FALSE(scenes::analyse_gait(short_walk).heading_change_rad);
+  short_walk.body_heading_rad.pop_back();
+  EXPECT_THROW(scenes::analyse_gait(short_walk), std::invalid_argument);
+}
+
 TEST(Gait, TrunkWaveTravelling) {
   // A wave travelling head to tail, one cycle along the nine joints (swimming's): phases j/9.
   auto g = synthetic({0.0, 0.5, 0.5, 0.0}, {true, true, true, true});

@@ -192,16 +192,33 @@ GaitMetrics analyse_gait(const GaitSamples& s, const GaitParams& p) {
            near_half(m.hind_left_right_phase, p.trot_left_right_tolerance) &&
            near_half(m.fore_hind_phase, p.trot_fore_hind_tolerance);
 
+  // The stride the trunk's wave and the heading are measured against: the first used limb of
+  // fore-left, fore-right, hind-left, hind-right with a whole stride.
+  int reference_limb = -1;
+  for (std::size_t k = 0; k < kGaitLimbs && reference_limb < 0; ++k)
+    if (used(k) && td[k].size() >= 2) reference_limb = static_cast<int>(k);
   if (!s.trunk_joint_angles.empty()) {
     if (s.trunk_joint_angles.size() != s.stance.size())
       throw std::invalid_argument("analyse_gait: trunk_joint_angles needs one row per stance sample");
-    for (std::size_t k = 0; k < kGaitLimbs && m.trunk_reference_limb < 0; ++k)
-      if (used(k) && td[k].size() >= 2) m.trunk_reference_limb = static_cast<int>(k);
+    m.trunk_reference_limb = reference_limb;
     if (m.trunk_reference_limb >= 0) {
       m.trunk_joints = trunk_waves(s.trunk_joint_angles, td[static_cast<std::size_t>(m.trunk_reference_limb)]);
       m.trunk_wave_coherence = axial_coherence(m.trunk_joints);
       if (m.trunk_wave_coherence)
         m.trunk_wave = *m.trunk_wave_coherence >= p.standing_coherence ? "standing" : "travelling";
+    }
+  }
+  if (!s.body_heading_rad.empty()) {
+    if (s.body_heading_rad.size() != s.stance.size())
+      throw std::invalid_argument("analyse_gait: body_heading_rad needs one row per stance sample");
+    if (reference_limb >= 0 && td[static_cast<std::size_t>(reference_limb)].size() >= 3) {
+      const auto& t = td[static_cast<std::size_t>(reference_limb)];
+      auto stride_mean = [&](std::size_t from, std::size_t to) {
+        double sum = 0.0;
+        for (std::size_t i = from; i < to; ++i) sum += s.body_heading_rad[i];
+        return sum / static_cast<double>(to - from);
+      };
+      m.heading_change_rad = stride_mean(t[t.size() - 2], t.back()) - stride_mean(t[0], t[1]);
     }
   }
   if (!s.walking_ein.empty()) {

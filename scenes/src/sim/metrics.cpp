@@ -58,6 +58,7 @@ nlohmann::ordered_json gait_json(const GaitMetrics& g) {
   j["trunk_flexor_correlation"] = or_null(g.trunk_flexor_correlation);
   j["anterior_trunk_with_ipsilateral_flexor"] = g.anterior_trunk_with_ipsilateral_flexor;
   j["trot"] = g.trot;
+  j["heading_change_rad"] = or_null(g.heading_change_rad);
   nlohmann::ordered_json wave;
   wave["reference_limb"] =
       g.trunk_reference_limb >= 0 ? nlohmann::ordered_json(names[g.trunk_reference_limb]) : nullptr;

@@ -26,6 +26,9 @@ struct GaitSamples {
   // Per sample (optional, same length as stance or empty): the EIN outputs of the walking
   // oscillators, anterior left, anterior right, posterior left, posterior right.
   std::vector<std::array<double, 4>> walking_ein;
+  // Per sample (optional, same length as stance or empty): the body's heading, rad
+  // (LocomotionTracker::body_heading: the trunk links' mass-weighted angle, continuous).
+  std::vector<double> body_heading_rad;
 };
 
 struct GaitParams {
@@ -89,6 +92,11 @@ struct GaitMetrics {
   std::string trunk_wave = "n/a";                              // "standing", "travelling" or "n/a"
   std::array<WalkingOscillatorRhythm, 2> walking_oscillators;  // anterior, posterior
   std::optional<double> oscillators_phase;  // posterior left EIN's bursts in the anterior left's cycles
+  // The body's heading averaged over the reference limb's last whole stride minus averaged over
+  // its first (rad, > 0 to the left): within a stride the trunk's wave swings the heading by up to
+  // a few tenths of a rad, which a whole stride's mean cancels. Needs body_heading_rad and three
+  // touchdowns of the reference limb.
+  std::optional<double> heading_change_rad;
 };
 
 GaitMetrics analyse_gait(const GaitSamples& samples, const GaitParams& params = {});
