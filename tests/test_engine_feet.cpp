@@ -198,10 +198,11 @@ TEST_P(EngineFeet, MirroredMuscleActivityGivesTheMirrorImageOfTheWalk) {
   EXPECT_LT(worst_theta, 1e-9);
 }
 
-// A trot whose activity is mirror symmetric (the mirror image is the same trot half a cycle on)
-// keeps its heading once the start has passed only where the trunk's sliding friction holds the
-// body: on ground μ 0.5 it walks on one heading from 4 s to 12 s; on μ 0.2 it spins on the spot,
-// the diagonal pairs' stance turning the trunk further each stride (docs/reproduction.md §7b).
+// A trot whose activity is mirror symmetric (the mirror image is the same trot half a cycle on),
+// on the shipped muscles: on ground μ 0.5 it walks on one heading from 4 s to 12 s; on μ 0.2 it
+// spins on the spot. The straight walk is a state the body can leave by itself: which trots keep
+// it depends on the friction, the stride frequency, the strokes' strength and the muscles
+// (docs/reproduction.md §7b, tools/python/examples/open_loop_trot.py).
 TEST_P(EngineFeet, AnOpenLoopTrotKeepsItsHeadingOnFrictionAndSpinsOnSlipperyGround) {
   const Body body = build_body(salamander_body_params());
   auto heading_change = [&](double mu, double* distance_m) {

@@ -1,10 +1,14 @@
-"""Closing the loop from Python: the drive inputs, the motor override, the state views and the
-Gymnasium-style environments."""
+"""Closing the loop from Python: the drive inputs, the motor override, the state views, the
+Gymnasium-style environments and the open-loop trot example."""
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import animat
-from conftest import scene_path
+from conftest import SOURCE_DIR, scene_path
 
 
 def short(name):  # a scene measured over the second half of a short run
@@ -120,3 +124,21 @@ def test_bad_calls_raise_and_views_keep_their_experiment():
     import gc
     gc.collect()
     assert np.all(np.isfinite(poses)) and poses.shape == (10, 3)
+
+
+def test_the_open_loop_trot_example_keeps_a_weak_trot_straight():
+    # The example's map (docs/reproduction.md §7b): on the stiff trunk muscles weak strokes keep
+    # the heading at any friction; on the shipped ones the same trot turns steadily on slippery
+    # ground and keeps its heading on firm ground.
+    example = os.path.join(SOURCE_DIR, "tools", "python", "examples", "open_loop_trot.py")
+
+    def row(*args):
+        out = subprocess.run([sys.executable, example, "--frequencies", "2.5", "--frictions", "0.2,0.5", *args],
+                             check=True, capture_output=True, text=True).stdout.splitlines()
+        assert out[0].split()[-2:] == ["0.20", "0.50"]
+        return [float(x) for x in out[1].split()[1:]]
+
+    weak = row("--peak", "0.2", "--set", "muscle.trunk.alpha=0.0099", "--set", "muscle.trunk.gamma=50")
+    assert all(abs(h) < 0.05 for h in weak), weak
+    slippery, firm = row()
+    assert abs(slippery) > 3.0 and abs(firm) < 0.05, (slippery, firm)
