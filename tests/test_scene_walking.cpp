@@ -3,8 +3,10 @@
 // shipped hand-picked walking controller on the ground.
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -40,6 +42,10 @@ GaitSamples synthetic(std::array<double, 4> offset, std::array<bool, 4> moving, 
 // The shipped evolved walker (scenes/genomes/README.md).
 const char* const kShippedWalker = "genomes/walking_table1_run08.toml";
 const char* const kShippedWalkerGenome = "genomes/walking_table1_run08.best.json";
+// The demo's walker, a trot (scenes/genomes/README.md; docs/reproduction.md §7b).
+const char* const kDemoWalker = "genomes/walker.toml";
+const char* const kDemoWalkerGenome = "genomes/walker.best.json";
+const char* const kDemoWalkerSwim = "genomes/walker_swim.toml";
 
 }  // namespace
 
@@ -503,4 +509,63 @@ TEST(SalamanderScene, AsymmetricWalkingDriveTurnsTheShippedWalker) {
                                         << " with more drive on the left";
   EXPECT_GT(more_right - straight, 0.5) << "heading " << straight << " rad symmetric, " << more_right
                                         << " with more drive on the right";
+}
+
+// The demo's walker replays its run: its scene at the fastest level gives best.json's max speed to
+// the last bit.
+TEST(SalamanderScene, DemoWalkerSceneIsItsRun) {
+  const auto r = scenes::Experiment(scenes::load_scene(test::shipped_scene(kDemoWalker))).run();
+  ASSERT_TRUE(r.locomotion);
+  const auto best = scenes::GenomeFile::read(test::shipped_scene(kDemoWalkerGenome));
+  double max_speed = std::nan("");
+  for (const auto& [name, value] : best.metrics)
+    if (name == "max_speed_m_s") max_speed = value;
+  EXPECT_EQ(r.locomotion->speed_m_s, max_speed);
+}
+
+// The demo's walker over 12 s walks (settle 1 s) at drive.walking 0.35, 0.40, ..., 0.90, between
+// the levels its fitness used (docs/reproduction.md §7b, "The demo's walker"): a trot at every
+// drive (four limbs, left and right in antiphase at both girdles, fore and hind in antiphase),
+// faster from one drive to the next at all steps but two, and its heading kept within 0.3 rad
+// (stride mean against stride mean) at all drives but two. Below 0.35 it stands.
+TEST(SalamanderScene, DemoWalkerTrotsAtEveryDriveAndSpeedsUp) {
+  std::vector<double> speed;
+  int straight = 0, rising = 0;
+  for (int i = 7; i <= 18; ++i) {
+    const double drive = 0.05 * i;
+    const auto r = scenes::Experiment(scenes::load_scene(test::shipped_scene(kDemoWalker),
+                                                         {"simulation.duration_s=12", "analysis.settle_s=1",
+                                                          "drive.walking=" + std::to_string(drive)}))
+                       .run();
+    ASSERT_FALSE(r.diverged) << drive;
+    ASSERT_TRUE(r.locomotion && r.gait) << drive;
+    EXPECT_TRUE(r.gait->trot) << "drive " << drive;
+    ASSERT_TRUE(r.gait->heading_change_rad) << drive;
+    if (std::abs(*r.gait->heading_change_rad) < 0.3) ++straight;
+    if (!speed.empty() && r.locomotion->speed_m_s > speed.back()) ++rising;
+    speed.push_back(r.locomotion->speed_m_s);
+    std::cout << "drive " << drive << ": " << r.locomotion->speed_m_s << " m/s, heading "
+              << *r.gait->heading_change_rad << " rad, stride " << r.gait->stride_frequency_hz.value_or(0) << " Hz\n";
+  }
+  EXPECT_GE(rising, 9);     // of 11 steps
+  EXPECT_GE(straight, 10);  // of 12 drives
+  EXPECT_GT(speed.back(), speed.front() + 0.05);
+  const auto still = scenes::Experiment(scenes::load_scene(test::shipped_scene(kDemoWalker),
+                                                           {"simulation.duration_s=12", "analysis.settle_s=1",
+                                                            "drive.walking=0.3"}))
+                         .run();
+  ASSERT_TRUE(still.locomotion && still.gait);
+  EXPECT_LT(std::abs(still.locomotion->speed_m_s), 0.01);
+  EXPECT_EQ(still.gait->limbs_used, 0);
+}
+
+// The same controller in water with its swimming pathway excited, its limbs held back and its
+// walking CPG silent: it swims forwards and straight.
+TEST(SalamanderScene, DemoWalkerSwimsWithItsLimbsHeld) {
+  const auto r = scenes::Experiment(scenes::load_scene(test::shipped_scene(kDemoWalkerSwim))).run();
+  ASSERT_FALSE(r.diverged);
+  ASSERT_TRUE(r.locomotion);
+  EXPECT_GT(r.locomotion->speed_m_s, 0.3);
+  EXPECT_LT(std::abs(r.locomotion->heading_change_rad), 0.2);
+  EXPECT_FALSE(r.gait && r.gait->limbs_used > 0);
 }

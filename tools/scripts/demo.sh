@@ -41,11 +41,11 @@ echo "== Plots"
 
 echo
 echo "== The salamander: one controller walks (walking CPG excited, on ground) and swims (swimming"
-echo "   CPG excited, limb flexors held, in water). The walker is the best Table 1 run shipped in"
-echo "   scenes/genomes/ (docs/evolution.md section 4; docs/reproduction.md, Walking: Table 1)."
-"$animat" simulate --scene "$root/scenes/genomes/walking_table1_run08.toml" --out "$out/salamander_walk" | grep -E "speed|heading"
-"$animat" simulate --scene "$root/scenes/salamander_swim.toml" --genome "$root/scenes/genomes/walking_table1_run08.best.json" \
-  --set drive.global=0.6 --out "$out/salamander_swim" | grep -E "speed|heading"
+echo "   CPG excited, limb flexors held, in water). The walker is the evolved trot shipped in"
+echo "   scenes/genomes/walker.toml (docs/evolution.md section 4; docs/reproduction.md, Walking: Table 1)."
+"$animat" simulate --scene "$root/scenes/genomes/walker.toml" --set simulation.duration_s=8 --set analysis.settle_s=1 \
+  --out "$out/salamander_walk" | grep -E "speed|heading"
+"$animat" simulate --scene "$root/scenes/genomes/walker_swim.toml" --out "$out/salamander_swim" | grep -E "speed|heading"
 "$animat" render --trace "$out/salamander_walk/trace.csv" --trace "$out/salamander_swim/trace.csv" --frames 6 --start 3 \
   --out "$out/salamander_strips.png"
 "$animat" plot --trace "$out/salamander_walk/trace.csv" --kind gait --start 4 --end 6 --width 1200 \
