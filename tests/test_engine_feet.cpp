@@ -229,8 +229,8 @@ TEST_P(EngineFeet, AnOpenLoopTrotKeepsItsHeadingOnFrictionAndSpinsOnSlipperyGrou
   };
   double d_firm = 0.0, d_slippery = 0.0;
   const double firm = heading_change(0.5, &d_firm), slippery = heading_change(0.2, &d_slippery);
-  std::cout << to_string(GetParam()) << ": heading change 4-12 s " << firm << " rad over " << d_firm
-            << " m on μ 0.5, " << slippery << " rad over " << d_slippery << " m on μ 0.2\n";
+  std::cout << to_string(GetParam()) << ": heading change 4-12 s " << firm << " rad over " << d_firm << " m on μ 0.5, "
+            << slippery << " rad over " << d_slippery << " m on μ 0.2\n";
   for (double mu : {0.25, 0.3, 0.35, 0.4, 0.45}) {  // between them, for docs/reproduction.md
     double d = 0.0;
     const double h = heading_change(mu, &d);

@@ -544,16 +544,16 @@ TEST(SalamanderScene, DemoWalkerTrotsAtEveryDriveAndSpeedsUp) {
     if (std::abs(*r.gait->heading_change_rad) < 0.3) ++straight;
     if (!speed.empty() && r.locomotion->speed_m_s > speed.back()) ++rising;
     speed.push_back(r.locomotion->speed_m_s);
-    std::cout << "drive " << drive << ": " << r.locomotion->speed_m_s << " m/s, heading "
-              << *r.gait->heading_change_rad << " rad, stride " << r.gait->stride_frequency_hz.value_or(0) << " Hz\n";
+    std::cout << "drive " << drive << ": " << r.locomotion->speed_m_s << " m/s, heading " << *r.gait->heading_change_rad
+              << " rad, stride " << r.gait->stride_frequency_hz.value_or(0) << " Hz\n";
   }
   EXPECT_GE(rising, 9);     // of 11 steps
   EXPECT_GE(straight, 10);  // of 12 drives
   EXPECT_GT(speed.back(), speed.front() + 0.05);
-  const auto still = scenes::Experiment(scenes::load_scene(test::shipped_scene(kDemoWalker),
-                                                           {"simulation.duration_s=12", "analysis.settle_s=1",
-                                                            "drive.walking=0.3"}))
-                         .run();
+  const auto still =
+      scenes::Experiment(scenes::load_scene(test::shipped_scene(kDemoWalker),
+                                            {"simulation.duration_s=12", "analysis.settle_s=1", "drive.walking=0.3"}))
+          .run();
   ASSERT_TRUE(still.locomotion && still.gait);
   EXPECT_LT(std::abs(still.locomotion->speed_m_s), 0.01);
   EXPECT_EQ(still.gait->limbs_used, 0);
