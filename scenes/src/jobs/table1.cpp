@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <string_view>
 
 #include "animat/ga/number_text.hpp"
 #include "animat/scenes/output.hpp"
@@ -210,14 +211,15 @@ std::string walking_scene_toml(const Table1Row& r) {
   // The run's --set overrides are keys of its scene, so the file is the scene it evolved on: dotted
   // keys before the tables, walking.* ones in the [walking] table the connections extend.
   // drive.walking is the fastest level's; a neural.* key is the network's, written below.
+  static constexpr std::string_view kWalkingTable = "walking.";
   std::string keys, walking_keys, not_written;
   for (const std::string& o : r.spec.overrides) {
     const OverrideAsKey k = override_as_key(o);
     if (k.key == "drive.walking") continue;
     if (k.network_or_table_entry)
       not_written += (not_written.empty() ? "" : ", ") + o;
-    else if (k.key.rfind("walking.", 0) == 0)
-      walking_keys += k.key.substr(8) + " = " + k.value + "\n";
+    else if (k.key.starts_with(kWalkingTable))
+      walking_keys += k.key.substr(kWalkingTable.size()) + " = " + k.value + "\n";
     else
       keys += k.key + " = " + k.value + "\n";
   }

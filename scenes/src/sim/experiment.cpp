@@ -190,7 +190,7 @@ void Experiment::record_gait() {
   std::vector<double> angles(static_cast<std::size_t>(plant_->body->trunk_joint_count));
   for (std::size_t j = 0; j < angles.size(); ++j) angles[j] = m.joint_angle(static_cast<int>(j));
   gait_.trunk_joint_angles.push_back(std::move(angles));
-  gait_.body_heading_rad.push_back(LocomotionTracker::body_heading(m));
+  gait_.body_heading_rad.push_back(locomotion_.heading_rad());  // sampled by record() just before
   const neural::NetworkState& state = *salamander_->network_state();
   std::array<double, 4> ein{};
   std::size_t c = 0;

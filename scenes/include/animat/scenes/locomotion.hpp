@@ -35,6 +35,8 @@ class LocomotionTracker {
 
   // The trunk's heading as defined above; exposed for tests.
   static double body_heading(const engine::Mechanics& mechanics);
+  // body_heading at the latest sample, rad (0 before the first).
+  double heading_rad() const { return heading_; }
 
  private:
   double settle_s_;
